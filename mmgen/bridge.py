@@ -1,0 +1,161 @@
+"""Translate sympy expressions into CasADi SX graphs.
+
+The translator walks the expression trees after common-subexpression
+elimination (``sympy.cse``) and builds each node with the CasADi operation
+of the same meaning. It never prints code and evaluates it back (no
+``lambdify`` strings), so what CasADi receives is exactly the sympy graph,
+with shared subexpressions shared.
+
+Supported nodes: numbers (Integer, Rational, Float and the constants
+``pi``, ``E``), symbols, Add, Mul, Pow (integer powers by repeated
+multiplication, ``1/2`` as sqrt), and the functions in :data:`FUNCTIONS`.
+Anything else raises :class:`TranslationError` naming the node.
+"""
+
+from __future__ import annotations
+
+from typing import Iterable, Mapping, Sequence
+
+import casadi as ca
+import sympy as sp
+
+__all__ = ["TranslationError", "to_casadi", "FUNCTIONS"]
+
+#: sympy function class -> CasADi operation (one argument unless noted).
+FUNCTIONS = {
+    sp.sin: ca.sin, sp.cos: ca.cos, sp.tan: ca.tan,
+    sp.asin: ca.asin, sp.acos: ca.acos, sp.atan: ca.atan,
+    sp.sinh: ca.sinh, sp.cosh: ca.cosh, sp.tanh: ca.tanh,
+    sp.exp: ca.exp, sp.log: ca.log, sp.Abs: ca.fabs, sp.sign: ca.sign,
+    sp.atan2: ca.atan2, sp.Max: ca.fmax, sp.Min: ca.fmin,
+}
+
+
+class TranslationError(TypeError):
+    """A sympy node has no CasADi counterpart here."""
+
+
+def _int_power(base: ca.SX, k: int) -> ca.SX:
+    """base**k for a positive integer k by binary powering (few multiplies,
+    and exact for negative bases, unlike pow() through exp/log)."""
+    result = None
+    sq = base
+    while k:
+        if k & 1:
+            result = sq if result is None else result * sq
+        k >>= 1
+        if k:
+            sq = sq * sq
+    return result
+
+
+class _Translator:
+    def __init__(self, symbols: Mapping[sp.Symbol, ca.SX]):
+        self.memo: dict[sp.Basic, ca.SX] = dict(symbols)
+
+    def __call__(self, e: sp.Basic) -> ca.SX:
+        memo = self.memo
+        hit = memo.get(e)
+        if hit is not None:
+            return hit
+        # Iterative post-order walk: deep trees would exceed Python's recursion limit.
+        stack = [(e, False)]
+        while stack:
+            node, ready = stack.pop()
+            if node in memo:
+                continue
+            if not ready and node.args and not node.is_Number:
+                stack.append((node, True))
+                stack.extend((a, False) for a in node.args if a not in memo)
+                continue
+            memo[node] = self._node(node)
+        return memo[e]
+
+    def _node(self, e: sp.Basic) -> ca.SX:
+        m = self.memo
+        if e.is_Number:
+            return ca.SX(int(e)) if e.is_Integer else ca.SX(float(e))
+        if e is sp.pi or e is sp.E:
+            return ca.SX(float(e))
+        if e.is_Symbol:
+            raise TranslationError(f"free symbol {e} has no CasADi input")
+        if e.is_Add:
+            out = m[e.args[0]]
+            for a in e.args[1:]:
+                out = out + m[a]
+            return out
+        if e.is_Mul:
+            out = m[e.args[0]]
+            for a in e.args[1:]:
+                out = out * m[a]
+            return out
+        if e.is_Pow:
+            b, x = e.args
+            if x.is_Integer:
+                k = int(x)
+                if k == 0:
+                    return ca.SX(1)
+                r = _int_power(m[b], abs(k))
+                return r if k > 0 else 1 / r
+            if x == sp.Rational(1, 2):
+                return ca.sqrt(m[b])
+            if x == sp.Rational(-1, 2):
+                return 1 / ca.sqrt(m[b])
+            return m[b] ** m[x]
+        f = FUNCTIONS.get(e.func)
+        if f is not None:
+            return f(*(m[a] for a in e.args))
+        raise TranslationError(
+            f"cannot translate sympy node {type(e).__name__} ({e!s:.80}) to CasADi; "
+            f"supported: numbers, symbols, Add, Mul, Pow, {', '.join(k.__name__ for k in FUNCTIONS)}")
+
+
+def to_casadi(exprs: Sequence[sp.Expr], symbols: Mapping[sp.Symbol, ca.SX],
+              cse: bool = True) -> list[ca.SX]:
+    """Translate sympy expressions to CasADi SX scalars.
+
+    Parameters
+    ----------
+    exprs : sequence of sympy expressions
+        Translated together, so subexpressions shared between them are
+        built once.
+    symbols : mapping sympy.Symbol -> casadi.SX (scalar)
+        The inputs; every free symbol of ``exprs`` must be a key.
+    cse : bool
+        Run ``sympy.cse`` first (default). The translation is exact either
+        way; CSE makes the walk, and the graph, smaller.
+
+    Returns
+    -------
+    list of casadi.SX, one scalar per expression.
+    """
+    exprs = [sp.sympify(x) for x in exprs]
+    free = set().union(*(x.free_symbols for x in exprs)) if exprs else set()
+    missing = free - set(symbols)
+    if missing:
+        raise TranslationError(f"free symbols without a CasADi input: {sorted(map(str, missing))}")
+    tr = _Translator(symbols)
+    if cse:
+        repl, reduced = sp.cse(exprs, order="none", optimizations=None)
+        for s, sub in repl:
+            tr.memo[s] = tr(sub)
+        exprs = reduced
+    return [tr(x) for x in exprs]
+
+
+def matrix_to_casadi(mats: Iterable[sp.Matrix], symbols: Mapping[sp.Symbol, ca.SX],
+                     cse: bool = True) -> list[ca.SX]:
+    """Translate several sympy matrices at once into CasADi SX matrices of the same shapes."""
+    mats = [sp.Matrix(m) for m in mats]
+    flat = [x for m in mats for x in m]  # row-major
+    out = to_casadi(flat, symbols, cse)
+    res, k = [], 0
+    for m in mats:
+        r, c = m.shape
+        block = ca.SX(r, c)
+        for i in range(r):
+            for j in range(c):
+                block[i, j] = out[k]
+                k += 1
+        res.append(block)
+    return res

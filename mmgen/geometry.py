@@ -1,0 +1,55 @@
+"""Small numeric helpers for frames and inertias (numpy, no sympy)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["rpy_to_matrix", "matrix_to_rpy", "combine_inertias", "point_inertia"]
+
+
+def rpy_to_matrix(rpy) -> np.ndarray:
+    """URDF fixed-axis roll-pitch-yaw (rad) to a (3, 3) rotation, ``Rz(y) Ry(p) Rx(r)``."""
+    r, p, y = (float(v) for v in rpy)
+    cr, sr, cp, sp, cy, sy = np.cos(r), np.sin(r), np.cos(p), np.sin(p), np.cos(y), np.sin(y)
+    return np.array([
+        [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+        [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+        [-sp, cp * sr, cp * cr],
+    ])
+
+
+def matrix_to_rpy(R) -> tuple[float, float, float]:
+    """Inverse of :func:`rpy_to_matrix` (pitch in [-pi/2, pi/2])."""
+    R = np.asarray(R, dtype=float)
+    pitch = np.arctan2(-R[2, 0], np.hypot(R[2, 1], R[2, 2]))
+    if np.hypot(R[2, 1], R[2, 2]) < 1e-12:  # gimbal lock: put all of it in yaw
+        return 0.0, float(pitch), float(np.arctan2(-R[0, 1], R[1, 1]))
+    return float(np.arctan2(R[2, 1], R[2, 2])), float(pitch), float(np.arctan2(R[1, 0], R[0, 0]))
+
+
+def point_inertia(offset) -> np.ndarray:
+    """Parallel-axis term ``|d|^2 I - d d^T`` per unit mass, (3, 3) in m^2."""
+    d = np.asarray(offset, dtype=float)
+    return float(d @ d) * np.eye(3) - np.outer(d, d)
+
+
+def combine_inertias(bodies) -> tuple[float, np.ndarray, np.ndarray]:
+    """Merge rigid bodies given in one frame into one.
+
+    Parameters
+    ----------
+    bodies : iterable of (mass kg, com (3,) m, inertia about com (3, 3) kg m^2)
+
+    Returns
+    -------
+    mass : float, kg
+    com : (3,) array, m (zeros when the total mass is 0)
+    inertia : (3, 3) array, kg m^2, about the combined centre of mass
+    """
+    bodies = [(float(m), np.asarray(c, float), np.asarray(i, float)) for m, c, i in bodies]
+    mass = sum(m for m, _, _ in bodies)
+    if mass == 0.0:
+        return 0.0, np.zeros(3), np.zeros((3, 3))
+    com = sum(m * c for m, c, _ in bodies) / mass
+    inertia = sum(i + m * point_inertia(c - com) for m, c, i in bodies)
+    return mass, com, inertia
