@@ -1,8 +1,8 @@
 """Translate sympy expressions into CasADi SX graphs.
 
-The translator walks the expression trees after common-subexpression
-elimination (``sympy.cse``) and builds each node with the CasADi operation
-of the same meaning. It never prints code and evaluates it back (no
+The translator walks the expression DAG, translating each distinct node
+once, builds it with the CasADi operation of the same meaning, and then
+eliminates common subexpressions (``casadi.cse``). It never prints code and evaluates it back (no
 ``lambdify`` strings), so what CasADi receives is exactly the sympy graph,
 with shared subexpressions shared.
 
@@ -50,61 +50,78 @@ def _int_power(base: ca.SX, k: int) -> ca.SX:
 
 
 class _Translator:
+    """Memoised post-order walk.
+
+    The memo is keyed by object identity, not by sympy equality: equal but
+    distinct sympy objects share a hash, and comparing them is a deep walk,
+    which made a dict keyed by expressions quadratic on large models.
+    Structural sharing that identity misses is recovered afterwards by
+    ``casadi.cse`` in C++.
+    """
+
     def __init__(self, symbols: Mapping[sp.Symbol, ca.SX]):
-        self.memo: dict[sp.Basic, ca.SX] = dict(symbols)
+        self.memo: dict[int, ca.SX] = {}
+        self.keep: list[sp.Basic] = []  # keeps ids valid while the memo lives
+        for s, x in symbols.items():
+            self.put(s, x)
+
+    def put(self, e: sp.Basic, x: ca.SX) -> None:
+        self.memo[id(e)] = x
+        self.keep.append(e)
 
     def __call__(self, e: sp.Basic) -> ca.SX:
         memo = self.memo
-        hit = memo.get(e)
+        hit = memo.get(id(e))
         if hit is not None:
             return hit
         # Iterative post-order walk: deep trees would exceed Python's recursion limit.
         stack = [(e, False)]
         while stack:
             node, ready = stack.pop()
-            if node in memo:
+            if id(node) in memo:
                 continue
             if not ready and node.args and not node.is_Number:
                 stack.append((node, True))
-                stack.extend((a, False) for a in node.args if a not in memo)
+                stack.extend((a, False) for a in node.args if id(a) not in memo)
                 continue
-            memo[node] = self._node(node)
-        return memo[e]
+            self.put(node, self._node(node))
+        return memo[id(e)]
 
     def _node(self, e: sp.Basic) -> ca.SX:
-        m = self.memo
+        memo = self.memo
         if e.is_Number:
             return ca.SX(int(e)) if e.is_Integer else ca.SX(float(e))
         if e is sp.pi or e is sp.E:
             return ca.SX(float(e))
         if e.is_Symbol:
             raise TranslationError(f"free symbol {e} has no CasADi input")
+        args = [memo[id(a)] for a in e.args]
         if e.is_Add:
-            out = m[e.args[0]]
-            for a in e.args[1:]:
-                out = out + m[a]
+            out = args[0]
+            for a in args[1:]:
+                out = out + a
             return out
         if e.is_Mul:
-            out = m[e.args[0]]
-            for a in e.args[1:]:
-                out = out * m[a]
+            out = args[0]
+            for a in args[1:]:
+                out = out * a
             return out
         if e.is_Pow:
-            b, x = e.args
+            x = e.exp
             if x.is_Integer:
                 k = int(x)
                 if k == 0:
                     return ca.SX(1)
-                r = _int_power(m[b], abs(k))
+                r = _int_power(args[0], abs(k))
                 return r if k > 0 else 1 / r
             if x == sp.Rational(1, 2):
-                return ca.sqrt(m[b])
+                return ca.sqrt(args[0])
             if x == sp.Rational(-1, 2):
-                return 1 / ca.sqrt(m[b])
-            return m[b] ** m[x]
+                return 1 / ca.sqrt(args[0])
+            return args[0] ** args[1]
         f = FUNCTIONS.get(e.func)
         if f is not None:
-            return f(*(m[a] for a in e.args))
+            return f(*args)
         raise TranslationError(
             f"cannot translate sympy node {type(e).__name__} ({e!s:.80}) to CasADi; "
             f"supported: numbers, symbols, Add, Mul, Pow, {', '.join(k.__name__ for k in FUNCTIONS)}")
@@ -122,25 +139,22 @@ def to_casadi(exprs: Sequence[sp.Expr], symbols: Mapping[sp.Symbol, ca.SX],
     symbols : mapping sympy.Symbol -> casadi.SX (scalar)
         The inputs; every free symbol of ``exprs`` must be a key.
     cse : bool
-        Run ``sympy.cse`` first (default). The translation is exact either
-        way; CSE makes the walk, and the graph, smaller.
+        Eliminate common subexpressions (default). The walk already
+        translates every sympy object once (sharing by identity); then
+        ``casadi.cse`` merges structurally equal subgraphs. Both keep the
+        values exact; ``sympy.cse`` does the same job but takes tens of
+        seconds on a 6-DOF arm with tilted axes.
 
     Returns
     -------
     list of casadi.SX, one scalar per expression.
     """
     exprs = [sp.sympify(x) for x in exprs]
-    free = set().union(*(x.free_symbols for x in exprs)) if exprs else set()
-    missing = free - set(symbols)
-    if missing:
-        raise TranslationError(f"free symbols without a CasADi input: {sorted(map(str, missing))}")
     tr = _Translator(symbols)
+    out = [tr(x) for x in exprs]
     if cse:
-        repl, reduced = sp.cse(exprs, order="none", optimizations=None)
-        for s, sub in repl:
-            tr.memo[s] = tr(sub)
-        exprs = reduced
-    return [tr(x) for x in exprs]
+        out = ca.cse(out)
+    return out
 
 
 def matrix_to_casadi(mats: Iterable[sp.Matrix], symbols: Mapping[sp.Symbol, ca.SX],

@@ -248,6 +248,64 @@ def _kinematics(ch: _Chain, qd):
     return frames, vels
 
 
+class _DagDiff:
+    """Derivatives of sympy expressions, memoised over the expression DAG.
+
+    ``sympy.diff`` recomputes ``free_symbols`` and walks shared subtrees once
+    per path to them, which costs minutes on a 6-DOF arm with tilted axes.
+    Newton–Euler output only holds Add, Mul, integer Pow, sin and cos of
+    symbols, so a product-rule walk that visits each distinct node once per
+    variable does the same job in well under a second.
+    """
+
+    def __init__(self, variables):
+        self.vars = set(variables)
+        self._dep: dict = {}
+        self._d: dict = {}
+
+    def depends(self, e) -> frozenset:
+        """The differentiation variables that ``e`` contains (memoised)."""
+        hit = self._dep.get(e)
+        if hit is None:
+            if e.is_Symbol:
+                hit = frozenset((e,)) & self.vars
+            elif not e.args:
+                hit = frozenset()
+            else:
+                hit = frozenset().union(*(self.depends(a) for a in e.args))
+            self._dep[e] = hit
+        return hit
+
+    def __call__(self, e, x):
+        if x not in self.depends(e):
+            return sp.Integer(0)
+        key = (e, x)
+        hit = self._d.get(key)
+        if hit is not None:
+            return hit
+        if e.is_Symbol:
+            d = sp.Integer(1)
+        elif e.is_Add:
+            d = sp.Add(*[self(a, x) for a in e.args])
+        elif e.is_Mul:
+            terms = []
+            for i, a in enumerate(e.args):
+                da = self(a, x)
+                if da != 0:
+                    terms.append(sp.Mul(*e.args[:i], da, *e.args[i + 1:]))
+            d = sp.Add(*terms)
+        elif e.is_Pow and e.exp.is_Number:
+            d = e.exp * e.base ** (e.exp - 1) * self(e.base, x)
+        elif isinstance(e, sp.sin):
+            d = sp.cos(e.args[0]) * self(e.args[0], x)
+        elif isinstance(e, sp.cos):
+            d = -sp.sin(e.args[0]) * self(e.args[0], x)
+        else:  # anything else the derivation might one day produce
+            d = e.diff(x)
+        self._d[key] = d
+        return d
+
+
 def derive(spec: RobotSpec, mode: ParamMode = "inputs") -> SymbolicModel:
     """Derive the symbolic dynamics of a serial chain.
 
@@ -294,10 +352,11 @@ def derive(spec: RobotSpec, mode: ParamMode = "inputs") -> SymbolicModel:
     # Christoffel symbols of the first kind:
     # C_kj = sum_i 1/2 (dM_kj/dq_i + dM_ki/dq_j - dM_ij/dq_k) qd_i.
     dM = {}
+    diff = _DagDiff(list(q))
     for i in range(n):
         for j in range(i, n):
             for k in range(n):
-                d = M[i, j].diff(q[k])
+                d = diff(M[i, j], q[k])
                 dM[i, j, k] = dM[j, i, k] = d
     C = sp.zeros(n, n)
     for k in range(n):

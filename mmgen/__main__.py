@@ -1,0 +1,7 @@
+"""``python -m mmgen`` is the ``mmgen`` command."""
+
+import sys
+
+from .cli import main
+
+sys.exit(main())
