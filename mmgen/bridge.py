@@ -62,8 +62,9 @@ class _Translator:
     def __init__(self, symbols: Mapping[sp.Symbol, ca.SX]):
         self.memo: dict[int, ca.SX] = {}
         self.keep: list[sp.Basic] = []  # keeps ids valid while the memo lives
-        for s, x in symbols.items():
-            self.put(s, x)
+        # Symbols are found by equality: sympy may hold several equal Symbol
+        # objects, and comparing two symbols is cheap.
+        self.symbols = dict(symbols)
 
     def put(self, e: sp.Basic, x: ca.SX) -> None:
         self.memo[id(e)] = x
@@ -94,7 +95,10 @@ class _Translator:
         if e is sp.pi or e is sp.E:
             return ca.SX(float(e))
         if e.is_Symbol:
-            raise TranslationError(f"free symbol {e} has no CasADi input")
+            x = self.symbols.get(e)
+            if x is None:
+                raise TranslationError(f"free symbol {e} has no CasADi input")
+            return x
         args = [memo[id(a)] for a in e.args]
         if e.is_Add:
             out = args[0]

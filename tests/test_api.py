@@ -1,0 +1,84 @@
+"""The Python API promised to users and to later stages."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import mmgen
+
+
+def test_attributes(mm_robot):
+    assert mm_robot.n == 7
+    assert len(mm_robot.param_names) == mm_robot.params.shape[0]
+    assert mm_robot.param_names[mm_robot.layout.index("payload.mass")] == "payload.mass"
+
+
+def test_shapes_and_defaults(mm_robot, rng):
+    dyn = mm_robot.dynamics(backend="casadi")
+    n = mm_robot.n
+    q, qd = rng.uniform(-1, 1, n), rng.uniform(-1, 1, n)
+    assert dyn.M(q).shape == (n, n)
+    assert dyn.C(q, qd).shape == (n, n)
+    assert dyn.g(q).shape == (n,)
+    assert dyn.rnea(q, qd, qd).shape == (n,)
+    assert dyn.forward(q, qd, qd).shape == (n,)
+    assert dyn.fk(q).shape == (3,)
+    assert dyn.jacobian(q).shape == (3, n)
+    np.testing.assert_array_equal(dyn.M(q), dyn.M(q, mm_robot.params))
+    assert set(dyn.functions) >= {"M", "C", "g", "rnea", "fd", "fk", "jacobian", "energy"}
+    assert dyn.functions["fd"].name_in() == ["q", "qd", "tau", "p"]
+
+
+def test_parameters_change_the_result_without_rederiving(mm_robot, rng):
+    dyn = mm_robot.dynamics(backend="casadi")
+    q = rng.uniform(-1, 1, mm_robot.n)
+    p = mm_robot.params
+    p[mm_robot.layout.index("forearm.mass")] *= 1.4
+    assert not np.allclose(dyn.M(q, p), dyn.M(q))
+    # ...and equals the robot re-described with that mass.
+    M = dyn.M(q, p)
+    np.testing.assert_allclose(mm_robot.with_params(p).dynamics("baked", backend="casadi").M(q),
+                               M, rtol=0, atol=1e-12 * np.abs(M).max())
+
+
+def test_baked_equals_inputs_at_defaults(mm_robot, rng):
+    a = mm_robot.dynamics("inputs", backend="casadi")
+    b = mm_robot.dynamics("baked", backend="casadi")
+    assert b.params.shape == (0,)
+    q, qd, qdd = (rng.uniform(-1, 1, mm_robot.n) for _ in range(3))
+    np.testing.assert_allclose(b.rnea(q, qd, qdd), a.rnea(q, qd, qdd), rtol=1e-12, atol=1e-12)
+
+
+@pytest.mark.parametrize("call", [
+    lambda d: d.M(np.zeros(6)),
+    lambda d: d.C(np.zeros(7), np.zeros((7, 1))),
+    lambda d: d.forward(np.zeros(7), np.zeros(7), np.zeros(8)),
+    lambda d: d.M(np.zeros(7), np.zeros(3)),
+])
+def test_wrong_shape_raises_value_error(mm_robot, call):
+    with pytest.raises(ValueError, match=r"must have shape \("):
+        call(mm_robot.dynamics(backend="casadi"))
+
+
+def test_invalid_parameter_vector_rejected_when_applied(mm_robot):
+    p = mm_robot.params
+    p[mm_robot.layout.index("chassis.mass")] = -1.0
+    with pytest.raises(mmgen.SpecError, match="chassis.mass|joints\\[2\\].link.mass"):
+        mm_robot.with_params(p)
+
+
+def test_cli_info_runs():
+    out = subprocess.run([sys.executable, "-m", "mmgen", "info"], capture_output=True, text=True, check=True)
+    assert "derivation" in out.stdout and "M(q) at q" in out.stdout
+
+
+def test_cli_reports_spec_errors_cleanly(tmp_path):
+    bad = tmp_path / "bad.toml"
+    bad.write_text('name = "x"\njoints = []\n')
+    out = subprocess.run([sys.executable, "-m", "mmgen", "info", str(bad)], capture_output=True, text=True)
+    assert out.returncode == 2
+    assert "Traceback" not in out.stderr and "empty" in out.stderr

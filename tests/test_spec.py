@@ -1,0 +1,247 @@
+"""Robot descriptions: bad input gets a SpecError naming file, field and rule."""
+
+from __future__ import annotations
+
+import math
+import re
+import tomllib
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+import mmgen
+from mmgen import SpecError
+from mmgen.io_toml import parse_toml, spec_from_dict
+from mmgen.urdf import parse_urdf
+
+from conftest import DATA
+
+BUILTIN = (Path(mmgen.__file__).parent / "robots" / "mobile_manipulator.toml").read_text()
+
+SMALL = """
+name = "two_link"
+[[joints]]
+name = "j1"
+type = "revolute"
+axis = [0.0, 0.0, 1.0]
+[joints.link]
+name = "l1"
+mass = 1.0
+com = [0.1, 0.0, 0.0]
+inertia = { ixx = 0.01, iyy = 0.02, izz = 0.02 }
+[[joints]]
+name = "j2"
+type = "prismatic"
+axis = [1.0, 0.0, 0.0]
+xyz = [0.2, 0.0, 0.0]
+[joints.link]
+name = "l2"
+mass = 0.5
+inertia = { ixx = 0.001, iyy = 0.002, izz = 0.002 }
+"""
+
+
+def test_small_robot_loads():
+    spec = parse_toml(SMALL, "small.toml")
+    assert [j.name for j in spec.joints] == ["j1", "j2"]
+
+
+def test_builtin_robot_is_the_paper_s_layout():
+    r = mmgen.load_robot("mobile_manipulator")
+    assert r.joint_names == ["x", "y", "psi", "d1", "theta2", "theta3", "theta4"]
+    assert [j.type for j in r.spec.joints] == ["prismatic", "prismatic", "revolute",
+                                               "prismatic", "revolute", "revolute", "revolute"]
+    chassis = r.spec.joints[2].link
+    assert 10 <= chassis.mass <= 100
+    for j in r.spec.joints[3:]:
+        assert 1 <= j.link.mass <= 5
+
+
+# (description, edit of the SMALL text, field path expected in the message, rule fragment)
+BAD = [
+    ("non-positive mass", ("mass = 0.5", "mass = -0.5"), "joints[1].link.mass", "positive"),
+    ("inertia not positive definite", ("ixx = 0.01, iyy = 0.02, izz = 0.02", "ixx = 0.01, iyy = 0.02, izz = -0.02"),
+     "joints[0].link.inertia", "positive definite"),
+    ("triangle inequality", ("ixx = 0.01, iyy = 0.02, izz = 0.02", "ixx = 0.01, iyy = 0.01, izz = 0.05"),
+     "joints[0].link.inertia", "triangle inequality"),
+    ("zero axis", ("axis = [0.0, 0.0, 1.0]", "axis = [0.0, 0.0, 0.0]"), "joints[0].axis", "zero vector"),
+    ("non-unit axis", ("axis = [0.0, 0.0, 1.0]", "axis = [0.0, 0.0, 2.0]"), "joints[0].axis", "unit vector"),
+    ("unknown joint type", ('type = "prismatic"', 'type = "spherical"'), "joints[1].type", "unknown joint type"),
+    ("NaN", ("com = [0.1, 0.0, 0.0]", "com = [nan, 0.0, 0.0]"), "joints[0].link.com[0]", "finite"),
+    ("infinity", ("xyz = [0.2, 0.0, 0.0]", "xyz = [inf, 0.0, 0.0]"), "joints[1].xyz[0]", "finite"),
+    ("missing key", ('name = "l2"\nmass = 0.5', 'name = "l2"'), "joints[1].link.mass", "missing"),
+    ("unknown key", ("mass = 1.0", "mass = 1.0\ncolour = \"red\""), "joints[0].link.colour", "unknown key"),
+    ("duplicate name", ('name = "j2"', 'name = "j1"'), "joints[1].name", "duplicate"),
+    ("wrong type", ("mass = 1.0", 'mass = "heavy"'), "joints[0].link.mass", "must be a number"),
+    ("short vector", ("xyz = [0.2, 0.0, 0.0]", "xyz = [0.2, 0.0]"), "joints[1].xyz", "3 entries"),
+    ("bad robot name", ('name = "two_link"', 'name = "two link"'), "name", "C identifier"),
+    ("syntax", ("mass = 1.0", "mass = = 1.0"), "<syntax>", "not valid TOML"),
+]
+
+
+@pytest.mark.parametrize("what,edit,field,rule", BAD, ids=[b[0] for b in BAD])
+def test_malformed_robot_files(tmp_path, what, edit, field, rule):
+    old, new = edit
+    assert old in SMALL
+    path = tmp_path / "bad.toml"
+    path.write_text(SMALL.replace(old, new, 1))
+    with pytest.raises(SpecError) as exc:
+        mmgen.load_robot(path)
+    msg = str(exc.value)
+    assert msg.startswith(str(path)), msg
+    assert field in msg, msg
+    assert rule in msg, msg
+
+
+def test_empty_chain():
+    with pytest.raises(SpecError, match=r"joints: .*empty"):
+        parse_toml('name = "r"\njoints = []\n', "empty.toml")
+
+
+def test_missing_file(tmp_path):
+    with pytest.raises(SpecError, match="cannot read"):
+        mmgen.load_robot(tmp_path / "nope.toml")
+
+
+def test_unknown_robot_name():
+    with pytest.raises(SpecError, match="not a built-in robot"):
+        mmgen.load_robot("no_such_robot")
+
+
+# ---------------------------------------------------------------- URDF
+
+ARM = (DATA / "rpr_arm.urdf").read_text()
+
+
+def test_urdf_branching_tree_refused():
+    text = ARM.replace("</robot>", """
+  <link name="extra"/>
+  <joint name="side" type="revolute"><parent link="slider"/><child link="extra"/>
+    <axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+</robot>""")
+    with pytest.raises(SpecError, match=r"link\[@name='slider'\].*only serial chains"):
+        parse_urdf(text, "branch.urdf")
+
+
+@pytest.mark.parametrize("jtype", ["floating", "planar"])
+def test_urdf_unsupported_joint_types_refused(jtype):
+    text = ARM.replace('name="roll" type="continuous"', f'name="roll" type="{jtype}"')
+    with pytest.raises(SpecError, match=rf"joint\[@name='roll'\]@type.*{jtype}"):
+        parse_urdf(text, "f.urdf")
+
+
+def test_urdf_mimic_refused():
+    text = ARM.replace('<axis xyz="1 0 0"/>', '<axis xyz="1 0 0"/><mimic joint="elbow"/>')
+    with pytest.raises(SpecError, match="mimic"):
+        parse_urdf(text, "m.urdf")
+
+
+def test_urdf_bad_inertia_names_link():
+    text = ARM.replace('ixx="0.004"', 'ixx="-0.004"')
+    with pytest.raises(SpecError, match=r"link\[@name='upper'\]/inertia.*positive definite"):
+        parse_urdf(text, "i.urdf")
+
+
+def test_urdf_fixed_joints_merged():
+    spec = parse_urdf(ARM, "arm.urdf")
+    assert [j.name for j in spec.joints] == ["lift", "shoulder", "elbow", "extend", "roll", "pitch"]
+    upper = spec.joints[1].link
+    assert upper.mass == pytest.approx(2.1 + 0.4)
+    assert spec.end_effector.xyz == pytest.approx((0.05, 0.01, 0.08))
+
+
+def test_toml_round_trip_through_urdf(mm_robot, tmp_path):
+    path = tmp_path / "mm.urdf"
+    path.write_text(mm_robot.to_urdf())
+    back = mmgen.load_robot(path)
+    assert back.joint_names == mm_robot.joint_names
+    np.testing.assert_allclose(back.params[:50], mm_robot.params[:50], rtol=1e-12, atol=1e-15)
+
+
+# ---------------------------------------------------------------- fuzzing
+
+toml_scalars = st.one_of(
+    st.booleans(), st.integers(-10**6, 10**6), st.floats(allow_nan=True, allow_infinity=True),
+    st.text(max_size=8),
+)
+toml_values = st.recursive(
+    toml_scalars,
+    lambda inner: st.one_of(st.lists(inner, max_size=4),
+                            st.dictionaries(st.text(max_size=8), inner, max_size=4)),
+    max_leaves=20,
+)
+KEYS = ["name", "type", "axis", "xyz", "rpy", "link", "mass", "com", "inertia", "ixx", "iyy",
+        "izz", "joints", "limits", "friction", "payload", "end_effector", "gravity", "base"]
+
+
+def _mutate(data, path, value):
+    """Replace (or delete, when value is the sentinel) the item at path in a nested structure."""
+    cur = data
+    for k in path[:-1]:
+        cur = cur[k]
+    if value is _DELETE:
+        if isinstance(cur, dict):
+            cur.pop(path[-1], None)
+    else:
+        cur[path[-1]] = value
+    return data
+
+
+_DELETE = object()
+
+
+def _paths(data, prefix=()):
+    if isinstance(data, dict):
+        for k, v in data.items():
+            yield prefix + (k,)
+            yield from _paths(v, prefix + (k,))
+    elif isinstance(data, list):
+        for i, v in enumerate(data):
+            yield prefix + (i,)
+            yield from _paths(v, prefix + (i,))
+
+
+VALID = tomllib.loads(BUILTIN)
+ALL_PATHS = list(_paths(VALID))
+
+
+@settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.data())
+def test_loader_raises_only_spec_error_on_mutated_documents(data):
+    import copy
+    doc = copy.deepcopy(VALID)
+    for _ in range(data.draw(st.integers(1, 3))):
+        paths = list(_paths(doc))
+        if not paths:
+            break
+        path = data.draw(st.sampled_from(paths))
+        value = data.draw(st.one_of(st.just(_DELETE), toml_values))
+        try:
+            _mutate(doc, path, value)
+        except (KeyError, IndexError, TypeError):
+            pass
+    try:
+        spec_from_dict(doc, "fuzz.toml")
+    except SpecError as exc:
+        assert str(exc).startswith("fuzz.toml: ")
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.dictionaries(st.sampled_from(KEYS), toml_values, max_size=6))
+def test_loader_raises_only_spec_error_on_arbitrary_tables(doc):
+    try:
+        spec_from_dict(doc, "any.toml")
+    except SpecError:
+        pass
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.text(max_size=200))
+def test_loader_raises_only_spec_error_on_arbitrary_text(text):
+    try:
+        parse_toml(text, "text.toml")
+    except SpecError:
+        pass
