@@ -90,6 +90,9 @@ class Registry(Mapping[str, Entry]):
     def add(self, entry: Entry) -> Entry:
         if entry.name in self._entries:
             raise ValueError(f"function {entry.name!r} is already registered")
+        taken = set(self._entries) | {e.wrapper for e in self._entries.values()}
+        if entry.wrapper in taken or entry.wrapper == entry.name:
+            raise ValueError(f"C wrapper name {entry.wrapper!r} of {entry.name!r} clashes with another C symbol")
         f = entry.function
         if [p.name for p in entry.inputs] != f.name_in() or [p.name for p in entry.outputs] != f.name_out():
             raise ValueError(f"ports of {entry.name!r} do not match the CasADi function's names")
@@ -215,7 +218,7 @@ def build_dynamics(model: SymbolicModel, unit_of_joint: list[str]) -> Registry:
         "End-effector position Jacobian.", "ee_jacobian")
     add("energy", ("q", "qd", "p"), [("T", vec(T), Port("T", (1, 1), "J", "kinetic energy")),
                                      ("V", vec(V), Port("V", (1, 1), "J", "potential energy, zero at the world origin"))],
-        "Kinetic and potential energy.", "energy")
+        "Kinetic and potential energy.", "energies")
     add("friction", ("qd", "p"), [("tau_f", vec(fr), Port("tau_f", (n, 1), "N or N m", "joint friction, opposing motion"))],
         "Smooth joint friction (viscous, Coulomb, Stribeck).", "joint_friction")
     return reg

@@ -115,14 +115,15 @@ class Robot:
             raise ValueError(f"params must be 'inputs' or 'baked', got {params!r}")
         if backend is not None and backend not in BACKENDS:
             raise ValueError(f"backend must be one of {BACKENDS} or None, got {backend!r}")
-        reg = self.registry(params)
         defaults = self.params if params == "inputs" else np.zeros(0)
         if backend is None or backend == "c":
             from .compile import compiled_functions, default_backend_is_c
             if backend == "c" or default_backend_is_c():
-                funcs = compiled_functions(self, reg, params)
+                # A warm cache hit needs no derivation: the registry is built
+                # only if the library has to be compiled.
+                funcs = compiled_functions(self, lambda: self.registry(params), params)
                 return Dynamics(funcs, self.n, defaults, params, "c")
-        return Dynamics(reg.functions(), self.n, defaults, params, "casadi")
+        return Dynamics(self.registry(params).functions(), self.n, defaults, params, "casadi")
 
     def with_params(self, p) -> "Robot":
         """A new robot whose description carries parameter vector ``p``.
