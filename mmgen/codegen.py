@@ -82,7 +82,7 @@ def spec_dict(spec) -> dict:
     """The robot description as plain JSON-able data (source path excluded)."""
     d = dataclasses.asdict(spec)
     d.pop("source", None)
-    return d
+    return json.loads(json.dumps(d))  # tuples -> lists, as read back from manifest.json
 
 
 def _hash(obj) -> str:
