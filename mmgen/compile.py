@@ -176,11 +176,23 @@ def build_shared_library(sources: dict[str, str], dest: Path, flags: tuple[str, 
     return built
 
 
+@functools.cache
+def code_fingerprint() -> str:
+    """Hash of mmgen's own sources: a changed derivation or generator never
+    serves a library built by an older one (the key cannot hold the generated
+    text itself, or a warm hit would need a derivation)."""
+    root = Path(__file__).parent
+    h = hashlib.sha256()
+    for f in sorted(root.glob("*.py")):
+        h.update(f.name.encode() + b"\0" + f.read_bytes())
+    return h.hexdigest()
+
+
 def _library_key(robot, params: str) -> str:
     from .codegen import structure_hash, tool_versions
     cc = find_compiler()
     return _sha(json.dumps({"structure": structure_hash(robot.spec, params), "params": params,
-                            "precision": "double", "versions": tool_versions(),
+                            "precision": "double", "versions": tool_versions(), "code": code_fingerprint(),
                             "compiler": _compiler_id(cc), "flags": CFLAGS}, sort_keys=True))
 
 

@@ -66,6 +66,8 @@ def example_inputs(entry: Entry, defaults: np.ndarray) -> dict[str, np.ndarray]:
     for port in entry.inputs:
         if port.name == "p":
             out["p"] = np.asarray(defaults, dtype=float)
+        elif port.example is not None:
+            out[port.name] = np.asarray(port.example, dtype=float)
         else:
             k = np.arange(port.size)
             phase = zlib.crc32(f"{entry.name}.{port.name}".encode()) % 1000 / 100.0

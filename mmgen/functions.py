@@ -60,6 +60,7 @@ class Port:
     shape: tuple[int, int]
     unit: str
     doc: str
+    example: tuple | None = None  # sensible values for example programs (gains)
 
     @property
     def size(self) -> int:

@@ -88,9 +88,12 @@ class Robot:
         return self._symbolic[params]
 
     def registry(self, params: ParamMode = "inputs") -> Registry:
-        """The CasADi functions of this robot with their documentation."""
+        """The CasADi functions of this robot with their documentation:
+        the dynamics and the controllers built on them (what C generation emits)."""
         if params not in self._registry:
-            self._registry[params] = build_dynamics(self.symbolic(params), self.joint_units)
+            from .controllers import add_controllers
+            reg = build_dynamics(self.symbolic(params), self.joint_units)
+            self._registry[params] = add_controllers(reg, self.n)
         return self._registry[params]
 
     def dynamics(self, params: ParamMode = "inputs", backend: str | None = None) -> Dynamics:
