@@ -11,6 +11,7 @@ import numpy as np
 
 from . import __version__
 from .errors import SpecError
+from .simulate import SimulationDiverged
 
 __all__ = ["main", "op_count", "SAMPLE_CONFIGURATION"]
 
@@ -104,8 +105,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("-o", "--output", help="file to write (default: standard output)")
     p.set_defaults(func=cmd_urdf)
 
-    from . import cli_codegen
+    from . import cli_codegen, cli_experiment
     cli_codegen.add_commands(sub)
+    cli_experiment.add_commands(sub)
     return ap
 
 
@@ -117,3 +119,6 @@ def main(argv: list[str] | None = None) -> int:
     except SpecError as exc:
         print(f"mmgen: error: {exc}", file=sys.stderr)
         return 2
+    except SimulationDiverged as exc:
+        print(f"mmgen: error: {exc}", file=sys.stderr)
+        return 3

@@ -129,9 +129,20 @@ class Tree:
 
 
 def _function_source(prefix: str, name: str, f: ca.Function, precision: Precision) -> tuple[str, ca.Function]:
+    """C source of one function, exported as ``<prefix>_<name>``.
+
+    SX functions are rebuilt under the prefixed name. Anything else (a
+    ``mapaccum`` rollout, say) must already carry that name: calling it on
+    symbols would inline every iteration.
+    """
     cname = f"{prefix}_{name}"
-    sx_in = f.sx_in()
-    g = ca.Function(cname, sx_in, f.call(sx_in), f.name_in(), f.name_out())
+    if f.name() == cname:
+        g = f
+    elif f.is_a("SXFunction"):
+        sx_in = f.sx_in()
+        g = ca.Function(cname, sx_in, f.call(sx_in), f.name_in(), f.name_out())
+    else:
+        raise ValueError(f"{f.name()!r} must be named {cname!r} before code generation")
     opts = dict(_CG_OPTS, casadi_real="float" if precision == "float" else "double")
     cg = ca.CodeGenerator(f"{cname}.c", opts)
     cg.add(g)
