@@ -74,4 +74,4 @@ def test_edit_then_evaluate_baked_mode(benchmark, fresh_cache, tmp_path):
         path.write_text(TOML.replace("viscous = 0.15", f"viscous = {v}"))
         return v, mmgen.load_robot(path).dynamics("baked", backend="c").friction(np.full(7, 1.0))
     v, tau_f = benchmark.pedantic(edit_and_eval, rounds=3, iterations=1)
-    assert tau_f[6] == pytest.approx(v * 1.0 + 0.2 * np.tanh(1.0 / 1e-3), rel=1e-9)
+    assert tau_f[6] == pytest.approx(v * 1.0 + 0.2 * np.tanh(1.0 / 1e-2), rel=1e-9)

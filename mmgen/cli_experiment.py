@@ -57,8 +57,10 @@ def cmd_compare(args) -> int:
             reach = [f"{x:.2f}" if x is not None else "never" for x in bl["reach_time"]]
             print(f"\n{r.label}: boundary layer reached at t = [{', '.join(reach)}] s; "
                   f"{100 * bl['fraction_inside_after_reaching']:.1f} % of ticks inside afterwards")
-            print("  max |e_i| after reaching: " + ", ".join(f"{x:.2e}" for x in bl["max_abs_e_after"]))
-            print("  phi_i x observed ratio:   " + ", ".join(f"{x:.2e}" for x in bl["bound"]))
+            print("  max |e_i| after reaching:      " + ", ".join(f"{x:.2e}" for x in bl["max_abs_e_after"]))
+            print(f"  max |e_i| for t >= {bl['settled_from'][0]:.0f} s:        "
+                  + ", ".join(f"{x:.2e}" for x in bl["max_abs_e_settled"]))
+            print("  bound phi_i x observed ratio:  " + ", ".join(f"{x:.2e}" for x in bl["bound"]))
     print(f"\nwrote {', '.join(str(p) for p in written)}  ({res.seconds:.1f} s in all)")
     return 0
 

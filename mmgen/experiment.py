@@ -137,9 +137,17 @@ def prepare(sc: Scenario, backend: str = "c", robot=None) -> Prepared:
 
 
 def _boundary_layer(roll: Rollout, phi: np.ndarray, ratio: np.ndarray) -> dict:
-    """Reaching time of |s_i| <= phi_i, and the error after it against phi_i * ratio_i."""
+    """Reaching time of |s_i| <= phi_i, and the error inside the layer.
+
+    NOTES.md: inside the layer the error settles to about phi_i times the
+    disturbance-to-zeta ratio. Right after entry e is still about phi (the
+    layer is entered at its edge), so the error is compared with that bound
+    on the settled window, the second half of the run (and after reaching).
+    """
     inside = np.abs(roll.s) <= phi[None, :]
-    out = {"reach_time": [], "max_abs_s_after": [], "max_abs_e_after": [], "bound": []}
+    half = roll.t[-1] / 2
+    out = {"reach_time": [], "max_abs_s_after": [], "max_abs_e_after": [], "bound": [],
+           "max_abs_e_settled": [], "settled_from": []}
     for i in range(roll.s.shape[1]):
         k = int(np.argmax(inside[:, i])) if inside[:, i].any() else None
         out["reach_time"].append(None if k is None else float(roll.t[k]))
@@ -147,6 +155,10 @@ def _boundary_layer(roll: Rollout, phi: np.ndarray, ratio: np.ndarray) -> dict:
         out["max_abs_s_after"].append(float(np.max(np.abs(roll.s[after, i]), initial=0.0)))
         out["max_abs_e_after"].append(float(np.max(np.abs(roll.e[after, i]), initial=0.0)))
         out["bound"].append(float(phi[i] * ratio[i]))
+        t_set = max(half, roll.t[k]) if k is not None else float("inf")
+        sel = roll.t >= t_set
+        out["settled_from"].append(float(t_set))
+        out["max_abs_e_settled"].append(float(np.max(np.abs(roll.e[sel, i]), initial=0.0)))
     out["fraction_inside_after_reaching"] = float(np.mean([
         inside[int(np.argmax(inside[:, i])):, i].mean() if inside[:, i].any() else 0.0
         for i in range(roll.s.shape[1])]))

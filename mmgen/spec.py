@@ -57,7 +57,7 @@ class Friction:
 
         tau_f = viscous * qd
               + (coulomb + (static - coulomb) * exp(-(qd / stribeck_velocity)**2))
-                * tanh(qd / smoothing_velocity)
+                * tanh(qd / smoothing_velocity)    # smoothing_velocity = 0.01
 
     Parameters
     ----------

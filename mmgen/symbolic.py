@@ -43,7 +43,9 @@ ParamMode = Literal["inputs", "baked"]
 
 #: Velocity (m/s or rad/s) below which Coulomb friction is smoothed by tanh,
 #: so that the plant stays a smooth ODE that RK4 integrates at its order.
-FRICTION_SMOOTHING = 1e-3
+#: A narrower band makes the ODE stiff near rest (1e-3 gave eigenvalues of
+#: about 3000 1/s on the forearm, and RK4 at 1 kHz lost accuracy there).
+FRICTION_SMOOTHING = 1e-2
 
 _CLEAN_TOL = 1e-14
 

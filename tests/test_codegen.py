@@ -114,8 +114,8 @@ def test_library_imports_no_malloc_or_stdio(tree, tmp_path):
     assert not bad, f"library objects import {sorted(bad)}"
     # Nothing else but libm and the library's own functions.
     others = {s for s in undefined if not s.startswith(tree.robot + "_")}
-    assert others <= {"sin", "cos", "sincos", "exp", "tanh", "sqrt", "sinf", "cosf", "sincosf", "expf",
-                       "tanhf", "sqrtf"}, sorted(others)
+    libm = {"sin", "cos", "sincos", "exp", "tanh", "sqrt", "pow", "fmin", "fmax", "fabs"}
+    assert others <= libm | {f + "f" for f in libm}, sorted(others)
 
 
 

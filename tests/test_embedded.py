@@ -13,7 +13,7 @@ from mmgen.export import TARGETS, example_inputs, export
 from ctools import evaluate, need, parse_outputs, run
 
 ALLOWED_FLOAT_LIBM = {"sinf", "cosf", "sincosf", "expf", "tanhf", "sqrtf", "fabsf", "fmaxf", "fminf",
-                      "tanf", "atan2f", "logf", "powf"}
+                      "tanf", "atan2f", "logf", "powf"}  # single precision only
 #: Agreement with the Python (double, CasADi VM) evaluation.
 TOL_DOUBLE_ABS = 1e-12
 TOL_FLOAT_REL = 1e-4  # relative to the largest entry of each output

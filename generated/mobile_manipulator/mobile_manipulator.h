@@ -367,6 +367,67 @@ int mobile_manipulator_friction(const mobile_manipulator_real** arg, mobile_mani
 /* Convenience wrapper: work arrays on the stack. */
 int mobile_manipulator_joint_friction(const mobile_manipulator_real *qd, const mobile_manipulator_real *p, mobile_manipulator_real *tau_f);
 
+/* ------------------------------------------------------------------------
+ * ntsmc: NTSMC law (paper eqs. 7, 12, 13, standard boundary layer).
+ *   in  q      7x1  measured joint positions [m or rad]
+ *   in  qd     7x1  measured joint velocities [m/s or rad/s]
+ *   in  q_d    7x1  reference positions [m or rad]
+ *   in  qd_d   7x1  reference velocities [m/s or rad/s]
+ *   in  qdd_d  7x1  reference accelerations [m/s^2 or rad/s^2]
+ *   in  p      85x1  nominal parameter vector [see the parameter table]
+ *   in  gains  23x1  beta (n), zeta (n), phi (n), p/q, q/p [see doc]
+ *   out tau    7x1  commanded joint forces [N or N m]
+ *   out s      7x1  sliding variables [m or rad]
+ */
+#define MOBILE_MANIPULATOR_NTSMC_SZ_ARG 7
+#define MOBILE_MANIPULATOR_NTSMC_SZ_RES 2
+#define MOBILE_MANIPULATOR_NTSMC_SZ_IW 0
+#define MOBILE_MANIPULATOR_NTSMC_SZ_W 168
+/* CasADi calling convention (arg/res pointer arrays, caller-provided work). */
+int mobile_manipulator_ntsmc(const mobile_manipulator_real** arg, mobile_manipulator_real** res, int* iw, mobile_manipulator_real* w, int mem);
+/* Convenience wrapper: work arrays on the stack. */
+int mobile_manipulator_ntsmc_control(const mobile_manipulator_real *q, const mobile_manipulator_real *qd, const mobile_manipulator_real *q_d, const mobile_manipulator_real *qd_d, const mobile_manipulator_real *qdd_d, const mobile_manipulator_real *p, const mobile_manipulator_real *gains, mobile_manipulator_real *tau, mobile_manipulator_real *s);
+
+/* ------------------------------------------------------------------------
+ * ctc: Computed-torque law.
+ *   in  q      7x1  measured joint positions [m or rad]
+ *   in  qd     7x1  measured joint velocities [m/s or rad/s]
+ *   in  q_d    7x1  reference positions [m or rad]
+ *   in  qd_d   7x1  reference velocities [m/s or rad/s]
+ *   in  qdd_d  7x1  reference accelerations [m/s^2 or rad/s^2]
+ *   in  p      85x1  nominal parameter vector [see the parameter table]
+ *   in  gains  14x1  K1 (n), K2 (n) [1/s, 1/s^2]
+ *   out tau    7x1  commanded joint forces [N or N m]
+ */
+#define MOBILE_MANIPULATOR_CTC_SZ_ARG 7
+#define MOBILE_MANIPULATOR_CTC_SZ_RES 1
+#define MOBILE_MANIPULATOR_CTC_SZ_IW 0
+#define MOBILE_MANIPULATOR_CTC_SZ_W 161
+/* CasADi calling convention (arg/res pointer arrays, caller-provided work). */
+int mobile_manipulator_ctc(const mobile_manipulator_real** arg, mobile_manipulator_real** res, int* iw, mobile_manipulator_real* w, int mem);
+/* Convenience wrapper: work arrays on the stack. */
+int mobile_manipulator_ctc_control(const mobile_manipulator_real *q, const mobile_manipulator_real *qd, const mobile_manipulator_real *q_d, const mobile_manipulator_real *qd_d, const mobile_manipulator_real *qdd_d, const mobile_manipulator_real *p, const mobile_manipulator_real *gains, mobile_manipulator_real *tau);
+
+/* ------------------------------------------------------------------------
+ * pid: PID law, literal (scaled = 0) or inertia-scaled with gravity compensation (scaled = 1).
+ *   in  q      7x1  measured joint positions [m or rad]
+ *   in  qd     7x1  measured joint velocities [m/s or rad/s]
+ *   in  q_d    7x1  reference positions [m or rad]
+ *   in  qd_d   7x1  reference velocities [m/s or rad/s]
+ *   in  z      7x1  PID integral of e [m s or rad s]
+ *   in  p      85x1  nominal parameter vector [see the parameter table]
+ *   in  gains  22x1  Kp (n), Ki (n), Kd (n), scaled (0 or 1) [see doc]
+ *   out tau    7x1  commanded joint forces [N or N m]
+ */
+#define MOBILE_MANIPULATOR_PID_SZ_ARG 7
+#define MOBILE_MANIPULATOR_PID_SZ_RES 1
+#define MOBILE_MANIPULATOR_PID_SZ_IW 0
+#define MOBILE_MANIPULATOR_PID_SZ_W 94
+/* CasADi calling convention (arg/res pointer arrays, caller-provided work). */
+int mobile_manipulator_pid(const mobile_manipulator_real** arg, mobile_manipulator_real** res, int* iw, mobile_manipulator_real* w, int mem);
+/* Convenience wrapper: work arrays on the stack. */
+int mobile_manipulator_pid_control(const mobile_manipulator_real *q, const mobile_manipulator_real *qd, const mobile_manipulator_real *q_d, const mobile_manipulator_real *qd_d, const mobile_manipulator_real *z, const mobile_manipulator_real *p, const mobile_manipulator_real *gains, mobile_manipulator_real *tau);
+
 #ifdef __cplusplus
 } /* extern "C" */
 #endif

@@ -84,3 +84,27 @@ int mobile_manipulator_joint_friction(const mobile_manipulator_real *qd, const m
   mobile_manipulator_real w[MOBILE_MANIPULATOR_MAX1(MOBILE_MANIPULATOR_FRICTION_SZ_W)];
   return mobile_manipulator_friction(arg, res, iw, w, 0);
 }
+
+int mobile_manipulator_ntsmc_control(const mobile_manipulator_real *q, const mobile_manipulator_real *qd, const mobile_manipulator_real *q_d, const mobile_manipulator_real *qd_d, const mobile_manipulator_real *qdd_d, const mobile_manipulator_real *p, const mobile_manipulator_real *gains, mobile_manipulator_real *tau, mobile_manipulator_real *s) {
+  const mobile_manipulator_real *arg[MOBILE_MANIPULATOR_MAX1(MOBILE_MANIPULATOR_NTSMC_SZ_ARG)] = { q, qd, q_d, qd_d, qdd_d, p, gains };
+  mobile_manipulator_real *res[MOBILE_MANIPULATOR_MAX1(MOBILE_MANIPULATOR_NTSMC_SZ_RES)] = { tau, s };
+  int iw[MOBILE_MANIPULATOR_MAX1(MOBILE_MANIPULATOR_NTSMC_SZ_IW)];
+  mobile_manipulator_real w[MOBILE_MANIPULATOR_MAX1(MOBILE_MANIPULATOR_NTSMC_SZ_W)];
+  return mobile_manipulator_ntsmc(arg, res, iw, w, 0);
+}
+
+int mobile_manipulator_ctc_control(const mobile_manipulator_real *q, const mobile_manipulator_real *qd, const mobile_manipulator_real *q_d, const mobile_manipulator_real *qd_d, const mobile_manipulator_real *qdd_d, const mobile_manipulator_real *p, const mobile_manipulator_real *gains, mobile_manipulator_real *tau) {
+  const mobile_manipulator_real *arg[MOBILE_MANIPULATOR_MAX1(MOBILE_MANIPULATOR_CTC_SZ_ARG)] = { q, qd, q_d, qd_d, qdd_d, p, gains };
+  mobile_manipulator_real *res[MOBILE_MANIPULATOR_MAX1(MOBILE_MANIPULATOR_CTC_SZ_RES)] = { tau };
+  int iw[MOBILE_MANIPULATOR_MAX1(MOBILE_MANIPULATOR_CTC_SZ_IW)];
+  mobile_manipulator_real w[MOBILE_MANIPULATOR_MAX1(MOBILE_MANIPULATOR_CTC_SZ_W)];
+  return mobile_manipulator_ctc(arg, res, iw, w, 0);
+}
+
+int mobile_manipulator_pid_control(const mobile_manipulator_real *q, const mobile_manipulator_real *qd, const mobile_manipulator_real *q_d, const mobile_manipulator_real *qd_d, const mobile_manipulator_real *z, const mobile_manipulator_real *p, const mobile_manipulator_real *gains, mobile_manipulator_real *tau) {
+  const mobile_manipulator_real *arg[MOBILE_MANIPULATOR_MAX1(MOBILE_MANIPULATOR_PID_SZ_ARG)] = { q, qd, q_d, qd_d, z, p, gains };
+  mobile_manipulator_real *res[MOBILE_MANIPULATOR_MAX1(MOBILE_MANIPULATOR_PID_SZ_RES)] = { tau };
+  int iw[MOBILE_MANIPULATOR_MAX1(MOBILE_MANIPULATOR_PID_SZ_IW)];
+  mobile_manipulator_real w[MOBILE_MANIPULATOR_MAX1(MOBILE_MANIPULATOR_PID_SZ_W)];
+  return mobile_manipulator_pid(arg, res, iw, w, 0);
+}

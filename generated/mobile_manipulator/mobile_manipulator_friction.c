@@ -70,7 +70,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a4=exp(a4);
   a3=(a3*a4);
   a2=(a2+a3);
-  a3=1000.;
+  a3=100.;
   a0=(a3*a0);
   a0=tanh(a0);
   a2=(a2*a0);

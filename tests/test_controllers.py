@@ -1,0 +1,102 @@
+"""Controllers against the paper's equations, written in plain numpy on
+Pinocchio's model; sig and sat at the awkward points."""
+
+from __future__ import annotations
+
+import casadi as ca
+import numpy as np
+import pytest
+
+from mmgen.controllers import (CTCGains, NTSMCGains, PIDGains, ctc_gain_vector, ntsmc_gain_vector,
+                               pid_gain_vector, sat, sig)
+
+from pinref import PinRef
+
+TOL = 1e-9
+
+
+def test_sig_values_at_zero_and_negative():
+    x = ca.SX.sym("x")
+    for a in (5 / 3, 1 / 3):
+        f = ca.Function("f", [x], [sig(x, a), ca.jacobian(sig(x, a), x)])
+        v0, d0 = (float(v) for v in f(0.0))
+        assert v0 == 0.0 and np.isfinite(d0) and d0 == 0.0
+        vn, dn = (float(v) for v in f(-0.008))
+        assert vn == pytest.approx(-(0.008 ** a), rel=1e-14)          # real, odd
+        assert dn == pytest.approx(a * 0.008 ** (a - 1), rel=1e-12)    # even derivative, positive
+        vp, dp = (float(v) for v in f(0.008))
+        assert vp == pytest.approx(-vn) and dp == pytest.approx(dn)
+    # Second derivative of the 5/3 power is finite at 0 as well.
+    h = ca.Function("h", [x], [ca.hessian(sig(x, 5 / 3), x)[0]])
+    assert np.isfinite(float(h(0.0)))
+    np.testing.assert_allclose(sig(np.array([-8.0, 0.0, 8.0]), 1 / 3), [-2.0, 0.0, 2.0])
+
+
+def test_sat_is_the_standard_boundary_layer():
+    y = np.array([-3.0, -1.0, -0.25, 0.0, 0.4, 1.0, 7.0])
+    want = np.array([-1.0, -1.0, -0.25, 0.0, 0.4, 1.0, 1.0])
+    np.testing.assert_array_equal(sat(y), want)
+    s = ca.SX.sym("s")
+    f = ca.Function("f", [s], [sat(s)])
+    assert [float(f(v)) for v in y] == want.tolist()
+
+
+@pytest.fixture(scope="module")
+def ref(mm_robot):
+    return PinRef(mm_robot)
+
+
+def _state(rng, n):
+    return (rng.uniform(-1, 1, n), rng.uniform(-1, 1, n), rng.uniform(-1, 1, n), rng.uniform(-1, 1, n),
+            rng.uniform(-2, 2, n))
+
+
+def test_ntsmc_matches_the_paper_equation(mm_robot, ref, rng):
+    n = mm_robot.n
+    g = NTSMCGains(beta=rng.uniform(4, 10, n), zeta=rng.uniform(5, 50, n), phi=rng.uniform(0.005, 0.02, n))
+    gains = ntsmc_gain_vector(g, n)
+    f = mm_robot.registry()["ntsmc"].function
+    for _ in range(50):
+        q, qd, q_d, qd_d, qdd_d = _state(rng, n)
+        e, ed = q_d - q, qd_d - qd
+        a = g.p / g.q
+        s = e + np.sign(ed) * np.abs(ed) ** a / g.beta
+        sat_ = np.clip(s / g.phi, -1, 1)
+        v = qdd_d + g.beta * (g.q / g.p) * np.sign(ed) * np.abs(ed) ** (2 - a) + g.zeta * sat_
+        tau = ref.M(q) @ v + ref.Cqd(q, qd) + ref.g(q)                 # eq. 12 on Pinocchio's model
+        got_tau, got_s = (np.array(x).ravel() for x in f(q, qd, q_d, qd_d, qdd_d, mm_robot.params, gains))
+        np.testing.assert_allclose(got_s, s, rtol=0, atol=TOL)
+        np.testing.assert_allclose(got_tau, tau, rtol=0, atol=TOL * np.abs(tau).max())
+
+
+def test_ctc_matches_its_equation(mm_robot, ref, rng):
+    n = mm_robot.n
+    g = CTCGains(k1=rng.uniform(1, 5, n), k2=rng.uniform(1, 9, n))
+    f = mm_robot.registry()["ctc"].function
+    for _ in range(50):
+        q, qd, q_d, qd_d, qdd_d = _state(rng, n)
+        tau = ref.M(q) @ (qdd_d + g.k1 * (qd_d - qd) + g.k2 * (q_d - q)) + ref.Cqd(q, qd) + ref.g(q)
+        got = np.array(f(q, qd, q_d, qd_d, qdd_d, mm_robot.params, ctc_gain_vector(g, n))).ravel()
+        np.testing.assert_allclose(got, tau, rtol=0, atol=TOL * np.abs(tau).max())
+
+
+@pytest.mark.parametrize("form", ["literal", "scaled"])
+def test_pid_matches_its_equation(mm_robot, ref, rng, form):
+    n = mm_robot.n
+    g = PIDGains(kp=rng.uniform(1, 9, n), ki=rng.uniform(0, 4, n), kd=rng.uniform(0.5, 2, n), form=form)
+    f = mm_robot.registry()["pid"].function
+    for _ in range(50):
+        q, qd, q_d, qd_d, z = _state(rng, n)
+        u = g.kp * (q_d - q) + g.ki * z + g.kd * (qd_d - qd)
+        tau = u if form == "literal" else np.diag(ref.M(q)) * u + ref.g(q)
+        got = np.array(f(q, qd, q_d, qd_d, z, mm_robot.params, pid_gain_vector(g, n))).ravel()
+        np.testing.assert_allclose(got, tau, rtol=0, atol=TOL * max(1.0, np.abs(tau).max()))
+
+
+def test_bad_gains_are_refused(mm_robot):
+    with pytest.raises(ValueError, match="odd positive integers"):
+        ntsmc_gain_vector(NTSMCGains(p=4, q=3), 7)
+    with pytest.raises(ValueError, match="7 entries"):
+        ntsmc_gain_vector(NTSMCGains(zeta=[1.0, 2.0]), 7)
+    with pytest.raises(ValueError, match="scaled"):
+        pid_gain_vector(PIDGains(form="other"), 7)

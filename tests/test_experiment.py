@@ -1,0 +1,121 @@
+"""The main job: the paper scenario end to end, scenario files, the analysis."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from mmgen import SpecError
+from mmgen.experiment import DESIGNED, compare, write_outputs
+from mmgen.scenario import NOMINAL, PAPER, load_scenario
+
+AXES, KINDS, CONVENTIONS = "xyz", ("RMS", "IAE", "ITAE"), ("continuous", "paper")
+
+
+@pytest.fixture(scope="module")
+def paper():
+    return compare(PAPER)
+
+
+def _run(res, label):
+    (r,) = [r for r in res.runs if r.label == label]
+    return r
+
+
+def test_designed_ntsmc_beats_both_baselines_everywhere(paper):
+    d = _run(paper, DESIGNED)
+    ctc, pid = _run(paper, "CTC"), _run(paper, "PID (scaled)")
+    assert d.diverged is None
+    for conv in CONVENTIONS:
+        for a in AXES:
+            for k in KINDS:
+                mine = d.indices[a][conv][k]
+                for other in (ctc, pid):
+                    if other.diverged is None:
+                        assert mine < other.indices[a][conv][k], (conv, a, k, other.label)
+            best = min(o.indices[a][conv]["RMS"] for o in (ctc, pid) if o.diverged is None)
+            assert d.indices[a][conv]["RMS"] * 10 <= best, (conv, a)
+
+
+def test_eq21_margins_are_reported_and_designed_zeta_meets_them(paper):
+    eq = paper.eq21
+    n = len(eq["bound"])
+    assert len(eq["margin_paper"]) == n == len(eq["zeta_designed"])
+    np.testing.assert_allclose(eq["zeta_designed"], PAPER.design_margin * np.array(eq["bound"]))
+    d = _run(paper, DESIGNED)
+    # Along the run itself the condition holds with the designed gains.
+    assert max(d.eq21_observed_ratio) < 1.0
+
+
+def test_sliding_variables_reach_the_layer_and_the_error_stays_within_the_notes_bound(paper):
+    d = _run(paper, DESIGNED)
+    bl = d.boundary_layer
+    assert all(t is not None and t < PAPER.duration / 2 for t in bl["reach_time"])
+    assert bl["fraction_inside_after_reaching"] > 0.99
+    for e, b in zip(bl["max_abs_e_settled"], bl["bound"]):
+        assert e <= b, (bl["max_abs_e_settled"], bl["bound"])
+
+
+def test_outputs_are_written(paper, tmp_path):
+    paths = write_outputs(paper, tmp_path)
+    names = {p.name for p in paths}
+    assert {"results.json", "table.csv", "path3d.png", "error_norm.png", "torques.png", "sliding.png"} <= names
+    assert (tmp_path / "error_norm.png").stat().st_size > 10_000
+
+
+def test_nominal_scenario_runs_all_three(tmp_path):
+    res = compare(NOMINAL)
+    assert [r.label for r in res.runs] == ["NTSMC", "CTC", "PID (scaled)"]
+    assert all(r.diverged is None for r in res.runs)
+    # Exact model, no disturbance: the 2 cm initial offset decays (poles at
+    # -2.28 +- 1.06j) down to what the 1 ms zero-order hold leaves (torque held
+    # while the path moves at up to ~0.5 m/s: of order 1e-4 m).
+    roll = _run(res, "CTC").rollout
+    err = np.linalg.norm(roll.ee_ref - roll.ee, axis=1)
+    assert err[0] > 0.01
+    assert err[roll.t > 15.0].max() < 1e-3
+    assert err[-1] < 1e-4  # at rest again
+
+
+BAD_SCENARIOS = [
+    ("duration = -1.0", "duration", "positive"),
+    ("[uncertainty]\nmode = \"sometimes\"", "uncertainty.mode", "unknown mode"),
+    ("[uncertainty]\nrange = 1.5", "uncertainty.range", "[0, 1)"),
+    ("[ntsmc]\np = 4", "ntsmc.p", "odd"),
+    ("[ntsmc]\np = 7\nq = 3", "ntsmc.p", "p/q < 2"),
+    ("[payload]\nrelease_s = 2.0", "payload.release_s", "[0, 1]"),
+    ("[pid]\nform = \"fancy\"", "pid.form", "scaled"),
+    ("[noise]\nq_std = -1.0", "noise.q_std", ">= 0"),
+    ("substeps = 0", "substeps", "integer >= 1"),
+    ("[disturbance]\nfrequency_range = [2.0, 1.0]", "disturbance.frequency_range", "low <= high"),
+    ("colour = \"red\"", "colour", "unknown key"),
+    ("[design]\nmargin = 0.5", "design.margin", ">= 1"),
+]
+
+
+@pytest.mark.parametrize("text,field,rule", BAD_SCENARIOS, ids=[b[1] for b in BAD_SCENARIOS])
+def test_bad_scenario_files(tmp_path, text, field, rule):
+    path = tmp_path / "bad.toml"
+    path.write_text(text + "\n")
+    with pytest.raises(SpecError) as exc:
+        load_scenario(path)
+    msg = str(exc.value)
+    assert msg.startswith(str(path)) and field in msg and rule in msg, msg
+
+
+def test_scenario_vector_lengths_checked_against_the_robot(tmp_path):
+    from mmgen.scenario import check_against_robot
+    path = tmp_path / "short.toml"
+    path.write_text("[initial]\noffset = [0.1, 0.2]\n")
+    with pytest.raises(SpecError, match=r"initial.offset: must have 7 entries"):
+        check_against_robot(load_scenario(path), 7)
+
+
+def test_analysis_gives_the_ctc_poles():
+    from mmgen.analysis import analyze
+    rep = analyze(NOMINAL)
+    poles, wn, zeta = rep.rows["CTC"]
+    # s^2 + K1 s + K2 on every joint, K1 = 4.56, K2 = 6.32.
+    np.testing.assert_allclose(np.sort(wn), np.full(14, np.sqrt(6.32)), rtol=1e-6)
+    np.testing.assert_allclose(zeta, 4.56 / (2 * np.sqrt(6.32)), rtol=1e-6)
+    assert np.all(rep.rows["PID (scaled)"][0].real < 0)

@@ -1,0 +1,122 @@
+"""The simulation engine against scipy's solve_ivp, RK4's order, the
+reference trajectory, metrics with known integrals, divergence detection."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+from mmgen.controllers import CTCGains, PIDGains, ctc_gain_vector, pid_gain_vector
+from mmgen.metrics import continuous_indices, paper_indices, chattering
+from mmgen.simulate import SimulationDiverged, Simulator
+from mmgen.trajectory import PathSpec, resolve
+
+DT = 1e-3
+
+
+@pytest.fixture(scope="module")
+def reference(mm_robot):
+    return resolve(mm_robot.registry(), mm_robot.params, PathSpec(), DT)
+
+
+def test_reference_follows_the_path_and_rests_at_both_ends(reference):
+    r = reference
+    assert r.fk_error < 1e-6
+    np.testing.assert_allclose(r.p[-1], r.p[0], atol=1e-12)            # closed path
+    assert np.abs(r.pd[[0, -1]]).max() < 1e-12 and np.abs(r.pdd[[0, -1]]).max() < 1e-12
+    assert np.abs(r.qd[0]).max() == 0.0 and np.abs(r.qd[-1]).max() < 1e-3
+    assert np.ptp(r.q[:, 0]) > 0.5, "the base should travel"
+    # q_d, qd_d, qdd_d are mutually consistent (central differences, O(dt^2)).
+    np.testing.assert_allclose(np.gradient(r.q, r.t, axis=0)[2:-2], r.qd[2:-2], atol=1e-6)
+    np.testing.assert_allclose(np.gradient(r.qd, r.t, axis=0)[2:-2], r.qdd[2:-2], atol=1e-6)
+
+
+def _setup(mm_robot, reference, steps, substeps, backend="casadi"):
+    sim = Simulator(mm_robot, DT, substeps, steps, backend=backend)
+    n = mm_robot.n
+    R = np.hstack([reference.q[:steps], reference.qd[:steps], reference.qdd[:steps]])
+    noise = np.zeros((steps, 2 * n))
+    payload = np.full(steps, 1.5)
+    x0 = np.concatenate([reference.q[0] + 0.01, np.zeros(n)])
+    return sim, R, noise, payload, x0
+
+
+ENV = [1.0, 5.0, 1.0]  # friction, 5 N, w_d = 1 rad/s
+
+
+def test_rollout_matches_solve_ivp(mm_robot, reference):
+    """2 s of CTC carrying a payload under the eq. 23 force; ZOH control.
+
+    Each period is integrated by solve_ivp (rtol 1e-10) from the rollout's
+    state, and the whole 2 s once more without resets. Friction is off
+    here: its stick band near zero velocity is stiff, and its accuracy is
+    shown by the convergence test below instead.
+    """
+    steps = 2000
+    env = [0.0, 5.0, 1.0]
+    sim, R, noise, payload, x0 = _setup(mm_robot, reference, steps, 2, backend="c")
+    gains = ctc_gain_vector(CTCGains(), mm_robot.n)
+    p = mm_robot.params
+    roll = sim.run("ctc", x0, R, noise, payload, p, p, gains, env)
+    n = mm_robot.n
+    dyn = mm_robot.dynamics(backend="casadi")
+    pt = p.copy()
+    pt[mm_robot.layout.index("payload.mass")] = 1.5
+
+    def rhs(t, x, tau):
+        q, v = x[:n], x[n:]
+        d = env[1] * np.array([np.cos(env[2] * t), np.sin(env[2] * t), np.cos(env[2] * t)])
+        return np.concatenate([v, dyn.forward(q, v, tau + dyn.jacobian(q, pt).T @ d, pt)])
+
+    per_period, x = 0.0, x0.copy()
+    for k in range(steps - 1):
+        xk = np.concatenate([roll.q[k], roll.qd[k]])
+        y = solve_ivp(rhs, (k * DT, (k + 1) * DT), xk, args=(roll.tau[k],), rtol=1e-10, atol=1e-12,
+                      method="DOP853").y[:, -1]
+        per_period = max(per_period, np.abs(y - np.concatenate([roll.q[k + 1], roll.qd[k + 1]])).max())
+        x = solve_ivp(rhs, (k * DT, (k + 1) * DT), x, args=(roll.tau[k],), rtol=1e-10, atol=1e-12,
+                      method="DOP853").y[:, -1]
+    assert per_period < 1e-10, f"RK4 vs solve_ivp over one period: {per_period:.2e}"
+    whole = np.abs(x - np.concatenate([roll.q[-1], roll.qd[-1]])).max()
+    assert whole < 1e-8, f"after 2 s: {whole:.2e}"
+
+
+def test_rk4_is_fourth_order(mm_robot, reference):
+    """Halving the plant step divides the error by about 16 (friction on)."""
+    steps = 300
+    gains = ctc_gain_vector(CTCGains(), mm_robot.n)
+    p = mm_robot.params
+    finals = {}
+    for sub in (2, 4, 8, 32):
+        sim, R, noise, payload, x0 = _setup(mm_robot, reference, steps, sub)
+        roll = sim.run("ctc", x0, R, noise, payload, p, p, gains, ENV)
+        finals[sub] = np.concatenate([roll.q[-1], roll.qd[-1]])
+    e1 = np.abs(finals[2] - finals[32]).max()
+    e2 = np.abs(finals[4] - finals[32]).max()
+    e4 = np.abs(finals[8] - finals[32]).max()
+    assert e4 > 1e-12, "errors at round-off level: the test would not see the order"
+    order1, order2 = np.log2(e1 / e2), np.log2(e2 / e4)
+    assert 3.5 < order1 < 4.6 and 3.5 < order2 < 4.6, (e1, e2, e4, order1, order2)
+
+
+def test_divergence_names_controller_step_and_time(mm_robot, reference):
+    steps = 3000
+    sim, R, noise, payload, x0 = _setup(mm_robot, reference, steps, 1)
+    bad = pid_gain_vector(PIDGains(kp=-5e4, ki=0.0, kd=-10.0, form="literal"), mm_robot.n)
+    p = mm_robot.params
+    with pytest.raises(SimulationDiverged, match=r"PID-test diverged at step \d+ \(t = \d+\.\d+ s\)"):
+        sim.run("pid", x0, R, noise, payload, p, p, bad, ENV, label="PID-test")
+
+
+def test_metrics_on_signals_with_known_integrals():
+    t = np.linspace(0, np.pi, 200001)
+    m = continuous_indices(t, np.sin(t))
+    assert m["IAE"] == pytest.approx(2.0, rel=1e-9)
+    assert m["ITAE"] == pytest.approx(np.pi, rel=1e-9)       # int t sin t = pi
+    assert m["RMS"] == pytest.approx(np.sqrt(0.5), rel=1e-9)
+    c = paper_indices(np.full(5000, -0.25), samples=1000)
+    assert c["IAE"] == pytest.approx(250.0) and c["RMS"] == pytest.approx(0.25)
+    assert c["ITAE"] == pytest.approx(0.25 * 1000 * 1001 / 2)
+    tau = np.array([[0.0, 1.0], [2.0, -1.0], [1.0, -1.0]])
+    assert chattering(tau) == pytest.approx(2 + 1 + 2 + 0)
