@@ -178,6 +178,7 @@ class Simulator:
         self.payload_index = robot.layout.index("payload.mass")
         self.backend = backend
         self._roll: dict[str, ca.Function] = {}
+        self._outs: dict[str, list[np.ndarray]] = {}
         self.step_functions = {c: build_step(self.reg, self.n, self.payload_index, c, dt, substeps)
                                for c in CONTROLLERS}
 
@@ -219,7 +220,11 @@ class Simulator:
         for i, a in enumerate(args):
             if a.size != F.nnz_in(i):
                 raise ValueError(f"rollout input {F.name_in(i)} has {a.size} values, expected {F.nnz_in(i)}")
-        outs = [np.empty((N, F.size1_out(i))) for i in range(F.n_out())]
+        # Output buffers persist per controller: the pass-through constants make
+        # the first one large, and fresh pages would be faulted in on every run.
+        outs = self._outs.get(controller)
+        if outs is None:
+            outs = self._outs[controller] = [np.empty((N, F.size1_out(i))) for i in range(F.n_out())]
         buf, ev = F.buffer()
         for i, a in enumerate(args):
             buf.set_arg(i, memoryview(a))
@@ -228,8 +233,8 @@ class Simulator:
         t0 = time.perf_counter()
         ev()
         wall = time.perf_counter() - t0
-        xs, tau, s, e, ee = outs
-        xs = xs[:, :3 * n]
+        xs = outs[0][:, :3 * n].copy()
+        tau, s, e, ee = (o.copy() for o in outs[1:])
         states = np.vstack([x0[None, :], xs[:-1]])
         roll = Rollout(controller=label or controller, t=t, q=states[:, :n], qd=states[:, n:2 * n],
                        tau=tau, s=s, e=e, ee=ee, ee_ref=np.zeros((N, 3)), payload=payload.copy(),
