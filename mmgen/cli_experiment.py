@@ -74,6 +74,19 @@ def cmd_analyze(args) -> int:
     return 0
 
 
+def cmd_bench(args) -> int:
+    from .bench import format_report, plot_steps, run_suite
+    from .fsutil import atomic_write
+    rep = run_suite(args.robot, quick=args.quick)
+    print(format_report(rep))
+    if args.json:
+        atomic_write(args.json, json.dumps(rep, indent=2, sort_keys=True))
+        print(f"wrote {args.json}")
+    if args.plot:
+        print(f"wrote {plot_steps(rep, Path(args.plot))}")
+    return 0
+
+
 def add_commands(sub) -> None:
     p = sub.add_parser("compare", help="the paper's study: NTSMC vs CTC vs PID on one scenario")
     p.add_argument("--scenario", default="paper", help="paper | nominal | FILE.toml (default: paper)")
@@ -84,6 +97,13 @@ def add_commands(sub) -> None:
     p.add_argument("--backend", choices=("c", "casadi"), default="c",
                    help="compiled rollouts (default) or CasADi's virtual machine")
     p.set_defaults(func=cmd_compare)
+
+    p = sub.add_parser("bench", help="mmgen beside Pinocchio, CasADi, sympy, numpy and python-control")
+    p.add_argument("robot", nargs="?", default="mobile_manipulator")
+    p.add_argument("--quick", action="store_true", help="fewer repeats and shorter horizons (a CI smoke run)")
+    p.add_argument("--json", help="write the full report as JSON")
+    p.add_argument("--plot", help="write the per-step bar chart (PNG)")
+    p.set_defaults(func=cmd_bench)
 
     p = sub.add_parser("analyze", help="closed-loop poles of CTC and PID on the linearised plant (python-control)")
     p.add_argument("--scenario", default="nominal")

@@ -1,0 +1,394 @@
+"""``mmgen bench``: mmgen beside the tools users would pick instead.
+
+Every row first checks that the implementations agree (stated tolerances),
+then times them in the same run. Times are medians with min-max over
+repeats; ratios are against mmgen's compiled C called from Python in the
+same group. Pinocchio and python-control are optional imports (the ``test``
+extra installs Pinocchio; ``control`` is a dependency).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import platform
+import subprocess
+import sys
+import tempfile
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+__all__ = ["Row", "run_suite", "format_report", "write_markdown"]
+
+AGREE_RTOL = 1e-9   # per-call results, relative to the values' scale
+STEP_ATOL = 1e-9    # one closed-loop step, state after the step
+CONTROL_ATOL = 1e-3  # python-control (continuous controller) vs ZOH at 1 kHz after a short horizon
+
+
+def _log(msg):
+    print(f"mmgen bench: {msg}", file=sys.stderr, flush=True)
+
+
+@dataclass
+class Row:
+    group: str
+    name: str
+    median_s: float
+    min_s: float
+    max_s: float
+    note: str = ""
+    ratios: dict = field(default_factory=dict)
+
+
+def _time(fn, repeats: int, min_time: float = 0.02) -> tuple[float, float, float]:
+    """Median, min, max seconds per call (calls batched to at least min_time per repeat)."""
+    fn()
+    k, t0 = 1, time.perf_counter()
+    fn()
+    one = time.perf_counter() - t0
+    k = max(1, int(min_time / max(one, 1e-9)))
+    samples = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        for _ in range(k):
+            fn()
+        samples.append((time.perf_counter() - t0) / k)
+    return float(np.median(samples)), float(np.min(samples)), float(np.max(samples))
+
+
+def _agree(name, got, want, rtol=AGREE_RTOL):
+    got, want = np.asarray(got, float), np.asarray(want, float)
+    scale = max(1.0, float(np.max(np.abs(want))))
+    err = float(np.max(np.abs(got - want)))
+    if not err <= rtol * scale:
+        raise AssertionError(f"{name}: results disagree by {err:.3e} (scale {scale:.3e}); not timing it")
+
+
+def _per_call(robot, rows, repeats, rng):
+    import sympy as sp
+    from .baselines import NumpyNE, PinocchioModel
+    n = robot.n
+    q, qd, qdd = rng.uniform(-1, 1, n), rng.uniform(-1, 1, n), rng.uniform(-1, 1, n)
+    c = robot.dynamics(backend="c")
+    vm = robot.dynamics(backend="casadi")
+    npne = NumpyNE(robot)
+    sym = robot.symbolic()
+    args = list(sym.q) + list(sym.qd) + list(sym.qdd) + list(sym.params)
+    lam = {k: sp.lambdify(args, e, modules="numpy", cse=True) for k, e in
+           (("M", sym.M), ("Cqd", sym.h), ("g", sym.g), ("rnea", sym.tau))}
+    P = robot.params
+    lam_args = lambda: (*q, *qd, *qdd, *P)  # noqa: E731
+    impls = {
+        "mmgen C (Python)": {"M": lambda: c.M(q), "Cqd": lambda: c.Cqd(q, qd), "g": lambda: c.g(q),
+                             "rnea": lambda: c.rnea(q, qd, qdd), "fd": lambda: c.forward(q, qd, qdd)},
+        "CasADi VM": {"M": lambda: vm.M(q), "Cqd": lambda: vm.Cqd(q, qd), "g": lambda: vm.g(q),
+                      "rnea": lambda: vm.rnea(q, qd, qdd), "fd": lambda: vm.forward(q, qd, qdd)},
+        "sympy lambdify": {
+            "M": lambda: np.array(lam["M"](*lam_args())), "Cqd": lambda: np.array(lam["Cqd"](*lam_args())).ravel(),
+            "g": lambda: np.array(lam["g"](*lam_args())).ravel(),
+            "rnea": lambda: np.array(lam["rnea"](*lam_args())).ravel(),
+            "fd": lambda: np.linalg.solve(np.array(lam["M"](*lam_args())),
+                                          qdd - np.array(lam["Cqd"](*lam_args())).ravel()
+                                          - np.array(lam["g"](*lam_args())).ravel())},
+        "numpy Newton-Euler": {"M": lambda: npne.M(q), "Cqd": lambda: npne.Cqd(q, qd), "g": lambda: npne.gvec(q),
+                               "rnea": lambda: npne.rnea(q, qd, qdd), "fd": lambda: npne.forward(q, qd, qdd)},
+    }
+    try:
+        pm = PinocchioModel(robot)
+        impls["Pinocchio (Python)"] = {"M": lambda: pm.M(q), "Cqd": lambda: pm.Cqd(q, qd), "g": lambda: pm.gvec(q),
+                                       "rnea": lambda: pm.rnea(q, qd, qdd), "fd": lambda: pm.forward(q, qd, qdd)}
+    except ImportError:
+        _log("Pinocchio (pin) is not installed: its rows are skipped (pip install '.[test]')")
+    for fname in ("M", "Cqd", "g", "rnea", "fd"):
+        ref = impls["mmgen C (Python)"][fname]()
+        for impl, fns in impls.items():
+            _agree(f"{fname} {impl}", fns[fname](), ref)
+            med, lo, hi = _time(fns[fname], repeats)
+            rows.append(Row(f"per call: {fname}", impl, med, lo, hi))
+
+
+def _c_harness(robot, rows, repeats, flags=("-O2",)):
+    """Time the generated functions and closed-loop steps from C."""
+    from .codegen import _function_source, emit
+    from .compile import find_compiler
+    from .simulate import build_step
+    from .templates import render
+    from .controllers import CTCGains, NTSMCGains, PIDGains, ctc_gain_vector, ntsmc_gain_vector, pid_gain_vector
+    cc = find_compiler()
+    reg = robot.registry("inputs")
+    tree = emit(robot, reg, "inputs", "double")
+    n, P = robot.n, robot.params
+    q = np.linspace(-1, 1, n)
+    ex = {"q": q, "qd": q[::-1].copy(), "qdd": 0.5 * q, "tau": q + 1, "p": P}
+    benches, files = [], dict(tree.files)
+    for name in ("M", "Cqd", "g", "rnea", "fd"):
+        f = reg[name].function
+        benches.append({"name": name, "cname": f"{robot.name}_{name}",
+                        "inputs": [[repr(float(v)) for v in ex[k]] for k in f.name_in()],
+                        "outputs": [f.nnz_out(i) for i in range(f.n_out())],
+                        "sz_arg": f.sz_arg(), "sz_res": f.sz_res(), "sz_iw": f.sz_iw(), "sz_w": f.sz_w()})
+    gains = {"ctc": ctc_gain_vector(CTCGains(), n), "ntsmc": ntsmc_gain_vector(NTSMCGains(), n),
+             "pid": pid_gain_vector(PIDGains(), n)}
+    for ctrl in ("ntsmc", "ctc", "pid"):
+        step = build_step(reg, n, robot.layout.index("payload.mass"), ctrl, 1e-3, 1)
+        code, g = _function_source(robot.name, f"step_{ctrl}", step, "double")
+        files[f"{robot.name}_step_{ctrl}.c"] = code
+        xc = np.concatenate([q, np.zeros(2 * n), P, P, gains[ctrl], [1.0, 5.0, 1.0]])
+        ins = [xc, np.concatenate([q, np.zeros(2 * n)]), np.zeros(2 * n), [1.0], [0.5]]
+        benches.append({"name": f"step_{ctrl}", "cname": g.name(), "inputs": [[repr(float(v)) for v in a] for a in ins],
+                        "outputs": [g.nnz_out(i) for i in range(g.n_out())],
+                        "sz_arg": g.sz_arg(), "sz_res": g.sz_res(), "sz_iw": g.sz_iw(), "sz_w": g.sz_w()})
+    with tempfile.TemporaryDirectory() as tmp:
+        for k, v in files.items():
+            Path(tmp, k).write_text(v)
+        Path(tmp, "bench.c").write_text(render("c/bench.in.c", {"robot": robot.name, "benches": benches,
+                                                                "repeats": repeats}))
+        objs = []
+        for k in files:
+            if k.endswith(".c"):
+                o = str(Path(tmp, k[:-2] + ".o"))
+                subprocess.run([cc, "-std=c99", *flags, "-c", str(Path(tmp, k)), "-o", o], check=True)
+                objs.append(o)
+        exe = str(Path(tmp, "bench"))
+        subprocess.run([cc, "-std=c99", "-O2", "-fno-tree-vectorize", str(Path(tmp, "bench.c")), *objs, "-lm",
+                        "-o", exe], check=True, cwd=tmp)
+        out = subprocess.run([exe], capture_output=True, text=True, check=True).stdout
+    peak = None
+    for line in out.splitlines():
+        parts = line.split()
+        if parts[0] == "peak_flops":
+            peak = float(parts[1])
+            continue
+        name, med, lo, hi = parts[0], *map(float, parts[1:4])
+        group = f"per call: {name}" if not name.startswith("step_") else f"closed-loop step: {name[5:]}"
+        rows.append(Row(group, "mmgen C (C harness)", med * 1e-9, lo * 1e-9, hi * 1e-9))
+    return peak
+
+
+def _closed_loop(robot, rows, repeats, quick):
+    """One CTC closed-loop step: mmgen compiled rollout (per step), Python + Pinocchio, python-control."""
+    from .baselines import NumpyNE, PinocchioModel, pinocchio_step
+    from .controllers import CTCGains, ctc_gain_vector
+    from .simulate import Simulator, build_step
+    n, P = robot.n, robot.params
+    reg = robot.registry("inputs")
+    gains = ctc_gain_vector(CTCGains(), n)
+    env = [1.0, 5.0, 1.0]
+    dt = 1e-3
+    q0 = np.array([0.0, 0.0, 0.0, 0.2, 0.0, 0.6, 0.9])[:n] if n == 7 else np.zeros(n)
+    ref = np.concatenate([q0, np.zeros(2 * n)])
+    x0 = np.concatenate([q0 + 0.01, np.zeros(2 * n)])
+    # Agreement of one step: mmgen's step function vs the Python/Pinocchio step.
+    step = build_step(reg, n, robot.layout.index("payload.mass"), "ctc", dt, 1)
+    consts = np.concatenate([P, P, gains, env])
+    out = step(np.concatenate([x0, consts]), ref, np.zeros(2 * n), P[robot.layout.index("payload.mass")], 0.0)
+    x_mm = np.array(out[0]).ravel()[:3 * n]
+    try:
+        pm = PinocchioModel(robot)
+        fr = NumpyNE(robot).friction
+        x_pin, _ = pinocchio_step(pm, pm, fr, x0, ref, gains, dt, env, 0.0)
+        _agree("closed-loop step Pinocchio vs mmgen", x_pin, x_mm, STEP_ATOL)
+        k = 20 if quick else 200
+        t0 = time.perf_counter()
+        samples = []
+        for _ in range(repeats):
+            x, t1 = x0.copy(), time.perf_counter()
+            for i in range(k):
+                x, _ = pinocchio_step(pm, pm, fr, x, ref, gains, dt, env, i * dt)
+            samples.append((time.perf_counter() - t1) / k)
+        rows.append(Row("closed-loop step: ctc", "Python loop + Pinocchio", float(np.median(samples)),
+                        float(np.min(samples)), float(np.max(samples)), f"{k} steps per repeat"))
+    except ImportError:
+        _log("Pinocchio not installed: the Python + Pinocchio loop is skipped")
+    # mmgen compiled rollout, per step and whole 20 s runs per controller.
+    N = 20000
+    sim = Simulator(robot, dt, 1, N)
+    from .controllers import NTSMCGains, PIDGains, ntsmc_gain_vector, pid_gain_vector
+    gv = {"ntsmc": ntsmc_gain_vector(NTSMCGains(), n), "ctc": gains, "pid": pid_gain_vector(PIDGains(), n)}
+    R = np.tile(ref, (N, 1))
+    zeros = np.zeros((N, 2 * n))
+    pay = np.zeros(N)
+    for ctrl, g in gv.items():
+        roll = sim.run(ctrl, x0, R, zeros, pay, P, P, g, env)
+        if ctrl == "ctc":
+            _agree("rollout first step vs step function", np.concatenate([roll.q[1], roll.qd[1]]),
+                   x_mm[:2 * n], STEP_ATOL)
+        samples = []
+        for _ in range(max(3, repeats // 2)):
+            t1 = time.perf_counter()
+            sim.run(ctrl, x0, R, zeros, pay, P, P, g, env)
+            samples.append(time.perf_counter() - t1)
+        rows.append(Row(f"20 s rollout: {ctrl}", "mmgen compiled rollout", float(np.median(samples)),
+                        float(np.min(samples)), float(np.max(samples)), "20000 steps, from Python"))
+        rows.append(Row(f"closed-loop step: {ctrl}", "mmgen compiled rollout", float(np.median(samples)) / N,
+                        float(np.min(samples)) / N, float(np.max(samples)) / N, "20 s rollout / 20000"))
+    # python-control: the same loop (controller continuous in time) with nlsys.
+    import control
+    c = robot.dynamics(backend="c")
+    pt = P.copy()
+
+    def updfcn(t, x, u, params):
+        q, v = x[:n], x[n:2 * n]
+        tau = c.M(q) @ (gains[:n] * (0 - v) + gains[n:] * (q0 - q)) + c.Cqd(q, v) + c.g(q)
+        d = env[1] * np.array([np.cos(env[2] * t), np.sin(env[2] * t), np.cos(env[2] * t)])
+        f = tau - c.friction(v) + c.jacobian(q).T @ d
+        return np.concatenate([v, c.forward(q, v, f, pt)])
+
+    sys_nl = control.nlsys(updfcn, None, states=2 * n, inputs=0, outputs=2 * n)
+    T = 0.02 if quick else 0.1
+    steps = int(round(T / dt))
+    tt = np.linspace(0, T, steps + 1)
+    resp = control.input_output_response(sys_nl, tt, 0, x0[:2 * n])
+    sim_s = Simulator(robot, dt, 1, steps)
+    roll = sim_s.run("ctc", x0, np.tile(ref, (steps, 1)), np.zeros((steps, 2 * n)), np.zeros(steps), P, P, gains, env)
+    xs_ctrl = resp.states[:, -1]
+    x_end = np.array(sim_s._outs["ctc"][0][-1, :2 * n])
+    err = float(np.max(np.abs(xs_ctrl - x_end)))
+    if err > CONTROL_ATOL:
+        raise AssertionError(f"python-control and mmgen disagree by {err:.2e} after {T} s")
+    samples = []
+    for _ in range(max(2, repeats // 4)):
+        t1 = time.perf_counter()
+        control.input_output_response(sys_nl, tt, 0, x0[:2 * n])
+        samples.append((time.perf_counter() - t1) / steps)
+    rows.append(Row("closed-loop step: ctc", "python-control nlsys", float(np.median(samples)), float(np.min(samples)),
+                    float(np.max(samples)), f"input_output_response over {T} s, per 1 ms step"))
+
+
+def _codegen_rows(robot_name, rows, quick):
+    import mmgen
+    from .codegen import emit
+    from .compile import build_shared_library, find_compiler
+    t0 = time.perf_counter()
+    r = mmgen.load_robot(robot_name)
+    sym = r.symbolic()
+    t1 = time.perf_counter()
+    reg = r.registry()
+    t2 = time.perf_counter()
+    tree = emit(r, reg, "inputs", "double")
+    t3 = time.perf_counter()
+    rows.append(Row("code generation", "derivation (sympy Newton-Euler)", t1 - t0, t1 - t0, t1 - t0))
+    rows.append(Row("code generation", "CasADi graph build", t2 - t1, t2 - t1, t2 - t1))
+    rows.append(Row("code generation", "C emission", t3 - t2, t3 - t2, t3 - t2))
+    srcs = {k: v for k, v in tree.files.items() if k.endswith(".c") and not k.endswith("_api.c")}
+    nbytes = sum(len(v) for v in srcs.values())
+    levels = ("-O2",) if quick else ("-O1", "-O2", "-O3")
+    with tempfile.TemporaryDirectory() as tmp:
+        old = os.environ.get("MMGEN_CACHE_DIR")
+        for lvl in levels:
+            os.environ["MMGEN_CACHE_DIR"] = str(Path(tmp, lvl))  # cold objects for each level
+            t4 = time.perf_counter()
+            build_shared_library(srcs, Path(tmp, f"lib{lvl}.so"), flags=("-std=c99", lvl, "-fPIC", "-Dcasadi_int=long long"))
+            dt_ = time.perf_counter() - t4
+            size = subprocess.run(["size", str(Path(tmp, f"lib{lvl}.so"))], capture_output=True, text=True).stdout.split("\n")[1].split()[0]
+            rows.append(Row("code generation", f"compile {lvl}", dt_, dt_, dt_,
+                            f"{len(srcs)} files, {nbytes / 1024:.0f} KiB of C, .text {int(size) / 1024:.0f} KiB"))
+        os.environ["MMGEN_CACHE_DIR"] = str(Path(tmp, "cold"))
+        t5 = time.perf_counter()
+        mmgen.load_robot(robot_name).dynamics(backend="c")
+        cold = time.perf_counter() - t5
+        t6 = time.perf_counter()
+        mmgen.load_robot(robot_name).dynamics(backend="c")
+        warm = time.perf_counter() - t6
+        if old is None:
+            os.environ.pop("MMGEN_CACHE_DIR", None)
+        else:
+            os.environ["MMGEN_CACHE_DIR"] = old
+    rows.append(Row("code generation", "cold: derive + generate + compile", cold, cold, cold))
+    rows.append(Row("code generation", "warm cache hit", warm, warm, warm))
+
+
+def run_suite(robot_name: str = "mobile_manipulator", quick: bool = False, seed: int = 5) -> dict:
+    """Run every benchmark; returns a JSON-able report."""
+    import mmgen
+    from .cli import op_count
+    from .simulate import build_step
+    robot = mmgen.load_robot(robot_name)
+    rng = np.random.default_rng(seed)
+    repeats = 5 if quick else 15
+    rows: list[Row] = []
+    _log("per-call rows (agreement checked first)")
+    _per_call(robot, rows, repeats, rng)
+    _log("C harness")
+    peak = _c_harness(robot, rows, repeats)
+    _log("closed-loop rows")
+    _closed_loop(robot, rows, repeats, quick)
+    _log("code-generation rows")
+    _codegen_rows(robot_name, rows, quick)
+    for grp in {r.group for r in rows}:
+        members = [r for r in rows if r.group == grp]
+        for r in members:
+            r.ratios = {o.name: o.median_s / r.median_s for o in members if o is not r}
+    step = build_step(robot.registry(), robot.n, robot.layout.index("payload.mass"), "ntsmc", 1e-3, 1)
+    ops = {c: op_count(build_step(robot.registry(), robot.n, robot.layout.index("payload.mass"), c, 1e-3, 1))
+           for c in ("ntsmc", "ctc", "pid")}
+    c_step = {r.group.split(": ")[1]: r.median_s for r in rows
+              if r.group.startswith("closed-loop step") and r.name == "mmgen C (C harness)"}
+    frac = {c: ops[c] / c_step[c] / peak for c in ops if c in c_step and peak}
+    del step
+    try:
+        cpu = next(line.split(":", 1)[1].strip() for line in open("/proc/cpuinfo") if line.startswith("model name"))
+    except (OSError, StopIteration):
+        cpu = platform.processor() or "unknown"
+    commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True,
+                            cwd=Path(__file__).parent).stdout.strip() or "unknown"
+    return {"date": time.strftime("%Y-%m-%d"), "commit": commit, "cpu": cpu, "cores": os.cpu_count(),
+            "python": platform.python_version(), "quick": quick, "rows": [asdict(r) for r in rows],
+            "step_ops": ops, "peak_flops": peak, "peak_fraction": frac}
+
+
+def _fmt_t(s: float) -> str:
+    for unit, f in (("s", 1), ("ms", 1e3), ("us", 1e6), ("ns", 1e9)):
+        if s * f >= 1:
+            return f"{s * f:.3g} {unit}"
+    return f"{s * 1e9:.3g} ns"
+
+
+def format_report(rep: dict) -> str:
+    lines = [f"mmgen bench ({rep['date']}, commit {rep['commit']}, {rep['cpu']}, {rep['cores']} cores)"]
+    rows = rep["rows"]
+    for grp in dict.fromkeys(r["group"] for r in rows):
+        lines.append(f"\n{grp}")
+        members = [r for r in rows if r["group"] == grp]
+        base = next((r for r in members if r["name"] == "mmgen C (Python)"), None) or \
+            next((r for r in members if r["name"].startswith("mmgen")), members[0])
+        for r in members:
+            ratio = r["median_s"] / base["median_s"]
+            lines.append(f"  {r['name']:<36}{_fmt_t(r['median_s']):>11}  [{_fmt_t(r['min_s'])} - {_fmt_t(r['max_s'])}]"
+                         f"  x{ratio:>9.3g} vs {base['name']}  {r['note']}")
+    lines.append(f"\nclosed-loop step operation count (CasADi): {rep['step_ops']}")
+    if rep["peak_flops"]:
+        lines.append(f"scalar FP peak (8 independent multiply-add chains in C, -O2 -fno-tree-vectorize): "
+                     f"{rep['peak_flops'] / 1e9:.2f} GFLOP/s; the C step reaches "
+                     + ", ".join(f"{c}: {100 * v:.1f} %" for c, v in rep["peak_fraction"].items()))
+    return "\n".join(lines)
+
+
+def plot_steps(rep: dict, path: Path) -> Path:
+    """Bar chart (log scale) of the time per CTC closed-loop step by implementation."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    rows = [r for r in rep["rows"] if r["group"] == "closed-loop step: ctc"]
+    rows.sort(key=lambda r: r["median_s"])
+    fig, ax = plt.subplots(figsize=(8, 3.2))
+    y = np.arange(len(rows))
+    med = np.array([r["median_s"] for r in rows]) * 1e6
+    lo = med - np.array([r["min_s"] for r in rows]) * 1e6
+    hi = np.array([r["max_s"] for r in rows]) * 1e6 - med
+    ax.barh(y, med, xerr=[lo, hi], color="tab:blue")
+    ax.set_yticks(y, [r["name"] for r in rows])
+    ax.set_xscale("log")
+    ax.axvline(0.5, color="tab:red", ls="--", lw=1, label="goal 0.5 us")
+    ax.set_xlabel("time per closed-loop step (CTC + RK4 plant) [us], median and min-max")
+    ax.set_title(f"mmgen bench {rep['date']} ({rep['commit']}), {rep['cpu']}")
+    ax.legend(fontsize=8)
+    path = Path(path)
+    tmp = path.with_name(f".{path.name}.tmp.png")
+    fig.savefig(tmp, dpi=120, bbox_inches="tight")
+    plt.close(fig)
+    tmp.replace(path)
+    return path
