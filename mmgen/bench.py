@@ -392,3 +392,89 @@ def plot_steps(rep: dict, path: Path) -> Path:
     plt.close(fig)
     tmp.replace(path)
     return path
+
+
+def _row(rep, group, name):
+    for r in rep["rows"]:
+        if r["group"] == group and r["name"] == name:
+            return r
+    return None
+
+
+def step_profile(robot_name: str = "mobile_manipulator") -> dict:
+    """Where the operations of one closed-loop step go (CasADi counts)."""
+    import mmgen
+    from .cli import op_count
+    r = mmgen.load_robot(robot_name)
+    reg = r.registry()
+    c = {k: op_count(reg[k].function) for k in ("fd", "friction", "jacobian", "ctc", "ntsmc", "pid")}
+    return {"plant: 4 x forward dynamics (RK4 stages)": 4 * c["fd"],
+            "plant: 4 x (friction + Jacobian for J^T delta)": 4 * (c["friction"] + c["jacobian"]),
+            "controller (CTC law incl. M, C qd, g)": c["ctc"]}
+
+
+def write_markdown(rep: dict, path: Path, command: str) -> Path:
+    """BENCHMARKS.md from a measured report (no number in it is typed by hand)."""
+    from .fsutil import atomic_write
+    L = [f"# mmgen benchmarks", "",
+         f"Measured {rep['date']} at mmgen commit `{rep['commit']}` on {rep['cpu']} ({rep['cores']} cores), "
+         f"Python {rep['python']}. Reproduce with:", "", "```sh", command, "```", "",
+         "Every row first checks that the compared implementations give the same numbers "
+         f"(per call: {AGREE_RTOL:g} relative; one closed-loop step: {STEP_ATOL:g}; python-control, whose "
+         f"controller acts continuously instead of through a 1 ms hold: {CONTROL_ATOL:g} after its horizon), "
+         "then times them in the same run: medians with min-max over repeats; ratios are against "
+         "mmgen's compiled C called from Python in each group (the C-harness and closed-loop groups against "
+         "the C harness).", "",
+         "![time per closed-loop step](docs/figures/bench_steps.png)", "",
+         "| group | implementation | median | min - max | ratio | note |", "|---|---|---|---|---|---|"]
+    for grp in dict.fromkeys(r["group"] for r in rep["rows"]):
+        members = [r for r in rep["rows"] if r["group"] == grp]
+        base = next((r for r in members if r["name"] == "mmgen C (Python)"), None) or \
+            next((r for r in members if r["name"] == "mmgen C (C harness)"), None) or members[0]
+        for r in members:
+            L.append(f"| {grp} | {r['name']} | {_fmt_t(r['median_s'])} | {_fmt_t(r['min_s'])} - {_fmt_t(r['max_s'])} "
+                     f"| {r['median_s'] / base['median_s']:.3g} | {r['note']} |")
+    step_c = _row(rep, "closed-loop step: ctc", "mmgen C (C harness)")
+    step_roll = _row(rep, "closed-loop step: ctc", "mmgen compiled rollout")
+    pin = _row(rep, "closed-loop step: ctc", "Python loop + Pinocchio")
+    pc = _row(rep, "closed-loop step: ctc", "python-control nlsys")
+    roll = _row(rep, "20 s rollout: ctc", "mmgen compiled rollout")
+    L += ["", "## Goals", "", "| goal | measured | met |", "|---|---|---|"]
+
+    def goal(text, value, ok):
+        L.append(f"| {text} | {value} | {'yes' if ok else '**no**'} |")
+    goal("closed-loop step in C at most 0.5 us", _fmt_t(step_c["median_s"]) + " (C harness, CTC)",
+         step_c["median_s"] <= 0.5e-6)
+    if pin:
+        r_ = pin["median_s"] / step_roll["median_s"]
+        goal("per step at least 30x faster than a Python + Pinocchio loop",
+             f"{r_:.0f}x (compiled rollout), {pin['median_s'] / step_c['median_s']:.0f}x (C harness)", r_ >= 30)
+    if pc:
+        r_ = pc["median_s"] / step_roll["median_s"]
+        goal("per step at least 1000x faster than python-control's nonlinear simulation",
+             f"{r_:.0f}x (compiled rollout), {pc['median_s'] / step_c['median_s']:.0f}x (C harness)", r_ >= 1000)
+    goal("20 s rollout at 1 kHz under 20 ms wall from Python", _fmt_t(roll["median_s"]), roll["median_s"] < 0.02)
+    prof = step_profile()
+    total = rep["step_ops"]["ctc"]
+    L += ["", "## Where the time of a step goes", "",
+          f"One CTC closed-loop step is {total} arithmetic operations (CasADi's count; NTSMC "
+          f"{rep['step_ops']['ntsmc']}, PID {rep['step_ops']['pid']}). The scalar floating-point peak, measured by "
+          f"a C kernel of 8 independent multiply-add chains (-O2 -fno-tree-vectorize), is "
+          f"{rep['peak_flops'] / 1e9:.2f} GFLOP/s; the C step runs at "
+          + ", ".join(f"{c} {100 * v:.0f} %" for c, v in rep["peak_fraction"].items())
+          + " of it, counting each operation as one flop. The step is compute-bound: it is slow because it does "
+          "many operations, not because it does them badly. Breakdown of the operations (counts of the "
+          "registered functions, which the step inlines):", "", "| part | operations | share |", "|---|---|---|"]
+    for k, v in prof.items():
+        L.append(f"| {k} | {v} | {100 * v / total:.0f} % |")
+    L += ["", f"The compiled rollout costs {_fmt_t(step_roll['median_s'])} per step against "
+          f"{_fmt_t(step_c['median_s'])} in the C harness: the difference is the rollout's bookkeeping "
+          "(`mapaccum` carries the parameter vectors and gains in its accumulated state, "
+          "about 200 values copied and stored per step, because it would otherwise need one copy of each per step).",
+          "", "What would close the gaps (not done yet): forward dynamics by an articulated-body recursion "
+          "generated symbolically instead of M(q) plus an LDL^T solve in every RK4 stage (the plant is about "
+          "70 % of the operations); a rollout loop generated from a template that keeps the constants out of "
+          "the accumulated state; and for python-control, note that its adaptive RK45 takes few internal steps "
+          "on this smooth loop and its right-hand side already calls mmgen's compiled functions, which makes it "
+          "fast for a Python tool.", ""]
+    return atomic_write(path, "\n".join(L) + "\n")

@@ -84,6 +84,10 @@ def cmd_bench(args) -> int:
         print(f"wrote {args.json}")
     if args.plot:
         print(f"wrote {plot_steps(rep, Path(args.plot))}")
+    if args.markdown:
+        from .bench import write_markdown
+        cmd = "mmgen bench --json bench.json --plot docs/figures/bench_steps.png --markdown BENCHMARKS.md"
+        print(f"wrote {write_markdown(rep, Path(args.markdown), cmd)}")
     return 0
 
 
@@ -103,6 +107,7 @@ def add_commands(sub) -> None:
     p.add_argument("--quick", action="store_true", help="fewer repeats and shorter horizons (a CI smoke run)")
     p.add_argument("--json", help="write the full report as JSON")
     p.add_argument("--plot", help="write the per-step bar chart (PNG)")
+    p.add_argument("--markdown", help="write the report (BENCHMARKS.md) from this run's measurements")
     p.set_defaults(func=cmd_bench)
 
     p = sub.add_parser("analyze", help="closed-loop poles of CTC and PID on the linearised plant (python-control)")
