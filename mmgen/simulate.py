@@ -184,7 +184,13 @@ class Simulator:
 
     def rollout_function(self, controller: str) -> ca.Function:
         if controller not in self._roll:
-            f = self.step_functions[controller].mapaccum(f"{self.robot.name}_rollout_{controller}", self.steps)
+            name = f"{self.robot.name}_rollout_{controller}"
+            f = self.step_functions[controller].mapaccum(name, self.steps)
+            if f.name() != name:
+                # When N is a power of mapaccum's base the tower comes back under
+                # its inner name; an MX call node renames it without inlining.
+                mx_in = f.mx_in()
+                f = ca.Function(name, mx_in, f.call(mx_in), f.name_in(), f.name_out())
             self._roll[controller] = _compile(f, self.robot.name) if self.backend == "c" else f
         return self._roll[controller]
 
