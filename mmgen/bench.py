@@ -112,7 +112,7 @@ def _per_call(robot, rows, repeats, rng):
 
 def _c_harness(robot, rows, repeats, flags=("-O2",)):
     """Time the generated functions and closed-loop steps from C."""
-    from .codegen import _function_source, emit
+    from .codegen import function_source, emit
     from .compile import find_compiler
     from .simulate import build_step
     from .templates import render
@@ -134,7 +134,7 @@ def _c_harness(robot, rows, repeats, flags=("-O2",)):
              "pid": pid_gain_vector(PIDGains(), n)}
     for ctrl in ("ntsmc", "ctc", "pid"):
         step = build_step(reg, n, robot.layout.index("payload.mass"), ctrl, 1e-3, 1)
-        code, g = _function_source(robot.name, f"step_{ctrl}", step, "double")
+        code, g = function_source(robot.name, f"step_{ctrl}", step, "double")
         files[f"{robot.name}_step_{ctrl}.c"] = code
         xc = np.concatenate([q, np.zeros(2 * n), P, P, gains[ctrl], [1.0, 5.0, 1.0]])
         ins = [xc, np.concatenate([q, np.zeros(2 * n)]), np.zeros(2 * n), [1.0], [0.5]]
@@ -324,13 +324,11 @@ def run_suite(robot_name: str = "mobile_manipulator", quick: bool = False, seed:
         members = [r for r in rows if r.group == grp]
         for r in members:
             r.ratios = {o.name: o.median_s / r.median_s for o in members if o is not r}
-    step = build_step(robot.registry(), robot.n, robot.layout.index("payload.mass"), "ntsmc", 1e-3, 1)
     ops = {c: op_count(build_step(robot.registry(), robot.n, robot.layout.index("payload.mass"), c, 1e-3, 1))
            for c in ("ntsmc", "ctc", "pid")}
     c_step = {r.group.split(": ")[1]: r.median_s for r in rows
               if r.group.startswith("closed-loop step") and r.name == "mmgen C (C harness)"}
     frac = {c: ops[c] / c_step[c] / peak for c in ops if c in c_step and peak}
-    del step
     try:
         cpu = next(line.split(":", 1)[1].strip() for line in open("/proc/cpuinfo") if line.startswith("model name"))
     except (OSError, StopIteration):

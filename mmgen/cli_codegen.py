@@ -37,7 +37,7 @@ def cmd_generate(args) -> int:
             return 1
         print(f"{out}: up to date ({len(tree.all_files())} files)")
         return 0
-    why = codegen.explain(codegen._read_manifest(out), tree.manifest)
+    why = codegen.explain(codegen.read_manifest(out), tree.manifest)
     status = codegen.write(tree, out)
     changed = {k: v for k, v in status.items() if v != "unchanged"}
     if not changed:

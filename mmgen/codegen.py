@@ -43,7 +43,7 @@ from .fsutil import atomic_write
 from .functions import Registry
 from .templates import render
 
-__all__ = ["Tree", "emit", "write", "check", "spec_dict", "structure_hash", "CheckResult"]
+__all__ = ["Tree", "emit", "write", "check", "spec_dict", "structure_hash", "CheckResult", "function_source"]
 
 Precision = Literal["double", "float"]
 
@@ -128,7 +128,7 @@ class Tree:
         return out
 
 
-def _function_source(prefix: str, name: str, f: ca.Function, precision: Precision) -> tuple[str, ca.Function]:
+def function_source(prefix: str, name: str, f: ca.Function, precision: Precision) -> tuple[str, ca.Function]:
     """C source of one function, exported as ``<prefix>_<name>``.
 
     SX functions are rebuilt under the prefixed name. Anything else (a
@@ -192,7 +192,7 @@ def emit(robot, registry: Registry, params: str = "inputs", precision: Precision
     files: dict[str, str] = {}
     funcs = []
     for name, entry in registry.items():
-        code, g = _function_source(prefix, name, entry.function, precision)
+        code, g = function_source(prefix, name, entry.function, precision)
         fname = f"{prefix}_{name}.c"
         files[fname] = code
         funcs.append({
@@ -240,7 +240,7 @@ def write(tree: Tree, out: str | Path) -> dict:
     out = Path(out)
     status = {}
     files = tree.all_files()
-    old_manifest = _read_manifest(out)
+    old_manifest = read_manifest(out)
     for rel, text in sorted(files.items()):
         path = out / rel
         if path.exists() and path.read_text(encoding="utf-8") == text:
@@ -256,7 +256,7 @@ def write(tree: Tree, out: str | Path) -> dict:
     return status
 
 
-def _read_manifest(out: Path) -> dict | None:
+def read_manifest(out: Path) -> dict | None:
     try:
         return json.loads((out / "manifest.json").read_text(encoding="utf-8"))
     except (OSError, ValueError):
@@ -309,7 +309,7 @@ def check(tree: Tree, out: str | Path) -> CheckResult:
     """Compare a freshly generated tree with the files in ``out`` (no writes)."""
     out = Path(out)
     files = tree.all_files()
-    old = _read_manifest(out)
+    old = read_manifest(out)
     problems = []
     for rel, text in sorted(files.items()):
         path = out / rel

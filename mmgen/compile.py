@@ -41,7 +41,7 @@ from filelock import FileLock
 from .fsutil import atomic_write
 
 __all__ = ["CompilerNotFound", "CompileError", "find_compiler", "cache_dir", "compiled_functions",
-           "default_backend_is_c", "build_shared_library", "CFLAGS"]
+           "default_backend_is_c", "build_shared_library", "compiled_source", "CFLAGS"]
 
 log = logging.getLogger("mmgen")
 
@@ -269,3 +269,28 @@ def compiled_functions(robot, registry_factory, params: str) -> dict[str, ca.Fun
         if funcs is None:
             raise CompileError(f"the freshly built library {lib} cannot be loaded")
         return funcs
+
+
+def compiled_source(cname: str, code: str) -> ca.Function:
+    """Compile one generated C file into the cache, keyed by its text, and load ``cname``.
+
+    For functions whose source is cheap to produce on every run (closed-loop
+    rollouts); the library of a robot's registry uses :func:`compiled_functions`,
+    whose key needs no generation.
+    """
+    key = _sha("\0".join([code, _compiler_id(find_compiler()), *CFLAGS]))
+    folder = cache_dir() / "sources" / key
+    lib, meta_path = folder / "lib.so", folder / "meta.json"
+
+    def ready():
+        meta = _read_meta(meta_path)
+        return meta is not None and _load(lib, meta) is not None
+
+    if not ready():
+        (cache_dir() / "locks").mkdir(parents=True, exist_ok=True)
+        with FileLock(str(cache_dir() / "locks" / f"{key}.lock")):
+            if not ready():
+                build_shared_library({f"{cname}.c": code}, lib)
+                atomic_write(meta_path, json.dumps({"functions": {cname: cname}, "sha256": _sha(lib.read_bytes())},
+                                                   indent=2, sort_keys=True))
+    return ca.external(cname, str(lib))

@@ -73,6 +73,7 @@ class Bound:
     per_joint: np.ndarray       # (n,)
     factor_of_max: np.ndarray   # (n,) uncertainty factor at the maximum
     payload_of_max: np.ndarray  # (n,) kg
+    cases: dict                 # (factor, payload kg) -> (n,) max |d_i| for that case
 
 
 def bound(robot, reg, ref, factors, payload_masses, amplitude: float, friction: bool,
@@ -98,14 +99,16 @@ def bound(robot, reg, ref, factors, payload_masses, amplitude: float, friction: 
     best = np.zeros(n)
     fac = np.zeros(n)
     pay = np.zeros(n)
+    cases = {}
     for factor in factors:
         for m in payload_masses:
             pt = scaled_params(robot, factor)
             pt[pi] = m
             d = np.abs(np.array(fm(Q, QD, V, pt, p_nom, D, float(friction)))).max(axis=1)
+            cases[(factor, m)] = d
             upd = d > best
             best[upd], fac[upd], pay[upd] = d[upd], factor, m
-    return Bound(per_joint=best, factor_of_max=fac, payload_of_max=pay)
+    return Bound(per_joint=best, factor_of_max=fac, payload_of_max=pay, cases=cases)
 
 
 def observed_ratio(robot, reg, roll, ref_qdd, p_true, amplitude: float, w_d: float, friction: bool,

@@ -111,11 +111,9 @@ def prepare(sc: Scenario, backend: str = "c", robot=None) -> Prepared:
     elif sc.uncertainty_mode == "random":
         factor = f"random:{r}"
     else:
-        # The worse end of the range: the one with the larger worst-case ratio to zeta.
-        ratios = {}
-        for f_ in (1 - r, 1 + r):
-            bf = bound(robot, reg, ref, [f_], [sc.payload_mass], sc.disturbance_amplitude, sc.friction)
-            ratios[f_] = float(np.max(bf.per_joint / zeta_paper))
+        # The worse end of the range: the one with the larger worst-case ratio
+        # to zeta, with the payload the run carries.
+        ratios = {f_: float(np.max(b.cases[(f_, sc.payload_mass)] / zeta_paper)) for f_ in (1 - r, 1 + r)}
         factor = max(ratios, key=ratios.get)
     p_true = scaled_params(robot, factor, np.random.default_rng(sc.seed + 1))
     eq21 = {

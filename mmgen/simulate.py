@@ -15,10 +15,8 @@ that all rollouts share one layout).
 
 from __future__ import annotations
 
-import hashlib
 import time
 from dataclasses import dataclass
-from pathlib import Path
 
 import casadi as ca
 import numpy as np
@@ -133,25 +131,11 @@ def build_step(reg, n: int, payload_index: int, controller: str, dt: float, subs
 
 
 def _compile(f: ca.Function, prefix: str) -> ca.Function:
-    """Generate ``f`` as C, compile it into the cache (keyed by the source) and load it."""
-    from .codegen import _function_source
-    from .compile import _read_meta, _sha, build_shared_library, cache_dir, _compiler_id, find_compiler, CFLAGS
-    from .fsutil import atomic_write
-    import json
-    code, g = _function_source(prefix, f.name()[len(prefix) + 1:], f, "double")
-    key = _sha("\0".join([code, _compiler_id(find_compiler()), *CFLAGS]))
-    folder = cache_dir() / "rollouts" / key
-    lib = folder / "lib.so"
-    meta = _read_meta(folder / "meta.json")
-    if meta is None or not lib.exists() or _sha(lib.read_bytes()) != meta.get("sha256"):
-        from filelock import FileLock
-        (cache_dir() / "locks").mkdir(parents=True, exist_ok=True)
-        with FileLock(str(cache_dir() / "locks" / f"{key}.lock")):
-            meta = _read_meta(folder / "meta.json")
-            if meta is None or not lib.exists() or _sha(lib.read_bytes()) != meta.get("sha256"):
-                build_shared_library({f"{g.name()}.c": code}, lib)
-                atomic_write(folder / "meta.json", json.dumps({"function": g.name(), "sha256": _sha(lib.read_bytes())}))
-    return ca.external(g.name(), str(lib))
+    """Generate ``f`` as C and load it compiled (cached by its source text)."""
+    from .codegen import function_source
+    from .compile import compiled_source
+    code, g = function_source(prefix, f.name()[len(prefix) + 1:], f, "double")
+    return compiled_source(g.name(), code)
 
 
 class Simulator:
