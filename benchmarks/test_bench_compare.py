@@ -90,5 +90,8 @@ def test_rollout_20s_compiled(benchmark, robot, loop):
     R = np.tile(loop["ref"], (steps, 1))
     args = (loop["x0"], R, np.zeros((steps, 14)), np.zeros(steps), loop["p"], loop["p"], loop["gains"], loop["env"])
     roll = sim.run("ctc", *args)
-    assert np.linalg.norm(roll.q[-1] - loop["ref"][:7]) < 1e-3  # converged to the set point
+    # Compiled C agrees with CasADi's virtual machine on the first 1000 steps.
+    vm = Simulator(robot, 1e-3, 1, 1000, backend="casadi")
+    short = vm.run("ctc", loop["x0"], R[:1000], np.zeros((1000, 14)), np.zeros(1000), *args[4:])
+    np.testing.assert_allclose(roll.q[:1000], short.q, rtol=0, atol=1e-9)
     benchmark.pedantic(sim.run, args=("ctc", *args), rounds=5, iterations=1)

@@ -165,11 +165,14 @@ class PinocchioModel:
 
 
 def pinocchio_step(ctrl_model: PinocchioModel, plant_model: PinocchioModel, friction, x, ref, gains_ctc,
-                   dt: float, env, t: float):
+                   dt: float, env, t: float, noise=None):
     """One CTC closed-loop step in Python on Pinocchio: crba + nonLinearEffects
-    for the controller, aba in each RK4 stage of the plant. Returns x_next, tau."""
+    for the controller (on measured states, ``x + noise``), aba in each RK4
+    stage of the plant. Returns x_next, tau."""
     n = len(ref) // 3
     q, qd = x[:n], x[n:2 * n]
+    if noise is not None:
+        q, qd = q + noise[:n], qd + noise[n:]
     q_d, qd_d, qdd_d = ref[:n], ref[n:2 * n], ref[2 * n:]
     pq = ctrl_model.q(q)
     pin = ctrl_model.pin

@@ -221,8 +221,6 @@ def _closed_loop(robot, rows, repeats, quick):
             t1 = time.perf_counter()
             sim.run(ctrl, x0, R, zeros, pay, P, P, g, env)
             samples.append(time.perf_counter() - t1)
-        rows.append(Row(f"20 s rollout: {ctrl}", "mmgen compiled rollout", float(np.median(samples)),
-                        float(np.min(samples)), float(np.max(samples)), "20000 steps, from Python"))
         rows.append(Row(f"closed-loop step: {ctrl}", "mmgen compiled rollout", float(np.median(samples)) / N,
                         float(np.min(samples)) / N, float(np.max(samples)) / N, "20 s rollout / 20000"))
     # python-control: the same loop (controller continuous in time) with nlsys.
@@ -258,6 +256,56 @@ def _closed_loop(robot, rows, repeats, quick):
         samples.append((time.perf_counter() - t1) / steps)
     rows.append(Row("closed-loop step: ctc", "python-control nlsys", float(np.median(samples)), float(np.min(samples)),
                     float(np.max(samples)), f"input_output_response over {T} s, per 1 ms step"))
+
+
+def _paper_rollouts(robot, rows, repeats, quick):
+    """20 s rollouts of the paper scenario: mmgen per controller, and CTC as a
+    Python loop over Pinocchio (nominal model in the controller, the true
+    plant with its payload schedule), checked against each other first."""
+    from .baselines import NumpyNE, PinocchioModel, pinocchio_step
+    from .experiment import prepare
+    from .scenario import PAPER
+    from .controllers import ctc_gain_vector, ntsmc_gain_vector, pid_gain_vector
+    P = prepare(PAPER, "c", robot)
+    n, N, dt = robot.n, PAPER.steps, PAPER.dt
+    gv = {"ntsmc": ntsmc_gain_vector(PAPER.ntsmc, n), "ctc": ctc_gain_vector(PAPER.ctc, n),
+          "pid": pid_gain_vector(PAPER.pid, n)}
+    rolls = {}
+    for ctrl, g in gv.items():
+        run = lambda c=ctrl, g=g: P.sim.run(c, P.x0, P.R, P.noise, P.payload, P.p_true, robot.params, g, P.env)  # noqa: E731
+        rolls[ctrl] = run()
+        samples = []
+        for _ in range(max(3, repeats // 3)):
+            t0 = time.perf_counter()
+            run()
+            samples.append(time.perf_counter() - t0)
+        rows.append(Row(f"20 s rollout (paper scenario): {ctrl}", "mmgen compiled rollout", float(np.median(samples)),
+                        float(np.min(samples)), float(np.max(samples)), f"{N} steps from Python"))
+    try:
+        nominal = PinocchioModel(robot)
+    except ImportError:
+        _log("Pinocchio not installed: the Python + Pinocchio rollout is skipped")
+        return
+    pi = robot.layout.index("payload.mass")
+    plants = {}
+    for m in np.unique(P.payload):
+        pt = P.p_true.copy()
+        pt[pi] = m
+        plants[m] = (PinocchioModel(robot, pt), NumpyNE(robot, pt).friction)
+    steps = 500 if quick else N
+    x = np.concatenate([P.x0, np.zeros(3 * n - len(P.x0))])  # [q, qd, z]
+    roll = rolls["ctc"]
+    t0 = time.perf_counter()
+    for k in range(steps):
+        model, fr = plants[P.payload[k]]
+        x, _ = pinocchio_step(nominal, model, fr, x, P.R[k], gv["ctc"], dt, P.env, k * dt, P.noise[k])
+        if k == 199:  # agreement first: the same run, step for step
+            ref = np.concatenate([roll.q[200], roll.qd[200]])
+            _agree("paper rollout, Pinocchio loop vs mmgen after 200 steps", x[:2 * n], ref, 1e-8)
+    wall = time.perf_counter() - t0
+    note = f"{steps} steps" + ("" if steps == N else f", extrapolated to {N}")
+    rows.append(Row("20 s rollout (paper scenario): ctc", "Python loop + Pinocchio", wall * N / steps,
+                    wall * N / steps, wall * N / steps, note))
 
 
 def _codegen_rows(robot_name, rows, quick):
@@ -318,6 +366,8 @@ def run_suite(robot_name: str = "mobile_manipulator", quick: bool = False, seed:
     peak = _c_harness(robot, rows, repeats)
     _log("closed-loop rows")
     _closed_loop(robot, rows, repeats, quick)
+    _log("20 s rollouts of the paper scenario")
+    _paper_rollouts(robot, rows, repeats, quick)
     _log("code-generation rows")
     _codegen_rows(robot_name, rows, quick)
     for grp in {r.group for r in rows}:
@@ -439,7 +489,7 @@ def write_markdown(rep: dict, path: Path, command: str) -> Path:
     step_roll = _row(rep, "closed-loop step: ctc", "mmgen compiled rollout")
     pin = _row(rep, "closed-loop step: ctc", "Python loop + Pinocchio")
     pc = _row(rep, "closed-loop step: ctc", "python-control nlsys")
-    roll = _row(rep, "20 s rollout: ctc", "mmgen compiled rollout")
+    roll = _row(rep, "20 s rollout (paper scenario): ctc", "mmgen compiled rollout")
     L += ["", "## Goals", "", "| goal | measured | met |", "|---|---|---|"]
 
     def goal(text, value, ok):
@@ -454,7 +504,8 @@ def write_markdown(rep: dict, path: Path, command: str) -> Path:
         r_ = pc["median_s"] / step_roll["median_s"]
         goal("per step at least 1000x faster than python-control's nonlinear simulation",
              f"{r_:.0f}x (compiled rollout), {pc['median_s'] / step_c['median_s']:.0f}x (C harness)", r_ >= 1000)
-    goal("20 s rollout at 1 kHz under 20 ms wall from Python", _fmt_t(roll["median_s"]), roll["median_s"] < 0.02)
+    goal("20 s rollout at 1 kHz under 20 ms wall from Python", _fmt_t(roll["median_s"]) + " (paper scenario, CTC)",
+         roll["median_s"] < 0.02)
     prof = step_profile()
     total = rep["step_ops"]["ctc"]
     L += ["", "## Where the time of a step goes", "",
