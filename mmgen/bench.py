@@ -9,7 +9,6 @@ extra installs Pinocchio; ``control`` is a dependency).
 
 from __future__ import annotations
 
-import json
 import os
 import platform
 import subprocess
@@ -192,7 +191,6 @@ def _closed_loop(robot, rows, repeats, quick):
         x_pin, _ = pinocchio_step(pm, pm, fr, x0, ref, gains, dt, env, 0.0)
         _agree("closed-loop step Pinocchio vs mmgen", x_pin, x_mm, STEP_ATOL)
         k = 20 if quick else 200
-        t0 = time.perf_counter()
         samples = []
         for _ in range(repeats):
             x, t1 = x0.copy(), time.perf_counter()
@@ -311,10 +309,10 @@ def _paper_rollouts(robot, rows, repeats, quick):
 def _codegen_rows(robot_name, rows, quick):
     import mmgen
     from .codegen import emit
-    from .compile import build_shared_library, find_compiler
+    from .compile import build_shared_library
     t0 = time.perf_counter()
     r = mmgen.load_robot(robot_name)
-    sym = r.symbolic()
+    r.symbolic()
     t1 = time.perf_counter()
     reg = r.registry()
     t2 = time.perf_counter()
@@ -466,7 +464,7 @@ def step_profile(robot_name: str = "mobile_manipulator") -> dict:
 def write_markdown(rep: dict, path: Path, command: str) -> Path:
     """BENCHMARKS.md from a measured report (no number in it is typed by hand)."""
     from .fsutil import atomic_write
-    L = [f"# mmgen benchmarks", "",
+    L = ["# mmgen benchmarks", "",
          f"Measured {rep['date']} at mmgen commit `{rep['commit']}` on {rep['cpu']} ({rep['cores']} cores), "
          f"Python {rep['python']}. Reproduce with:", "", "```sh", command, "```", "",
          "Every row first checks that the compared implementations give the same numbers "

@@ -44,7 +44,7 @@ from .errors import SpecError
 from .spec import (EndEffector, Friction, Inertia, Joint, Limits, Link, Payload,
                    RobotSpec, validate)
 
-__all__ = ["load_toml", "parse_toml", "spec_from_dict", "Table"]
+__all__ = ["load_toml", "parse_toml", "spec_from_dict", "Table", "read_source", "toml_data"]
 
 
 class Table:
@@ -217,20 +217,27 @@ def spec_from_dict(data: Any, source: str = "<string>") -> RobotSpec:
     return validate(spec)
 
 
-def parse_toml(text: str, source: str = "<string>") -> RobotSpec:
-    """Parse a robot description from TOML text (see the module docstring)."""
+def read_source(path: str | Path) -> str:
+    """The text of a description file; SpecError if it cannot be read."""
     try:
-        data = tomllib.loads(text)
+        return Path(path).read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise SpecError(str(path), "<file>", f"cannot read: {exc}") from None
+
+
+def toml_data(text: str, source: str) -> dict:
+    """Parsed TOML; SpecError naming the file on a syntax error."""
+    try:
+        return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise SpecError(source, "<syntax>", f"not valid TOML: {exc}") from None
-    return spec_from_dict(data, source)
+
+
+def parse_toml(text: str, source: str = "<string>") -> RobotSpec:
+    """Parse a robot description from TOML text (see the module docstring)."""
+    return spec_from_dict(toml_data(text, source), source)
 
 
 def load_toml(path: str | Path) -> RobotSpec:
     """Load and validate a robot description file."""
-    path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise SpecError(str(path), "<file>", f"cannot read: {exc}") from None
-    return parse_toml(text, str(path))
+    return parse_toml(read_source(path), str(path))

@@ -66,13 +66,12 @@ Bad files raise :class:`mmgen.SpecError` naming the file, field and rule.
 from __future__ import annotations
 
 import dataclasses
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from .controllers import CTCGains, NTSMCGains, PIDGains
 from .errors import SpecError
-from .io_toml import Table
+from .io_toml import Table, read_source, toml_data
 from .trajectory import PathSpec
 
 __all__ = ["Scenario", "load_scenario", "builtin_scenario", "BUILTIN_SCENARIOS"]
@@ -277,15 +276,6 @@ def load_scenario(what: str | Path) -> Scenario:
     s = str(what)
     if s in BUILTIN_SCENARIOS:
         return BUILTIN_SCENARIOS[s]
-    path = Path(s)
-    if path.suffix.lower() != ".toml":
+    if Path(s).suffix.lower() != ".toml":
         raise SpecError(s, "<file>", f"not a built-in scenario ({', '.join(BUILTIN_SCENARIOS)}) nor a .toml file")
-    try:
-        text = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise SpecError(s, "<file>", f"cannot read: {exc}") from None
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise SpecError(s, "<syntax>", f"not valid TOML: {exc}") from None
-    return scenario_from_dict(data, s)
+    return scenario_from_dict(toml_data(read_source(s), s), s)

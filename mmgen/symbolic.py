@@ -34,7 +34,7 @@ import numpy as np
 import sympy as sp
 
 from .geometry import rpy_to_matrix
-from .params import FRICTION_KEYS, INERTIA_KEYS, ParamLayout, layout
+from .params import FRICTION_KEYS, ParamLayout, layout
 from .spec import RobotSpec
 
 __all__ = ["SymbolicModel", "derive", "FRICTION_SMOOTHING", "ParamMode"]

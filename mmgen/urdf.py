@@ -22,6 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from .errors import SpecError
+from .io_toml import read_source
 from .geometry import combine_inertias, matrix_to_rpy, rpy_to_matrix
 from .spec import (EndEffector, Friction, Inertia, Joint, Limits, Link, Payload,
                    RobotSpec, validate)
@@ -166,7 +167,7 @@ def parse_urdf(text: str, source: str = "<string>") -> RobotSpec:
             cur = child
             continue
         if joints:
-            joints[-1] = _replace_link(joints[-1], flush(bodies, pending_link_name))
+            joints[-1] = dataclasses.replace(joints[-1], link=flush(bodies, pending_link_name))
         axis = _floats(source, f"{where}/axis@xyz",
                        el.find("axis").get("xyz") if el.find("axis") is not None else None, (1.0, 0.0, 0.0))
         lim_el = el.find("limit")
@@ -196,7 +197,7 @@ def parse_urdf(text: str, source: str = "<string>") -> RobotSpec:
         cur = child
         cur_is_world = False
     if joints:
-        joints[-1] = _replace_link(joints[-1], flush(bodies, pending_link_name))
+        joints[-1] = dataclasses.replace(joints[-1], link=flush(bodies, pending_link_name))
     ee = EndEffector(xyz=tuple(float(x) for x in pending[:3, 3]), rpy=matrix_to_rpy(pending[:3, :3]))
     spec = RobotSpec(name=_name(root.get("name", "robot")), joints=tuple(joints), end_effector=ee,
                      payload=Payload(), base=base, source=source)
@@ -212,18 +213,9 @@ def parse_urdf(text: str, source: str = "<string>") -> RobotSpec:
     return validate(spec, path_of)
 
 
-def _replace_link(j: Joint, link: Link) -> Joint:
-    return dataclasses.replace(j, link=link)
-
-
 def load_urdf(path: str | Path) -> RobotSpec:
     """Load a serial-chain URDF file."""
-    path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise SpecError(str(path), "<file>", f"cannot read: {exc}") from None
-    return parse_urdf(text, str(path))
+    return parse_urdf(read_source(path), str(path))
 
 
 def _fmt(v) -> str:

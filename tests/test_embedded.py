@@ -3,7 +3,6 @@ the host, a Cortex-M4F under qemu-system-arm and ARM Linux under qemu-arm."""
 
 from __future__ import annotations
 
-import shutil
 
 import numpy as np
 import pytest
