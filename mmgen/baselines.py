@@ -6,7 +6,7 @@
 * :class:`PinocchioModel`: Pinocchio from Python on the exported URDF.
 * :func:`pinocchio_step`: one closed-loop step as a Python loop over
   Pinocchio calls (crba + nonLinearEffects for the controller, aba for each
-  RK4 stage of the plant).
+  RK4 stage of the plant), with the laws of :func:`numpy_law`.
 
 None of this is used by mmgen itself; Pinocchio is imported lazily because
 it is only a test/benchmark dependency.
@@ -19,7 +19,7 @@ import numpy as np
 from .geometry import rpy_to_matrix
 from .symbolic import FRICTION_SMOOTHING
 
-__all__ = ["NumpyNE", "PinocchioModel", "pinocchio_step"]
+__all__ = ["NumpyNE", "PinocchioModel", "pinocchio_step", "numpy_law"]
 
 
 def _rot(axis, angle):
@@ -164,22 +164,49 @@ class PinocchioModel:
         return self.pin.getFrameJacobian(self.model, self.data, self.frame, self.pin.LOCAL_WORLD_ALIGNED)[:3]
 
 
-def pinocchio_step(ctrl_model: PinocchioModel, plant_model: PinocchioModel, friction, x, ref, gains_ctc,
-                   dt: float, env, t: float, noise=None):
-    """One CTC closed-loop step in Python on Pinocchio: crba + nonLinearEffects
-    for the controller (on measured states, ``x + noise``), aba in each RK4
-    stage of the plant. Returns x_next, tau."""
+def numpy_law(controller: str, M, nle, gvec, q, qd, ref, z, gains):
+    """The control laws of :mod:`mmgen.controllers` in plain numpy.
+
+    ``M``, ``nle`` (= C qd + g) and ``gvec`` come from whichever model the
+    baseline uses (Pinocchio, or mmgen's compiled functions for
+    python-control); ``gains`` has mmgen's layout.
+    """
+    from .controllers import sat, sig
+    n = len(q)
+    q_d, qd_d, qdd_d = ref[:n], ref[n:2 * n], ref[2 * n:]
+    e, ed = q_d - q, qd_d - qd
+    if controller == "ctc":
+        return M() @ (qdd_d + gains[:n] * ed + gains[n:] * e) + nle()
+    if controller == "ntsmc":
+        beta, zeta, phi, a, inv_a = gains[:n], gains[n:2 * n], gains[2 * n:3 * n], gains[3 * n], gains[3 * n + 1]
+        s = e + sig(ed, a) / beta
+        return M() @ (qdd_d + beta * inv_a * sig(ed, 2 - a) + zeta * sat(s / phi)) + nle()
+    if controller == "pid":
+        w = gains[3 * n]
+        scale = w * np.diag(M()) + (1 - w) if w else 1.0
+        return scale * (gains[:n] * e + gains[n:2 * n] * z + gains[2 * n:3 * n] * ed) + (w * gvec() if w else 0.0)
+    raise ValueError(f"unknown controller {controller!r}")
+
+
+def pinocchio_step(ctrl_model: PinocchioModel, plant_model: PinocchioModel, friction, x, ref, gains,
+                   dt: float, env, t: float, noise=None, controller: str = "ctc"):
+    """One closed-loop step in Python on Pinocchio: crba + nonLinearEffects
+    (and the gravity vector for PID) for the controller, on measured states
+    ``x + noise``; aba in each RK4 stage of the plant. Returns x_next, tau."""
     n = len(ref) // 3
-    q, qd = x[:n], x[n:2 * n]
+    q, qd, z = x[:n], x[n:2 * n], x[2 * n:3 * n]
     if noise is not None:
         q, qd = q + noise[:n], qd + noise[n:]
-    q_d, qd_d, qdd_d = ref[:n], ref[n:2 * n], ref[2 * n:]
+    pin, mdl, dat = ctrl_model.pin, ctrl_model.model, ctrl_model.data
     pq = ctrl_model.q(q)
-    pin = ctrl_model.pin
-    M = pin.crba(ctrl_model.model, ctrl_model.data, pq)
-    M = np.triu(M) + np.triu(M, 1).T
-    nle = pin.nonLinearEffects(ctrl_model.model, ctrl_model.data, pq, qd)
-    tau = M @ (qdd_d + gains_ctc[:n] * (qd_d - qd) + gains_ctc[n:] * (q_d - q)) + nle
+
+    def M():
+        m = pin.crba(mdl, dat, pq)
+        return np.triu(m) + np.triu(m, 1).T
+
+    tau = numpy_law(controller, M, lambda: pin.nonLinearEffects(mdl, dat, pq, qd),
+                    lambda: pin.computeGeneralizedGravity(mdl, dat, pq), q, qd, ref, z, gains)
+    q_d = ref[:n]
 
     def f(tt, xs):
         qq, vv = xs[:n], xs[n:]
@@ -192,4 +219,4 @@ def pinocchio_step(ctrl_model: PinocchioModel, plant_model: PinocchioModel, fric
     k2 = f(t + dt / 2, xs + dt / 2 * k1)
     k3 = f(t + dt / 2, xs + dt / 2 * k2)
     k4 = f(t + dt, xs + dt * k3)
-    return np.concatenate([xs + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4), x[2 * n:] + dt * (q_d - q)]), tau
+    return np.concatenate([xs + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4), z + dt * (q_d - q)]), tau

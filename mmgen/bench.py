@@ -24,7 +24,6 @@ __all__ = ["Row", "run_suite", "format_report", "write_markdown"]
 
 AGREE_RTOL = 1e-9   # per-call results, relative to the values' scale
 STEP_ATOL = 1e-9    # one closed-loop step, state after the step
-CONTROL_ATOL = 1e-4  # python-control (continuous controller) vs ZOH at 1 kHz: positions after the horizon
 
 
 def _log(msg):
@@ -168,52 +167,37 @@ def _c_harness(robot, rows, repeats, flags=("-O2",)):
 
 
 def _closed_loop(robot, rows, repeats, quick):
-    """One CTC closed-loop step: mmgen compiled rollout (per step), Python + Pinocchio, python-control."""
-    from .baselines import NumpyNE, PinocchioModel, pinocchio_step
-    from .controllers import CTCGains, ctc_gain_vector
-    from .simulate import Simulator, build_step
+    """One closed-loop step per controller: mmgen (compiled rollout, per step),
+    a Python loop over Pinocchio, and python-control's nlsys."""
+    import control
+    from .baselines import NumpyNE, PinocchioModel, numpy_law, pinocchio_step
+    from .controllers import CTCGains, NTSMCGains, PIDGains, ctc_gain_vector, ntsmc_gain_vector, pid_gain_vector
+    from .simulate import Simulator
     n, P = robot.n, robot.params
-    reg = robot.registry("inputs")
-    gains = ctc_gain_vector(CTCGains(), n)
-    env = [1.0, 5.0, 1.0]
-    dt = 1e-3
-    q0 = np.array([0.0, 0.0, 0.0, 0.2, 0.0, 0.6, 0.9])[:n] if n == 7 else np.zeros(n)
+    gv = {"ntsmc": ntsmc_gain_vector(NTSMCGains(), n), "ctc": ctc_gain_vector(CTCGains(), n),
+          "pid": pid_gain_vector(PIDGains(), n)}
+    env, dt = [1.0, 5.0, 1.0], 1e-3
+    from .trajectory import PathSpec
+    rest = np.asarray(PathSpec().q_rest, dtype=float)
+    q0 = rest if rest.shape == (n,) else np.zeros(n)  # the paper path's start posture
     ref = np.concatenate([q0, np.zeros(2 * n)])
     x0 = np.concatenate([q0 + 0.01, np.zeros(2 * n)])
-    # Agreement of one step: mmgen's step function vs the Python/Pinocchio step.
-    step = build_step(reg, n, robot.layout.index("payload.mass"), "ctc", dt, 1)
-    consts = np.concatenate([P, P, gains, env])
-    out = step(np.concatenate([x0, consts]), ref, np.zeros(2 * n), P[robot.layout.index("payload.mass")], 0.0)
-    x_mm = np.array(out[0]).ravel()[:3 * n]
+    N = 20000
+    sim = Simulator(robot, dt, 1, N)
+    R, zeros, pay = np.tile(ref, (N, 1)), np.zeros((N, 2 * n)), np.zeros(N)
     try:
         pm = PinocchioModel(robot)
         fr = NumpyNE(robot).friction
-        x_pin, _ = pinocchio_step(pm, pm, fr, x0, ref, gains, dt, env, 0.0)
-        _agree("closed-loop step Pinocchio vs mmgen", x_pin, x_mm, STEP_ATOL)
-        k = 20 if quick else 200
-        samples = []
-        for _ in range(repeats):
-            x, t1 = x0.copy(), time.perf_counter()
-            for i in range(k):
-                x, _ = pinocchio_step(pm, pm, fr, x, ref, gains, dt, env, i * dt)
-            samples.append((time.perf_counter() - t1) / k)
-        rows.append(Row("closed-loop step: ctc", "Python loop + Pinocchio", float(np.median(samples)),
-                        float(np.min(samples)), float(np.max(samples)), f"{k} steps per repeat"))
     except ImportError:
+        pm = None
         _log("Pinocchio not installed: the Python + Pinocchio loop is skipped")
-    # mmgen compiled rollout, per step and whole 20 s runs per controller.
-    N = 20000
-    sim = Simulator(robot, dt, 1, N)
-    from .controllers import NTSMCGains, PIDGains, ntsmc_gain_vector, pid_gain_vector
-    gv = {"ntsmc": ntsmc_gain_vector(NTSMCGains(), n), "ctc": gains, "pid": pid_gain_vector(PIDGains(), n)}
-    R = np.tile(ref, (N, 1))
-    zeros = np.zeros((N, 2 * n))
-    pay = np.zeros(N)
+    c = robot.dynamics(backend="c")
+    T = 0.02 if quick else 0.1
+    steps = int(round(T / dt))
+    tt = np.linspace(0, T, steps + 1)
+    sim_short = Simulator(robot, dt, 1, steps)
     for ctrl, g in gv.items():
         roll = sim.run(ctrl, x0, R, zeros, pay, P, P, g, env)
-        if ctrl == "ctc":
-            _agree("rollout first step vs step function", np.concatenate([roll.q[1], roll.qd[1]]),
-                   x_mm[:2 * n], STEP_ATOL)
         samples = []
         for _ in range(max(3, repeats // 2)):
             t1 = time.perf_counter()
@@ -221,39 +205,53 @@ def _closed_loop(robot, rows, repeats, quick):
             samples.append(time.perf_counter() - t1)
         rows.append(Row(f"closed-loop step: {ctrl}", "mmgen compiled rollout", float(np.median(samples)) / N,
                         float(np.min(samples)) / N, float(np.max(samples)) / N, "20 s rollout / 20000"))
-    # python-control: the same loop (controller continuous in time) with nlsys.
-    import control
-    c = robot.dynamics(backend="c")
-    pt = P.copy()
+        if pm is not None:
+            k = 20 if quick else 200
+            x = x0.copy()
+            for i in range(k):  # agreement first: the same loop, step for step
+                x, _ = pinocchio_step(pm, pm, fr, x, ref, g, dt, env, i * dt, controller=ctrl)
+            _agree(f"{ctrl}: Python + Pinocchio vs mmgen after {k} steps", x[:2 * n],
+                   np.concatenate([roll.q[k], roll.qd[k]]), 1e-8)
+            samples = []
+            for _ in range(repeats):
+                x, t1 = x0.copy(), time.perf_counter()
+                for i in range(k):
+                    x, _ = pinocchio_step(pm, pm, fr, x, ref, g, dt, env, i * dt, controller=ctrl)
+                samples.append((time.perf_counter() - t1) / k)
+            rows.append(Row(f"closed-loop step: {ctrl}", "Python loop + Pinocchio", float(np.median(samples)),
+                            float(np.min(samples)), float(np.max(samples)), f"{k} steps per repeat"))
 
-    def updfcn(t, x, u, params):
-        q, v = x[:n], x[n:2 * n]
-        tau = c.M(q) @ (gains[:n] * (0 - v) + gains[n:] * (q0 - q)) + c.Cqd(q, v) + c.g(q)
-        d = env[1] * np.array([np.cos(env[2] * t), np.sin(env[2] * t), np.cos(env[2] * t)])
-        f = tau - c.friction(v) + c.jacobian(q).T @ d
-        return np.concatenate([v, c.forward(q, v, f, pt)])
+        # python-control: the same sampled loop as a discrete-time nlsys (dt = 1 ms):
+        # the law held over the period and one RK4 step of the plant, in Python
+        # on mmgen's compiled functions.
+        def updfcn(t, x, u, params, ctrl=ctrl, g=g):
+            q, v, z = x[:n], x[n:2 * n], x[2 * n:]
+            tau = numpy_law(ctrl, lambda: c.M(q), lambda: c.Cqd(q, v) + c.g(q), lambda: c.g(q), q, v, ref, z, g)
 
-    sys_nl = control.nlsys(updfcn, None, states=2 * n, inputs=0, outputs=2 * n)
-    T = 0.02 if quick else 0.1
-    steps = int(round(T / dt))
-    tt = np.linspace(0, T, steps + 1)
-    resp = control.input_output_response(sys_nl, tt, 0, x0[:2 * n])
-    sim_s = Simulator(robot, dt, 1, steps)
-    roll = sim_s.run("ctc", x0, np.tile(ref, (steps, 1)), np.zeros((steps, 2 * n)), np.zeros(steps), P, P, gains, env)
-    # Positions: the 1 ms hold shifts velocities by O(dt) during the transient.
-    xs_ctrl = resp.states[:n, -1]
-    x_end = np.array(sim_s._outs["ctc"][0][-1, :n])
-    err = float(np.max(np.abs(xs_ctrl - x_end)))
-    _log(f"python-control vs mmgen after {T} s: positions differ by {err:.2e}")
-    if err > CONTROL_ATOL:
-        raise AssertionError(f"python-control and mmgen disagree by {err:.2e} after {T} s")
-    samples = []
-    for _ in range(max(2, repeats // 4)):
-        t1 = time.perf_counter()
-        control.input_output_response(sys_nl, tt, 0, x0[:2 * n])
-        samples.append((time.perf_counter() - t1) / steps)
-    rows.append(Row("closed-loop step: ctc", "python-control nlsys", float(np.median(samples)), float(np.min(samples)),
-                    float(np.max(samples)), f"input_output_response over {T} s, per 1 ms step"))
+            def f(tt_, xs):
+                qq, vv = xs[:n], xs[n:]
+                d = env[1] * np.array([np.cos(env[2] * tt_), np.sin(env[2] * tt_), np.cos(env[2] * tt_)])
+                return np.concatenate([vv, c.forward(qq, vv, tau - c.friction(vv) + c.jacobian(qq).T @ d)])
+            xs = x[:2 * n]
+            k1 = f(t, xs)
+            k2 = f(t + dt / 2, xs + dt / 2 * k1)
+            k3 = f(t + dt / 2, xs + dt / 2 * k2)
+            k4 = f(t + dt, xs + dt * k3)
+            return np.concatenate([xs + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4), z + dt * (q0 - q)])
+
+        sys_nl = control.nlsys(updfcn, None, states=3 * n, inputs=0, outputs=3 * n, dt=dt)
+        resp = control.input_output_response(sys_nl, tt, 0, x0)
+        sim_short.run(ctrl, x0, np.tile(ref, (steps, 1)), np.zeros((steps, 2 * n)), np.zeros(steps), P, P, g, env)
+        x_end = np.array(sim_short._outs[ctrl][0][-1, :2 * n])  # state after `steps` steps
+        _agree(f"{ctrl}: python-control vs mmgen after {steps} steps", resp.states[:2 * n, -1], x_end, 1e-8)
+        samples = []
+        for _ in range(max(2, repeats // 4)):
+            t1 = time.perf_counter()
+            control.input_output_response(sys_nl, tt, 0, x0)
+            samples.append((time.perf_counter() - t1) / steps)
+        rows.append(Row(f"closed-loop step: {ctrl}", "python-control nlsys", float(np.median(samples)),
+                        float(np.min(samples)), float(np.max(samples)),
+                        f"input_output_response over {T} s, per 1 ms step"))
 
 
 def _paper_rollouts(robot, rows, repeats, quick):
@@ -291,19 +289,20 @@ def _paper_rollouts(robot, rows, repeats, quick):
         pt[pi] = m
         plants[m] = (PinocchioModel(robot, pt), NumpyNE(robot, pt).friction)
     steps = 500 if quick else N
-    x = np.concatenate([P.x0, np.zeros(3 * n - len(P.x0))])  # [q, qd, z]
-    roll = rolls["ctc"]
-    t0 = time.perf_counter()
-    for k in range(steps):
-        model, fr = plants[P.payload[k]]
-        x, _ = pinocchio_step(nominal, model, fr, x, P.R[k], gv["ctc"], dt, P.env, k * dt, P.noise[k])
-        if k == 199:  # agreement first: the same run, step for step
-            ref = np.concatenate([roll.q[200], roll.qd[200]])
-            _agree("paper rollout, Pinocchio loop vs mmgen after 200 steps", x[:2 * n], ref, 1e-8)
-    wall = time.perf_counter() - t0
-    note = f"{steps} steps" + ("" if steps == N else f", extrapolated to {N}")
-    rows.append(Row("20 s rollout (paper scenario): ctc", "Python loop + Pinocchio", wall * N / steps,
-                    wall * N / steps, wall * N / steps, note))
+    for ctrl, g in gv.items():
+        x = np.concatenate([P.x0, np.zeros(3 * n - len(P.x0))])  # [q, qd, z]
+        roll = rolls[ctrl]
+        t0 = time.perf_counter()
+        for k in range(steps):
+            model, fr = plants[P.payload[k]]
+            x, _ = pinocchio_step(nominal, model, fr, x, P.R[k], g, dt, P.env, k * dt, P.noise[k], controller=ctrl)
+            if k == 199:  # agreement first: the same run, step for step
+                ref = np.concatenate([roll.q[200], roll.qd[200]])
+                _agree(f"paper rollout {ctrl}, Pinocchio loop vs mmgen after 200 steps", x[:2 * n], ref, 1e-8)
+        wall = time.perf_counter() - t0
+        note = f"{steps} steps" + ("" if steps == N else f", extrapolated to {N}")
+        rows.append(Row(f"20 s rollout (paper scenario): {ctrl}", "Python loop + Pinocchio", wall * N / steps,
+                        wall * N / steps, wall * N / steps, note))
 
 
 def _codegen_rows(robot_name, rows, quick):
@@ -468,9 +467,8 @@ def write_markdown(rep: dict, path: Path, command: str) -> Path:
          f"Measured {rep['date']} at mmgen commit `{rep['commit']}` on {rep['cpu']} ({rep['cores']} cores), "
          f"Python {rep['python']}. Reproduce with:", "", "```sh", command, "```", "",
          "Every row first checks that the compared implementations give the same numbers "
-         f"(per call: {AGREE_RTOL:g} relative; one closed-loop step: {STEP_ATOL:g}; python-control, whose "
-         f"controller acts continuously instead of through a 1 ms hold: joint positions to {CONTROL_ATOL:g} "
-         "after its horizon), "
+         f"(per call: {AGREE_RTOL:g} relative; closed loops, including python-control's discrete-time "
+         "nlsys of the same sampled loop: the state after 20-200 steps to 1e-8), "
          "then times them in the same run: medians with min-max over repeats; ratios are against "
          "mmgen's compiled C called from Python in each group (the C-harness and closed-loop groups against "
          "the C harness).", "",
@@ -498,7 +496,7 @@ def write_markdown(rep: dict, path: Path, command: str) -> Path:
         r_ = pin["median_s"] / step_roll["median_s"]
         goal("per step at least 30x faster than a Python + Pinocchio loop",
              f"{r_:.0f}x (compiled rollout), {pin['median_s'] / step_c['median_s']:.0f}x (C harness)", r_ >= 30)
-    if pc:
+    if pc:  # python-control: a discrete-time nlsys of the same sampled loop
         r_ = pc["median_s"] / step_roll["median_s"]
         goal("per step at least 1000x faster than python-control's nonlinear simulation",
              f"{r_:.0f}x (compiled rollout), {pc['median_s'] / step_c['median_s']:.0f}x (C harness)", r_ >= 1000)
@@ -528,7 +526,9 @@ def write_markdown(rep: dict, path: Path, command: str) -> Path:
           "", "What would close the gaps (not done yet): forward dynamics by an articulated-body recursion "
           "generated symbolically instead of M(q) plus an LDL^T solve in every RK4 stage (the plant is about "
           "70 % of the operations); a rollout loop generated from a template that keeps the constants out of "
-          "the accumulated state; and for python-control, note that its adaptive RK45 takes few internal steps "
-          "on this smooth loop and its right-hand side already calls mmgen's compiled functions, which makes it "
-          "fast for a Python tool.", ""]
+          "the accumulated state. Against python-control the 1000x goal looks out of reach by construction: "
+          "its discrete-time `nlsys` of the same sampled loop (the law held over 1 ms, one RK4 step) calls mmgen's "
+          "compiled functions about ten times per step from Python, so it costs about what the Python + Pinocchio "
+          "loop costs; only a baseline whose right-hand side is itself slow Python (the numpy Newton-Euler above "
+          "takes milliseconds per call) would be 1000x slower.", ""]
     return atomic_write(path, "\n".join(L) + "\n")
