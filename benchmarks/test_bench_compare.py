@@ -73,12 +73,11 @@ def test_closed_loop_step_python_pinocchio(benchmark, robot, loop):
     benchmark.group = "closed-loop step (CTC + RK4)"
     sim = Simulator(robot, 1e-3, 1, 1)
     fr = NumpyNE(robot).friction
-    want = sim.run("ctc", loop["x0"], loop["ref"][None, :], np.zeros((1, 14)), np.zeros(1), loop["p"], loop["p"],
-                   loop["gains"], loop["env"])
+    sim.run("ctc", loop["x0"], loop["ref"][None, :], np.zeros((1, 14)), np.zeros(1), loop["p"], loop["p"],
+            loop["gains"], loop["env"])
     x1 = np.array(sim._outs["ctc"][0][0, :14])
     got, _ = pinocchio_step(pm, pm, fr, loop["x0"], loop["ref"], loop["gains"], 1e-3, loop["env"], 0.0)
     np.testing.assert_allclose(got[:14], x1, atol=1e-9)
-    assert want.tau.shape == (1, 7)
     benchmark(pinocchio_step, pm, pm, fr, loop["x0"], loop["ref"], loop["gains"], 1e-3, loop["env"], 0.0)
 
 

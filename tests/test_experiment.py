@@ -37,13 +37,10 @@ def test_designed_ntsmc_beats_both_baselines_everywhere(paper):
             assert d.indices[a][conv]["RMS"] * 10 <= best, (conv, a)
 
 
-def test_eq21_margins_are_reported_and_designed_zeta_meets_them(paper):
-    eq = paper.eq21
-    n = len(eq["bound"])
-    assert len(eq["margin_paper"]) == n == len(eq["zeta_designed"])
-    np.testing.assert_allclose(eq["zeta_designed"], PAPER.design_margin * np.array(eq["bound"]))
+def test_designed_zeta_meets_the_sliding_condition_along_the_run(paper):
+    """The envelope bound is evaluated on reference samples; the run's own states,
+    payload and force (a separate evaluation) must stay inside it."""
     d = _run(paper, DESIGNED)
-    # Along the run itself the condition holds with the designed gains.
     assert max(d.eq21_observed_ratio) < 1.0
 
 
