@@ -40,7 +40,9 @@ def test_function_buffer_compiled_c(benchmark, robot, reference):
     f = robot.dynamics(backend="c").functions["M"]
     buf, ev = f.buffer()
     q, p, out = Q.copy(), robot.params.copy(), np.zeros(49)
-    buf.set_arg(0, memoryview(q)); buf.set_arg(1, memoryview(p)); buf.set_res(0, memoryview(out))
+    buf.set_arg(0, memoryview(q))
+    buf.set_arg(1, memoryview(p))
+    buf.set_res(0, memoryview(out))
     ev()
     np.testing.assert_allclose(out.reshape(7, 7).T, reference, rtol=1e-12)
     benchmark(ev)

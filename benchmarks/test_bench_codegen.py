@@ -10,7 +10,7 @@ import pytest
 
 import mmgen
 
-TOML = (Path(mmgen.__file__).parent / "robots" / "mobile_manipulator.toml").read_text()
+TOML = (Path(mmgen.__file__).parent / "model" / "robots" / "mobile_manipulator.toml").read_text()
 Q = np.linspace(-1.0, 1.0, 7)
 M00 = 50.0  # chassis + carriage + arm + turret mass: the (x, x) entry of M
 

@@ -8,11 +8,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from mmgen.baselines import NumpyNE, PinocchioModel, pinocchio_step
+from mmgen.simulate import Simulator
 
 import mmgen
-from mmgen.baselines import NumpyNE, PinocchioModel, pinocchio_step
 from mmgen.controllers import CTCGains, ctc_gain_vector
-from mmgen.simulate import Simulator
 
 RTOL = 1e-9
 RNG = np.random.default_rng(11)

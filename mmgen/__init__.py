@@ -7,13 +7,15 @@ Quick use::
     dyn = robot.dynamics()              # compiled C when a compiler exists
     M = dyn.M(q)                        # (7, 7) at joint positions q
 
-See README.md for the command line (``mmgen info``, ``mmgen generate``).
+The package is a pipeline of stages, each a subpackage that imports only
+from the stages before it: ``model`` -> ``symbolic`` -> ``functions`` ->
+``controllers`` -> ``codegen`` -> ``sim`` -> ``robot`` (this façade) ->
+``study`` -> ``bench`` -> ``cli``. See README.md, section "Layout".
 """
 
-__version__ = "0.1.0"
-
-from .errors import SpecError
+from ._version import __version__
+from .errors import MmgenError, SpecError
+from .model import RobotSpec
 from .robot import Robot, builtin_robots, load_robot
-from .spec import RobotSpec
 
-__all__ = ["SpecError", "Robot", "RobotSpec", "load_robot", "builtin_robots", "__version__"]
+__all__ = ["MmgenError", "SpecError", "Robot", "RobotSpec", "load_robot", "builtin_robots", "__version__"]

@@ -1,11 +1,22 @@
-"""Exceptions raised by mmgen."""
+"""Every exception mmgen raises on purpose, under one base class.
+
+Catch :class:`MmgenError` to handle anything mmgen reports; the subclasses
+also derive from the built-in exception a caller would expect
+(``ValueError`` for bad descriptions, ``RuntimeError`` for build and
+simulation faults), so existing ``except ValueError`` code keeps working.
+"""
 
 from __future__ import annotations
 
-__all__ = ["SpecError"]
+__all__ = ["MmgenError", "SpecError", "TranslationError", "CompilerNotFound", "CompileError",
+           "SimulationDiverged"]
 
 
-class SpecError(ValueError):
+class MmgenError(Exception):
+    """Base class of every error mmgen raises deliberately."""
+
+
+class SpecError(MmgenError, ValueError):
     """A robot or scenario description breaks a rule.
 
     The message always names the file, the field path inside it and the
@@ -28,3 +39,19 @@ class SpecError(ValueError):
         self.field = str(field)
         self.rule = str(rule)
         super().__init__(f"{self.source}: {self.field}: {self.rule}")
+
+
+class TranslationError(MmgenError, TypeError):
+    """A sympy node has no CasADi counterpart in the bridge."""
+
+
+class CompilerNotFound(MmgenError, RuntimeError):
+    """No working C compiler; ``backend="casadi"`` still works."""
+
+
+class CompileError(MmgenError, RuntimeError):
+    """The C compiler failed; the message holds its complete output."""
+
+
+class SimulationDiverged(MmgenError, RuntimeError):
+    """A rollout produced NaN, Inf or states beyond the bounds."""

@@ -1,30 +1,41 @@
-"""The user-facing :class:`Robot` and :func:`load_robot`."""
+"""The user-facing :class:`Robot` and :func:`load_robot`: the façade that composes the stages.
+
+A :class:`Robot` holds a validated description and hands each stage the
+few values it needs: the symbolic model to the function builder, a
+:class:`~mmgen.model.ModelInfo` and a registry to code generation and the
+compiled cache, a registry to the simulator.
+"""
 
 from __future__ import annotations
 
-import importlib.resources
+import logging
+import warnings
 from pathlib import Path
 
 import numpy as np
 
-from .dynamics import Dynamics
-from .errors import SpecError
-from .functions import Registry, build_dynamics
-from .io_toml import load_toml
-from .params import ParamLayout, layout
-from .spec import RobotSpec
-from .symbolic import ParamMode, SymbolicModel, derive
-from .urdf import load_urdf, to_urdf
+from .codegen import compiled_functions, default_backend_is_c
+from .controllers import build_controllers
+from .functions import DYNAMICS, Dynamics, Registry, build_dynamics
+from .model import ModelInfo, ParamLayout, RobotSpec, builtin_robots, load_spec, to_urdf
+from .sim import Simulator
+from .symbolic import PARAM_MODES, ParamMode, SymbolicModel, derive
 
-__all__ = ["Robot", "load_robot", "builtin_robots"]
+__all__ = ["Robot", "load_robot", "builtin_robots", "BACKENDS"]
+
+log = logging.getLogger(__name__)
 
 BACKENDS = ("casadi", "c")
 
 
-def builtin_robots() -> list[str]:
-    """Names of the robots shipped with mmgen."""
-    folder = importlib.resources.files("mmgen") / "robots"
-    return sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".toml"))
+def _mode(mode, params, where: str) -> str:
+    """Resolve the parameter mode from ``mode`` and the deprecated ``params`` keyword."""
+    if params is not None:
+        warnings.warn(f"{where}(params=...) is deprecated; use mode=...", DeprecationWarning, stacklevel=3)
+        mode = params
+    if mode not in PARAM_MODES:
+        raise ValueError(f"mode must be 'inputs' or 'baked', got {mode!r}")
+    return mode
 
 
 class Robot:
@@ -37,71 +48,97 @@ class Robot:
     Attributes
     ----------
     spec : RobotSpec
-    name : str
-    n : int
-        Number of joints.
-    joint_names : list of str
-    param_names : list of str
-        Layout of the runtime parameter vector (see :mod:`mmgen.params`).
-    params : (np,) array
-        The default parameter vector, from the description.
+    info : ModelInfo
+        What code generation needs of this robot.
+    layout : ParamLayout
+        Layout of the runtime parameter vector (see :mod:`mmgen.model.params`).
     """
 
     def __init__(self, spec: RobotSpec):
         self.spec = spec
-        self.layout: ParamLayout = layout(spec)
+        self.info = ModelInfo.from_spec(spec)
+        self.layout: ParamLayout = self.info.layout
         self._symbolic: dict[str, SymbolicModel] = {}
-        self._registry: dict[str, Registry] = {}
+        self._dynamics: dict[str, Registry] = {}
+        self._controllers: dict[str, Registry] = {}
 
     @property
     def name(self) -> str:
+        """The robot's name, a C identifier prefixing generated symbols."""
         return self.spec.name
 
     @property
     def n(self) -> int:
+        """Number of joints."""
         return self.spec.n
 
     @property
     def joint_names(self) -> list[str]:
-        return [j.name for j in self.spec.joints]
+        """Joint names in the order of q."""
+        return list(self.info.joint_names)
 
     @property
     def joint_units(self) -> list[str]:
         """``"m"`` for prismatic and ``"rad"`` for revolute joints."""
-        return ["m" if j.type == "prismatic" else "rad" for j in self.spec.joints]
+        return list(self.info.joint_units)
 
     @property
     def param_names(self) -> list[str]:
+        """Names of the parameter vector's entries, in order."""
         return list(self.layout.names)
 
     @property
     def params(self) -> np.ndarray:
+        """The default parameter vector (a copy), from the description."""
         return self.layout.values.copy()
 
     def __repr__(self) -> str:
         return f"Robot({self.name!r}, n={self.n}, source={self.spec.source!r})"
 
-    def symbolic(self, params: ParamMode = "inputs") -> SymbolicModel:
-        """The sympy model (M, C, g, tau, fk, J, energies), derived on first use."""
-        if params not in self._symbolic:
-            self._symbolic[params] = derive(self.spec, params)
-        return self._symbolic[params]
+    def symbolic(self, mode: ParamMode = "inputs", *, params=None) -> SymbolicModel:
+        """The sympy model (M, C, Cqd, g, tau, fk, J, energies), derived on first use.
 
-    def registry(self, params: ParamMode = "inputs") -> Registry:
-        """The CasADi functions of this robot with their documentation:
-        the dynamics and the controllers built on them (what C generation emits)."""
-        if params not in self._registry:
-            from .controllers import add_controllers
-            reg = build_dynamics(self.symbolic(params), self.joint_units)
-            self._registry[params] = add_controllers(reg, self.n)
-        return self._registry[params]
+        Parameters
+        ----------
+        mode : {"inputs", "baked"}
+        params : deprecated alias of ``mode``
+        """
+        mode = _mode(mode, params, "Robot.symbolic")
+        if mode not in self._symbolic:
+            self._symbolic[mode] = derive(self.spec, mode)
+        return self._symbolic[mode]
 
-    def dynamics(self, params: ParamMode = "inputs", backend: str | None = None) -> Dynamics:
+    def registry(self, mode: ParamMode = "inputs", *, controllers: bool = False, params=None) -> Registry:
+        """The CasADi functions of this robot with their documentation.
+
+        Parameters
+        ----------
+        mode : {"inputs", "baked"}
+        controllers : bool
+            False (default): the dynamics of :data:`mmgen.functions.DYNAMICS`
+            only. True: followed by the NTSMC, CTC and PID laws.
+        params : deprecated alias of ``mode``
+
+        Returns
+        -------
+        Registry
+        """
+        mode = _mode(mode, params, "Robot.registry")
+        if mode not in self._dynamics:
+            self._dynamics[mode] = build_dynamics(self.symbolic(mode), self.joint_units)
+        dyn = self._dynamics[mode]
+        if not controllers:
+            return dyn
+        if mode not in self._controllers:
+            self._controllers[mode] = dyn.merged(build_controllers(dyn, self.n))
+        return self._controllers[mode]
+
+    def dynamics(self, mode: ParamMode = "inputs", backend: str | None = None, *, params=None) -> Dynamics:
         """Numerical dynamics with a numpy API.
 
         Parameters
         ----------
-        params : {"inputs", "baked"}
+        mode : {"inputs", "baked"}
             ``inputs``: the functions take the parameter vector ``p``;
             ``baked``: the default values are constants in the code and ``p``
             is empty.
@@ -109,24 +146,40 @@ class Robot:
             ``casadi``: CasADi's virtual machine. ``c``: generated C compiled
             with the system compiler and cached. None: ``c`` when a C
             compiler works, else ``casadi`` with one warning.
+        params : deprecated alias of ``mode``
 
         Returns
         -------
         Dynamics
         """
-        if params not in ("inputs", "baked"):
-            raise ValueError(f"params must be 'inputs' or 'baked', got {params!r}")
+        mode = _mode(mode, params, "Robot.dynamics")
         if backend is not None and backend not in BACKENDS:
             raise ValueError(f"backend must be one of {BACKENDS} or None, got {backend!r}")
-        defaults = self.params if params == "inputs" else np.zeros(0)
-        if backend is None or backend == "c":
-            from .compile import compiled_functions, default_backend_is_c
-            if backend == "c" or default_backend_is_c():
-                # A warm cache hit needs no derivation: the registry is built
-                # only if the library has to be compiled.
-                funcs = compiled_functions(self, lambda: self.registry(params), params)
-                return Dynamics(funcs, self.n, defaults, params, "c")
-        return Dynamics(self.registry(params).functions(), self.n, defaults, params, "casadi")
+        defaults = self.params if mode == "inputs" else np.zeros(0)
+        if backend == "c" or (backend is None and default_backend_is_c()):
+            # A warm cache hit needs no derivation: the registry is built
+            # only if the library has to be compiled.
+            names = tuple(d.name for d in DYNAMICS)
+            funcs = compiled_functions(self.info, mode, names, lambda: self.registry(mode))
+            return Dynamics(funcs, self.n, defaults, mode, "c")
+        return Dynamics(self.registry(mode).functions(), self.n, defaults, mode, "casadi")
+
+    def simulator(self, *, dt: float, substeps: int, steps: int, backend: str = "c") -> Simulator:
+        """A :class:`~mmgen.sim.Simulator` of this robot's closed loops.
+
+        Parameters
+        ----------
+        dt : float
+            Controller period, s.
+        substeps : int
+            RK4 plant steps per period.
+        steps : int
+            Ticks per rollout.
+        backend : {"c", "casadi"}
+        """
+        return Simulator(self.registry("inputs", controllers=True), name=self.name,
+                         payload_index=self.layout.payload_index, dt=dt, substeps=substeps, steps=steps,
+                         backend=backend)
 
     def with_params(self, p) -> "Robot":
         """A new robot whose description carries parameter vector ``p``.
@@ -137,7 +190,7 @@ class Robot:
         return Robot(self.layout.apply(self.spec, p))
 
     def to_urdf(self) -> str:
-        """An equivalent URDF document (see :func:`mmgen.urdf.to_urdf`)."""
+        """An equivalent URDF document (see :func:`mmgen.model.urdf.to_urdf`)."""
         return to_urdf(self.spec)
 
 
@@ -149,21 +202,15 @@ def load_robot(robot: str | Path) -> Robot:
     robot : str or Path
         ``"mobile_manipulator"`` (see :func:`builtin_robots`) or a path.
 
+    Returns
+    -------
+    Robot
+
     Raises
     ------
     SpecError
         If the description is invalid or the file cannot be read.
     """
-    s = str(robot)
-    if s in builtin_robots():
-        res = importlib.resources.files("mmgen") / "robots" / f"{s}.toml"
-        with importlib.resources.as_file(res) as path:
-            return Robot(load_toml(path))
-    path = Path(s)
-    suffix = path.suffix.lower()
-    if suffix == ".toml":
-        return Robot(load_toml(path))
-    if suffix == ".urdf":
-        return Robot(load_urdf(path))
-    raise SpecError(s, "<file>", f"not a built-in robot ({', '.join(builtin_robots())}) "
-                                 "nor a .toml or .urdf file")
+    return Robot(load_spec(robot))
+
+

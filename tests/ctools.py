@@ -20,7 +20,8 @@ def write_tree(tree: Tree, folder: Path) -> Path:
 
 def run(argv, cwd=None, timeout=300, env=None) -> subprocess.CompletedProcess:
     out = subprocess.run(argv, cwd=cwd, capture_output=True, text=True, timeout=timeout, env=env)
-    assert out.returncode == 0, f"{' '.join(map(str, argv))} failed ({out.returncode}):\n{out.stdout[-3000:]}\n{out.stderr[-3000:]}"
+    assert out.returncode == 0, (f"{' '.join(map(str, argv))} failed ({out.returncode}):\n"
+                                 f"{out.stdout[-3000:]}\n{out.stderr[-3000:]}")
     return out
 
 

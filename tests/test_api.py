@@ -25,7 +25,7 @@ def test_shapes_and_defaults(mm_robot, rng):
     assert dyn.C(q, qd).shape == (n, n)
     assert dyn.g(q).shape == (n,)
     assert dyn.rnea(q, qd, qd).shape == (n,)
-    assert dyn.forward(q, qd, qd).shape == (n,)
+    assert dyn.fd(q, qd, qd).shape == (n,)
     assert dyn.fk(q).shape == (3,)
     assert dyn.jacobian(q).shape == (3, n)
     np.testing.assert_array_equal(dyn.M(q), dyn.M(q, mm_robot.params))
@@ -56,7 +56,7 @@ def test_baked_equals_inputs_at_defaults(mm_robot, rng):
 @pytest.mark.parametrize("call", [
     lambda d: d.M(np.zeros(6)),
     lambda d: d.C(np.zeros(7), np.zeros((7, 1))),
-    lambda d: d.forward(np.zeros(7), np.zeros(7), np.zeros(8)),
+    lambda d: d.fd(np.zeros(7), np.zeros(7), np.zeros(8)),
     lambda d: d.M(np.zeros(7), np.zeros(3)),
 ])
 def test_wrong_shape_raises_value_error(mm_robot, call):
@@ -80,5 +80,5 @@ def test_cli_reports_spec_errors_cleanly(tmp_path):
     bad = tmp_path / "bad.toml"
     bad.write_text('name = "x"\njoints = []\n')
     out = subprocess.run([sys.executable, "-m", "mmgen", "info", str(bad)], capture_output=True, text=True)
-    assert out.returncode == 2
+    assert out.returncode == 3  # bad input file (README, "Exit codes")
     assert "Traceback" not in out.stderr and "empty" in out.stderr

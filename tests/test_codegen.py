@@ -9,11 +9,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from ctools import evaluate, parse_harness, run, write_tree
 
 from mmgen import codegen
-from mmgen.templates import render
-
-from ctools import evaluate, parse_harness, run, write_tree
+from mmgen.codegen import render
 
 REPO = Path(__file__).resolve().parents[1]
 STRICT = ["-std=c99", "-O2", "-Wall", "-Wextra", "-Wpedantic", "-Werror"]
@@ -25,13 +24,13 @@ MODES = [("inputs", "double"), ("baked", "double"), ("inputs", "float"), ("baked
 @pytest.fixture(scope="module", params=MODES, ids=[f"{a}-{b}" for a, b in MODES])
 def tree(request, mm_robot):
     params, precision = request.param
-    return codegen.emit(mm_robot, mm_robot.registry(params), params, precision)
+    return codegen.emit(mm_robot.info, mm_robot.registry(params, controllers=True), params, precision)
 
 
 def test_generation_is_byte_identical(mm_robot):
     for params, precision in MODES[:2]:
-        a = codegen.emit(mm_robot, mm_robot.registry(params), params, precision).all_files()
-        b = codegen.emit(mm_robot, mm_robot.registry(params), params, precision).all_files()
+        a = codegen.emit(mm_robot.info, mm_robot.registry(params), params, precision).all_files()
+        b = codegen.emit(mm_robot.info, mm_robot.registry(params), params, precision).all_files()
         assert a == b
         text = "".join(a.values())
         assert not re.search(r"20\d\d-\d\d-\d\d|\d\d:\d\d:\d\d", text), "timestamp in generated files"
@@ -51,13 +50,14 @@ def test_committed_tree_is_current(mm_robot):
     folder = REPO / "generated" / mm_robot.name
     if not folder.is_dir():
         pytest.skip("no generated/ folder (tests run outside the repository)")
-    tree = codegen.emit(mm_robot, mm_robot.registry("inputs"), "inputs", "double")
+    # What `mmgen generate` writes: dynamics and controllers, inputs mode, double.
+    tree = codegen.emit(mm_robot.info, mm_robot.registry("inputs", controllers=True), "inputs", "double")
     res = codegen.check(tree, folder)
     assert not res.stale, res.report()
 
 
 def test_check_names_stale_files_and_why(mm_robot, tmp_path):
-    tree = codegen.emit(mm_robot, mm_robot.registry("inputs"), "inputs", "double")
+    tree = codegen.emit(mm_robot.info, mm_robot.registry("inputs"), "inputs", "double")
     codegen.write(tree, tmp_path)
     assert not codegen.check(tree, tmp_path).stale
     g = tmp_path / f"{mm_robot.name}_g.c"
@@ -72,17 +72,17 @@ def test_check_names_stale_files_and_why(mm_robot, tmp_path):
     p = mm_robot.params
     p[mm_robot.layout.index("forearm.mass")] = 1.7
     edited = mm_robot.with_params(p)
-    res = codegen.check(codegen.emit(edited, edited.registry("baked"), "baked", "double"), tmp_path)
+    res = codegen.check(codegen.emit(edited.info, edited.registry("baked"), "baked", "double"), tmp_path)
     assert "joints[6].link.mass: 1.5 -> 1.7" in res.report()
     assert "options: params: 'inputs' -> 'baked'" in res.report()
 
 
 def test_baked_edit_rewrites_only_what_changed(mm_robot, tmp_path):
-    codegen.write(codegen.emit(mm_robot, mm_robot.registry("baked"), "baked", "double"), tmp_path)
+    codegen.write(codegen.emit(mm_robot.info, mm_robot.registry("baked"), "baked", "double"), tmp_path)
     p = mm_robot.params
     p[mm_robot.layout.index("theta4.viscous")] = 0.2
     edited = mm_robot.with_params(p)
-    status = codegen.write(codegen.emit(edited, edited.registry("baked"), "baked", "double"), tmp_path)
+    status = codegen.write(codegen.emit(edited.info, edited.registry("baked"), "baked", "double"), tmp_path)
     changed = sorted(k for k, v in status.items() if v != "unchanged")
     assert changed == ["manifest.json", f"{mm_robot.name}.h", f"{mm_robot.name}_friction.c"]
 
@@ -119,26 +119,13 @@ def test_library_imports_no_malloc_or_stdio(tree, tmp_path):
 
 
 
-def _ctx(tree):
-    import json
-    from mmgen import load_robot
-    m = json.loads(tree.all_files()["manifest.json"])
-    robot = load_robot(m["robot"])
-    reg = robot.registry(m["options"]["params"])
-    funcs = [{"name": n, "wrapper": f"{robot.name}_{e.wrapper}", "inputs": e.inputs, "outputs": e.outputs}
-             for n, e in reg.items()]
-    return {"robot": robot.name, "ROBOT": robot.name.upper(), "functions": funcs,
-            "np": len(robot.params) if m["options"]["params"] == "inputs" else 0}, reg
-
-
 def test_sanitizer_harness_runs_clean_and_matches_the_vm(mm_robot, tmp_path):
     """Every function on 20 random inputs under ASan+UBSan; outputs equal the VM's to 1e-12."""
     for params in ("inputs", "baked"):
-        reg = mm_robot.registry(params)
-        tree = codegen.emit(mm_robot, reg, params, "double")
+        reg = mm_robot.registry(params, controllers=True)
+        tree = codegen.emit(mm_robot.info, reg, params, "double")
         folder = write_tree(tree, tmp_path / params)
-        ctx, _ = _ctx(tree)
-        (folder / "harness.c").write_text(render("c/harness_random.in.c", {**ctx, "trials": 20}))
+        (folder / "harness.c").write_text(render("c/harness_random.in.c", {**tree.context, "trials": 20}))
         exe = folder / "harness"
         srcs = [str(c) for c in folder.glob("*.c")]
         run(["gcc", "-std=c99", "-O1", "-g", "-fsanitize=address,undefined", "-fno-sanitize-recover=all",

@@ -9,11 +9,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from pinref import random_params
 
 import mmgen
-from mmgen import compile as mcompile
-
-from pinref import random_params
+from mmgen.codegen import build as mcompile
 
 
 @pytest.fixture
@@ -36,7 +35,7 @@ def test_c_backend_matches_vm(mm_robot, cache, rng):
         p = random_params(mm_robot, rng)
         for name, a, b in [("M", c.M(q, p), vm.M(q, p)), ("C", c.C(q, qd, p), vm.C(q, qd, p)),
                            ("g", c.g(q, p), vm.g(q, p)), ("rnea", c.rnea(q, qd, qdd, p), vm.rnea(q, qd, qdd, p)),
-                           ("fd", c.forward(q, qd, qdd, p), vm.forward(q, qd, qdd, p)),
+                           ("fd", c.fd(q, qd, qdd, p), vm.fd(q, qd, qdd, p)),
                            ("fk", c.fk(q, p), vm.fk(q, p)), ("J", c.jacobian(q, p), vm.jacobian(q, p)),
                            ("energy", np.array(c.energy(q, qd, p)), np.array(vm.energy(q, qd, p)))]:
             np.testing.assert_allclose(a, b, rtol=0, atol=1e-12 * max(1.0, np.abs(b).max()), err_msg=name)
@@ -54,7 +53,7 @@ def test_warm_cache_needs_no_build_and_no_derivation(cache, monkeypatch):
 def test_inputs_mode_edit_reuses_the_artifact(cache, tmp_path, monkeypatch):
     base = mmgen.load_robot("mobile_manipulator")
     base.dynamics(backend="c")
-    toml = (Path(mmgen.__file__).parent / "robots" / "mobile_manipulator.toml").read_text()
+    toml = (Path(mmgen.__file__).parent / "model" / "robots" / "mobile_manipulator.toml").read_text()
     edited = tmp_path / "edited.toml"
     edited.write_text(toml.replace("mass = 1.5", "mass = 2.1").replace("viscous = 0.15", "viscous = 0.3"))
     monkeypatch.setattr(mcompile, "build_shared_library", _no_build)
@@ -75,7 +74,7 @@ def test_baked_mode_edit_recompiles_only_changed_functions(cache, tmp_path, capl
     with caplog.at_level(logging.INFO, logger="mmgen"):
         dyn = edited.dynamics("baked", backend="c")
     msg = "\n".join(r.getMessage() for r in caplog.records)
-    assert "compiled mobile_manipulator_friction.c; reused 12 cached objects" in msg, msg
+    assert "compiled mobile_manipulator_friction.c; reused 9 cached objects" in msg, msg
     qd = np.full(7, 0.5)
     np.testing.assert_allclose(dyn.friction(qd), base.dynamics(backend="casadi").friction(qd, p), rtol=1e-12)
 
@@ -108,7 +107,7 @@ def test_missing_compiler_is_explained_and_default_falls_back(tmp_path):
     code = (
         "import warnings, mmgen, numpy as np\n"
         "r = mmgen.load_robot('mobile_manipulator')\n"
-        "try:\n    r.dynamics(backend='c')\nexcept mmgen.compile.CompilerNotFound as e:\n    print('ERR', e)\n"
+        "try:\n    r.dynamics(backend='c')\nexcept mmgen.errors.CompilerNotFound as e:\n    print('ERR', e)\n"
         "with warnings.catch_warnings(record=True) as w:\n"
         "    warnings.simplefilter('always')\n"
         "    d1 = r.dynamics(); d2 = r.dynamics()\n"

@@ -6,11 +6,9 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 import pytest
-
-from mmgen.controllers import (CTCGains, NTSMCGains, PIDGains, ctc_gain_vector, ntsmc_gain_vector,
-                               pid_gain_vector, sat, sig)
-
 from pinref import PinRef
+
+from mmgen.controllers import CTCGains, NTSMCGains, PIDGains, sat, sig
 
 TOL = 1e-9
 
@@ -54,8 +52,8 @@ def _state(rng, n):
 def test_ntsmc_matches_the_paper_equation(mm_robot, ref, rng):
     n = mm_robot.n
     g = NTSMCGains(beta=rng.uniform(4, 10, n), zeta=rng.uniform(5, 50, n), phi=rng.uniform(0.005, 0.02, n))
-    gains = ntsmc_gain_vector(g, n)
-    f = mm_robot.registry()["ntsmc"].function
+    gains = g.to_vector(n)
+    f = mm_robot.registry(controllers=True)["ntsmc"].function
     for _ in range(50):
         q, qd, q_d, qd_d, qdd_d = _state(rng, n)
         e, ed = q_d - q, qd_d - qd
@@ -72,11 +70,11 @@ def test_ntsmc_matches_the_paper_equation(mm_robot, ref, rng):
 def test_ctc_matches_its_equation(mm_robot, ref, rng):
     n = mm_robot.n
     g = CTCGains(k1=rng.uniform(1, 5, n), k2=rng.uniform(1, 9, n))
-    f = mm_robot.registry()["ctc"].function
+    f = mm_robot.registry(controllers=True)["ctc"].function
     for _ in range(50):
         q, qd, q_d, qd_d, qdd_d = _state(rng, n)
         tau = ref.M(q) @ (qdd_d + g.k1 * (qd_d - qd) + g.k2 * (q_d - q)) + ref.Cqd(q, qd) + ref.g(q)
-        got = np.array(f(q, qd, q_d, qd_d, qdd_d, mm_robot.params, ctc_gain_vector(g, n))).ravel()
+        got = np.array(f(q, qd, q_d, qd_d, qdd_d, mm_robot.params, g.to_vector(n))).ravel()
         np.testing.assert_allclose(got, tau, rtol=0, atol=TOL * np.abs(tau).max())
 
 
@@ -84,19 +82,19 @@ def test_ctc_matches_its_equation(mm_robot, ref, rng):
 def test_pid_matches_its_equation(mm_robot, ref, rng, form):
     n = mm_robot.n
     g = PIDGains(kp=rng.uniform(1, 9, n), ki=rng.uniform(0, 4, n), kd=rng.uniform(0.5, 2, n), form=form)
-    f = mm_robot.registry()["pid"].function
+    f = mm_robot.registry(controllers=True)["pid"].function
     for _ in range(50):
         q, qd, q_d, qd_d, z = _state(rng, n)
         u = g.kp * (q_d - q) + g.ki * z + g.kd * (qd_d - qd)
         tau = u if form == "literal" else np.diag(ref.M(q)) * u + ref.g(q)
-        got = np.array(f(q, qd, q_d, qd_d, z, mm_robot.params, pid_gain_vector(g, n))).ravel()
+        got = np.array(f(q, qd, q_d, qd_d, z, mm_robot.params, g.to_vector(n))).ravel()
         np.testing.assert_allclose(got, tau, rtol=0, atol=TOL * max(1.0, np.abs(tau).max()))
 
 
 def test_bad_gains_are_refused(mm_robot):
     with pytest.raises(ValueError, match="odd positive integers"):
-        ntsmc_gain_vector(NTSMCGains(p=4, q=3), 7)
+        NTSMCGains(p=4, q=3).to_vector(7)
     with pytest.raises(ValueError, match="7 entries"):
-        ntsmc_gain_vector(NTSMCGains(zeta=[1.0, 2.0]), 7)
+        NTSMCGains(zeta=[1.0, 2.0]).to_vector(7)
     with pytest.raises(ValueError, match="scaled"):
-        pid_gain_vector(PIDGains(form="other"), 7)
+        PIDGains(form="other").to_vector(7)

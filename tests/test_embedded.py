@@ -3,13 +3,11 @@ the host, a Cortex-M4F under qemu-system-arm and ARM Linux under qemu-arm."""
 
 from __future__ import annotations
 
-
 import numpy as np
 import pytest
-
-from mmgen.export import TARGETS, example_inputs, export
-
 from ctools import evaluate, need, parse_outputs, run
+
+from mmgen.codegen import TARGETS, example_inputs, export
 
 ALLOWED_FLOAT_LIBM = {"sinf", "cosf", "sincosf", "expf", "tanhf", "sqrtf", "fabsf", "fmaxf", "fminf",
                       "tanf", "atan2f", "logf", "powf"}  # single precision only
@@ -19,7 +17,7 @@ TOL_FLOAT_REL = 1e-4  # relative to the largest entry of each output
 
 
 def _expected(robot, params):
-    reg = robot.registry(params)
+    reg = robot.registry(params, controllers=True)
     defaults = robot.params if params == "inputs" else np.zeros(0)
     out = {}
     for name, entry in reg.items():
@@ -34,7 +32,7 @@ def _build_and_run(robot, tmp_path, target, precision, params="baked"):
     need(t.cc)
     need(t.run.split()[0] if t.run.split()[0] != "./example.elf" else t.cc)
     folder = tmp_path / f"{target}-{precision}-{params}"
-    export(robot, robot.registry(params), target, folder, precision, params)
+    export(robot.info, robot.registry(params, controllers=True), target, folder, precision, params)
     run(["make", "-s", "-C", str(folder), "example.elf"])
     out = run(["bash", "-c", t.run], cwd=folder, timeout=120)
     return folder, out.stdout
@@ -68,7 +66,7 @@ def test_float_build_calls_only_single_precision_math(mm_robot, tmp_path):
     """nm -u of the Cortex-M4F library objects: float libm only, no double helpers."""
     need("arm-none-eabi-gcc")
     folder = tmp_path / "m4f"
-    export(mm_robot, mm_robot.registry("baked"), "cortex-m4", folder, "float", "baked")
+    export(mm_robot.info, mm_robot.registry("baked", controllers=True), "cortex-m4", folder, "float", "baked")
     run(["make", "-s", "-C", str(folder), f"lib{mm_robot.name}.a"])
     undefined = set()
     for obj in folder.glob("*.o"):
@@ -83,7 +81,7 @@ def test_float_build_calls_only_single_precision_math(mm_robot, tmp_path):
 def test_cmake_builds_the_host_export(mm_robot, tmp_path):
     need("cmake")
     folder = tmp_path / "cm"
-    export(mm_robot, mm_robot.registry("baked"), "host", folder, "double", "baked")
+    export(mm_robot.info, mm_robot.registry("baked", controllers=True), "host", folder, "double", "baked")
     run(["cmake", "-S", str(folder), "-B", str(folder / "build"), "-DCMAKE_BUILD_TYPE=Release"])
     run(["cmake", "--build", str(folder / "build")])
     out = run([str(folder / "build" / "example")])

@@ -5,16 +5,16 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from mmgen import SpecError
-from mmgen.experiment import DESIGNED, compare, write_outputs
-from mmgen.scenario import NOMINAL, PAPER, load_scenario
+from mmgen import SpecError, load_robot
+from mmgen.study import DESIGNED, compare, write_outputs
+from mmgen.study.scenario import NOMINAL, PAPER, load_scenario
 
 AXES, KINDS, CONVENTIONS = "xyz", ("RMS", "IAE", "ITAE"), ("continuous", "paper")
 
 
 @pytest.fixture(scope="module")
 def paper():
-    return compare(PAPER)
+    return compare(PAPER, load_robot(PAPER.robot))
 
 
 def _run(res, label):
@@ -61,7 +61,7 @@ def test_outputs_are_written(paper, tmp_path):
 
 
 def test_nominal_scenario_runs_all_three(tmp_path):
-    res = compare(NOMINAL)
+    res = compare(NOMINAL, load_robot(NOMINAL.robot))
     assert [r.label for r in res.runs] == ["NTSMC", "CTC", "PID (scaled)"]
     assert all(r.diverged is None for r in res.runs)
     # Exact model, no disturbance: the 2 cm initial offset decays (poles at
@@ -80,7 +80,7 @@ BAD_SCENARIOS = [
     ("[uncertainty]\nrange = 1.5", "uncertainty.range", "[0, 1)"),
     ("[ntsmc]\np = 4", "ntsmc.p", "odd"),
     ("[ntsmc]\np = 7\nq = 3", "ntsmc.p", "p/q < 2"),
-    ("[payload]\nrelease_s = 2.0", "payload.release_s", "[0, 1]"),
+    ("[payload]\nrelease_fraction = 2.0", "payload.release_fraction", "[0, 1]"),
     ("[pid]\nform = \"fancy\"", "pid.form", "scaled"),
     ("[noise]\nq_std = -1.0", "noise.q_std", ">= 0"),
     ("substeps = 0", "substeps", "integer >= 1"),
@@ -101,7 +101,7 @@ def test_bad_scenario_files(tmp_path, text, field, rule):
 
 
 def test_scenario_vector_lengths_checked_against_the_robot(tmp_path):
-    from mmgen.scenario import check_against_robot
+    from mmgen.study.scenario import check_against_robot
     path = tmp_path / "short.toml"
     path.write_text("[initial]\noffset = [0.1, 0.2]\n")
     with pytest.raises(SpecError, match=r"initial.offset: must have 7 entries"):
@@ -109,8 +109,9 @@ def test_scenario_vector_lengths_checked_against_the_robot(tmp_path):
 
 
 def test_analysis_gives_the_ctc_poles():
-    from mmgen.analysis import analyze
-    rep = analyze(NOMINAL)
+    from mmgen.controllers import analyze
+    robot = load_robot(NOMINAL.robot)
+    rep = analyze(robot.registry(controllers=True), NOMINAL.path.q_rest, robot.params, NOMINAL.ctc, NOMINAL.pid)
     poles, wn, zeta = rep.rows["CTC"]
     # s^2 + K1 s + K2 on every joint, K1 = 4.56, K2 = 6.32.
     np.testing.assert_allclose(np.sort(wn), np.full(14, np.sqrt(6.32)), rtol=1e-6)

@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
 from conftest import DATA
 from pinref import PinRef, random_params
 
@@ -45,7 +44,7 @@ def _compare(dyn, ref, rng, n, p):
         assert_close(dyn.C(q, qd, p) @ qd, ref.Cqd(q, qd), "C(q, qd) @ qd")
         assert_close(dyn.g(q, p), ref.g(q), "g")
         assert_close(dyn.rnea(q, qd, qdd, p), ref.rnea(q, qd, qdd), "rnea")
-        assert_close(dyn.forward(q, qd, tau, p), ref.fd(q, qd, tau), "forward dynamics")
+        assert_close(dyn.fd(q, qd, tau, p), ref.fd(q, qd, tau), "forward dynamics")
         assert_close(dyn.fk(q, p), ref.fk(q), "end-effector position")
         assert_close(dyn.jacobian(q, p), ref.jacobian(q), "Jacobian")
 
@@ -68,7 +67,7 @@ def test_random_parameters_match_pinocchio(any_robot, rng):
 
 def test_baked_mode_matches_pinocchio(mm_robot, rng):
     ref = _reference(mm_robot)
-    _compare(mm_robot.dynamics(params="baked", backend="casadi"), ref, rng, mm_robot.n, None)
+    _compare(mm_robot.dynamics("baked", backend="casadi"), ref, rng, mm_robot.n, None)
 
 
 def test_payload_matches_pinocchio(mm_robot, rng):

@@ -5,7 +5,6 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 import pytest
-
 from pinref import random_params
 
 N_STATES = 100
@@ -114,11 +113,11 @@ def test_free_motion_conserves_energy(payload, mm_robot, rng):
     zero = np.zeros(n)
 
     def f(x):
-        return np.concatenate([x[n:], dyn.forward(x[:n], x[n:], zero, p)])
+        return np.concatenate([x[n:], dyn.fd(x[:n], x[n:], zero, p)])
 
     x = np.concatenate([rng.uniform(-0.5, 0.5, n), rng.uniform(-0.5, 0.5, n)])
     energies, kinetic = [], []
-    for k in range(5000):
+    for _ in range(5000):
         T, V = dyn.energy(x[:n], x[n:], p)
         energies.append(T + V)
         kinetic.append(T)

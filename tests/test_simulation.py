@@ -7,10 +7,10 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from mmgen.controllers import CTCGains, PIDGains, ctc_gain_vector, pid_gain_vector
-from mmgen.metrics import continuous_indices, paper_indices, chattering
-from mmgen.simulate import SimulationDiverged, Simulator
-from mmgen.trajectory import PathSpec, resolve
+from mmgen.controllers import CTCGains, PIDGains
+from mmgen.model import Environment
+from mmgen.sim import PathSpec, SimulationDiverged, resolve
+from mmgen.study.metrics import chattering, continuous_indices, paper_indices
 
 DT = 1e-3
 
@@ -33,7 +33,7 @@ def test_reference_follows_the_path_and_rests_at_both_ends(reference):
 
 
 def _setup(mm_robot, reference, steps, substeps, backend="casadi"):
-    sim = Simulator(mm_robot, DT, substeps, steps, backend=backend)
+    sim = mm_robot.simulator(dt=DT, substeps=substeps, steps=steps, backend=backend)
     n = mm_robot.n
     R = np.hstack([reference.q[:steps], reference.qd[:steps], reference.qdd[:steps]])
     noise = np.zeros((steps, 2 * n))
@@ -42,7 +42,7 @@ def _setup(mm_robot, reference, steps, substeps, backend="casadi"):
     return sim, R, noise, payload, x0
 
 
-ENV = [1.0, 5.0, 1.0]  # friction, 5 N, w_d = 1 rad/s
+ENV = Environment(friction=True, disturbance_amplitude=5.0, disturbance_frequency=1.0)
 
 
 def test_rollout_matches_solve_ivp(mm_robot, reference):
@@ -54,11 +54,11 @@ def test_rollout_matches_solve_ivp(mm_robot, reference):
     shown by the convergence test below instead.
     """
     steps = 2000
-    env = [0.0, 5.0, 1.0]
+    env = Environment(friction=False, disturbance_amplitude=5.0, disturbance_frequency=1.0)
     sim, R, noise, payload, x0 = _setup(mm_robot, reference, steps, 2, backend="c")
-    gains = ctc_gain_vector(CTCGains(), mm_robot.n)
+    gains = CTCGains().to_vector(mm_robot.n)
     p = mm_robot.params
-    roll = sim.run("ctc", x0, R, noise, payload, p, p, gains, env)
+    roll = sim.run("ctc", x0=x0, ref=R, noise=noise, payload=payload, p_true=p, p_nom=p, gains=gains, env=env)
     n = mm_robot.n
     dyn = mm_robot.dynamics(backend="casadi")
     pt = p.copy()
@@ -66,8 +66,9 @@ def test_rollout_matches_solve_ivp(mm_robot, reference):
 
     def rhs(t, x, tau):
         q, v = x[:n], x[n:]
-        d = env[1] * np.array([np.cos(env[2] * t), np.sin(env[2] * t), np.cos(env[2] * t)])
-        return np.concatenate([v, dyn.forward(q, v, tau + dyn.jacobian(q, pt).T @ d, pt)])
+        a, w = env.disturbance_amplitude, env.disturbance_frequency
+        d = a * np.array([np.cos(w * t), np.sin(w * t), np.cos(w * t)])
+        return np.concatenate([v, dyn.fd(q, v, tau + dyn.jacobian(q, pt).T @ d, pt)])
 
     per_period, x = 0.0, x0.copy()
     for k in range(steps - 1):
@@ -85,12 +86,12 @@ def test_rollout_matches_solve_ivp(mm_robot, reference):
 def test_rk4_is_fourth_order(mm_robot, reference):
     """Halving the plant step divides the error by about 16 (friction on)."""
     steps = 300
-    gains = ctc_gain_vector(CTCGains(), mm_robot.n)
+    gains = CTCGains().to_vector(mm_robot.n)
     p = mm_robot.params
     finals = {}
     for sub in (2, 4, 8, 32):
         sim, R, noise, payload, x0 = _setup(mm_robot, reference, steps, sub)
-        roll = sim.run("ctc", x0, R, noise, payload, p, p, gains, ENV)
+        roll = sim.run("ctc", x0=x0, ref=R, noise=noise, payload=payload, p_true=p, p_nom=p, gains=gains, env=ENV)
         finals[sub] = np.concatenate([roll.q[-1], roll.qd[-1]])
     e1 = np.abs(finals[2] - finals[32]).max()
     e2 = np.abs(finals[4] - finals[32]).max()
@@ -103,10 +104,11 @@ def test_rk4_is_fourth_order(mm_robot, reference):
 def test_divergence_names_controller_step_and_time(mm_robot, reference):
     steps = 3000
     sim, R, noise, payload, x0 = _setup(mm_robot, reference, steps, 1)
-    bad = pid_gain_vector(PIDGains(kp=-5e4, ki=0.0, kd=-10.0, form="literal"), mm_robot.n)
+    bad = PIDGains(kp=-5e4, ki=0.0, kd=-10.0, form="literal").to_vector(mm_robot.n)
     p = mm_robot.params
     with pytest.raises(SimulationDiverged, match=r"PID-test diverged at step \d+ \(t = \d+\.\d+ s\)"):
-        sim.run("pid", x0, R, noise, payload, p, p, bad, ENV, label="PID-test")
+        sim.run("pid", x0=x0, ref=R, noise=noise, payload=payload, p_true=p, p_nom=p, gains=bad, env=ENV,
+                label="PID-test")
 
 
 def test_metrics_on_signals_with_known_integrals():

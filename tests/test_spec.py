@@ -7,17 +7,16 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import DATA
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import mmgen
 from mmgen import SpecError
-from mmgen.io_toml import parse_toml, spec_from_dict
-from mmgen.urdf import parse_urdf
+from mmgen.model.toml_reader import parse_toml, spec_from_dict
+from mmgen.model.urdf import parse_urdf
 
-from conftest import DATA
-
-BUILTIN = (Path(mmgen.__file__).parent / "robots" / "mobile_manipulator.toml").read_text()
+BUILTIN = (Path(mmgen.__file__).parent / "model" / "robots" / "mobile_manipulator.toml").read_text()
 
 SMALL = """
 name = "two_link"

@@ -9,7 +9,6 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import sympy as sp
-
 from pinref import random_params
 
 TOL = 1e-12
@@ -18,10 +17,10 @@ TOL = 1e-12
 @pytest.mark.parametrize("mode", ["inputs", "baked"])
 def test_every_function_agrees_with_sympy(mm_robot, mode, rng):
     m = mm_robot.symbolic(mode)
-    args = list(m.q) + list(m.qd) + list(m.qdd) + list(m.params)
-    exprs = [m.M, m.C, m.h, m.g, m.tau, m.fk, m.J, m.T, m.V, m.friction]
+    args = list(m.q) + list(m.qd) + list(m.qdd) + list(m.param_symbols)
+    exprs = [m.M, m.C, m.Cqd, m.g, m.tau, m.fk, m.J, m.T, m.V, m.friction]
     f = sp.lambdify(args, exprs, modules="numpy", cse=True)
-    dyn = mm_robot.dynamics(params=mode, backend="casadi")
+    dyn = mm_robot.dynamics(mode, backend="casadi")
     n = mm_robot.n
     for _ in range(10):
         q, qd, qdd = rng.uniform(-np.pi, np.pi, n), rng.uniform(-2, 2, n), rng.uniform(-5, 5, n)
@@ -35,7 +34,7 @@ def test_every_function_agrees_with_sympy(mm_robot, mode, rng):
             "energy": (np.array(dyn.energy(q, qd, pp)), np.array([T, V])),
             "friction": (dyn.friction(qd, pp), fr.ravel()),
             # fd is a solve, not a sympy expression: compare with solving the sympy M.
-            "fd": (dyn.forward(q, qd, tau.ravel(), pp), np.linalg.solve(M, tau.ravel() - h.ravel() - g.ravel())),
+            "fd": (dyn.fd(q, qd, tau.ravel(), pp), np.linalg.solve(M, tau.ravel() - h.ravel() - g.ravel())),
         }
         for name, (a, b) in got.items():
             scale = max(np.max(np.abs(b)), 1.0)

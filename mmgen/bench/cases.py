@@ -1,0 +1,368 @@
+"""The benchmark cases: one definition, two runners.
+
+``mmgen bench`` (:mod:`mmgen.bench.suite`) and the pytest-benchmark files
+in ``benchmarks/`` both take their cases from here. A :class:`Case` is a
+timed call plus a check that its result agrees with mmgen's before
+anything is timed ("only count this as a benchmark if it is right").
+
+Baselines are used as their own users call them: Pinocchio's algorithms
+(``pin.crba``, ``pin.aba``, ...) on a Pinocchio configuration converted
+once per state outside the timed call; python-control's ``nlsys`` and
+``input_output_response``; sympy's ``lambdify`` with ``cse=True``.
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+
+from ..controllers import CTCGains, NTSMCGains, PIDGains
+from ..model.environment import Environment, disturbance_force
+from ..sim import PathSpec, rk4_step
+
+__all__ = ["Case", "per_call_cases", "call_path_cases", "closed_loop_cases", "rollout_cases", "build_cases",
+           "AGREE_RTOL", "STATE_ATOL", "BENCH_ENV", "DYNAMICS_CALLS"]
+
+log = logging.getLogger(__name__)
+
+#: Per-call results must agree to this, relative to the values' scale.
+AGREE_RTOL = 1e-9
+#: Closed loops: states after the same steps must agree to this (m, rad, m/s, rad/s).
+STATE_ATOL = 1e-8
+#: The closed-loop benchmark's environment: friction on, 5 N at 1 rad/s.
+BENCH_ENV = Environment(friction=True, disturbance_amplitude=5.0, disturbance_frequency=1.0)
+#: The per-call functions compared with every implementation.
+DYNAMICS_CALLS = ("M", "Cqd", "g", "rnea", "fd")
+
+
+@dataclass
+class Case:
+    """One timed call and the check that must pass before it is timed.
+
+    Attributes
+    ----------
+    group : str
+        What is measured ("per call: M", "closed-loop step: ctc", ...).
+    name : str
+        The implementation.
+    call : callable () -> object
+        The timed work.
+    check : callable () -> None
+        Raises AssertionError when the implementation disagrees with mmgen.
+    per : int
+        The time of one call is divided by this (steps in a rollout).
+    note : str
+    once : bool
+        Time a single call (slow or stateful work: builds, long loops).
+    """
+
+    group: str
+    name: str
+    call: Callable[[], object]
+    check: Callable[[], None]
+    per: int = 1
+    note: str = ""
+    once: bool = False
+
+
+def agree(what: str, got, want, rtol: float = AGREE_RTOL, atol: float | None = None) -> None:
+    """AssertionError naming ``what`` unless ``got`` matches ``want``."""
+    got, want = np.asarray(got, float), np.asarray(want, float)
+    scale = max(1.0, float(np.max(np.abs(want))))
+    err = float(np.max(np.abs(got - want)))
+    tol = atol if atol is not None else rtol * scale
+    if not err <= tol:
+        raise AssertionError(f"{what}: results disagree by {err:.3e} (tolerance {tol:.3e}); not timing it")
+
+
+def _pinref(robot, p=None):
+    try:
+        from .pinocchio import PinRef
+    except ImportError:
+        return None
+    return PinRef(robot, p=p)
+
+
+def per_call_cases(robot, seed: int = 5) -> list[Case]:
+    """M, Cqd, g, rnea, fd by mmgen (compiled, VM), sympy, numpy and Pinocchio."""
+    import sympy as sp
+
+    from .baselines import NumpyNE
+    rng = np.random.default_rng(seed)
+    n = robot.n
+    q, qd, qdd = rng.uniform(-1, 1, n), rng.uniform(-1, 1, n), rng.uniform(-1, 1, n)
+    c = robot.dynamics(backend="c")
+    vm = robot.dynamics(backend="casadi")
+    npne = NumpyNE(robot)
+    sym = robot.symbolic()
+    args = (*q, *qd, *qdd, *robot.params)
+    flat = list(sym.q) + list(sym.qd) + list(sym.qdd) + list(sym.param_symbols)
+    lam = {k: sp.lambdify(flat, getattr(sym, a), modules="numpy", cse=True)
+           for k, a in (("M", "M"), ("Cqd", "Cqd"), ("g", "g"), ("rnea", "tau"))}
+
+    def lam_fd():
+        return np.linalg.solve(np.array(lam["M"](*args)), qdd - np.array(lam["Cqd"](*args)).ravel()
+                               - np.array(lam["g"](*args)).ravel())
+
+    impls: dict[str, dict[str, Callable]] = {
+        "mmgen C (Python)": {"M": lambda: c.M(q), "Cqd": lambda: c.Cqd(q, qd), "g": lambda: c.g(q),
+                             "rnea": lambda: c.rnea(q, qd, qdd), "fd": lambda: c.fd(q, qd, qdd)},
+        "CasADi VM": {"M": lambda: vm.M(q), "Cqd": lambda: vm.Cqd(q, qd), "g": lambda: vm.g(q),
+                      "rnea": lambda: vm.rnea(q, qd, qdd), "fd": lambda: vm.fd(q, qd, qdd)},
+        "sympy lambdify": {"M": lambda: np.array(lam["M"](*args)),
+                           "Cqd": lambda: np.array(lam["Cqd"](*args)).ravel(),
+                           "g": lambda: np.array(lam["g"](*args)).ravel(),
+                           "rnea": lambda: np.array(lam["rnea"](*args)).ravel(), "fd": lam_fd},
+        "numpy Newton-Euler": {"M": lambda: npne.M(q), "Cqd": lambda: npne.Cqd(q, qd), "g": lambda: npne.g(q),
+                               "rnea": lambda: npne.rnea(q, qd, qdd), "fd": lambda: npne.fd(q, qd, qdd)},
+    }
+    results: dict[str, dict[str, Callable]] = {}
+    pm = _pinref(robot)
+    if pm is None:
+        log.warning("Pinocchio (pin) is not installed: its rows are skipped (pip install '.[test]')")
+    else:
+        from .pinocchio import pin
+        pm0 = _pinref(robot)  # gravity off: nonLinearEffects is then exactly C(q, qd) qd
+        pm0.model.gravity.linear = np.zeros(3)
+        pq = pm.config(q)  # converted once per state, as a Pinocchio user would
+        md, dd, md0, dd0 = pm.model, pm.data, pm0.model, pm0.data
+        impls["Pinocchio (Python)"] = {
+            "M": lambda: pin.crba(md, dd, pq), "Cqd": lambda: pin.nonLinearEffects(md0, dd0, pq, qd),
+            "g": lambda: pin.computeGeneralizedGravity(md, dd, pq), "rnea": lambda: pin.rnea(md, dd, pq, qd, qdd),
+            "fd": lambda: pin.aba(md, dd, pq, qd, qdd)}
+        # crba fills the upper triangle only; the check mirrors it (outside the timing).
+        results["Pinocchio (Python)"] = {"M": lambda: pm.M_config(pq)}
+    cases = []
+    for fname in DYNAMICS_CALLS:
+        want = impls["mmgen C (Python)"][fname]
+        for impl, fns in impls.items():
+            res = results.get(impl, {}).get(fname, fns[fname])
+            note = "pin config converted once, outside the timing" if impl.startswith("Pinocchio") else ""
+            cases.append(Case(f"per call: {fname}", impl, fns[fname],
+                              lambda res=res, want=want, w=f"{fname} {impl}": agree(w, res(), want()), note=note))
+    return cases
+
+
+def call_path_cases(robot) -> list[Case]:
+    """Cost of one M evaluation from Python, by call path (the floor is the bare FunctionBuffer)."""
+    n = robot.n
+    q, p = np.linspace(-1.0, 1.0, n), robot.params
+    c = robot.dynamics(backend="c")
+    vm = robot.dynamics(backend="casadi")
+    f = c.functions["M"]
+    want = np.array(robot.registry()["M"].function(q, p))
+    buf, ev = f.buffer()
+    qb, pb, out = q.copy(), p.copy(), np.zeros(n * n)
+    buf.set_arg(0, memoryview(qb))
+    buf.set_arg(1, memoryview(pb))
+    buf.set_res(0, memoryview(out))
+    group = "M call path"
+
+    def check_buffer():
+        ev()
+        agree("FunctionBuffer", out.reshape(n, n).T, want)
+
+    return [Case(group, "Dynamics.M, compiled C", lambda: c.M(q), lambda: agree("dyn.M C", c.M(q), want)),
+            Case(group, "Dynamics.M, CasADi VM", lambda: vm.M(q), lambda: agree("dyn.M VM", vm.M(q), want)),
+            Case(group, "FunctionBuffer (floor)", ev, check_buffer),
+            Case(group, "casadi.Function call with numpy", lambda: f(q, p),
+                 lambda: agree("casadi call", np.array(f(q, p)), want))]
+
+
+def _start(robot):
+    """The paper path's start posture (rest), a 1 cm offset, and the reference held there."""
+    n = robot.n
+    rest = np.asarray(PathSpec().q_rest, dtype=float)
+    q0 = rest if rest.shape == (n,) else np.zeros(n)
+    return np.concatenate([q0, np.zeros(2 * n)]), np.concatenate([q0 + 0.01, np.zeros(2 * n)])
+
+
+def _gains(n: int) -> dict[str, np.ndarray]:
+    return {"ntsmc": NTSMCGains().to_vector(n), "ctc": CTCGains().to_vector(n), "pid": PIDGains().to_vector(n)}
+
+
+def _python_control_system(robot, ctrl: str, gains, ref, dt: float, env: Environment):
+    """The same sampled loop as a discrete-time python-control ``nlsys`` (dt = 1 ms).
+
+    The law is held over the period and one RK4 step of the plant, in Python on
+    mmgen's compiled functions.
+    """
+    import control
+
+    from .baselines import numpy_law
+    n = robot.n
+    c = robot.dynamics(backend="c")
+    fon = 1.0 if env.friction else 0.0
+
+    def updfcn(t, x, u, params):
+        q, v, z = x[:n], x[n:2 * n], x[2 * n:]
+        tau = numpy_law(ctrl, lambda: c.M(q), lambda: c.Cqd(q, v) + c.g(q), lambda: c.g(q), q, v, ref, z, gains)
+
+        def f(tt, xs):
+            qq, vv = xs[:n], xs[n:]
+            d = disturbance_force(tt, env.disturbance_amplitude, env.disturbance_frequency)
+            return np.concatenate([vv, c.fd(qq, vv, tau - fon * c.friction(vv) + c.jacobian(qq).T @ d)])
+        return np.concatenate([rk4_step(f, t, x[:2 * n], dt), z + dt * (ref[:n] - q)])
+
+    return control.nlsys(updfcn, None, states=3 * n, inputs=0, outputs=3 * n, dt=dt)
+
+
+def closed_loop_cases(robot, quick: bool = False) -> list[Case]:
+    """One closed-loop step per controller, three ways.
+
+    mmgen's compiled rollout (per step), a Python loop over Pinocchio, and
+    python-control's nlsys of the same loop.
+    """
+    import control
+
+    from .baselines import NumpyNE, pinocchio_step
+    n, P, dt, env = robot.n, robot.params, 1e-3, BENCH_ENV
+    ref, x0 = _start(robot)
+    N = 20000
+    sim = robot.simulator(dt=dt, substeps=1, steps=N)
+    R, zeros, pay = np.tile(ref, (N, 1)), np.zeros((N, 2 * n)), np.zeros(N)
+    pm = _pinref(robot)
+    fr = NumpyNE(robot).friction
+    T = 0.02 if quick else 0.1
+    steps = int(round(T / dt))
+    tt = np.linspace(0, T, steps + 1)
+    cases = []
+    for ctrl, g in _gains(n).items():
+        kw = dict(x0=x0, ref=R, noise=zeros, payload=pay, p_true=P, p_nom=P, gains=g, env=env)
+        roll = sim.run(ctrl, **kw)
+        group = f"closed-loop step: {ctrl}"
+        cases.append(Case(group, "mmgen compiled rollout", lambda ctrl=ctrl, kw=kw: sim.raw(ctrl, **kw),
+                          lambda: None, per=N, note=f"{N * dt:g} s rollout / {N}"))
+        if pm is not None:
+            k = 20 if quick else 200
+
+            def loop(g=g, ctrl=ctrl, k=k):
+                x = x0.copy()
+                for i in range(k):
+                    x, _ = pinocchio_step(pm, pm, fr, x, ref, g, dt, env, i * dt, controller=ctrl)
+                return x
+
+            cases.append(Case(group, "Python loop + Pinocchio", loop,
+                              lambda loop=loop, roll=roll, k=k, ctrl=ctrl: agree(
+                                  f"{ctrl}: Python + Pinocchio vs mmgen after {k} steps", loop()[:2 * n],
+                                  np.concatenate([roll.q[k], roll.qd[k]]), atol=STATE_ATOL),
+                              per=k, note=f"{k} steps per repeat"))
+        sys_nl = _python_control_system(robot, ctrl, g, ref, dt, env)
+        cases.append(Case(group, "python-control nlsys",
+                          lambda sys_nl=sys_nl: control.input_output_response(sys_nl, tt, 0, x0),
+                          lambda sys_nl=sys_nl, roll=roll, ctrl=ctrl: agree(
+                              f"{ctrl}: python-control vs mmgen after {steps} steps",
+                              control.input_output_response(sys_nl, tt, 0, x0).states[:2 * n, -1],
+                              np.concatenate([roll.q[steps], roll.qd[steps]]), atol=STATE_ATOL),
+                          per=steps, note=f"input_output_response over {T:g} s, per 1 ms step"))
+    return cases
+
+
+def rollout_cases(robot, quick: bool = False) -> list[Case]:
+    """20 s rollouts of the paper scenario, mmgen's and Pinocchio's.
+
+    mmgen per controller, and each as a Python loop over Pinocchio (nominal
+    model in the controller, the true plant with its payload schedule),
+    checked against each other first.
+    """
+    from ..study.compare import prepare
+    from ..study.scenario import PAPER
+    from .baselines import NumpyNE, pinocchio_step
+    P = prepare(PAPER, robot, "c")
+    n, N, dt = robot.n, PAPER.steps, PAPER.dt
+    gv = {"ntsmc": PAPER.ntsmc.to_vector(n), "ctc": PAPER.ctc.to_vector(n), "pid": PAPER.pid.to_vector(n)}
+    nominal = _pinref(robot)
+    if nominal is None:
+        log.warning("Pinocchio not installed: the Python + Pinocchio rollout is skipped")
+    plants = {}
+    if nominal is not None:
+        for m in np.unique(P.payload):
+            pt = P.p_true.copy()
+            pt[robot.layout.payload_index] = m
+            plants[m] = (_pinref(robot, pt), NumpyNE(robot, pt).friction)
+    steps = 500 if quick else N
+    cases = []
+    for ctrl, g in gv.items():
+        kw = dict(x0=P.x0, ref=P.R, noise=P.noise, payload=P.payload, p_true=P.p_true, p_nom=robot.params,
+                  gains=g, env=P.env)
+        roll = P.sim.run(ctrl, **kw)
+        group = f"20 s rollout (paper scenario): {ctrl}"
+        cases.append(Case(group, "mmgen compiled rollout", lambda ctrl=ctrl, kw=kw: P.sim.raw(ctrl, **kw),
+                          lambda: None, note=f"{N} steps from Python"))
+        if nominal is None:
+            continue
+
+        def loop(k_end, g=g, ctrl=ctrl):
+            x = np.concatenate([P.x0, np.zeros(3 * n - len(P.x0))])  # [q, qd, z]
+            for k in range(k_end):
+                model, fr = plants[P.payload[k]]
+                x, _ = pinocchio_step(nominal, model, fr, x, P.R[k], g, dt, P.env, k * dt, P.noise[k],
+                                      controller=ctrl)
+            return x
+
+        cases.append(Case(group, "Python loop + Pinocchio", lambda loop=loop: loop(steps),
+                          lambda loop=loop, roll=roll, ctrl=ctrl: agree(
+                              f"paper rollout {ctrl}, Pinocchio loop vs mmgen after 200 steps", loop(200)[:2 * n],
+                              np.concatenate([roll.q[200], roll.qd[200]]), atol=STATE_ATOL),
+                          per=steps, note=f"{steps} steps, scaled to {N}" if steps != N else f"{N} steps",
+                          once=True))
+    return cases
+
+
+class _CacheDir:
+    """MMGEN_CACHE_DIR pointed at a fresh folder for a block, then restored."""
+
+    def __init__(self, path: Path):
+        self.path = path
+
+    def __enter__(self):
+        self.old = os.environ.get("MMGEN_CACHE_DIR")
+        os.environ["MMGEN_CACHE_DIR"] = str(self.path)
+        return self.path
+
+    def __exit__(self, *exc):
+        if self.old is None:
+            os.environ.pop("MMGEN_CACHE_DIR", None)
+        else:
+            os.environ["MMGEN_CACHE_DIR"] = self.old
+
+
+def build_cases(robot_name: str, tmp: Path) -> list[Case]:
+    """Derivation, cold derive + generate + compile, and the warm cache hit (timed once each)."""
+    import mmgen
+    robot = mmgen.load_robot(robot_name)
+    q0, p = np.zeros(robot.n), robot.params
+    M00 = float(robot.registry()["M"].function(q0, p)[0, 0])
+    counter = iter(range(10**6))
+    warm_dir = tmp / "warm"
+
+    def derive():
+        return mmgen.load_robot(robot_name).registry("inputs")
+
+    def cold():
+        with _CacheDir(tmp / f"cold{next(counter)}"):
+            return mmgen.load_robot(robot_name).dynamics(backend="c")
+
+    def warm():
+        with _CacheDir(warm_dir):
+            return mmgen.load_robot(robot_name).dynamics(backend="c")
+
+    group = "code generation"
+    return [Case(group, "derivation + CasADi graph", derive,
+                 lambda: agree("derived M[0, 0]", float(derive()["M"].function(q0, p)[0, 0]), M00), once=True),
+            Case(group, "cold: derive + generate + compile", cold,
+                 lambda: agree("cold-built M[0, 0]", cold().M(q0)[0, 0], M00), once=True),
+            Case(group, "warm cache hit", warm, lambda: agree("cached M[0, 0]", warm().M(q0)[0, 0], M00))]
+
+
+def temporary_folder() -> tempfile.TemporaryDirectory:
+    """A temporary folder for :func:`build_cases` (the caller removes it)."""
+    return tempfile.TemporaryDirectory(prefix="mmgen-bench-")
+
+

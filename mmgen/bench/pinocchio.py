@@ -1,0 +1,126 @@
+"""Pinocchio as the independent reference, for the tests and the benchmarks alike.
+
+:class:`PinRef` builds a Pinocchio model of an mmgen robot from its URDF
+(or from an original URDF file), applies mmgen parameter vectors to it,
+and evaluates Pinocchio's own algorithms. The ``*_config`` methods take a
+Pinocchio configuration (continuous joints as (cos, sin) pairs), converted
+once by :meth:`PinRef.config`, which is how a Pinocchio user times a call;
+the plain methods take mmgen's joint positions, for agreement checks.
+
+Pinocchio (PyPI ``pin``) is a test and benchmark dependency only: importing
+this module without it raises ImportError.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+
+from ..model.geometry import rpy_to_matrix
+
+__all__ = ["PinRef", "pin"]
+
+
+class PinRef:
+    """A Pinocchio model and data of an mmgen robot.
+
+    Parameters
+    ----------
+    robot : mmgen.Robot
+    urdf_text : str or None
+        The URDF to parse; default ``robot.to_urdf()``.
+    frame : str or None
+        End-effector frame; default ``<robot>_end_effector`` (the frame
+        :func:`mmgen.model.to_urdf` writes).
+    p : (np,) array or None
+        Parameter vector to apply (:meth:`set_params`); default the robot's.
+    """
+
+    def __init__(self, robot, urdf_text: str | None = None, frame: str | None = None, p=None):
+        self.robot = robot
+        self.model = pin.buildModelFromXML(urdf_text if urdf_text is not None else robot.to_urdf())
+        self.data = self.model.createData()
+        if self.model.nv != robot.n:
+            raise ValueError(f"Pinocchio model has {self.model.nv} velocities, the robot {robot.n} joints")
+        self.frame = self.model.getFrameId(frame or f"{robot.name}_end_effector")
+        if self.frame >= self.model.nframes:
+            raise ValueError(f"no frame {frame!r} in the Pinocchio model")
+        if p is not None:
+            self.set_params(p)
+
+    def config(self, q) -> np.ndarray:
+        """Mmgen joint positions -> Pinocchio configuration (continuous joints are cos/sin pairs)."""
+        out = []
+        for i in range(1, self.model.njoints):
+            qi = q[self.model.joints[i].idx_v]
+            out += [np.cos(qi), np.sin(qi)] if self.model.joints[i].nq == 2 else [qi]
+        return np.array(out)
+
+    def set_params(self, p) -> None:
+        """Give every Pinocchio body the inertial data and gravity of mmgen parameter vector ``p``."""
+        d = self.robot.layout.decode(p)
+        spec = self.robot.spec
+        for i, j in enumerate(spec.joints):
+            b = d.links.get(j.link.name)
+            inertia = pin.Inertia.Zero() if b is None else pin.Inertia(b.mass, b.com, b.inertia)
+            if i == spec.n - 1:
+                R_ee = rpy_to_matrix(spec.end_effector.rpy)
+                c = np.array(spec.end_effector.xyz) + R_ee @ d.payload_offset
+                inertia = inertia + pin.Inertia(d.payload_mass, c, np.zeros((3, 3)))
+            self.model.inertias[i + 1] = inertia
+        self.model.gravity.linear = d.gravity
+
+    # Pinocchio configuration in, as a Pinocchio user calls it.
+    def M_config(self, pq) -> np.ndarray:
+        """``pin.crba`` mirrored to the full symmetric matrix (crba fills the upper triangle)."""
+        M = pin.crba(self.model, self.data, pq)
+        return np.triu(M) + np.triu(M, 1).T
+
+    def nle_config(self, pq, qd) -> np.ndarray:
+        """``pin.nonLinearEffects``: C(q, qd) qd + g(q)."""
+        return pin.nonLinearEffects(self.model, self.data, pq, qd)
+
+    def g_config(self, pq) -> np.ndarray:
+        """``pin.computeGeneralizedGravity``."""
+        return pin.computeGeneralizedGravity(self.model, self.data, pq)
+
+    def fd_config(self, pq, qd, tau) -> np.ndarray:
+        """``pin.aba``."""
+        return pin.aba(self.model, self.data, pq, qd, tau)
+
+    def jacobian_config(self, pq) -> np.ndarray:
+        """Position rows of the end-effector frame Jacobian, LOCAL_WORLD_ALIGNED."""
+        pin.computeJointJacobians(self.model, self.data, pq)
+        pin.framesForwardKinematics(self.model, self.data, pq)
+        return pin.getFrameJacobian(self.model, self.data, self.frame, pin.LOCAL_WORLD_ALIGNED)[:3]
+
+    # mmgen joint positions in, copies out (for agreement checks).
+    def M(self, q):
+        """Mass matrix, (n, n)."""
+        return self.M_config(self.config(q))
+
+    def g(self, q):
+        """Gravity forces, (n,)."""
+        return self.g_config(self.config(q)).copy()
+
+    def Cqd(self, q, qd):
+        """Velocity terms C(q, qd) qd, (n,)."""
+        pq = self.config(q)
+        return self.nle_config(pq, qd) - self.g_config(pq)
+
+    def rnea(self, q, qd, qdd):
+        """Inverse dynamics, (n,)."""
+        return pin.rnea(self.model, self.data, self.config(q), qd, qdd).copy()
+
+    def fd(self, q, qd, tau):
+        """Forward dynamics (ABA), (n,)."""
+        return self.fd_config(self.config(q), qd, tau).copy()
+
+    def fk(self, q):
+        """End-effector position, (3,), m."""
+        pin.framesForwardKinematics(self.model, self.data, self.config(q))
+        return self.data.oMf[self.frame].translation.copy()
+
+    def jacobian(self, q):
+        """End-effector position Jacobian, (3, n)."""
+        return self.jacobian_config(self.config(q)).copy()

@@ -1,0 +1,180 @@
+"""The benchmark report: printed text, the per-step bar chart, BENCHMARKS.md.
+
+Every number in BENCHMARKS.md comes from one run's measurements
+(``mmgen bench --markdown``); none is typed by hand.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+
+from ..fsutil import atomic_write, umask_mode
+from ..functions import op_count
+from ..robot import load_robot
+from .cases import AGREE_RTOL, STATE_ATOL
+
+__all__ = ["format_report", "plot_steps", "write_markdown", "step_profile"]
+
+
+def _base(members: list) -> dict:
+    """The row a group's ratios are taken against: mmgen's compiled C."""
+    for name in ("mmgen C (Python)", "mmgen C (C harness)", "Dynamics.M, compiled C"):
+        for r in members:
+            if r["name"] == name:
+                return r
+    return next((r for r in members if r["name"].startswith("mmgen")), members[0])
+
+
+def _fmt_t(s: float) -> str:
+    for unit, f in (("s", 1), ("ms", 1e3), ("us", 1e6), ("ns", 1e9)):
+        if s * f >= 1:
+            return f"{s * f:.3g} {unit}"
+    return f"{s * 1e9:.3g} ns"
+
+
+def format_report(rep: dict) -> str:
+    """The report as printed text, one block per group with ratios to mmgen."""
+    lines = [f"mmgen bench ({rep['date']}, commit {rep['commit']}, {rep['cpu']}, {rep['cores']} cores)"]
+    rows = rep["rows"]
+    w = max(36, *(len(r["name"]) + 2 for r in rows))
+    for grp in dict.fromkeys(r["group"] for r in rows):
+        lines.append(f"\n{grp}")
+        members = [r for r in rows if r["group"] == grp]
+        base = _base(members)
+        for r in members:
+            ratio = r["median_s"] / base["median_s"]
+            lines.append(f"  {r['name']:<{w}}{_fmt_t(r['median_s']):>11}  [{_fmt_t(r['min_s'])} - {_fmt_t(r['max_s'])}]"
+                         f"  x{ratio:>9.3g} vs {base['name']}  {r['note']}")
+    lines.append(f"\nclosed-loop step operation count (CasADi): {rep['step_ops']}")
+    if rep["peak_flops"]:
+        lines.append(f"scalar FP peak (8 independent multiply-add chains in C, -O2 -fno-tree-vectorize): "
+                     f"{rep['peak_flops'] / 1e9:.2f} GFLOP/s; the C step reaches "
+                     + ", ".join(f"{c}: {100 * v:.1f} %" for c, v in rep["peak_fraction"].items()))
+    return "\n".join(lines)
+
+
+def plot_steps(rep: dict, path: Path) -> Path:
+    """Bar chart (log scale) of the time per CTC closed-loop step by implementation."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    rows = [r for r in rep["rows"] if r["group"] == "closed-loop step: ctc"]
+    rows.sort(key=lambda r: r["median_s"])
+    fig, ax = plt.subplots(figsize=(8, 3.2))
+    y = np.arange(len(rows))
+    med = np.array([r["median_s"] for r in rows]) * 1e6
+    lo = med - np.array([r["min_s"] for r in rows]) * 1e6
+    hi = np.array([r["max_s"] for r in rows]) * 1e6 - med
+    ax.barh(y, med, xerr=[lo, hi], color="tab:blue")
+    ax.set_yticks(y, [r["name"] for r in rows])
+    ax.set_xscale("log")
+    ax.axvline(0.5, color="tab:red", ls="--", lw=1, label="goal 0.5 us")
+    ax.set_xlabel("time per closed-loop step (CTC + RK4 plant) [us], median and min-max")
+    ax.set_title(f"mmgen bench {rep['date']} ({rep['commit']}), {rep['cpu']}")
+    ax.legend(fontsize=8)
+    path = Path(path)
+    tmp = path.with_name(f".{path.name}.tmp.png")
+    fig.savefig(tmp, dpi=120, bbox_inches="tight")
+    plt.close(fig)
+    os.chmod(tmp, umask_mode())
+    tmp.replace(path)
+    return path
+
+
+def _row(rep, group, name):
+    for r in rep["rows"]:
+        if r["group"] == group and r["name"] == name:
+            return r
+    return None
+
+
+def step_profile(robot_name: str = "mobile_manipulator") -> dict:
+    """Where the operations of one closed-loop step go (CasADi counts)."""
+    reg = load_robot(robot_name).registry(controllers=True)
+    c = {k: op_count(reg[k].function) for k in ("fd", "friction", "jacobian", "ctc", "ntsmc", "pid")}
+    return {"plant: 4 x forward dynamics (RK4 stages)": 4 * c["fd"],
+            "plant: 4 x (friction + Jacobian for J^T delta)": 4 * (c["friction"] + c["jacobian"]),
+            "controller (CTC law incl. M, C qd, g)": c["ctc"]}
+
+
+def _header(rep: dict, command: str) -> list[str]:
+    return ["# mmgen benchmarks", "",
+            f"Measured {rep['date']} at mmgen commit `{rep['commit']}` on {rep['cpu']} ({rep['cores']} cores), "
+            f"Python {rep['python']}. Reproduce with:", "", "```sh", command, "```", "",
+            "Every row first checks that the compared implementations give the same numbers "
+            f"(per call: {AGREE_RTOL:g} relative; closed loops, including python-control's discrete-time "
+            f"nlsys of the same sampled loop: the state after 20-200 steps to {STATE_ATOL:g}), "
+            "then times them in the same run: medians with min-max over repeats; ratios are against "
+            "mmgen's compiled C called from Python in each group (the C-harness and closed-loop groups against "
+            "the C harness). Baselines are called as their users call them: Pinocchio's algorithms on a "
+            "configuration converted once per state, outside the timed call.", "",
+            "![time per closed-loop step](docs/figures/bench_steps.png)", ""]
+
+
+def _table(rep: dict) -> list[str]:
+    L = ["| group | implementation | median | min - max | ratio | note |", "|---|---|---|---|---|---|"]
+    for grp in dict.fromkeys(r["group"] for r in rep["rows"]):
+        members = [r for r in rep["rows"] if r["group"] == grp]
+        base = _base(members)
+        for r in members:
+            L.append(f"| {grp} | {r['name']} | {_fmt_t(r['median_s'])} | {_fmt_t(r['min_s'])} - {_fmt_t(r['max_s'])} "
+                     f"| {r['median_s'] / base['median_s']:.3g} | {r['note']} |")
+    return L
+
+
+def _goals(rep: dict) -> list[str]:
+    step_c = _row(rep, "closed-loop step: ctc", "mmgen C (C harness)")
+    step_roll = _row(rep, "closed-loop step: ctc", "mmgen compiled rollout")
+    pin = _row(rep, "closed-loop step: ctc", "Python loop + Pinocchio")
+    pc = _row(rep, "closed-loop step: ctc", "python-control nlsys")
+    roll = _row(rep, "20 s rollout (paper scenario): ctc", "mmgen compiled rollout")
+    L = ["", "## Goals", "", "| goal | measured | met |", "|---|---|---|"]
+
+    def goal(text, value, ok):
+        L.append(f"| {text} | {value} | {'yes' if ok else '**no**'} |")
+    goal("closed-loop step in C at most 0.5 us", _fmt_t(step_c["median_s"]) + " (C harness, CTC)",
+         step_c["median_s"] <= 0.5e-6)
+    if pin:
+        r_ = pin["median_s"] / step_roll["median_s"]
+        goal("per step at least 30x faster than a Python + Pinocchio loop",
+             f"{r_:.0f}x (compiled rollout), {pin['median_s'] / step_c['median_s']:.0f}x (C harness)", r_ >= 30)
+    if pc:  # python-control: a discrete-time nlsys of the same sampled loop
+        r_ = pc["median_s"] / step_roll["median_s"]
+        goal("per step at least 1000x faster than python-control's nonlinear simulation",
+             f"{r_:.0f}x (compiled rollout), {pc['median_s'] / step_c['median_s']:.0f}x (C harness)", r_ >= 1000)
+    goal("20 s rollout at 1 kHz under 20 ms wall from Python", _fmt_t(roll["median_s"]) + " (paper scenario, CTC)",
+         roll["median_s"] < 0.02)
+    return L
+
+
+def _profile(rep: dict, robot_name: str) -> list[str]:
+    prof = step_profile(robot_name)
+    total = rep["step_ops"]["ctc"]
+    step_c = _row(rep, "closed-loop step: ctc", "mmgen C (C harness)")
+    step_roll = _row(rep, "closed-loop step: ctc", "mmgen compiled rollout")
+    L = ["", "## Where the operations of a step go", "",
+         f"One CTC closed-loop step is {total} arithmetic operations (CasADi's count; NTSMC "
+         f"{rep['step_ops']['ntsmc']}, PID {rep['step_ops']['pid']}). A C kernel of 8 independent multiply-add "
+         f"chains (-O2 -fno-tree-vectorize) measured {rep['peak_flops'] / 1e9:.2f} GFLOP/s in this run; counting "
+         "each operation as one flop the C step reaches "
+         + ", ".join(f"{c} {100 * v:.0f} %" for c, v in rep["peak_fraction"].items())
+         + " of that. The kernel's reading depends on the machine's load and is a lower bound of the peak, so "
+         "this fraction is an upper bound, not a proof that the step is compute-bound. Operations by part "
+         "(counts of the registered functions, which the step inlines):", "",
+         "| part | operations | share |", "|---|---|---|"]
+    for k, v in prof.items():
+        L.append(f"| {k} | {v} | {100 * v / total:.0f} % |")
+    L += ["", f"The compiled rollout costs {_fmt_t(step_roll['median_s'])} per step against "
+          f"{_fmt_t(step_c['median_s'])} in the C harness: the difference is the rollout's `mapaccum` "
+          "bookkeeping, which carries the parameter vectors and gains in the accumulated state and copies "
+          "it at every step.", ""]
+    return L
+
+
+def write_markdown(rep: dict, path: Path, command: str, robot_name: str = "mobile_manipulator") -> Path:
+    """BENCHMARKS.md from a measured report (no number in it is typed by hand)."""
+    L = _header(rep, command) + _table(rep) + _goals(rep) + _profile(rep, robot_name)
+    return atomic_write(path, "\n".join(L) + "\n")

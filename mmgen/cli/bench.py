@@ -1,0 +1,44 @@
+"""``mmgen bench``."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from ..bench import format_report, plot_steps, run_suite, write_markdown
+from .common import add_json, add_robot, check_output_file, emit_json
+
+__all__ = ["add_commands"]
+
+REPORT_COMMAND = "mmgen bench --json bench.json --plot docs/figures/bench_steps.png --markdown BENCHMARKS.md"
+
+
+def cmd_bench(args) -> int:
+    for path, what in ((args.json, "--json"), (args.plot, "--plot"), (args.markdown, "--markdown")):
+        if path and path != "-":
+            check_output_file(path, what)
+    try:
+        rep = run_suite(args.robot, quick=args.quick)
+    except AssertionError as exc:
+        print(f"mmgen bench: error: {exc}")
+        return 1
+    print(format_report(rep))
+    if args.json:
+        emit_json(args.json, rep)
+    if args.plot:
+        print(f"wrote {plot_steps(rep, Path(args.plot))}")
+    if args.markdown:
+        print(f"wrote {write_markdown(rep, Path(args.markdown), REPORT_COMMAND, args.robot)}")
+    return 0
+
+
+def add_commands(sub, epilog: str) -> None:
+    """Register ``bench``."""
+    p = sub.add_parser("bench", help="mmgen beside Pinocchio, CasADi, sympy, numpy and python-control",
+                       epilog=epilog, description="Check that mmgen and the tools users would pick instead agree, "
+                                                  "then time them in the same run.")
+    add_robot(p)
+    p.add_argument("--quick", action="store_true", help="fewer repeats and shorter horizons (a CI smoke run)")
+    add_json(p, "the full report")
+    p.add_argument("--plot", metavar="FILE", help="write the per-step bar chart (PNG)")
+    p.add_argument("--markdown", metavar="FILE", help="write the report (BENCHMARKS.md) from this run's measurements")
+    p.set_defaults(func=cmd_bench)

@@ -1,0 +1,71 @@
+"""Options and checks shared by the subcommands."""
+
+from __future__ import annotations
+
+import os
+import sys
+from pathlib import Path
+
+from ..fsutil import atomic_write
+from ..study.report import strict_json
+from .main import OutputError
+
+__all__ = ["add_robot", "add_json", "emit_json", "check_output_file", "check_output_dir"]
+
+
+def add_robot(p) -> None:
+    """The optional positional ROBOT argument."""
+    p.add_argument("robot", nargs="?", default="mobile_manipulator", metavar="ROBOT",
+                   help="built-in robot name or a .toml/.urdf file (default: mobile_manipulator)")
+
+
+def add_json(p, what: str) -> None:
+    """``--json PATH``, the same in every command: a file, or ``-`` for standard output."""
+    p.add_argument("--json", metavar="PATH", help=f"write {what} as strict JSON to PATH ('-': standard output)")
+
+
+def emit_json(path: str, obj) -> None:
+    """Write ``obj`` as strict JSON to ``path`` (``-``: standard output)."""
+    text = strict_json(obj) + "\n"
+    if path == "-":
+        sys.stdout.write(text)
+    else:
+        atomic_write(path, text)
+        print(f"wrote {path}", file=sys.stderr)
+
+
+def _first_existing(path: Path) -> Path:
+    p = path
+    while not p.exists():
+        if p.parent == p:
+            break
+        p = p.parent
+    return p
+
+
+def check_output_dir(path: str | Path, what: str = "--out") -> Path:
+    """Raise OutputError unless ``path`` is, or can be created as, a writable folder.
+
+    Nothing is created: the check runs before any work so that a long run
+    never ends on an unwritable folder.
+    """
+    path = Path(path)
+    if path.exists() and not path.is_dir():
+        raise OutputError(f"{what} {path}: exists and is not a folder")
+    base = _first_existing(path.resolve())
+    if not base.is_dir():
+        raise OutputError(f"{what} {path}: cannot be created, {base} is not a folder")
+    if not os.access(base, os.W_OK | os.X_OK):
+        raise OutputError(f"{what} {path}: {base} is not writable")
+    return path
+
+
+def check_output_file(path: str | Path, what: str = "output file") -> Path:
+    """Raise OutputError unless ``path`` can be written as a file."""
+    path = Path(path)
+    if path.is_dir():
+        raise OutputError(f"{what} {path}: is a folder, not a file")
+    check_output_dir(path.parent, what=f"{what} {path}: folder")
+    if path.exists() and not os.access(path, os.W_OK):
+        raise OutputError(f"{what} {path}: is not writable")
+    return path

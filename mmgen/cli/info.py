@@ -1,0 +1,115 @@
+"""``mmgen info`` and ``mmgen urdf``."""
+
+from __future__ import annotations
+
+import sys
+import time
+
+import numpy as np
+
+from ..fsutil import atomic_write
+from ..functions import op_count
+from ..robot import load_robot
+from .common import add_json, add_robot, check_output_file, emit_json
+
+__all__ = ["add_commands"]
+
+#: A generic configuration (no joint at zero) where M(q) is shown.
+SAMPLE_CONFIGURATION = (0.5, -0.3, 0.4, 0.2, 0.3, -0.5, 0.8)
+
+
+def _joints_table(robot) -> list[str]:
+    spec = robot.spec
+    wj = max(10, *(len(j.name) for j in spec.joints))
+    wl = max(16, *(len(j.link.name) for j in spec.joints))
+    lines = [f"  {'#':>2}  {'joint':<{wj}} {'type':<10} {'axis':<16} {'link':<{wl}} {'mass kg':>8}"]
+    for i, j in enumerate(spec.joints):
+        ax = "[" + ", ".join(f"{a:g}" for a in j.axis) + "]"
+        mass = "massless" if j.link.massless else f"{j.link.mass:g}"
+        lines.append(f"  {i:>2}  {j.name:<{wj}} {j.type:<10} {ax:<16} {j.link.name:<{wl}} {mass:>8}")
+    return lines
+
+
+def _params_lines(robot, all_params: bool) -> list[str]:
+    lay = robot.layout
+    lines = [f"parameter vector p ({len(lay)} entries, `inputs` mode):"]
+    if all_params:
+        w = max(32, *(len(nm) for nm in lay.names))
+        lines += [f"  p[{i:>3}] {nm:<{w}} {v:>10.6g}  {lay.unit(nm)}"
+                  for i, (nm, v) in enumerate(zip(lay.names, lay.values))]
+        return lines
+    for g, idx in lay.groups.items():
+        if g == "inertial" or not idx:
+            continue
+        first = lay.names[idx[0]]
+        lines.append(f"  {g:<9} {len(idx):>3} entries, first p[{idx[0]}] {first} = "
+                     f"{lay.values[idx[0]]:g} {lay.unit(first)}")
+    lines.append("  (mmgen info --all-params lists every entry)")
+    return lines
+
+
+def cmd_info(args) -> int:
+    robot = load_robot(args.robot)
+    spec = robot.spec
+    if args.json:
+        check_output_file(args.json)
+    print(f"robot {robot.name}  ({spec.source})")
+    print(f"{robot.n} joints, gravity {list(spec.gravity)} m/s^2\n")
+    print("\n".join(_joints_table(robot)))
+    print(f"\nend effector {list(spec.end_effector.xyz)} m in {spec.joints[-1].link.name}; "
+          f"payload {spec.payload.mass:g} kg at {list(spec.payload.offset)} m\n")
+    print("\n".join(_params_lines(robot, args.all_params)))
+    t0 = time.perf_counter()
+    sym = robot.symbolic(args.mode)
+    t1 = time.perf_counter()
+    reg = robot.registry(args.mode, controllers=True)
+    t2 = time.perf_counter()
+    print(f"\nderivation ({args.mode} mode): Newton-Euler in sympy {sym.derive_seconds:.2f} s, "
+          f"sympy -> CasADi {t2 - t1:.2f} s, total {t2 - t0:.2f} s")
+    print("\noperation counts (arithmetic operations per evaluation):")
+    ops = {}
+    for name, e in reg.items():
+        ins = ", ".join(p.name for p in e.inputs)
+        ops[name] = op_count(e.function)
+        print(f"  {name + '(' + ins + ')':<34} {ops[name]:>6}   {e.doc}")
+    dyn = robot.dynamics(args.mode, backend="casadi")
+    q = np.resize(np.array(SAMPLE_CONFIGURATION), robot.n)
+    with np.printoptions(precision=4, suppress=True, linewidth=120):
+        print(f"\nM(q) at q = {q.tolist()}:")
+        print(dyn.M(q))
+    if args.json:
+        emit_json(args.json, {"robot": robot.name, "source": spec.source, "joints": robot.joint_names,
+                              "parameters": dict(zip(robot.param_names, robot.params.tolist())),
+                              "mode": args.mode, "derive_seconds": sym.derive_seconds, "operation_counts": ops})
+    return 0
+
+
+def cmd_urdf(args) -> int:
+    text = load_robot(args.robot).to_urdf()
+    if args.output and args.output != "-":
+        check_output_file(args.output)
+        atomic_write(args.output, text)
+        print(f"wrote {args.output}", file=sys.stderr)
+    else:
+        sys.stdout.write(text)
+    return 0
+
+
+def add_commands(sub, epilog: str) -> None:
+    """Register ``info`` and ``urdf``."""
+    p = sub.add_parser("info", help="joints, parameters, derivation time, operation counts, M(q)",
+                       description="Describe a robot: joints, parameter vector, derivation time, the operation "
+                                   "count of every function and M(q) at a sample configuration.", epilog=epilog)
+    add_robot(p)
+    p.add_argument("--mode", "--params", dest="mode", choices=("inputs", "baked"), default="inputs",
+                   help="parameter mode: inputs (a runtime vector p, default) or baked (constants); "
+                        "--params is the deprecated spelling")
+    p.add_argument("--all-params", action="store_true", help="list every entry of the parameter vector")
+    add_json(p, "the description, parameters and operation counts")
+    p.set_defaults(func=cmd_info)
+
+    p = sub.add_parser("urdf", help="write an equivalent URDF", epilog=epilog,
+                       description="Write a URDF equivalent to the robot description (Pinocchio and RViz load it).")
+    add_robot(p)
+    p.add_argument("-o", "--output", metavar="FILE", help="file to write (default, or '-': standard output)")
+    p.set_defaults(func=cmd_urdf)

@@ -1,0 +1,133 @@
+"""``mmgen compare`` (the main job) and ``mmgen analyze``."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from ..controllers import analyze
+from ..robot import load_robot
+from ..study import compare, format_table, load_scenario, result_dict, write_outputs
+from ..study.scenario import check_against_robot
+from .common import add_json, check_output_dir, check_output_file, emit_json
+from .main import RunsDiverged, UsageError
+
+__all__ = ["add_commands"]
+
+
+def _eq21_lines(res, w: int) -> list[str]:
+    e = res.eq21
+    obs = [r for r in res.runs if r.eq21_observed_ratio is not None]
+    head = f"  {'joint':<{w}}{'bound':>10}{'zeta paper':>12}{'ratio':>8}{'zeta eq.21':>12}"
+    head += "".join(f"{'obs/' + r.label[:12]:>18}" for r in obs)
+    lines = ["eq. 21 sliding condition, per joint (bound = max |(M^-1 f_dis)_i| over the envelope):", head]
+    for i, name in enumerate(res.joint_names):
+        row = (f"  {name:<{w}}{e['bound'][i]:>10.3g}{e['zeta_paper'][i]:>12.3g}{e['margin_paper'][i]:>8.2f}"
+               f"{e['zeta_designed'][i]:>12.3g}")
+        lines.append(row + "".join(f"{r.eq21_observed_ratio[i]:>18.2f}" for r in obs))
+    lines.append("  (ratio > 1: the paper's zeta violates its own sliding condition on that joint;"
+                 f" zeta eq.21 = {e['design_margin']:g} x bound)")
+    return lines
+
+
+def _boundary_lines(r) -> list[str]:
+    bl = r.boundary_layer
+    reach = [f"{x:.2f}" if x is not None else "never" for x in bl["reach_time"]]
+    settled = [x for x in bl["settled_from"] if x is not None]
+    return [f"{r.label}: boundary layer reached at t = [{', '.join(reach)}] s; "
+            f"{100 * bl['fraction_inside_after_reaching']:.1f} % of ticks inside afterwards (mean over joints; "
+            f"lowest joint {100 * bl['fraction_inside_after_reaching_min']:.1f} %)",
+            "  max |e_i| after reaching:      " + ", ".join(f"{x:.2e}" for x in bl["max_abs_e_after"]),
+            f"  max |e_i| for t >= {settled[0] if settled else math.nan:.0f} s:        "
+            + ", ".join(f"{x:.2e}" for x in bl["max_abs_e_settled"]),
+            "  bound phi_i x observed ratio:  " + ", ".join(f"{x:.2e}" for x in bl["bound"])]
+
+
+def _print_result(res, sc) -> None:
+    w = max(8, *(len(nm) + 2 for nm in res.joint_names))
+    print(f"\nscenario '{sc.name}': {sc.duration:g} s at {sc.control_rate:g} Hz, payload {sc.payload_mass:g} kg "
+          f"released at t = {res.t_release:.2f} s, uncertainty factor {res.uncertainty_factor}, "
+          f"disturbance {sc.disturbance_amplitude:g} N at w_d = {sc.disturbance_frequency:g} rad/s, "
+          f"friction {'on' if sc.friction else 'off'}, noise {sc.noise_q_std:g} / {sc.noise_qd_std:g}")
+    print(f"reference: fk(q_d) on the path to {res.reference_fk_error:.1e} m\n")
+    print("\n".join(_eq21_lines(res, w)))
+    for conv, what in (("continuous", "integrals over time: IAE = int |e| dt [m s], ITAE = int t |e| dt [m s^2]"),
+                       ("paper", "the paper's sums over 1000 samples, ITAE weighted by sample index")):
+        print(f"\nTask-space error indices, {conv} convention ({what}); RMS in m:")
+        print(format_table(res, conv))
+    lw = max(24, *(len(r.label) + 2 for r in res.runs))
+    print(f"\n{'controller':<{lw}}{'effort [N^2 s]':>16}{'chattering [N]':>16}{'rollout [s]':>13}")
+    for r in res.runs:
+        if r.rollout is not None:
+            print(f"{r.label:<{lw}}{r.effort:>16.4g}{r.chattering:>16.4g}{r.rollout.wall_seconds:>13.3f}")
+    for r in res.runs:
+        if r.boundary_layer:
+            print()
+            print("\n".join(_boundary_lines(r)))
+
+
+def cmd_compare(args) -> int:
+    sc = load_scenario(args.scenario)
+    out = Path(args.out or Path("results") / sc.name)
+    check_output_dir(out)
+    if args.json and args.json != "-":
+        check_output_file(args.json, "--json")
+    robot = load_robot(sc.robot)
+    check_against_robot(sc, robot.n)
+    res = compare(sc, robot, backend=args.backend, design_zeta=True if args.design_zeta else None)
+    written = write_outputs(res, out)
+    if args.json:
+        emit_json(args.json, result_dict(res))
+    if args.json != "-":
+        _print_result(res, sc)
+        print(f"\nwrote {', '.join(str(p) for p in written)}  ({res.seconds:.1f} s in all)")
+    diverged = [r.label for r in res.runs if r.diverged]
+    if diverged:
+        raise RunsDiverged(f"{len(diverged)} of {len(res.runs)} runs diverged: {', '.join(diverged)} "
+                           f"(results of the others are in {out})")
+    return 0
+
+
+def cmd_analyze(args) -> int:
+    sc = load_scenario(args.scenario)
+    robot = load_robot(sc.robot)
+    if args.q is None:
+        q = np.asarray(sc.path.q_rest, dtype=float)
+    else:
+        q = np.asarray(args.q, dtype=float)
+        if q.shape != (robot.n,):
+            raise UsageError(f"--q needs {robot.n} values (one per joint: {', '.join(robot.joint_names)}), "
+                             f"got {q.size}")
+        if not np.all(np.isfinite(q)):
+            raise UsageError(f"--q values must be finite numbers, got {args.q}")
+    rep = analyze(robot.registry("inputs", controllers=True), q, robot.params, sc.ctc, sc.pid)
+    print(rep.text())
+    return 0
+
+
+def add_commands(sub, epilog: str) -> None:
+    """Register ``compare`` and ``analyze``."""
+    p = sub.add_parser("compare", help="the paper's study: NTSMC vs CTC vs PID on one scenario", epilog=epilog,
+                       description="Run NTSMC, computed torque and PID on identical conditions and print Table 1 "
+                                   "of the paper in two conventions, the eq. 21 margins and the boundary-layer "
+                                   "behaviour; write results.json, table.csv and PNG figures.")
+    p.add_argument("--scenario", default="paper", metavar="S",
+                   help="paper | nominal | FILE.toml (default: paper)")
+    p.add_argument("--out", metavar="DIR", help="output folder (default: results/SCENARIO)")
+    add_json(p, "the results (the same as DIR/results.json); with '-' only the JSON is printed")
+    p.add_argument("--design-zeta", action="store_true",
+                   help="add the row 'NTSMC, zeta by eq. 21' (on by default in the paper scenario)")
+    p.add_argument("--backend", choices=("c", "casadi"), default="c",
+                   help="compiled rollouts (default) or CasADi's virtual machine (no compiler needed)")
+    p.set_defaults(func=cmd_compare)
+
+    p = sub.add_parser("analyze", help="closed-loop poles of CTC and PID on the linearised plant (python-control)",
+                       epilog=epilog, description="Linearise the nominal plant at rest, close the loop with the "
+                                                  "linearised CTC and PID laws, print poles and damping.")
+    p.add_argument("--scenario", default="nominal", metavar="S", help="scenario whose gains are analysed "
+                   "(default: nominal)")
+    p.add_argument("--q", type=float, nargs="+", metavar="Q",
+                   help="configuration to linearise at, one value per joint (default: the path's start posture)")
+    p.set_defaults(func=cmd_analyze)

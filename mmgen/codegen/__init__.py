@@ -1,0 +1,29 @@
+"""Stage 5, codegen: registries of CasADi functions become C.
+
+Enters: a :class:`~mmgen.model.ModelInfo` (name, joints, parameter layout)
+and a :class:`~mmgen.functions.Registry`.
+Leaves: a deterministic tree of C files with header, wrappers and manifest
+(:func:`emit`; only :func:`write` and :func:`check` touch the disk),
+self-contained target folders (:func:`export`), and compiled shared
+libraries from a content-addressed cache (:func:`compiled_functions`).
+Templates in ``codegen_templates/`` are glue only; the math is CasADi's.
+"""
+
+from .build import (
+                    CFLAGS,
+                    build_shared_library,
+                    cache_dir,
+                    code_fingerprint,
+                    compiled_functions,
+                    compiled_source,
+                    default_backend_is_c,
+                    find_compiler,
+)
+from .emit import PRECISIONS, CheckResult, Tree, banner, check, emit, explain, function_source, read_manifest, write
+from .export import TARGETS, example_inputs, export, export_tree
+from .templates import function_context, render, template_dir
+
+__all__ = ["emit", "write", "check", "explain", "read_manifest", "Tree", "CheckResult", "function_source", "banner",
+           "PRECISIONS", "export", "export_tree", "example_inputs", "TARGETS", "compiled_functions",
+           "compiled_source", "build_shared_library", "cache_dir", "code_fingerprint", "default_backend_is_c",
+           "find_compiler", "CFLAGS", "render", "template_dir", "function_context"]

@@ -1,0 +1,129 @@
+"""Self-contained source folders for a host or an embedded target.
+
+:func:`export` writes the generated library (header, wrappers, one file per
+function), an example ``main.c`` that evaluates every function once on
+fixed inputs and prints the results, a plain Makefile and a CMakeLists.txt,
+plus what a bare-metal target needs (start-up code, linker script). The
+folder builds with neither Python nor CasADi installed.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import zlib
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ..functions import Entry, Registry
+from ..model.info import ModelInfo
+from .emit import Tree, emit, write
+from .templates import render
+
+__all__ = ["TARGETS", "Target", "export", "example_inputs", "export_tree"]
+
+
+@dataclass(frozen=True)
+class Target:
+    """A build target of :func:`export`."""
+
+    name: str
+    cc: str
+    ar: str
+    size: str
+    cflags: str
+    ldflags: str
+    extra: tuple[tuple[str, str], ...]   # (template, output file)
+    run: str
+
+
+_QEMU_M4 = ("qemu-system-arm -M mps2-an386 -cpu cortex-m4 -nographic -monitor none -serial none "
+            "-semihosting-config enable=on,target=native -kernel example.elf")
+
+TARGETS = {
+    "host": Target("host", "cc", "ar", "size", "", "", (), "./example.elf"),
+    "cortex-m4": Target(
+        "cortex-m4", "arm-none-eabi-gcc", "arm-none-eabi-ar", "arm-none-eabi-size",
+        "-mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16 -ffunction-sections -fdata-sections",
+        "-T mps2_an386.ld -nostartfiles --specs=rdimon.specs -Wl,--gc-sections",
+        (("targets/startup_cortex_m4.in.c", "startup_cortex_m4.c"),
+         ("targets/mps2_an386.ld.in", "mps2_an386.ld"),
+         ("targets/toolchain-cortex-m4.cmake.in", "toolchain-cortex-m4.cmake")),
+        _QEMU_M4),
+    "arm-linux": Target("arm-linux", "arm-linux-gnueabihf-gcc", "arm-linux-gnueabihf-ar",
+                        "arm-linux-gnueabihf-size", "", "-static", (), "qemu-arm ./example.elf"),
+}
+
+
+def example_inputs(entry: Entry, defaults: np.ndarray) -> dict[str, np.ndarray]:
+    """Fixed, deterministic inputs of one function for the example program.
+
+    ``p`` is the default parameter vector; every other input is a smooth
+    pseudo-random pattern in [-1, 1] seeded by the port name, so the same
+    inputs are reproduced in Python to check a target's output.
+    """
+    out = {}
+    for port in entry.inputs:
+        if port.name == "p":
+            out["p"] = np.asarray(defaults, dtype=float)
+        elif port.example is not None:
+            out[port.name] = np.asarray(port.example, dtype=float)
+        else:
+            k = np.arange(port.size)
+            phase = zlib.crc32(f"{entry.name}.{port.name}".encode()) % 1000 / 100.0
+            out[port.name] = np.round(np.sin(1.3 * k + phase), 6)
+    return out
+
+
+def _c_values(v: np.ndarray, precision: str) -> str:
+    suffix = "f" if precision == "float" else ""
+    return ", ".join(f"{float(x)!r}{suffix}" for x in v)
+
+
+def export_tree(model: ModelInfo, registry: Registry, target: str, precision: str, mode: str) -> Tree:
+    """All files of an export folder, as text (see :func:`export`)."""
+    if target not in TARGETS:
+        raise ValueError(f"unknown target {target!r}; choose one of {', '.join(TARGETS)}")
+    t = TARGETS[target]
+    tree = emit(model, registry, mode, precision)
+    defaults = model.layout.values if mode == "inputs" else np.zeros(0)
+    funcs = []
+    for fc in tree.context["functions"]:
+        ex = example_inputs(registry[fc["name"]], defaults)
+        funcs.append(dict(fc, example={k: _c_values(v, precision) for k, v in ex.items()}))
+    lib_sources = sorted(k for k in tree.files if k.endswith(".c"))
+    ctx = dict(tree.context, target=target, functions=funcs, cc=t.cc, ar=t.ar, size=t.size,
+               target_cflags=t.cflags, target_ldflags=t.ldflags, lib_sources=lib_sources,
+               extra_sources=[o for _, o in t.extra if o.endswith(".c")], run=t.run)
+    files = dict(tree.files)
+    files["main.c"] = render("c/main.in.c", ctx)
+    files["Makefile"] = render("build/Makefile.in", ctx)
+    files["CMakeLists.txt"] = render("build/CMakeLists.txt.in", ctx)
+    for tpl, outname in t.extra:
+        files[outname] = render(tpl, ctx)
+    manifest = dict(tree.manifest, target=target,
+                    files={k: hashlib.sha256(v.encode()).hexdigest() for k, v in sorted(files.items())})
+    return Tree(robot=model.name, files=files, manifest=manifest, context=ctx)
+
+
+def export(model: ModelInfo, registry: Registry, target: str, out: str | Path, precision: str = "double",
+           mode: str = "baked") -> dict:
+    """Write a self-contained folder that builds for ``target``.
+
+    Parameters
+    ----------
+    model : ModelInfo
+    registry : Registry
+        Built in ``mode``.
+    target : {"host", "cortex-m4", "arm-linux"}
+    out : path
+    precision : {"double", "float"}
+    mode : {"baked", "inputs"}
+
+    Returns
+    -------
+    dict
+        File -> "new" | "changed" | "unchanged" (see :func:`mmgen.codegen.write`).
+    """
+    return write(export_tree(model, registry, target, precision, mode), out)

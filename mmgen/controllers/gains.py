@@ -1,0 +1,182 @@
+"""Gain sets of the three controllers and their vector layout.
+
+Each law is a CasADi function whose last input is one gain vector; the
+dataclasses here are the only place that layout is written:
+``to_vector`` packs, ``from_vector`` reads a numeric vector back, and
+``unpack`` slices a vector (numpy or CasADi symbol alike) into named parts
+for the laws. Per-joint gains may be scalars or sequences of n numbers.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from fractions import Fraction
+from typing import NamedTuple
+
+import numpy as np
+
+__all__ = ["NTSMCGains", "CTCGains", "PIDGains", "per_joint", "PID_FORMS"]
+
+PID_FORMS = ("scaled", "literal")
+
+
+def per_joint(v, n: int, name: str) -> np.ndarray:
+    """A scalar or n numbers as an (n,) array; ValueError naming ``name`` otherwise."""
+    a = np.asarray(v, dtype=float)
+    a = np.full(n, float(a)) if a.ndim == 0 else a
+    if a.shape != (n,):
+        raise ValueError(f"{name} must be a scalar or have {n} entries, got shape {a.shape}")
+    if not np.all(np.isfinite(a)):
+        raise ValueError(f"{name} must be finite")
+    return a
+
+
+def _tuple(a) -> tuple | float:
+    a = np.asarray(a, dtype=float)
+    return float(a) if a.ndim == 0 else tuple(float(x) for x in a)
+
+
+class NTSMCParts(NamedTuple):
+    """Slices of an NTSMC gain vector: beta, zeta, phi (n each), p/q and q/p."""
+
+    beta: object
+    zeta: object
+    phi: object
+    ratio: object
+    inv_ratio: object
+
+
+class CTCParts(NamedTuple):
+    """Slices of a CTC gain vector: K1, K2 (n each)."""
+
+    k1: object
+    k2: object
+
+
+class PIDParts(NamedTuple):
+    """Slices of a PID gain vector: Kp, Ki, Kd (n each) and the scaled flag (0 or 1)."""
+
+    kp: object
+    ki: object
+    kd: object
+    scaled: object
+
+
+@dataclass(frozen=True)
+class NTSMCGains:
+    """NTSMC gains; per-joint arrays (n,) or scalars. Paper defaults.
+
+    Parameters
+    ----------
+    p, q : int
+        Odd positive integers with 1 < p/q < 2.
+    beta : float or (n,)
+        > 0, units (m or rad)^(1 - p/q) s^(p/q) per joint.
+    zeta : float or (n,)
+        Switching gain, m/s^2 or rad/s^2, >= 0.
+    phi : float or (n,)
+        Boundary-layer thickness of s, m or rad, > 0.
+    """
+
+    p: int = 5
+    q: int = 3
+    beta: object = 8.0
+    zeta: object = 15.0
+    phi: object = 0.009
+
+    @staticmethod
+    def size(n: int) -> int:
+        """Length of the gain vector for n joints."""
+        return 3 * n + 2
+
+    def to_vector(self, n: int) -> np.ndarray:
+        """``[beta (n), zeta (n), phi (n), p/q, q/p]``, the ``gains`` input of ``ntsmc``."""
+        if not (self.p > self.q > 0 and self.p % 2 == 1 and self.q % 2 == 1 and self.p < 2 * self.q):
+            raise ValueError(f"NTSMC needs odd positive integers p > q with p/q < 2, got p={self.p}, q={self.q}")
+        beta, zeta, phi = (per_joint(getattr(self, k), n, k) for k in ("beta", "zeta", "phi"))
+        if np.any(beta <= 0) or np.any(zeta < 0) or np.any(phi <= 0):
+            raise ValueError("NTSMC needs beta > 0, zeta >= 0 and phi > 0")
+        return np.concatenate([beta, zeta, phi, [self.p / self.q, self.q / self.p]])
+
+    @classmethod
+    def from_vector(cls, v, n: int) -> "NTSMCGains":
+        """Inverse of :meth:`to_vector` (p and q recovered as the smallest odd pair)."""
+        parts = cls.unpack(np.asarray(v, dtype=float), n)
+        r = Fraction(float(parts.ratio)).limit_denominator(99)
+        return cls(p=r.numerator, q=r.denominator, beta=_tuple(parts.beta), zeta=_tuple(parts.zeta),
+                   phi=_tuple(parts.phi))
+
+    @staticmethod
+    def unpack(v, n: int) -> NTSMCParts:
+        """Named slices of a gain vector (numpy array or CasADi symbol)."""
+        return NTSMCParts(v[:n], v[n:2 * n], v[2 * n:3 * n], v[3 * n], v[3 * n + 1])
+
+
+@dataclass(frozen=True)
+class CTCGains:
+    """Computed-torque gains (paper defaults): K1 in 1/s and K2 in 1/s^2 per joint."""
+
+    k1: object = 4.56
+    k2: object = 6.32
+
+    @staticmethod
+    def size(n: int) -> int:
+        """Length of the gain vector for n joints."""
+        return 2 * n
+
+    def to_vector(self, n: int) -> np.ndarray:
+        """``[K1 (n), K2 (n)]``, the ``gains`` input of ``ctc``."""
+        return np.concatenate([per_joint(self.k1, n, "k1"), per_joint(self.k2, n, "k2")])
+
+    @classmethod
+    def from_vector(cls, v, n: int) -> "CTCGains":
+        """Inverse of :meth:`to_vector`."""
+        parts = cls.unpack(np.asarray(v, dtype=float), n)
+        return cls(k1=_tuple(parts.k1), k2=_tuple(parts.k2))
+
+    @staticmethod
+    def unpack(v, n: int) -> CTCParts:
+        """Named slices of a gain vector (numpy array or CasADi symbol)."""
+        return CTCParts(v[:n], v[n:2 * n])
+
+
+@dataclass(frozen=True)
+class PIDGains:
+    """PID gains (paper defaults) and the reading of their units.
+
+    Parameters
+    ----------
+    kp, ki, kd : float or (n,)
+        ``form = "scaled"``: acceleration gains, 1/s^2, 1/s^3, 1/s;
+        ``form = "literal"``: force gains, N/m (N m/rad), N/(m s), N s/m.
+    form : {"scaled", "literal"}
+    """
+
+    kp: object = 6.5
+    ki: object = 3.5
+    kd: object = 1.25
+    form: str = "scaled"
+
+    @staticmethod
+    def size(n: int) -> int:
+        """Length of the gain vector for n joints."""
+        return 3 * n + 1
+
+    def to_vector(self, n: int) -> np.ndarray:
+        """``[Kp (n), Ki (n), Kd (n), scaled (1)]``, the ``gains`` input of ``pid``."""
+        if self.form not in PID_FORMS:
+            raise ValueError(f"PID form must be 'scaled' or 'literal', got {self.form!r}")
+        return np.concatenate([per_joint(self.kp, n, "kp"), per_joint(self.ki, n, "ki"),
+                               per_joint(self.kd, n, "kd"), [1.0 if self.form == "scaled" else 0.0]])
+
+    @classmethod
+    def from_vector(cls, v, n: int) -> "PIDGains":
+        """Inverse of :meth:`to_vector`."""
+        parts = cls.unpack(np.asarray(v, dtype=float), n)
+        return cls(kp=_tuple(parts.kp), ki=_tuple(parts.ki), kd=_tuple(parts.kd),
+                   form="scaled" if float(parts.scaled) else "literal")
+
+    @staticmethod
+    def unpack(v, n: int) -> PIDParts:
+        """Named slices of a gain vector (numpy array or CasADi symbol)."""
+        return PIDParts(v[:n], v[n:2 * n], v[2 * n:3 * n], v[3 * n])

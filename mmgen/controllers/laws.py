@@ -1,0 +1,173 @@
+"""Tracking controllers: NTSMC, computed torque, PID.
+
+Each law is written once, in :func:`ntsmc_law`, :func:`ctc_law` and
+:func:`pid_law`, for numpy and CasADi arguments alike, and registered as a
+``casadi.Function`` (:func:`build_controllers`) so that it goes through the
+same code generation into C as the dynamics. Gains are inputs (one vector
+per controller, layout in :mod:`mmgen.controllers.gains`), so changing them
+needs no new code. Controllers see only the nominal model (parameter
+vector ``p``) and measured states.
+
+NTSMC (Gambhire et al. 2020, eqs. 7, 12, 13), with e = q_d - q::
+
+    s   = e + beta^-1 sig(edot)^(p/q)
+    tau = M(q) (qdd_d + beta (q/p) sig(edot)^(2 - p/q) + zeta sat(s / phi))
+          + C(q, qd) qd + g(q)
+
+``sig(x)^a = sign(x) |x|^a`` (real for negative x; a plain ``x**(5/3)`` is
+NaN there). ``sat`` is the standard boundary layer, ``s/phi`` inside
+``|s| <= phi`` and ``sign(s)`` outside: the paper's eq. 13 prints the two
+branches swapped. ``beta``, ``zeta`` and ``phi`` are per joint.
+
+Computed torque: ``tau = M (qdd_d + K1 edot + K2 e) + C qd + g``.
+
+PID: ``tau = S(q) (Kp e + Ki z + Kd edot) + w g(q)`` with ``z = int e dt``
+(controller state). ``form = "literal"`` (S = I, w = 0) is the paper's law
+as printed; ``form = "scaled"`` (S = diag M(q), w = 1) reads the unitless
+gains as acceleration gains per joint, scaled by each joint's nominal
+inertia, with gravity compensation: the reading under which one set of
+gains can serve a 40 kg base and a 1.5 kg forearm alike.
+"""
+
+from __future__ import annotations
+
+import casadi as ca
+import numpy as np
+
+from ..functions import Entry, Port, Registry, state_ports
+from .gains import CTCGains, NTSMCGains, PIDGains
+
+__all__ = ["sig", "sat", "ntsmc_law", "ctc_law", "pid_law", "build_controllers", "CONTROLLERS"]
+
+#: Registry names of the controllers, in the order of every table.
+CONTROLLERS = ("ntsmc", "ctc", "pid")
+
+_CASADI = (ca.SX, ca.MX, ca.DM)
+
+
+def sig(x, a):
+    """``sign(x) |x|^a``, elementwise, for CasADi or numpy arguments.
+
+    Finite and NaN-free everywhere, including x = 0, in value and in
+    CasADi derivatives: at exactly 0 the value is 0 and the derivative is
+    taken as 0 (for a < 1 the true derivative is unbounded there; for a > 1
+    it is 0).
+    """
+    if isinstance(x, _CASADI):
+        nonzero = x != 0
+        # |x| is replaced by 1 where x = 0 so that neither the power nor its
+        # derivative ever sees 0^(a-1); if_else then discards that branch.
+        safe = ca.if_else(nonzero, ca.fabs(x), 1)
+        return ca.if_else(nonzero, ca.sign(x) * safe ** a, 0)
+    x = np.asarray(x, dtype=float)
+    return np.sign(x) * np.abs(x) ** a
+
+
+def sat(y):
+    """Boundary-layer saturation: ``y`` for ``|y| <= 1``, ``sign(y)`` outside."""
+    if isinstance(y, _CASADI):
+        return ca.fmin(ca.fmax(y, -1), 1)
+    return np.clip(y, -1.0, 1.0)
+
+
+def _mtimes(M, v):
+    return ca.mtimes(M, v) if isinstance(M, _CASADI) or isinstance(v, _CASADI) else M @ v
+
+
+def ntsmc_law(M, nle, e, ed, qdd_d, gains, n: int):
+    """NTSMC torque and sliding variables.
+
+    Parameters
+    ----------
+    M : (n, n)
+        Nominal mass matrix at the measured q.
+    nle : (n,)
+        Nominal ``C(q, qd) qd + g(q)``, N or N m.
+    e, ed : (n,)
+        ``q_d - q`` and ``qd_d - qd``.
+    qdd_d : (n,)
+        Reference acceleration.
+    gains : (3n + 2,) vector
+        Layout of :meth:`NTSMCGains.to_vector`.
+    n : int
+
+    Returns
+    -------
+    tau, s : (n,) each, N or N m and m or rad
+    """
+    g = NTSMCGains.unpack(gains, n)
+    s = e + sig(ed, g.ratio) / g.beta
+    v = qdd_d + g.beta * g.inv_ratio * sig(ed, 2 - g.ratio) + g.zeta * sat(s / g.phi)
+    return _mtimes(M, v) + nle, s
+
+
+def ctc_law(M, nle, e, ed, qdd_d, gains, n: int):
+    """Computed-torque command ``M (qdd_d + K1 ed + K2 e) + nle``, (n,)."""
+    g = CTCGains.unpack(gains, n)
+    return _mtimes(M, qdd_d + g.k1 * ed + g.k2 * e) + nle
+
+
+def pid_law(M_diag, grav, e, ed, z, gains, n: int):
+    """PID command ``S (Kp e + Ki z + Kd ed) + w g``, (n,).
+
+    ``M_diag`` is the diagonal of the nominal mass matrix and ``grav`` the
+    nominal gravity vector; the flag ``scaled`` of the gain vector picks
+    S = diag M, w = 1 (1) or S = I, w = 0 (0).
+    """
+    g = PIDGains.unpack(gains, n)
+    w = g.scaled
+    return (w * M_diag + (1 - w)) * (g.kp * e + g.ki * z + g.kd * ed) + w * grav
+
+
+def build_controllers(dynamics: Registry, n: int) -> Registry:
+    """``ntsmc``, ``ctc`` and ``pid`` as CasADi functions on the registry's M, Cqd, g.
+
+    Returns
+    -------
+    Registry
+        The three controllers only (merge it with ``dynamics`` to emit both).
+    """
+    M_f, h_f, g_f = dynamics["M"].function, dynamics["Cqd"].function, dynamics["g"].function
+    npar = M_f.size1_in(1)
+    q, qd, q_d, qd_d, qdd_d, z = (ca.SX.sym(k, n) for k in ("q", "qd", "q_d", "qd_d", "qdd_d", "z"))
+    p = ca.SX.sym("p", npar)
+    M, g = M_f(q, p), g_f(q, p)
+    nle = h_f(q, qd, p) + g
+    e, ed = q_d - q, qd_d - qd
+
+    P = state_ports(n, npar, measured=True)
+    P.update({
+        "q_d": Port("q_d", (n, 1), "m or rad", "reference positions"),
+        "qd_d": Port("qd_d", (n, 1), "m/s or rad/s", "reference velocities"),
+        "qdd_d": Port("qdd_d", (n, 1), "m/s^2 or rad/s^2", "reference accelerations"),
+        "z": Port("z", (n, 1), "m s or rad s", "PID integral of e"),
+        "p": Port("p", (npar, 1), "see the parameter table", "nominal parameter vector"),
+    })
+    tau_port = Port("tau", (n, 1), "N or N m", "commanded joint forces")
+    reg = Registry()
+
+    def add(name, ins, gains_sym, gains_port, outs, out_ports, doc, alias):
+        args = [{"q": q, "qd": qd, "q_d": q_d, "qd_d": qd_d, "qdd_d": qdd_d, "z": z, "p": p}[k] for k in ins]
+        f = ca.Function(name, [*args, gains_sym], outs, [*ins, "gains"], [o.name for o in out_ports])
+        reg.add(Entry(f, doc, (*(P[k] for k in ins), gains_port), out_ports, (alias,)))
+
+    gn = ca.SX.sym("gains", NTSMCGains.size(n))
+    tau, s = ntsmc_law(M, nle, e, ed, qdd_d, gn, n)
+    add("ntsmc", ("q", "qd", "q_d", "qd_d", "qdd_d", "p"), gn,
+        Port("gains", (NTSMCGains.size(n), 1), "see doc", "beta (n), zeta (n), phi (n), p/q, q/p",
+             tuple(NTSMCGains().to_vector(n))),
+        [tau, s], (tau_port, Port("s", (n, 1), "m or rad", "sliding variables")),
+        "NTSMC law (paper eqs. 7, 12, 13, standard boundary layer).", "ntsmc_control")
+
+    gc = ca.SX.sym("gains", CTCGains.size(n))
+    add("ctc", ("q", "qd", "q_d", "qd_d", "qdd_d", "p"), gc,
+        Port("gains", (CTCGains.size(n), 1), "1/s, 1/s^2", "K1 (n), K2 (n)", tuple(CTCGains().to_vector(n))),
+        [ctc_law(M, nle, e, ed, qdd_d, gc, n)], (tau_port,), "Computed-torque law.", "ctc_control")
+
+    gp = ca.SX.sym("gains", PIDGains.size(n))
+    add("pid", ("q", "qd", "q_d", "qd_d", "z", "p"), gp,
+        Port("gains", (PIDGains.size(n), 1), "see doc", "Kp (n), Ki (n), Kd (n), scaled (0 or 1)",
+             tuple(PIDGains().to_vector(n))),
+        [pid_law(ca.diag(M), g, e, ed, z, gp, n)], (tau_port,),
+        "PID law, literal (scaled = 0) or inertia-scaled with gravity compensation (scaled = 1).", "pid_control")
+    return reg

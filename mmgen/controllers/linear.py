@@ -1,0 +1,123 @@
+"""Linear analysis of the nominal closed loops with python-control.
+
+The plant is linearised at a configuration ``q*`` at rest,
+``x = [q, qd]``, ``u = tau`` around ``tau* = g(q*)``, with CasADi
+Jacobians of the forward dynamics, and wrapped in ``control.StateSpace``.
+Each controller is linearised the same way (a static gain on ``[q, qd]``
+for CTC; for PID also the integrator state ``z' = q_d - q``) and the loop
+is closed with ``control.feedback``. On the exact nominal model CTC gives
+``s^2 + K1 s + K2`` on every joint; PID's poles depend on the reading of
+its gains (literal or inertia-scaled), which is the point of the report.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import casadi as ca
+import control
+import numpy as np
+
+from .gains import CTCGains, PIDGains
+
+__all__ = ["analyze", "Analysis", "plant_statespace", "closed_loop"]
+
+
+def plant_statespace(reg, q_star: np.ndarray, p: np.ndarray) -> control.StateSpace:
+    """Linearised plant: states [q, qd], inputs tau (around g(q*)), outputs the states."""
+    n = len(q_star)
+    fd = reg["fd"].function
+    q, qd, tau = ca.SX.sym("q", n), ca.SX.sym("qd", n), ca.SX.sym("tau", n)
+    x = ca.vertcat(q, qd)
+    f = ca.vertcat(qd, fd(q, qd, tau, p))
+    lin = ca.Function("linearise", [x, tau], [ca.jacobian(f, x), ca.jacobian(f, tau)])
+    tau_star = np.array(reg["g"].function(q_star, p)).ravel()
+    A, B = (np.array(v) for v in lin(np.concatenate([q_star, np.zeros(n)]), tau_star))
+    return control.ss(A, B, np.eye(2 * n), np.zeros((2 * n, n)))
+
+
+def _controller_statespace(reg, name: str, q_star, p, gains) -> control.StateSpace:
+    """Linearised controller with input y = [q, qd] (measured) and output tau - tau*."""
+    n = len(q_star)
+    f = reg[name].function
+    q, qd, z = ca.SX.sym("q", n), ca.SX.sym("qd", n), ca.SX.sym("z", n)
+    zero = np.zeros(n)
+    if name == "pid":
+        tau = f(q, qd, q_star, zero, z, p, gains)
+    else:
+        tau = f(q, qd, q_star, zero, zero, p, gains)
+    J = ca.Function("J", [q, qd, z], [ca.jacobian(tau, ca.vertcat(q, qd)), ca.jacobian(tau, z)])
+    D, Kz = (np.array(v) for v in J(q_star, zero, zero))
+    if name != "pid":
+        return control.ss(np.zeros((0, 0)), np.zeros((0, 2 * n)), np.zeros((n, 0)), D)
+    # z' = q_d - q, so with y = [q, qd] the integrator input is -q.
+    return control.ss(np.zeros((n, n)), np.hstack([-np.eye(n), np.zeros((n, n))]), Kz, D)
+
+
+def closed_loop(reg, name: str, q_star, p, gains) -> control.StateSpace:
+    """The nominal linear closed loop (positive feedback: tau = K y)."""
+    P = plant_statespace(reg, q_star, p)
+    K = _controller_statespace(reg, name, q_star, p, gains)
+    return control.feedback(P, K, sign=+1)
+
+
+@dataclass
+class Analysis:
+    """Closed-loop poles per controller.
+
+    Attributes
+    ----------
+    q_star : (n,) array
+        The configuration linearised at.
+    rows : dict
+        Label -> (poles, natural frequencies rad/s, damping ratios).
+    """
+
+    q_star: np.ndarray
+    rows: dict
+
+    def text(self) -> str:
+        """A printable report, one block per controller."""
+        out = [f"Nominal closed loops linearised at q* = {np.round(self.q_star, 4).tolist()} (at rest)"]
+        for label, (poles, wn, zeta) in self.rows.items():
+            out.append(f"\n{label}: {len(poles)} poles, slowest |Re| = {np.min(np.abs(poles.real)):.3g} 1/s, "
+                       f"least damping {np.min(zeta):.3f}, all stable: {bool(np.all(poles.real < 0))}")
+            out.append(f"  {'pole':>26} {'wn [rad/s]':>11} {'damping':>8}")
+            order = np.argsort(wn)
+            for k in order:
+                pr = poles[k]
+                if pr.imag < -1e-12:
+                    continue  # print each conjugate pair once
+                out.append(f"  {pr.real:>12.4g} {pr.imag:>+12.4g}j {wn[k]:>11.4g} {zeta[k]:>8.3f}")
+        return "\n".join(out)
+
+
+def analyze(reg, q_star, p, ctc: CTCGains, pid: PIDGains) -> Analysis:
+    """Poles and damping of CTC and of PID (scaled and literal) on the nominal model.
+
+    Parameters
+    ----------
+    reg : Registry
+        Dynamics and controllers of the robot.
+    q_star : (n,) array
+        Configuration at rest to linearise at, m or rad.
+    p : (np,) array
+        Nominal parameter vector.
+    ctc, pid : CTCGains, PIDGains
+        PID is analysed in both forms with these gains.
+
+    Returns
+    -------
+    Analysis
+    """
+    q_star = np.asarray(q_star, dtype=float)
+    n = len(q_star)
+    rows = {}
+    cases = [("CTC", "ctc", ctc.to_vector(n))]
+    for form in ("scaled", "literal"):
+        cases.append((f"PID ({form})", "pid", PIDGains(pid.kp, pid.ki, pid.kd, form).to_vector(n)))
+    for label, name, gains in cases:
+        sys_cl = closed_loop(reg, name, q_star, p, gains)
+        wn, zeta, poles = control.damp(sys_cl, doprint=False)
+        rows[label] = (np.asarray(poles), np.asarray(wn), np.asarray(zeta))
+    return Analysis(q_star=q_star, rows=rows)

@@ -1,0 +1,192 @@
+"""The dynamics functions of a robot, from one table.
+
+:data:`DYNAMICS` lists every function once: its name (the registry key,
+the :class:`~mmgen.functions.numeric.Dynamics` method and the C function
+``<robot>_<name>``), inputs, outputs, units and description. For a robot
+with n joints and np parameters:
+
+============  ===========================  ==============================
+name          inputs                       outputs
+============  ===========================  ==============================
+M             q, p                         M (n, n)
+C             q, qd, p                     C (n, n), Christoffel form
+Cqd           q, qd, p                     Cqd (n,) = C qd (Newton–Euler)
+g             q, p                         g (n,)
+rnea          q, qd, qdd, p                tau (n,)
+fd            q, qd, tau, p                qdd (n,)
+fk            q, p                         pos (3,)
+jacobian      q, p                         J (3, n)
+energy        q, qd, p                     T, V (scalars)
+friction      qd, p                        tau_f (n,)
+============  ===========================  ==============================
+
+The Jacobian is ``jacobian``, not ``jac``: CasADi reserves ``jac`` as a
+function name.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import casadi as ca
+import sympy as sp
+
+from ..symbolic import SymbolicModel
+from .bridge import matrix_to_casadi
+from .registry import Entry, Port, Registry
+
+__all__ = ["DYNAMICS", "FunctionDef", "build_dynamics", "ldl_solve", "state_ports"]
+
+
+@dataclass(frozen=True)
+class FunctionDef:
+    """One row of :data:`DYNAMICS`.
+
+    Attributes
+    ----------
+    name : str
+    inputs : tuple of str
+        Port names, from :func:`state_ports`.
+    outputs : tuple of (name, rows, cols, unit, doc)
+        ``rows``/``cols`` are ``"n"``, ``"np"`` or an int.
+    doc : str
+    deprecated_alias : str or None
+        The C function's name before 0.2 (without the robot prefix).
+    """
+
+    name: str
+    inputs: tuple[str, ...]
+    outputs: tuple[tuple, ...]
+    doc: str
+    deprecated_alias: str | None = None
+
+
+DYNAMICS: tuple[FunctionDef, ...] = (
+    FunctionDef("M", ("q", "p"), (("M", "n", "n", "kg, kg m, kg m^2", "mass matrix, symmetric positive definite"),),
+                "Joint-space mass matrix M(q).", "mass_matrix"),
+    FunctionDef("C", ("q", "qd", "p"),
+                (("C", "n", "n", "kg/s, kg m/s, kg m^2/s", "Coriolis matrix from Christoffel symbols"),),
+                "Coriolis/centrifugal matrix C(q, qd) with Mdot - 2C skew-symmetric.", "coriolis_matrix"),
+    FunctionDef("Cqd", ("q", "qd", "p"), (("Cqd", "n", 1, "N or N m", "velocity terms C(q, qd) qd"),),
+                "Coriolis and centrifugal forces C(q, qd) qd (Newton-Euler).", "coriolis_forces"),
+    FunctionDef("g", ("q", "p"), (("g", "n", 1, "N or N m", "gravity forces"),),
+                "Gravity forces g(q).", "gravity_forces"),
+    FunctionDef("rnea", ("q", "qd", "qdd", "p"), (("tau", "n", 1, "N or N m", "joint forces"),),
+                "Inverse dynamics tau = M qdd + C qd + g (recursive Newton-Euler).", "inverse_dynamics"),
+    FunctionDef("fd", ("q", "qd", "tau", "p"), (("qdd", "n", 1, "m/s^2 or rad/s^2", "joint accelerations"),),
+                "Forward dynamics qdd = M^-1 (tau - C qd - g), by an LDL^T solve (no friction).",
+                "forward_dynamics"),
+    FunctionDef("fk", ("q", "p"), (("pos", 3, 1, "m", "end-effector position, world frame"),),
+                "End-effector position.", "ee_position"),
+    FunctionDef("jacobian", ("q", "p"), (("J", 3, "n", "m/rad or 1", "position Jacobian d pos / d q (column-major)"),),
+                "End-effector position Jacobian.", "ee_jacobian"),
+    FunctionDef("energy", ("q", "qd", "p"), (("T", 1, 1, "J", "kinetic energy"),
+                                             ("V", 1, 1, "J", "potential energy, zero at the world origin")),
+                "Kinetic and potential energy.", "energies"),
+    FunctionDef("friction", ("qd", "p"), (("tau_f", "n", 1, "N or N m", "joint friction, opposing motion"),),
+                "Smooth joint friction (viscous, Coulomb, Stribeck).", "joint_friction"),
+)
+
+
+def state_ports(n: int, npar: int, joint_units=None, measured: bool = False) -> dict[str, Port]:
+    """The documented joint-space ports shared by dynamics and controllers.
+
+    Parameters
+    ----------
+    n, npar : int
+        Joints and parameters.
+    joint_units : sequence of str or None
+        ``"m"``/``"rad"`` per joint, for the ``q`` documentation.
+    measured : bool
+        Document q and qd as measured (controllers) rather than as states.
+    """
+    units = "[" + ", ".join(joint_units) + "]" if joint_units else "m or rad"
+    what = "measured " if measured else ""
+    return {
+        "q": Port("q", (n, 1), units, f"{what}joint positions"),
+        "qd": Port("qd", (n, 1), "m/s or rad/s per joint", f"{what}joint velocities"),
+        "qdd": Port("qdd", (n, 1), "m/s^2 or rad/s^2 per joint", "joint accelerations"),
+        "tau": Port("tau", (n, 1), "N or N m per joint", "joint forces and torques"),
+        "p": Port("p", (npar, 1), "see the parameter table", "runtime parameter vector"
+                  + ("" if npar else " (empty: parameters are baked in)")),
+    }
+
+
+def ldl_solve(A: ca.SX, b: ca.SX) -> ca.SX:
+    """Solve ``A x = b`` for symmetric positive definite ``A`` by LDL^T.
+
+    No pivoting is needed for a positive definite matrix, so the
+    factorisation is a fixed expression graph: square-root free, about
+    n^3/6 multiply-adds, and structural zeros of ``A`` propagate (CasADi
+    drops operations on exact zeros). Never forms ``A^-1``.
+    """
+    n = A.size1()
+    L = [[None] * n for _ in range(n)]
+    D = [None] * n
+    for j in range(n):
+        d = A[j, j]
+        for k in range(j):
+            d = d - L[j][k] * L[j][k] * D[k]
+        D[j] = d
+        for i in range(j + 1, n):
+            s = A[i, j]
+            for k in range(j):
+                s = s - L[i][k] * L[j][k] * D[k]
+            L[i][j] = s / d
+    y = [None] * n
+    for i in range(n):  # L y = b
+        s = b[i]
+        for k in range(i):
+            s = s - L[i][k] * y[k]
+        y[i] = s
+    x = [None] * n
+    for i in reversed(range(n)):  # D L^T x = y
+        s = y[i] / D[i]
+        for k in range(i + 1, n):
+            s = s - L[k][i] * x[k]
+        x[i] = s
+    return ca.vertcat(*x)
+
+
+def _dim(v, n: int, npar: int) -> int:
+    return {"n": n, "np": npar}.get(v, v)
+
+
+def build_dynamics(model: SymbolicModel, joint_units) -> Registry:
+    """Translate a symbolic model into the registry of :data:`DYNAMICS`.
+
+    Parameters
+    ----------
+    model : SymbolicModel
+    joint_units : sequence of str
+        ``"m"`` or ``"rad"`` per joint, for the documentation.
+
+    Returns
+    -------
+    Registry
+    """
+    n = model.q.shape[0]
+    npar = len(model.param_symbols)
+    ins = {nm: ca.SX.sym(nm, n) for nm in ("q", "qd", "qdd", "tau")}
+    ins["p"] = ca.SX.sym("p", npar)
+    symbols: dict[sp.Symbol, ca.SX] = {}
+    for i in range(n):
+        symbols[model.q[i]] = ins["q"][i]
+        symbols[model.qd[i]] = ins["qd"][i]
+        symbols[model.qdd[i]] = ins["qdd"][i]
+    for i, s in enumerate(model.param_symbols):
+        symbols[s] = ins["p"][i]
+    M, C, g, Cqd, rnea, fk, J, T, V, fr = (ca.densify(x) for x in matrix_to_casadi(
+        [model.M, model.C, model.g, model.Cqd, model.tau, model.fk, model.J,
+         sp.Matrix([model.T]), sp.Matrix([model.V]), model.friction], symbols))
+    out = {"M": M, "C": C, "Cqd": Cqd, "g": g, "tau": rnea, "qdd": ldl_solve(M, ins["tau"] - Cqd - g),
+           "pos": fk, "J": J, "T": T, "V": V, "tau_f": fr}
+    ports = state_ports(n, npar, joint_units)
+    reg = Registry()
+    for d in DYNAMICS:
+        outs = tuple(Port(o[0], (_dim(o[1], n, npar), _dim(o[2], n, npar)), o[3], o[4]) for o in d.outputs)
+        f = ca.Function(d.name, [ins[k] for k in d.inputs], [out[o.name] for o in outs],
+                        list(d.inputs), [o.name for o in outs])
+        reg.add(Entry(f, d.doc, tuple(ports[k] for k in d.inputs), outs,
+                      (d.deprecated_alias,) if d.deprecated_alias else ()))
+    return reg

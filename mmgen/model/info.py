@@ -1,0 +1,109 @@
+"""What later stages need to know of a robot, without the robot object.
+
+Code generation, the compiled cache, export and the simulator need a name
+(the C prefix), the joints with their units, the parameter layout and a
+hash of the description; :class:`ModelInfo` carries exactly that, so those
+stages never take the whole :class:`mmgen.Robot`.
+"""
+
+from __future__ import annotations
+
+import copy
+import dataclasses
+import hashlib
+import json
+from dataclasses import dataclass
+
+from .params import ParamLayout, layout
+from .spec import RobotSpec
+
+__all__ = ["ModelInfo", "spec_dict", "hash_json", "INPUTS_MODE_IGNORED_FIELDS"]
+
+#: Fields of the description that ``inputs``-mode code does not depend on
+#: (they are entries of the runtime parameter vector, or not in the code at
+#: all). ``*`` stands for every joint. Each link's mass is replaced by
+#: whether it is massless, which does change the code.
+INPUTS_MODE_IGNORED_FIELDS = (
+    "joints[*].friction", "joints[*].limits", "joints[*].link.mass", "joints[*].link.com",
+    "joints[*].link.inertia", "payload", "gravity",
+)
+
+
+def spec_dict(spec: RobotSpec) -> dict:
+    """The robot description as plain JSON-able data (source path excluded)."""
+    d = dataclasses.asdict(spec)
+    d.pop("source", None)
+    return json.loads(json.dumps(d))  # tuples -> lists, as read back from manifest.json
+
+
+def hash_json(obj) -> str:
+    """SHA-256 of a JSON-able object, keys sorted (stable across runs)."""
+    return hashlib.sha256(json.dumps(obj, sort_keys=True, separators=(",", ":")).encode()).hexdigest()
+
+
+def _drop(d: dict, path: str) -> None:
+    head, _, rest = path.partition(".")
+    if head.endswith("[*]"):
+        for item in d[head[:-3]]:
+            _drop(item, rest)
+    elif rest:
+        _drop(d[head], rest)
+    else:
+        d[head] = None
+
+
+@dataclass(frozen=True)
+class ModelInfo:
+    """A robot's identity as code generation sees it.
+
+    Attributes
+    ----------
+    name : str
+        C identifier prefixing every generated symbol.
+    joint_names : tuple of str
+    joint_units : tuple of str
+        ``"m"`` (prismatic) or ``"rad"`` (revolute) per joint.
+    layout : ParamLayout
+    spec_data : dict
+        :func:`spec_dict` of the description (recorded in manifests).
+    """
+
+    name: str
+    joint_names: tuple[str, ...]
+    joint_units: tuple[str, ...]
+    layout: ParamLayout
+    spec_data: dict
+
+    @classmethod
+    def from_spec(cls, spec: RobotSpec) -> "ModelInfo":
+        """The information of a validated description."""
+        return cls(name=spec.name, joint_names=tuple(j.name for j in spec.joints),
+                   joint_units=tuple("m" if j.type == "prismatic" else "rad" for j in spec.joints),
+                   layout=layout(spec), spec_data=spec_dict(spec))
+
+    @property
+    def n(self) -> int:
+        """Number of joints."""
+        return len(self.joint_names)
+
+    @property
+    def spec_hash(self) -> str:
+        """Hash of the whole description (every number counts)."""
+        return hash_json(self.spec_data)
+
+    def structure_hash(self, mode: str) -> str:
+        """Hash of what the generated code of ``mode`` depends on.
+
+        In ``inputs`` mode the fields in :data:`INPUTS_MODE_IGNORED_FIELDS`
+        are left out: editing a mass, inertia, friction coefficient or the
+        payload keeps the hash, so the compiled artifact is reused. In
+        ``baked`` mode every number counts.
+        """
+        d = copy.deepcopy(self.spec_data)
+        if mode == "inputs":
+            massless = [j["link"]["mass"] == 0.0 for j in d["joints"]]
+            for path in INPUTS_MODE_IGNORED_FIELDS:
+                _drop(d, path)
+            for j, m in zip(d["joints"], massless):
+                j["link"]["massless"] = m
+        return hash_json(d)

@@ -1,0 +1,229 @@
+"""The runtime parameter vector ``p`` of every generated function.
+
+In ``inputs`` mode the inertial parameters, payload, gravity and friction
+coefficients are not baked into the code: they form one vector ``p`` whose
+layout (names and order) is fixed by the robot's structure, so editing or
+perturbing any of them needs no new derivation. Layout, in order:
+
+* for each link with mass, in chain order: ``<link>.mass`` (kg),
+  ``<link>.com_x|y|z`` (m, link frame), ``<link>.ixx|iyy|izz|ixy|ixz|iyz``
+  (kg m^2, about the COM);
+* ``payload.mass`` (kg), ``payload.offset_x|y|z`` (m, end-effector frame);
+* ``gravity_x|y|z`` (m/s^2, world frame);
+* for each joint: ``<joint>.viscous``, ``<joint>.coulomb``, ``<joint>.static``,
+  ``<joint>.stribeck_velocity`` (see :class:`mmgen.model.spec.Friction`).
+
+:meth:`ParamLayout.decode` is the one reader of a vector: every stage that
+needs a link's inertia or a joint's friction from ``p`` goes through it.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+
+import numpy as np
+
+from .spec import FRICTION_KEYS, Friction, Inertia, Link, Payload, RobotSpec, validate
+
+__all__ = ["ParamLayout", "layout", "Decoded", "Body", "INERTIA_KEYS", "LINK_KEYS"]
+
+INERTIA_KEYS = ("ixx", "iyy", "izz", "ixy", "ixz", "iyz")
+LINK_KEYS = ("mass", "com_x", "com_y", "com_z") + INERTIA_KEYS
+
+
+@dataclass(frozen=True)
+class Body:
+    """Inertial data of one link read from a parameter vector.
+
+    Attributes
+    ----------
+    mass : float, kg
+    com : (3,) array, m, link frame
+    inertia : (3, 3) array, kg m^2, about the centre of mass, link-frame axes
+    """
+
+    mass: float
+    com: np.ndarray
+    inertia: np.ndarray
+
+
+@dataclass(frozen=True)
+class Decoded:
+    """A parameter vector read back into named quantities.
+
+    Attributes
+    ----------
+    links : dict of str -> Body
+        Links with mass, by link name, in chain order.
+    payload_mass : float, kg
+    payload_offset : (3,) array, m, end-effector frame
+    gravity : (3,) array, m/s^2, world frame
+    friction : dict of str -> Friction
+        By joint name.
+    """
+
+    links: dict
+    payload_mass: float
+    payload_offset: np.ndarray
+    gravity: np.ndarray
+    friction: dict
+
+
+@dataclass(frozen=True)
+class ParamLayout:
+    """Names, units and default values of the parameter vector.
+
+    Attributes
+    ----------
+    names : tuple of str, length np
+    values : (np,) array
+        The defaults taken from the robot description.
+    groups : dict of str -> tuple of int
+        Indices by kind: ``"mass"``, ``"com"``, ``"inertia"``, ``"payload"``,
+        ``"gravity"``, ``"friction"``; ``"inertial"`` is mass + com + inertia
+        of the links (what a parameter-uncertainty study scales).
+    links : tuple of str
+        Names of the links with mass, in chain order.
+    joints : tuple of str
+        Joint names, in chain order.
+    """
+
+    names: tuple[str, ...]
+    values: np.ndarray
+    groups: dict
+    links: tuple[str, ...] = ()
+    joints: tuple[str, ...] = ()
+
+    def __len__(self) -> int:
+        return len(self.names)
+
+    def index(self, name: str) -> int:
+        """Position of a parameter by name (KeyError lists close names)."""
+        try:
+            return self.names.index(name)
+        except ValueError:
+            near = [n for n in self.names if name.split(".")[0] in n][:8]
+            raise KeyError(f"no parameter {name!r}; some that exist: {near or self.names[:8]}") from None
+
+    @property
+    def payload_index(self) -> int:
+        """Position of ``payload.mass`` (the plant changes it along a run)."""
+        return self.index("payload.mass")
+
+    def unit(self, name: str) -> str:
+        """SI unit of a parameter, as text (``"kg"``, ``"m"``, ...)."""
+        key = name.split(".")[-1]
+        if key == "mass" or name == "payload.mass":
+            return "kg"
+        if key.startswith("com_") or key.startswith("offset_"):
+            return "m"
+        if key in INERTIA_KEYS:
+            return "kg m^2"
+        if name.startswith("gravity_"):
+            return "m/s^2"
+        return {"viscous": "N s/m | N m s/rad", "coulomb": "N | N m", "static": "N | N m",
+                "stribeck_velocity": "m/s | rad/s"}.get(key, "")
+
+    def decode(self, p=None) -> Decoded:
+        """Read a parameter vector into named quantities.
+
+        Parameters
+        ----------
+        p : (np,) array or None
+            None means the defaults.
+
+        Returns
+        -------
+        Decoded
+        """
+        p = self.values if p is None else np.asarray(p, dtype=float)
+        if p.shape != (len(self),):
+            raise ValueError(f"p must have shape ({len(self)},), got {p.shape}")
+        v = dict(zip(self.names, p.tolist()))
+        links = {}
+        for nm in self.links:
+            links[nm] = Body(mass=v[f"{nm}.mass"], com=np.array([v[f"{nm}.com_{a}"] for a in "xyz"]),
+                             inertia=Inertia(*(v[f"{nm}.{k}"] for k in INERTIA_KEYS)).matrix())
+        return Decoded(links=links, payload_mass=v["payload.mass"],
+                       payload_offset=np.array([v[f"payload.offset_{a}"] for a in "xyz"]),
+                       gravity=np.array([v[f"gravity_{a}"] for a in "xyz"]),
+                       friction={j: Friction(*(v[f"{j}.{k}"] for k in FRICTION_KEYS)) for j in self.joints})
+
+    def scale_inertial(self, p, mass_factors, inertia_factors) -> np.ndarray:
+        """A copy of ``p`` with each link's mass and inertia tensor scaled.
+
+        Parameters
+        ----------
+        p : (np,) array
+        mass_factors, inertia_factors : sequence of float, one per link in :attr:`links`
+            Tensors are scaled whole, so they stay physically possible;
+            centres of mass (geometry) are kept.
+
+        Returns
+        -------
+        (np,) array
+        """
+        out = np.array(p, dtype=float)
+        for nm, fm, fi in zip(self.links, mass_factors, inertia_factors, strict=True):
+            out[self.index(f"{nm}.mass")] *= fm
+            for k in INERTIA_KEYS:
+                out[self.index(f"{nm}.{k}")] *= fi
+        return out
+
+    def apply(self, spec: RobotSpec, p: np.ndarray) -> RobotSpec:
+        """A copy of ``spec`` carrying the values of parameter vector ``p``.
+
+        The result is validated, so an impossible vector (negative mass, an
+        inertia that no body has) raises :class:`mmgen.SpecError`.
+        """
+        d = self.decode(p)
+        joints = []
+        for j in spec.joints:
+            lk = j.link
+            if not lk.massless:
+                b = d.links[lk.name]
+                lk = Link(name=lk.name, mass=b.mass, com=tuple(b.com.tolist()),
+                          inertia=Inertia.from_matrix(b.inertia))
+            joints.append(dataclasses.replace(j, link=lk, friction=d.friction[j.name]))
+        new = dataclasses.replace(spec, joints=tuple(joints),
+                                  payload=Payload(d.payload_mass, tuple(d.payload_offset.tolist())),
+                                  gravity=tuple(d.gravity.tolist()))
+        return validate(new)
+
+
+def layout(spec: RobotSpec) -> ParamLayout:
+    """The parameter layout of a robot (see the module docstring)."""
+    names: list[str] = []
+    values: list[float] = []
+    groups: dict[str, list[int]] = {k: [] for k in
+                                    ("mass", "com", "inertia", "payload", "gravity", "friction")}
+
+    def add(name: str, value: float, group: str) -> None:
+        groups[group].append(len(names))
+        names.append(name)
+        values.append(float(value))
+
+    links = []
+    for j in spec.joints:
+        lk = j.link
+        if lk.massless:
+            continue
+        links.append(lk.name)
+        add(f"{lk.name}.mass", lk.mass, "mass")
+        for a, c in zip("xyz", lk.com):
+            add(f"{lk.name}.com_{a}", c, "com")
+        for k in INERTIA_KEYS:
+            add(f"{lk.name}.{k}", getattr(lk.inertia, k), "inertia")
+    add("payload.mass", spec.payload.mass, "payload")
+    for a, c in zip("xyz", spec.payload.offset):
+        add(f"payload.offset_{a}", c, "payload")
+    for a, c in zip("xyz", spec.gravity):
+        add(f"gravity_{a}", c, "gravity")
+    for j in spec.joints:
+        for k in FRICTION_KEYS:
+            add(f"{j.name}.{k}", getattr(j.friction, k), "friction")
+    g = {k: tuple(v) for k, v in groups.items()}
+    g["inertial"] = tuple(sorted(g["mass"] + g["com"] + g["inertia"]))
+    return ParamLayout(names=tuple(names), values=np.array(values), groups=g, links=tuple(links),
+                       joints=tuple(j.name for j in spec.joints))

@@ -1,0 +1,403 @@
+"""Robot description: frozen dataclasses for a serial chain, and their rules.
+
+The description follows URDF conventions, so that the same robot can be
+handed to Pinocchio or RViz through :func:`mmgen.urdf.to_urdf`:
+
+* joint ``i`` connects link ``i-1`` (the world for ``i = 0``) to link ``i``;
+* its ``origin`` (xyz in m, rpy in rad, fixed-axis roll-pitch-yaw,
+  ``R = Rz(yaw) Ry(pitch) Rx(roll)``) places the joint frame in the parent
+  link frame;
+* the joint moves along (prismatic) or about (revolute) its unit ``axis``,
+  expressed in the joint frame; the child link frame is the joint frame
+  after that motion;
+* a link's centre of mass and inertia tensor (about the centre of mass, axes
+  parallel to the link frame) are given in the link frame.
+
+Every rule is checked once by :func:`validate`, which both loaders call;
+a broken rule raises :class:`mmgen.SpecError` naming the file and field.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Callable, Literal
+
+import numpy as np
+
+from ..errors import SpecError
+
+__all__ = [
+    "Friction",
+    "Limits",
+    "Inertia",
+    "Link",
+    "Joint",
+    "EndEffector",
+    "Payload",
+    "RobotSpec",
+    "validate",
+    "JOINT_TYPES",
+    "FRICTION_SMOOTHING",
+    "FRICTION_KEYS",
+]
+
+JOINT_TYPES = ("revolute", "prismatic")
+JointType = Literal["revolute", "prismatic"]
+
+#: Tolerance on the norm of a joint axis (URDF files print axes to a few digits).
+AXIS_UNIT_TOL = 1e-6
+
+Vec3 = tuple[float, float, float]
+
+#: Velocity (m/s or rad/s) below which Coulomb friction is smoothed by tanh,
+#: so that the plant stays a smooth ODE that RK4 integrates at its order.
+#: A narrower band makes the ODE stiff near rest (1e-3 gave eigenvalues of
+#: about 3000 1/s on the forearm, and RK4 at 1 kHz lost accuracy there).
+FRICTION_SMOOTHING = 1e-2
+
+#: The friction coefficients of a joint, in parameter-vector order.
+FRICTION_KEYS = ("viscous", "coulomb", "static", "stribeck_velocity")
+
+
+@dataclass(frozen=True)
+class Friction:
+    """Joint friction coefficients (all optional in files, default 0).
+
+    The friction force model (used by the plant) is smooth::
+
+        tau_f = viscous * qd
+              + (coulomb + (static - coulomb) * exp(-(qd / stribeck_velocity)**2))
+                * tanh(qd / FRICTION_SMOOTHING)    # 0.01 m/s or rad/s
+
+    Parameters
+    ----------
+    viscous : float
+        N s/m (prismatic) or N m s/rad (revolute), >= 0.
+    coulomb : float
+        N or N m, >= 0.
+    static : float
+        Break-away (Stribeck) level, N or N m, >= coulomb.
+    stribeck_velocity : float
+        m/s or rad/s, > 0.
+    """
+
+    viscous: float = 0.0
+    coulomb: float = 0.0
+    static: float = 0.0
+    stribeck_velocity: float = 0.01
+
+
+@dataclass(frozen=True)
+class Limits:
+    """Joint limits; ``None`` means unlimited. Units m or rad, N or N m, m/s or rad/s."""
+
+    lower: float | None = None
+    upper: float | None = None
+    effort: float | None = None
+    velocity: float | None = None
+
+
+@dataclass(frozen=True)
+class Inertia:
+    """Inertia tensor about the centre of mass, kg m^2, in link-frame axes."""
+
+    ixx: float = 0.0
+    iyy: float = 0.0
+    izz: float = 0.0
+    ixy: float = 0.0
+    ixz: float = 0.0
+    iyz: float = 0.0
+
+    def matrix(self) -> np.ndarray:
+        """The tensor as a symmetric (3, 3) array, kg m^2."""
+        return np.array(
+            [
+                [self.ixx, self.ixy, self.ixz],
+                [self.ixy, self.iyy, self.iyz],
+                [self.ixz, self.iyz, self.izz],
+            ]
+        )
+
+    @classmethod
+    def from_matrix(cls, m: np.ndarray) -> "Inertia":
+        """The tensor of a (3, 3) array, symmetrised, kg m^2."""
+        m = 0.5 * (np.asarray(m, dtype=float) + np.asarray(m, dtype=float).T)
+        return cls(
+            float(m[0, 0]), float(m[1, 1]), float(m[2, 2]),
+            float(m[0, 1]), float(m[0, 2]), float(m[1, 2]),
+        )
+
+
+@dataclass(frozen=True)
+class Link:
+    """A rigid link.
+
+    ``mass = 0`` (with zero inertia) declares a massless virtual link, such as
+    the x and y stages of a planar holonomic base; it has no inertial
+    parameters in the runtime parameter vector.
+
+    Parameters
+    ----------
+    name : str
+    mass : float
+        kg, > 0, or exactly 0 for a massless virtual link.
+    com : (3,) tuple of float
+        Centre of mass in the link frame, m.
+    inertia : Inertia
+        About the centre of mass, kg m^2.
+    """
+
+    name: str
+    mass: float
+    com: Vec3 = (0.0, 0.0, 0.0)
+    inertia: Inertia = field(default_factory=Inertia)
+
+    @property
+    def massless(self) -> bool:
+        """Whether this is a massless virtual link (mass exactly 0)."""
+        return self.mass == 0.0
+
+
+@dataclass(frozen=True)
+class Joint:
+    """A one-degree-of-freedom joint and the link it carries.
+
+    Parameters
+    ----------
+    name : str
+    type : {"revolute", "prismatic"}
+    axis : (3,) tuple of float
+        Unit vector in the joint frame.
+    xyz, rpy : (3,) tuple of float
+        Origin of the joint frame in the parent link frame, m and rad.
+    link : Link
+        The child link.
+    limits : Limits
+    friction : Friction
+    """
+
+    name: str
+    type: JointType
+    axis: Vec3
+    link: Link
+    xyz: Vec3 = (0.0, 0.0, 0.0)
+    rpy: Vec3 = (0.0, 0.0, 0.0)
+    limits: Limits = field(default_factory=Limits)
+    friction: Friction = field(default_factory=Friction)
+
+
+@dataclass(frozen=True)
+class EndEffector:
+    """End-effector frame, fixed in the last link: xyz in m, rpy in rad."""
+
+    xyz: Vec3 = (0.0, 0.0, 0.0)
+    rpy: Vec3 = (0.0, 0.0, 0.0)
+
+
+@dataclass(frozen=True)
+class Payload:
+    """A point mass held by the end effector.
+
+    Parameters
+    ----------
+    mass : float
+        kg, >= 0.
+    offset : (3,) tuple of float
+        Position of the mass in the end-effector frame, m.
+    """
+
+    mass: float = 0.0
+    offset: Vec3 = (0.0, 0.0, 0.0)
+
+
+@dataclass(frozen=True)
+class RobotSpec:
+    """A serial-chain robot.
+
+    Parameters
+    ----------
+    name : str
+        A C identifier: it prefixes every generated C symbol.
+    joints : tuple of Joint
+        From the world outwards.
+    end_effector : EndEffector
+    payload : Payload
+    gravity : (3,) tuple of float
+        Gravitational acceleration in the world frame, m/s^2.
+    base : str
+        Name of the fixed world link (used in URDF export).
+    source : str
+        Where the description came from (for error messages).
+    """
+
+    name: str
+    joints: tuple[Joint, ...]
+    end_effector: EndEffector = field(default_factory=EndEffector)
+    payload: Payload = field(default_factory=Payload)
+    gravity: Vec3 = (0.0, 0.0, -9.81)
+    base: str = "world"
+    source: str = "<memory>"
+
+    @property
+    def n(self) -> int:
+        """Number of joints."""
+        return len(self.joints)
+
+
+# --------------------------------------------------------------------------
+# validation
+
+PathOf = Callable[[int, str], str]
+
+
+def _toml_path(i: int, fieldname: str) -> str:
+    return f"joints[{i}].{fieldname}" if i >= 0 else fieldname
+
+
+def _finite(v: float) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+
+
+def check_inertia(src: str, path: str, inertia: Inertia, mass: float) -> None:
+    """Raise SpecError unless ``inertia`` is physically possible for ``mass``."""
+    m = inertia.matrix()
+    if not np.all(np.isfinite(m)):
+        raise SpecError(src, path, "inertia entries must be finite numbers")
+    if mass == 0.0:
+        if np.any(m != 0.0):
+            raise SpecError(src, path, "a massless link (mass = 0) must have zero inertia")
+        return
+    eig = np.linalg.eigvalsh(m)
+    scale = max(float(np.max(np.abs(eig))), 1e-300)
+    if eig[0] <= 1e-12 * scale:
+        raise SpecError(
+            src, path,
+            f"inertia must be positive definite, eigenvalues {np.array2string(eig, precision=6)}",
+        )
+    # Principal moments of a real body obey the triangle inequality
+    # (I1 + I2 >= I3 for every permutation); the tolerance absorbs round-off
+    # in files that give a thin rod or a flat plate exactly.
+    if eig[0] + eig[1] < eig[2] * (1.0 - 1e-9):
+        raise SpecError(
+            src, path,
+            "principal moments break the triangle inequality "
+            f"({eig[0]:.6g} + {eig[1]:.6g} < {eig[2]:.6g}): no rigid body has this inertia",
+        )
+
+
+def validate(spec: RobotSpec, path_of: PathOf = _toml_path) -> RobotSpec:
+    """Check every rule of a robot description.
+
+    Parameters
+    ----------
+    spec : RobotSpec
+    path_of : callable (joint index, field) -> str
+        Formats a field path in the notation of the source file
+        (index ``-1`` for fields outside the joint list).
+
+    Returns
+    -------
+    RobotSpec
+        ``spec`` itself, so that loaders can ``return validate(spec)``.
+
+    Raises
+    ------
+    SpecError
+    """
+    src = spec.source
+    if not spec.name.isidentifier() or not spec.name.isascii():
+        raise SpecError(src, path_of(-1, "name"),
+                        f"must be a C identifier (letters, digits, _), got {spec.name!r}")
+    if len(spec.joints) == 0:
+        raise SpecError(src, path_of(-1, "joints"), "the chain is empty: at least one joint is needed")
+    _check_names(spec, path_of)
+    for i, j in enumerate(spec.joints):
+        _check_joint(src, j, lambda fld, i=i: path_of(i, fld))
+    _check_masses(spec, path_of)
+    _check_globals(spec, path_of)
+    return spec
+
+
+def _check_names(spec: RobotSpec, path_of: PathOf) -> None:
+    """Joint and link names are non-empty and unique (the base link included)."""
+    names: dict[str, str] = {spec.base: path_of(-1, "base")}
+    for i, j in enumerate(spec.joints):
+        for nm, fld in ((j.name, "name"), (j.link.name, "link.name")):
+            if not nm:
+                raise SpecError(spec.source, path_of(i, fld), "must not be empty")
+            if nm in names:
+                raise SpecError(spec.source, path_of(i, fld), f"duplicate name {nm!r} (also at {names[nm]})")
+            names[nm] = path_of(i, fld)
+
+
+def _check_vec3(src: str, where: str, v) -> None:
+    if len(v) != 3 or not all(_finite(x) for x in v):
+        raise SpecError(src, where, f"must be 3 finite numbers, got {v!r}")
+
+
+def _check_joint(src: str, j: Joint, at: Callable[[str], str]) -> None:
+    """Rules of one joint and its link; ``at(field)`` formats the field path."""
+    if j.type not in JOINT_TYPES:
+        raise SpecError(src, at("type"), f"unknown joint type {j.type!r}; expected one of {', '.join(JOINT_TYPES)}")
+    for fld in ("axis", "xyz", "rpy"):
+        _check_vec3(src, at(fld), getattr(j, fld))
+    na = math.sqrt(sum(x * x for x in j.axis))
+    if na == 0.0:
+        raise SpecError(src, at("axis"), "axis must not be the zero vector")
+    if abs(na - 1.0) > AXIS_UNIT_TOL:
+        raise SpecError(src, at("axis"), f"axis must be a unit vector, its norm is {na:.9g}")
+    lk = j.link
+    if not _finite(lk.mass):
+        raise SpecError(src, at("link.mass"), f"must be a finite number, got {lk.mass!r}")
+    if lk.mass < 0.0:
+        raise SpecError(src, at("link.mass"), f"must be positive (or 0 for a massless link), got {lk.mass!r}")
+    _check_vec3(src, at("link.com"), lk.com)
+    check_inertia(src, at("link.inertia"), lk.inertia, lk.mass)
+    _check_limits(src, j.limits, at)
+    _check_friction(src, j.friction, at)
+
+
+def _check_limits(src: str, lim: Limits, at: Callable[[str], str]) -> None:
+    for fld in ("lower", "upper", "effort", "velocity"):
+        v = getattr(lim, fld)
+        if v is not None and not _finite(v):
+            raise SpecError(src, at(f"limits.{fld}"), f"must be a finite number, got {v!r}")
+    if lim.lower is not None and lim.upper is not None and not lim.lower < lim.upper:
+        raise SpecError(src, at("limits"), f"lower ({lim.lower}) must be below upper ({lim.upper})")
+    for fld in ("effort", "velocity"):
+        v = getattr(lim, fld)
+        if v is not None and v <= 0:
+            raise SpecError(src, at(f"limits.{fld}"), f"must be positive, got {v}")
+
+
+def _check_friction(src: str, fr: Friction, at: Callable[[str], str]) -> None:
+    for fld in FRICTION_KEYS:
+        v = getattr(fr, fld)
+        if not _finite(v) or v < 0:
+            raise SpecError(src, at(f"friction.{fld}"), f"must be a finite number >= 0, got {v!r}")
+    if fr.stribeck_velocity <= 0:
+        raise SpecError(src, at("friction.stribeck_velocity"), "must be positive")
+    if fr.static < fr.coulomb:
+        raise SpecError(src, at("friction.static"),
+                        f"static friction ({fr.static}) must be >= Coulomb friction ({fr.coulomb})")
+
+
+def _check_masses(spec: RobotSpec, path_of: PathOf) -> None:
+    """Every joint must move some mass, or M(q) is singular."""
+    if all(j.link.massless for j in spec.joints):
+        raise SpecError(spec.source, path_of(-1, "joints"),
+                        "every link is massless: the mass matrix would be singular")
+    if spec.joints[-1].link.massless:
+        # The last joint only moves the last link (and the payload, which may be 0).
+        raise SpecError(spec.source, path_of(len(spec.joints) - 1, "link.mass"),
+                        "the last link must have mass, or its joint moves nothing")
+
+
+def _check_globals(spec: RobotSpec, path_of: PathOf) -> None:
+    for fld, v in (("end_effector.xyz", spec.end_effector.xyz), ("end_effector.rpy", spec.end_effector.rpy),
+                   ("payload.offset", spec.payload.offset), ("gravity", spec.gravity)):
+        _check_vec3(spec.source, path_of(-1, fld), v)
+    if not _finite(spec.payload.mass) or spec.payload.mass < 0:
+        raise SpecError(spec.source, path_of(-1, "payload.mass"),
+                        f"must be a finite number >= 0, got {spec.payload.mass!r}")

@@ -1,0 +1,256 @@
+"""Robot description files in TOML (stdlib :mod:`tomllib`).
+
+Format (every number in SI units; see ``mmgen/robots/mobile_manipulator.toml``
+for a commented example)::
+
+    name = "my_robot"              # C identifier, prefixes generated symbols
+    gravity = [0.0, 0.0, -9.81]    # m/s^2, world frame        (optional)
+    base = "world"                 # name of the fixed link    (optional)
+
+    [[joints]]                     # one table per joint, world outwards
+    name = "shoulder"
+    type = "revolute"              # or "prismatic"
+    axis = [0.0, 0.0, 1.0]         # unit vector, joint frame
+    xyz = [0.0, 0.0, 0.1]          # joint origin in parent link, m (optional)
+    rpy = [0.0, 0.0, 0.0]          # rad, URDF convention       (optional)
+    limits = { lower = -3.0, upper = 3.0, effort = 50.0, velocity = 2.0 }   # optional
+    friction = { viscous = 0.5, coulomb = 0.3, static = 0.4, stribeck_velocity = 0.05 }  # optional
+
+    [joints.link]                  # the link this joint carries
+    name = "upper_arm"
+    mass = 2.0                     # kg; 0 declares a massless virtual link
+    com = [0.0, 0.0, 0.15]         # m, link frame             (optional)
+    inertia = { ixx = 0.02, iyy = 0.02, izz = 0.003, ixy = 0.0, ixz = 0.0, iyz = 0.0 }  # kg m^2 about the COM
+
+    [end_effector]                 # in the last link frame    (optional)
+    xyz = [0.0, 0.0, 0.2]
+    rpy = [0.0, 0.0, 0.0]
+
+    [payload]                      # point mass held at the end effector (optional)
+    mass = 0.0                     # kg
+    offset = [0.0, 0.0, 0.0]       # m, end-effector frame
+
+Unknown keys are errors (they are almost always typos).
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from pathlib import Path
+from typing import Any
+
+from ..errors import SpecError
+from .spec import EndEffector, Friction, Inertia, Joint, Limits, Link, Payload, RobotSpec, validate
+
+__all__ = ["load_toml", "parse_toml", "spec_from_dict", "Table", "read_source", "toml_data"]
+
+
+class Table:
+    """Reads one TOML table, checking types and rejecting unknown keys.
+
+    Shared by robot and scenario loaders so that both give the same errors.
+    """
+
+    def __init__(self, data: Any, path: str, source: str):
+        if not isinstance(data, dict):
+            raise SpecError(source, path or "<top level>", f"must be a table, got {type(data).__name__}")
+        self.data = data
+        self.path = path
+        self.source = source
+        self.seen: set[str] = set()
+        self.allowed: set[str] = set()
+
+    def _p(self, key: str) -> str:
+        return f"{self.path}.{key}" if self.path else key
+
+    def error(self, key: str, rule: str) -> SpecError:
+        """A SpecError for ``key`` of this table."""
+        return SpecError(self.source, self._p(key), rule)
+
+    def has(self, key: str) -> bool:
+        """Whether ``key`` is present."""
+        return key in self.data
+
+    def declare(self, keys) -> None:
+        """Name keys that are allowed here although this reader may not read them."""
+        self.allowed.update(keys)
+
+    def raw(self, key: str, required: bool = True, default: Any = None) -> Any:
+        """The value of ``key`` as parsed (SpecError if required and missing)."""
+        self.seen.add(key)
+        if key not in self.data:
+            if required:
+                raise self.error(key, "required key is missing")
+            return default
+        return self.data[key]
+
+    def number(self, key: str, required: bool = True, default: float | None = None) -> float | None:
+        """A finite number (int or float in the file)."""
+        v = self.raw(key, required, default)
+        if v is None and not required:
+            return default
+        if isinstance(v, bool) or not isinstance(v, (int, float)):
+            raise self.error(key, f"must be a number, got {type(v).__name__} {v!r}")
+        if not math.isfinite(v):
+            raise self.error(key, f"must be finite, got {v!r}")
+        return float(v)
+
+    def string(self, key: str, required: bool = True, default: str | None = None) -> str | None:
+        """A string."""
+        v = self.raw(key, required, default)
+        if v is None and not required:
+            return default
+        if not isinstance(v, str):
+            raise self.error(key, f"must be a string, got {type(v).__name__} {v!r}")
+        return v
+
+    def boolean(self, key: str, required: bool = True, default: bool | None = None) -> bool | None:
+        """A boolean (TOML true or false)."""
+        v = self.raw(key, required, default)
+        if v is None and not required:
+            return default
+        if not isinstance(v, bool):
+            raise self.error(key, f"must be true or false, got {v!r}")
+        return v
+
+    def vector(self, key: str, size: int | None = 3, required: bool = True,
+               default: tuple[float, ...] | None = None) -> tuple[float, ...] | None:
+        """A list of finite numbers, of ``size`` entries unless None."""
+        v = self.raw(key, required, default)
+        if v is default and not required:
+            return default
+        if not isinstance(v, list):
+            raise self.error(key, f"must be a list of numbers, got {type(v).__name__} {v!r}")
+        if size is not None and len(v) != size:
+            raise self.error(key, f"must have {size} entries, got {len(v)}")
+        out = []
+        for i, x in enumerate(v):
+            if isinstance(x, bool) or not isinstance(x, (int, float)):
+                raise SpecError(self.source, f"{self._p(key)}[{i}]", f"must be a number, got {x!r}")
+            if not math.isfinite(x):
+                raise SpecError(self.source, f"{self._p(key)}[{i}]", f"must be finite, got {x!r}")
+            out.append(float(x))
+        return tuple(out)
+
+    def table(self, key: str, required: bool = True) -> "Table | None":
+        """A sub-table, or None when absent and not required."""
+        v = self.raw(key, required, None)
+        if v is None:
+            return None
+        return Table(v, self._p(key), self.source)
+
+    def tables(self, key: str) -> list["Table"]:
+        """An array of tables ([[key]])."""
+        v = self.raw(key)
+        if not isinstance(v, list):
+            raise self.error(key, f"must be an array of tables ([[{key}]]), got {type(v).__name__}")
+        return [Table(x, f"{self._p(key)}[{i}]", self.source) for i, x in enumerate(v)]
+
+    def finish(self) -> None:
+        """Raise on keys that were never read (typos, unsupported fields)."""
+        extra = sorted(set(self.data) - self.seen - self.allowed)
+        if extra:
+            raise self.error(extra[0], f"unknown key (allowed here: {', '.join(sorted(self.seen | self.allowed))})")
+
+
+def _link(t: Table) -> Link:
+    name = t.string("name")
+    mass = t.number("mass")
+    com = t.vector("com", required=False, default=(0.0, 0.0, 0.0))
+    it = t.table("inertia", required=False)
+    if it is None:
+        if mass != 0.0:
+            raise t.error("inertia", "required key is missing (only a massless link may omit it)")
+        inertia = Inertia()
+    else:
+        inertia = Inertia(*(it.number(k) for k in ("ixx", "iyy", "izz")),
+                          *(it.number(k, required=False, default=0.0) for k in ("ixy", "ixz", "iyz")))
+        it.finish()
+    t.finish()
+    return Link(name=name, mass=mass, com=com, inertia=inertia)
+
+
+def _joint(t: Table) -> Joint:
+    name = t.string("name")
+    jtype = t.string("type")
+    axis = t.vector("axis")
+    xyz = t.vector("xyz", required=False, default=(0.0, 0.0, 0.0))
+    rpy = t.vector("rpy", required=False, default=(0.0, 0.0, 0.0))
+    lt = t.table("limits", required=False)
+    limits = Limits()
+    if lt is not None:
+        limits = Limits(*(lt.number(k, required=False) for k in ("lower", "upper", "effort", "velocity")))
+        lt.finish()
+    ft = t.table("friction", required=False)
+    friction = Friction()
+    if ft is not None:
+        coul = ft.number("coulomb", required=False, default=0.0)
+        friction = Friction(
+            viscous=ft.number("viscous", required=False, default=0.0),
+            coulomb=coul,
+            static=ft.number("static", required=False, default=coul),
+            stribeck_velocity=ft.number("stribeck_velocity", required=False, default=0.01),
+        )
+        ft.finish()
+    link = _link(t.table("link"))
+    t.finish()
+    return Joint(name=name, type=jtype, axis=axis, link=link, xyz=xyz, rpy=rpy,
+                 limits=limits, friction=friction)
+
+
+def spec_from_dict(data: Any, source: str = "<string>") -> RobotSpec:
+    """Build and validate a :class:`RobotSpec` from parsed TOML data.
+
+    Raises
+    ------
+    SpecError
+        On any missing, unknown, mistyped or physically impossible field.
+    """
+    top = Table(data, "", source)
+    name = top.string("name")
+    gravity = top.vector("gravity", required=False, default=(0.0, 0.0, -9.81))
+    base = top.string("base", required=False, default="world")
+    joints = tuple(_joint(t) for t in top.tables("joints"))
+    ee = EndEffector()
+    et = top.table("end_effector", required=False)
+    if et is not None:
+        ee = EndEffector(xyz=et.vector("xyz", required=False, default=(0.0, 0.0, 0.0)),
+                         rpy=et.vector("rpy", required=False, default=(0.0, 0.0, 0.0)))
+        et.finish()
+    payload = Payload()
+    pt = top.table("payload", required=False)
+    if pt is not None:
+        payload = Payload(mass=pt.number("mass", required=False, default=0.0),
+                          offset=pt.vector("offset", required=False, default=(0.0, 0.0, 0.0)))
+        pt.finish()
+    top.finish()
+    spec = RobotSpec(name=name, joints=joints, end_effector=ee, payload=payload,
+                     gravity=gravity, base=base, source=source)
+    return validate(spec)
+
+
+def read_source(path: str | Path) -> str:
+    """The text of a description file; SpecError if it cannot be read."""
+    try:
+        return Path(path).read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise SpecError(str(path), "<file>", f"cannot read: {exc}") from None
+
+
+def toml_data(text: str, source: str) -> dict:
+    """Parsed TOML; SpecError naming the file on a syntax error."""
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise SpecError(source, "<syntax>", f"not valid TOML: {exc}") from None
+
+
+def parse_toml(text: str, source: str = "<string>") -> RobotSpec:
+    """Parse a robot description from TOML text (see the module docstring)."""
+    return spec_from_dict(toml_data(text, source), source)
+
+
+def load_toml(path: str | Path) -> RobotSpec:
+    """Load and validate a robot description file."""
+    return parse_toml(read_source(path), str(path))

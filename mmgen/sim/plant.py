@@ -1,0 +1,92 @@
+"""The closed-loop step: controller on measured states, then the true plant.
+
+The controller sees the nominal model and measured (noisy) states and is
+held for one period (zero-order hold); the plant, with the true
+parameters, a time-varying payload, smooth friction and the end-effector
+force of eq. 23 (``tau_dis = J^T delta``), advances by fixed-step RK4 with
+``substeps`` steps per period.
+
+State ``x = [q, qd, z]`` (z: PID integral, carried for every controller so
+that all rollouts share one layout).
+"""
+
+from __future__ import annotations
+
+import casadi as ca
+
+from ..controllers import CONTROLLERS
+from ..model.environment import Environment, disturbance_force
+from .rk4 import rk4
+
+__all__ = ["build_step", "CONTROLLERS"]
+
+
+def build_step(registry, *, n: int, payload_index: int, controller: str, dt: float, substeps: int) -> ca.Function:
+    """The closed-loop step ``[x_next, c], tau, s, e, ee = step([x, c], ref, noise, m, t)``.
+
+    Parameters
+    ----------
+    registry : Registry
+        Dynamics and controllers of the robot (``inputs`` mode).
+    n : int
+        Joints.
+    payload_index : int
+        Position of ``payload.mass`` in the parameter vector.
+    controller : {"ntsmc", "ctc", "pid"}
+    dt : float
+        Controller period, s.
+    substeps : int
+        RK4 plant steps per period.
+
+    Returns
+    -------
+    casadi.Function
+        ``x = [q, qd, z]`` (3n); ``c = [p_true, p_nom, gains, env]``
+        constants passed through (``env`` from
+        :meth:`mmgen.model.Environment.to_vector`); ``ref = [q_d, qd_d,
+        qdd_d]`` (3n); ``noise = [n_q, n_qd]`` (2n); ``m`` the payload mass
+        (kg); ``t`` the tick time (s).
+    """
+    if controller not in CONTROLLERS:
+        raise ValueError(f"unknown controller {controller!r}; expected one of {CONTROLLERS}")
+    fd, fr, J_f, fk = (registry[k].function for k in ("fd", "friction", "jacobian", "fk"))
+    ctrl = registry[controller].function
+    npar = fd.size1_in(3)
+    x = ca.SX.sym("x", 3 * n)
+    ref = ca.SX.sym("ref", 3 * n)
+    noise = ca.SX.sym("noise", 2 * n)
+    m = ca.SX.sym("m")
+    t = ca.SX.sym("t")
+    p_true = ca.SX.sym("p_true", npar)
+    p_nom = ca.SX.sym("p_nom", npar)
+    gains = ca.SX.sym("gains", ctrl.size1_in(6))
+    env = ca.SX.sym("env", Environment.SIZE)
+    q, qd, z = x[:n], x[n:2 * n], x[2 * n:]
+    q_d, qd_d, qdd_d = ref[:n], ref[n:2 * n], ref[2 * n:]
+    q_m, qd_m = q + noise[:n], qd + noise[n:]
+    s = ca.SX.zeros(n)
+    if controller == "pid":
+        tau = ctrl(q_m, qd_m, q_d, qd_d, z, p_nom, gains)
+    elif controller == "ntsmc":
+        tau, s = ctrl(q_m, qd_m, q_d, qd_d, qdd_d, p_nom, gains)
+    else:
+        tau = ctrl(q_m, qd_m, q_d, qd_d, qdd_d, p_nom, gains)
+    p_plant = ca.vertcat(p_true[:payload_index], m, p_true[payload_index + 1:])
+
+    def plant(tt, xs):
+        qq, vv = xs[:n], xs[n:]
+        delta = disturbance_force(tt, env[1], env[2])
+        force = tau - env[0] * fr(vv, p_plant) + ca.mtimes(J_f(qq, p_plant).T, delta)
+        return ca.vertcat(vv, fd(qq, vv, force, p_plant))
+
+    xs = rk4(plant, t, x[:2 * n], dt, substeps)
+    z_next = z + dt * (q_d - q_m)
+    x_next = ca.vertcat(xs, z_next)
+    # mapaccum maps every input it does not accumulate, so constants ride
+    # along in the accumulated vector: copying them costs far less than
+    # handing the compiled loop N copies of each.
+    consts = ca.vertcat(p_true, p_nom, gains, env)
+    return ca.Function(f"step_{controller}", [ca.vertcat(x, consts), ref, noise, m, t],
+                       [ca.vertcat(x_next, consts), tau, s, q_d - q, fk(q, p_plant)],
+                       ["x_consts", "ref", "noise", "m", "t"],
+                       ["x_consts_next", "tau", "s", "e", "ee"])

@@ -1,0 +1,201 @@
+"""Compiled rollouts of controller + plant.
+
+A rollout is the closed-loop step of :mod:`mmgen.sim.plant` under
+``casadi.Function.mapaccum``, generated into C and compiled (cached like
+every other artifact), so a whole run is one call into compiled code:
+there is no Python loop over steps.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from ..codegen import compiled_source, function_source
+from ..errors import SimulationDiverged
+from ..model.environment import Environment
+from .plant import CONTROLLERS, build_step
+
+__all__ = ["CONTROLLERS", "Rollout", "SimulationDiverged", "Simulator", "check_divergence"]
+
+#: A run is declared diverged beyond these magnitudes (m or rad, m/s or rad/s).
+STATE_BOUND = 1e3
+VELOCITY_BOUND = 1e4
+
+
+@dataclass
+class Rollout:
+    """Logs of one run, one row per controller tick (N rows).
+
+    Attributes
+    ----------
+    controller : str
+    t : (N,) s
+    q, qd : (N, n)  true state at the tick
+    tau : (N, n)  commanded forces (held over the period)
+    s : (N, n)  NTSMC sliding variables (zeros for other controllers)
+    e : (N, n)  joint error q_d - q (true q)
+    ee, ee_ref : (N, 3)  end-effector position and its reference, m
+    payload : (N,)  payload mass held, kg
+    wall_seconds : float  wall time of the compiled rollout call
+    """
+
+    controller: str
+    t: np.ndarray
+    q: np.ndarray
+    qd: np.ndarray
+    tau: np.ndarray
+    s: np.ndarray
+    e: np.ndarray
+    ee: np.ndarray
+    ee_ref: np.ndarray
+    payload: np.ndarray
+    wall_seconds: float
+
+
+def _compiled(f: ca.Function) -> ca.Function:
+    """Generate ``f`` as C and load it compiled (cached by its source text)."""
+    code, g = function_source(f.name(), f, "double")
+    return compiled_source(g.name(), code)
+
+
+class Simulator:
+    """Builds (once) and runs compiled rollouts of one robot.
+
+    Parameters
+    ----------
+    registry : Registry
+        Dynamics and controllers, ``inputs`` mode.
+    name : str
+        The robot's name (prefix of the compiled rollout symbols).
+    payload_index : int
+        Position of ``payload.mass`` in the parameter vector.
+    dt : float
+        Controller period, s.
+    substeps : int
+        RK4 plant steps per period.
+    steps : int
+        Ticks per rollout.
+    backend : {"c", "casadi"}
+        ``c``: generated and compiled (default); ``casadi``: the same
+        mapaccum in CasADi's virtual machine (slower, no compiler needed).
+    """
+
+    def __init__(self, registry, *, name: str, payload_index: int, dt: float, substeps: int, steps: int,
+                 backend: str = "c"):
+        self.reg = registry
+        self.name, self.dt, self.substeps, self.steps = name, dt, substeps, steps
+        self.n = registry["fd"].function.size1_in(0)
+        self.payload_index = payload_index
+        self.backend = backend
+        self._roll: dict[str, ca.Function] = {}
+        self._outs: dict[str, list[np.ndarray]] = {}
+        self.step_functions = {c: build_step(registry, n=self.n, payload_index=payload_index, controller=c,
+                                             dt=dt, substeps=substeps) for c in CONTROLLERS}
+
+    def rollout_function(self, controller: str) -> ca.Function:
+        """The (compiled, cached) mapaccum of one controller's step over :attr:`steps` ticks."""
+        if controller not in self._roll:
+            name = f"{self.name}_rollout_{controller}"
+            f = self.step_functions[controller].mapaccum(name, self.steps)
+            if f.name() != name:
+                # When N is a power of mapaccum's base the tower comes back under
+                # its inner name; an MX call node renames it without inlining.
+                mx_in = f.mx_in()
+                f = ca.Function(name, mx_in, f.call(mx_in), f.name_in(), f.name_out())
+            self._roll[controller] = _compiled(f) if self.backend == "c" else f
+        return self._roll[controller]
+
+    def run(self, controller: str, *, x0, ref: np.ndarray, noise: np.ndarray, payload: np.ndarray,
+            p_true, p_nom, gains, env: Environment, label: str | None = None) -> Rollout:
+        """Run one rollout.
+
+        Parameters
+        ----------
+        controller : {"ntsmc", "ctc", "pid"}
+        x0 : (n,) or (2n,) or (3n,) array
+            Initial [q, qd, z]; missing parts are zero.
+        ref : (N, 3n) array
+            References [q_d, qd_d, qdd_d] at the ticks.
+        noise : (N, 2n) array
+            Measurement noise at the ticks.
+        payload : (N,) array
+            Payload mass at the ticks, kg.
+        p_true, p_nom : (np,) arrays
+            Plant and controller parameter vectors.
+        gains : array
+            The controller's gain vector (see :mod:`mmgen.controllers.gains`).
+        env : Environment
+        label : str or None
+            Name used in errors (default: controller).
+
+        Returns
+        -------
+        Rollout
+
+        Raises
+        ------
+        SimulationDiverged
+        """
+        n, N = self.n, self.steps
+        x0 = np.concatenate([np.asarray(x0, float), np.zeros(3 * n - len(x0))])
+        t = np.arange(N) * self.dt
+        outs = self.raw(controller, x0=x0, ref=ref, noise=noise, payload=payload, p_true=p_true, p_nom=p_nom,
+                        gains=gains, env=env)
+        xs = outs[0][:, :3 * n].copy()
+        tau, s, e, ee = (o.copy() for o in outs[1:])
+        states = np.vstack([x0[None, :], xs[:-1]])
+        roll = Rollout(controller=label or controller, t=t, q=states[:, :n], qd=states[:, n:2 * n],
+                       tau=tau, s=s, e=e, ee=ee, ee_ref=np.zeros((N, 3)), payload=np.array(payload, float),
+                       wall_seconds=self.last_wall_seconds)
+        check_divergence(roll, xs, self.dt)
+        return roll
+
+    def raw(self, controller: str, *, x0, ref, noise, payload, p_true, p_nom, gains, env: Environment) -> list:
+        """The rollout's output buffers, unchecked: ``[x_consts (N, 3n + c), tau, s, e, ee]``.
+
+        Row k of the first holds the state after tick k. The buffers are
+        reused by the next call; copy what you keep.
+        """
+        N = self.steps
+        F = self.rollout_function(controller)
+        # A row-major (N, k) numpy array is CasADi's column-major (k, N):
+        # binding the arrays to a FunctionBuffer skips every conversion, which
+        # otherwise costs more than the compiled rollout itself.
+        c = np.ascontiguousarray
+        x0 = np.concatenate([np.asarray(x0, float), np.zeros(3 * self.n - len(x0))])
+        xc0 = np.concatenate([x0, p_true, p_nom, gains, env.to_vector()]).astype(float)
+        args = [xc0, c(ref, dtype=float), c(noise, dtype=float), c(payload, dtype=float), np.arange(N) * self.dt]
+        for i, a in enumerate(args):
+            if a.size != F.nnz_in(i):
+                raise ValueError(f"rollout input {F.name_in(i)} has {a.size} values, expected {F.nnz_in(i)}")
+        # Output buffers persist per controller: the pass-through constants make
+        # the first one large, and fresh pages would be faulted in on every run.
+        outs = self._outs.get(controller)
+        if outs is None:
+            outs = self._outs[controller] = [np.empty((N, F.size1_out(i))) for i in range(F.n_out())]
+        buf, ev = F.buffer()
+        for i, a in enumerate(args):
+            buf.set_arg(i, memoryview(a))
+        for i, o in enumerate(outs):
+            buf.set_res(i, memoryview(o))
+        t0 = time.perf_counter()
+        ev()
+        self.last_wall_seconds = time.perf_counter() - t0
+        return outs
+
+
+def check_divergence(roll: Rollout, xs: np.ndarray, dt: float) -> None:
+    """Raise SimulationDiverged naming the controller, step and time of the first bad state."""
+    n = roll.q.shape[1]
+    bad = ~np.isfinite(xs).all(axis=1) | (np.abs(xs[:, :n]) > STATE_BOUND).any(axis=1) \
+        | (np.abs(xs[:, n:2 * n]) > VELOCITY_BOUND).any(axis=1)
+    if bad.any():
+        k = int(np.argmax(bad))
+        what = "NaN or Inf" if not np.isfinite(xs[k]).all() else "a state beyond the bounds"
+        raise SimulationDiverged(
+            f"{roll.controller} diverged at step {k + 1} (t = {(k + 1) * dt:.4f} s): {what} "
+            f"(|q| <= {STATE_BOUND:g}, |qd| <= {VELOCITY_BOUND:g})")

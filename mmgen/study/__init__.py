@@ -1,0 +1,14 @@
+"""Stage 8, study: the paper's robust-tracking experiment.
+
+Enters: a :class:`Scenario` (built-in or a TOML file) and the robot it names.
+Leaves: a :class:`~mmgen.study.compare.Result` with every run's indices in
+both conventions and the eq. 21 analysis, printed tables, results.json,
+table.csv and PNG figures (:mod:`.report`, :mod:`.figures`).
+"""
+
+from .compare import DESIGNED, Result, Run, compare, prepare
+from .report import format_table, result_dict, strict_json, write_outputs
+from .scenario import BUILTIN_SCENARIOS, NOMINAL, PAPER, Scenario, load_scenario
+
+__all__ = ["Scenario", "load_scenario", "BUILTIN_SCENARIOS", "PAPER", "NOMINAL", "compare", "prepare", "Result",
+           "Run", "DESIGNED", "format_table", "result_dict", "strict_json", "write_outputs"]

@@ -1,0 +1,56 @@
+"""Tracking indices in two conventions, effort and chattering.
+
+Continuous (integrals by the trapezoidal rule over the logged ticks):
+``RMS = sqrt(1/T int e^2 dt)``, ``IAE = int |e| dt``, ``ITAE = int t |e| dt``.
+
+Paper (Table 1 of Gambhire et al.): plain sums over output samples, ITAE
+weighted by the sample index, on ``PAPER_SAMPLES`` samples evenly spread
+over the run. The paper does not say so; its own numbers imply it (IAE/RMS
+reaches 905, impossible for an integral over 20 s, and ITAE/IAE is about
+N/2 for N of about 1000; see docs/paper.md).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["PAPER_SAMPLES", "continuous_indices", "paper_indices", "effort", "chattering", "task_indices"]
+
+PAPER_SAMPLES = 1000
+
+
+def _trapz(y, t):
+    return float(np.sum(0.5 * (y[1:] + y[:-1]) * np.diff(t)))
+
+
+def continuous_indices(t: np.ndarray, e: np.ndarray) -> dict:
+    """RMS, IAE, ITAE of a signal ``e(t)`` (1-D) as integrals over ``t``."""
+    T = t[-1] - t[0]
+    return {"RMS": float(np.sqrt(_trapz(e**2, t) / T)), "IAE": _trapz(np.abs(e), t),
+            "ITAE": _trapz((t - t[0]) * np.abs(e), t)}
+
+
+def paper_indices(e: np.ndarray, samples: int = PAPER_SAMPLES) -> dict:
+    """RMS, IAE, ITAE as sums over ``samples`` evenly spaced samples (index k = 1..N)."""
+    idx = np.round(np.linspace(0, len(e) - 1, samples)).astype(int)
+    s = np.abs(e[idx])
+    k = np.arange(1, samples + 1)
+    return {"RMS": float(np.sqrt(np.mean(s**2))), "IAE": float(np.sum(s)), "ITAE": float(np.sum(k * s))}
+
+
+def effort(t: np.ndarray, tau: np.ndarray) -> float:
+    """Control effort ``int |tau|^2 dt``, N^2 s (all joints)."""
+    return _trapz(np.sum(tau**2, axis=1), t)
+
+
+def chattering(tau: np.ndarray) -> float:
+    """Total variation of the commanded forces, ``sum_k |tau_{k+1} - tau_k|`` over joints, N."""
+    return float(np.sum(np.abs(np.diff(tau, axis=0))))
+
+
+def task_indices(t: np.ndarray, err: np.ndarray) -> dict:
+    """Both conventions for the x, y, z components of a task-space error (N, 3)."""
+    out = {}
+    for i, axis in enumerate("xyz"):
+        out[axis] = {"continuous": continuous_indices(t, err[:, i]), "paper": paper_indices(err[:, i])}
+    return out

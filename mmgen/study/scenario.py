@@ -1,0 +1,380 @@
+"""Scenarios: everything one robustness run needs, from a TOML file.
+
+A scenario file (all tables optional; values below are the ``paper``
+scenario's)::
+
+    name = "paper"                   # a plain file name: the default output folder
+    robot = "mobile_manipulator"     # built-in name or path (relative to the file)
+    duration = 20.0                  # s
+    control_rate = 1000.0            # Hz, zero-order hold
+    substeps = 1                     # RK4 plant steps per control period
+    seed = 1
+
+    [path]                           # see mmgen.trajectory
+    amplitude = [0.8, 0.4, 0.1]      # m
+    q_rest = [0, 0, 0, 0.2, 0, 0.6, 0.9]
+
+    [initial]
+    offset = [0.02, -0.02, 0.01, 0.01, 0.01, -0.01, 0.01]   # q(0) - q_d(0)
+
+    [uncertainty]                    # true plant parameters vs the nominal model
+    mode = "worst"                   # none | factor | random | worst
+    range = 0.4                      # +-40 %
+    factor = 1.4                     # for mode = "factor"
+
+    [payload]
+    mass = 2.0                       # kg, picked at t = 0, unknown to the controllers
+    release_fraction = 0.5           # released where this fraction of the path is done
+                                     # (release_s, its former name, is deprecated)
+    design_mass = 2.5                # the envelope used by the eq. 21 design
+
+    [disturbance]                    # eq. 23, a force at the end effector
+    amplitude = 5.0                  # N
+    frequency = 1.0                  # w_d, rad/s
+    frequency_range = [0.0, 2.0]     # envelope for the eq. 21 design
+
+    [friction]
+    enabled = true
+
+    [noise]                          # Gaussian, on measured q and qd
+    q_std = 1e-4                     # m or rad
+    qd_std = 1e-3                    # m/s or rad/s
+
+    [ntsmc]                          # scalars or per-joint lists
+    p = 5
+    q = 3
+    beta = 8.0
+    zeta = 15.0
+    phi = 0.009
+
+    [ctc]
+    k1 = 4.56
+    k2 = 6.32
+
+    [pid]
+    kp = 6.5
+    ki = 3.5
+    kd = 1.25
+    form = "scaled"                  # or "literal"
+
+    [design]
+    zeta = true                      # add the row "NTSMC, zeta by eq. 21"
+    margin = 1.5                     # zeta_i = margin * bound_i
+
+Bad files raise :class:`mmgen.SpecError` naming the file, field and rule.
+The rules are one table, :data:`FIELDS`.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import re
+import warnings
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable
+
+from ..controllers import CTCGains, NTSMCGains, PIDGains, RandomPerLink, Uniform
+from ..controllers.gains import PID_FORMS
+from ..errors import SpecError
+from ..model.environment import Environment
+from ..model.toml_reader import Table, read_source, toml_data
+from ..sim import PathSpec
+
+__all__ = ["Scenario", "load_scenario", "builtin_scenario", "BUILTIN_SCENARIOS", "FIELDS", "Field",
+           "scenario_from_dict", "check_against_robot", "UNCERTAINTY_MODES"]
+
+UNCERTAINTY_MODES = ("none", "factor", "random", "worst")
+#: A scenario name is a plain file-name component: it names the output folder.
+NAME_RE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._-]{0,63}$")
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """One robustness run (see the module docstring for every field)."""
+
+    name: str = "paper"
+    robot: str = "mobile_manipulator"
+    duration: float = 20.0
+    control_rate: float = 1000.0
+    substeps: int = 1
+    seed: int = 1
+    path: PathSpec = field(default_factory=PathSpec)
+    initial_offset: tuple = (0.02, -0.02, 0.01, 0.01, 0.01, -0.01, 0.01)
+    uncertainty_mode: str = "worst"
+    uncertainty_range: float = 0.4
+    uncertainty_factor: float = 1.4
+    payload_mass: float = 2.0
+    payload_release_fraction: float = 0.5
+    payload_design_mass: float = 2.5
+    disturbance_amplitude: float = 5.0
+    disturbance_frequency: float = 1.0
+    disturbance_frequency_range: tuple = (0.0, 2.0)
+    friction: bool = True
+    noise_q_std: float = 1e-4
+    noise_qd_std: float = 1e-3
+    ntsmc: NTSMCGains = field(default_factory=NTSMCGains)
+    ctc: CTCGains = field(default_factory=CTCGains)
+    pid: PIDGains = field(default_factory=PIDGains)
+    design_zeta: bool = True
+    design_margin: float = 1.5
+    source: str = "<builtin>"
+
+    @property
+    def dt(self) -> float:
+        """Controller period, s."""
+        return 1.0 / self.control_rate
+
+    @property
+    def steps(self) -> int:
+        """Controller ticks in the run."""
+        return int(round(self.duration * self.control_rate))
+
+    @property
+    def environment(self) -> Environment:
+        """Friction switch and eq. 23 force of the run."""
+        return Environment(self.friction, self.disturbance_amplitude, self.disturbance_frequency)
+
+    def envelope_factors(self) -> list[float]:
+        """Uniform uncertainty factors the eq. 21 bound covers."""
+        r = self.uncertainty_range
+        return {"none": [1.0], "factor": [self.uncertainty_factor], "random": [1 - r, 1 + r],
+                "worst": [1 - r, 1 + r]}[self.uncertainty_mode]
+
+
+PAPER = Scenario()
+#: f_dis = 0: no payload, exact model, no disturbance, friction or noise.
+NOMINAL = Scenario(name="nominal", uncertainty_mode="none", payload_mass=0.0, payload_design_mass=0.0,
+                   disturbance_amplitude=0.0, friction=False, noise_q_std=0.0, noise_qd_std=0.0,
+                   design_zeta=False)
+BUILTIN_SCENARIOS = {"paper": PAPER, "nominal": NOMINAL}
+
+
+def builtin_scenario(name: str) -> Scenario:
+    """The built-in scenario ``name`` (``paper`` or ``nominal``)."""
+    return BUILTIN_SCENARIOS[name]
+
+
+def _positive(v):
+    return None if v > 0 else f"must be positive, got {v}"
+
+
+def _nonneg(v):
+    return None if v >= 0 else f"must be >= 0, got {v}"
+
+
+def _odd(v):
+    return None if v > 0 and v % 2 == 1 else f"must be a positive odd integer, got {v!r}"
+
+
+def _one_of(what, choices):
+    return lambda v: None if v in choices else f"unknown {what} {v!r}; expected one of {', '.join(choices)}"
+
+
+@dataclass(frozen=True)
+class Field:
+    """One key of a scenario file.
+
+    Attributes
+    ----------
+    table : str
+        TOML table ("" for the top level).
+    key : str
+    attr : str
+        Scenario attribute, or ``group.attribute`` for the path and gain sets.
+    kind : {"number", "int", "string", "bool", "vector", "gain"}
+        ``vector``: a list of numbers (``size`` entries when given);
+        ``gain``: a number or a list of numbers (one per joint).
+    rule : callable value -> message or None
+    size : int or None
+    """
+
+    table: str
+    key: str
+    attr: str
+    kind: str
+    rule: Callable | None = None
+    size: int | None = None
+
+
+def _name_rule(v):
+    if NAME_RE.match(v) and v not in (".", ".."):
+        return None
+    return (f"must be a plain file name (letters, digits, '.', '_', '-', starting with a letter or digit, "
+            f"at most 64 characters): it names the output folder; got {v!r}")
+
+
+FIELDS: tuple[Field, ...] = (
+    Field("", "name", "name", "string", _name_rule),
+    Field("", "robot", "robot", "string"),
+    Field("", "duration", "duration", "number", _positive),
+    Field("", "control_rate", "control_rate", "number", _positive),
+    Field("", "substeps", "substeps", "int", lambda v: None if v >= 1 else f"must be an integer >= 1, got {v!r}"),
+    Field("", "seed", "seed", "int", lambda v: None if v >= 0 else f"must be an integer >= 0, got {v!r}"),
+    Field("path", "amplitude", "path.amplitude", "vector", size=3),
+    Field("path", "q_rest", "path.q_rest", "vector"),
+    Field("initial", "offset", "initial_offset", "vector"),
+    Field("uncertainty", "mode", "uncertainty_mode", "string", _one_of("mode", UNCERTAINTY_MODES)),
+    Field("uncertainty", "range", "uncertainty_range", "number",
+          lambda v: None if 0 <= v < 1 else f"must be in [0, 1) (a fraction, 0.4 is +-40 %), got {v}"),
+    Field("uncertainty", "factor", "uncertainty_factor", "number", _positive),
+    Field("payload", "mass", "payload_mass", "number", _nonneg),
+    Field("payload", "release_fraction", "payload_release_fraction", "number",
+          lambda v: None if 0 <= v <= 1 else f"must be a fraction of the path in [0, 1], got {v}"),
+    Field("payload", "design_mass", "payload_design_mass", "number", _nonneg),
+    Field("disturbance", "amplitude", "disturbance_amplitude", "number", _nonneg),
+    Field("disturbance", "frequency", "disturbance_frequency", "number", _nonneg),
+    Field("disturbance", "frequency_range", "disturbance_frequency_range", "vector",
+          lambda v: None if 0 <= v[0] <= v[1] else f"must be [low, high] with 0 <= low <= high, got {list(v)}", 2),
+    Field("friction", "enabled", "friction", "bool"),
+    Field("noise", "q_std", "noise_q_std", "number", _nonneg),
+    Field("noise", "qd_std", "noise_qd_std", "number", _nonneg),
+    Field("ntsmc", "p", "ntsmc.p", "int", _odd),
+    Field("ntsmc", "q", "ntsmc.q", "int", _odd),
+    Field("ntsmc", "beta", "ntsmc.beta", "gain"),
+    Field("ntsmc", "zeta", "ntsmc.zeta", "gain"),
+    Field("ntsmc", "phi", "ntsmc.phi", "gain"),
+    Field("ctc", "k1", "ctc.k1", "gain"),
+    Field("ctc", "k2", "ctc.k2", "gain"),
+    Field("pid", "kp", "pid.kp", "gain"),
+    Field("pid", "ki", "pid.ki", "gain"),
+    Field("pid", "kd", "pid.kd", "gain"),
+    Field("pid", "form", "pid.form", "string", _one_of("form", PID_FORMS)),
+    Field("design", "zeta", "design_zeta", "bool"),
+    Field("design", "margin", "design_margin", "number",
+          lambda v: None if v >= 1 else f"must be >= 1 (zeta at least the bound), got {v}"),
+)
+
+#: Keys accepted under a former name: (table, old key) -> new key.
+DEPRECATED_KEYS = {("payload", "release_s"): "release_fraction"}
+
+
+def _read(t: Table, f: Field):
+    if f.kind == "number":
+        return t.number(f.key)
+    if f.kind == "string":
+        return t.string(f.key)
+    if f.kind == "bool":
+        return t.boolean(f.key)
+    if f.kind == "vector":
+        return t.vector(f.key, size=f.size)
+    if f.kind == "int":
+        v = t.raw(f.key)
+        if isinstance(v, bool) or not isinstance(v, int):
+            raise t.error(f.key, f"must be an integer, got {v!r}")
+        return v
+    if f.kind == "gain":
+        return t.vector(f.key, size=None) if isinstance(t.raw(f.key), list) else t.number(f.key)
+    raise AssertionError(f.kind)
+
+
+def _read_fields(data, source: str) -> dict:
+    """Values of every key present, checked by its rule: attr -> value."""
+    top = Table(data, "", source)
+    values: dict = {}
+    for table in dict.fromkeys(f.table for f in FIELDS):
+        t = top if not table else top.table(table, required=False)
+        if t is None:
+            continue
+        fields = [f for f in FIELDS if f.table == table]
+        for (tb, old), new in DEPRECATED_KEYS.items():
+            if tb == table and t.has(old):
+                warnings.warn(f"{source}: {table}.{old} is deprecated; write {table}.{new}", DeprecationWarning,
+                              stacklevel=4)
+                t.data = {new if k == old else k: v for k, v in t.data.items()}
+        t.declare(f.key for f in fields)
+        for f in fields:
+            if not t.has(f.key):
+                continue
+            v = _read(t, f)
+            msg = f.rule(v) if f.rule else None
+            if msg:
+                raise t.error(f.key, msg)
+            values[f.attr] = (v, t)
+        if t is not top:
+            t.finish()
+    top.finish()
+    return values
+
+
+def scenario_from_dict(data, source: str = "<string>") -> Scenario:
+    """Build and check a Scenario from parsed TOML (rules in :data:`FIELDS`)."""
+    d = PAPER
+    raw = _read_fields(data, source)
+    kw: dict = {"source": source}
+    groups: dict[str, dict] = {"path": {}, "ntsmc": {}, "ctc": {}, "pid": {}}
+    for attr, (v, _) in raw.items():
+        head, _, rest = attr.partition(".")
+        if rest:
+            groups[head][rest] = v
+        else:
+            kw[attr] = v
+    robot = kw.get("robot", d.robot)
+    if robot.endswith((".toml", ".urdf")) and source not in ("<string>", "<builtin>") and not Path(robot).is_absolute():
+        kw["robot"] = str((Path(source).parent / robot).resolve())
+    kw["path"] = dataclasses.replace(d.path, duration=kw.get("duration", d.duration), **groups["path"])
+    ntsmc = dataclasses.replace(d.ntsmc, **groups["ntsmc"])
+    if not ntsmc.q < ntsmc.p < 2 * ntsmc.q:
+        raise SpecError(source, "ntsmc.p", f"needs q < p < 2 q (1 < p/q < 2), got p={ntsmc.p}, q={ntsmc.q}")
+    kw["ntsmc"] = ntsmc
+    kw["ctc"] = dataclasses.replace(d.ctc, **groups["ctc"])
+    kw["pid"] = dataclasses.replace(d.pid, **groups["pid"])
+    if "payload_design_mass" not in kw and "payload_mass" in kw:
+        kw["payload_design_mass"] = max(d.payload_design_mass, kw["payload_mass"])
+    return Scenario(**kw)
+
+
+def uncertainty_factor_of(sc: Scenario, worst: float | None = None):
+    """The typed uncertainty factor of a run.
+
+    Parameters
+    ----------
+    sc : Scenario
+    worst : float or None
+        For ``mode = "worst"``: the end of the range chosen by the caller.
+
+    Returns
+    -------
+    Uniform or RandomPerLink
+    """
+    if sc.uncertainty_mode == "none":
+        return Uniform(1.0)
+    if sc.uncertainty_mode == "factor":
+        return Uniform(sc.uncertainty_factor)
+    if sc.uncertainty_mode == "random":
+        return RandomPerLink(sc.uncertainty_range)
+    if worst is None:
+        raise ValueError("mode 'worst' needs the chosen end of the range")
+    return Uniform(worst)
+
+
+def check_against_robot(sc: Scenario, n: int) -> None:
+    """Rules that need the robot: per-joint vectors must have n entries."""
+    src = sc.source
+    for fld, v in (("initial.offset", sc.initial_offset), ("path.q_rest", sc.path.q_rest)):
+        if len(v) != n:
+            raise SpecError(src, fld, f"must have {n} entries (one per joint), got {len(v)}")
+    for table, g in (("ntsmc", sc.ntsmc), ("ctc", sc.ctc), ("pid", sc.pid)):
+        for f in dataclasses.fields(g):
+            v = getattr(g, f.name)
+            if isinstance(v, tuple) and len(v) != n:
+                raise SpecError(src, f"{table}.{f.name}", f"must be a number or {n} numbers, got {len(v)}")
+            if f.name in ("beta", "phi") and min(v if isinstance(v, tuple) else (v,)) <= 0:
+                raise SpecError(src, f"{table}.{f.name}", "must be positive")
+            if f.name == "zeta" and min(v if isinstance(v, tuple) else (v,)) < 0:
+                raise SpecError(src, f"{table}.{f.name}", "must be >= 0")
+
+
+def load_scenario(what: str | Path) -> Scenario:
+    """A built-in scenario (``paper``, ``nominal``) or a TOML file.
+
+    Raises
+    ------
+    SpecError
+    """
+    s = str(what)
+    if s in BUILTIN_SCENARIOS:
+        return BUILTIN_SCENARIOS[s]
+    if Path(s).suffix.lower() != ".toml":
+        raise SpecError(s, "<file>", f"not a built-in scenario ({', '.join(BUILTIN_SCENARIOS)}) nor a .toml file")
+    return scenario_from_dict(toml_data(read_source(s), s), s)
