@@ -9,7 +9,7 @@ simulation faults), so existing ``except ValueError`` code keeps working.
 from __future__ import annotations
 
 __all__ = ["MmgenError", "SpecError", "TranslationError", "CompilerNotFound", "CompileError",
-           "SimulationDiverged"]
+           "SimulationDiverged", "OutputError", "CacheError"]
 
 
 class MmgenError(Exception):
@@ -55,3 +55,11 @@ class CompileError(MmgenError, RuntimeError):
 
 class SimulationDiverged(MmgenError, RuntimeError):
     """A rollout produced NaN, Inf or states beyond the bounds."""
+
+
+class OutputError(MmgenError, OSError):
+    """An output folder or file cannot be written, or is not mmgen's to overwrite."""
+
+
+class CacheError(MmgenError, RuntimeError):
+    """The compiled-artifact cache folder cannot be created, written or locked."""

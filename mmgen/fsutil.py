@@ -10,7 +10,18 @@ __all__ = ["atomic_write", "umask_mode"]
 
 
 def umask_mode(mode: int = 0o666) -> int:
-    """``mode`` with the process umask applied, as ``open()`` would create a file."""
+    """``mode`` with the process umask applied, as ``open()`` would create a file.
+
+    Parameters
+    ----------
+    mode : int
+        Requested permission bits, e.g. ``0o666``.
+
+    Returns
+    -------
+    int
+        ``mode & ~umask``. The umask is read by setting it and restoring it at once.
+    """
     mask = os.umask(0)
     os.umask(mask)
     return mode & ~mask

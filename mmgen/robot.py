@@ -14,8 +14,9 @@ from pathlib import Path
 
 import numpy as np
 
-from .codegen import compiled_functions, default_backend_is_c
+from .codegen import compiled_functions
 from .controllers import build_controllers
+from .errors import CacheError, CompileError, CompilerNotFound
 from .functions import DYNAMICS, Dynamics, Registry, build_dynamics
 from .model import ModelInfo, ParamLayout, RobotSpec, builtin_robots, load_spec, to_urdf
 from .sim import Simulator
@@ -26,6 +27,17 @@ __all__ = ["Robot", "load_robot", "builtin_robots", "BACKENDS"]
 log = logging.getLogger(__name__)
 
 BACKENDS = ("casadi", "c")
+
+_fallback_warned = False
+
+
+def _warn_fallback(exc: Exception) -> None:
+    """Say once per process that the default backend fell back to CasADi's VM, and why."""
+    global _fallback_warned
+    if not _fallback_warned:
+        warnings.warn(f"{exc} Falling back to backend='casadi' (CasADi's virtual machine, slower).",
+                      RuntimeWarning, stacklevel=3)
+        _fallback_warned = True
 
 
 def _mode(mode, params, where: str) -> str:
@@ -144,8 +156,10 @@ class Robot:
             is empty.
         backend : {"casadi", "c"} or None
             ``casadi``: CasADi's virtual machine. ``c``: generated C compiled
-            with the system compiler and cached. None: ``c`` when a C
-            compiler works, else ``casadi`` with one warning.
+            with the system compiler and cached (errors are raised). None:
+            ``c`` when it can be built, else ``casadi`` with one warning per
+            process naming the cause (no compiler, a compile error, an
+            unusable cache folder).
         params : deprecated alias of ``mode``
 
         Returns
@@ -156,12 +170,17 @@ class Robot:
         if backend is not None and backend not in BACKENDS:
             raise ValueError(f"backend must be one of {BACKENDS} or None, got {backend!r}")
         defaults = self.params if mode == "inputs" else np.zeros(0)
-        if backend == "c" or (backend is None and default_backend_is_c()):
+        if backend in ("c", None):
             # A warm cache hit needs no derivation: the registry is built
             # only if the library has to be compiled.
             names = tuple(d.name for d in DYNAMICS)
-            funcs = compiled_functions(self.info, mode, names, lambda: self.registry(mode))
-            return Dynamics(funcs, self.n, defaults, mode, "c")
+            try:
+                funcs = compiled_functions(self.info, mode, names, lambda: self.registry(mode))
+                return Dynamics(funcs, self.n, defaults, mode, "c")
+            except (CompilerNotFound, CompileError, CacheError) as exc:
+                if backend == "c":
+                    raise
+                _warn_fallback(exc)
         return Dynamics(self.registry(mode).functions(), self.n, defaults, mode, "casadi")
 
     def simulator(self, *, dt: float, substeps: int, steps: int, backend: str = "c") -> Simulator:
@@ -186,6 +205,22 @@ class Robot:
 
         Use this to write a perturbed robot to a file or URDF; for
         evaluation with other parameters pass ``p`` to the functions instead.
+
+        Parameters
+        ----------
+        p : (np,) array
+            Parameter vector in the layout of :attr:`layout`.
+
+        Returns
+        -------
+        Robot
+
+        Raises
+        ------
+        ValueError
+            If ``p`` does not have shape (np,).
+        SpecError
+            If the resulting description is invalid (e.g. a negative mass).
         """
         return Robot(self.layout.apply(self.spec, p))
 

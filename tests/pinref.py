@@ -30,20 +30,20 @@ def random_params(robot, rng) -> np.ndarray:
         if lk.massless:
             continue
         n = lk.name
-        v[f"{n}.mass"] = lk.mass * rng.uniform(0.5, 1.5)
+        v[f"link.{n}.mass"] = lk.mass * rng.uniform(0.5, 1.5)
         for a in "xyz":
-            v[f"{n}.com_{a}"] = rng.uniform(-0.2, 0.2)
+            v[f"link.{n}.com_{a}"] = rng.uniform(-0.2, 0.2)
         a, b = rng.uniform(0.2, 1.0, 2)
         moments = np.array([a, b, rng.uniform(abs(a - b), a + b)]) * lk.inertia.matrix().trace() / 3
         Q, _ = np.linalg.qr(rng.normal(size=(3, 3)))
         I = Q @ np.diag(moments) @ Q.T
         entries = {"ixx": (0, 0), "iyy": (1, 1), "izz": (2, 2), "ixy": (0, 1), "ixz": (0, 2), "iyz": (1, 2)}
         for k, (r, c) in entries.items():
-            v[f"{n}.{k}"] = I[r, c]
+            v[f"link.{n}.{k}"] = I[r, c]
     v["payload.mass"] = rng.uniform(0.0, 2.5)
     for a in "xyz":
         v[f"payload.offset_{a}"] = rng.uniform(-0.1, 0.1)
     gdir = rng.normal(size=3)
     for a, gv in zip("xyz", 9.81 * gdir / np.linalg.norm(gdir)):
-        v[f"gravity_{a}"] = gv
+        v[f"gravity.{a}"] = gv
     return np.array([v[nm] for nm in lay.names])

@@ -37,7 +37,7 @@ def test_parameters_change_the_result_without_rederiving(mm_robot, rng):
     dyn = mm_robot.dynamics(backend="casadi")
     q = rng.uniform(-1, 1, mm_robot.n)
     p = mm_robot.params
-    p[mm_robot.layout.index("forearm.mass")] *= 1.4
+    p[mm_robot.layout.index("link.forearm.mass")] *= 1.4
     assert not np.allclose(dyn.M(q, p), dyn.M(q))
     # ...and equals the robot re-described with that mass.
     M = dyn.M(q, p)
@@ -66,7 +66,7 @@ def test_wrong_shape_raises_value_error(mm_robot, call):
 
 def test_invalid_parameter_vector_rejected_when_applied(mm_robot):
     p = mm_robot.params
-    p[mm_robot.layout.index("chassis.mass")] = -1.0
+    p[mm_robot.layout.index("link.chassis.mass")] = -1.0
     with pytest.raises(mmgen.SpecError, match="chassis.mass|joints\\[2\\].link.mass"):
         mm_robot.with_params(p)
 

@@ -70,7 +70,7 @@ def test_check_names_stale_files_and_why(mm_robot, tmp_path):
     assert f"{mm_robot.name}_fk.c: missing" in report
     # A description edit is explained field by field.
     p = mm_robot.params
-    p[mm_robot.layout.index("forearm.mass")] = 1.7
+    p[mm_robot.layout.index("link.forearm.mass")] = 1.7
     edited = mm_robot.with_params(p)
     res = codegen.check(codegen.emit(edited.info, edited.registry("baked"), "baked", "double"), tmp_path)
     assert "joints[6].link.mass: 1.5 -> 1.7" in res.report()
@@ -80,7 +80,7 @@ def test_check_names_stale_files_and_why(mm_robot, tmp_path):
 def test_baked_edit_rewrites_only_what_changed(mm_robot, tmp_path):
     codegen.write(codegen.emit(mm_robot.info, mm_robot.registry("baked"), "baked", "double"), tmp_path)
     p = mm_robot.params
-    p[mm_robot.layout.index("theta4.viscous")] = 0.2
+    p[mm_robot.layout.index("joint.theta4.viscous")] = 0.2
     edited = mm_robot.with_params(p)
     status = codegen.write(codegen.emit(edited.info, edited.registry("baked"), "baked", "double"), tmp_path)
     changed = sorted(k for k, v in status.items() if v != "unchanged")

@@ -60,7 +60,7 @@ def test_inputs_mode_edit_reuses_the_artifact(cache, tmp_path, monkeypatch):
     robot = mmgen.load_robot(edited)
     dyn = robot.dynamics(backend="c")
     q = np.linspace(-1, 1, 7)
-    assert robot.params[robot.layout.index("forearm.mass")] == 2.1
+    assert robot.params[robot.layout.index("link.forearm.mass")] == 2.1
     np.testing.assert_allclose(dyn.M(q), base.dynamics(backend="casadi").M(q, robot.params), rtol=1e-12)
 
 
@@ -69,7 +69,7 @@ def test_baked_mode_edit_recompiles_only_changed_functions(cache, tmp_path, capl
     base = mmgen.load_robot("mobile_manipulator")
     base.dynamics("baked", backend="c")
     p = base.params
-    p[base.layout.index("theta4.viscous")] = 0.3
+    p[base.layout.index("joint.theta4.viscous")] = 0.3
     edited = base.with_params(p)
     with caplog.at_level(logging.INFO, logger="mmgen"):
         dyn = edited.dynamics("baked", backend="c")

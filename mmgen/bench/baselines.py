@@ -67,7 +67,24 @@ class NumpyNE:
         self.fric = [d.friction[j.name] for j in spec.joints]
 
     def rnea(self, q, qd, qdd, gravity=True):
-        """Inverse dynamics, (n,)."""
+        """Inverse dynamics, (n,).
+
+        Parameters
+        ----------
+        q : (n,) array
+            Joint positions, m or rad.
+        qd : (n,) array
+            Joint velocities, m/s or rad/s.
+        qdd : (n,) array
+            Joint accelerations, m/s^2 or rad/s^2.
+        gravity : bool
+            Include the robot's gravity vector (as a base acceleration); False leaves it out.
+
+        Returns
+        -------
+        tau : (n,) array
+            Joint forces and torques, N or N m.
+        """
         n = self.n
         R, P = [], []
         for i in range(n):
@@ -106,26 +123,87 @@ class NumpyNE:
         return tau
 
     def M(self, q):
-        """Mass matrix by unit-acceleration columns, (n, n)."""
+        """Mass matrix by unit-acceleration columns, (n, n).
+
+        Parameters
+        ----------
+        q : (n,) array
+            Joint positions, m or rad.
+
+        Returns
+        -------
+        (n, n) array
+            kg, kg m or kg m^2 by joint pair.
+        """
         z = np.zeros(self.n)
         return np.column_stack([self.rnea(q, z, e, gravity=False) for e in np.eye(self.n)])
 
     def Cqd(self, q, qd):
-        """Velocity terms, (n,)."""
+        """Velocity terms, (n,).
+
+        Parameters
+        ----------
+        q : (n,) array
+            Joint positions, m or rad.
+        qd : (n,) array
+            Joint velocities, m/s or rad/s.
+
+        Returns
+        -------
+        (n,) array
+            ``C(q, qd) qd``, N or N m.
+        """
         return self.rnea(q, qd, np.zeros(self.n), gravity=False)
 
     def g(self, q):
-        """Gravity forces, (n,)."""
+        """Gravity forces, (n,).
+
+        Parameters
+        ----------
+        q : (n,) array
+            Joint positions, m or rad.
+
+        Returns
+        -------
+        (n,) array
+            N or N m.
+        """
         z = np.zeros(self.n)
         return self.rnea(q, z, z)
 
     def fd(self, q, qd, tau):
-        """Forward dynamics by a linear solve, (n,)."""
+        """Forward dynamics by a linear solve, (n,).
+
+        Parameters
+        ----------
+        q : (n,) array
+            Joint positions, m or rad.
+        qd : (n,) array
+            Joint velocities, m/s or rad/s.
+        tau : (n,) array
+            Joint forces and torques, N or N m (friction is not subtracted).
+
+        Returns
+        -------
+        qdd : (n,) array
+            Joint accelerations, m/s^2 or rad/s^2.
+        """
         z = np.zeros(self.n)
         return np.linalg.solve(self.M(q), tau - self.rnea(q, qd, z))
 
     def friction(self, qd):
-        """Joint friction, the model of :class:`mmgen.model.spec.Friction`, (n,)."""
+        """Joint friction, the model of :class:`mmgen.model.spec.Friction`, (n,).
+
+        Parameters
+        ----------
+        qd : (n,) array
+            Joint velocities, m/s or rad/s.
+
+        Returns
+        -------
+        (n,) array
+            Friction forces and torques, N or N m (they oppose motion).
+        """
         out = np.zeros(self.n)
         for i, fr in enumerate(self.fric):
             out[i] = fr.viscous * qd[i] + (fr.coulomb + (fr.static - fr.coulomb)
@@ -140,6 +218,36 @@ def numpy_law(controller: str, M, nle, grav, q, qd, ref, z, gains):
     ``M``, ``nle`` (= C qd + g) and ``grav`` are callables of no argument,
     from whichever model the baseline uses (Pinocchio, or mmgen's compiled
     functions for python-control), so a law calls only what it needs.
+
+    Parameters
+    ----------
+    controller : {"ntsmc", "ctc", "pid"}
+    M : callable () -> (n, n) array
+        Nominal mass matrix at the measured q.
+    nle : callable () -> (n,) array
+        Nominal ``C qd + g``, N or N m.
+    grav : callable () -> (n,) array
+        Nominal gravity vector, N or N m (PID in scaled form only).
+    q : (n,) array
+        Measured joint positions, m or rad.
+    qd : (n,) array
+        Measured joint velocities, m/s or rad/s.
+    ref : (3n,) array
+        [q_d, qd_d, qdd_d].
+    z : (n,) array
+        PID integral of ``e``, m s or rad s (unused by the other laws).
+    gains : array
+        The controller's gain vector (see :mod:`mmgen.controllers.gains`).
+
+    Returns
+    -------
+    tau : (n,) array
+        Commanded joint forces, N or N m.
+
+    Raises
+    ------
+    ValueError
+        On an unknown controller.
     """
     n = len(q)
     q_d, qd_d, qdd_d = ref[:n], ref[n:2 * n], ref[2 * n:]
@@ -167,11 +275,22 @@ def pinocchio_step(ctrl_model, plant_model, friction, x, ref, gains, dt: float, 
     ----------
     ctrl_model, plant_model : mmgen.bench.pinocchio.PinRef
         Nominal and true models.
+    friction : callable (qd) -> (n,) array
+        The plant's joint friction, N or N m (e.g. :meth:`NumpyNE.friction`).
     x : (3n,) array
         [q, qd, z].
     ref : (3n,) array
         [q_d, qd_d, qdd_d].
+    gains : array
+        The controller's gain vector (see :mod:`mmgen.controllers.gains`).
+    dt : float
+        Controller period and RK4 step, s.
     env : Environment
+    t : float
+        Time at the start of the step, s (sets the eq. 23 force).
+    noise : (2n,) array or None
+        Measurement noise added to [q, qd] for the controller; None: none.
+    controller : {"ntsmc", "ctc", "pid"}
 
     Returns
     -------

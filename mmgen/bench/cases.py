@@ -27,7 +27,7 @@ from ..model.environment import Environment, disturbance_force
 from ..sim import PathSpec, rk4_step
 
 __all__ = ["Case", "per_call_cases", "call_path_cases", "closed_loop_cases", "rollout_cases", "build_cases",
-           "AGREE_RTOL", "STATE_ATOL", "BENCH_ENV", "DYNAMICS_CALLS"]
+           "edit_cases", "AGREE_RTOL", "STATE_ATOL", "BENCH_ENV", "DYNAMICS_CALLS", "PER_CALL_IMPLS", "LOOP_IMPLS"]
 
 log = logging.getLogger(__name__)
 
@@ -39,6 +39,10 @@ STATE_ATOL = 1e-8
 BENCH_ENV = Environment(friction=True, disturbance_amplitude=5.0, disturbance_frequency=1.0)
 #: The per-call functions compared with every implementation.
 DYNAMICS_CALLS = ("M", "Cqd", "g", "rnea", "fd")
+#: Implementations of the per-call cases (Pinocchio's only when it is installed).
+PER_CALL_IMPLS = ("mmgen C (Python)", "CasADi VM", "sympy lambdify", "numpy Newton-Euler", "Pinocchio (Python)")
+#: Implementations of the closed-loop step cases.
+LOOP_IMPLS = ("mmgen compiled rollout", "Python loop + Pinocchio", "python-control nlsys")
 
 
 @dataclass
@@ -90,7 +94,20 @@ def _pinref(robot, p=None):
 
 
 def per_call_cases(robot, seed: int = 5) -> list[Case]:
-    """M, Cqd, g, rnea, fd by mmgen (compiled, VM), sympy, numpy and Pinocchio."""
+    """M, Cqd, g, rnea, fd by mmgen (compiled, VM), sympy, numpy and Pinocchio.
+
+    Parameters
+    ----------
+    robot : mmgen.Robot
+        The robot measured.
+    seed : int
+        Seed of the random state ``q``, ``qd``, ``qdd`` (uniform in [-1, 1]) every call is evaluated at.
+
+    Returns
+    -------
+    list of Case
+        One per function and implementation; Pinocchio's only when it is installed.
+    """
     import sympy as sp
 
     from .baselines import NumpyNE
@@ -150,7 +167,17 @@ def per_call_cases(robot, seed: int = 5) -> list[Case]:
 
 
 def call_path_cases(robot) -> list[Case]:
-    """Cost of one M evaluation from Python, by call path (the floor is the bare FunctionBuffer)."""
+    """Cost of one M evaluation from Python, by call path (the floor is the bare FunctionBuffer).
+
+    Parameters
+    ----------
+    robot : mmgen.Robot
+        The robot measured.
+
+    Returns
+    -------
+    list of Case
+    """
     n = robot.n
     q, p = np.linspace(-1.0, 1.0, n), robot.params
     c = robot.dynamics(backend="c")
@@ -164,13 +191,17 @@ def call_path_cases(robot) -> list[Case]:
     buf.set_res(0, memoryview(out))
     group = "M call path"
 
+    def floor(_keep=(buf, qb, pb, out)):
+        # The buffer object must outlive its evaluator: ev alone does not keep it.
+        ev()
+
     def check_buffer():
         ev()
         agree("FunctionBuffer", out.reshape(n, n).T, want)
 
     return [Case(group, "Dynamics.M, compiled C", lambda: c.M(q), lambda: agree("dyn.M C", c.M(q), want)),
             Case(group, "Dynamics.M, CasADi VM", lambda: vm.M(q), lambda: agree("dyn.M VM", vm.M(q), want)),
-            Case(group, "FunctionBuffer (floor)", ev, check_buffer),
+            Case(group, "FunctionBuffer (floor)", floor, check_buffer),
             Case(group, "casadi.Function call with numpy", lambda: f(q, p),
                  lambda: agree("casadi call", np.array(f(q, p)), want))]
 
@@ -218,6 +249,18 @@ def closed_loop_cases(robot, quick: bool = False) -> list[Case]:
 
     mmgen's compiled rollout (per step), a Python loop over Pinocchio, and
     python-control's nlsys of the same loop.
+
+    Parameters
+    ----------
+    robot : mmgen.Robot
+        The robot measured.
+    quick : bool
+        Shorter runs: 20 instead of 200 Pinocchio steps, and 0.02 s instead of 0.1 s of python-control.
+
+    Returns
+    -------
+    list of Case
+        Pinocchio's only when it is installed.
     """
     import control
 
@@ -270,6 +313,18 @@ def rollout_cases(robot, quick: bool = False) -> list[Case]:
     mmgen per controller, and each as a Python loop over Pinocchio (nominal
     model in the controller, the true plant with its payload schedule),
     checked against each other first.
+
+    Parameters
+    ----------
+    robot : mmgen.Robot
+        The robot measured.
+    quick : bool
+        Run the Pinocchio loop for 500 steps only (the timing is per step).
+
+    Returns
+    -------
+    list of Case
+        Pinocchio's only when it is installed.
     """
     from ..study.compare import prepare
     from ..study.scenario import PAPER
@@ -334,7 +389,19 @@ class _CacheDir:
 
 
 def build_cases(robot_name: str, tmp: Path) -> list[Case]:
-    """Derivation, cold derive + generate + compile, and the warm cache hit (timed once each)."""
+    """Derivation, cold derive + generate + compile, and the warm cache hit (timed once each).
+
+    Parameters
+    ----------
+    robot_name : str
+        A built-in robot, or a ``.toml`` or ``.urdf`` file.
+    tmp : Path
+        Folder for the cold and warm caches (e.g. from :func:`temporary_folder`).
+
+    Returns
+    -------
+    list of Case
+    """
     import mmgen
     robot = mmgen.load_robot(robot_name)
     q0, p = np.zeros(robot.n), robot.params
@@ -359,6 +426,61 @@ def build_cases(robot_name: str, tmp: Path) -> list[Case]:
             Case(group, "cold: derive + generate + compile", cold,
                  lambda: agree("cold-built M[0, 0]", cold().M(q0)[0, 0], M00), once=True),
             Case(group, "warm cache hit", warm, lambda: agree("cached M[0, 0]", warm().M(q0)[0, 0], M00))]
+
+
+def edit_cases(robot_name: str, tmp: Path) -> list[Case]:
+    """Edit the description, load, evaluate: inputs mode reuses the library, baked mode recompiles what changed.
+
+    Parameters
+    ----------
+    robot_name : str
+        A built-in robot (its TOML text is edited).
+    tmp : Path
+        Folder for the edited files and the cache.
+    """
+    import importlib.resources
+
+    from ..robot import load_robot
+    text = (importlib.resources.files("mmgen.model") / "robots" / f"{robot_name}.toml").read_text()
+    base = load_robot(robot_name)
+    q = np.linspace(-1.0, 1.0, base.n)
+    last_link = base.spec.joints[-1].link
+    last_joint = base.spec.joints[-1]
+    mass_line, visc_line = f"mass = {last_link.mass!r}", f"viscous = {last_joint.friction.viscous!r}"
+    if mass_line not in text or visc_line not in text:
+        raise ValueError(f"{robot_name}.toml does not spell {mass_line!r} and {visc_line!r} as the edits expect")
+    counter = iter(range(1, 10**6))
+    cache = tmp / "edit-cache"
+
+    def edited(old: str, new: str):
+        path = tmp / f"edited{next(counter)}.toml"
+        path.write_text(text.replace(old, new, 1))
+        return load_robot(path)
+
+    def edit_mass():
+        with _CacheDir(cache):
+            r = edited(mass_line, f"mass = {last_link.mass + 0.01}")
+            return r, r.dynamics(backend="c").M(q)
+
+    def edit_friction():
+        with _CacheDir(cache):
+            r = edited(visc_line, f"viscous = {last_joint.friction.viscous + 0.01}")
+            return r, r.dynamics("baked", backend="c").friction(np.ones(base.n))
+
+    def check_mass():
+        r, M = edit_mass()
+        agree("edited M", M, r.dynamics(backend="casadi").M(q))
+
+    def check_friction():
+        r, f = edit_friction()
+        agree("edited friction", f, r.dynamics("baked", backend="casadi").friction(np.ones(base.n)))
+
+    with _CacheDir(cache):  # the unedited robot's libraries, as a user would have them
+        base.dynamics(backend="c")
+        base.dynamics("baked", backend="c")
+    group = "code generation"
+    return [Case(group, "edit a mass, evaluate (inputs mode)", edit_mass, check_mass),
+            Case(group, "edit friction, evaluate (baked mode)", edit_friction, check_friction, once=True)]
 
 
 def temporary_folder() -> tempfile.TemporaryDirectory:

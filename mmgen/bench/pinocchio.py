@@ -17,6 +17,7 @@ import numpy as np
 import pinocchio as pin
 
 from ..model.geometry import rpy_to_matrix
+from ..model.urdf import ee_link_name
 
 __all__ = ["PinRef", "pin"]
 
@@ -42,7 +43,7 @@ class PinRef:
         self.data = self.model.createData()
         if self.model.nv != robot.n:
             raise ValueError(f"Pinocchio model has {self.model.nv} velocities, the robot {robot.n} joints")
-        self.frame = self.model.getFrameId(frame or f"{robot.name}_end_effector")
+        self.frame = self.model.getFrameId(frame or ee_link_name(robot.spec))
         if self.frame >= self.model.nframes:
             raise ValueError(f"no frame {frame!r} in the Pinocchio model")
         if p is not None:

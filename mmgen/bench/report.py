@@ -36,7 +36,17 @@ def _fmt_t(s: float) -> str:
 
 
 def format_report(rep: dict) -> str:
-    """The report as printed text, one block per group with ratios to mmgen."""
+    """The report as printed text, one block per group with ratios to mmgen.
+
+    Parameters
+    ----------
+    rep : dict
+        A measured report, as returned by :func:`mmgen.bench.suite.run_suite`.
+
+    Returns
+    -------
+    str
+    """
     lines = [f"mmgen bench ({rep['date']}, commit {rep['commit']}, {rep['cpu']}, {rep['cores']} cores)"]
     rows = rep["rows"]
     w = max(36, *(len(r["name"]) + 2 for r in rows))
@@ -57,7 +67,20 @@ def format_report(rep: dict) -> str:
 
 
 def plot_steps(rep: dict, path: Path) -> Path:
-    """Bar chart (log scale) of the time per CTC closed-loop step by implementation."""
+    """Bar chart (log scale) of the time per CTC closed-loop step by implementation.
+
+    Parameters
+    ----------
+    rep : dict
+        A measured report, as returned by :func:`mmgen.bench.suite.run_suite`.
+    path : Path
+        PNG file to write (through a temporary file and a rename).
+
+    Returns
+    -------
+    Path
+        ``path``.
+    """
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -92,7 +115,19 @@ def _row(rep, group, name):
 
 
 def step_profile(robot_name: str = "mobile_manipulator") -> dict:
-    """Where the operations of one closed-loop step go (CasADi counts)."""
+    """Where the operations of one closed-loop step go (CasADi counts).
+
+    Parameters
+    ----------
+    robot_name : str
+        A built-in robot, or a ``.toml`` or ``.urdf`` file (see :func:`mmgen.load_robot`).
+
+    Returns
+    -------
+    dict of str -> int
+        Arithmetic operations of the plant's four forward-dynamics stages, of its four friction and
+        Jacobian evaluations, and of the CTC law.
+    """
     reg = load_robot(robot_name).registry(controllers=True)
     c = {k: op_count(reg[k].function) for k in ("fd", "friction", "jacobian", "ctc", "ntsmc", "pid")}
     return {"plant: 4 x forward dynamics (RK4 stages)": 4 * c["fd"],
@@ -175,6 +210,23 @@ def _profile(rep: dict, robot_name: str) -> list[str]:
 
 
 def write_markdown(rep: dict, path: Path, command: str, robot_name: str = "mobile_manipulator") -> Path:
-    """BENCHMARKS.md from a measured report (no number in it is typed by hand)."""
+    """BENCHMARKS.md from a measured report (no number in it is typed by hand).
+
+    Parameters
+    ----------
+    rep : dict
+        A measured report, as returned by :func:`mmgen.bench.suite.run_suite`.
+    path : Path
+        Markdown file to write (atomically).
+    command : str
+        The command line that reproduces the report, quoted in the file.
+    robot_name : str
+        The robot the report was measured on (its operation profile is recomputed).
+
+    Returns
+    -------
+    Path
+        ``path``.
+    """
     L = _header(rep, command) + _table(rep) + _goals(rep) + _profile(rep, robot_name)
     return atomic_write(path, "\n".join(L) + "\n")

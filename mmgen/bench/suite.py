@@ -31,6 +31,7 @@ from .cases import (
     build_cases,
     call_path_cases,
     closed_loop_cases,
+    edit_cases,
     per_call_cases,
     rollout_cases,
     temporary_folder,
@@ -80,7 +81,20 @@ def _time(fn, repeats: int, min_time: float = 0.02) -> tuple[float, float, float
 
 
 def time_case(case: Case, repeats: int) -> Row:
-    """Check a case, then time it; a disagreement raises AssertionError before any timing."""
+    """Check a case, then time it; a disagreement raises AssertionError before any timing.
+
+    Parameters
+    ----------
+    case : Case
+        The call, its check, and how to time it (``once``, ``per``).
+    repeats : int
+        Number of timed repeats, each of enough calls to last at least 0.02 s (ignored when ``case.once``).
+
+    Returns
+    -------
+    Row
+        Median, min and max seconds, divided by ``case.per``.
+    """
     case.check()
     if case.once:
         t0 = time.perf_counter()
@@ -126,10 +140,10 @@ def _c_harness(robot, rows, repeats, flags=("-O2",)):
         for k in files:
             if k.endswith(".c"):
                 o = str(Path(tmp, k[:-2] + ".o"))
-                subprocess.run([cc, "-std=c99", *flags, "-c", str(Path(tmp, k)), "-o", o], check=True)
+                subprocess.run([*cc, "-std=c99", *flags, "-c", str(Path(tmp, k)), "-o", o], check=True)
                 objs.append(o)
         exe = str(Path(tmp, "bench"))
-        subprocess.run([cc, "-std=c99", "-O2", "-fno-tree-vectorize", str(Path(tmp, "bench.c")), *objs, "-lm",
+        subprocess.run([*cc, "-std=c99", "-O2", "-fno-tree-vectorize", str(Path(tmp, "bench.c")), *objs, "-lm",
                         "-o", exe], check=True, cwd=tmp)
         out = subprocess.run([exe], capture_output=True, text=True, check=True).stdout
     peak = None
@@ -171,8 +185,8 @@ def _codegen_rows(robot_name: str, rows: list, quick: bool, repeats: int) -> Non
             size = subprocess.run(["size", str(lib)], capture_output=True, text=True).stdout.split("\n")[1].split()[0]
             rows.append(Row("code generation", f"compile {lvl}", dt_, dt_, dt_,
                             f"{len(srcs)} files, {nbytes / 1024:.0f} KiB of C, .text {int(size) / 1024:.0f} KiB"))
-        for case in build_cases(robot_name, Path(tmp)):
-            if case.name.startswith("cold") or case.name.startswith("warm"):
+        for case in build_cases(robot_name, Path(tmp)) + edit_cases(robot_name, Path(tmp)):
+            if not case.name.startswith("derivation"):  # timed by phase above
                 rows.append(time_case(case, repeats))
 
 

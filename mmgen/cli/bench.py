@@ -32,7 +32,15 @@ def cmd_bench(args) -> int:
 
 
 def add_commands(sub, epilog: str) -> None:
-    """Register ``bench``."""
+    """Register ``bench``.
+
+    Parameters
+    ----------
+    sub : argparse subparsers action
+        Where the subcommands are added.
+    epilog : str
+        Text shown after each subcommand's help (the exit codes).
+    """
     p = sub.add_parser("bench", help="mmgen beside Pinocchio, CasADi, sympy, numpy and python-control",
                        epilog=epilog, description="Check that mmgen and the tools users would pick instead agree, "
                                                   "then time them in the same run.")

@@ -42,7 +42,7 @@ def cmd_generate(args) -> int:
         print(f"{out}: up to date ({len(tree.all_files())} files)")
         return 0
     why = codegen.explain(codegen.read_manifest(out), tree.manifest)
-    status = codegen.write(tree, out)
+    status = codegen.write(tree, out, force=args.force)
     changed = {k: v for k, v in status.items() if v != "unchanged"}
     if not changed:
         print(f"{out}: up to date, nothing rewritten ({len(status)} files)")
@@ -60,7 +60,7 @@ def cmd_export(args) -> int:
     check_output_dir(args.out)
     precision = args.precision or ("float" if args.target == "cortex-m4" else "double")
     reg = _registry(robot, args.mode, not args.dynamics_only)
-    status = codegen.export(robot.info, reg, args.target, args.out, precision, args.mode)
+    status = codegen.export(robot.info, reg, args.target, args.out, precision, args.mode, force=args.force)
     changed = sum(v != "unchanged" for v in status.values())
     print(f"{args.out}: {len(status)} files for {args.target} ({precision}, {args.mode}), "
           f"{changed} written. Build with: make -C {args.out}")
@@ -74,10 +74,21 @@ def _common(p, default_mode: str) -> None:
                         f"default {default_mode}; --params is the deprecated spelling")
     p.add_argument("--dynamics-only", action="store_true",
                    help="emit the dynamics functions only, without the NTSMC, CTC and PID laws")
+    p.add_argument("--force", action="store_true",
+                   help="write into a non-empty folder that mmgen did not create (its files are kept; "
+                        "same-named ones are overwritten)")
 
 
 def add_commands(sub, epilog: str) -> None:
-    """Register ``generate`` and ``export``."""
+    """Register ``generate`` and ``export``.
+
+    Parameters
+    ----------
+    sub : argparse subparsers action
+        Where the subcommands are added.
+    epilog : str
+        Text shown after each subcommand's help (the exit codes).
+    """
     p = sub.add_parser("generate", help="write the C sources, header and manifest of a robot", epilog=epilog,
                        description="Write one C file per function, the header, the wrappers and manifest.json "
                                    "(byte-identical between runs; only changed files are rewritten).")

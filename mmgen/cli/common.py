@@ -6,26 +6,45 @@ import os
 import sys
 from pathlib import Path
 
+from ..errors import OutputError
 from ..fsutil import atomic_write
 from ..study.report import strict_json
-from .main import OutputError
 
 __all__ = ["add_robot", "add_json", "emit_json", "check_output_file", "check_output_dir"]
 
 
 def add_robot(p) -> None:
-    """The optional positional ROBOT argument."""
+    """Add the optional positional ROBOT argument.
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+    """
     p.add_argument("robot", nargs="?", default="mobile_manipulator", metavar="ROBOT",
                    help="built-in robot name or a .toml/.urdf file (default: mobile_manipulator)")
 
 
 def add_json(p, what: str) -> None:
-    """``--json PATH``, the same in every command: a file, or ``-`` for standard output."""
+    """Add ``--json PATH``, the same in every command: a file, or ``-`` for standard output.
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+    what : str
+        What the JSON holds, for the help text.
+    """
     p.add_argument("--json", metavar="PATH", help=f"write {what} as strict JSON to PATH ('-': standard output)")
 
 
 def emit_json(path: str, obj) -> None:
-    """Write ``obj`` as strict JSON to ``path`` (``-``: standard output)."""
+    """Write ``obj`` as strict JSON to ``path`` (``-``: standard output).
+
+    Parameters
+    ----------
+    path : str
+    obj : JSON-able object
+        Non-finite floats become null.
+    """
     text = strict_json(obj) + "\n"
     if path == "-":
         sys.stdout.write(text)
@@ -48,6 +67,12 @@ def check_output_dir(path: str | Path, what: str = "--out") -> Path:
 
     Nothing is created: the check runs before any work so that a long run
     never ends on an unwritable folder.
+
+    Parameters
+    ----------
+    path : str or Path
+    what : str
+        How the message names the path (the option).
     """
     path = Path(path)
     if path.exists() and not path.is_dir():
@@ -61,7 +86,14 @@ def check_output_dir(path: str | Path, what: str = "--out") -> Path:
 
 
 def check_output_file(path: str | Path, what: str = "output file") -> Path:
-    """Raise OutputError unless ``path`` can be written as a file."""
+    """Raise OutputError unless ``path`` can be written as a file.
+
+    Parameters
+    ----------
+    path : str or Path
+    what : str
+        How the message names the path (the option).
+    """
     path = Path(path)
     if path.is_dir():
         raise OutputError(f"{what} {path}: is a folder, not a file")

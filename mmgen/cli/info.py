@@ -96,7 +96,15 @@ def cmd_urdf(args) -> int:
 
 
 def add_commands(sub, epilog: str) -> None:
-    """Register ``info`` and ``urdf``."""
+    """Register ``info`` and ``urdf``.
+
+    Parameters
+    ----------
+    sub : argparse subparsers action
+        Where the subcommands are added.
+    epilog : str
+        Text shown after each subcommand's help (the exit codes).
+    """
     p = sub.add_parser("info", help="joints, parameters, derivation time, operation counts, M(q)",
                        description="Describe a robot: joints, parameter vector, derivation time, the operation "
                                    "count of every function and M(q) at a sample configuration.", epilog=epilog)

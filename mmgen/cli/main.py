@@ -7,7 +7,7 @@ import logging
 import sys
 
 from .._version import __version__
-from ..errors import CompileError, CompilerNotFound, SimulationDiverged, SpecError
+from ..errors import CacheError, CompileError, CompilerNotFound, OutputError, SimulationDiverged, SpecError
 
 __all__ = ["main", "build_parser", "EXIT_CODES", "OutputError", "RunsDiverged", "UsageError"]
 
@@ -28,10 +28,6 @@ paper's robust-tracking study on compiled closed loops."""
 
 class UsageError(Exception):
     """An argument value that argparse cannot check (exit code 2)."""
-
-
-class OutputError(Exception):
-    """An output path cannot be created or written (exit code 6)."""
 
 
 class RunsDiverged(Exception):
@@ -81,7 +77,13 @@ def _fail(code: int, msg: str) -> int:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Run the command line; returns the exit code (see :data:`EXIT_CODES`)."""
+    """Run the command line; returns the exit code (see :data:`EXIT_CODES`).
+
+    Parameters
+    ----------
+    argv : list of str or None
+        Arguments without the program name; None: ``sys.argv[1:]``.
+    """
     ap = build_parser()
     args = ap.parse_args(argv)
     handler = _install_logging(args)
@@ -89,9 +91,9 @@ def main(argv: list[str] | None = None) -> int:
         return int(args.func(args) or 0)
     except SpecError as exc:
         return _fail(3, str(exc))
-    except (CompilerNotFound, CompileError) as exc:
+    except (CompilerNotFound, CompileError, CacheError) as exc:
         return _fail(4, f"{exc}\n  way out: set CC to a working C compiler, MMGEN_CACHE_DIR to a writable "
-                        "folder, or use --backend casadi (no compiler needed)")
+                        "folder, or use --backend casadi where the command has it (no compiler needed)")
     except SimulationDiverged as exc:
         return _fail(5, str(exc))
     except RunsDiverged as exc:

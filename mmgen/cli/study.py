@@ -7,9 +7,13 @@ from pathlib import Path
 
 import numpy as np
 
+from ..codegen import check_toolchain
 from ..controllers import analyze
+from ..errors import OutputError
+from ..fsutil import atomic_write
 from ..robot import load_robot
 from ..study import compare, format_table, load_scenario, result_dict, write_outputs
+from ..study.report import markdown_tables, update_markdown
 from ..study.scenario import check_against_robot
 from .common import add_json, check_output_dir, check_output_file, emit_json
 from .main import RunsDiverged, UsageError
@@ -74,10 +78,26 @@ def cmd_compare(args) -> int:
     check_output_dir(out)
     if args.json and args.json != "-":
         check_output_file(args.json, "--json")
+    if args.markdown:
+        check_output_file(args.markdown, "--markdown")
+        marker = f"<!-- mmgen:{sc.name}:continuous -->"
+        if marker not in Path(args.markdown).read_text(encoding="utf-8", errors="replace"):
+            raise OutputError(f"--markdown {args.markdown}: has no region {marker} ... to update")
+    if args.figures:
+        check_output_dir(args.figures, "--figures")
     robot = load_robot(sc.robot)
-    check_against_robot(sc, robot.n)
+    check_against_robot(sc, robot.n, len(robot.params))
+    if args.backend == "c":
+        check_toolchain()  # before minutes of work, not after
     res = compare(sc, robot, backend=args.backend, design_zeta=True if args.design_zeta else None)
     written = write_outputs(res, out)
+    if args.markdown:
+        written.append(update_markdown(Path(args.markdown), markdown_tables(res)))
+    if args.figures:
+        Path(args.figures).mkdir(parents=True, exist_ok=True)
+        for p in list(written):
+            if p.suffix == ".png":
+                written.append(atomic_write(Path(args.figures) / p.name, p.read_bytes()))
     if args.json:
         emit_json(args.json, result_dict(res))
     if args.json != "-":
@@ -108,7 +128,15 @@ def cmd_analyze(args) -> int:
 
 
 def add_commands(sub, epilog: str) -> None:
-    """Register ``compare`` and ``analyze``."""
+    """Register ``compare`` and ``analyze``.
+
+    Parameters
+    ----------
+    sub : argparse subparsers action
+        Where the subcommands are added.
+    epilog : str
+        Text shown after each subcommand's help (the exit codes).
+    """
     p = sub.add_parser("compare", help="the paper's study: NTSMC vs CTC vs PID on one scenario", epilog=epilog,
                        description="Run NTSMC, computed torque and PID on identical conditions and print Table 1 "
                                    "of the paper in two conventions, the eq. 21 margins and the boundary-layer "
@@ -121,6 +149,10 @@ def add_commands(sub, epilog: str) -> None:
                    help="add the row 'NTSMC, zeta by eq. 21' (on by default in the paper scenario)")
     p.add_argument("--backend", choices=("c", "casadi"), default="c",
                    help="compiled rollouts (default) or CasADi's virtual machine (no compiler needed)")
+    p.add_argument("--markdown", metavar="FILE",
+                   help="rewrite the result tables of this scenario in FILE (regions <!-- mmgen:SCENARIO:CONVENTION "
+                        "--> of README.md)")
+    p.add_argument("--figures", metavar="DIR", help="also copy the figures into DIR (docs/figures for the README)")
     p.set_defaults(func=cmd_compare)
 
     p = sub.add_parser("analyze", help="closed-loop poles of CTC and PID on the linearised plant (python-control)",

@@ -13,10 +13,10 @@ from .build import (
                     CFLAGS,
                     build_shared_library,
                     cache_dir,
+                    check_toolchain,
                     code_fingerprint,
                     compiled_functions,
                     compiled_source,
-                    default_backend_is_c,
                     find_compiler,
 )
 from .emit import PRECISIONS, CheckResult, Tree, banner, check, emit, explain, function_source, read_manifest, write
@@ -25,5 +25,5 @@ from .templates import function_context, render, template_dir
 
 __all__ = ["emit", "write", "check", "explain", "read_manifest", "Tree", "CheckResult", "function_source", "banner",
            "PRECISIONS", "export", "export_tree", "example_inputs", "TARGETS", "compiled_functions",
-           "compiled_source", "build_shared_library", "cache_dir", "code_fingerprint", "default_backend_is_c",
+           "compiled_source", "build_shared_library", "cache_dir", "code_fingerprint", "check_toolchain",
            "find_compiler", "CFLAGS", "render", "template_dir", "function_context"]

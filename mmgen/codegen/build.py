@@ -3,22 +3,27 @@
 The cache is content-addressed, in the platform's user cache folder
 (``MMGEN_CACHE_DIR`` overrides):
 
-``objects/<sha>.o``
+``objects/<sha>.o`` and ``objects/<sha>.o.sha256``
     One object per generated source file, keyed by the source text, the
-    compiler and its flags; a changed function recompiles alone.
-``libs/<key>/lib.so`` and ``libs/<key>/meta.json``
+    compiler and its flags (a changed function recompiles alone), with the
+    SHA-256 of the object beside it; an object that does not match its
+    checksum (or has none) is rebuilt before it is linked.
+``libs/<key>/lib-<token>.so`` and ``libs/<key>/meta.json``
     The linked library, keyed by the robot's *structure* (in ``inputs``
     mode parameter values are not part of the key, so editing a mass reuses
     the artifact), the functions it holds, options, tool versions, the
-    sources of every mmgen module, compiler and flags. ``meta.json``
-    records the SHA-256 of the library; a truncated or corrupted file is
-    rebuilt, not loaded.
+    sources of every mmgen module, compiler and flags. ``meta.json`` names
+    the library file and records its SHA-256; a truncated or corrupted file
+    is rebuilt, not loaded. Every build gets a new file name, so a process
+    that rebuilds a library loads the new file, never a stale handle.
 
 Every file is written to a temporary name and renamed into place, under a
 per-key file lock, so several processes building the same thing at once
-neither clash nor see half-written files. Compiling never changes the
-process (no chdir, no sys.path edits). A compiler error is raised with the
-compiler's whole output.
+neither clash nor see half-written files; temporaries older than an hour
+(left by a killed build) are removed when the lock is taken. Compiling
+never changes the process (no chdir, no sys.path edits). A compiler error
+is raised with the compiler's whole output; an unusable cache folder raises
+:class:`CacheError` naming it and the way out (``MMGEN_CACHE_DIR``).
 """
 
 from __future__ import annotations
@@ -28,25 +33,26 @@ import hashlib
 import json
 import logging
 import os
+import secrets
 import shlex
 import shutil
 import subprocess
 import tempfile
-import warnings
+import time
 from pathlib import Path
 
 import casadi as ca
 import platformdirs
 from filelock import FileLock
 
-from ..errors import CompileError, CompilerNotFound
+from ..errors import CacheError, CompileError, CompilerNotFound
 from ..fsutil import atomic_write
 from ..functions import casadi_name
 from ..model.info import ModelInfo
 from .emit import emit, tool_versions
 
-__all__ = ["CompilerNotFound", "CompileError", "find_compiler", "cache_dir", "compiled_functions",
-           "default_backend_is_c", "build_shared_library", "compiled_source", "CFLAGS", "code_fingerprint"]
+__all__ = ["CompilerNotFound", "CompileError", "CacheError", "find_compiler", "cache_dir", "compiled_functions",
+           "check_toolchain", "build_shared_library", "compiled_source", "CFLAGS", "code_fingerprint"]
 
 log = logging.getLogger(__name__)
 
@@ -56,59 +62,95 @@ log = logging.getLogger(__name__)
 #: so the library loaded into Python is built with that type.
 CFLAGS = ("-std=c99", "-O2", "-fPIC", "-Dcasadi_int=long long")
 
+#: Temporaries in the cache older than this (s) are left-overs of killed builds.
+STALE_SECONDS = 3600.0
 
-def find_compiler() -> str:
-    """The C compiler to use: ``$CC`` if set, else ``cc``, as an absolute path.
+
+def find_compiler() -> list[str]:
+    """The C compiler to use: ``$CC`` if set (with any flags it holds), else ``cc``.
+
+    Returns
+    -------
+    list of str
+        The compiler as an absolute path, followed by the flags of ``$CC``
+        (``CC="gcc -m64"`` keeps ``-m64``).
 
     Raises
     ------
     CompilerNotFound
+        The compiler is not on PATH, cannot be run, or fails ``--version``.
     """
     cc = os.environ.get("CC", "cc")
     argv = shlex.split(cc) or ["cc"]
+    src = f"$CC={cc!r}" if "CC" in os.environ else "the default 'cc'"
     path = shutil.which(argv[0])
     if path is None:
-        src = "$CC" if "CC" in os.environ else "the default 'cc'"
         raise CompilerNotFound(
-            f"no C compiler: {src} ({argv[0]!r}) is not on PATH. Install one (for example "
-            "'apt-get install gcc') or set CC; backend='casadi' works without a compiler.")
-    return path
+            f"no C compiler: {src} is not on PATH. Install one (for example 'apt-get install gcc') or set CC; "
+            "backend='casadi' works without a compiler.")
+    full = [path, *argv[1:]]
+    _compiler_id(tuple(full), src)
+    return full
 
 
 @functools.cache
-def _compiler_id(cc: str) -> str:
+def _compiler_id(cc: tuple[str, ...], src: str) -> str:
+    """The compiler's first ``--version`` line (part of every cache key); CompilerNotFound if it fails."""
     try:
-        out = subprocess.run([cc, "--version"], capture_output=True, text=True, timeout=30)
-    except OSError as exc:
-        raise CompilerNotFound(f"C compiler {cc!r} cannot be run: {exc}") from None
+        out = subprocess.run([*cc, "--version"], capture_output=True, text=True, timeout=60)
+    except (OSError, subprocess.TimeoutExpired) as exc:
+        raise CompilerNotFound(f"C compiler {src} cannot be run: {exc}") from None
+    if out.returncode != 0:
+        raise CompilerNotFound(f"C compiler {src} does not work: `{shlex.join([*cc, '--version'])}` exited "
+                               f"{out.returncode}. Set CC to a working compiler; backend='casadi' needs none.")
     first = (out.stdout or out.stderr).splitlines()[:1]
-    return f"{cc}|{first[0] if first else ''}"
+    return f"{shlex.join(cc)}|{first[0] if first else ''}"
 
 
-_warned = False
-
-
-def default_backend_is_c() -> bool:
-    """Whether ``backend=None`` means compiled C; warns once when it cannot."""
-    global _warned
-    try:
-        _compiler_id(find_compiler())
-        return True
-    except CompilerNotFound as exc:
-        if not _warned:
-            warnings.warn(f"{exc} Falling back to backend='casadi'.", RuntimeWarning, stacklevel=3)
-            _warned = True
-        return False
+def _cc_id(cc: list[str]) -> str:
+    return _compiler_id(tuple(cc), shlex.join(cc))
 
 
 def cache_dir() -> Path:
-    """Root of the compiled-artifact cache."""
+    """Root of the compiled-artifact cache (``MMGEN_CACHE_DIR`` or the user cache folder)."""
     env = os.environ.get("MMGEN_CACHE_DIR")
     return Path(env) if env else Path(platformdirs.user_cache_dir("mmgen"))
 
 
+def _usable_cache() -> Path:
+    """The cache root, created if needed; CacheError if it is not a writable folder."""
+    root = cache_dir()
+    try:
+        for sub in ("objects", "libs", "sources", "locks"):
+            (root / sub).mkdir(parents=True, exist_ok=True)
+        probe = tempfile.NamedTemporaryFile(dir=root / "locks", prefix=".probe-", delete=True)
+        probe.close()
+    except OSError as exc:
+        raise CacheError(f"the compiled-artifact cache {root} is not usable ({exc.strerror or exc}). "
+                         "Set MMGEN_CACHE_DIR to a writable folder, or use backend='casadi'") from None
+    return root
+
+
+def check_toolchain() -> None:
+    """Fail now, not after minutes of work, if compiled C cannot be built here.
+
+    Raises
+    ------
+    CompilerNotFound, CacheError
+    """
+    find_compiler()
+    _usable_cache()
+
+
 def _sha(data: bytes | str) -> str:
     return hashlib.sha256(data.encode() if isinstance(data, str) else data).hexdigest()
+
+
+def _file_sha(path: Path) -> str | None:
+    try:
+        return _sha(path.read_bytes())
+    except OSError:
+        return None
 
 
 def _run(argv: list[str], what: str) -> None:
@@ -118,21 +160,52 @@ def _run(argv: list[str], what: str) -> None:
                            f"{out.stdout}{out.stderr}")
 
 
-def _object(cc: str, flags: tuple[str, ...], name: str, text: str, root: Path,
+def _clean_stale(root: Path) -> None:
+    """Remove temporaries of killed builds (older than :data:`STALE_SECONDS`)."""
+    now = time.time()
+    for pattern in ("objects/tmp*", "objects/*.tmp", "libs/*/*.tmp", "libs/*/lib-*.so", "sources/*/*.tmp",
+                    "sources/*/lib-*.so"):
+        for p in root.glob(pattern):
+            try:
+                if now - p.stat().st_mtime < STALE_SECONDS:
+                    continue
+                if p.name.startswith("lib-") and p.suffix == ".so":
+                    meta = _read_meta(p.parent / "meta.json")
+                    if meta and meta.get("library") == p.name:
+                        continue  # the current library of its folder
+                if p.is_dir():
+                    shutil.rmtree(p, ignore_errors=True)
+                else:
+                    p.unlink()
+                log.debug("removed stale cache entry %s", p)
+            except OSError:
+                pass
+
+
+def _object(cc: list[str], flags: tuple[str, ...], name: str, text: str, root: Path,
             include: str | None, header_key: str) -> tuple[Path, bool]:
-    """Compile one source into the object cache; returns (path, compiled_now)."""
-    key = _sha("\0".join([_compiler_id(cc), *flags, header_key, text]))
+    """Compile one source into the object cache; returns (path, compiled_now).
+
+    A cached object is used only if it matches the checksum written beside it.
+    """
+    key = _sha("\0".join([_cc_id(cc), *flags, header_key, text]))
     obj = root / "objects" / f"{key}.o"
+    sums = obj.with_name(obj.name + ".sha256")
     if obj.exists():
-        return obj, False
-    obj.parent.mkdir(parents=True, exist_ok=True)
+        want = sums.read_text().strip() if sums.exists() else None
+        if want is not None and _file_sha(obj) == want:
+            return obj, False
+        log.warning("cached object %s %s; rebuilding it", obj,
+                    "has no checksum" if want is None else "does not match its checksum")
     with tempfile.TemporaryDirectory(dir=obj.parent) as tmp:
         src = Path(tmp) / name
         src.write_text(text, encoding="utf-8")
         tmp_obj = Path(tmp) / "out.o"
         inc = ["-I", include] if include else []
-        _run([cc, *flags, *inc, "-c", str(src), "-o", str(tmp_obj)], f"compiling {name}")
+        _run([*cc, *flags, *inc, "-c", str(src), "-o", str(tmp_obj)], f"compiling {name}")
+        digest = _file_sha(tmp_obj)
         os.replace(tmp_obj, obj)
+    atomic_write(sums, digest + "\n")
     return obj, True
 
 
@@ -141,15 +214,31 @@ def build_shared_library(sources: dict[str, str], dest: Path, flags: tuple[str, 
     """Compile ``sources`` (file name -> text) and link them into ``dest``.
 
     Objects are reused from the cache when their source (and the headers,
-    given in ``headers`` as name -> text) did not change.
+    given in ``headers`` as name -> text) did not change and they match
+    their checksums.
+
+    Parameters
+    ----------
+    sources : dict of str -> str
+        File name -> C source.
+    dest : Path
+        The shared library to write (atomically).
+    flags : tuple of str
+        Compiler flags.
+    headers : dict of str -> str or None
+        Headers the sources include, placed in a temporary include folder.
 
     Returns
     -------
     list of str
         The sources that were compiled now (the rest came from the cache).
+
+    Raises
+    ------
+    CompilerNotFound, CompileError, CacheError
     """
     cc = find_compiler()
-    root = cache_dir()
+    root = _usable_cache()
     headers = headers or {}
     header_key = "\0".join(f"{k}\0{headers[k]}" for k in sorted(headers))
     built, objs = [], []
@@ -165,7 +254,7 @@ def build_shared_library(sources: dict[str, str], dest: Path, flags: tuple[str, 
     fd, tmp = tempfile.mkstemp(dir=dest.parent, suffix=".so.tmp")
     os.close(fd)
     try:
-        _run([cc, "-shared", *flags, *map(str, objs), "-o", tmp, "-lm"], f"linking {dest.name}")
+        _run([*cc, "-shared", *flags, *map(str, objs), "-o", tmp, "-lm"], f"linking {dest.name}")
         os.replace(tmp, dest)
     finally:
         if os.path.exists(tmp):
@@ -177,9 +266,9 @@ def build_shared_library(sources: dict[str, str], dest: Path, flags: tuple[str, 
 def code_fingerprint() -> str:
     """Hash of mmgen's own sources, every subpackage included, and of its C templates.
 
-    A changed derivation or generator never serves a library built
-    by an older one (the key cannot hold the generated text itself, or a warm
-    hit would need a derivation).
+    A changed derivation or generator never serves a library built by an
+    older one (the key cannot hold the generated text itself, or a warm hit
+    would need a derivation).
     """
     from .templates import template_dir
     root = Path(__file__).resolve().parents[1]
@@ -193,33 +282,82 @@ def code_fingerprint() -> str:
 
 
 def _library_key(model: ModelInfo, mode: str, functions: tuple[str, ...]) -> str:
-    cc = find_compiler()
     return _sha(json.dumps({"structure": model.structure_hash(mode), "params": mode, "functions": functions,
                             "precision": "double", "versions": tool_versions(), "code": code_fingerprint(),
-                            "compiler": _compiler_id(cc), "flags": CFLAGS}, sort_keys=True))
+                            "compiler": _cc_id(find_compiler()), "flags": CFLAGS}, sort_keys=True))
 
 
-def _load(lib: Path, meta: dict) -> dict[str, ca.Function] | None:
-    """Load a cached library, or None if it is missing, truncated or corrupted."""
+def _read_meta(path: Path) -> dict | None:
+    """A cache entry's meta.json if it is a JSON object naming a library, else None (rebuild)."""
     try:
-        data = lib.read_bytes()
-    except OSError:
+        meta = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
         return None
-    if _sha(data) != meta.get("sha256"):
+    if not isinstance(meta, dict) or not isinstance(meta.get("library"), str) \
+            or not isinstance(meta.get("functions"), dict) or not isinstance(meta.get("sha256"), str):
+        return None
+    return meta
+
+
+def _load(folder: Path, meta: dict | None) -> dict[str, ca.Function] | None:
+    """Load a cached library, or None if it is missing, truncated or corrupted."""
+    if meta is None:
+        return None
+    lib = folder / meta["library"]
+    if Path(meta["library"]).name != meta["library"]:
+        return None
+    digest = _file_sha(lib)
+    if digest is None:
+        return None
+    if digest != meta["sha256"]:
         log.warning("cached library %s is corrupted (checksum mismatch); rebuilding", lib)
         return None
     try:
         return {name: ca.external(cname, str(lib)) for name, cname in meta["functions"].items()}
-    except (RuntimeError, KeyError) as exc:
+    except (RuntimeError, TypeError) as exc:
         log.warning("cached library %s cannot be loaded (%s); rebuilding", lib, exc)
         return None
 
 
-def _read_meta(path: Path) -> dict | None:
+def _build_into(folder: Path, sources: dict[str, str], functions: dict[str, str], extra: dict) -> dict:
+    """Link ``sources`` into a new ``folder/lib-<token>.so`` and write meta.json naming it."""
+    folder.mkdir(parents=True, exist_ok=True)
+    name = f"lib-{secrets.token_hex(8)}.so"
+    built = build_shared_library(sources, folder / name)
+    log.info("compiled %s; reused %d cached objects", ", ".join(built) or "nothing", len(sources) - len(built))
+    meta = {"library": name, "functions": functions, "sha256": _file_sha(folder / name), **extra}
+    atomic_write(folder / "meta.json", json.dumps(meta, indent=2, sort_keys=True))
+    return meta
+
+
+def _cached(key: str, folder: Path, build) -> dict[str, ca.Function]:
+    """The library of cache entry ``key``: loaded if it verifies, else built under the key's lock."""
+    funcs = _load(folder, _read_meta(folder / "meta.json"))
+    if funcs is not None:
+        return funcs
+    root = _usable_cache()
     try:
-        return json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, ValueError):
-        return None
+        lock = FileLock(str(root / "locks" / f"{key}.lock"))
+        lock.acquire()
+    except OSError as exc:
+        raise CacheError(f"cannot lock the cache entry in {root} ({exc}); set MMGEN_CACHE_DIR to a writable "
+                         "folder, or use backend='casadi'") from None
+    try:
+        _clean_stale(root)
+        funcs = _load(folder, _read_meta(folder / "meta.json"))  # another process may have built it meanwhile
+        if funcs is not None:
+            return funcs
+        try:
+            meta = build()
+        except OSError as exc:
+            raise CacheError(f"cannot write the compiled-artifact cache {root} ({exc.strerror or exc}); set "
+                             "MMGEN_CACHE_DIR to a writable folder, or use backend='casadi'") from None
+        funcs = _load(folder, meta)
+        if funcs is None:
+            raise CompileError(f"the freshly built library {folder / meta['library']} cannot be loaded")
+        return funcs
+    finally:
+        lock.release()
 
 
 def compiled_functions(model: ModelInfo, mode: str, functions: tuple[str, ...],
@@ -243,38 +381,23 @@ def compiled_functions(model: ModelInfo, mode: str, functions: tuple[str, ...],
 
     Raises
     ------
-    CompilerNotFound, CompileError
+    CompilerNotFound, CompileError, CacheError
     """
+    _usable_cache()
     key = _library_key(model, mode, tuple(functions))
     folder = cache_dir() / "libs" / key
-    lib, meta_path = folder / "lib.so", folder / "meta.json"
-    meta = _read_meta(meta_path)
-    if meta:
-        funcs = _load(lib, meta)
-        if funcs is not None:
-            return funcs
-    (cache_dir() / "locks").mkdir(parents=True, exist_ok=True)
-    with FileLock(str(cache_dir() / "locks" / f"{key}.lock")):
-        meta = _read_meta(meta_path)  # another process may have built it meanwhile
-        if meta:
-            funcs = _load(lib, meta)
-            if funcs is not None:
-                return funcs
+
+    def build():
         reg = registry_factory()
         if tuple(reg) != tuple(functions):
             raise ValueError(f"registry holds {tuple(reg)}, the cache key names {tuple(functions)}")
         tree = emit(model, reg, mode, "double")
         sources = {f"{model.name}_{name}.c": tree.files[f"{model.name}_{name}.c"] for name in reg}
         log.info("compiling %d functions of %s (%s mode) into %s", len(sources), model.name, mode, folder)
-        built = build_shared_library(sources, lib)
-        log.info("compiled %s; reused %d cached objects", ", ".join(built) or "nothing", len(sources) - len(built))
-        meta = {"functions": {name: casadi_name(model.name, name) for name in reg},
-                "sha256": _sha(lib.read_bytes()), "robot": model.name, "params": mode}
-        atomic_write(meta_path, json.dumps(meta, indent=2, sort_keys=True))
-        funcs = _load(lib, meta)
-        if funcs is None:
-            raise CompileError(f"the freshly built library {lib} cannot be loaded")
-        return funcs
+        return _build_into(folder, sources, {name: casadi_name(model.name, name) for name in reg},
+                           {"robot": model.name, "params": mode})
+
+    return _cached(key, folder, build)
 
 
 def compiled_source(cname: str, code: str) -> ca.Function:
@@ -283,20 +406,23 @@ def compiled_source(cname: str, code: str) -> ca.Function:
     For functions whose source is cheap to produce on every run (closed-loop
     rollouts); the library of a robot's registry uses :func:`compiled_functions`,
     whose key needs no generation.
+
+    Parameters
+    ----------
+    cname : str
+        The C symbol to load.
+    code : str
+        The C source.
+
+    Returns
+    -------
+    casadi.Function
+
+    Raises
+    ------
+    CompilerNotFound, CompileError, CacheError
     """
-    key = _sha("\0".join([code, _compiler_id(find_compiler()), *CFLAGS]))
+    _usable_cache()
+    key = _sha("\0".join([code, _cc_id(find_compiler()), *CFLAGS]))
     folder = cache_dir() / "sources" / key
-    lib, meta_path = folder / "lib.so", folder / "meta.json"
-
-    def ready():
-        meta = _read_meta(meta_path)
-        return meta is not None and _load(lib, meta) is not None
-
-    if not ready():
-        (cache_dir() / "locks").mkdir(parents=True, exist_ok=True)
-        with FileLock(str(cache_dir() / "locks" / f"{key}.lock")):
-            if not ready():
-                build_shared_library({f"{cname}.c": code}, lib)
-                atomic_write(meta_path, json.dumps({"functions": {cname: cname}, "sha256": _sha(lib.read_bytes())},
-                                                   indent=2, sort_keys=True))
-    return ca.external(cname, str(lib))
+    return _cached(key, folder, lambda: _build_into(folder, {f"{cname}.c": code}, {cname: cname}, {}))[cname]

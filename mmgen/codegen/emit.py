@@ -29,22 +29,29 @@ from __future__ import annotations
 
 import hashlib
 import json
+import logging
+import os
 import re
+import shutil
+import tempfile
 from dataclasses import dataclass
-from pathlib import Path
+from pathlib import Path, PurePosixPath
 from typing import Literal
 
 import casadi as ca
 import sympy
 
 from .._version import __version__
-from ..fsutil import atomic_write
+from ..errors import OutputError
+from ..fsutil import umask_mode
 from ..functions import Registry, c_name, casadi_name
 from ..model.info import ModelInfo
 from .templates import function_context, render
 
-__all__ = ["Tree", "emit", "write", "check", "CheckResult", "function_source", "banner", "tool_versions",
-           "Precision", "PRECISIONS"]
+__all__ = ["Tree", "emit", "write", "check", "explain", "read_manifest", "ownership", "CheckResult",
+           "function_source", "banner", "tool_versions", "Precision", "PRECISIONS", "MANIFEST_FORMAT"]
+
+log = logging.getLogger(__name__)
 
 Precision = Literal["double", "float"]
 PRECISIONS = ("double", "float")
@@ -109,6 +116,9 @@ class Tree:
     files : dict of str -> str
         Relative path -> content, ``manifest.json`` excluded.
     manifest : dict
+    context : dict or None
+        The template context the files were rendered with (export and test
+        harnesses render more templates from it).
     """
 
     robot: str
@@ -240,45 +250,168 @@ def emit(model: ModelInfo, registry: Registry, mode: str = "inputs", precision: 
     return Tree(robot=prefix, files=files, manifest=manifest, context=ctx)
 
 
-def write(tree: Tree, out: str | Path) -> dict:
-    """Write a tree, touching only files whose content changed.
+def _inside(out: Path, rel: str) -> Path | None:
+    """``out / rel`` if ``rel`` stays inside ``out`` without a symbolic link, else None.
+
+    ``rel`` must be a plain relative path: no absolute path, no ``..``.
+    """
+    pr = PurePosixPath(rel)
+    if not rel or pr.is_absolute() or ".." in pr.parts or "\\" in rel:
+        return None
+    path = out
+    for part in pr.parts:
+        path = path / part
+        if path.is_symlink():
+            return None
+    return path
+
+
+def ownership(out: Path, robot: str) -> str:
+    """Who wrote folder ``out``: ``"absent"``, ``"empty"``, ``"ours"`` (an mmgen tree of ``robot``) or ``"foreign"``.
+
+    Parameters
+    ----------
+    out : Path
+    robot : str
+        The robot the new tree is for.
+    """
+    if not out.exists():
+        return "absent"
+    if not out.is_dir():
+        raise OutputError(f"{out}: exists and is not a folder")
+    if not any(out.iterdir()):
+        return "empty"
+    m = read_manifest(out)
+    if m and m.get("format") == MANIFEST_FORMAT and m.get("robot") == robot:
+        return "ours"
+    return "foreign"
+
+
+def write(tree: Tree, out: str | Path, *, force: bool = False) -> dict:
+    """Write a tree into folder ``out``, touching only files whose content changed.
+
+    A missing or empty folder is created from a temporary folder beside it,
+    renamed into place when complete. A folder holding an earlier mmgen tree
+    of the same robot (its ``manifest.json`` says so) is updated in place:
+    every new file is written to a temporary name first, then renamed over
+    the old one, the manifest last; files of the earlier generation that the
+    tree no longer has are removed, but only regular files inside ``out``
+    reached without a symbolic link. Any other non-empty folder is refused
+    unless ``force``, and even then nothing is deleted.
+
+    Parameters
+    ----------
+    tree : Tree
+    out : str or Path
+        The folder.
+    force : bool
+        Write into a folder that mmgen did not create (never deletes there).
 
     Returns
     -------
     dict of str -> str
-        Relative path -> ``"new"``, ``"changed"`` or ``"unchanged"``.
-        Files of an earlier generation that the tree no longer has are removed
-        (``"removed"``).
+        Relative path -> ``"new"``, ``"changed"``, ``"unchanged"`` or ``"removed"``.
+
+    Raises
+    ------
+    OutputError
+        The folder is another tool's (without ``force``), is not a folder, or
+        a generated file's place holds something that is not a file.
     """
     out = Path(out)
-    status = {}
     files = tree.all_files()
-    old_manifest = read_manifest(out)
-    for rel, text in sorted(files.items()):
-        path = out / rel
-        if path.exists() and path.read_text(encoding="utf-8") == text:
-            status[rel] = "unchanged"
+    owner = ownership(out, tree.robot)
+    if owner == "foreign" and not force:
+        m = read_manifest(out)
+        why = (f"its manifest.json is not mmgen's tree of robot {tree.robot!r}" if m is not None
+               else "it is not empty and has no mmgen manifest.json")
+        raise OutputError(f"{out}: refusing to write into a folder mmgen did not create ({why}); "
+                          "choose an empty or new folder, or pass --force to write the files anyway "
+                          "(nothing there is deleted)")
+    if owner in ("absent", "empty"):
+        return _write_fresh(files, out, owner)
+    old = read_manifest(out) if owner == "ours" else None
+    for rel in files:
+        path = _inside(out, rel)
+        if path is None or (path.exists() and not path.is_file()):
+            raise OutputError(f"{out / rel}: is not a regular file inside {out}; nothing was written")
+        if owner == "foreign" and path.exists():
+            log.warning("overwriting %s (--force)", path)
+    status = {}
+    staged = {}
+    with tempfile.TemporaryDirectory(dir=out, prefix=".mmgen-staging-") as tmp:
+        for rel, text in sorted(files.items()):
+            path = out / rel
+            if path.exists() and path.read_text(encoding="utf-8", errors="replace") == text:
+                status[rel] = "unchanged"
+                continue
+            status[rel] = "changed" if path.exists() else "new"
+            staged[rel] = _stage(Path(tmp), rel, text)
+        # Everything is on disk (a full disk fails above, before any file
+        # moves); now rename into place, the manifest last.
+        for rel in sorted(staged, key=lambda r: r == "manifest.json"):
+            (out / rel).parent.mkdir(parents=True, exist_ok=True)
+            os.replace(staged[rel], out / rel)
+    for rel in (old or {}).get("files", {}):
+        path = _inside(out, rel)
+        if rel in files or path is None or not path.is_file():
             continue
-        status[rel] = "changed" if path.exists() else "new"
-        atomic_write(path, text)
-    if old_manifest:
-        for rel in old_manifest.get("files", {}):
-            if rel not in files and (out / rel).exists():
-                (out / rel).unlink()
-                status[rel] = "removed"
+        path.unlink()
+        status[rel] = "removed"
     return status
 
 
-def read_manifest(out: Path) -> dict | None:
+def _stage(tmp: Path, rel: str, text: str) -> Path:
+    path = tmp / rel
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with open(path, "w", encoding="utf-8") as fh:
+        fh.write(text)
+        fh.flush()
+        os.fsync(fh.fileno())
+    os.chmod(path, umask_mode())
+    return path
+
+
+def _write_fresh(files: dict, out: Path, owner: str) -> dict:
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(dir=out.parent, prefix=f".{out.name}.mmgen-"))
     try:
-        return json.loads((out / "manifest.json").read_text(encoding="utf-8"))
+        for rel in sorted(files, key=lambda r: r == "manifest.json"):
+            _stage(tmp, rel, files[rel])
+        os.chmod(tmp, umask_mode(0o777))
+        if owner == "empty":
+            out.rmdir()  # empty: nothing of the user's is lost
+        os.rename(tmp, out)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    return {rel: "new" for rel in files}
+
+
+def read_manifest(out: Path) -> dict | None:
+    """The parsed ``manifest.json`` of folder ``out`` if it is a JSON object, else None.
+
+    Parameters
+    ----------
+    out : Path
+    """
+    try:
+        m = json.loads((Path(out) / "manifest.json").read_text(encoding="utf-8"))
     except (OSError, ValueError):
         return None
+    return m if isinstance(m, dict) else None
 
 
 @dataclass
 class CheckResult:
-    """Outcome of comparing a tree with a folder."""
+    """Outcome of comparing a tree with a folder.
+
+    Attributes
+    ----------
+    stale : bool
+    problems : list of str
+        One line per file that differs, then the reasons.
+    """
 
     stale: bool
     problems: list
@@ -304,7 +437,18 @@ def _diff_fields(a, b, path="") -> list[str]:
 
 
 def explain(old_manifest: dict | None, new_manifest: dict) -> list[str]:
-    """Why a regenerated tree differs from the one described by ``old_manifest``."""
+    """Why a regenerated tree differs from the one described by ``old_manifest``.
+
+    Parameters
+    ----------
+    old_manifest : dict or None
+    new_manifest : dict
+
+    Returns
+    -------
+    list of str
+        Changed options, tool versions and description fields.
+    """
     if not old_manifest:
         return ["no manifest.json: the folder was never generated"]
     why = []
@@ -320,7 +464,17 @@ def explain(old_manifest: dict | None, new_manifest: dict) -> list[str]:
 
 
 def check(tree: Tree, out: str | Path) -> CheckResult:
-    """Compare a freshly generated tree with the files in ``out`` (no writes)."""
+    """Compare a freshly generated tree with the files in ``out`` (no writes).
+
+    Parameters
+    ----------
+    tree : Tree
+    out : str or Path
+
+    Returns
+    -------
+    CheckResult
+    """
     out = Path(out)
     files = tree.all_files()
     old = read_manifest(out)

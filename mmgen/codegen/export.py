@@ -26,7 +26,20 @@ __all__ = ["TARGETS", "Target", "export", "example_inputs", "export_tree"]
 
 @dataclass(frozen=True)
 class Target:
-    """A build target of :func:`export`."""
+    """A build target of :func:`export`.
+
+    Attributes
+    ----------
+    name : str
+    cc, ar, size : str
+        The compiler, archiver and size tool the Makefile uses.
+    cflags, ldflags : str
+        Target flags added to the build.
+    extra : tuple of (template, output file)
+        Start-up code, linker script, CMake toolchain.
+    run : str
+        How to run the example program (an emulator for cross targets).
+    """
 
     name: str
     cc: str
@@ -62,6 +75,16 @@ def example_inputs(entry: Entry, defaults: np.ndarray) -> dict[str, np.ndarray]:
     ``p`` is the default parameter vector; every other input is a smooth
     pseudo-random pattern in [-1, 1] seeded by the port name, so the same
     inputs are reproduced in Python to check a target's output.
+
+    Parameters
+    ----------
+    entry : Entry
+    defaults : (np,) array
+        The parameter vector (empty in baked mode).
+
+    Returns
+    -------
+    dict of str -> array
     """
     out = {}
     for port in entry.inputs:
@@ -82,7 +105,21 @@ def _c_values(v: np.ndarray, precision: str) -> str:
 
 
 def export_tree(model: ModelInfo, registry: Registry, target: str, precision: str, mode: str) -> Tree:
-    """All files of an export folder, as text (see :func:`export`)."""
+    """All files of an export folder, as text (see :func:`export`).
+
+    Parameters
+    ----------
+    model : ModelInfo
+    registry : Registry
+        Built in ``mode``.
+    target : {"host", "cortex-m4", "arm-linux"}
+    precision : {"double", "float"}
+    mode : {"baked", "inputs"}
+
+    Returns
+    -------
+    Tree
+    """
     if target not in TARGETS:
         raise ValueError(f"unknown target {target!r}; choose one of {', '.join(TARGETS)}")
     t = TARGETS[target]
@@ -108,7 +145,7 @@ def export_tree(model: ModelInfo, registry: Registry, target: str, precision: st
 
 
 def export(model: ModelInfo, registry: Registry, target: str, out: str | Path, precision: str = "double",
-           mode: str = "baked") -> dict:
+           mode: str = "baked", *, force: bool = False) -> dict:
     """Write a self-contained folder that builds for ``target``.
 
     Parameters
@@ -120,10 +157,13 @@ def export(model: ModelInfo, registry: Registry, target: str, out: str | Path, p
     out : path
     precision : {"double", "float"}
     mode : {"baked", "inputs"}
+    force : bool
+        Write into a non-empty folder that mmgen did not create (see
+        :func:`mmgen.codegen.write`; nothing there is deleted).
 
     Returns
     -------
     dict
         File -> "new" | "changed" | "unchanged" (see :func:`mmgen.codegen.write`).
     """
-    return write(export_tree(model, registry, target, precision, mode), out)
+    return write(export_tree(model, registry, target, precision, mode), out, force=force)

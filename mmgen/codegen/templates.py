@@ -45,7 +45,15 @@ def _env() -> jinja2.Environment:
 
 
 def render(name: str, context: dict) -> str:
-    """Render template ``name`` (a path relative to the template folder)."""
+    """Render template ``name`` (a path relative to the template folder).
+
+    Parameters
+    ----------
+    name : str
+        For example ``"c/robot.in.h"``.
+    context : dict
+        The template's variables (missing ones are an error).
+    """
     return _env().get_template(name).render(**context)
 
 

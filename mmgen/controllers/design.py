@@ -34,7 +34,13 @@ N_SAMPLES = 400
 
 @dataclass(frozen=True)
 class Uniform:
-    """One factor for every link mass and inertia tensor of the true plant."""
+    """One factor for every link mass and inertia tensor of the true plant.
+
+    Parameters
+    ----------
+    value : float
+        Multiplies every link mass and inertia tensor (1 is the nominal model).
+    """
 
     value: float
 
@@ -44,7 +50,13 @@ class Uniform:
 
 @dataclass(frozen=True)
 class RandomPerLink:
-    """A uniform random factor in [1 - range, 1 + range] per link mass and per inertia tensor."""
+    """A uniform random factor in [1 - range, 1 + range] per link mass and per inertia tensor.
+
+    Parameters
+    ----------
+    range : float
+        Half-width of the interval, as a fraction (0.2 is +-20 %).
+    """
 
     range: float
 
@@ -57,7 +69,21 @@ UncertaintyFactor = Uniform | RandomPerLink
 
 
 def lumped_function(reg, n: int) -> ca.Function:
-    """``d(q, qd, v, p_true, p_nom, delta, friction_on)``: the lumped disturbance through M^-1, (n,)."""
+    """``d(q, qd, v, p_true, p_nom, delta, friction_on)``: the lumped disturbance through M^-1, (n,).
+
+    Parameters
+    ----------
+    reg : Registry
+        The dynamics functions; ``M``, ``Cqd``, ``g``, ``friction`` and ``jacobian`` are used.
+    n : int
+        Number of joints.
+
+    Returns
+    -------
+    casadi.Function
+        Named ``"lumped"``, with inputs ``q``, ``qd``, ``v`` (n,), ``p_true``, ``p_nom`` (np,),
+        ``delta`` (3,) N and ``friction_on`` (0 or 1), and output ``d`` (n,), m/s^2 or rad/s^2.
+    """
     M_f, h_f, g_f, fr_f, J_f = (reg[k].function for k in ("M", "Cqd", "g", "friction", "jacobian"))
     npar = M_f.size1_in(1)
     q, qd, v = ca.SX.sym("q", n), ca.SX.sym("qd", n), ca.SX.sym("v", n)
@@ -135,7 +161,16 @@ def bound(reg, layout, ref, factors, payload_masses, amplitude: float, friction:
     payload_masses : sequence of float, kg
     amplitude : float, N
     friction : bool
+    samples : int
+        Number of reference instants, spread evenly over ``ref.t``, at which ``d`` is evaluated
+        (each at 16 directions of the eq. 23 force).
 
+    Returns
+    -------
+    Bound
+
+    Notes
+    -----
     The frequency w_d only sets how fast the force direction turns; the
     envelope of all directions covers every w_d and t.
     """

@@ -21,7 +21,26 @@ PID_FORMS = ("scaled", "literal")
 
 
 def per_joint(v, n: int, name: str) -> np.ndarray:
-    """A scalar or n numbers as an (n,) array; ValueError naming ``name`` otherwise."""
+    """A scalar or n numbers as an (n,) array; ValueError naming ``name`` otherwise.
+
+    Parameters
+    ----------
+    v : float or sequence of float
+        One value for every joint, or n values.
+    n : int
+        Number of joints.
+    name : str
+        Name of the gain, used in the error message.
+
+    Returns
+    -------
+    (n,) array
+
+    Raises
+    ------
+    ValueError
+        If ``v`` is neither a scalar nor of length n, or has a non-finite entry.
+    """
     a = np.asarray(v, dtype=float)
     a = np.full(n, float(a)) if a.ndim == 0 else a
     if a.shape != (n,):
@@ -90,7 +109,23 @@ class NTSMCGains:
         return 3 * n + 2
 
     def to_vector(self, n: int) -> np.ndarray:
-        """``[beta (n), zeta (n), phi (n), p/q, q/p]``, the ``gains`` input of ``ntsmc``."""
+        """``[beta (n), zeta (n), phi (n), p/q, q/p]``, the ``gains`` input of ``ntsmc``.
+
+        Parameters
+        ----------
+        n : int
+            Number of joints; scalar gains are repeated n times.
+
+        Returns
+        -------
+        (3n + 2,) array
+
+        Raises
+        ------
+        ValueError
+            If p, q are not odd positive integers with 1 < p/q < 2, or beta <= 0, zeta < 0 or phi <= 0,
+            or a per-joint gain has the wrong length.
+        """
         if not (self.p > self.q > 0 and self.p % 2 == 1 and self.q % 2 == 1 and self.p < 2 * self.q):
             raise ValueError(f"NTSMC needs odd positive integers p > q with p/q < 2, got p={self.p}, q={self.q}")
         beta, zeta, phi = (per_joint(getattr(self, k), n, k) for k in ("beta", "zeta", "phi"))
@@ -114,7 +149,15 @@ class NTSMCGains:
 
 @dataclass(frozen=True)
 class CTCGains:
-    """Computed-torque gains (paper defaults): K1 in 1/s and K2 in 1/s^2 per joint."""
+    """Computed-torque gains (paper defaults): K1 in 1/s and K2 in 1/s^2 per joint.
+
+    Parameters
+    ----------
+    k1 : float or (n,)
+        K1, velocity-error gain, 1/s.
+    k2 : float or (n,)
+        K2, position-error gain, 1/s^2.
+    """
 
     k1: object = 4.56
     k2: object = 6.32
@@ -125,7 +168,22 @@ class CTCGains:
         return 2 * n
 
     def to_vector(self, n: int) -> np.ndarray:
-        """``[K1 (n), K2 (n)]``, the ``gains`` input of ``ctc``."""
+        """``[K1 (n), K2 (n)]``, the ``gains`` input of ``ctc``.
+
+        Parameters
+        ----------
+        n : int
+            Number of joints; scalar gains are repeated n times.
+
+        Returns
+        -------
+        (2n,) array
+
+        Raises
+        ------
+        ValueError
+            If a gain has the wrong length or a non-finite entry.
+        """
         return np.concatenate([per_joint(self.k1, n, "k1"), per_joint(self.k2, n, "k2")])
 
     @classmethod
@@ -163,7 +221,23 @@ class PIDGains:
         return 3 * n + 1
 
     def to_vector(self, n: int) -> np.ndarray:
-        """``[Kp (n), Ki (n), Kd (n), scaled (1)]``, the ``gains`` input of ``pid``."""
+        """``[Kp (n), Ki (n), Kd (n), scaled (1)]``, the ``gains`` input of ``pid``.
+
+        Parameters
+        ----------
+        n : int
+            Number of joints; scalar gains are repeated n times.
+
+        Returns
+        -------
+        (3n + 1,) array
+            The last entry is 1.0 for ``form = "scaled"`` and 0.0 for ``"literal"``.
+
+        Raises
+        ------
+        ValueError
+            If ``form`` is unknown, or a gain has the wrong length or a non-finite entry.
+        """
         if self.form not in PID_FORMS:
             raise ValueError(f"PID form must be 'scaled' or 'literal', got {self.form!r}")
         return np.concatenate([per_joint(self.kp, n, "kp"), per_joint(self.ki, n, "ki"),

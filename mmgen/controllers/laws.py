@@ -16,8 +16,10 @@ NTSMC (Gambhire et al. 2020, eqs. 7, 12, 13), with e = q_d - q::
 
 ``sig(x)^a = sign(x) |x|^a`` (real for negative x; a plain ``x**(5/3)`` is
 NaN there). ``sat`` is the standard boundary layer, ``s/phi`` inside
-``|s| <= phi`` and ``sign(s)`` outside: the paper's eq. 13 prints the two
-branches swapped. ``beta``, ``zeta`` and ``phi`` are per joint.
+``|s| <= phi`` and ``sign(s)`` outside: the paper's eq. 13 prints ``s``
+inside the layer, without the division by ``phi``, so its function jumps
+from ``phi`` to 1 at the layer's edge. ``beta``, ``zeta`` and ``phi`` are
+per joint.
 
 Computed torque: ``tau = M (qdd_d + K1 edot + K2 e) + C qd + g``.
 
@@ -52,6 +54,17 @@ def sig(x, a):
     CasADi derivatives: at exactly 0 the value is 0 and the derivative is
     taken as 0 (for a < 1 the true derivative is unbounded there; for a > 1
     it is 0).
+
+    Parameters
+    ----------
+    x : array or casadi.SX/MX/DM
+        Argument, any shape.
+    a : float or casadi scalar
+        Exponent.
+
+    Returns
+    -------
+    array or casadi expression, the shape of ``x``
     """
     if isinstance(x, _CASADI):
         nonzero = x != 0
@@ -64,7 +77,17 @@ def sig(x, a):
 
 
 def sat(y):
-    """Boundary-layer saturation: ``y`` for ``|y| <= 1``, ``sign(y)`` outside."""
+    """Boundary-layer saturation: ``y`` for ``|y| <= 1``, ``sign(y)`` outside.
+
+    Parameters
+    ----------
+    y : array or casadi.SX/MX/DM
+        Argument, any shape (e.g. ``s / phi``, dimensionless).
+
+    Returns
+    -------
+    array or casadi expression, the shape of ``y``, clipped to [-1, 1]
+    """
     if isinstance(y, _CASADI):
         return ca.fmin(ca.fmax(y, -1), 1)
     return np.clip(y, -1.0, 1.0)
@@ -102,7 +125,28 @@ def ntsmc_law(M, nle, e, ed, qdd_d, gains, n: int):
 
 
 def ctc_law(M, nle, e, ed, qdd_d, gains, n: int):
-    """Computed-torque command ``M (qdd_d + K1 ed + K2 e) + nle``, (n,)."""
+    """Computed-torque command ``M (qdd_d + K1 ed + K2 e) + nle``, (n,).
+
+    Parameters
+    ----------
+    M : (n, n)
+        Nominal mass matrix at the measured q.
+    nle : (n,)
+        Nominal ``C(q, qd) qd + g(q)``, N or N m.
+    e, ed : (n,)
+        ``q_d - q`` and ``qd_d - qd``, m or rad and m/s or rad/s.
+    qdd_d : (n,)
+        Reference acceleration, m/s^2 or rad/s^2.
+    gains : (2n,) vector
+        Layout of :meth:`CTCGains.to_vector`.
+    n : int
+        Number of joints.
+
+    Returns
+    -------
+    tau : (n,)
+        N or N m.
+    """
     g = CTCGains.unpack(gains, n)
     return _mtimes(M, qdd_d + g.k1 * ed + g.k2 * e) + nle
 
@@ -113,6 +157,26 @@ def pid_law(M_diag, grav, e, ed, z, gains, n: int):
     ``M_diag`` is the diagonal of the nominal mass matrix and ``grav`` the
     nominal gravity vector; the flag ``scaled`` of the gain vector picks
     S = diag M, w = 1 (1) or S = I, w = 0 (0).
+
+    Parameters
+    ----------
+    M_diag : (n,)
+        Diagonal of the nominal mass matrix at the measured q, kg or kg m^2.
+    grav : (n,)
+        Nominal gravity vector ``g(q)``, N or N m.
+    e, ed : (n,)
+        ``q_d - q`` and ``qd_d - qd``, m or rad and m/s or rad/s.
+    z : (n,)
+        Integral of ``e`` (controller state), m s or rad s.
+    gains : (3n + 1,) vector
+        Layout of :meth:`PIDGains.to_vector`.
+    n : int
+        Number of joints.
+
+    Returns
+    -------
+    tau : (n,)
+        N or N m.
     """
     g = PIDGains.unpack(gains, n)
     w = g.scaled
@@ -121,6 +185,13 @@ def pid_law(M_diag, grav, e, ed, z, gains, n: int):
 
 def build_controllers(dynamics: Registry, n: int) -> Registry:
     """``ntsmc``, ``ctc`` and ``pid`` as CasADi functions on the registry's M, Cqd, g.
+
+    Parameters
+    ----------
+    dynamics : Registry
+        Holds at least ``M``, ``Cqd`` and ``g`` (the nominal model, taking ``p``).
+    n : int
+        Number of joints.
 
     Returns
     -------

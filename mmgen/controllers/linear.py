@@ -24,7 +24,22 @@ __all__ = ["analyze", "Analysis", "plant_statespace", "closed_loop"]
 
 
 def plant_statespace(reg, q_star: np.ndarray, p: np.ndarray) -> control.StateSpace:
-    """Linearised plant: states [q, qd], inputs tau (around g(q*)), outputs the states."""
+    """Linearised plant: states [q, qd], inputs tau (around g(q*)), outputs the states.
+
+    Parameters
+    ----------
+    reg : Registry
+        Holds ``fd`` and ``g`` of the robot.
+    q_star : (n,) array
+        Configuration at rest to linearise at, m or rad.
+    p : (np,) array
+        Parameter vector of the model.
+
+    Returns
+    -------
+    control.StateSpace
+        2n states, n inputs (N or N m), 2n outputs (C = I, D = 0).
+    """
     n = len(q_star)
     fd = reg["fd"].function
     q, qd, tau = ca.SX.sym("q", n), ca.SX.sym("qd", n), ca.SX.sym("tau", n)
@@ -55,7 +70,25 @@ def _controller_statespace(reg, name: str, q_star, p, gains) -> control.StateSpa
 
 
 def closed_loop(reg, name: str, q_star, p, gains) -> control.StateSpace:
-    """The nominal linear closed loop (positive feedback: tau = K y)."""
+    """The nominal linear closed loop (positive feedback: tau = K y).
+
+    Parameters
+    ----------
+    reg : Registry
+        Dynamics (``fd``, ``g``) and controllers of the robot.
+    name : {"ctc", "pid"}
+        The controller's registry name; PID adds its n integrator states.
+    q_star : (n,) array
+        Configuration at rest to linearise at (also the reference), m or rad.
+    p : (np,) array
+        Nominal parameter vector (the plant and the controller share it).
+    gains : array
+        The controller's gain vector (:meth:`CTCGains.to_vector` or :meth:`PIDGains.to_vector`).
+
+    Returns
+    -------
+    control.StateSpace
+    """
     P = plant_statespace(reg, q_star, p)
     K = _controller_statespace(reg, name, q_star, p, gains)
     return control.feedback(P, K, sign=+1)

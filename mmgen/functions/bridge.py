@@ -163,7 +163,27 @@ def to_casadi(exprs: Sequence[sp.Expr], symbols: Mapping[sp.Symbol, ca.SX],
 
 def matrix_to_casadi(mats: Iterable[sp.Matrix], symbols: Mapping[sp.Symbol, ca.SX],
                      cse: bool = True) -> list[ca.SX]:
-    """Translate several sympy matrices at once into CasADi SX matrices of the same shapes."""
+    """Translate several sympy matrices at once into CasADi SX matrices of the same shapes.
+
+    Parameters
+    ----------
+    mats : iterable of sympy.Matrix
+        Translated together (one :func:`to_casadi` call), so subexpressions shared between them are built once.
+    symbols : mapping sympy.Symbol -> casadi.SX (scalar)
+        The inputs; every free symbol of ``mats`` must be a key.
+    cse : bool
+        Eliminate common subexpressions with ``casadi.cse`` (default); see :func:`to_casadi`.
+
+    Returns
+    -------
+    list of casadi.SX
+        One matrix per input, of the same shape.
+
+    Raises
+    ------
+    TranslationError
+        On a sympy node that has no CasADi counterpart.
+    """
     mats = [sp.Matrix(m) for m in mats]
     flat = [x for m in mats for x in m]  # row-major
     out = to_casadi(flat, symbols, cse)

@@ -119,6 +119,18 @@ def ldl_solve(A: ca.SX, b: ca.SX) -> ca.SX:
     factorisation is a fixed expression graph: square-root free, about
     n^3/6 multiply-adds, and structural zeros of ``A`` propagate (CasADi
     drops operations on exact zeros). Never forms ``A^-1``.
+
+    Parameters
+    ----------
+    A : (n, n) casadi.SX
+        Symmetric positive definite matrix (e.g. the mass matrix); only its lower triangle is read.
+    b : (n, 1) casadi.SX
+        Right-hand side.
+
+    Returns
+    -------
+    (n, 1) casadi.SX
+        The solution ``x``.
     """
     n = A.size1()
     L = [[None] * n for _ in range(n)]

@@ -10,13 +10,14 @@ The methods of :class:`Dynamics` are made from the table
 :data:`mmgen.functions.dynamics.DYNAMICS`, so a method has the name of the
 registry entry and of the C function.
 
-Thread safety: a :class:`Dynamics` object holds one set of buffers, so it
-must not be called from two threads at once; create one per thread
-(``robot.dynamics()`` is cheap on a warm cache).
+Thread safety: a :class:`Dynamics` object keeps one set of evaluation
+buffers per thread (made on a thread's first call), so one object may be
+called from several threads at once.
 """
 
 from __future__ import annotations
 
+import threading
 import warnings
 from typing import Mapping
 
@@ -88,7 +89,8 @@ def _method(d: FunctionDef):
         if len(args) != len(state):
             raise TypeError(f"{d.name}() takes {', '.join(state)} and optionally p, got {len(args)} arguments")
         vals = [_vec(a, self.n, k) for a, k in zip(args, state)]
-        res = self._fast[d.name](*vals, self._p(p))
+        fast = self._local.__dict__.get("fast") or self._thread_buffers()
+        res = fast[d.name](*vals, self._p(p))
         return res[0] if single else tuple(res)
 
     outs = ", ".join(f"{o[0]} ({o[1]}, {o[2]})".replace(", 1)", ",)") for o in d.outputs)
@@ -130,7 +132,14 @@ class Dynamics:
         self.params = np.asarray(params, dtype=float).copy()
         self.mode = mode
         self.backend = backend
-        self._fast = {k: FastFunction(f) for k, f in self.functions.items()}
+        # One set of bound buffers per thread: two threads sharing one set
+        # would overwrite each other's inputs and outputs mid-call.
+        self._local = threading.local()
+        self._thread_buffers()
+
+    def _thread_buffers(self) -> dict:
+        self._local.fast = {k: FastFunction(f) for k, f in self.functions.items()}
+        return self._local.fast
 
     def _p(self, p) -> np.ndarray:
         if p is None:
@@ -138,7 +147,24 @@ class Dynamics:
         return _vec(p, self.params.size, "p")
 
     def forward(self, q, qd, tau, p=None) -> np.ndarray:
-        """Deprecated alias of :meth:`fd` (removed in 0.3)."""
+        """Deprecated alias of :meth:`fd` (removed in 0.3).
+
+        Parameters
+        ----------
+        q : (n,) array
+            Joint positions, m or rad.
+        qd : (n,) array
+            Joint velocities, m/s or rad/s.
+        tau : (n,) array
+            Joint forces and torques, N or N m.
+        p : (np,) array or None
+            Parameter vector; None: the defaults.
+
+        Returns
+        -------
+        qdd : (n,) array
+            Joint accelerations, m/s^2 or rad/s^2, as returned by :meth:`fd`.
+        """
         warnings.warn("Dynamics.forward is deprecated; use Dynamics.fd", DeprecationWarning, stacklevel=2)
         return self.fd(q, qd, tau, p)
 

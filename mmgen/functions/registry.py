@@ -25,17 +25,52 @@ _NAME_RE = re.compile(r"^[A-Za-z][A-Za-z0-9]*(_[A-Za-z0-9]+)*$")
 
 
 def op_count(f: ca.Function) -> int:
-    """Arithmetic operations (+, *, sin, ...) in one evaluation of an SX function."""
+    """Arithmetic operations (+, *, sin, ...) in one evaluation of an SX function.
+
+    Parameters
+    ----------
+    f : casadi.Function
+        An SX function; inputs, outputs, constants and parameters are not counted.
+
+    Returns
+    -------
+    int
+    """
     return sum(1 for k in range(f.n_instructions()) if f.instruction_id(k) not in _NON_ARITHMETIC)
 
 
 def c_name(prefix: str, name: str) -> str:
-    """The C function users call for registry entry ``name``: ``<prefix>_<name>``."""
+    """The C function users call for registry entry ``name``: ``<prefix>_<name>``.
+
+    Parameters
+    ----------
+    prefix : str
+        The robot's C prefix (its name).
+    name : str
+        The registry entry's name.
+
+    Returns
+    -------
+    str
+    """
     return f"{prefix}_{name}"
 
 
 def casadi_name(prefix: str, name: str) -> str:
-    """CasADi's generated entry point (arg/res/iw/w) behind :func:`c_name`."""
+    """CasADi's generated entry point (arg/res/iw/w) behind :func:`c_name`.
+
+    Parameters
+    ----------
+    prefix : str
+        The robot's C prefix (its name).
+    name : str
+        The registry entry's name.
+
+    Returns
+    -------
+    str
+        ``<prefix>_<name>_casadi``.
+    """
     return f"{prefix}_{name}_casadi"
 
 
@@ -98,7 +133,13 @@ class Entry:
 
 
 class Registry(Mapping[str, Entry]):
-    """Ordered collection of functions to evaluate and to emit as C."""
+    """Ordered collection of functions to evaluate and to emit as C.
+
+    Parameters
+    ----------
+    entries : iterable of Entry
+        Registered in order with :meth:`add` (same checks and errors).
+    """
 
     def __init__(self, entries=()) -> None:
         self._entries: dict[str, Entry] = {}
@@ -107,6 +148,17 @@ class Registry(Mapping[str, Entry]):
 
     def add(self, entry: Entry) -> Entry:
         """Register ``entry``; its ports must match the CasADi function's.
+
+        Parameters
+        ----------
+        entry : Entry
+            The function and its documentation; its name must be new, made of letters and digits
+            in words joined by single underscores, and must not end in ``_casadi``.
+
+        Returns
+        -------
+        Entry
+            ``entry`` itself.
 
         Raises
         ------
@@ -132,7 +184,22 @@ class Registry(Mapping[str, Entry]):
         return entry
 
     def merged(self, other: "Registry") -> "Registry":
-        """A new registry with this one's entries, then ``other``'s."""
+        """A new registry with this one's entries, then ``other``'s.
+
+        Parameters
+        ----------
+        other : Registry
+            Entries appended after this registry's; neither registry is changed.
+
+        Returns
+        -------
+        Registry
+
+        Raises
+        ------
+        ValueError
+            If a name or C alias of ``other`` clashes with one of this registry's.
+        """
         return Registry([*self.values(), *other.values()])
 
     def __getitem__(self, name: str) -> Entry:

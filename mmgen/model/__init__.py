@@ -32,6 +32,17 @@ def builtin_robots() -> list[str]:
 def load_spec(robot: str | Path) -> RobotSpec:
     """Read a built-in robot by name, or a ``.toml`` or ``.urdf`` file.
 
+    Parameters
+    ----------
+    robot : str or Path
+        A name from :func:`builtin_robots`, or the path of a ``.toml`` or
+        ``.urdf`` file (chosen by its suffix).
+
+    Returns
+    -------
+    RobotSpec
+        The validated description.
+
     Raises
     ------
     SpecError

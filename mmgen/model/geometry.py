@@ -8,7 +8,17 @@ __all__ = ["rpy_to_matrix", "matrix_to_rpy", "combine_inertias", "point_inertia"
 
 
 def rpy_to_matrix(rpy) -> np.ndarray:
-    """URDF fixed-axis roll-pitch-yaw (rad) to a (3, 3) rotation, ``Rz(y) Ry(p) Rx(r)``."""
+    """URDF fixed-axis roll-pitch-yaw (rad) to a (3, 3) rotation, ``Rz(y) Ry(p) Rx(r)``.
+
+    Parameters
+    ----------
+    rpy : (3,) array-like
+        Roll, pitch and yaw about the fixed x, y, z axes, rad.
+
+    Returns
+    -------
+    (3, 3) array
+    """
     r, p, y = (float(v) for v in rpy)
     cr, sr, cp, sp, cy, sy = np.cos(r), np.sin(r), np.cos(p), np.sin(p), np.cos(y), np.sin(y)
     return np.array([
@@ -19,7 +29,18 @@ def rpy_to_matrix(rpy) -> np.ndarray:
 
 
 def matrix_to_rpy(R) -> tuple[float, float, float]:
-    """Inverse of :func:`rpy_to_matrix` (pitch in [-pi/2, pi/2])."""
+    """Inverse of :func:`rpy_to_matrix` (pitch in [-pi/2, pi/2]).
+
+    Parameters
+    ----------
+    R : (3, 3) array-like
+        Rotation matrix.
+
+    Returns
+    -------
+    roll, pitch, yaw : float
+        rad. At gimbal lock (pitch = +-pi/2) roll is 0 and the rotation is put in yaw.
+    """
     R = np.asarray(R, dtype=float)
     pitch = np.arctan2(-R[2, 0], np.hypot(R[2, 1], R[2, 2]))
     if np.hypot(R[2, 1], R[2, 2]) < 1e-12:  # gimbal lock: put all of it in yaw
@@ -28,7 +49,18 @@ def matrix_to_rpy(R) -> tuple[float, float, float]:
 
 
 def point_inertia(offset) -> np.ndarray:
-    """Parallel-axis term ``|d|^2 I - d d^T`` per unit mass, (3, 3) in m^2."""
+    """Parallel-axis term ``|d|^2 I - d d^T`` per unit mass, (3, 3) in m^2.
+
+    Parameters
+    ----------
+    offset : (3,) array-like
+        Displacement ``d`` of the point mass from the reference point, m.
+
+    Returns
+    -------
+    (3, 3) array
+        m^2; multiply by a mass (kg) for an inertia in kg m^2.
+    """
     d = np.asarray(offset, dtype=float)
     return float(d @ d) * np.eye(3) - np.outer(d, d)
 
@@ -49,7 +81,9 @@ def combine_inertias(bodies) -> tuple[float, np.ndarray, np.ndarray]:
     bodies = [(float(m), np.asarray(c, float), np.asarray(i, float)) for m, c, i in bodies]
     mass = sum(m for m, _, _ in bodies)
     if mass == 0.0:
-        return 0.0, np.zeros(3), np.zeros((3, 3))
+        # Bodies without mass may still carry rotational inertia (Pinocchio
+        # keeps it); about any point it is the same, so it simply adds.
+        return 0.0, np.zeros(3), sum((i for _, _, i in bodies), np.zeros((3, 3)))
     com = sum(m * c for m, c, _ in bodies) / mass
     inertia = sum(i + m * point_inertia(c - com) for m, c, i in bodies)
     return mass, com, inertia

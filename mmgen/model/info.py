@@ -30,14 +30,36 @@ INPUTS_MODE_IGNORED_FIELDS = (
 
 
 def spec_dict(spec: RobotSpec) -> dict:
-    """The robot description as plain JSON-able data (source path excluded)."""
+    """The robot description as plain JSON-able data (source path excluded).
+
+    Parameters
+    ----------
+    spec : RobotSpec
+        The description.
+
+    Returns
+    -------
+    dict
+        Nested dicts and lists (tuples become lists), without the ``source`` field.
+    """
     d = dataclasses.asdict(spec)
     d.pop("source", None)
     return json.loads(json.dumps(d))  # tuples -> lists, as read back from manifest.json
 
 
 def hash_json(obj) -> str:
-    """SHA-256 of a JSON-able object, keys sorted (stable across runs)."""
+    """SHA-256 of a JSON-able object, keys sorted (stable across runs).
+
+    Parameters
+    ----------
+    obj : JSON-able object
+        Dicts, lists, strings, numbers, booleans or None.
+
+    Returns
+    -------
+    str
+        Hexadecimal digest of the compact, key-sorted JSON text.
+    """
     return hashlib.sha256(json.dumps(obj, sort_keys=True, separators=(",", ":")).encode()).hexdigest()
 
 
@@ -98,10 +120,20 @@ class ModelInfo:
         are left out: editing a mass, inertia, friction coefficient or the
         payload keeps the hash, so the compiled artifact is reused. In
         ``baked`` mode every number counts.
+
+        Parameters
+        ----------
+        mode : str
+            ``"inputs"`` or ``"baked"`` (any other value hashes the whole description, as ``"baked"``).
+
+        Returns
+        -------
+        str
+            Hexadecimal SHA-256 digest.
         """
         d = copy.deepcopy(self.spec_data)
         if mode == "inputs":
-            massless = [j["link"]["mass"] == 0.0 for j in d["joints"]]
+            massless = [j["link"]["mass"] == 0.0 and not any(j["link"]["inertia"].values()) for j in d["joints"]]
             for path in INPUTS_MODE_IGNORED_FIELDS:
                 _drop(d, path)
             for j, m in zip(d["joints"], massless):

@@ -5,13 +5,19 @@ coefficients are not baked into the code: they form one vector ``p`` whose
 layout (names and order) is fixed by the robot's structure, so editing or
 perturbing any of them needs no new derivation. Layout, in order:
 
-* for each link with mass, in chain order: ``<link>.mass`` (kg),
-  ``<link>.com_x|y|z`` (m, link frame), ``<link>.ixx|iyy|izz|ixy|ixz|iyz``
-  (kg m^2, about the COM);
+* for each link with inertia, in chain order: ``link.<link>.mass`` (kg),
+  ``link.<link>.com_x|y|z`` (m, link frame),
+  ``link.<link>.ixx|iyy|izz|ixy|ixz|iyz`` (kg m^2, about the COM);
 * ``payload.mass`` (kg), ``payload.offset_x|y|z`` (m, end-effector frame);
-* ``gravity_x|y|z`` (m/s^2, world frame);
-* for each joint: ``<joint>.viscous``, ``<joint>.coulomb``, ``<joint>.static``,
-  ``<joint>.stribeck_velocity`` (see :class:`mmgen.model.spec.Friction`).
+* ``gravity.x|y|z`` (m/s^2, world frame);
+* for each joint: ``joint.<joint>.viscous``, ``.coulomb``, ``.static``,
+  ``.stribeck_velocity`` (see :class:`mmgen.model.spec.Friction`).
+
+The namespaces (``link.``, ``joint.``, ``payload.``, ``gravity.``) make the
+names unique by construction: joint and link names cannot contain ``.``, so
+no link or joint can collide with the payload, gravity or friction entries.
+The names of mmgen 0.1 (``forearm.mass``, ``gravity_z``, ``theta4.viscous``)
+are still accepted by :meth:`ParamLayout.index`, with a DeprecationWarning.
 
 :meth:`ParamLayout.decode` is the one reader of a vector: every stage that
 needs a link's inertia or a joint's friction from ``p`` goes through it.
@@ -20,15 +26,64 @@ needs a link's inertia or a joint's friction from ``p`` goes through it.
 from __future__ import annotations
 
 import dataclasses
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
 
 from .spec import FRICTION_KEYS, Friction, Inertia, Link, Payload, RobotSpec, validate
 
-__all__ = ["ParamLayout", "layout", "Decoded", "Body", "INERTIA_KEYS", "LINK_KEYS"]
+__all__ = ["ParamLayout", "layout", "Decoded", "Body", "INERTIA_KEYS", "LINK_KEYS", "link_param", "joint_param",
+           "payload_param", "gravity_param"]
 
 INERTIA_KEYS = ("ixx", "iyy", "izz", "ixy", "ixz", "iyz")
+
+
+def link_param(link: str, key: str) -> str:
+    """Name of a link's inertial parameter, e.g. ``link.forearm.mass``.
+
+    Parameters
+    ----------
+    link : str
+        Link name.
+    key : str
+        One of :data:`LINK_KEYS`.
+    """
+    return f"link.{link}.{key}"
+
+
+def joint_param(joint: str, key: str) -> str:
+    """Name of a joint's friction parameter, e.g. ``joint.theta4.viscous``.
+
+    Parameters
+    ----------
+    joint : str
+        Joint name.
+    key : str
+        One of the friction coefficients (``viscous``, ``coulomb``, ``static``, ``stribeck_velocity``).
+    """
+    return f"joint.{joint}.{key}"
+
+
+def payload_param(key: str) -> str:
+    """Name of a payload parameter: ``payload.mass`` or ``payload.offset_x|y|z``.
+
+    Parameters
+    ----------
+    key : str
+        ``mass`` or ``offset_x``, ``offset_y``, ``offset_z``.
+    """
+    return f"payload.{key}"
+
+
+def gravity_param(axis: str) -> str:
+    """Name of a gravity component: ``gravity.x|y|z``.
+
+    Parameters
+    ----------
+    axis : {"x", "y", "z"}
+    """
+    return f"gravity.{axis}"
 LINK_KEYS = ("mass", "com_x", "com_y", "com_z") + INERTIA_KEYS
 
 
@@ -99,12 +154,43 @@ class ParamLayout:
         return len(self.names)
 
     def index(self, name: str) -> int:
-        """Position of a parameter by name (KeyError lists close names)."""
+        """Position of a parameter by name (KeyError lists close names).
+
+        Parameters
+        ----------
+        name : str
+            A parameter name, e.g. ``"link.forearm.mass"`` or ``"gravity.z"``
+            (the 0.1 names ``"forearm.mass"``, ``"gravity_z"`` still work, with
+            a DeprecationWarning).
+
+        Returns
+        -------
+        int
+
+        Raises
+        ------
+        KeyError
+            If there is no such parameter.
+        """
         try:
             return self.names.index(name)
         except ValueError:
-            near = [n for n in self.names if name.split(".")[0] in n][:8]
-            raise KeyError(f"no parameter {name!r}; some that exist: {near or self.names[:8]}") from None
+            pass
+        old = self._old_name(name)
+        if old is not None:
+            warnings.warn(f"parameter name {name!r} is deprecated; use {old!r}", DeprecationWarning, stacklevel=2)
+            return self.names.index(old)
+        near = [n for n in self.names if name.split(".")[0] in n][:8]
+        raise KeyError(f"no parameter {name!r}; some that exist: {near or self.names[:8]}")
+
+    def _old_name(self, name: str) -> str | None:
+        """The 0.2 name of a 0.1 parameter name, if it has one."""
+        if name.startswith("gravity_") and gravity_param(name[-1]) in self.names:
+            return gravity_param(name[-1])
+        for new in (f"link.{name}", f"joint.{name}"):
+            if new in self.names:
+                return new
+        return None
 
     @property
     def payload_index(self) -> int:
@@ -112,7 +198,18 @@ class ParamLayout:
         return self.index("payload.mass")
 
     def unit(self, name: str) -> str:
-        """SI unit of a parameter, as text (``"kg"``, ``"m"``, ...)."""
+        """SI unit of a parameter, as text (``"kg"``, ``"m"``, ...).
+
+        Parameters
+        ----------
+        name : str
+            A parameter name. Friction coefficients give both units, prismatic first
+            (e.g. ``"N s/m | N m s/rad"``); an unknown kind gives ``""``.
+
+        Returns
+        -------
+        str
+        """
         key = name.split(".")[-1]
         if key == "mass" or name == "payload.mass":
             return "kg"
@@ -120,7 +217,7 @@ class ParamLayout:
             return "m"
         if key in INERTIA_KEYS:
             return "kg m^2"
-        if name.startswith("gravity_"):
+        if name.startswith("gravity."):
             return "m/s^2"
         return {"viscous": "N s/m | N m s/rad", "coulomb": "N | N m", "static": "N | N m",
                 "stribeck_velocity": "m/s | rad/s"}.get(key, "")
@@ -143,12 +240,13 @@ class ParamLayout:
         v = dict(zip(self.names, p.tolist()))
         links = {}
         for nm in self.links:
-            links[nm] = Body(mass=v[f"{nm}.mass"], com=np.array([v[f"{nm}.com_{a}"] for a in "xyz"]),
-                             inertia=Inertia(*(v[f"{nm}.{k}"] for k in INERTIA_KEYS)).matrix())
-        return Decoded(links=links, payload_mass=v["payload.mass"],
-                       payload_offset=np.array([v[f"payload.offset_{a}"] for a in "xyz"]),
-                       gravity=np.array([v[f"gravity_{a}"] for a in "xyz"]),
-                       friction={j: Friction(*(v[f"{j}.{k}"] for k in FRICTION_KEYS)) for j in self.joints})
+            links[nm] = Body(mass=v[link_param(nm, "mass")],
+                             com=np.array([v[link_param(nm, f"com_{a}")] for a in "xyz"]),
+                             inertia=Inertia(*(v[link_param(nm, k)] for k in INERTIA_KEYS)).matrix())
+        return Decoded(links=links, payload_mass=v[payload_param("mass")],
+                       payload_offset=np.array([v[payload_param(f"offset_{a}")] for a in "xyz"]),
+                       gravity=np.array([v[gravity_param(a)] for a in "xyz"]),
+                       friction={j: Friction(*(v[joint_param(j, k)] for k in FRICTION_KEYS)) for j in self.joints})
 
     def scale_inertial(self, p, mass_factors, inertia_factors) -> np.ndarray:
         """A copy of ``p`` with each link's mass and inertia tensor scaled.
@@ -166,9 +264,9 @@ class ParamLayout:
         """
         out = np.array(p, dtype=float)
         for nm, fm, fi in zip(self.links, mass_factors, inertia_factors, strict=True):
-            out[self.index(f"{nm}.mass")] *= fm
+            out[self.index(link_param(nm, "mass"))] *= fm
             for k in INERTIA_KEYS:
-                out[self.index(f"{nm}.{k}")] *= fi
+                out[self.index(link_param(nm, k))] *= fi
         return out
 
     def apply(self, spec: RobotSpec, p: np.ndarray) -> RobotSpec:
@@ -176,6 +274,24 @@ class ParamLayout:
 
         The result is validated, so an impossible vector (negative mass, an
         inertia that no body has) raises :class:`mmgen.SpecError`.
+
+        Parameters
+        ----------
+        spec : RobotSpec
+            The description this layout was made from.
+        p : (np,) array
+            Parameter vector: link inertias, payload, gravity and friction are taken from it.
+
+        Returns
+        -------
+        RobotSpec
+
+        Raises
+        ------
+        ValueError
+            If ``p`` does not have shape (np,).
+        SpecError
+            If the resulting description is invalid.
         """
         d = self.decode(p)
         joints = []
@@ -193,7 +309,17 @@ class ParamLayout:
 
 
 def layout(spec: RobotSpec) -> ParamLayout:
-    """The parameter layout of a robot (see the module docstring)."""
+    """The parameter layout of a robot (see the module docstring).
+
+    Parameters
+    ----------
+    spec : RobotSpec
+        The description; its values become the layout's defaults.
+
+    Returns
+    -------
+    ParamLayout
+    """
     names: list[str] = []
     values: list[float] = []
     groups: dict[str, list[int]] = {k: [] for k in
@@ -210,19 +336,22 @@ def layout(spec: RobotSpec) -> ParamLayout:
         if lk.massless:
             continue
         links.append(lk.name)
-        add(f"{lk.name}.mass", lk.mass, "mass")
+        add(link_param(lk.name, "mass"), lk.mass, "mass")
         for a, c in zip("xyz", lk.com):
-            add(f"{lk.name}.com_{a}", c, "com")
+            add(link_param(lk.name, f"com_{a}"), c, "com")
         for k in INERTIA_KEYS:
-            add(f"{lk.name}.{k}", getattr(lk.inertia, k), "inertia")
-    add("payload.mass", spec.payload.mass, "payload")
+            add(link_param(lk.name, k), getattr(lk.inertia, k), "inertia")
+    add(payload_param("mass"), spec.payload.mass, "payload")
     for a, c in zip("xyz", spec.payload.offset):
-        add(f"payload.offset_{a}", c, "payload")
+        add(payload_param(f"offset_{a}"), c, "payload")
     for a, c in zip("xyz", spec.gravity):
-        add(f"gravity_{a}", c, "gravity")
+        add(gravity_param(a), c, "gravity")
     for j in spec.joints:
         for k in FRICTION_KEYS:
-            add(f"{j.name}.{k}", getattr(j.friction, k), "friction")
+            add(joint_param(j.name, k), getattr(j.friction, k), "friction")
+    if len(set(names)) != len(names):  # cannot happen with valid names; never merge silently
+        dup = sorted({n for n in names if names.count(n) > 1})
+        raise ValueError(f"parameter names are not unique: {dup}")
     g = {k: tuple(v) for k, v in groups.items()}
     g["inertial"] = tuple(sorted(g["mass"] + g["com"] + g["inertia"]))
     return ParamLayout(names=tuple(names), values=np.array(values), groups=g, links=tuple(links),

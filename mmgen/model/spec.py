@@ -15,11 +15,20 @@ handed to Pinocchio or RViz through :func:`mmgen.urdf.to_urdf`:
 
 Every rule is checked once by :func:`validate`, which both loaders call;
 a broken rule raises :class:`mmgen.SpecError` naming the file and field.
+
+Names reach C macros, sympy symbols, file names and parameter names, so
+they follow one rule (:data:`NAME_RULE`): joint and link names are 1 to
+64 ASCII letters, digits, ``_`` or ``-``, starting with a letter or digit;
+two names of the same kind may not differ only in case or in ``-``/``_``
+(their C macros would be the same). The robot name is a C identifier
+without leading, trailing or doubled underscores, at most 48 characters.
+A chain has at most :data:`MAX_JOINTS` joints.
 """
 
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass, field
 from typing import Callable, Literal
 
@@ -40,6 +49,12 @@ __all__ = [
     "JOINT_TYPES",
     "FRICTION_SMOOTHING",
     "FRICTION_KEYS",
+    "NAME_RE",
+    "NAME_RULE",
+    "ROBOT_NAME_RE",
+    "ROBOT_NAME_RULE",
+    "MAX_JOINTS",
+    "name_key",
 ]
 
 JOINT_TYPES = ("revolute", "prismatic")
@@ -47,6 +62,17 @@ JointType = Literal["revolute", "prismatic"]
 
 #: Tolerance on the norm of a joint axis (URDF files print axes to a few digits).
 AXIS_UNIT_TOL = 1e-6
+
+#: Joint and link names (see the module docstring).
+NAME_RE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_-]{0,63}$")
+NAME_RULE = ("must be 1 to 64 ASCII letters, digits, '_' or '-', starting with a letter or digit "
+             "(names reach C macros, symbols and file names)")
+#: The robot name prefixes every C symbol and names the generated files.
+ROBOT_NAME_RE = re.compile(r"^[A-Za-z][A-Za-z0-9]*(_[A-Za-z0-9]+)*$")
+ROBOT_NAME_RULE = ("must be a C identifier of at most 48 characters: letters and digits in words joined by "
+                   "single underscores, starting with a letter (it prefixes every generated C symbol)")
+#: Largest chain the loader accepts (derivation cost grows quickly with n).
+MAX_JOINTS = 100
 
 Vec3 = tuple[float, float, float]
 
@@ -90,7 +116,17 @@ class Friction:
 
 @dataclass(frozen=True)
 class Limits:
-    """Joint limits; ``None`` means unlimited. Units m or rad, N or N m, m/s or rad/s."""
+    """Joint limits; ``None`` means unlimited. Units m or rad, N or N m, m/s or rad/s.
+
+    Parameters
+    ----------
+    lower, upper : float or None
+        Position range, m (prismatic) or rad (revolute); ``lower < upper`` when both are given.
+    effort : float or None
+        Largest force or torque, N or N m, > 0.
+    velocity : float or None
+        Largest speed, m/s or rad/s, > 0.
+    """
 
     lower: float | None = None
     upper: float | None = None
@@ -100,7 +136,15 @@ class Limits:
 
 @dataclass(frozen=True)
 class Inertia:
-    """Inertia tensor about the centre of mass, kg m^2, in link-frame axes."""
+    """Inertia tensor about the centre of mass, kg m^2, in link-frame axes.
+
+    Parameters
+    ----------
+    ixx, iyy, izz : float
+        Moments of inertia, kg m^2.
+    ixy, ixz, iyz : float
+        Products of inertia (the off-diagonal entries of the tensor), kg m^2.
+    """
 
     ixx: float = 0.0
     iyy: float = 0.0
@@ -155,8 +199,11 @@ class Link:
 
     @property
     def massless(self) -> bool:
-        """Whether this is a massless virtual link (mass exactly 0)."""
-        return self.mass == 0.0
+        """Whether this is a massless virtual link (mass and inertia exactly 0).
+
+        Such a link has no inertial parameters in the parameter vector.
+        """
+        return self.mass == 0.0 and self.inertia == Inertia()
 
 
 @dataclass(frozen=True)
@@ -189,7 +236,15 @@ class Joint:
 
 @dataclass(frozen=True)
 class EndEffector:
-    """End-effector frame, fixed in the last link: xyz in m, rpy in rad."""
+    """End-effector frame, fixed in the last link: xyz in m, rpy in rad.
+
+    Parameters
+    ----------
+    xyz : (3,) tuple of float
+        Origin of the frame in the last link frame, m.
+    rpy : (3,) tuple of float
+        Its orientation, fixed-axis roll-pitch-yaw, rad.
+    """
 
     xyz: Vec3 = (0.0, 0.0, 0.0)
     rpy: Vec3 = (0.0, 0.0, 0.0)
@@ -260,20 +315,41 @@ def _finite(v: float) -> bool:
 
 
 def check_inertia(src: str, path: str, inertia: Inertia, mass: float) -> None:
-    """Raise SpecError unless ``inertia`` is physically possible for ``mass``."""
+    """Raise SpecError unless ``inertia`` is physically possible for ``mass``.
+
+    A body with mass has a positive definite tensor; a body of mass 0 may
+    still carry rotational inertia (a rotor, say: Pinocchio keeps it too),
+    which must then be positive semi-definite. Both obey the triangle
+    inequality of principal moments.
+
+    Parameters
+    ----------
+    src : str
+        The file, for the message.
+    path : str
+        The field, for the message.
+    inertia : Inertia
+        About the centre of mass, kg m^2.
+    mass : float
+        kg.
+    """
     m = inertia.matrix()
     if not np.all(np.isfinite(m)):
         raise SpecError(src, path, "inertia entries must be finite numbers")
-    if mass == 0.0:
-        if np.any(m != 0.0):
-            raise SpecError(src, path, "a massless link (mass = 0) must have zero inertia")
-        return
+    if mass == 0.0 and not np.any(m != 0.0):
+        return  # a massless virtual link
     eig = np.linalg.eigvalsh(m)
     scale = max(float(np.max(np.abs(eig))), 1e-300)
-    if eig[0] <= 1e-12 * scale:
+    if mass > 0.0 and eig[0] <= 1e-12 * scale:
         raise SpecError(
             src, path,
             f"inertia must be positive definite, eigenvalues {np.array2string(eig, precision=6)}",
+        )
+    if eig[0] < -1e-12 * scale:
+        raise SpecError(
+            src, path,
+            f"inertia of a body of mass 0 must be positive semi-definite, eigenvalues "
+            f"{np.array2string(eig, precision=6)}",
         )
     # Principal moments of a real body obey the triangle inequality
     # (I1 + I2 >= I3 for every permutation); the tolerance absorbs round-off
@@ -284,6 +360,16 @@ def check_inertia(src: str, path: str, inertia: Inertia, mass: float) -> None:
             "principal moments break the triangle inequality "
             f"({eig[0]:.6g} + {eig[1]:.6g} < {eig[2]:.6g}): no rigid body has this inertia",
         )
+
+
+def name_key(name: str) -> str:
+    """What a name becomes in C macros: two names with the same key would collide.
+
+    Parameters
+    ----------
+    name : str
+    """
+    return name.upper().replace("-", "_")
 
 
 def validate(spec: RobotSpec, path_of: PathOf = _toml_path) -> RobotSpec:
@@ -306,11 +392,13 @@ def validate(spec: RobotSpec, path_of: PathOf = _toml_path) -> RobotSpec:
     SpecError
     """
     src = spec.source
-    if not spec.name.isidentifier() or not spec.name.isascii():
-        raise SpecError(src, path_of(-1, "name"),
-                        f"must be a C identifier (letters, digits, _), got {spec.name!r}")
+    if not isinstance(spec.name, str) or not ROBOT_NAME_RE.match(spec.name) or len(spec.name) > 48:
+        raise SpecError(src, path_of(-1, "name"), f"{ROBOT_NAME_RULE}; got {_shown(spec.name)}")
     if len(spec.joints) == 0:
         raise SpecError(src, path_of(-1, "joints"), "the chain is empty: at least one joint is needed")
+    if len(spec.joints) > MAX_JOINTS:
+        raise SpecError(src, path_of(-1, "joints"),
+                        f"{len(spec.joints)} joints: at most {MAX_JOINTS} are supported")
     _check_names(spec, path_of)
     for i, j in enumerate(spec.joints):
         _check_joint(src, j, lambda fld, i=i: path_of(i, fld))
@@ -319,16 +407,28 @@ def validate(spec: RobotSpec, path_of: PathOf = _toml_path) -> RobotSpec:
     return spec
 
 
+def _shown(v) -> str:
+    """A value for a message: repr, cut to 80 characters."""
+    r = repr(v)
+    return r if len(r) <= 80 else r[:60] + f"... ({len(v) if isinstance(v, str) else '?'} characters)"
+
+
 def _check_names(spec: RobotSpec, path_of: PathOf) -> None:
-    """Joint and link names are non-empty and unique (the base link included)."""
-    names: dict[str, str] = {spec.base: path_of(-1, "base")}
+    """Names follow :data:`NAME_RULE` and are unique, also up to case and ``-``/``_``."""
+    keys: dict[str, tuple[str, str]] = {}
+    items = [(spec.base, path_of(-1, "base"))]
     for i, j in enumerate(spec.joints):
-        for nm, fld in ((j.name, "name"), (j.link.name, "link.name")):
-            if not nm:
-                raise SpecError(spec.source, path_of(i, fld), "must not be empty")
-            if nm in names:
-                raise SpecError(spec.source, path_of(i, fld), f"duplicate name {nm!r} (also at {names[nm]})")
-            names[nm] = path_of(i, fld)
+        items += [(j.name, path_of(i, "name")), (j.link.name, path_of(i, "link.name"))]
+    for nm, where in items:
+        if not isinstance(nm, str) or not NAME_RE.match(nm):
+            raise SpecError(spec.source, where, f"{NAME_RULE}; got {_shown(nm)}")
+        key = name_key(nm)
+        if key in keys:
+            other, at = keys[key]
+            what = f"duplicate name {nm!r}" if other == nm else \
+                f"name {nm!r} collides with {other!r} (names may not differ only in case or '-'/'_')"
+            raise SpecError(spec.source, where, f"{what} (also at {at})")
+        keys[key] = (nm, where)
 
 
 def _check_vec3(src: str, where: str, v) -> None:

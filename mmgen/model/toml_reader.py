@@ -46,10 +46,28 @@ from .spec import EndEffector, Friction, Inertia, Joint, Limits, Link, Payload, 
 __all__ = ["load_toml", "parse_toml", "spec_from_dict", "Table", "read_source", "toml_data"]
 
 
+#: Largest robot or scenario file read (a real robot's URDF is well below).
+MAX_FILE_BYTES = 16 * 2**20
+
+
 class Table:
     """Reads one TOML table, checking types and rejecting unknown keys.
 
     Shared by robot and scenario loaders so that both give the same errors.
+
+    Parameters
+    ----------
+    data : dict
+        The parsed table.
+    path : str
+        Dotted location of the table in the file (``""`` for the top level), used in error messages.
+    source : str
+        File name (or ``"<string>"``) named in error messages.
+
+    Raises
+    ------
+    SpecError
+        If ``data`` is not a table.
     """
 
     def __init__(self, data: Any, path: str, source: str):
@@ -65,19 +83,58 @@ class Table:
         return f"{self.path}.{key}" if self.path else key
 
     def error(self, key: str, rule: str) -> SpecError:
-        """A SpecError for ``key`` of this table."""
+        """A SpecError for ``key`` of this table.
+
+        Parameters
+        ----------
+        key : str
+            Key in this table.
+        rule : str
+            The message: what the value broke.
+
+        Returns
+        -------
+        SpecError
+            Naming the file and the dotted path of ``key`` (not raised here).
+        """
         return SpecError(self.source, self._p(key), rule)
 
     def has(self, key: str) -> bool:
-        """Whether ``key`` is present."""
+        """Whether ``key`` is present.
+
+        Parameters
+        ----------
+        key : str
+            Key in this table.
+        """
         return key in self.data
 
     def declare(self, keys) -> None:
-        """Name keys that are allowed here although this reader may not read them."""
+        """Name keys that are allowed here although this reader may not read them.
+
+        Parameters
+        ----------
+        keys : iterable of str
+            Keys that :meth:`finish` accepts even if unread.
+        """
         self.allowed.update(keys)
 
     def raw(self, key: str, required: bool = True, default: Any = None) -> Any:
-        """The value of ``key`` as parsed (SpecError if required and missing)."""
+        """The value of ``key`` as parsed (SpecError if required and missing).
+
+        Parameters
+        ----------
+        key : str
+            Key in this table.
+        required : bool
+            Whether a missing key is an error; if False, a missing key gives ``default``.
+        default : object
+            Value returned when the key is absent and not required.
+
+        Returns
+        -------
+        object
+        """
         self.seen.add(key)
         if key not in self.data:
             if required:
@@ -86,7 +143,26 @@ class Table:
         return self.data[key]
 
     def number(self, key: str, required: bool = True, default: float | None = None) -> float | None:
-        """A finite number (int or float in the file)."""
+        """A finite number (int or float in the file).
+
+        Parameters
+        ----------
+        key : str
+            Key in this table.
+        required : bool
+            Whether a missing key is an error; if False, a missing key gives ``default``.
+        default : float or None
+            Value returned when the key is absent and not required.
+
+        Returns
+        -------
+        float or None
+
+        Raises
+        ------
+        SpecError
+            If the key is required and missing, or the value is not a finite number (booleans are refused).
+        """
         v = self.raw(key, required, default)
         if v is None and not required:
             return default
@@ -97,7 +173,26 @@ class Table:
         return float(v)
 
     def string(self, key: str, required: bool = True, default: str | None = None) -> str | None:
-        """A string."""
+        """A string.
+
+        Parameters
+        ----------
+        key : str
+            Key in this table.
+        required : bool
+            Whether a missing key is an error; if False, a missing key gives ``default``.
+        default : str or None
+            Value returned when the key is absent and not required.
+
+        Returns
+        -------
+        str or None
+
+        Raises
+        ------
+        SpecError
+            If the key is required and missing, or the value is not a string.
+        """
         v = self.raw(key, required, default)
         if v is None and not required:
             return default
@@ -106,7 +201,26 @@ class Table:
         return v
 
     def boolean(self, key: str, required: bool = True, default: bool | None = None) -> bool | None:
-        """A boolean (TOML true or false)."""
+        """A boolean (TOML true or false).
+
+        Parameters
+        ----------
+        key : str
+            Key in this table.
+        required : bool
+            Whether a missing key is an error; if False, a missing key gives ``default``.
+        default : bool or None
+            Value returned when the key is absent and not required.
+
+        Returns
+        -------
+        bool or None
+
+        Raises
+        ------
+        SpecError
+            If the key is required and missing, or the value is not a boolean.
+        """
         v = self.raw(key, required, default)
         if v is None and not required:
             return default
@@ -116,7 +230,29 @@ class Table:
 
     def vector(self, key: str, size: int | None = 3, required: bool = True,
                default: tuple[float, ...] | None = None) -> tuple[float, ...] | None:
-        """A list of finite numbers, of ``size`` entries unless None."""
+        """A list of finite numbers, of ``size`` entries unless None.
+
+        Parameters
+        ----------
+        key : str
+            Key in this table.
+        size : int or None
+            Required number of entries; None accepts any length.
+        required : bool
+            Whether a missing key is an error; if False, a missing key gives ``default``.
+        default : tuple of float or None
+            Value returned when the key is absent and not required.
+
+        Returns
+        -------
+        tuple of float or None
+
+        Raises
+        ------
+        SpecError
+            If the key is required and missing, the value is not a list, has the wrong length,
+            or holds an entry that is not a finite number.
+        """
         v = self.raw(key, required, default)
         if v is default and not required:
             return default
@@ -134,14 +270,42 @@ class Table:
         return tuple(out)
 
     def table(self, key: str, required: bool = True) -> "Table | None":
-        """A sub-table, or None when absent and not required."""
+        """A sub-table, or None when absent and not required.
+
+        Parameters
+        ----------
+        key : str
+            Key in this table.
+        required : bool
+            Whether a missing key is an error.
+
+        Returns
+        -------
+        Table or None
+        """
         v = self.raw(key, required, None)
         if v is None:
             return None
         return Table(v, self._p(key), self.source)
 
     def tables(self, key: str) -> list["Table"]:
-        """An array of tables ([[key]])."""
+        """An array of tables ([[key]]).
+
+        Parameters
+        ----------
+        key : str
+            Key in this table; it is required.
+
+        Returns
+        -------
+        list of Table
+            One per entry, with paths ``key[i]``.
+
+        Raises
+        ------
+        SpecError
+            If the key is missing or is not an array.
+        """
         v = self.raw(key)
         if not isinstance(v, list):
             raise self.error(key, f"must be an array of tables ([[{key}]]), got {type(v).__name__}")
@@ -202,6 +366,17 @@ def _joint(t: Table) -> Joint:
 def spec_from_dict(data: Any, source: str = "<string>") -> RobotSpec:
     """Build and validate a :class:`RobotSpec` from parsed TOML data.
 
+    Parameters
+    ----------
+    data : dict
+        The parsed file, laid out as in the module docstring.
+    source : str
+        File name named in error messages and recorded as the spec's ``source``.
+
+    Returns
+    -------
+    RobotSpec
+
     Raises
     ------
     SpecError
@@ -231,26 +406,87 @@ def spec_from_dict(data: Any, source: str = "<string>") -> RobotSpec:
 
 
 def read_source(path: str | Path) -> str:
-    """The text of a description file; SpecError if it cannot be read."""
+    """The text of a description file; SpecError if it cannot be read.
+
+    Parameters
+    ----------
+    path : str or Path
+        The file, read as UTF-8.
+
+    Returns
+    -------
+    str
+    """
     try:
+        size = Path(path).stat().st_size
+        if size > MAX_FILE_BYTES:
+            raise SpecError(str(path), "<file>", f"is {size} bytes; description files are at most "
+                                                 f"{MAX_FILE_BYTES} bytes")
         return Path(path).read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as exc:
         raise SpecError(str(path), "<file>", f"cannot read: {exc}") from None
 
 
 def toml_data(text: str, source: str) -> dict:
-    """Parsed TOML; SpecError naming the file on a syntax error."""
+    """Parsed TOML; SpecError naming the file on a syntax error.
+
+    Parameters
+    ----------
+    text : str
+        TOML text.
+    source : str
+        File name named in error messages.
+
+    Returns
+    -------
+    dict
+    """
     try:
         return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise SpecError(source, "<syntax>", f"not valid TOML: {exc}") from None
+    except RecursionError:
+        raise SpecError(source, "<syntax>", "arrays or tables nested too deeply") from None
 
 
 def parse_toml(text: str, source: str = "<string>") -> RobotSpec:
-    """Parse a robot description from TOML text (see the module docstring)."""
+    """Parse a robot description from TOML text (see the module docstring).
+
+    Parameters
+    ----------
+    text : str
+        TOML text.
+    source : str
+        File name named in error messages and recorded as the spec's ``source``.
+
+    Returns
+    -------
+    RobotSpec
+        The validated description.
+
+    Raises
+    ------
+    SpecError
+        On a syntax error or any invalid field.
+    """
     return spec_from_dict(toml_data(text, source), source)
 
 
 def load_toml(path: str | Path) -> RobotSpec:
-    """Load and validate a robot description file."""
+    """Load and validate a robot description file.
+
+    Parameters
+    ----------
+    path : str or Path
+        A TOML file laid out as in the module docstring.
+
+    Returns
+    -------
+    RobotSpec
+
+    Raises
+    ------
+    SpecError
+        If the file cannot be read, is not valid TOML, or breaks a rule of the description.
+    """
     return parse_toml(read_source(path), str(path))

@@ -15,6 +15,7 @@ that has none writes 0, and an imported 0 is read as "not given". Likewise
 from __future__ import annotations
 
 import dataclasses
+import logging
 import re
 import xml.etree.ElementTree as ET
 from pathlib import Path
@@ -23,10 +24,12 @@ import numpy as np
 
 from ..errors import SpecError
 from .geometry import combine_inertias, matrix_to_rpy, rpy_to_matrix
-from .spec import EndEffector, Friction, Inertia, Joint, Limits, Link, Payload, RobotSpec, validate
+from .spec import ROBOT_NAME_RULE, EndEffector, Friction, Inertia, Joint, Limits, Link, Payload, RobotSpec, validate
 from .toml_reader import read_source
 
-__all__ = ["load_urdf", "parse_urdf", "to_urdf"]
+log = logging.getLogger(__name__)
+
+__all__ = ["load_urdf", "parse_urdf", "to_urdf", "ee_link_name"]
 
 _ACCEPTED = {"revolute", "continuous", "prismatic", "fixed"}
 
@@ -85,10 +88,35 @@ def _inertial(src: str, link: ET.Element) -> tuple[float, np.ndarray, np.ndarray
     return mass, T[:3, 3], R @ I @ R.T
 
 
-def _name(s: str) -> str:
-    """Robot names prefix C symbols: map anything else to '_'."""
-    s = re.sub(r"\W", "_", s, flags=re.ASCII)
-    return s if s and not s[0].isdigit() else f"robot_{s}"
+def _name(source: str, s: str) -> str:
+    """The robot name as a C identifier (it prefixes C symbols); a changed name is logged once.
+
+    Characters other than ASCII letters and digits become ``_``; runs of
+    ``_`` collapse and leading or trailing ones go (CasADi rejects them); a
+    leading digit gets ``robot_`` before it; the result is cut to 48.
+    """
+    out = re.sub(r"[^A-Za-z0-9]+", "_", s).strip("_")
+    out = out if out and not out[0].isdigit() else f"robot_{out}".rstrip("_")
+    out = out[:48].rstrip("_")
+    if out != s:
+        log.warning("%s: robot@name %r is used as %r (the name prefixes C symbols: %s)", source, s, out,
+                    ROBOT_NAME_RULE)
+    return out
+
+
+def ee_link_name(spec: RobotSpec) -> str:
+    """Name of the end-effector link :func:`to_urdf` writes: ``<robot>_end_effector``, made unique.
+
+    Parameters
+    ----------
+    spec : RobotSpec
+    """
+    taken = {spec.base} | {j.name for j in spec.joints} | {j.link.name for j in spec.joints}
+    name, k = f"{spec.name}_end_effector", 1
+    while name in taken or f"{name}_joint" in taken:
+        k += 1
+        name = f"{spec.name}_end_effector_{k}"
+    return name
 
 
 def _topology(source: str, root: ET.Element) -> tuple[dict, dict, str]:
@@ -142,6 +170,10 @@ def _limits(source: str, where: str, el: ET.Element) -> Limits:
     vel = _attr_float(source, f"{where}/limit", lim_el, "velocity", 0.0)
     if el.get("type") == "continuous" or (lo == 0.0 and hi == 0.0):
         lo = hi = None
+    for key, v in (("effort", eff), ("velocity", vel)):
+        if v < 0:
+            # The TOML reader's rule: a limit is positive when given.
+            raise SpecError(source, f"{where}/limit@{key}", f"must be positive (0: not given), got {v}")
     return Limits(lo, hi, eff if eff > 0 else None, vel if vel > 0 else None)
 
 
@@ -204,17 +236,37 @@ def _walk_chain(source: str, links: dict, joints_by_parent: dict, root: str) -> 
 
 
 def parse_urdf(text: str, source: str = "<string>") -> RobotSpec:
-    """Build a validated :class:`RobotSpec` from URDF text (see module docstring)."""
+    """Build a validated :class:`RobotSpec` from URDF text (see module docstring).
+
+    Parameters
+    ----------
+    text : str
+        URDF (XML) text with a ``<robot>`` root.
+    source : str
+        File name named in error messages and recorded as the spec's ``source``.
+
+    Returns
+    -------
+    RobotSpec
+        Its payload is empty; the end effector is the tip of the chain.
+
+    Raises
+    ------
+    SpecError
+        On malformed XML, a structure that is not a serial chain, an unsupported joint or an invalid field.
+    """
     try:
         root = ET.fromstring(text)
     except ET.ParseError as exc:
         raise SpecError(source, "<syntax>", f"not well-formed XML: {exc}") from None
+    except RecursionError:
+        raise SpecError(source, "<syntax>", "elements nested too deeply") from None
     if root.tag != "robot":
         raise SpecError(source, "<root>", f"the root element must be <robot>, got <{root.tag}>")
     links, joints_by_parent, base = _topology(source, root)
     joints, tip = _walk_chain(source, links, joints_by_parent, base)
     ee = EndEffector(xyz=tuple(float(x) for x in tip[:3, 3]), rpy=matrix_to_rpy(tip[:3, :3]))
-    spec = RobotSpec(name=_name(root.get("name", "robot")), joints=tuple(joints), end_effector=ee,
+    spec = RobotSpec(name=_name(source, root.get("name", "robot")), joints=tuple(joints), end_effector=ee,
                      payload=Payload(), base=base, source=source)
     names = [j.name for j in joints]
 
@@ -229,7 +281,22 @@ def parse_urdf(text: str, source: str = "<string>") -> RobotSpec:
 
 
 def load_urdf(path: str | Path) -> RobotSpec:
-    """Load a serial-chain URDF file."""
+    """Load a serial-chain URDF file.
+
+    Parameters
+    ----------
+    path : str or Path
+        The URDF file, read as UTF-8.
+
+    Returns
+    -------
+    RobotSpec
+
+    Raises
+    ------
+    SpecError
+        If the file cannot be read or is not an accepted serial chain (see :func:`parse_urdf`).
+    """
     return parse_urdf(read_source(path), str(path))
 
 
@@ -244,6 +311,16 @@ def to_urdf(spec: RobotSpec) -> str:
     link ``<name>_end_effector``; the payload, when its mass is positive, is
     that link's inertial (a point mass), so Pinocchio and other tools see the
     same dynamics as mmgen. Returns the document as a string.
+
+    Parameters
+    ----------
+    spec : RobotSpec
+        The description to write.
+
+    Returns
+    -------
+    str
+        The URDF document, with its XML declaration.
     """
     root = ET.Element("robot", name=spec.name)
     ET.SubElement(root, "link", name=spec.base)
@@ -273,7 +350,7 @@ def to_urdf(spec: RobotSpec) -> str:
             ET.SubElement(jel, "dynamics", damping=repr(float(j.friction.viscous)),
                           friction=repr(float(j.friction.coulomb)))
         parent = lk.name
-    ee_name = f"{spec.name}_end_effector"
+    ee_name = ee_link_name(spec)
     ee_el = ET.SubElement(root, "link", name=ee_name)
     if spec.payload.mass > 0:
         inert = ET.SubElement(ee_el, "inertial")

@@ -31,7 +31,25 @@ def rk4_step(f, t, x, h):
 
 
 def rk4(f, t, x, dt, substeps: int = 1):
-    """``substeps`` RK4 steps of ``dt / substeps`` from ``(t, x)``; returns the state at ``t + dt``."""
+    """``substeps`` RK4 steps of ``dt / substeps`` from ``(t, x)``; returns the state at ``t + dt``.
+
+    Parameters
+    ----------
+    f : callable (t, x) -> xdot
+        numpy or CasADi; ``x`` and ``xdot`` have the same shape.
+    t : float or symbol
+        Time at the start of the interval, s.
+    x : array or symbol
+        State at ``t``.
+    dt : float
+        Length of the interval, s.
+    substeps : int
+        Number of equal RK4 steps it is split into.
+
+    Returns
+    -------
+    The state at ``t + dt``.
+    """
     h = dt / substeps
     for j in range(substeps):
         x = rk4_step(f, t + j * h, x, h)

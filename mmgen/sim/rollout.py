@@ -97,7 +97,19 @@ class Simulator:
                                              dt=dt, substeps=substeps) for c in CONTROLLERS}
 
     def rollout_function(self, controller: str) -> ca.Function:
-        """The (compiled, cached) mapaccum of one controller's step over :attr:`steps` ticks."""
+        """The (compiled, cached) mapaccum of one controller's step over :attr:`steps` ticks.
+
+        Parameters
+        ----------
+        controller : {"ntsmc", "ctc", "pid"}
+            Built on first use, then reused.
+
+        Returns
+        -------
+        casadi.Function
+            Named ``<name>_rollout_<controller>``; compiled C for ``backend="c"``, CasADi's
+            virtual machine otherwise.
+        """
         if controller not in self._roll:
             name = f"{self.name}_rollout_{controller}"
             f = self.step_functions[controller].mapaccum(name, self.steps)
@@ -159,6 +171,33 @@ class Simulator:
 
         Row k of the first holds the state after tick k. The buffers are
         reused by the next call; copy what you keep.
+
+        Parameters
+        ----------
+        controller : {"ntsmc", "ctc", "pid"}
+        x0 : (n,) or (2n,) or (3n,) array
+            Initial [q, qd, z]; missing parts are zero.
+        ref : (N, 3n) array
+            References [q_d, qd_d, qdd_d] at the ticks.
+        noise : (N, 2n) array
+            Measurement noise at the ticks.
+        payload : (N,) array
+            Payload mass at the ticks, kg.
+        p_true, p_nom : (np,) arrays
+            Plant and controller parameter vectors.
+        gains : array
+            The controller's gain vector (see :mod:`mmgen.controllers.gains`).
+        env : Environment
+
+        Returns
+        -------
+        list of arrays
+            Each of N rows; also sets ``last_wall_seconds`` to the time of the call, s.
+
+        Raises
+        ------
+        ValueError
+            If an input does not have the number of values the rollout function expects.
         """
         N = self.steps
         F = self.rollout_function(controller)
@@ -189,7 +228,24 @@ class Simulator:
 
 
 def check_divergence(roll: Rollout, xs: np.ndarray, dt: float) -> None:
-    """Raise SimulationDiverged naming the controller, step and time of the first bad state."""
+    """Raise SimulationDiverged naming the controller, step and time of the first bad state.
+
+    A state is bad when any entry is NaN or Inf, ``|q|`` exceeds :data:`STATE_BOUND` or ``|qd|``
+    exceeds :data:`VELOCITY_BOUND`.
+
+    Parameters
+    ----------
+    roll : Rollout
+        The run; its ``controller`` label is named in the error and ``q`` gives n.
+    xs : (N, k) array
+        State after each tick, ``[q, qd, ...]`` in its first 2n columns (k >= 2n).
+    dt : float
+        Controller period, s (the time in the message is ``(k + 1) dt``).
+
+    Raises
+    ------
+    SimulationDiverged
+    """
     n = roll.q.shape[1]
     bad = ~np.isfinite(xs).all(axis=1) | (np.abs(xs[:, :n]) > STATE_BOUND).any(axis=1) \
         | (np.abs(xs[:, n:2 * n]) > VELOCITY_BOUND).any(axis=1)

@@ -76,7 +76,20 @@ class Reference:
     fk_error: float
 
     def time_at_fraction(self, fraction: float, duration: float) -> float:
-        """Time, s, at which the path parameter s(t) reaches ``fraction`` (0..1) of the path."""
+        """Time, s, at which the path parameter s(t) reaches ``fraction`` (0..1) of the path.
+
+        Parameters
+        ----------
+        fraction : float
+            Value of the path parameter s, 0 (start) to 1 (end).
+        duration : float
+            Duration T of the path, s.
+
+        Returns
+        -------
+        float
+            The time t in [0, T], s, from the quintic timing law inverted numerically.
+        """
         u = np.linspace(0.0, 1.0, 100001)
         return float(np.interp(fraction, 10 * u**3 - 15 * u**4 + 6 * u**5, u) * duration)
 
@@ -90,7 +103,22 @@ def _timing(t, T):
 
 
 def path_position(t, spec: PathSpec, p0):
-    """p(t), pd(t), pdd(t) of the path (CasADi or numpy ``t``), each (3,)."""
+    """p(t), pd(t), pdd(t) of the path (CasADi or numpy ``t``), each (3,).
+
+    Parameters
+    ----------
+    t : float, (k,) array, or casadi.SX/MX
+        Time, s.
+    spec : PathSpec
+        Duration and amplitudes of the path.
+    p0 : (3,) array
+        Start (and end) position of the end effector, m, world frame.
+
+    Returns
+    -------
+    p, pd, pdd : (3,) arrays, (3, k) for an array ``t``, or (3, 1) CasADi columns
+        Position, velocity and acceleration, m, m/s, m/s^2.
+    """
     lib = ca if isinstance(t, (ca.SX, ca.MX)) else np
     T = spec.duration
     a, b, c = spec.amplitude
@@ -117,10 +145,6 @@ def resolve(registry, params: np.ndarray, spec: PathSpec, dt: float, substeps: i
     ----------
     registry : mmgen.functions.Registry
         Needs ``fk`` and ``jacobian``.
-
-    Returns
-    -------
-    Reference
     params : (np,) array
         Parameter vector (the kinematics do not depend on it, but the
         functions take it).
@@ -135,6 +159,16 @@ def resolve(registry, params: np.ndarray, spec: PathSpec, dt: float, substeps: i
         Null-space posture stiffness and damping, 1/s^2 and 1/s.
     damping : float
         Damping of the pseudo-inverse.
+
+    Returns
+    -------
+    Reference
+        ``round(duration / dt) + 1`` samples, starting at rest at ``q_rest``.
+
+    Raises
+    ------
+    ValueError
+        If ``spec.q_rest`` does not have one entry per joint.
     """
     fk_f, J_f = registry["fk"].function, registry["jacobian"].function
     n = J_f.size2_out(0)

@@ -15,11 +15,12 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from ..controllers import NTSMCGains, UncertaintyFactor, bound, observed_ratio, scaled_params
+from ..errors import SpecError
 from ..model.environment import Environment
 from ..robot import Robot
 from ..sim import Reference, Rollout, SimulationDiverged, Simulator, resolve
 from .metrics import chattering, effort, task_indices
-from .scenario import Scenario, check_against_robot, uncertainty_factor_of
+from .scenario import PATH_TOLERANCE, Scenario, check_against_robot, uncertainty_factor_of
 
 __all__ = ["compare", "prepare", "Result", "Run", "Prepared", "DESIGNED"]
 
@@ -66,7 +67,24 @@ class Run:
 
 @dataclass
 class Result:
-    """Everything :func:`compare` found."""
+    """Everything :func:`compare` found.
+
+    Attributes
+    ----------
+    scenario : Scenario
+    runs : list of Run
+    joint_names, joint_units : list of str
+    uncertainty_factor : Uniform or RandomPerLink
+        The factor of the true plant.
+    eq21 : dict
+        The eq. 21 bound, paper and designed zeta, margins and envelope.
+    reference_fk_error : float
+        max |fk(q_d) - p| along the reference, m.
+    t_release : float
+        Payload release time, s.
+    seconds : float
+        Wall time of the comparison.
+    """
 
     scenario: Scenario
     runs: list
@@ -81,7 +99,29 @@ class Result:
 
 @dataclass
 class Prepared:
-    """Everything the runs of a scenario share."""
+    """Everything the runs of a scenario share.
+
+    Attributes
+    ----------
+    robot : Robot
+    sim : Simulator
+    ref : Reference
+    R : (N, 3n) array
+        [q_d, qd_d, qdd_d] at the ticks.
+    noise : (N, 2n) array
+        Measurement noise on q and qd.
+    payload : (N,) array
+        Payload mass at the ticks, kg.
+    p_true : (np,) array
+        The true plant's parameters.
+    factor : Uniform or RandomPerLink
+    env : Environment
+    x0 : (2n,) array
+        Initial state.
+    t_release : float
+        s.
+    eq21 : dict
+    """
 
     robot: Robot
     sim: Simulator
@@ -135,10 +175,13 @@ def prepare(sc: Scenario, robot: Robot, backend: str = "c") -> Prepared:
     Prepared
     """
     n = robot.n
-    check_against_robot(sc, n)
+    check_against_robot(sc, n, len(robot.params))
     N, dt = sc.steps, sc.dt
     log.info("reference: %g s figure-eight, redundancy resolved at %g Hz", sc.duration, sc.control_rate)
     ref = resolve(robot.registry("inputs"), robot.params, sc.path, dt)
+    if not ref.fk_error <= PATH_TOLERANCE:
+        raise SpecError(sc.source, "path.amplitude", f"the arm cannot follow this path: fk(q_d) leaves it by "
+                                                     f"{ref.fk_error:.3g} m (at most {PATH_TOLERANCE:g} m is accepted)")
     R = np.hstack([ref.q[:N], ref.qd[:N], ref.qdd[:N]])
     rng = np.random.default_rng(sc.seed)
     noise = np.hstack([rng.normal(0, sc.noise_q_std, (N, n)), rng.normal(0, sc.noise_qd_std, (N, n))])

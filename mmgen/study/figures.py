@@ -115,7 +115,18 @@ def _sliding(res: Result, sm, out: Path, pos_units: list[str]) -> Path:
 
 
 def write_figures(res: Result, out: Path) -> list[Path]:
-    """path3d.png, error_norm.png, torques.png and (with NTSMC runs) sliding.png."""
+    """Write path3d.png, error_norm.png, torques.png and (with NTSMC runs) sliding.png.
+
+    Parameters
+    ----------
+    res : Result
+    out : Path
+        An existing folder.
+
+    Returns
+    -------
+    list of Path
+    """
     ok = [r for r in res.runs if r.rollout is not None]
     if not ok:
         return []

@@ -24,14 +24,28 @@ def _trapz(y, t):
 
 
 def continuous_indices(t: np.ndarray, e: np.ndarray) -> dict:
-    """RMS, IAE, ITAE of a signal ``e(t)`` (1-D) as integrals over ``t``."""
+    """RMS, IAE, ITAE of a signal ``e(t)`` as integrals over ``t``.
+
+    Parameters
+    ----------
+    t : (N,) array
+        s.
+    e : (N,) array
+        The signal (m for task-space errors).
+    """
     T = t[-1] - t[0]
     return {"RMS": float(np.sqrt(_trapz(e**2, t) / T)), "IAE": _trapz(np.abs(e), t),
             "ITAE": _trapz((t - t[0]) * np.abs(e), t)}
 
 
 def paper_indices(e: np.ndarray, samples: int = PAPER_SAMPLES) -> dict:
-    """RMS, IAE, ITAE as sums over ``samples`` evenly spaced samples (index k = 1..N)."""
+    """RMS, IAE, ITAE as sums over ``samples`` evenly spaced samples (index k = 1..N).
+
+    Parameters
+    ----------
+    e : (N,) array
+    samples : int
+    """
     idx = np.round(np.linspace(0, len(e) - 1, samples)).astype(int)
     s = np.abs(e[idx])
     k = np.arange(1, samples + 1)
@@ -39,17 +53,43 @@ def paper_indices(e: np.ndarray, samples: int = PAPER_SAMPLES) -> dict:
 
 
 def effort(t: np.ndarray, tau: np.ndarray) -> float:
-    """Control effort ``int |tau|^2 dt``, N^2 s (all joints)."""
+    """Control effort ``int |tau|^2 dt``, N^2 s (all joints).
+
+    Parameters
+    ----------
+    t : (N,) array
+        s.
+    tau : (N, n) array
+        N or N m.
+    """
     return _trapz(np.sum(tau**2, axis=1), t)
 
 
 def chattering(tau: np.ndarray) -> float:
-    """Total variation of the commanded forces, ``sum_k |tau_{k+1} - tau_k|`` over joints, N."""
+    """Total variation of the commanded forces, ``sum_k |tau_{k+1} - tau_k|`` over joints, N.
+
+    Parameters
+    ----------
+    tau : (N, n) array
+    """
     return float(np.sum(np.abs(np.diff(tau, axis=0))))
 
 
 def task_indices(t: np.ndarray, err: np.ndarray) -> dict:
-    """Both conventions for the x, y, z components of a task-space error (N, 3)."""
+    """Both conventions for the x, y, z components of a task-space error.
+
+    Parameters
+    ----------
+    t : (N,) array
+        s.
+    err : (N, 3) array
+        m.
+
+    Returns
+    -------
+    dict
+        ``out[axis][convention]`` -> {"RMS", "IAE", "ITAE"}.
+    """
     out = {}
     for i, axis in enumerate("xyz"):
         out[axis] = {"continuous": continuous_indices(t, err[:, i]), "paper": paper_indices(err[:, i])}

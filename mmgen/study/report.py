@@ -17,7 +17,8 @@ from ..controllers import RandomPerLink, Uniform
 from ..fsutil import atomic_write
 from .compare import Result
 
-__all__ = ["format_table", "result_dict", "write_outputs", "strict_json", "AXES", "KINDS", "CONVENTIONS"]
+__all__ = ["format_table", "result_dict", "write_outputs", "strict_json", "markdown_tables", "update_markdown",
+           "AXES", "KINDS", "CONVENTIONS"]
 
 AXES, KINDS, CONVENTIONS = "xyz", ("RMS", "IAE", "ITAE"), ("continuous", "paper")
 
@@ -34,7 +35,13 @@ def _finite(obj):
 
 
 def strict_json(obj) -> str:
-    """Indented, key-sorted JSON that every strict reader accepts (no NaN/Infinity)."""
+    """Indented, key-sorted JSON that every strict reader accepts (no NaN/Infinity).
+
+    Parameters
+    ----------
+    obj : JSON-able object
+        Non-finite floats become null.
+    """
     return json.dumps(_finite(obj), indent=2, sort_keys=True, allow_nan=False, default=str)
 
 
@@ -43,7 +50,13 @@ def _label_width(res: Result) -> int:
 
 
 def format_table(res: Result, convention: str) -> str:
-    """Table 1's shape: rows controllers, columns x, y, z x RMS, IAE, ITAE."""
+    """Table 1's shape: rows controllers, columns x, y, z x RMS, IAE, ITAE.
+
+    Parameters
+    ----------
+    res : Result
+    convention : {"continuous", "paper"}
+    """
     w = _label_width(res)
     head = f"{'controller':<{w}}" + "".join(f"{a + ' ' + k:>12}" for a in AXES for k in KINDS)
     lines = [head, "-" * len(head)]
@@ -66,7 +79,12 @@ def factor_dict(factor) -> dict:
 
 
 def result_dict(res: Result) -> dict:
-    """The result as JSON-able data (what ``results.json`` and ``--json`` hold)."""
+    """The result as JSON-able data (what ``results.json`` and ``--json`` hold).
+
+    Parameters
+    ----------
+    res : Result
+    """
     sc = res.scenario
     return _finite({
         "scenario": json.loads(json.dumps(dataclasses.asdict(sc), default=str)),
@@ -101,7 +119,18 @@ def table_csv(res: Result) -> str:
 
 
 def write_outputs(res: Result, out: Path) -> list[Path]:
-    """results.json, table.csv and the figures (:mod:`mmgen.study.figures`); returns the written paths."""
+    """Write results.json, table.csv and the figures (:mod:`mmgen.study.figures`).
+
+    Parameters
+    ----------
+    res : Result
+    out : Path
+        The folder (created if missing).
+
+    Returns
+    -------
+    list of Path
+    """
     from .figures import write_figures
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -109,3 +138,110 @@ def write_outputs(res: Result, out: Path) -> list[Path]:
                atomic_write(out / "table.csv", table_csv(res))]
     written += write_figures(res, out)
     return written
+
+
+def markdown_tables(res: Result) -> dict[str, str]:
+    """Table 1 of a result as Markdown, one block per convention.
+
+    Parameters
+    ----------
+    res : Result
+
+    Returns
+    -------
+    dict of str -> str
+        ``"<scenario>:<convention>"`` -> a Markdown table (3 significant
+        digits; the row of the eq. 21 design in bold).
+    """
+    from .compare import DESIGNED
+    out = {}
+    for conv in CONVENTIONS:
+        head = "| controller | " + " | ".join(f"{a} {k}" for a in AXES for k in KINDS) + " |"
+        lines = [head, "|---" * (1 + len(AXES) * len(KINDS)) + "|"]
+        for r in res.runs:
+            if r.diverged:
+                lines.append(f"| {r.label} | " + " | ".join(["diverged"] * 9) + " |")
+                continue
+            cells = [r.label] + [f"{r.indices[a][conv][k]:.3g}" for a in AXES for k in KINDS]
+            if r.label == DESIGNED:
+                cells = [f"**{c}**" for c in cells]
+            lines.append("| " + " | ".join(cells) + " |")
+        out[f"{res.scenario.name}:{conv}"] = "\n".join(lines)
+    designed = next((r for r in res.runs if r.label == DESIGNED and not r.diverged), None)
+    if designed is not None:
+        out[f"{res.scenario.name}:eq21"] = _eq21_markdown(res, designed)
+        out[f"{res.scenario.name}:summary"] = _summary_markdown(res, designed)
+    return out
+
+
+def _eq21_markdown(res: Result, designed) -> str:
+    e = res.eq21
+    lines = ["| joint | bound (m/s^2 or rad/s^2) | zeta, paper | bound / zeta paper | zeta by eq. 21 "
+             "| observed / zeta by eq. 21 |", "|---|---|---|---|---|---|"]
+    for i, name in enumerate(res.joint_names):
+        lines.append(f"| {name} | {e['bound'][i]:.3g} | {e['zeta_paper'][i]:.3g} | {e['margin_paper'][i]:.2f} "
+                     f"| {e['zeta_designed'][i]:.3g} | {designed.eq21_observed_ratio[i]:.2f} |")
+    return "\n".join(lines)
+
+
+def _summary_markdown(res: Result, designed) -> str:
+    base = [r for r in res.runs if r.controller in ("ctc", "pid") and not r.diverged]
+    lines = []
+    if base:
+        ratios = [min(r.indices[a]["continuous"]["RMS"] for r in base) / designed.indices[a]["continuous"]["RMS"]
+                  for a in AXES]
+        wins = sum(designed.indices[a][c][k] < min(r.indices[a][c][k] for r in base)
+                   for a in AXES for c in CONVENTIONS for k in KINDS)
+        lines.append(f"* NTSMC with zeta by eq. 21 has a lower index than every baseline in {wins} of "
+                     f"{len(AXES) * len(KINDS) * len(CONVENTIONS)} entries (both conventions); its RMS is "
+                     + ", ".join(f"{v:.0f}x" for v in ratios) + " lower than the better baseline's in x, y, z.")
+    bl = designed.boundary_layer
+    reach = [t for t in bl["reach_time"] if t is not None]
+    lines.append(f"* Its sliding variables enter the boundary layer by t = {max(reach):.1f} s"
+                 + ("" if len(reach) == len(bl["reach_time"]) else " (some never do)")
+                 + f" and stay inside for {100 * bl['fraction_inside_after_reaching_min']:.1f} % of the ticks "
+                 f"afterwards on the joint that stays least (mean over joints "
+                 f"{100 * bl['fraction_inside_after_reaching']:.1f} %); the largest observed disturbance-to-zeta "
+                 f"ratio along the run is {max(designed.eq21_observed_ratio):.2f}.")
+    paper = next((r for r in res.runs if r.label == "NTSMC" and not r.diverged), None)
+    if paper is not None and paper.eq21_observed_ratio is not None:
+        over = [n for n, m in zip(res.joint_names, res.eq21["margin_paper"]) if m > 1]
+        lines.append(f"* The paper's zeta violates the eq. 21 bound on {', '.join(over) or 'no joint'}; along the "
+                     f"run its largest observed ratio is {max(paper.eq21_observed_ratio):.2f}.")
+    chat = {r.label: r.chattering for r in res.runs if not r.diverged}
+    if "CTC" in chat and designed.label in chat:
+        lines.append(f"* Chattering (total variation of tau): NTSMC with zeta by eq. 21 "
+                     f"{chat[designed.label] / chat['CTC']:.0f}x CTC's.")
+    return "\n".join(lines)
+
+
+def update_markdown(path: Path, blocks: dict[str, str]) -> Path:
+    """Replace the text between ``<!-- mmgen:KEY -->`` and ``<!-- /mmgen:KEY -->`` for each block.
+
+    Parameters
+    ----------
+    path : Path
+        A Markdown file (README.md); only marked regions change.
+    blocks : dict of str -> str
+        KEY -> new content.
+
+    Returns
+    -------
+    Path
+
+    Raises
+    ------
+    OutputError
+        A marker pair is missing from the file.
+    """
+    import re
+
+    from ..errors import OutputError
+    path = Path(path)
+    text = path.read_text(encoding="utf-8")
+    for key, body in blocks.items():
+        pat = re.compile(rf"(<!-- mmgen:{re.escape(key)} -->\n)(?:.*?\n)?(<!-- /mmgen:{re.escape(key)} -->)", re.S)
+        if not pat.search(text):
+            raise OutputError(f"{path}: no region <!-- mmgen:{key} --> ... <!-- /mmgen:{key} --> to update")
+        text = pat.sub(lambda m, body=body: m.group(1) + body.rstrip("\n") + "\n" + m.group(2), text)
+    return atomic_write(path, text)

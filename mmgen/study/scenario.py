@@ -68,6 +68,7 @@ The rules are one table, :data:`FIELDS`.
 from __future__ import annotations
 
 import dataclasses
+import os
 import re
 import warnings
 from dataclasses import dataclass, field
@@ -85,13 +86,70 @@ __all__ = ["Scenario", "load_scenario", "builtin_scenario", "BUILTIN_SCENARIOS",
            "scenario_from_dict", "check_against_robot", "UNCERTAINTY_MODES"]
 
 UNCERTAINTY_MODES = ("none", "factor", "random", "worst")
+#: RK4 substeps per control period are unrolled into the compiled step: its code grows with them.
+MAX_SUBSTEPS = 64
+#: A run needs at least this many controller ticks (indices are integrals over them).
+MIN_STEPS = 2
+#: Largest share of the machine's memory a study may plan to use.
+MEMORY_SHARE = 0.5
+#: fk(q_d) may leave the path by at most this much (m) before the scenario is refused.
+PATH_TOLERANCE = 1e-3
 #: A scenario name is a plain file-name component: it names the output folder.
 NAME_RE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._-]{0,63}$")
 
 
 @dataclass(frozen=True)
 class Scenario:
-    """One robustness run (see the module docstring for every field)."""
+    """One robustness run (the module docstring shows the file format).
+
+    Attributes
+    ----------
+    name : str
+        A plain file name; the default output folder is ``results/NAME``.
+    robot : str
+        Built-in robot name or a path to a .toml/.urdf file.
+    duration : float
+        s.
+    control_rate : float
+        Hz; the controller is held over each period (zero-order hold).
+    substeps : int
+        RK4 plant steps per control period.
+    seed : int
+        Seed of the measurement noise (and, plus one, of random factors).
+    path : PathSpec
+        The task-space figure-eight.
+    initial_offset : tuple of float
+        q(0) - q_d(0), m or rad per joint.
+    uncertainty_mode : {"none", "factor", "random", "worst"}
+        How the true plant's link masses and inertias differ from the model.
+    uncertainty_range : float
+        Fraction, 0.4 is +-40 %.
+    uncertainty_factor : float
+        The factor of mode ``factor``.
+    payload_mass : float
+        kg, held from t = 0, unknown to the controllers.
+    payload_release_fraction : float
+        Fraction of the path (0..1) where the payload is released.
+    payload_design_mass : float
+        kg, the payload envelope of the eq. 21 design.
+    disturbance_amplitude : float
+        N, of the eq. 23 end-effector force.
+    disturbance_frequency : float
+        w_d, rad/s.
+    disturbance_frequency_range : tuple of float
+        rad/s, the eq. 21 design envelope.
+    friction : bool
+        Joint friction in the plant.
+    noise_q_std, noise_qd_std : float
+        Gaussian measurement noise, m or rad and m/s or rad/s.
+    ntsmc, ctc, pid : NTSMCGains, CTCGains, PIDGains
+    design_zeta : bool
+        Add the run "NTSMC, zeta by eq. 21".
+    design_margin : float
+        zeta_i = margin x bound_i, >= 1.
+    source : str
+        The file the scenario came from.
+    """
 
     name: str = "paper"
     robot: str = "mobile_manipulator"
@@ -151,7 +209,12 @@ BUILTIN_SCENARIOS = {"paper": PAPER, "nominal": NOMINAL}
 
 
 def builtin_scenario(name: str) -> Scenario:
-    """The built-in scenario ``name`` (``paper`` or ``nominal``)."""
+    """The built-in scenario ``name``.
+
+    Parameters
+    ----------
+    name : {"paper", "nominal"}
+    """
     return BUILTIN_SCENARIOS[name]
 
 
@@ -209,7 +272,9 @@ FIELDS: tuple[Field, ...] = (
     Field("", "robot", "robot", "string"),
     Field("", "duration", "duration", "number", _positive),
     Field("", "control_rate", "control_rate", "number", _positive),
-    Field("", "substeps", "substeps", "int", lambda v: None if v >= 1 else f"must be an integer >= 1, got {v!r}"),
+    Field("", "substeps", "substeps", "int",
+          lambda v: None if 1 <= v <= MAX_SUBSTEPS else f"must be an integer in [1, {MAX_SUBSTEPS}] (each substep "
+                                                         f"is unrolled into the compiled step), got {v!r}"),
     Field("", "seed", "seed", "int", lambda v: None if v >= 0 else f"must be an integer >= 0, got {v!r}"),
     Field("path", "amplitude", "path.amplitude", "vector", size=3),
     Field("path", "q_rest", "path.q_rest", "vector"),
@@ -298,7 +363,23 @@ def _read_fields(data, source: str) -> dict:
 
 
 def scenario_from_dict(data, source: str = "<string>") -> Scenario:
-    """Build and check a Scenario from parsed TOML (rules in :data:`FIELDS`)."""
+    """Build and check a Scenario from parsed TOML (rules in :data:`FIELDS`).
+
+    Parameters
+    ----------
+    data : dict
+        Parsed TOML.
+    source : str
+        The file it came from, for messages and relative robot paths.
+
+    Returns
+    -------
+    Scenario
+
+    Raises
+    ------
+    SpecError
+    """
     d = PAPER
     raw = _read_fields(data, source)
     kw: dict = {"source": source}
@@ -321,7 +402,11 @@ def scenario_from_dict(data, source: str = "<string>") -> Scenario:
     kw["pid"] = dataclasses.replace(d.pid, **groups["pid"])
     if "payload_design_mass" not in kw and "payload_mass" in kw:
         kw["payload_design_mass"] = max(d.payload_design_mass, kw["payload_mass"])
-    return Scenario(**kw)
+    sc = Scenario(**kw)
+    if sc.steps < MIN_STEPS:
+        raise SpecError(source, "duration", f"duration x control_rate gives {sc.steps} controller ticks; a run needs "
+                                            f"at least {MIN_STEPS}")
+    return sc
 
 
 def uncertainty_factor_of(sc: Scenario, worst: float | None = None):
@@ -348,9 +433,48 @@ def uncertainty_factor_of(sc: Scenario, worst: float | None = None):
     return Uniform(worst)
 
 
-def check_against_robot(sc: Scenario, n: int) -> None:
-    """Rules that need the robot: per-joint vectors must have n entries."""
+def estimated_bytes(sc: Scenario, n: int, npar: int, runs: int = 4) -> int:
+    """Memory a comparison of ``runs`` controllers will allocate, bytes (an estimate from above).
+
+    Per tick: the reference (3n) and its resolution (about 8n), the noise
+    (2n) and payload, and for each run the rollout's outputs (the state with
+    the constants it carries, 3n + 2 np + 3n + 5, then tau, s, e: 3n, and
+    the end effector, 3) and the copies the indices keep (about 6n).
+    """
+    per_tick = 3 * n + 8 * n + 2 * n + 1 + runs * ((3 * n + 2 * npar + 3 * n + 5) + 3 * n + 3 + 6 * n)
+    return 8 * max(sc.steps, 0) * per_tick
+
+
+def _machine_bytes() -> int:
+    try:
+        return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+    except (ValueError, OSError, AttributeError):
+        return 8 * 2**30
+
+
+def check_against_robot(sc: Scenario, n: int, npar: int | None = None) -> None:
+    """Rules that need the robot: per-joint vectors have n entries; the run fits in memory.
+
+    Parameters
+    ----------
+    sc : Scenario
+    n : int
+        The robot's joints.
+    npar : int or None
+        Its parameters; when given, the run's memory is estimated and a run
+        that would need more than :data:`MEMORY_SHARE` of the machine is refused.
+
+    Raises
+    ------
+    SpecError
+    """
     src = sc.source
+    if npar is not None:
+        need, have = estimated_bytes(sc, n, npar), _machine_bytes()
+        if need > MEMORY_SHARE * have:
+            raise SpecError(src, "duration", f"{sc.steps} controller ticks need about {need / 2**30:.3g} GiB; this "
+                                             f"machine has {have / 2**30:.3g} GiB and a run may plan at most "
+                                             f"{100 * MEMORY_SHARE:g} % of it (shorten duration or control_rate)")
     for fld, v in (("initial.offset", sc.initial_offset), ("path.q_rest", sc.path.q_rest)):
         if len(v) != n:
             raise SpecError(src, fld, f"must have {n} entries (one per joint), got {len(v)}")
@@ -367,6 +491,14 @@ def check_against_robot(sc: Scenario, n: int) -> None:
 
 def load_scenario(what: str | Path) -> Scenario:
     """A built-in scenario (``paper``, ``nominal``) or a TOML file.
+
+    Parameters
+    ----------
+    what : str or Path
+
+    Returns
+    -------
+    Scenario
 
     Raises
     ------

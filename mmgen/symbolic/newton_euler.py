@@ -34,7 +34,7 @@ import numpy as np
 import sympy as sp
 
 from ..model.geometry import rpy_to_matrix
-from ..model.params import ParamLayout, layout
+from ..model.params import ParamLayout, gravity_param, joint_param, layout, link_param, payload_param
 from ..model.spec import FRICTION_KEYS, FRICTION_SMOOTHING, RobotSpec
 
 __all__ = ["SymbolicModel", "derive", "ParamMode", "PARAM_MODES"]
@@ -113,7 +113,13 @@ class SymbolicModel:
         Joint friction forces ``tau_f(qd)`` (they oppose motion: the plant
         applies ``tau - tau_f``).
     mode : {"inputs", "baked"}
+        How the runtime parameters enter the expressions (see :data:`ParamMode`).
+    layout : ParamLayout
+        Layout of the parameter vector; ``param_symbols`` follow its order.
     derive_seconds : float
+        Wall-clock time the derivation took, s.
+    extras : dict
+        Further named expressions or data attached to the model; :func:`derive` leaves it empty.
     """
 
     q: sp.Matrix
@@ -164,15 +170,15 @@ class _Chain:
                 self.bodies.append([])
                 continue
             n = lk.name
-            I = sp.Matrix(3, 3, lambda r, c, n=n: value(f"{n}.{_IKEY[(min(r, c), max(r, c))]}"))
-            self.bodies.append([_Body(value(f"{n}.mass"),
-                                      sp.Matrix([value(f"{n}.com_{a}") for a in "xyz"]), I)])
+            I = sp.Matrix(3, 3, lambda r, c, n=n: value(link_param(n, _IKEY[(min(r, c), max(r, c))])))
+            self.bodies.append([_Body(value(link_param(n, "mass")),
+                                      sp.Matrix([value(link_param(n, f"com_{a}")) for a in "xyz"]), I)])
         R_ee = _const_mat(rpy_to_matrix(spec.end_effector.rpy))
         self.ee = _const_vec(spec.end_effector.xyz)
-        off = sp.Matrix([value(f"payload.offset_{a}") for a in "xyz"])
-        self.bodies[-1].append(_Body(value("payload.mass"), self.ee + R_ee * off, sp.zeros(3, 3)))
-        self.gravity = sp.Matrix([value(f"gravity_{a}") for a in "xyz"])
-        self.friction = [[value(f"{j.name}.{k}") for k in FRICTION_KEYS] for j in spec.joints]
+        off = sp.Matrix([value(payload_param(f"offset_{a}")) for a in "xyz"])
+        self.bodies[-1].append(_Body(value(payload_param("mass")), self.ee + R_ee * off, sp.zeros(3, 3)))
+        self.gravity = sp.Matrix([value(gravity_param(a)) for a in "xyz"])
+        self.friction = [[value(joint_param(j.name, k)) for k in FRICTION_KEYS] for j in spec.joints]
 
 
 _IKEY = {(0, 0): "ixx", (1, 1): "iyy", (2, 2): "izz", (0, 1): "ixy", (0, 2): "ixz", (1, 2): "iyz"}
@@ -392,9 +398,11 @@ def derive(spec: RobotSpec, mode: ParamMode = "inputs") -> SymbolicModel:
     lay = layout(spec)
     n = spec.n
     names = [j.name for j in spec.joints]
-    q = sp.Matrix(sp.symbols([f"q_{m}" for m in names], real=True))
-    qd = sp.Matrix(sp.symbols([f"qd_{m}" for m in names], real=True))
-    qdd = sp.Matrix(sp.symbols([f"qdd_{m}" for m in names], real=True))
+    # sp.Symbol, not sp.symbols: the latter parses its string (commas, spaces
+    # and colons would split or expand a name).
+    q = sp.Matrix([sp.Symbol(f"q_{m}", real=True) for m in names])
+    qd = sp.Matrix([sp.Symbol(f"qd_{m}", real=True) for m in names])
+    qdd = sp.Matrix([sp.Symbol(f"qdd_{m}", real=True) for m in names])
     if mode == "inputs":
         params = [sp.Symbol(nm, real=True) for nm in lay.names]
         table = dict(zip(lay.names, params))
