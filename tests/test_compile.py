@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import os
 import subprocess
 import sys
@@ -81,12 +82,14 @@ def test_baked_mode_edit_recompiles_only_changed_functions(cache, tmp_path, capl
 
 def test_corrupted_library_is_rebuilt(cache, caplog):
     mmgen.load_robot("mobile_manipulator").dynamics(backend="c")
-    (lib,) = cache.glob("libs/*/lib.so")
+    (lib,) = cache.glob("libs/*/lib-*.so")
     data = lib.read_bytes()
     lib.write_bytes(data[: len(data) // 3])  # truncated, as by a crash mid-copy
     dyn = mmgen.load_robot("mobile_manipulator").dynamics(backend="c")
     assert "corrupted" in caplog.text
-    assert lib.stat().st_size == len(data)
+    meta = json.loads((lib.parent / "meta.json").read_text())
+    assert meta["library"] != lib.name  # the rebuild is a new file
+    assert (lib.parent / meta["library"]).stat().st_size == len(data)
     assert dyn.M(np.zeros(7))[0, 0] == pytest.approx(50.0)
 
 
@@ -99,7 +102,8 @@ def test_concurrent_builds_are_safe(cache):
     outs = [p.communicate(timeout=300) for p in procs]
     assert all(p.returncode == 0 for p in procs), [o[1][-2000:] for o in outs]
     assert len({o[0] for o in outs}) == 1
-    assert len(list(cache.glob("libs/*/lib.so"))) == 1
+    (folder,) = cache.glob("libs/*")
+    assert [p.name for p in folder.glob("lib-*.so")] == [json.loads((folder / "meta.json").read_text())["library"]]
     assert not list(cache.glob("libs/*/*.tmp")), "temporary files left behind"
 
 
@@ -116,7 +120,7 @@ def test_missing_compiler_is_explained_and_default_falls_back(tmp_path):
     env = dict(os.environ, CC=str(tmp_path / "no-such-cc"), MMGEN_CACHE_DIR=str(tmp_path / "c"))
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=300)
     assert out.returncode == 0, out.stderr
-    assert "ERR no C compiler: $CC ('" in out.stdout and "no-such-cc" in out.stdout
+    assert "ERR no C compiler: $CC=" in out.stdout and "no-such-cc" in out.stdout
     assert "BACKEND casadi casadi WARNINGS 1" in out.stdout
     assert "M 50.0" in out.stdout
 

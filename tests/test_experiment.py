@@ -83,7 +83,7 @@ BAD_SCENARIOS = [
     ("[payload]\nrelease_fraction = 2.0", "payload.release_fraction", "[0, 1]"),
     ("[pid]\nform = \"fancy\"", "pid.form", "scaled"),
     ("[noise]\nq_std = -1.0", "noise.q_std", ">= 0"),
-    ("substeps = 0", "substeps", "integer >= 1"),
+    ("substeps = 0", "substeps", "integer in [1, 64]"),
     ("[disturbance]\nfrequency_range = [2.0, 1.0]", "disturbance.frequency_range", "low <= high"),
     ("colour = \"red\"", "colour", "unknown key"),
     ("[design]\nmargin = 0.5", "design.margin", ">= 1"),

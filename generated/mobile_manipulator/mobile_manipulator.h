@@ -41,91 +41,91 @@ typedef double mobile_manipulator_real;
 /* Layout of the parameter vector p: index macros (unit in the comment).
  * MOBILE_MANIPULATOR_DEFAULT_PARAMS initialises an array with the description's
  * values: static const mobile_manipulator_real p[MOBILE_MANIPULATOR_NP] = MOBILE_MANIPULATOR_DEFAULT_PARAMS; */
-#define MOBILE_MANIPULATOR_P_CHASSIS_MASS 0  /* chassis.mass [kg] */
-#define MOBILE_MANIPULATOR_P_CHASSIS_COM_X 1  /* chassis.com_x [m] */
-#define MOBILE_MANIPULATOR_P_CHASSIS_COM_Y 2  /* chassis.com_y [m] */
-#define MOBILE_MANIPULATOR_P_CHASSIS_COM_Z 3  /* chassis.com_z [m] */
-#define MOBILE_MANIPULATOR_P_CHASSIS_IXX 4  /* chassis.ixx [kg m^2] */
-#define MOBILE_MANIPULATOR_P_CHASSIS_IYY 5  /* chassis.iyy [kg m^2] */
-#define MOBILE_MANIPULATOR_P_CHASSIS_IZZ 6  /* chassis.izz [kg m^2] */
-#define MOBILE_MANIPULATOR_P_CHASSIS_IXY 7  /* chassis.ixy [kg m^2] */
-#define MOBILE_MANIPULATOR_P_CHASSIS_IXZ 8  /* chassis.ixz [kg m^2] */
-#define MOBILE_MANIPULATOR_P_CHASSIS_IYZ 9  /* chassis.iyz [kg m^2] */
-#define MOBILE_MANIPULATOR_P_LIFT_CARRIAGE_MASS 10  /* lift_carriage.mass [kg] */
-#define MOBILE_MANIPULATOR_P_LIFT_CARRIAGE_COM_X 11  /* lift_carriage.com_x [m] */
-#define MOBILE_MANIPULATOR_P_LIFT_CARRIAGE_COM_Y 12  /* lift_carriage.com_y [m] */
-#define MOBILE_MANIPULATOR_P_LIFT_CARRIAGE_COM_Z 13  /* lift_carriage.com_z [m] */
-#define MOBILE_MANIPULATOR_P_LIFT_CARRIAGE_IXX 14  /* lift_carriage.ixx [kg m^2] */
-#define MOBILE_MANIPULATOR_P_LIFT_CARRIAGE_IYY 15  /* lift_carriage.iyy [kg m^2] */
-#define MOBILE_MANIPULATOR_P_LIFT_CARRIAGE_IZZ 16  /* lift_carriage.izz [kg m^2] */
-#define MOBILE_MANIPULATOR_P_LIFT_CARRIAGE_IXY 17  /* lift_carriage.ixy [kg m^2] */
-#define MOBILE_MANIPULATOR_P_LIFT_CARRIAGE_IXZ 18  /* lift_carriage.ixz [kg m^2] */
-#define MOBILE_MANIPULATOR_P_LIFT_CARRIAGE_IYZ 19  /* lift_carriage.iyz [kg m^2] */
-#define MOBILE_MANIPULATOR_P_TURRET_MASS 20  /* turret.mass [kg] */
-#define MOBILE_MANIPULATOR_P_TURRET_COM_X 21  /* turret.com_x [m] */
-#define MOBILE_MANIPULATOR_P_TURRET_COM_Y 22  /* turret.com_y [m] */
-#define MOBILE_MANIPULATOR_P_TURRET_COM_Z 23  /* turret.com_z [m] */
-#define MOBILE_MANIPULATOR_P_TURRET_IXX 24  /* turret.ixx [kg m^2] */
-#define MOBILE_MANIPULATOR_P_TURRET_IYY 25  /* turret.iyy [kg m^2] */
-#define MOBILE_MANIPULATOR_P_TURRET_IZZ 26  /* turret.izz [kg m^2] */
-#define MOBILE_MANIPULATOR_P_TURRET_IXY 27  /* turret.ixy [kg m^2] */
-#define MOBILE_MANIPULATOR_P_TURRET_IXZ 28  /* turret.ixz [kg m^2] */
-#define MOBILE_MANIPULATOR_P_TURRET_IYZ 29  /* turret.iyz [kg m^2] */
-#define MOBILE_MANIPULATOR_P_UPPER_ARM_MASS 30  /* upper_arm.mass [kg] */
-#define MOBILE_MANIPULATOR_P_UPPER_ARM_COM_X 31  /* upper_arm.com_x [m] */
-#define MOBILE_MANIPULATOR_P_UPPER_ARM_COM_Y 32  /* upper_arm.com_y [m] */
-#define MOBILE_MANIPULATOR_P_UPPER_ARM_COM_Z 33  /* upper_arm.com_z [m] */
-#define MOBILE_MANIPULATOR_P_UPPER_ARM_IXX 34  /* upper_arm.ixx [kg m^2] */
-#define MOBILE_MANIPULATOR_P_UPPER_ARM_IYY 35  /* upper_arm.iyy [kg m^2] */
-#define MOBILE_MANIPULATOR_P_UPPER_ARM_IZZ 36  /* upper_arm.izz [kg m^2] */
-#define MOBILE_MANIPULATOR_P_UPPER_ARM_IXY 37  /* upper_arm.ixy [kg m^2] */
-#define MOBILE_MANIPULATOR_P_UPPER_ARM_IXZ 38  /* upper_arm.ixz [kg m^2] */
-#define MOBILE_MANIPULATOR_P_UPPER_ARM_IYZ 39  /* upper_arm.iyz [kg m^2] */
-#define MOBILE_MANIPULATOR_P_FOREARM_MASS 40  /* forearm.mass [kg] */
-#define MOBILE_MANIPULATOR_P_FOREARM_COM_X 41  /* forearm.com_x [m] */
-#define MOBILE_MANIPULATOR_P_FOREARM_COM_Y 42  /* forearm.com_y [m] */
-#define MOBILE_MANIPULATOR_P_FOREARM_COM_Z 43  /* forearm.com_z [m] */
-#define MOBILE_MANIPULATOR_P_FOREARM_IXX 44  /* forearm.ixx [kg m^2] */
-#define MOBILE_MANIPULATOR_P_FOREARM_IYY 45  /* forearm.iyy [kg m^2] */
-#define MOBILE_MANIPULATOR_P_FOREARM_IZZ 46  /* forearm.izz [kg m^2] */
-#define MOBILE_MANIPULATOR_P_FOREARM_IXY 47  /* forearm.ixy [kg m^2] */
-#define MOBILE_MANIPULATOR_P_FOREARM_IXZ 48  /* forearm.ixz [kg m^2] */
-#define MOBILE_MANIPULATOR_P_FOREARM_IYZ 49  /* forearm.iyz [kg m^2] */
+#define MOBILE_MANIPULATOR_P_LINK_CHASSIS_MASS 0  /* link.chassis.mass [kg] */
+#define MOBILE_MANIPULATOR_P_LINK_CHASSIS_COM_X 1  /* link.chassis.com_x [m] */
+#define MOBILE_MANIPULATOR_P_LINK_CHASSIS_COM_Y 2  /* link.chassis.com_y [m] */
+#define MOBILE_MANIPULATOR_P_LINK_CHASSIS_COM_Z 3  /* link.chassis.com_z [m] */
+#define MOBILE_MANIPULATOR_P_LINK_CHASSIS_IXX 4  /* link.chassis.ixx [kg m^2] */
+#define MOBILE_MANIPULATOR_P_LINK_CHASSIS_IYY 5  /* link.chassis.iyy [kg m^2] */
+#define MOBILE_MANIPULATOR_P_LINK_CHASSIS_IZZ 6  /* link.chassis.izz [kg m^2] */
+#define MOBILE_MANIPULATOR_P_LINK_CHASSIS_IXY 7  /* link.chassis.ixy [kg m^2] */
+#define MOBILE_MANIPULATOR_P_LINK_CHASSIS_IXZ 8  /* link.chassis.ixz [kg m^2] */
+#define MOBILE_MANIPULATOR_P_LINK_CHASSIS_IYZ 9  /* link.chassis.iyz [kg m^2] */
+#define MOBILE_MANIPULATOR_P_LINK_LIFT_CARRIAGE_MASS 10  /* link.lift_carriage.mass [kg] */
+#define MOBILE_MANIPULATOR_P_LINK_LIFT_CARRIAGE_COM_X 11  /* link.lift_carriage.com_x [m] */
+#define MOBILE_MANIPULATOR_P_LINK_LIFT_CARRIAGE_COM_Y 12  /* link.lift_carriage.com_y [m] */
+#define MOBILE_MANIPULATOR_P_LINK_LIFT_CARRIAGE_COM_Z 13  /* link.lift_carriage.com_z [m] */
+#define MOBILE_MANIPULATOR_P_LINK_LIFT_CARRIAGE_IXX 14  /* link.lift_carriage.ixx [kg m^2] */
+#define MOBILE_MANIPULATOR_P_LINK_LIFT_CARRIAGE_IYY 15  /* link.lift_carriage.iyy [kg m^2] */
+#define MOBILE_MANIPULATOR_P_LINK_LIFT_CARRIAGE_IZZ 16  /* link.lift_carriage.izz [kg m^2] */
+#define MOBILE_MANIPULATOR_P_LINK_LIFT_CARRIAGE_IXY 17  /* link.lift_carriage.ixy [kg m^2] */
+#define MOBILE_MANIPULATOR_P_LINK_LIFT_CARRIAGE_IXZ 18  /* link.lift_carriage.ixz [kg m^2] */
+#define MOBILE_MANIPULATOR_P_LINK_LIFT_CARRIAGE_IYZ 19  /* link.lift_carriage.iyz [kg m^2] */
+#define MOBILE_MANIPULATOR_P_LINK_TURRET_MASS 20  /* link.turret.mass [kg] */
+#define MOBILE_MANIPULATOR_P_LINK_TURRET_COM_X 21  /* link.turret.com_x [m] */
+#define MOBILE_MANIPULATOR_P_LINK_TURRET_COM_Y 22  /* link.turret.com_y [m] */
+#define MOBILE_MANIPULATOR_P_LINK_TURRET_COM_Z 23  /* link.turret.com_z [m] */
+#define MOBILE_MANIPULATOR_P_LINK_TURRET_IXX 24  /* link.turret.ixx [kg m^2] */
+#define MOBILE_MANIPULATOR_P_LINK_TURRET_IYY 25  /* link.turret.iyy [kg m^2] */
+#define MOBILE_MANIPULATOR_P_LINK_TURRET_IZZ 26  /* link.turret.izz [kg m^2] */
+#define MOBILE_MANIPULATOR_P_LINK_TURRET_IXY 27  /* link.turret.ixy [kg m^2] */
+#define MOBILE_MANIPULATOR_P_LINK_TURRET_IXZ 28  /* link.turret.ixz [kg m^2] */
+#define MOBILE_MANIPULATOR_P_LINK_TURRET_IYZ 29  /* link.turret.iyz [kg m^2] */
+#define MOBILE_MANIPULATOR_P_LINK_UPPER_ARM_MASS 30  /* link.upper_arm.mass [kg] */
+#define MOBILE_MANIPULATOR_P_LINK_UPPER_ARM_COM_X 31  /* link.upper_arm.com_x [m] */
+#define MOBILE_MANIPULATOR_P_LINK_UPPER_ARM_COM_Y 32  /* link.upper_arm.com_y [m] */
+#define MOBILE_MANIPULATOR_P_LINK_UPPER_ARM_COM_Z 33  /* link.upper_arm.com_z [m] */
+#define MOBILE_MANIPULATOR_P_LINK_UPPER_ARM_IXX 34  /* link.upper_arm.ixx [kg m^2] */
+#define MOBILE_MANIPULATOR_P_LINK_UPPER_ARM_IYY 35  /* link.upper_arm.iyy [kg m^2] */
+#define MOBILE_MANIPULATOR_P_LINK_UPPER_ARM_IZZ 36  /* link.upper_arm.izz [kg m^2] */
+#define MOBILE_MANIPULATOR_P_LINK_UPPER_ARM_IXY 37  /* link.upper_arm.ixy [kg m^2] */
+#define MOBILE_MANIPULATOR_P_LINK_UPPER_ARM_IXZ 38  /* link.upper_arm.ixz [kg m^2] */
+#define MOBILE_MANIPULATOR_P_LINK_UPPER_ARM_IYZ 39  /* link.upper_arm.iyz [kg m^2] */
+#define MOBILE_MANIPULATOR_P_LINK_FOREARM_MASS 40  /* link.forearm.mass [kg] */
+#define MOBILE_MANIPULATOR_P_LINK_FOREARM_COM_X 41  /* link.forearm.com_x [m] */
+#define MOBILE_MANIPULATOR_P_LINK_FOREARM_COM_Y 42  /* link.forearm.com_y [m] */
+#define MOBILE_MANIPULATOR_P_LINK_FOREARM_COM_Z 43  /* link.forearm.com_z [m] */
+#define MOBILE_MANIPULATOR_P_LINK_FOREARM_IXX 44  /* link.forearm.ixx [kg m^2] */
+#define MOBILE_MANIPULATOR_P_LINK_FOREARM_IYY 45  /* link.forearm.iyy [kg m^2] */
+#define MOBILE_MANIPULATOR_P_LINK_FOREARM_IZZ 46  /* link.forearm.izz [kg m^2] */
+#define MOBILE_MANIPULATOR_P_LINK_FOREARM_IXY 47  /* link.forearm.ixy [kg m^2] */
+#define MOBILE_MANIPULATOR_P_LINK_FOREARM_IXZ 48  /* link.forearm.ixz [kg m^2] */
+#define MOBILE_MANIPULATOR_P_LINK_FOREARM_IYZ 49  /* link.forearm.iyz [kg m^2] */
 #define MOBILE_MANIPULATOR_P_PAYLOAD_MASS 50  /* payload.mass [kg] */
 #define MOBILE_MANIPULATOR_P_PAYLOAD_OFFSET_X 51  /* payload.offset_x [m] */
 #define MOBILE_MANIPULATOR_P_PAYLOAD_OFFSET_Y 52  /* payload.offset_y [m] */
 #define MOBILE_MANIPULATOR_P_PAYLOAD_OFFSET_Z 53  /* payload.offset_z [m] */
-#define MOBILE_MANIPULATOR_P_GRAVITY_X 54  /* gravity_x [m/s^2] */
-#define MOBILE_MANIPULATOR_P_GRAVITY_Y 55  /* gravity_y [m/s^2] */
-#define MOBILE_MANIPULATOR_P_GRAVITY_Z 56  /* gravity_z [m/s^2] */
-#define MOBILE_MANIPULATOR_P_X_VISCOUS 57  /* x.viscous [N s/m | N m s/rad] */
-#define MOBILE_MANIPULATOR_P_X_COULOMB 58  /* x.coulomb [N | N m] */
-#define MOBILE_MANIPULATOR_P_X_STATIC 59  /* x.static [N | N m] */
-#define MOBILE_MANIPULATOR_P_X_STRIBECK_VELOCITY 60  /* x.stribeck_velocity [m/s | rad/s] */
-#define MOBILE_MANIPULATOR_P_Y_VISCOUS 61  /* y.viscous [N s/m | N m s/rad] */
-#define MOBILE_MANIPULATOR_P_Y_COULOMB 62  /* y.coulomb [N | N m] */
-#define MOBILE_MANIPULATOR_P_Y_STATIC 63  /* y.static [N | N m] */
-#define MOBILE_MANIPULATOR_P_Y_STRIBECK_VELOCITY 64  /* y.stribeck_velocity [m/s | rad/s] */
-#define MOBILE_MANIPULATOR_P_PSI_VISCOUS 65  /* psi.viscous [N s/m | N m s/rad] */
-#define MOBILE_MANIPULATOR_P_PSI_COULOMB 66  /* psi.coulomb [N | N m] */
-#define MOBILE_MANIPULATOR_P_PSI_STATIC 67  /* psi.static [N | N m] */
-#define MOBILE_MANIPULATOR_P_PSI_STRIBECK_VELOCITY 68  /* psi.stribeck_velocity [m/s | rad/s] */
-#define MOBILE_MANIPULATOR_P_D1_VISCOUS 69  /* d1.viscous [N s/m | N m s/rad] */
-#define MOBILE_MANIPULATOR_P_D1_COULOMB 70  /* d1.coulomb [N | N m] */
-#define MOBILE_MANIPULATOR_P_D1_STATIC 71  /* d1.static [N | N m] */
-#define MOBILE_MANIPULATOR_P_D1_STRIBECK_VELOCITY 72  /* d1.stribeck_velocity [m/s | rad/s] */
-#define MOBILE_MANIPULATOR_P_THETA2_VISCOUS 73  /* theta2.viscous [N s/m | N m s/rad] */
-#define MOBILE_MANIPULATOR_P_THETA2_COULOMB 74  /* theta2.coulomb [N | N m] */
-#define MOBILE_MANIPULATOR_P_THETA2_STATIC 75  /* theta2.static [N | N m] */
-#define MOBILE_MANIPULATOR_P_THETA2_STRIBECK_VELOCITY 76  /* theta2.stribeck_velocity [m/s | rad/s] */
-#define MOBILE_MANIPULATOR_P_THETA3_VISCOUS 77  /* theta3.viscous [N s/m | N m s/rad] */
-#define MOBILE_MANIPULATOR_P_THETA3_COULOMB 78  /* theta3.coulomb [N | N m] */
-#define MOBILE_MANIPULATOR_P_THETA3_STATIC 79  /* theta3.static [N | N m] */
-#define MOBILE_MANIPULATOR_P_THETA3_STRIBECK_VELOCITY 80  /* theta3.stribeck_velocity [m/s | rad/s] */
-#define MOBILE_MANIPULATOR_P_THETA4_VISCOUS 81  /* theta4.viscous [N s/m | N m s/rad] */
-#define MOBILE_MANIPULATOR_P_THETA4_COULOMB 82  /* theta4.coulomb [N | N m] */
-#define MOBILE_MANIPULATOR_P_THETA4_STATIC 83  /* theta4.static [N | N m] */
-#define MOBILE_MANIPULATOR_P_THETA4_STRIBECK_VELOCITY 84  /* theta4.stribeck_velocity [m/s | rad/s] */
+#define MOBILE_MANIPULATOR_P_GRAVITY_X 54  /* gravity.x [m/s^2] */
+#define MOBILE_MANIPULATOR_P_GRAVITY_Y 55  /* gravity.y [m/s^2] */
+#define MOBILE_MANIPULATOR_P_GRAVITY_Z 56  /* gravity.z [m/s^2] */
+#define MOBILE_MANIPULATOR_P_JOINT_X_VISCOUS 57  /* joint.x.viscous [N s/m | N m s/rad] */
+#define MOBILE_MANIPULATOR_P_JOINT_X_COULOMB 58  /* joint.x.coulomb [N | N m] */
+#define MOBILE_MANIPULATOR_P_JOINT_X_STATIC 59  /* joint.x.static [N | N m] */
+#define MOBILE_MANIPULATOR_P_JOINT_X_STRIBECK_VELOCITY 60  /* joint.x.stribeck_velocity [m/s | rad/s] */
+#define MOBILE_MANIPULATOR_P_JOINT_Y_VISCOUS 61  /* joint.y.viscous [N s/m | N m s/rad] */
+#define MOBILE_MANIPULATOR_P_JOINT_Y_COULOMB 62  /* joint.y.coulomb [N | N m] */
+#define MOBILE_MANIPULATOR_P_JOINT_Y_STATIC 63  /* joint.y.static [N | N m] */
+#define MOBILE_MANIPULATOR_P_JOINT_Y_STRIBECK_VELOCITY 64  /* joint.y.stribeck_velocity [m/s | rad/s] */
+#define MOBILE_MANIPULATOR_P_JOINT_PSI_VISCOUS 65  /* joint.psi.viscous [N s/m | N m s/rad] */
+#define MOBILE_MANIPULATOR_P_JOINT_PSI_COULOMB 66  /* joint.psi.coulomb [N | N m] */
+#define MOBILE_MANIPULATOR_P_JOINT_PSI_STATIC 67  /* joint.psi.static [N | N m] */
+#define MOBILE_MANIPULATOR_P_JOINT_PSI_STRIBECK_VELOCITY 68  /* joint.psi.stribeck_velocity [m/s | rad/s] */
+#define MOBILE_MANIPULATOR_P_JOINT_D1_VISCOUS 69  /* joint.d1.viscous [N s/m | N m s/rad] */
+#define MOBILE_MANIPULATOR_P_JOINT_D1_COULOMB 70  /* joint.d1.coulomb [N | N m] */
+#define MOBILE_MANIPULATOR_P_JOINT_D1_STATIC 71  /* joint.d1.static [N | N m] */
+#define MOBILE_MANIPULATOR_P_JOINT_D1_STRIBECK_VELOCITY 72  /* joint.d1.stribeck_velocity [m/s | rad/s] */
+#define MOBILE_MANIPULATOR_P_JOINT_THETA2_VISCOUS 73  /* joint.theta2.viscous [N s/m | N m s/rad] */
+#define MOBILE_MANIPULATOR_P_JOINT_THETA2_COULOMB 74  /* joint.theta2.coulomb [N | N m] */
+#define MOBILE_MANIPULATOR_P_JOINT_THETA2_STATIC 75  /* joint.theta2.static [N | N m] */
+#define MOBILE_MANIPULATOR_P_JOINT_THETA2_STRIBECK_VELOCITY 76  /* joint.theta2.stribeck_velocity [m/s | rad/s] */
+#define MOBILE_MANIPULATOR_P_JOINT_THETA3_VISCOUS 77  /* joint.theta3.viscous [N s/m | N m s/rad] */
+#define MOBILE_MANIPULATOR_P_JOINT_THETA3_COULOMB 78  /* joint.theta3.coulomb [N | N m] */
+#define MOBILE_MANIPULATOR_P_JOINT_THETA3_STATIC 79  /* joint.theta3.static [N | N m] */
+#define MOBILE_MANIPULATOR_P_JOINT_THETA3_STRIBECK_VELOCITY 80  /* joint.theta3.stribeck_velocity [m/s | rad/s] */
+#define MOBILE_MANIPULATOR_P_JOINT_THETA4_VISCOUS 81  /* joint.theta4.viscous [N s/m | N m s/rad] */
+#define MOBILE_MANIPULATOR_P_JOINT_THETA4_COULOMB 82  /* joint.theta4.coulomb [N | N m] */
+#define MOBILE_MANIPULATOR_P_JOINT_THETA4_STATIC 83  /* joint.theta4.static [N | N m] */
+#define MOBILE_MANIPULATOR_P_JOINT_THETA4_STRIBECK_VELOCITY 84  /* joint.theta4.stribeck_velocity [m/s | rad/s] */
 #define MOBILE_MANIPULATOR_DEFAULT_PARAMS { \
   40.0, \
   0.02, \
@@ -335,7 +335,7 @@ int mobile_manipulator_jacobian(const mobile_manipulator_real *q, const mobile_m
 #define MOBILE_MANIPULATOR_ENERGY_SZ_ARG 3
 #define MOBILE_MANIPULATOR_ENERGY_SZ_RES 2
 #define MOBILE_MANIPULATOR_ENERGY_SZ_IW 0
-#define MOBILE_MANIPULATOR_ENERGY_SZ_W 49
+#define MOBILE_MANIPULATOR_ENERGY_SZ_W 47
 int mobile_manipulator_energy_casadi(const mobile_manipulator_real** arg, mobile_manipulator_real** res, int* iw, mobile_manipulator_real* w, int mem);
 int mobile_manipulator_energy(const mobile_manipulator_real *q, const mobile_manipulator_real *qd, const mobile_manipulator_real *p, mobile_manipulator_real *T, mobile_manipulator_real *V);
 

@@ -33,7 +33,7 @@ def add_json(p, what: str) -> None:
     what : str
         What the JSON holds, for the help text.
     """
-    p.add_argument("--json", metavar="PATH", help=f"write {what} as strict JSON to PATH ('-': standard output)")
+    p.add_argument("--json", metavar="PATH", help=f"write strict JSON to PATH ('-': standard output): {what}")
 
 
 def emit_json(path: str, obj) -> None:

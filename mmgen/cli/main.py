@@ -50,6 +50,8 @@ def build_parser() -> argparse.ArgumentParser:
     sub = ap.add_subparsers(dest="command", required=True, metavar="COMMAND")
     for mod in (info, codegen, study, bench):
         mod.add_commands(sub, _epilog())
+    for p in sub.choices.values():  # keep the exit-code table's lines
+        p.formatter_class = argparse.RawDescriptionHelpFormatter
     return ap
 
 

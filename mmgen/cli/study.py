@@ -144,7 +144,7 @@ def add_commands(sub, epilog: str) -> None:
     p.add_argument("--scenario", default="paper", metavar="S",
                    help="paper | nominal | FILE.toml (default: paper)")
     p.add_argument("--out", metavar="DIR", help="output folder (default: results/SCENARIO)")
-    add_json(p, "the results (the same as DIR/results.json); with '-' only the JSON is printed")
+    add_json(p, "the results (what DIR/results.json holds; with '-' the tables are not printed)")
     p.add_argument("--design-zeta", action="store_true",
                    help="add the row 'NTSMC, zeta by eq. 21' (on by default in the paper scenario)")
     p.add_argument("--backend", choices=("c", "casadi"), default="c",
