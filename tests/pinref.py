@@ -1,8 +1,9 @@
 """Test helpers around Pinocchio, the independent reference.
 
 The reference itself, :class:`mmgen.bench.pinocchio.PinRef`, is shared with
-the benchmarks; importing this module skips the calling test module when
-Pinocchio (PyPI ``pin``) is not installed.
+the benchmarks; a test that builds one is skipped, saying why, when
+Pinocchio (PyPI ``pin``) is not installed. Tests that need no Pinocchio
+(``random_params``) run either way.
 """
 
 from __future__ import annotations
@@ -10,11 +11,14 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-pytest.importorskip("pinocchio", reason="Pinocchio (pip install pin, or '.[test]') is the reference here")
-
-from mmgen.bench.pinocchio import PinRef  # noqa: E402
-
 __all__ = ["PinRef", "random_params"]
+
+
+def PinRef(*args, **kwargs):
+    """:class:`mmgen.bench.pinocchio.PinRef`, or skip the calling test when Pinocchio is missing."""
+    pytest.importorskip("pinocchio", reason="Pinocchio (pip install pin, or '.[test]') is the reference here")
+    from mmgen.bench.pinocchio import PinRef as _PinRef
+    return _PinRef(*args, **kwargs)
 
 
 def random_params(robot, rng) -> np.ndarray:

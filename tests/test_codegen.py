@@ -74,7 +74,7 @@ def test_check_names_stale_files_and_why(mm_robot, tmp_path):
     edited = mm_robot.with_params(p)
     res = codegen.check(codegen.emit(edited.info, edited.registry("baked"), "baked", "double"), tmp_path)
     assert "joints[6].link.mass: 1.5 -> 1.7" in res.report()
-    assert "options: params: 'inputs' -> 'baked'" in res.report()
+    assert "options: mode: 'inputs' -> 'baked'" in res.report()
 
 
 def test_baked_edit_rewrites_only_what_changed(mm_robot, tmp_path):

@@ -117,3 +117,46 @@ def test_analysis_gives_the_ctc_poles():
     np.testing.assert_allclose(np.sort(wn), np.full(14, np.sqrt(6.32)), rtol=1e-6)
     np.testing.assert_allclose(zeta, 4.56 / (2 * np.sqrt(6.32)), rtol=1e-6)
     assert np.all(rep.rows["PID (scaled)"][0].real < 0)
+
+
+def _readme_block(key: str) -> str | None:
+    from pathlib import Path
+    readme = Path(__file__).resolve().parents[1] / "README.md"
+    if not readme.exists():
+        return None
+    text = readme.read_text()
+    start, end = f"<!-- mmgen:{key} -->\n", f"\n<!-- /mmgen:{key} -->"
+    if start not in text:
+        return None
+    return text.split(start, 1)[1].split(end, 1)[0]
+
+
+def test_readme_result_tables_are_this_run(paper):
+    """README's tables are written by `mmgen compare --markdown README.md`, never typed: they match a fresh run."""
+    from mmgen.study.report import markdown_tables
+    blocks = markdown_tables(paper)
+    assert {"paper:continuous", "paper:paper", "paper:eq21", "paper:limits", "paper:summary"} <= set(blocks)
+    for key, body in blocks.items():
+        got = _readme_block(key)
+        if got is None:
+            pytest.skip("no README.md with result regions (tests run outside the repository)")
+        assert got == body, f"README block {key} is stale: run `mmgen compare --markdown README.md`"
+
+
+def test_limits_are_on_in_the_paper_scenario_and_reported(paper):
+    for r in paper.runs:
+        assert r.limits is not None and len(r.limits["saturated_percent"]) == 7
+    ntsmc = _run(paper, "NTSMC")
+    # The paper's gains command more than the base's 400 N: the plant gets at most that.
+    assert ntsmc.limits["max_peak_tau_over_limit"] > 1
+    assert np.all(np.abs(ntsmc.rollout.tau_applied) <= ntsmc.rollout.effort[None, :] + 1e-9)
+
+
+def test_each_run_is_written_as_an_npz_numpy_reads(paper, tmp_path):
+    from mmgen.study.report import NPZ_FIELDS, run_file_name
+    write_outputs(paper, tmp_path)
+    for r in paper.runs:
+        with np.load(tmp_path / run_file_name(r.label)) as z:
+            assert set(NPZ_FIELDS) <= set(z.files) and str(z["label"]) == r.label
+            np.testing.assert_array_equal(z["tau"], r.rollout.tau)
+            assert z["q"].shape == (PAPER.steps, 7)

@@ -28,13 +28,13 @@ volatile double sink;
 int main(void) {
 {% for b in benches %}
   {
-{% for i in range(b.values|length) %}
-    static double in{{ i }}[{{ b.values[i]|length if b.values[i]|length > 0 else 1 }}] = { {{ b.values[i]|join(", ") if b.values[i]|length > 0 else "0" }} };
+{% for i in range(b.in_values|length) %}
+    static double in{{ i }}[{{ b.in_values[i]|length if b.in_values[i]|length > 0 else 1 }}] = { {{ b.in_values[i]|join(", ") if b.in_values[i]|length > 0 else "0" }} };
 {% endfor %}
 {% for i in range(b.out_sizes|length) %}
     static double out{{ i }}[{{ b.out_sizes[i] }}];
 {% endfor %}
-    const double *arg[{{ [b.sz_arg, 1]|max }}] = { {% for i in range(b.values|length) %}in{{ i }}{{ ", " if not loop.last }}{% endfor %} };
+    const double *arg[{{ [b.sz_arg, 1]|max }}] = { {% for i in range(b.in_values|length) %}in{{ i }}{{ ", " if not loop.last }}{% endfor %} };
     double *res[{{ [b.sz_res, 1]|max }}] = { {% for i in range(b.out_sizes|length) %}out{{ i }}{{ ", " if not loop.last }}{% endfor %} };
     static int iw[{{ [b.sz_iw, 1]|max }}];
     static double w[{{ [b.sz_w, 1]|max }}];

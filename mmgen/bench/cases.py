@@ -59,7 +59,7 @@ class Case:
         The timed work.
     check : callable () -> None
         Raises AssertionError when the implementation disagrees with mmgen.
-    per : int
+    per : float
         The time of one call is divided by this (steps in a rollout).
     note : str
     once : bool
@@ -70,7 +70,7 @@ class Case:
     name: str
     call: Callable[[], object]
     check: Callable[[], None]
-    per: int = 1
+    per: float = 1
     note: str = ""
     once: bool = False
 
@@ -349,7 +349,7 @@ def rollout_cases(robot, quick: bool = False) -> list[Case]:
         roll = P.sim.run(ctrl, **kw)
         group = f"20 s rollout (paper scenario): {ctrl}"
         cases.append(Case(group, "mmgen compiled rollout", lambda ctrl=ctrl, kw=kw: P.sim.raw(ctrl, **kw),
-                          lambda: None, note=f"{N} steps from Python"))
+                          lambda: None, note=f"{N} steps from Python (plant limits off, as in the Pinocchio loop)"))
         if nominal is None:
             continue
 
@@ -365,7 +365,7 @@ def rollout_cases(robot, quick: bool = False) -> list[Case]:
                           lambda loop=loop, roll=roll, ctrl=ctrl: agree(
                               f"paper rollout {ctrl}, Pinocchio loop vs mmgen after 200 steps", loop(200)[:2 * n],
                               np.concatenate([roll.q[200], roll.qd[200]]), atol=STATE_ATOL),
-                          per=steps, note=f"{steps} steps, scaled to {N}" if steps != N else f"{N} steps",
+                          per=steps / N, note=f"{steps} steps, scaled to {N}" if steps != N else f"{N} steps",
                           once=True))
     return cases
 
@@ -450,6 +450,7 @@ def edit_cases(robot_name: str, tmp: Path) -> list[Case]:
     if mass_line not in text or visc_line not in text:
         raise ValueError(f"{robot_name}.toml does not spell {mass_line!r} and {visc_line!r} as the edits expect")
     counter = iter(range(1, 10**6))
+    values = iter(range(1, 10**6))
     cache = tmp / "edit-cache"
 
     def edited(old: str, new: str):
@@ -457,14 +458,15 @@ def edit_cases(robot_name: str, tmp: Path) -> list[Case]:
         path.write_text(text.replace(old, new, 1))
         return load_robot(path)
 
+    # Every call edits to a new value: a repeated value would be a warm cache hit.
     def edit_mass():
         with _CacheDir(cache):
-            r = edited(mass_line, f"mass = {last_link.mass + 0.01}")
+            r = edited(mass_line, f"mass = {last_link.mass + 0.001 * next(values)}")
             return r, r.dynamics(backend="c").M(q)
 
     def edit_friction():
         with _CacheDir(cache):
-            r = edited(visc_line, f"viscous = {last_joint.friction.viscous + 0.01}")
+            r = edited(visc_line, f"viscous = {last_joint.friction.viscous + 0.001 * next(values)}")
             return r, r.dynamics("baked", backend="c").friction(np.ones(base.n))
 
     def check_mass():

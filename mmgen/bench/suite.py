@@ -23,6 +23,7 @@ import numpy as np
 from ..codegen import build_shared_library, emit, find_compiler, function_context, function_source, render
 from ..controllers import CONTROLLERS, CTCGains, NTSMCGains, PIDGains
 from ..functions import op_count
+from ..model.environment import PlantLimits
 from ..robot import load_robot
 from ..sim import build_step
 from .cases import (
@@ -80,6 +81,12 @@ def _time(fn, repeats: int, min_time: float = 0.02) -> tuple[float, float, float
     return float(np.median(samples)), float(np.min(samples)), float(np.max(samples))
 
 
+def _c_literal(v: float) -> str:
+    """A double as a C literal; no limit (inf) becomes +-1e300, which C can spell."""
+    v = float(v)
+    return repr(v) if np.isfinite(v) else ("1e300" if v > 0 else "-1e300")
+
+
 def time_case(case: Case, repeats: int) -> Row:
     """Check a case, then time it; a disagreement raises AssertionError before any timing.
 
@@ -118,7 +125,7 @@ def _c_harness(robot, rows, repeats, flags=("-O2",)):
     for name in ("M", "Cqd", "g", "rnea", "fd"):
         f = reg[name].function
         benches.append(function_context(robot.name, reg[name], name=name,
-                                        values=[[repr(float(v)) for v in ex[k]] for k in f.name_in()],
+                                        in_values=[[repr(float(v)) for v in ex[k]] for k in f.name_in()],
                                         out_sizes=[f.nnz_out(i) for i in range(f.n_out())]))
     gains = {"ctc": CTCGains().to_vector(n), "ntsmc": NTSMCGains().to_vector(n), "pid": PIDGains().to_vector(n)}
     for ctrl in CONTROLLERS:
@@ -126,9 +133,10 @@ def _c_harness(robot, rows, repeats, flags=("-O2",)):
         cname = f"{robot.name}_step_{ctrl}"
         code, g = function_source(cname, step, "double")
         files[f"{cname}.c"] = code
-        xc = np.concatenate([q, np.zeros(2 * n), P, P, gains[ctrl], BENCH_ENV.to_vector()])
+        xc = np.concatenate([q, np.zeros(2 * n), P, P, gains[ctrl], BENCH_ENV.to_vector(),
+                             PlantLimits.none(n).to_vector()])
         ins = [xc, np.concatenate([q, np.zeros(2 * n)]), np.zeros(2 * n), [1.0], [0.5]]
-        benches.append({"name": f"step_{ctrl}", "cname": cname, "values": [[repr(float(v)) for v in a] for a in ins],
+        benches.append({"name": f"step_{ctrl}", "cname": cname, "in_values": [[_c_literal(v) for v in a] for a in ins],
                         "out_sizes": [g.nnz_out(i) for i in range(g.n_out())],
                         "sz_arg": g.sz_arg(), "sz_res": g.sz_res(), "sz_iw": g.sz_iw(), "sz_w": g.sz_w()})
     with tempfile.TemporaryDirectory() as tmp:

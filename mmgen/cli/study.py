@@ -62,10 +62,17 @@ def _print_result(res, sc) -> None:
         print(f"\nTask-space error indices, {conv} convention ({what}); RMS in m:")
         print(format_table(res, conv))
     lw = max(24, *(len(r.label) + 2 for r in res.runs))
-    print(f"\n{'controller':<{lw}}{'effort [N^2 s]':>16}{'chattering [N]':>16}{'rollout [s]':>13}")
+    on = [w for w, f in (("effort limits", sc.saturation), ("end stops", sc.end_stops)) if f]
+    print(f"\nlimits in the plant: {', '.join(on) or 'none'}")
+    print(f"{'controller':<{lw}}{'effort [N^2 s]':>16}{'chattering [N]':>16}{'peak |tau|/limit':>18}"
+          f"{'% ticks sat.':>14}{'limit contacts':>16}{'rollout [s]':>13}")
     for r in res.runs:
         if r.rollout is not None:
-            print(f"{r.label:<{lw}}{r.effort:>16.4g}{r.chattering:>16.4g}{r.rollout.wall_seconds:>13.3f}")
+            lim = r.limits
+            peak = lim["max_peak_tau_over_limit"]
+            print(f"{r.label:<{lw}}{r.effort:>16.4g}{r.chattering:>16.4g}"
+                  f"{'-' if peak is None else f'{peak:.3g}':>18}{lim['max_saturated_percent']:>14.3g}"
+                  f"{lim['total_limit_contacts']:>16d}{r.rollout.wall_seconds:>13.3f}")
     for r in res.runs:
         if r.boundary_layer:
             print()

@@ -242,7 +242,7 @@ def emit(model: ModelInfo, registry: Registry, mode: str = "inputs", precision: 
         "spec_hash": model.spec_hash,
         "structure_hash": structure,
         "spec": model.spec_data,
-        "options": {"params": mode, "precision": precision},
+        "options": {"mode": mode, "precision": precision},
         "functions": {name: {"c": c_name(prefix, name), "casadi": casadi_name(prefix, name)} for name in registry},
         "versions": tool_versions(),
         "files": {k: hashlib.sha256(v.encode()).hexdigest() for k, v in sorted(files.items())},

@@ -12,14 +12,14 @@ import importlib.resources
 from pathlib import Path
 
 from ..errors import SpecError
-from .environment import Environment, disturbance_force
+from .environment import Environment, PlantLimits, disturbance_force
 from .info import ModelInfo
 from .params import ParamLayout, layout
 from .spec import RobotSpec, validate
 from .toml_reader import load_toml
 from .urdf import load_urdf, to_urdf
 
-__all__ = ["RobotSpec", "ParamLayout", "ModelInfo", "Environment", "disturbance_force", "layout",
+__all__ = ["RobotSpec", "ParamLayout", "ModelInfo", "Environment", "PlantLimits", "disturbance_force", "layout",
            "validate", "load_spec", "builtin_robots", "to_urdf"]
 
 

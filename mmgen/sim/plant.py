@@ -15,14 +15,14 @@ from __future__ import annotations
 import casadi as ca
 
 from ..controllers import CONTROLLERS
-from ..model.environment import Environment, disturbance_force
+from ..model.environment import STOP_DAMPING, STOP_FREQUENCY, Environment, PlantLimits, disturbance_force
 from .rk4 import rk4
 
 __all__ = ["build_step", "CONTROLLERS"]
 
 
 def build_step(registry, *, n: int, payload_index: int, controller: str, dt: float, substeps: int) -> ca.Function:
-    """The closed-loop step ``[x_next, c], tau, s, e, ee = step([x, c], ref, noise, m, t)``.
+    """The closed-loop step ``[x_next, c], tau, s, e, ee, tau_applied = step([x, c], ref, noise, m, t)``.
 
     Parameters
     ----------
@@ -41,9 +41,10 @@ def build_step(registry, *, n: int, payload_index: int, controller: str, dt: flo
     Returns
     -------
     casadi.Function
-        ``x = [q, qd, z]`` (3n); ``c = [p_true, p_nom, gains, env]``
+        ``x = [q, qd, z]`` (3n); ``c = [p_true, p_nom, gains, env, limits]``
         constants passed through (``env`` from
-        :meth:`mmgen.model.Environment.to_vector`); ``ref = [q_d, qd_d,
+        :meth:`mmgen.model.Environment.to_vector`, ``limits`` from
+        :meth:`mmgen.model.PlantLimits.to_vector`); ``ref = [q_d, qd_d,
         qdd_d]`` (3n); ``noise = [n_q, n_qd]`` (2n); ``m`` the payload mass
         (kg); ``t`` the tick time (s).
     """
@@ -61,6 +62,9 @@ def build_step(registry, *, n: int, payload_index: int, controller: str, dt: flo
     p_nom = ca.SX.sym("p_nom", npar)
     gains = ca.SX.sym("gains", ctrl.size1_in(6))
     env = ca.SX.sym("env", Environment.SIZE)
+    lim = ca.SX.sym("limits", PlantLimits.size(n))
+    effort, lower, upper, inertia = (lim[k * n:(k + 1) * n] for k in range(4))
+    saturate, stops = lim[4 * n], lim[4 * n + 1]
     q, qd, z = x[:n], x[n:2 * n], x[2 * n:]
     q_d, qd_d, qdd_d = ref[:n], ref[n:2 * n], ref[2 * n:]
     q_m, qd_m = q + noise[:n], qd + noise[n:]
@@ -72,11 +76,17 @@ def build_step(registry, *, n: int, payload_index: int, controller: str, dt: flo
     else:
         tau = ctrl(q_m, qd_m, q_d, qd_d, qdd_d, p_nom, gains)
     p_plant = ca.vertcat(p_true[:payload_index], m, p_true[payload_index + 1:])
+    # The actuators deliver at most their effort limit; the controllers keep
+    # seeing (and integrating) their own command.
+    tau_applied = ca.if_else(saturate != 0, ca.fmin(ca.fmax(tau, -effort), effort), tau)
+    w2, dmp = STOP_FREQUENCY ** 2, 2 * STOP_DAMPING * STOP_FREQUENCY
 
     def plant(tt, xs):
         qq, vv = xs[:n], xs[n:]
         delta = disturbance_force(tt, env[1], env[2])
-        force = tau - env[0] * fr(vv, p_plant) + ca.mtimes(J_f(qq, p_plant).T, delta)
+        pen = ca.fmax(qq - upper, 0) + ca.fmin(qq - lower, 0)  # beyond a limit, else 0
+        stop = -stops * inertia * (w2 * pen + ca.if_else(pen != 0, dmp * vv, 0))
+        force = tau_applied + stop - env[0] * fr(vv, p_plant) + ca.mtimes(J_f(qq, p_plant).T, delta)
         return ca.vertcat(vv, fd(qq, vv, force, p_plant))
 
     xs = rk4(plant, t, x[:2 * n], dt, substeps)
@@ -85,8 +95,8 @@ def build_step(registry, *, n: int, payload_index: int, controller: str, dt: flo
     # mapaccum maps every input it does not accumulate, so constants ride
     # along in the accumulated vector: copying them costs far less than
     # handing the compiled loop N copies of each.
-    consts = ca.vertcat(p_true, p_nom, gains, env)
+    consts = ca.vertcat(p_true, p_nom, gains, env, lim)
     return ca.Function(f"step_{controller}", [ca.vertcat(x, consts), ref, noise, m, t],
-                       [ca.vertcat(x_next, consts), tau, s, q_d - q, fk(q, p_plant)],
+                       [ca.vertcat(x_next, consts), tau, s, q_d - q, fk(q, p_plant), tau_applied],
                        ["x_consts", "ref", "noise", "m", "t"],
-                       ["x_consts_next", "tau", "s", "e", "ee"])
+                       ["x_consts_next", "tau", "s", "e", "ee", "tau_applied"])

@@ -16,7 +16,7 @@ import numpy as np
 
 from ..codegen import compiled_source, function_source
 from ..errors import SimulationDiverged
-from ..model.environment import Environment
+from ..model.environment import Environment, PlantLimits
 from .plant import CONTROLLERS, build_step
 
 __all__ = ["CONTROLLERS", "Rollout", "SimulationDiverged", "Simulator", "check_divergence"]
@@ -41,6 +41,9 @@ class Rollout:
     ee, ee_ref : (N, 3)  end-effector position and its reference, m
     payload : (N,)  payload mass held, kg
     wall_seconds : float  wall time of the compiled rollout call
+    tau_applied : (N, n)  forces the actuators delivered (after saturation)
+    lower, upper : (n,)  position limits the plant enforced (-inf/inf: none)
+    effort : (n,)  effort limits the plant enforced (inf: none)
     """
 
     controller: str
@@ -54,6 +57,10 @@ class Rollout:
     ee_ref: np.ndarray
     payload: np.ndarray
     wall_seconds: float
+    tau_applied: np.ndarray | None = None
+    lower: np.ndarray | None = None
+    upper: np.ndarray | None = None
+    effort: np.ndarray | None = None
 
 
 def _compiled(f: ca.Function) -> ca.Function:
@@ -122,7 +129,8 @@ class Simulator:
         return self._roll[controller]
 
     def run(self, controller: str, *, x0, ref: np.ndarray, noise: np.ndarray, payload: np.ndarray,
-            p_true, p_nom, gains, env: Environment, label: str | None = None) -> Rollout:
+            p_true, p_nom, gains, env: Environment, limits: PlantLimits | None = None,
+            label: str | None = None) -> Rollout:
         """Run one rollout.
 
         Parameters
@@ -141,6 +149,8 @@ class Simulator:
         gains : array
             The controller's gain vector (see :mod:`mmgen.controllers.gains`).
         env : Environment
+        limits : PlantLimits or None
+            Saturation and end stops; None: none.
         label : str or None
             Name used in errors (default: controller).
 
@@ -155,19 +165,22 @@ class Simulator:
         n, N = self.n, self.steps
         x0 = np.concatenate([np.asarray(x0, float), np.zeros(3 * n - len(x0))])
         t = np.arange(N) * self.dt
+        limits = limits or PlantLimits.none(n)
         outs = self.raw(controller, x0=x0, ref=ref, noise=noise, payload=payload, p_true=p_true, p_nom=p_nom,
-                        gains=gains, env=env)
+                        gains=gains, env=env, limits=limits)
         xs = outs[0][:, :3 * n].copy()
-        tau, s, e, ee = (o.copy() for o in outs[1:])
+        tau, s, e, ee, tau_applied = (o.copy() for o in outs[1:])
         states = np.vstack([x0[None, :], xs[:-1]])
         roll = Rollout(controller=label or controller, t=t, q=states[:, :n], qd=states[:, n:2 * n],
                        tau=tau, s=s, e=e, ee=ee, ee_ref=np.zeros((N, 3)), payload=np.array(payload, float),
-                       wall_seconds=self.last_wall_seconds)
+                       wall_seconds=self.last_wall_seconds, tau_applied=tau_applied, lower=np.array(limits.lower),
+                       upper=np.array(limits.upper), effort=np.array(limits.effort))
         check_divergence(roll, xs, self.dt)
         return roll
 
-    def raw(self, controller: str, *, x0, ref, noise, payload, p_true, p_nom, gains, env: Environment) -> list:
-        """The rollout's output buffers, unchecked: ``[x_consts (N, 3n + c), tau, s, e, ee]``.
+    def raw(self, controller: str, *, x0, ref, noise, payload, p_true, p_nom, gains, env: Environment,
+            limits: PlantLimits | None = None) -> list:
+        """The rollout's output buffers, unchecked: ``[x_consts (N, 3n + c), tau, s, e, ee, tau_applied]``.
 
         Row k of the first holds the state after tick k. The buffers are
         reused by the next call; copy what you keep.
@@ -188,6 +201,8 @@ class Simulator:
         gains : array
             The controller's gain vector (see :mod:`mmgen.controllers.gains`).
         env : Environment
+        limits : PlantLimits or None
+            Saturation and end stops; None: none.
 
         Returns
         -------
@@ -206,7 +221,8 @@ class Simulator:
         # otherwise costs more than the compiled rollout itself.
         c = np.ascontiguousarray
         x0 = np.concatenate([np.asarray(x0, float), np.zeros(3 * self.n - len(x0))])
-        xc0 = np.concatenate([x0, p_true, p_nom, gains, env.to_vector()]).astype(float)
+        lim = (limits or PlantLimits.none(self.n)).to_vector()
+        xc0 = np.concatenate([x0, p_true, p_nom, gains, env.to_vector(), lim]).astype(float)
         args = [xc0, c(ref, dtype=float), c(noise, dtype=float), c(payload, dtype=float), np.arange(N) * self.dt]
         for i, a in enumerate(args):
             if a.size != F.nnz_in(i):

@@ -16,10 +16,10 @@ import numpy as np
 
 from ..controllers import NTSMCGains, UncertaintyFactor, bound, observed_ratio, scaled_params
 from ..errors import SpecError
-from ..model.environment import Environment
+from ..model.environment import Environment, PlantLimits
 from ..robot import Robot
 from ..sim import Reference, Rollout, SimulationDiverged, Simulator, resolve
-from .metrics import chattering, effort, task_indices
+from .metrics import chattering, effort, limit_indices, task_indices
 from .scenario import PATH_TOLERANCE, Scenario, check_against_robot, uncertainty_factor_of
 
 __all__ = ["compare", "prepare", "Result", "Run", "Prepared", "DESIGNED"]
@@ -51,6 +51,8 @@ class Run:
         NTSMC: max_t |d_i| / zeta_i along the run.
     boundary_layer : dict or None
         NTSMC: reaching times and errors inside the layer.
+    limits : dict or None
+        Saturation and end-stop indices (:func:`mmgen.study.metrics.limit_indices`).
     """
 
     label: str
@@ -63,6 +65,7 @@ class Run:
     chattering: float | None = None
     eq21_observed_ratio: list | None = None
     boundary_layer: dict | None = None
+    limits: dict | None = None
 
 
 @dataclass
@@ -116,6 +119,8 @@ class Prepared:
         The true plant's parameters.
     factor : Uniform or RandomPerLink
     env : Environment
+    limits : PlantLimits
+        What the plant enforces (the robot's effort and position limits).
     x0 : (2n,) array
         Initial state.
     t_release : float
@@ -132,6 +137,7 @@ class Prepared:
     p_true: np.ndarray
     factor: UncertaintyFactor
     env: Environment
+    limits: PlantLimits
     x0: np.ndarray
     t_release: float
     eq21: dict
@@ -201,7 +207,31 @@ def prepare(sc: Scenario, robot: Robot, backend: str = "c") -> Prepared:
     p_true = scaled_params(robot.layout, factor, np.random.default_rng(sc.seed + 1))
     sim = robot.simulator(dt=dt, substeps=sc.substeps, steps=N, backend=backend)
     x0 = np.concatenate([ref.q[0] + np.asarray(sc.initial_offset), np.zeros(n)])
-    return Prepared(robot, sim, ref, R, noise, payload, p_true, factor, sc.environment, x0, t_release, eq21)
+    return Prepared(robot, sim, ref, R, noise, payload, p_true, factor, sc.environment,
+                    plant_limits(sc, robot, ref.q[0], p_true), x0, t_release, eq21)
+
+
+def plant_limits(sc: Scenario, robot: Robot, q_rest, p_true) -> PlantLimits:
+    """The robot file's limits as the scenario has the plant apply them.
+
+    Parameters
+    ----------
+    sc : Scenario
+        Its ``saturation`` and ``end_stops`` switches.
+    robot : Robot
+        Effort and position limits come from its description.
+    q_rest : (n,) array
+        Where the end stops' inertia (the diagonal of M) is taken, m or rad.
+    p_true : (np,) array
+        The plant's parameters.
+    """
+    lims = [j.limits for j in robot.spec.joints]
+    inertia = np.diag(np.array(robot.registry("inputs")["M"].function(q_rest, p_true)))
+    return PlantLimits(effort=tuple(np.inf if lim.effort is None else lim.effort for lim in lims),
+                       lower=tuple(-np.inf if lim.lower is None else lim.lower for lim in lims),
+                       upper=tuple(np.inf if lim.upper is None else lim.upper for lim in lims),
+                       stop_inertia=tuple(float(v) for v in inertia), saturation=sc.saturation,
+                       end_stops=sc.end_stops)
 
 
 def _boundary_layer(roll: Rollout, phi: np.ndarray, ratio: np.ndarray) -> dict:
@@ -279,7 +309,8 @@ def compare(sc: Scenario, robot: Robot, *, backend: str = "c", design_zeta: bool
         log.info("running %s (%d steps, compiled rollout)", run.label, sc.steps)
         try:
             roll = P.sim.run(run.controller, x0=P.x0, ref=P.R, noise=P.noise, payload=P.payload, p_true=P.p_true,
-                             p_nom=robot.params, gains=np.array(run.gains), env=P.env, label=run.label)
+                             p_nom=robot.params, gains=np.array(run.gains), env=P.env, limits=P.limits,
+                             label=run.label)
         except SimulationDiverged as exc:
             run.diverged = str(exc)
             log.warning("%s", exc)
@@ -289,6 +320,7 @@ def compare(sc: Scenario, robot: Robot, *, backend: str = "c", design_zeta: bool
         run.indices = task_indices(roll.t, ee_ref - roll.ee)
         run.effort = effort(roll.t, roll.tau)
         run.chattering = chattering(roll.tau)
+        run.limits = limit_indices(roll, sc.dt)
         if run.controller == "ntsmc":
             g = NTSMCGains.unpack(np.array(run.gains), n)
             ratio = observed_ratio(robot.registry("inputs"), robot.layout, roll, P.R[:, 2 * n:], P.p_true, P.env,

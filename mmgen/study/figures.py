@@ -114,8 +114,30 @@ def _sliding(res: Result, sm, out: Path, pos_units: list[str]) -> Path:
     return _save(fig, out, "sliding.png")
 
 
+def _limits(res: Result, ok, out: Path) -> Path:
+    """Per joint: peak |tau| over its effort limit, and the share of ticks saturated, per controller."""
+    plt = _pyplot()
+    names = res.joint_names
+    x = np.arange(len(names))
+    width = 0.8 / len(ok)
+    fig, (a1, a2) = plt.subplots(2, 1, figsize=(9, 5.5), sharex=True)
+    for k, r in enumerate(ok):
+        lim = r.limits
+        peak = [np.nan if v is None else v for v in lim["peak_tau_over_limit"]]
+        a1.bar(x + (k - (len(ok) - 1) / 2) * width, peak, width, label=r.label)
+        a2.bar(x + (k - (len(ok) - 1) / 2) * width, lim["saturated_percent"], width, label=r.label)
+    a1.axhline(1.0, color="k", lw=1, ls="--")
+    a1.set_ylabel("peak |tau| / effort limit")
+    a1.set_title("Commanded force against the effort limit (above 1: the actuator saturates)")
+    a1.legend(fontsize=7, ncol=len(ok))
+    a2.set_ylabel("ticks saturated [%]")
+    a2.set_xticks(x, names)
+    a2.set_xlabel("joint")
+    return _save(fig, out, "limits.png")
+
+
 def write_figures(res: Result, out: Path) -> list[Path]:
-    """Write path3d.png, error_norm.png, torques.png and (with NTSMC runs) sliding.png.
+    """Write path3d.png, error_norm.png, torques.png, limits.png and (with NTSMC runs) sliding.png.
 
     Parameters
     ----------
@@ -133,6 +155,8 @@ def write_figures(res: Result, out: Path) -> list[Path]:
     pos_units = list(res.joint_units)
     force_units = ["N" if u == "m" else "N m" for u in pos_units]
     paths = [_path3d(res, ok, out), _error_norm(res, ok, out), _torques(res, ok, out, force_units)]
+    if all(r.limits for r in ok):
+        paths.append(_limits(res, ok, out))
     sm = [r for r in ok if r.controller == "ntsmc"]
     if sm:
         paths.append(_sliding(res, sm, out, pos_units))

@@ -14,7 +14,8 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["PAPER_SAMPLES", "continuous_indices", "paper_indices", "effort", "chattering", "task_indices"]
+__all__ = ["PAPER_SAMPLES", "continuous_indices", "paper_indices", "effort", "chattering", "task_indices",
+           "limit_indices"]
 
 PAPER_SAMPLES = 1000
 
@@ -93,4 +94,55 @@ def task_indices(t: np.ndarray, err: np.ndarray) -> dict:
     out = {}
     for i, axis in enumerate("xyz"):
         out[axis] = {"continuous": continuous_indices(t, err[:, i]), "paper": paper_indices(err[:, i])}
+    return out
+
+
+def _longest_run(mask: np.ndarray) -> int:
+    """Longest run of consecutive True values in a 1-D boolean array."""
+    best = cur = 0
+    for v in mask:
+        cur = cur + 1 if v else 0
+        best = max(best, cur)
+    return best
+
+
+def limit_indices(roll, dt: float) -> dict:
+    """How often and how long each joint saturates, and how often it meets an end stop.
+
+    Parameters
+    ----------
+    roll : mmgen.sim.Rollout
+        With ``tau`` (commanded), ``effort``, ``lower``, ``upper`` and ``q``.
+    dt : float
+        Controller period, s.
+
+    Returns
+    -------
+    dict
+        Per joint (lists of n): ``peak_tau_over_limit`` (max |tau| / effort,
+        None without a limit), ``saturated_percent`` (% of ticks with
+        |tau| > effort), ``longest_saturation_s``, ``limit_contacts`` (times a
+        joint went beyond a position limit), ``max_overshoot`` (m or rad
+        beyond a limit); and over joints: ``max_peak_tau_over_limit``,
+        ``max_saturated_percent``, ``total_limit_contacts``.
+    """
+    n = roll.q.shape[1]
+    effort_ = np.asarray(roll.effort, float)
+    over = np.abs(roll.tau) > effort_[None, :]
+    beyond = (roll.q > np.asarray(roll.upper)[None, :]) | (roll.q < np.asarray(roll.lower)[None, :])
+    overshoot = np.maximum(roll.q - np.asarray(roll.upper)[None, :], np.asarray(roll.lower)[None, :] - roll.q)
+    out = {"peak_tau_over_limit": [], "saturated_percent": [], "longest_saturation_s": [], "limit_contacts": [],
+           "max_overshoot": []}
+    for i in range(n):
+        limited = np.isfinite(effort_[i])
+        out["peak_tau_over_limit"].append(float(np.max(np.abs(roll.tau[:, i])) / effort_[i]) if limited else None)
+        out["saturated_percent"].append(float(100 * over[:, i].mean()))
+        out["longest_saturation_s"].append(float(_longest_run(over[:, i]) * dt))
+        entries = int(np.sum(beyond[1:, i] & ~beyond[:-1, i]) + beyond[0, i])
+        out["limit_contacts"].append(entries)
+        out["max_overshoot"].append(float(max(np.max(overshoot[:, i]), 0.0)))
+    peaks = [v for v in out["peak_tau_over_limit"] if v is not None]
+    out["max_peak_tau_over_limit"] = max(peaks) if peaks else None
+    out["max_saturated_percent"] = max(out["saturated_percent"])
+    out["total_limit_contacts"] = int(sum(out["limit_contacts"]))
     return out

@@ -13,6 +13,8 @@ import json
 import math
 from pathlib import Path
 
+import numpy as np
+
 from ..controllers import RandomPerLink, Uniform
 from ..fsutil import atomic_write
 from .compare import Result
@@ -98,7 +100,7 @@ def result_dict(res: Result) -> dict:
         "runs": [{
             "label": r.label, "controller": r.controller, "gains": r.gains, "diverged": r.diverged,
             "indices": r.indices or None, "effort": r.effort, "chattering": r.chattering,
-            "eq21_observed_ratio": r.eq21_observed_ratio, "boundary_layer": r.boundary_layer,
+            "eq21_observed_ratio": r.eq21_observed_ratio, "boundary_layer": r.boundary_layer, "limits": r.limits,
             "rollout_wall_seconds": r.rollout.wall_seconds if r.rollout else None,
         } for r in res.runs],
     })
@@ -109,12 +111,20 @@ def table_csv(res: Result) -> str:
     buf = io.StringIO()
     w = csv.writer(buf)
     w.writerow(["controller", "convention"] + [f"{a}_{k}" for a in AXES for k in KINDS]
-               + ["effort_N2s", "chattering_N", "diverged"])
+               + ["effort_N2s", "chattering_N", "peak_tau_over_limit", "saturated_percent_max",
+                  "limit_contacts", "diverged"])
+
+    def cell(v):
+        return "" if v is None else v
+
     for r in res.runs:
+        lim = r.limits or {}
         for conv in CONVENTIONS:
             vals = [r.indices[a][conv][k] for a in AXES for k in KINDS] if r.indices else [""] * 9
-            w.writerow([r.label, conv] + vals + ["" if r.effort is None else r.effort,
-                                                 "" if r.chattering is None else r.chattering, r.diverged or ""])
+            w.writerow([r.label, conv] + vals + [cell(r.effort), cell(r.chattering),
+                                                 cell(lim.get("max_peak_tau_over_limit")),
+                                                 cell(lim.get("max_saturated_percent")),
+                                                 cell(lim.get("total_limit_contacts")), r.diverged or ""])
     return buf.getvalue()
 
 
@@ -136,7 +146,47 @@ def write_outputs(res: Result, out: Path) -> list[Path]:
     out.mkdir(parents=True, exist_ok=True)
     written = [atomic_write(out / "results.json", strict_json(result_dict(res)) + "\n"),
                atomic_write(out / "table.csv", table_csv(res))]
+    written += write_rollouts(res, out)
     written += write_figures(res, out)
+    return written
+
+
+#: Arrays of a run's ``.npz`` file, with their shapes and units.
+NPZ_FIELDS = {"t": "(N,) s", "q": "(N, n) m or rad", "qd": "(N, n) m/s or rad/s",
+              "tau": "(N, n) N or N m, commanded", "tau_applied": "(N, n) N or N m, after saturation",
+              "s": "(N, n) NTSMC sliding variables (zeros for the others)", "e": "(N, n) q_d - q",
+              "ee": "(N, 3) m, end effector", "ee_ref": "(N, 3) m, its reference", "payload": "(N,) kg"}
+
+
+def run_file_name(label: str) -> str:
+    """``run-<label>.npz`` with the label made a plain file name."""
+    import re
+    return "run-" + re.sub(r"[^A-Za-z0-9]+", "-", label).strip("-").lower() + ".npz"
+
+
+def write_rollouts(res: Result, out: Path) -> list[Path]:
+    """One ``.npz`` per run that did not diverge, with the time series of :data:`NPZ_FIELDS`.
+
+    ``numpy.load`` reads them back; ``joint_names`` and ``label`` are stored too.
+
+    Parameters
+    ----------
+    res : Result
+    out : Path
+        An existing folder.
+
+    Returns
+    -------
+    list of Path
+    """
+    written = []
+    for r in res.runs:
+        if r.rollout is None:
+            continue
+        buf = io.BytesIO()
+        np.savez_compressed(buf, label=np.array(r.label), joint_names=np.array(res.joint_names),
+                            **{k: getattr(r.rollout, k) for k in NPZ_FIELDS})
+        written.append(atomic_write(out / run_file_name(r.label), buf.getvalue()))
     return written
 
 
@@ -167,11 +217,32 @@ def markdown_tables(res: Result) -> dict[str, str]:
                 cells = [f"**{c}**" for c in cells]
             lines.append("| " + " | ".join(cells) + " |")
         out[f"{res.scenario.name}:{conv}"] = "\n".join(lines)
+    out[f"{res.scenario.name}:limits"] = _limits_markdown(res)
     designed = next((r for r in res.runs if r.label == DESIGNED and not r.diverged), None)
     if designed is not None:
         out[f"{res.scenario.name}:eq21"] = _eq21_markdown(res, designed)
         out[f"{res.scenario.name}:summary"] = _summary_markdown(res, designed)
     return out
+
+
+def _limits_markdown(res: Result) -> str:
+    sc = res.scenario
+    on = [w for w, f in (("effort limits", sc.saturation), ("end stops", sc.end_stops)) if f]
+    lines = [f"Limits in the plant: {', '.join(on) or 'none'}.", "",
+             "| controller | peak abs(tau) / effort limit (joint) | ticks saturated, % (joint) | longest saturation, s "
+             "| end-stop contacts | largest overshoot beyond a limit, m or rad | effort, N^2 s | chattering, N |",
+             "|---|---|---|---|---|---|---|---|"]
+    for r in res.runs:
+        if r.diverged or not r.limits:
+            continue
+        lim = r.limits
+        peaks = [(-1.0 if v is None else v) for v in lim["peak_tau_over_limit"]]
+        ip, isat = int(np.argmax(peaks)), int(np.argmax(lim["saturated_percent"]))
+        lines.append(f"| {r.label} | {peaks[ip]:.3g} ({res.joint_names[ip]}) | {lim['saturated_percent'][isat]:.3g} "
+                     f"({res.joint_names[isat]}) | {max(lim['longest_saturation_s']):.3g} "
+                     f"| {lim['total_limit_contacts']} | {max(lim['max_overshoot']):.2g} | {r.effort:.3g} "
+                     f"| {r.chattering:.3g} |")
+    return "\n".join(lines)
 
 
 def _eq21_markdown(res: Result, designed) -> str:

@@ -36,6 +36,10 @@ scenario's)::
     [friction]
     enabled = true
 
+    [limits]                         # the robot file's limits, applied by the plant
+    effort = true                    # actuator saturation at each joint's effort limit
+    position = true                  # stiff, damped end stops at the position limits
+
     [noise]                          # Gaussian, on measured q and qd
     q_std = 1e-4                     # m or rad
     qd_std = 1e-3                    # m/s or rad/s
@@ -140,6 +144,10 @@ class Scenario:
         rad/s, the eq. 21 design envelope.
     friction : bool
         Joint friction in the plant.
+    saturation : bool
+        The plant clips each joint's commanded force at its effort limit.
+    end_stops : bool
+        The plant holds each joint at its position limits by stiff, damped end stops.
     noise_q_std, noise_qd_std : float
         Gaussian measurement noise, m or rad and m/s or rad/s.
     ntsmc, ctc, pid : NTSMCGains, CTCGains, PIDGains
@@ -169,6 +177,8 @@ class Scenario:
     disturbance_frequency: float = 1.0
     disturbance_frequency_range: tuple = (0.0, 2.0)
     friction: bool = True
+    saturation: bool = True
+    end_stops: bool = True
     noise_q_std: float = 1e-4
     noise_qd_std: float = 1e-3
     ntsmc: NTSMCGains = field(default_factory=NTSMCGains)
@@ -292,6 +302,8 @@ FIELDS: tuple[Field, ...] = (
     Field("disturbance", "frequency_range", "disturbance_frequency_range", "vector",
           lambda v: None if 0 <= v[0] <= v[1] else f"must be [low, high] with 0 <= low <= high, got {list(v)}", 2),
     Field("friction", "enabled", "friction", "bool"),
+    Field("limits", "effort", "saturation", "bool"),
+    Field("limits", "position", "end_stops", "bool"),
     Field("noise", "q_std", "noise_q_std", "number", _nonneg),
     Field("noise", "qd_std", "noise_qd_std", "number", _nonneg),
     Field("ntsmc", "p", "ntsmc.p", "int", _odd),

@@ -1,0 +1,159 @@
+"""The plant's limits: actuator saturation and end stops, against scipy's solve_ivp.
+
+A commanded force beyond a joint's effort limit never reaches the plant,
+and a joint pushed into its position limit is held there within the
+overshoot the end-stop model documents (mmgen.model.environment).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+from mmgen.controllers import CTCGains
+from mmgen.model import Environment, PlantLimits
+from mmgen.model.environment import STOP_DAMPING, STOP_FREQUENCY
+from mmgen.sim import PathSpec, resolve
+from mmgen.study.metrics import limit_indices
+
+DT = 1e-3
+QUIET = Environment(friction=False, disturbance_amplitude=0.0, disturbance_frequency=0.0)
+
+
+@pytest.fixture(scope="module")
+def rest(mm_robot):
+    return np.asarray(PathSpec().q_rest, dtype=float)
+
+
+def _limits(mm_robot, rest, saturation, end_stops, effort=None):
+    lims = [j.limits for j in mm_robot.spec.joints]
+    M = mm_robot.dynamics(backend="casadi").M(rest)
+    return PlantLimits(effort=tuple(effort if effort is not None else [lim.effort or np.inf for lim in lims]),
+                       lower=tuple(-np.inf if lim.lower is None else lim.lower for lim in lims),
+                       upper=tuple(np.inf if lim.upper is None else lim.upper for lim in lims),
+                       stop_inertia=tuple(np.diag(M)), saturation=saturation, end_stops=end_stops)
+
+
+def _hold(mm_robot, target, steps, gains, limits, x0):
+    sim = mm_robot.simulator(dt=DT, substeps=1, steps=steps, backend="c")
+    n, p = mm_robot.n, mm_robot.params
+    R = np.tile(np.concatenate([target, np.zeros(2 * n)]), (steps, 1))
+    return sim.run("ctc", x0=x0, ref=R, noise=np.zeros((steps, 2 * n)), payload=np.zeros(steps), p_true=p,
+                   p_nom=p, gains=gains, env=QUIET, limits=limits)
+
+
+def test_a_command_beyond_the_effort_limit_never_reaches_the_plant(mm_robot, rest):
+    """Stiff CTC asked to jump 0.3 rad: it commands far more than the (lowered) limits;
+    the plant gets the clipped force, and solve_ivp driven by the clipped force agrees."""
+    n = mm_robot.n
+    effort = np.full(n, 5.0)
+    effort[3] = 80.0  # the lift must still carry its weight
+    limits = _limits(mm_robot, rest, saturation=True, end_stops=False, effort=effort)
+    gains = CTCGains(k1=60.0, k2=900.0).to_vector(n)
+    x0 = np.concatenate([rest, np.zeros(n)])
+    roll = _hold(mm_robot, rest + 0.3, 300, gains, limits, x0)
+    assert np.any(np.abs(roll.tau) > 3 * effort), "the test must command beyond the limits"
+    assert np.all(np.abs(roll.tau_applied) <= effort + 1e-12)
+    np.testing.assert_array_equal(roll.tau_applied, np.clip(roll.tau, -effort, effort))
+    dyn = mm_robot.dynamics(backend="casadi")
+    worst = 0.0
+    for k in range(roll.t.size - 1):
+        xk = np.concatenate([roll.q[k], roll.qd[k]])
+        applied = np.clip(roll.tau[k], -effort, effort)
+        y = solve_ivp(lambda t, x, u: np.concatenate([x[n:], dyn.fd(x[:n], x[n:], u)]), (0, DT), xk,
+                      args=(applied,), rtol=1e-11, atol=1e-12, method="DOP853").y[:, -1]
+        worst = max(worst, np.abs(y - np.concatenate([roll.q[k + 1], roll.qd[k + 1]])).max())
+    assert worst < 1e-8, worst  # RK4's truncation error at these stiff gains
+    ind = limit_indices(roll, DT)
+    assert ind["max_peak_tau_over_limit"] > 3 and ind["max_saturated_percent"] > 1
+
+
+def test_an_end_stop_holds_a_joint_within_the_documented_overshoot(mm_robot, rest):
+    """theta4 is driven at its full effort limit towards 3.5 rad; its upper limit is 2.5 rad.
+
+    A critically damped stop pressed by a force F settles at F / (I omega^2)
+    beyond the limit; entering at speed v it overshoots at most v / (e omega)
+    more. Both, with the joint's effort limit and its fastest speed, bound q.
+    """
+    n, j = mm_robot.n, 6
+    limits = _limits(mm_robot, rest, saturation=True, end_stops=True)
+    target = rest.copy()
+    target[j] = 3.5
+    gains = CTCGains(k1=20.0, k2=100.0).to_vector(n)
+    roll = _hold(mm_robot, target, 3000, gains, limits, np.concatenate([rest, np.zeros(n)]))
+    upper, effort_j, inertia = limits.upper[j], limits.effort[j], limits.stop_inertia[j]
+    v_in = np.abs(roll.qd[:, j]).max()
+    bound = effort_j / (inertia * STOP_FREQUENCY ** 2) + v_in / (np.e * STOP_FREQUENCY)
+    assert roll.q[:, j].max() > upper, "the joint must reach its stop"
+    assert roll.q[:, j].max() <= upper + 1.2 * bound, (roll.q[:, j].max() - upper, bound)
+    assert abs(roll.q[-1, j] - upper) < 1.2 * effort_j / (inertia * STOP_FREQUENCY ** 2)  # pressed, at rest
+    assert limit_indices(roll, DT)["limit_contacts"][j] >= 1
+
+
+def test_end_stops_under_rk4_agree_with_solve_ivp(mm_robot, rest):
+    """The stop force written out in numpy here, integrated per period by solve_ivp,
+    against the rollout while the joint is pressed into its stop (RK4 at 1 kHz).
+
+    In the period a joint enters or leaves the stop the force is non-smooth
+    and any fixed-step integrator is only first-order accurate there; those
+    periods are left out (the overshoot test above bounds their effect).
+    """
+    n, j = mm_robot.n, 6
+    limits = _limits(mm_robot, rest, saturation=True, end_stops=True)
+    target = rest.copy()
+    target[j] = 3.5
+    roll = _hold(mm_robot, target, 1500, CTCGains(k1=20.0, k2=100.0).to_vector(n), limits,
+                 np.concatenate([rest, np.zeros(n)]))
+    dyn = mm_robot.dynamics(backend="casadi")
+    lo, hi, inertia = np.array(limits.lower), np.array(limits.upper), np.array(limits.stop_inertia)
+    w, zeta = STOP_FREQUENCY, STOP_DAMPING
+
+    def rhs(t, x, tau):
+        q, v = x[:n], x[n:]
+        pen = np.maximum(q - hi, 0) + np.minimum(q - lo, 0)
+        stop = -inertia * (w * w * pen + np.where(pen != 0, 2 * zeta * w * v, 0.0))
+        return np.concatenate([v, dyn.fd(q, v, tau + stop)])
+
+    inside = roll.q[:, j] > hi[j]
+    pressed = np.flatnonzero(inside[:-1] & inside[1:])
+    assert pressed.size > 500
+    worst = {"arriving": 0.0, "settled": 0.0}
+    for k in pressed[:: max(1, pressed.size // 300)]:
+        xk = np.concatenate([roll.q[k], roll.qd[k]])
+        y = solve_ivp(rhs, (0, DT), xk, args=(roll.tau_applied[k],), rtol=1e-10, atol=1e-12, method="DOP853",
+                      max_step=DT / 20).y[:, -1]
+        phase = "settled" if abs(roll.qd[k, j]) < 1e-3 else "arriving"
+        worst[phase] = max(worst[phase], np.abs(y - np.concatenate([roll.q[k + 1], roll.qd[k + 1]])).max())
+    # Arriving at several rad/s, RK4's truncation at omega dt = 0.3 is about 1e-3 rad/s per period;
+    # once the joint rests on its stop the two integrators agree to round-off.
+    assert worst["arriving"] < 5e-3 and worst["settled"] < 1e-8, worst
+
+
+def test_the_paper_scenario_has_both_limits_on_and_a_file_can_turn_them_off(tmp_path):
+    from mmgen.study.scenario import PAPER, load_scenario
+    assert PAPER.saturation and PAPER.end_stops
+    f = tmp_path / "off.toml"
+    f.write_text("[limits]\neffort = false\nposition = false\n")
+    sc = load_scenario(f)
+    assert not sc.saturation and not sc.end_stops
+
+
+def test_limit_indices_count_entries_and_runs():
+    class Roll:
+        q = np.array([[0.0], [1.2], [1.3], [0.5], [1.1], [0.0]])
+        tau = np.array([[0.0], [3.0], [3.0], [0.0], [3.0], [-3.0]])
+        effort, lower, upper = np.array([2.0]), np.array([-1.0]), np.array([1.0])
+    ind = limit_indices(Roll(), 0.5)
+    assert ind["limit_contacts"] == [2] and ind["longest_saturation_s"] == [1.0]
+    assert ind["saturated_percent"] == [pytest.approx(100 * 4 / 6)] and ind["peak_tau_over_limit"] == [1.5]
+    assert ind["max_overshoot"] == [pytest.approx(0.3)]
+
+
+def test_reference_for_limits_tests_stays_on_the_robot(mm_robot):
+    """The paper path itself stays inside the position limits (limits bind the baselines, not the path)."""
+    ref = resolve(mm_robot.registry(), mm_robot.params, PathSpec(), 1e-2)
+    for i, jt in enumerate(mm_robot.spec.joints):
+        lim = jt.limits
+        if lim.lower is not None:
+            assert lim.lower <= ref.q[:, i].min() and ref.q[:, i].max() <= lim.upper, jt.name
