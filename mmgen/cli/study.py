@@ -14,6 +14,7 @@ from ..fsutil import atomic_write
 from ..robot import load_robot
 from ..study import compare, format_table, load_scenario, result_dict, write_outputs
 from ..study.report import markdown_tables, update_markdown
+from ..study.rules import RULES
 from ..study.scenario import check_against_robot
 from .common import add_json, check_output_dir, check_output_file, emit_json
 from .main import RunsDiverged, UsageError
@@ -87,7 +88,8 @@ def cmd_compare(args) -> int:
         check_output_file(args.json, "--json")
     if args.markdown:
         check_output_file(args.markdown, "--markdown")
-        marker = f"<!-- mmgen:{sc.name}:continuous -->"
+        key = sc.name if tuple(dict.fromkeys(args.rule or ["paper"])) == ("paper",) else f"{sc.name}:rules"
+        marker = f"<!-- mmgen:{key}:continuous -->"
         if marker not in Path(args.markdown).read_text(encoding="utf-8", errors="replace"):
             raise OutputError(f"--markdown {args.markdown}: has no region {marker} ... to update")
     if args.figures:
@@ -96,7 +98,8 @@ def cmd_compare(args) -> int:
     check_against_robot(sc, robot.n, len(robot.params))
     if args.backend == "c":
         check_toolchain()  # before minutes of work, not after
-    res = compare(sc, robot, backend=args.backend, design_zeta=True if args.design_zeta else None)
+    rules = tuple(dict.fromkeys(args.rule or ["paper"]))
+    res = compare(sc, robot, backend=args.backend, design_zeta=True if args.design_zeta else None, rules=rules)
     written = write_outputs(res, out)
     if args.markdown:
         written.append(update_markdown(Path(args.markdown), markdown_tables(res)))
@@ -156,6 +159,9 @@ def add_commands(sub, epilog: str) -> None:
                    help="add the row 'NTSMC, zeta by eq. 21' (on by default in the paper scenario)")
     p.add_argument("--backend", choices=("c", "casadi"), default="c",
                    help="compiled rollouts (default) or CasADi's virtual machine (no compiler needed)")
+    p.add_argument("--rule", action="append", choices=RULES, metavar="RULE",
+                   help="tuning rule of the baselines, repeatable: paper (the printed gains, default), "
+                        "equal-bandwidth (the designed NTSMC's stiffness), equal-nominal (matched nominal RMS)")
     p.add_argument("--markdown", metavar="FILE",
                    help="rewrite the result tables of this scenario in FILE (regions <!-- mmgen:SCENARIO:CONVENTION "
                         "--> of README.md)")

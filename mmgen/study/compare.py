@@ -53,6 +53,10 @@ class Run:
         NTSMC: reaching times and errors inside the layer.
     limits : dict or None
         Saturation and end-stop indices (:func:`mmgen.study.metrics.limit_indices`).
+    rule : str
+        The tuning rule that gave the gains (:mod:`mmgen.study.rules`).
+    calibration : dict or None
+        equal-nominal: the frequency scale, the nominal RMS reached and its target.
     """
 
     label: str
@@ -66,6 +70,8 @@ class Run:
     eq21_observed_ratio: list | None = None
     boundary_layer: dict | None = None
     limits: dict | None = None
+    rule: str = "paper"
+    calibration: dict | None = None
 
 
 @dataclass
@@ -83,6 +89,8 @@ class Result:
         The eq. 21 bound, paper and designed zeta, margins and envelope.
     reference_fk_error : float
         max |fk(q_d) - p| along the reference, m.
+    rules : tuple of str
+        The tuning rules compared.
     t_release : float
         Payload release time, s.
     seconds : float
@@ -98,6 +106,7 @@ class Result:
     reference_fk_error: float
     t_release: float
     seconds: float
+    rules: tuple = ("paper",)
 
 
 @dataclass
@@ -280,8 +289,72 @@ def _runs(sc: Scenario, n: int, eq21: dict, design_zeta: bool | None, controller
     return runs
 
 
+def _execute(run: Run, P: Prepared, sc: Scenario, robot: Robot) -> None:
+    """Roll one run out on the prepared conditions and fill in its indices."""
+    n = robot.n
+    ee_ref = P.ref.p[:sc.steps]
+    log.info("running %s (%d steps, compiled rollout)", run.label, sc.steps)
+    try:
+        roll = P.sim.run(run.controller, x0=P.x0, ref=P.R, noise=P.noise, payload=P.payload, p_true=P.p_true,
+                         p_nom=robot.params, gains=np.array(run.gains), env=P.env, limits=P.limits,
+                         label=run.label)
+    except SimulationDiverged as exc:
+        run.diverged = str(exc)
+        log.warning("%s", exc)
+        return
+    roll.ee_ref = ee_ref
+    run.rollout = roll
+    run.indices = task_indices(roll.t, ee_ref - roll.ee)
+    run.effort = effort(roll.t, roll.tau)
+    run.chattering = chattering(roll.tau)
+    run.limits = limit_indices(roll, sc.dt)
+    if run.controller == "ntsmc":
+        g = NTSMCGains.unpack(np.array(run.gains), n)
+        ratio = observed_ratio(robot.registry("inputs"), robot.layout, roll, P.R[:, 2 * n:], P.p_true, P.env,
+                               np.asarray(g.zeta))
+        run.eq21_observed_ratio = ratio.tolist()
+        run.boundary_layer = _boundary_layer(roll, np.asarray(g.phi), ratio)
+
+
+def _designed(sc: Scenario, eq21: dict) -> NTSMCGains:
+    return replace(sc.ntsmc, zeta=tuple(eq21["zeta_designed"]))
+
+
+def _rule_runs(rule: str, sc: Scenario, robot: Robot, P: Prepared, backend: str) -> list[Run]:
+    """The baseline runs of a tuning rule other than ``paper`` (gains in :mod:`mmgen.study.rules`)."""
+    from .rules import equal_bandwidth_gains, match_nominal, nominal_version, rms_norm, scaled_baseline
+    n = robot.n
+    pid_label = f"PID ({sc.pid.form})"
+    designed = _designed(sc, P.eq21)
+    if rule == "equal-bandwidth":
+        ctc, pid = equal_bandwidth_gains(designed, n, sc.pid.form)
+        return [Run(f"CTC [{rule}]", "ctc", ctc.to_vector(n).tolist(), rule=rule),
+                Run(f"{pid_label} [{rule}]", "pid", pid.to_vector(n).tolist(), rule=rule)]
+    if rule != "equal-nominal":
+        raise ValueError(f"unknown tuning rule {rule!r}")
+    nom = nominal_version(sc)
+    log.info("equal-nominal: calibrating on the nominal version of %r", sc.name)
+    PN = prepare(nom, robot, backend)
+
+    def nominal_rms(controller: str, gains) -> float:
+        roll = PN.sim.run(controller, x0=PN.x0, ref=PN.R, noise=PN.noise, payload=PN.payload, p_true=PN.p_true,
+                          p_nom=robot.params, gains=np.asarray(gains.to_vector(n)), env=PN.env, limits=PN.limits)
+        return rms_norm(task_indices(roll.t, PN.ref.p[:nom.steps] - roll.ee))
+
+    target = nominal_rms("ntsmc", designed)
+    runs = []
+    for label, ctrl, base in (("CTC", "ctc", sc.ctc), (pid_label, "pid", sc.pid)):
+        c, rms, ok = match_nominal(lambda c, ctrl=ctrl, base=base: nominal_rms(ctrl, scaled_baseline(base, c)),
+                                   target)
+        g = scaled_baseline(base, c)
+        runs.append(Run(f"{label} [{rule}]", ctrl, g.to_vector(n).tolist(), rule=rule,
+                        calibration={"frequency_scale": c, "nominal_rms": rms, "target_nominal_rms": target,
+                                     "matched": ok}))
+    return runs
+
+
 def compare(sc: Scenario, robot: Robot, *, backend: str = "c", design_zeta: bool | None = None,
-            controllers: tuple = ("ntsmc", "ctc", "pid")) -> Result:
+            controllers: tuple = ("ntsmc", "ctc", "pid"), rules: tuple = ("paper",)) -> Result:
     """Run the controllers of a scenario on identical conditions.
 
     Parameters
@@ -295,40 +368,32 @@ def compare(sc: Scenario, robot: Robot, *, backend: str = "c", design_zeta: bool
         Add the row "NTSMC, zeta by eq. 21"; None: as the scenario says.
     controllers : tuple of str
         Which of ``ntsmc``, ``ctc``, ``pid`` to run with the scenario's gains.
+    rules : tuple of str
+        Tuning rules (:data:`mmgen.study.rules.RULES`); each adds its
+        baseline runs. Any rule besides ``paper`` adds NTSMC with zeta by
+        eq. 21, against which it tunes.
 
     Returns
     -------
     Result
     """
+    from .rules import RULES
+    bad = [r for r in rules if r not in RULES]
+    if bad:
+        raise ValueError(f"unknown tuning rule(s) {bad}; expected some of {', '.join(RULES)}")
     t0 = time.perf_counter()
     P = prepare(sc, robot, backend)
     n = robot.n
-    runs = _runs(sc, n, P.eq21, design_zeta, controllers)
-    ee_ref = P.ref.p[:sc.steps]
+    others = [r for r in rules if r != "paper"]
+    runs = _runs(sc, n, P.eq21, True if others else design_zeta, controllers) if "paper" in rules else \
+        [Run(DESIGNED, "ntsmc", _designed(sc, P.eq21).to_vector(n).tolist())]
+    for rule in others:
+        runs += _rule_runs(rule, sc, robot, P, backend)
     for run in runs:
-        log.info("running %s (%d steps, compiled rollout)", run.label, sc.steps)
-        try:
-            roll = P.sim.run(run.controller, x0=P.x0, ref=P.R, noise=P.noise, payload=P.payload, p_true=P.p_true,
-                             p_nom=robot.params, gains=np.array(run.gains), env=P.env, limits=P.limits,
-                             label=run.label)
-        except SimulationDiverged as exc:
-            run.diverged = str(exc)
-            log.warning("%s", exc)
-            continue
-        roll.ee_ref = ee_ref
-        run.rollout = roll
-        run.indices = task_indices(roll.t, ee_ref - roll.ee)
-        run.effort = effort(roll.t, roll.tau)
-        run.chattering = chattering(roll.tau)
-        run.limits = limit_indices(roll, sc.dt)
-        if run.controller == "ntsmc":
-            g = NTSMCGains.unpack(np.array(run.gains), n)
-            ratio = observed_ratio(robot.registry("inputs"), robot.layout, roll, P.R[:, 2 * n:], P.p_true, P.env,
-                                   np.asarray(g.zeta))
-            run.eq21_observed_ratio = ratio.tolist()
-            run.boundary_layer = _boundary_layer(roll, np.asarray(g.phi), ratio)
+        _execute(run, P, sc, robot)
     return Result(scenario=sc, runs=runs, joint_names=robot.joint_names, joint_units=robot.joint_units,
                   uncertainty_factor=P.factor, eq21=P.eq21,
-                  reference_fk_error=P.ref.fk_error, t_release=P.t_release, seconds=time.perf_counter() - t0)
+                  reference_fk_error=P.ref.fk_error, t_release=P.t_release, seconds=time.perf_counter() - t0,
+                  rules=tuple(rules))
 
 

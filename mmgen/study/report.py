@@ -10,6 +10,7 @@ import csv
 import dataclasses
 import io
 import json
+import logging
 import math
 from pathlib import Path
 
@@ -23,6 +24,8 @@ __all__ = ["format_table", "result_dict", "write_outputs", "strict_json", "markd
            "AXES", "KINDS", "CONVENTIONS"]
 
 AXES, KINDS, CONVENTIONS = "xyz", ("RMS", "IAE", "ITAE"), ("continuous", "paper")
+
+log = logging.getLogger(__name__)
 
 
 def _finite(obj):
@@ -98,7 +101,8 @@ def result_dict(res: Result) -> dict:
         "seconds": res.seconds,
         "diverged": [r.label for r in res.runs if r.diverged],
         "runs": [{
-            "label": r.label, "controller": r.controller, "gains": r.gains, "diverged": r.diverged,
+            "label": r.label, "controller": r.controller, "rule": r.rule, "calibration": r.calibration,
+            "gains": r.gains, "diverged": r.diverged,
             "indices": r.indices or None, "effort": r.effort, "chattering": r.chattering,
             "eq21_observed_ratio": r.eq21_observed_ratio, "boundary_layer": r.boundary_layer, "limits": r.limits,
             "rollout_wall_seconds": r.rollout.wall_seconds if r.rollout else None,
@@ -110,7 +114,7 @@ def table_csv(res: Result) -> str:
     """One row per controller and convention with every index (blank after a divergence)."""
     buf = io.StringIO()
     w = csv.writer(buf)
-    w.writerow(["controller", "convention"] + [f"{a}_{k}" for a in AXES for k in KINDS]
+    w.writerow(["controller", "rule", "convention"] + [f"{a}_{k}" for a in AXES for k in KINDS]
                + ["effort_N2s", "chattering_N", "peak_tau_over_limit", "saturated_percent_max",
                   "limit_contacts", "diverged"])
 
@@ -121,7 +125,7 @@ def table_csv(res: Result) -> str:
         lim = r.limits or {}
         for conv in CONVENTIONS:
             vals = [r.indices[a][conv][k] for a in AXES for k in KINDS] if r.indices else [""] * 9
-            w.writerow([r.label, conv] + vals + [cell(r.effort), cell(r.chattering),
+            w.writerow([r.label, r.rule, conv] + vals + [cell(r.effort), cell(r.chattering),
                                                  cell(lim.get("max_peak_tau_over_limit")),
                                                  cell(lim.get("max_saturated_percent")),
                                                  cell(lim.get("total_limit_contacts")), r.diverged or ""])
@@ -216,13 +220,40 @@ def markdown_tables(res: Result) -> dict[str, str]:
             if r.label == DESIGNED:
                 cells = [f"**{c}**" for c in cells]
             lines.append("| " + " | ".join(cells) + " |")
-        out[f"{res.scenario.name}:{conv}"] = "\n".join(lines)
-    out[f"{res.scenario.name}:limits"] = _limits_markdown(res)
+        out[f"{_key(res)}:{conv}"] = "\n".join(lines)
+    out[f"{_key(res)}:limits"] = _limits_markdown(res)
+    if tuple(res.rules) != ("paper",):
+        out[f"{_key(res)}:gains"] = _gains_markdown(res)
     designed = next((r for r in res.runs if r.label == DESIGNED and not r.diverged), None)
     if designed is not None:
-        out[f"{res.scenario.name}:eq21"] = _eq21_markdown(res, designed)
-        out[f"{res.scenario.name}:summary"] = _summary_markdown(res, designed)
+        out[f"{_key(res)}:eq21"] = _eq21_markdown(res, designed)
+        out[f"{_key(res)}:summary"] = _summary_markdown(res, designed)
     return out
+
+
+def _key(res: Result) -> str:
+    """README region prefix: the scenario, plus ``:rules`` when tuning rules besides ``paper`` ran."""
+    return res.scenario.name if tuple(res.rules) == ("paper",) else f"{res.scenario.name}:rules"
+
+
+def _gains_markdown(res: Result) -> str:
+    n = len(res.joint_names)
+    lines = ["| controller | rule | gains (per joint, in joint order) | nominal RMS of the error norm, m (target) |",
+             "|---|---|---|---|"]
+    for r in res.runs:
+        g = np.asarray(r.gains)
+        if r.controller == "ctc":
+            text = "K1 " + ", ".join(f"{v:.3g}" for v in g[:n]) + "; K2 " + ", ".join(f"{v:.3g}" for v in g[n:])
+        elif r.controller == "pid":
+            text = "; ".join(f"{k} " + ", ".join(f"{v:.3g}" for v in g[i * n:(i + 1) * n])
+                             for i, k in enumerate(("Kp", "Ki", "Kd")))
+        else:
+            text = "zeta " + ", ".join(f"{v:.3g}" for v in g[n:2 * n]) + f"; beta {g[0]:.3g}, phi {g[2 * n]:.3g}"
+        cal = r.calibration
+        cal_text = "" if cal is None else (f"{cal['nominal_rms']:.3g} ({cal['target_nominal_rms']:.3g})"
+                                           + ("" if cal["matched"] else ", not reached"))
+        lines.append(f"| {r.label} | {r.rule} | {text} | {cal_text} |")
+    return "\n".join(lines)
 
 
 def _limits_markdown(res: Result) -> str:
@@ -238,8 +269,10 @@ def _limits_markdown(res: Result) -> str:
         lim = r.limits
         peaks = [(-1.0 if v is None else v) for v in lim["peak_tau_over_limit"]]
         ip, isat = int(np.argmax(peaks)), int(np.argmax(lim["saturated_percent"]))
-        lines.append(f"| {r.label} | {peaks[ip]:.3g} ({res.joint_names[ip]}) | {lim['saturated_percent'][isat]:.3g} "
-                     f"({res.joint_names[isat]}) | {max(lim['longest_saturation_s']):.3g} "
+        sat = lim["saturated_percent"][isat]
+        sat_text = f"{sat:.3g} ({res.joint_names[isat]})" if sat > 0 else "0"
+        peak_text = f"{peaks[ip]:.3g} ({res.joint_names[ip]})" if peaks[ip] >= 0 else "no effort limits"
+        lines.append(f"| {r.label} | {peak_text} | {sat_text} | {max(lim['longest_saturation_s']):.3g} "
                      f"| {lim['total_limit_contacts']} | {max(lim['max_overshoot']):.2g} | {r.effort:.3g} "
                      f"| {r.chattering:.3g} |")
     return "\n".join(lines)
@@ -303,16 +336,24 @@ def update_markdown(path: Path, blocks: dict[str, str]) -> Path:
     Raises
     ------
     OutputError
-        A marker pair is missing from the file.
+        None of the blocks has its marker pair in the file (blocks whose
+        region the file does not have are skipped: the file chooses what it
+        shows).
     """
     import re
 
     from ..errors import OutputError
     path = Path(path)
     text = path.read_text(encoding="utf-8")
+    done = []
     for key, body in blocks.items():
         pat = re.compile(rf"(<!-- mmgen:{re.escape(key)} -->\n)(?:.*?\n)?(<!-- /mmgen:{re.escape(key)} -->)", re.S)
-        if not pat.search(text):
-            raise OutputError(f"{path}: no region <!-- mmgen:{key} --> ... <!-- /mmgen:{key} --> to update")
-        text = pat.sub(lambda m, body=body: m.group(1) + body.rstrip("\n") + "\n" + m.group(2), text)
+        if pat.search(text):
+            text = pat.sub(lambda m, body=body: m.group(1) + body.rstrip("\n") + "\n" + m.group(2), text)
+            done.append(key)
+    if not done:
+        raise OutputError(f"{path}: no region <!-- mmgen:KEY --> ... <!-- /mmgen:KEY --> for any of "
+                          f"{', '.join(blocks)}")
+    log.info("%s: updated %s; not shown there: %s", path, ", ".join(done),
+             ", ".join(k for k in blocks if k not in done) or "nothing")
     return atomic_write(path, text)

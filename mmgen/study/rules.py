@@ -1,0 +1,163 @@
+"""Tuning rules: how the controllers compared side by side get their gains.
+
+A comparison is only as fair as its gains, so every table names the rule
+that produced them:
+
+``paper``
+    The gains the paper prints (and NTSMC with zeta by eq. 21, when the
+    scenario asks for it).
+``equal-bandwidth``
+    The baselines get the stiffness the designed NTSMC has inside its
+    boundary layer, where ``zeta sat(s / phi)`` acts on e like a spring of
+    ``zeta_i / phi_i``: CTC ``K2_i = zeta_i / phi_i`` and
+    ``K1_i = 2 sqrt(K2_i)`` (critically damped); PID (scaled) its three
+    closed-loop poles at ``-omega_i`` with ``omega_i = sqrt(zeta_i / phi_i)``:
+    ``Kp = 3 omega^2``, ``Ki = omega^3``, ``Kd = 3 omega``.
+``equal-nominal``
+    The paper's calibration statement: each baseline's printed gains are
+    scaled by one number ``c`` (its closed-loop frequencies by ``c``:
+    CTC ``K1 c, K2 c^2``; PID ``Kp c^2, Ki c^3, Kd c``), found by root
+    finding on compiled rollouts of the scenario's nominal version
+    (f_dis = 0, limits kept), so that its nominal RMS of the task-space
+    error norm matches that of NTSMC with zeta by eq. 21 within
+    :data:`EQUAL_NOMINAL_RTOL`. A baseline that cannot reach it in
+    ``c`` in [:data:`C_MIN`, :data:`C_MAX`] gets the closest ``c`` and is
+    flagged.
+
+``tuned`` (gains chosen for every controller by one optimiser, budget and
+cost) is not implemented yet.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import logging
+
+import numpy as np
+from scipy.optimize import brentq
+
+from ..controllers import CTCGains, NTSMCGains, PIDGains
+from ..sim import SimulationDiverged
+
+__all__ = ["RULES", "equal_bandwidth_gains", "scaled_baseline", "nominal_version", "rms_norm",
+           "EQUAL_NOMINAL_RTOL", "C_MIN", "C_MAX"]
+
+log = logging.getLogger(__name__)
+
+RULES = ("paper", "equal-bandwidth", "equal-nominal")
+#: equal-nominal: relative tolerance of the matched nominal RMS.
+EQUAL_NOMINAL_RTOL = 0.05
+#: equal-nominal: the range of the frequency scale c searched.
+C_MIN, C_MAX = 0.05, 200.0
+
+
+def rms_norm(indices: dict) -> float:
+    """RMS of the task-space error norm, m: sqrt(RMS_x^2 + RMS_y^2 + RMS_z^2), continuous convention.
+
+    Parameters
+    ----------
+    indices : dict
+        :func:`mmgen.study.metrics.task_indices` of a run.
+    """
+    return float(np.sqrt(sum(indices[a]["continuous"]["RMS"] ** 2 for a in "xyz")))
+
+
+def equal_bandwidth_gains(designed: NTSMCGains, n: int, pid_form: str = "scaled") -> tuple[CTCGains, PIDGains]:
+    """CTC and PID gains of the stiffness the designed NTSMC has inside its boundary layer.
+
+    Parameters
+    ----------
+    designed : NTSMCGains
+        NTSMC with zeta by eq. 21.
+    n : int
+        Joints.
+    pid_form : {"scaled", "literal"}
+        The PID reading; the rule's gains are acceleration gains, so only
+        ``scaled`` gives the stated frequencies.
+
+    Returns
+    -------
+    CTCGains, PIDGains
+    """
+    parts = NTSMCGains.unpack(designed.to_vector(n), n)
+    k2 = np.asarray(parts.zeta) / np.asarray(parts.phi)
+    w = np.sqrt(k2)
+    ctc = CTCGains(k1=tuple(2 * w), k2=tuple(k2))
+    pid = PIDGains(kp=tuple(3 * w ** 2), ki=tuple(w ** 3), kd=tuple(3 * w), form=pid_form)
+    return ctc, pid
+
+
+def scaled_baseline(gains, c: float):
+    """A baseline's gains with its closed-loop frequencies scaled by ``c`` (see the module docstring).
+
+    Parameters
+    ----------
+    gains : CTCGains or PIDGains
+    c : float
+        > 0.
+    """
+    def mul(v, f):
+        a = np.asarray(v, dtype=float) * f
+        return float(a) if a.ndim == 0 else tuple(a)
+
+    if isinstance(gains, CTCGains):
+        return CTCGains(k1=mul(gains.k1, c), k2=mul(gains.k2, c ** 2))
+    if isinstance(gains, PIDGains):
+        return dataclasses.replace(gains, kp=mul(gains.kp, c ** 2), ki=mul(gains.ki, c ** 3), kd=mul(gains.kd, c))
+    raise TypeError(f"no frequency scaling for {gains!r}")
+
+
+def nominal_version(sc):
+    """The scenario with f_dis = 0 (exact model, no payload, force, friction or noise); path and limits kept.
+
+    Parameters
+    ----------
+    sc : Scenario
+    """
+    return dataclasses.replace(sc, name=f"{sc.name}-nominal", uncertainty_mode="none", payload_mass=0.0,
+                               payload_design_mass=0.0, disturbance_amplitude=0.0, friction=False,
+                               noise_q_std=0.0, noise_qd_std=0.0, design_zeta=False)
+
+
+def match_nominal(run_rms, target: float) -> tuple[float, float, bool]:
+    """The frequency scale c whose nominal RMS matches ``target``.
+
+    Parameters
+    ----------
+    run_rms : callable c -> float
+        Nominal RMS of the error norm with gains scaled by c, m (inf when the run diverges).
+    target : float
+        m.
+
+    Returns
+    -------
+    c : float
+    rms : float
+        The RMS reached, m.
+    matched : bool
+        Whether it is within :data:`EQUAL_NOMINAL_RTOL` of the target.
+    """
+    def f(logc):
+        return np.log(run_rms(float(np.exp(logc)))) - np.log(target)
+
+    grid = np.linspace(np.log(C_MIN), np.log(C_MAX), 13)
+    vals = []
+    for g in grid:
+        try:
+            vals.append(f(g))
+        except (SimulationDiverged, FloatingPointError):
+            vals.append(np.inf)
+    vals = np.array(vals)
+    for k in range(len(grid) - 1):
+        a, b = vals[k], vals[k + 1]
+        if np.isfinite(a) and np.isfinite(b) and a * b <= 0:
+            logc = brentq(f, grid[k], grid[k + 1], xtol=1e-3, rtol=1e-4)
+            rms = run_rms(float(np.exp(logc)))
+            return float(np.exp(logc)), rms, abs(rms / target - 1) <= EQUAL_NOMINAL_RTOL
+    finite = np.where(np.isfinite(vals), np.abs(vals), np.inf)
+    k = int(np.argmin(finite))
+    c = float(np.exp(grid[k]))
+    rms = run_rms(c) if np.isfinite(finite[k]) else float("inf")
+    log.warning("equal-nominal: no frequency scale in [%g, %g] reaches the target RMS %.3g m; closest: c = %.3g "
+                "gives %.3g m", C_MIN, C_MAX, target, c, rms)
+    return c, rms, bool(np.isfinite(rms) and abs(rms / target - 1) <= EQUAL_NOMINAL_RTOL)
