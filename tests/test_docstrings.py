@@ -52,6 +52,8 @@ def _public_callables():
             yield f"{obj.__module__}.{obj.__qualname__}", obj
             if inspect.isclass(obj):
                 for mname, meth in vars(obj).items():
+                    if isinstance(meth, (staticmethod, classmethod)):
+                        meth = meth.__func__
                     if mname.startswith("_") or not inspect.isfunction(meth):
                         continue
                     yield f"{obj.__module__}.{obj.__qualname__}.{mname}", meth

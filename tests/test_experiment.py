@@ -56,7 +56,13 @@ def test_sliding_variables_reach_the_layer_and_the_error_stays_within_the_notes_
 def test_outputs_are_written(paper, tmp_path):
     paths = write_outputs(paper, tmp_path)
     names = {p.name for p in paths}
-    assert {"results.json", "table.csv", "path3d.png", "error_norm.png", "torques.png", "sliding.png"} <= names
+    assert {"results.json", "table.csv", "runs.csv", "path3d.png", "error_norm.png", "torques.png", "sliding.png",
+            "limits.png"} <= names
+    import csv
+    with open(tmp_path / "runs.csv") as fh:
+        rows = list(csv.DictReader(fh))
+    assert [r["label"] for r in rows] == [r.label for r in paper.runs]
+    assert float(rows[0]["x_RMS_continuous"]) == pytest.approx(paper.runs[0].indices["x"]["continuous"]["RMS"])
     assert (tmp_path / "error_norm.png").stat().st_size > 10_000
 
 

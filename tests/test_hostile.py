@@ -86,7 +86,13 @@ def cache(tmp_path, monkeypatch):
 # -- 1-5: data loss and files outside the output folder ---------------------------------------------------------
 
 def _forged_manifest(folder: Path, robot: str | None, files: list[str], format_=MANIFEST_FORMAT):
-    m = {"files": {f: "0" * 64 for f in files}}
+    import hashlib
+
+    def sha(f):
+        p = folder / f
+        return hashlib.sha256(p.read_bytes()).hexdigest() if p.is_file() and not p.is_symlink() else "0" * 64
+
+    m = {"files": {f: sha(f) for f in files}}
     if robot is not None:
         m.update(format=format_, robot=robot)
     (folder / "manifest.json").write_text(json.dumps(m))
@@ -387,6 +393,8 @@ def test_exported_urdf_always_loads_in_pinocchio(rng):
 DIVERGING = """
 name = "diverging"
 duration = 0.5
+[limits]
+effort = false   # saturation would keep this PID's torques, and the run, bounded
 [pid]
 kp = -50000.0
 ki = 0.0
@@ -600,3 +608,66 @@ def test_deprecated_names_still_work_with_a_warning(mm_robot):
         assert mm_robot.layout.index("forearm.mass") == mm_robot.layout.index("link.forearm.mass")
     with pytest.warns(DeprecationWarning):
         mm_robot.dynamics(params="inputs", backend="casadi")
+
+
+# -- found by review --------------------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("where", ["robot", "joint", "scenario"])
+def test_a_name_ending_in_a_newline_is_refused(tmp_path, where):
+    if where == "scenario":
+        f = tmp_path / "s.toml"
+        f.write_text('name = "paper\\n"\n')
+        with pytest.raises(SpecError, match="name: must be a plain file name"):
+            load_scenario(f)
+        return
+    text = tiny(robot="tiny\n") if where == "robot" else tiny(names=("j1\n", "l1", "j2", "l2"))
+    with pytest.raises(SpecError):
+        parse_toml(text, "nl.toml")
+
+
+def test_absurd_run_lengths_are_spec_errors_not_overflows(tmp_path):
+    f = tmp_path / "s.toml"
+    f.write_text("duration = 1e300\ncontrol_rate = 1e300\n")
+    with pytest.raises(SpecError, match="duration: duration x control_rate"):
+        load_scenario(f)
+
+
+def test_compare_refuses_a_users_folder_and_figures_before_any_work(tmp_path):
+    out = tmp_path / "mine"
+    out.mkdir()
+    (out / "results.json").write_text('{"mine": true}')
+    r = cli("compare", "--scenario", "nominal", "--out", out)
+    assert r.returncode == 6 and "refusing" in r.stderr and "running" not in r.stderr, r.stderr
+    assert (out / "results.json").read_text() == '{"mine": true}'
+    figs = tmp_path / "figs"
+    figs.mkdir()
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    plt.figure().savefig(figs / "path3d.png")  # a user's figure, without mmgen's tag
+    r = cli("compare", "--scenario", "nominal", "--out", tmp_path / "new", "--figures", figs)
+    assert r.returncode == 6 and "not written by mmgen" in r.stderr and "running" not in r.stderr, r.stderr
+
+
+def test_hand_edited_generated_files_are_not_overwritten_without_force(tiny_tree, tiny_robot, tmp_path):
+    out = tmp_path / "gen"
+    write(tiny_tree, out)
+    (out / "tiny_g.c").write_text("/* my fix */\n")
+    other = emit(tiny_robot.info, tiny_robot.registry("baked"), "baked", "double")
+    with pytest.raises(OutputError, match="tiny_g.c changed since mmgen wrote"):
+        write(other, out)
+    assert (out / "tiny_g.c").read_text() == "/* my fix */\n"
+    write(other, out, force=True)
+    assert (out / "tiny_g.c").read_text() == other.files["tiny_g.c"]
+
+
+def test_json_to_standard_output_is_json_alone():
+    r = cli("info", "--json", "-")
+    assert r.returncode == 0, r.stderr
+    data = json.loads(r.stdout)
+    assert data["robot"] == "mobile_manipulator" and data["operation_counts"]["M"] > 0
+
+
+def test_an_unknown_scenario_name_is_a_usage_error():
+    r = cli("compare", "--scenario", "papr")
+    assert r.returncode == 2 and "--scenario 'papr'" in r.stderr, r.stderr

@@ -111,8 +111,9 @@ def test_end_stops_under_rk4_agree_with_solve_ivp(mm_robot, rest):
 
     def rhs(t, x, tau):
         q, v = x[:n], x[n:]
-        pen = np.maximum(q - hi, 0) + np.minimum(q - lo, 0)
-        stop = -inertia * (w * w * pen + np.where(pen != 0, 2 * zeta * w * v, 0.0))
+        above, below = np.maximum(q - hi, 0), np.minimum(q - lo, 0)
+        push = -inertia * (w * w * (above + below) + 2 * zeta * w * v)
+        stop = np.where(above > 0, np.minimum(push, 0), 0.0) + np.where(below < 0, np.maximum(push, 0), 0.0)
         return np.concatenate([v, dyn.fd(q, v, tau + stop)])
 
     inside = roll.q[:, j] > hi[j]

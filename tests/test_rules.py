@@ -97,3 +97,17 @@ def test_every_table_names_its_rule_and_the_readme_tables_are_this_run(all_rules
             assert got == body, f"README block {key} is stale: run `mmgen compare --rule ... --markdown README.md`"
     if not shown:
         pytest.skip("no README.md with result regions (tests run outside the repository)")
+
+
+def test_match_nominal_survives_diverging_calibration_runs():
+    from mmgen.sim import SimulationDiverged
+
+    def run_rms(c):
+        if c > 30:
+            raise SimulationDiverged("too stiff")
+        return 0.1 / c
+
+    c, rms, ok = match_nominal(run_rms, 0.01)
+    assert ok and c == pytest.approx(10.0, rel=1e-3)
+    c, rms, ok = match_nominal(run_rms, 1e-4)  # needs c = 1000: beyond where runs survive
+    assert not ok

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..controllers import ctc_law, ntsmc_law, pid_law
+from ..controllers import PIDGains, ctc_law, ntsmc_law, pid_law
 from ..model.environment import Environment, disturbance_force
 from ..model.geometry import rpy_to_matrix
 from ..model.spec import FRICTION_SMOOTHING
@@ -257,7 +257,7 @@ def numpy_law(controller: str, M, nle, grav, q, qd, ref, z, gains):
     if controller == "ntsmc":
         return ntsmc_law(M(), nle(), e, ed, qdd_d, gains, n)[0]
     if controller == "pid":
-        scaled = bool(gains[3 * n])
+        scaled = bool(PIDGains.unpack(gains, n).scaled)
         return pid_law(np.diag(M()) if scaled else np.ones(n), grav() if scaled else np.zeros(n), e, ed, z,
                        gains, n)
     raise ValueError(f"unknown controller {controller!r}")

@@ -338,8 +338,7 @@ def rollout_cases(robot, quick: bool = False) -> list[Case]:
     plants = {}
     if nominal is not None:
         for m in np.unique(P.payload):
-            pt = P.p_true.copy()
-            pt[robot.layout.payload_index] = m
+            pt = robot.layout.with_payload(P.p_true, m)
             plants[m] = (_pinref(robot, pt), NumpyNE(robot, pt).friction)
     steps = 500 if quick else N
     cases = []

@@ -6,14 +6,14 @@ Every number in BENCHMARKS.md comes from one run's measurements
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 import numpy as np
 
-from ..fsutil import atomic_write, umask_mode
+from ..fsutil import atomic_write
 from ..functions import op_count
 from ..robot import load_robot
+from ..study.figures import save_figure
 from .cases import AGREE_RTOL, STATE_ATOL
 
 __all__ = ["format_report", "plot_steps", "write_markdown", "step_profile"]
@@ -98,13 +98,7 @@ def plot_steps(rep: dict, path: Path) -> Path:
     ax.set_xlabel("time per closed-loop step (CTC + RK4 plant) [us], median and min-max")
     ax.set_title(f"mmgen bench {rep['date']} ({rep['commit']}), {rep['cpu']}")
     ax.legend(fontsize=8)
-    path = Path(path)
-    tmp = path.with_name(f".{path.name}.tmp.png")
-    fig.savefig(tmp, dpi=120, bbox_inches="tight")
-    plt.close(fig)
-    os.chmod(tmp, umask_mode())
-    tmp.replace(path)
-    return path
+    return save_figure(fig, Path(path))
 
 
 def _row(rep, group, name):

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 from ..bench import format_report, plot_steps, run_suite, write_markdown
@@ -19,9 +20,10 @@ def cmd_bench(args) -> int:
     try:
         rep = run_suite(args.robot, quick=args.quick)
     except AssertionError as exc:
-        print(f"mmgen bench: error: {exc}")
+        print(f"mmgen: error: bench: {exc}", file=sys.stderr)
         return 1
-    print(format_report(rep))
+    if args.json != "-":  # with --json - standard output holds the JSON alone
+        print(format_report(rep))
     if args.json:
         emit_json(args.json, rep)
     if args.plot:

@@ -8,6 +8,7 @@ import time
 from pathlib import Path
 
 from .. import codegen
+from ..errors import OutputError
 from ..robot import load_robot
 from .common import add_robot, check_output_dir
 
@@ -24,11 +25,19 @@ def _registry(robot, mode: str, controllers: bool):
     return reg
 
 
+def _check_owner(out: Path, robot: str, force: bool) -> None:
+    """Refuse a foreign non-empty folder before minutes of derivation, not after."""
+    if codegen.ownership(out, robot) == "foreign" and not force:
+        raise OutputError(f"{out}: refusing to write into a non-empty folder mmgen did not create (no mmgen "
+                          f"manifest.json of robot {robot!r}); choose a new or empty folder, or pass --force")
+
+
 def cmd_generate(args) -> int:
     robot = load_robot(args.robot)
     out = Path(args.out or Path("generated") / robot.name)
     if not args.check:
         check_output_dir(out)
+        _check_owner(out, robot.name, args.force)
     reg = _registry(robot, args.mode, not args.dynamics_only)
     tree = codegen.emit(robot.info, reg, args.mode, args.precision)
     if args.check:
@@ -58,6 +67,7 @@ def cmd_generate(args) -> int:
 def cmd_export(args) -> int:
     robot = load_robot(args.robot)
     check_output_dir(args.out)
+    _check_owner(Path(args.out), robot.name, args.force)
     precision = args.precision or ("float" if args.target == "cortex-m4" else "double")
     reg = _registry(robot, args.mode, not args.dynamics_only)
     status = codegen.export(robot.info, reg, args.target, args.out, precision, args.mode, force=args.force)

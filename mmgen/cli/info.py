@@ -51,8 +51,10 @@ def _params_lines(robot, all_params: bool) -> list[str]:
 def cmd_info(args) -> int:
     robot = load_robot(args.robot)
     spec = robot.spec
-    if args.json:
+    if args.json and args.json != "-":
         check_output_file(args.json)
+    if args.json == "-":  # standard output holds the JSON alone
+        return _info_json(args, robot)
     print(f"robot {robot.name}  ({spec.source})")
     print(f"{robot.n} joints, gravity {list(spec.gravity)} m/s^2\n")
     print("\n".join(_joints_table(robot)))
@@ -78,9 +80,20 @@ def cmd_info(args) -> int:
         print(f"\nM(q) at q = {q.tolist()}:")
         print(dyn.M(q))
     if args.json:
-        emit_json(args.json, {"robot": robot.name, "source": spec.source, "joints": robot.joint_names,
-                              "parameters": dict(zip(robot.param_names, robot.params.tolist())),
-                              "mode": args.mode, "derive_seconds": sym.derive_seconds, "operation_counts": ops})
+        emit_json(args.json, _info_dict(robot, args.mode, sym.derive_seconds, ops))
+    return 0
+
+
+def _info_dict(robot, mode: str, derive_seconds: float, ops: dict) -> dict:
+    return {"robot": robot.name, "source": robot.spec.source, "joints": robot.joint_names,
+            "parameters": dict(zip(robot.param_names, robot.params.tolist())), "mode": mode,
+            "derive_seconds": derive_seconds, "operation_counts": ops}
+
+
+def _info_json(args, robot) -> int:
+    sym = robot.symbolic(args.mode)
+    ops = {name: op_count(e.function) for name, e in robot.registry(args.mode, controllers=True).items()}
+    emit_json("-", _info_dict(robot, args.mode, sym.derive_seconds, ops))
     return 0
 
 

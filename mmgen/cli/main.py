@@ -47,7 +47,8 @@ def build_parser() -> argparse.ArgumentParser:
     verbosity = ap.add_mutually_exclusive_group()
     verbosity.add_argument("-v", "--verbose", action="store_true", help="also print debugging messages")
     verbosity.add_argument("-q", "--quiet", action="store_true", help="print only warnings, errors and results")
-    sub = ap.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    sub = ap.add_subparsers(dest="command", required=True, metavar="COMMAND",
+                            help="what to do; `mmgen COMMAND --help` lists its options")
     for mod in (info, codegen, study, bench):
         mod.add_commands(sub, _epilog())
     for p in sub.choices.values():  # keep the exit-code table's lines
@@ -94,8 +95,11 @@ def main(argv: list[str] | None = None) -> int:
     except SpecError as exc:
         return _fail(3, str(exc))
     except (CompilerNotFound, CompileError, CacheError) as exc:
-        return _fail(4, f"{exc}\n  way out: set CC to a working C compiler, MMGEN_CACHE_DIR to a writable "
-                        "folder, or use --backend casadi where the command has it (no compiler needed)")
+        way_out = ("(way out: set CC to a working C compiler, MMGEN_CACHE_DIR to a writable folder, or use "
+                   "--backend casadi where the command has it)")
+        text = str(exc)
+        # One line, unless the compiler's own output follows (it is shown whole).
+        return _fail(4, f"{text} {way_out}" if "\n" not in text else f"{way_out}: {text}")
     except SimulationDiverged as exc:
         return _fail(5, str(exc))
     except RunsDiverged as exc:

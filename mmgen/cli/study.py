@@ -13,7 +13,8 @@ from ..errors import OutputError
 from ..fsutil import atomic_write
 from ..robot import load_robot
 from ..study import compare, format_table, load_scenario, result_dict, write_outputs
-from ..study.report import markdown_tables, update_markdown
+from ..study.figures import FIGURE_NAMES, written_by_mmgen
+from ..study.report import check_results_folder, markdown_tables, region_prefix, update_markdown
 from ..study.rules import RULES
 from ..study.scenario import check_against_robot
 from .common import add_json, check_output_dir, check_output_file, emit_json
@@ -81,33 +82,44 @@ def _print_result(res, sc) -> None:
 
 
 def cmd_compare(args) -> int:
-    sc = load_scenario(args.scenario)
+    sc = _scenario(args.scenario)
+    rules = tuple(dict.fromkeys(args.rule or ["paper"]))
     out = Path(args.out or Path("results") / sc.name)
     check_output_dir(out)
+    check_results_folder(out, args.force)
     if args.json and args.json != "-":
         check_output_file(args.json, "--json")
     if args.markdown:
         check_output_file(args.markdown, "--markdown")
-        key = sc.name if tuple(dict.fromkeys(args.rule or ["paper"])) == ("paper",) else f"{sc.name}:rules"
-        marker = f"<!-- mmgen:{key}:continuous -->"
-        if marker not in Path(args.markdown).read_text(encoding="utf-8", errors="replace"):
-            raise OutputError(f"--markdown {args.markdown}: has no region {marker} ... to update")
+        marker = f"<!-- mmgen:{region_prefix(sc.name, rules)}:"
+        if not Path(args.markdown).is_file() or marker not in Path(args.markdown).read_text(encoding="utf-8",
+                                                                                           errors="replace"):
+            raise OutputError(f"--markdown {args.markdown}: no such file, or it has no region {marker}... to update")
     if args.figures:
         check_output_dir(args.figures, "--figures")
+        for name in FIGURE_NAMES:
+            dest = Path(args.figures) / name
+            if dest.exists() and not written_by_mmgen(dest) and not args.force:
+                raise OutputError(f"--figures {args.figures}: {name} exists and was not written by mmgen; move it "
+                                  "away or pass --force")
     robot = load_robot(sc.robot)
-    check_against_robot(sc, robot.n, len(robot.params))
+    check_against_robot(sc, robot.n, len(robot.params), runs=4 * len(rules))
     if args.backend == "c":
         check_toolchain()  # before minutes of work, not after
-    rules = tuple(dict.fromkeys(args.rule or ["paper"]))
     res = compare(sc, robot, backend=args.backend, design_zeta=True if args.design_zeta else None, rules=rules)
-    written = write_outputs(res, out)
+    written = write_outputs(res, out, force=args.force)
     if args.markdown:
         written.append(update_markdown(Path(args.markdown), markdown_tables(res)))
     if args.figures:
         Path(args.figures).mkdir(parents=True, exist_ok=True)
         for p in list(written):
-            if p.suffix == ".png":
-                written.append(atomic_write(Path(args.figures) / p.name, p.read_bytes()))
+            dest = Path(args.figures) / p.name
+            if p.suffix != ".png":
+                continue
+            if dest.exists() and not written_by_mmgen(dest) and not args.force:
+                raise OutputError(f"--figures {args.figures}: {dest.name} exists and was not written by mmgen; "
+                                  "move it away or pass --force")
+            written.append(atomic_write(dest, p.read_bytes()))
     if args.json:
         emit_json(args.json, result_dict(res))
     if args.json != "-":
@@ -120,9 +132,19 @@ def cmd_compare(args) -> int:
     return 0
 
 
+def _scenario(what: str):
+    """The scenario of ``--scenario``: a built-in name or a .toml file (anything else is a usage error)."""
+    from ..study.scenario import BUILTIN_SCENARIOS
+    if what not in BUILTIN_SCENARIOS and not what.lower().endswith(".toml"):
+        raise UsageError(f"--scenario {what!r}: neither a built-in scenario ({', '.join(BUILTIN_SCENARIOS)}) "
+                         "nor a .toml file")
+    return load_scenario(what)
+
+
 def cmd_analyze(args) -> int:
-    sc = load_scenario(args.scenario)
+    sc = _scenario(args.scenario)
     robot = load_robot(sc.robot)
+    check_against_robot(sc, robot.n)
     if args.q is None:
         q = np.asarray(sc.path.q_rest, dtype=float)
     else:
@@ -166,6 +188,8 @@ def add_commands(sub, epilog: str) -> None:
                    help="rewrite the result tables of this scenario in FILE (regions <!-- mmgen:SCENARIO:CONVENTION "
                         "--> of README.md)")
     p.add_argument("--figures", metavar="DIR", help="also copy the figures into DIR (docs/figures for the README)")
+    p.add_argument("--force", action="store_true",
+                   help="write into a non-empty --out folder, or over PNGs in --figures, that mmgen did not write")
     p.set_defaults(func=cmd_compare)
 
     p = sub.add_parser("analyze", help="closed-loop poles of CTC and PID on the linearised plant (python-control)",

@@ -19,11 +19,24 @@ from .build import (
                     compiled_source,
                     find_compiler,
 )
-from .emit import PRECISIONS, CheckResult, Tree, banner, check, emit, explain, function_source, read_manifest, write
+from .emit import (
+                    PRECISIONS,
+                    CheckResult,
+                    Tree,
+                    banner,
+                    check,
+                    emit,
+                    explain,
+                    function_source,
+                    ownership,
+                    read_manifest,
+                    write,
+)
 from .export import TARGETS, example_inputs, export, export_tree
 from .templates import function_context, render, template_dir
 
-__all__ = ["emit", "write", "check", "explain", "read_manifest", "Tree", "CheckResult", "function_source", "banner",
+__all__ = ["ownership", "emit", "write", "check", "explain", "read_manifest", "Tree", "CheckResult", "function_source",
+           "banner",
            "PRECISIONS", "export", "export_tree", "example_inputs", "TARGETS", "compiled_functions",
            "compiled_source", "build_shared_library", "cache_dir", "code_fingerprint", "check_toolchain",
            "find_compiler", "CFLAGS", "render", "template_dir", "function_context"]

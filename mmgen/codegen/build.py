@@ -192,7 +192,10 @@ def _object(cc: list[str], flags: tuple[str, ...], name: str, text: str, root: P
     obj = root / "objects" / f"{key}.o"
     sums = obj.with_name(obj.name + ".sha256")
     if obj.exists():
-        want = sums.read_text().strip() if sums.exists() else None
+        try:
+            want = sums.read_text(encoding="ascii").strip() if sums.exists() else None
+        except (OSError, UnicodeDecodeError):
+            want = None
         if want is not None and _file_sha(obj) == want:
             return obj, False
         log.warning("cached object %s %s; rebuilding it", obj,

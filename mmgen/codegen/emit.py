@@ -88,6 +88,11 @@ def to_single_precision(code: str) -> str:
     Literals get an ``f`` suffix (a double literal would promote the whole
     expression to double) and libm calls become their float versions.
     Lines that are preprocessor directives or comments are left alone.
+
+    Parameters
+    ----------
+    code : str
+        CasADi-generated C.
     """
     out = []
     for line in code.splitlines(keepends=True):
@@ -305,7 +310,9 @@ def write(tree: Tree, out: str | Path, *, force: bool = False) -> dict:
     out : str or Path
         The folder.
     force : bool
-        Write into a folder that mmgen did not create (never deletes there).
+        Write into a folder that mmgen did not create (never deletes there),
+        or over generated files that were edited since (their checksum no
+        longer matches the manifest's).
 
     Returns
     -------
@@ -331,6 +338,12 @@ def write(tree: Tree, out: str | Path, *, force: bool = False) -> dict:
     if owner in ("absent", "empty"):
         return _write_fresh(files, out, owner)
     old = read_manifest(out) if owner == "ours" else None
+    edited = [rel for rel, sha in (old or {}).get("files", {}).items()
+              if rel != "manifest.json" and (p := _inside(out, rel)) is not None and p.is_file()
+              and hashlib.sha256(p.read_bytes()).hexdigest() != sha]
+    if edited and not force:
+        raise OutputError(f"{out}: {', '.join(sorted(edited))} changed since mmgen wrote them (their checksums "
+                          "differ from manifest.json); refusing to overwrite edits: move them away, or pass --force")
     for rel in files:
         path = _inside(out, rel)
         if path is None or (path.exists() and not path.is_file()):
@@ -483,7 +496,7 @@ def check(tree: Tree, out: str | Path) -> CheckResult:
         path = out / rel
         if not path.exists():
             problems.append(f"{path}: missing")
-        elif path.read_text(encoding="utf-8") != text:
+        elif not path.is_file() or path.read_text(encoding="utf-8", errors="replace") != text:
             problems.append(f"{path}: content differs from a fresh generation")
     if old:
         for rel in old.get("files", {}):

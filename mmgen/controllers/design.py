@@ -190,8 +190,7 @@ def bound(reg, layout, ref, factors, payload_masses, amplitude: float, friction:
     cases = {}
     for factor in factors:
         for m in payload_masses:
-            pt = scaled_params(layout, Uniform(factor))
-            pt[layout.payload_index] = m
+            pt = layout.with_payload(scaled_params(layout, Uniform(factor)), m)
             d = np.abs(np.array(fm(Q, QD, V, pt, p_nom, D, float(friction)))).max(axis=1)
             cases[(factor, m)] = d
             upd = d > best
@@ -225,8 +224,7 @@ def observed_ratio(reg, layout, roll, ref_qdd, p_true, env, zeta: np.ndarray) ->
     out = np.zeros(n)
     for m in np.unique(roll.payload[idx]):
         sel = roll.payload[idx] == m
-        pt = np.array(p_true, dtype=float)
-        pt[layout.payload_index] = m
+        pt = layout.with_payload(p_true, m)
         k = int(sel.sum())
         d = np.array(f.map(k)(roll.q[idx][sel].T, roll.qd[idx][sel].T, ref_qdd[idx][sel].T, pt, layout.values,
                               D[:, sel], float(env.friction)))

@@ -105,7 +105,12 @@ class NTSMCGains:
 
     @staticmethod
     def size(n: int) -> int:
-        """Length of the gain vector for n joints."""
+        """Length of the gain vector for n joints.
+
+        Parameters
+        ----------
+        n : int
+        """
         return 3 * n + 2
 
     def to_vector(self, n: int) -> np.ndarray:
@@ -135,7 +140,13 @@ class NTSMCGains:
 
     @classmethod
     def from_vector(cls, v, n: int) -> "NTSMCGains":
-        """Inverse of :meth:`to_vector` (p and q recovered as the smallest odd pair)."""
+        """Inverse of :meth:`to_vector` (p and q recovered as the smallest odd pair).
+
+        Parameters
+        ----------
+        v : (3n + 2,) array
+        n : int
+        """
         parts = cls.unpack(np.asarray(v, dtype=float), n)
         r = Fraction(float(parts.ratio)).limit_denominator(99)
         return cls(p=r.numerator, q=r.denominator, beta=_tuple(parts.beta), zeta=_tuple(parts.zeta),
@@ -143,7 +154,14 @@ class NTSMCGains:
 
     @staticmethod
     def unpack(v, n: int) -> NTSMCParts:
-        """Named slices of a gain vector (numpy array or CasADi symbol)."""
+        """Named slices of a gain vector (numpy array or CasADi symbol).
+
+        Parameters
+        ----------
+        v : array or casadi symbol
+            The gain vector.
+        n : int
+        """
         return NTSMCParts(v[:n], v[n:2 * n], v[2 * n:3 * n], v[3 * n], v[3 * n + 1])
 
 
@@ -164,7 +182,12 @@ class CTCGains:
 
     @staticmethod
     def size(n: int) -> int:
-        """Length of the gain vector for n joints."""
+        """Length of the gain vector for n joints.
+
+        Parameters
+        ----------
+        n : int
+        """
         return 2 * n
 
     def to_vector(self, n: int) -> np.ndarray:
@@ -188,13 +211,27 @@ class CTCGains:
 
     @classmethod
     def from_vector(cls, v, n: int) -> "CTCGains":
-        """Inverse of :meth:`to_vector`."""
+        """Inverse of :meth:`to_vector`.
+
+        Parameters
+        ----------
+        v : array
+            The gain vector.
+        n : int
+        """
         parts = cls.unpack(np.asarray(v, dtype=float), n)
         return cls(k1=_tuple(parts.k1), k2=_tuple(parts.k2))
 
     @staticmethod
     def unpack(v, n: int) -> CTCParts:
-        """Named slices of a gain vector (numpy array or CasADi symbol)."""
+        """Named slices of a gain vector (numpy array or CasADi symbol).
+
+        Parameters
+        ----------
+        v : array or casadi symbol
+            The gain vector.
+        n : int
+        """
         return CTCParts(v[:n], v[n:2 * n])
 
 
@@ -217,7 +254,12 @@ class PIDGains:
 
     @staticmethod
     def size(n: int) -> int:
-        """Length of the gain vector for n joints."""
+        """Length of the gain vector for n joints.
+
+        Parameters
+        ----------
+        n : int
+        """
         return 3 * n + 1
 
     def to_vector(self, n: int) -> np.ndarray:
@@ -245,12 +287,26 @@ class PIDGains:
 
     @classmethod
     def from_vector(cls, v, n: int) -> "PIDGains":
-        """Inverse of :meth:`to_vector`."""
+        """Inverse of :meth:`to_vector`.
+
+        Parameters
+        ----------
+        v : array
+            The gain vector.
+        n : int
+        """
         parts = cls.unpack(np.asarray(v, dtype=float), n)
         return cls(kp=_tuple(parts.kp), ki=_tuple(parts.ki), kd=_tuple(parts.kd),
                    form="scaled" if float(parts.scaled) else "literal")
 
     @staticmethod
     def unpack(v, n: int) -> PIDParts:
-        """Named slices of a gain vector (numpy array or CasADi symbol)."""
+        """Named slices of a gain vector (numpy array or CasADi symbol).
+
+        Parameters
+        ----------
+        v : array or casadi symbol
+            The gain vector.
+        n : int
+        """
         return PIDParts(v[:n], v[n:2 * n], v[2 * n:3 * n], v[3 * n])

@@ -165,7 +165,7 @@ class Registry(Mapping[str, Entry]):
         ValueError
             On a duplicate or malformed name, or ports that do not match.
         """
-        if not _NAME_RE.match(entry.name) or entry.name.endswith("_casadi"):
+        if not _NAME_RE.fullmatch(entry.name) or entry.name.endswith("_casadi"):
             raise ValueError(f"function name {entry.name!r} must be letters and digits in words joined "
                              "by single underscores, not ending in _casadi")
         if entry.name in self._entries:

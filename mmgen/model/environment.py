@@ -41,7 +41,12 @@ class Environment:
 
     @classmethod
     def from_vector(cls, v) -> "Environment":
-        """Inverse of :meth:`to_vector`."""
+        """Inverse of :meth:`to_vector`.
+
+        Parameters
+        ----------
+        v : (3,) array
+        """
         v = np.asarray(v, dtype=float)
         return cls(bool(v[0] != 0.0), float(v[1]), float(v[2]))
 
@@ -91,9 +96,10 @@ class PlantLimits:
     ``[-effort, effort]`` before it reaches the plant (the controllers keep
     seeing their own command). End stops act only beyond a position limit
     (penetration ``d = q - upper > 0`` or ``q - lower < 0``) as a stiff,
-    critically damped spring: ``tau_stop = -I (omega^2 d + 2 zeta omega qd)``
-    with ``omega`` = :data:`STOP_FREQUENCY`, ``zeta`` = :data:`STOP_DAMPING`
-    and ``I`` the joint's inertia at rest. Pressed by a force F the joint
+    critically damped spring: ``tau_stop = -I (omega^2 d + 2 zeta omega qd)``,
+    clipped so that it only ever pushes the joint out of the stop, with
+    ``omega`` = :data:`STOP_FREQUENCY`, ``zeta`` = :data:`STOP_DAMPING` and
+    ``I`` the joint's inertia at rest. Pressed by a force F the joint
     settles F / (I omega^2) beyond the limit; entering at speed v it
     overshoots by at most about v / (e omega) more (tested). The stop's
     force is non-smooth at contact, so in the period a joint enters or
@@ -123,7 +129,12 @@ class PlantLimits:
 
     @staticmethod
     def size(n: int) -> int:
-        """Length of :meth:`to_vector` for n joints."""
+        """Length of :meth:`to_vector` for n joints.
+
+        Parameters
+        ----------
+        n : int
+        """
         return 4 * n + 2
 
     @classmethod

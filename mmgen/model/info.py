@@ -98,7 +98,12 @@ class ModelInfo:
 
     @classmethod
     def from_spec(cls, spec: RobotSpec) -> "ModelInfo":
-        """The information of a validated description."""
+        """The information of a validated description.
+
+        Parameters
+        ----------
+        spec : RobotSpec
+        """
         return cls(name=spec.name, joint_names=tuple(j.name for j in spec.joints),
                    joint_units=tuple("m" if j.type == "prismatic" else "rad" for j in spec.joints),
                    layout=layout(spec), spec_data=spec_dict(spec))

@@ -248,6 +248,19 @@ class ParamLayout:
                        gravity=np.array([v[gravity_param(a)] for a in "xyz"]),
                        friction={j: Friction(*(v[joint_param(j, k)] for k in FRICTION_KEYS)) for j in self.joints})
 
+    def with_payload(self, p, mass: float) -> np.ndarray:
+        """A copy of ``p`` carrying payload mass ``mass``.
+
+        Parameters
+        ----------
+        p : (np,) array
+        mass : float
+            kg.
+        """
+        out = np.array(p, dtype=float)
+        out[self.payload_index] = mass
+        return out
+
     def scale_inertial(self, p, mass_factors, inertia_factors) -> np.ndarray:
         """A copy of ``p`` with each link's mass and inertia tensor scaled.
 

@@ -165,7 +165,12 @@ class Inertia:
 
     @classmethod
     def from_matrix(cls, m: np.ndarray) -> "Inertia":
-        """The tensor of a (3, 3) array, symmetrised, kg m^2."""
+        """The tensor of a (3, 3) array, symmetrised, kg m^2.
+
+        Parameters
+        ----------
+        m : (3, 3) array
+        """
         m = 0.5 * (np.asarray(m, dtype=float) + np.asarray(m, dtype=float).T)
         return cls(
             float(m[0, 0]), float(m[1, 1]), float(m[2, 2]),
@@ -392,7 +397,7 @@ def validate(spec: RobotSpec, path_of: PathOf = _toml_path) -> RobotSpec:
     SpecError
     """
     src = spec.source
-    if not isinstance(spec.name, str) or not ROBOT_NAME_RE.match(spec.name) or len(spec.name) > 48:
+    if not isinstance(spec.name, str) or not ROBOT_NAME_RE.fullmatch(spec.name) or len(spec.name) > 48:
         raise SpecError(src, path_of(-1, "name"), f"{ROBOT_NAME_RULE}; got {_shown(spec.name)}")
     if len(spec.joints) == 0:
         raise SpecError(src, path_of(-1, "joints"), "the chain is empty: at least one joint is needed")
@@ -420,7 +425,7 @@ def _check_names(spec: RobotSpec, path_of: PathOf) -> None:
     for i, j in enumerate(spec.joints):
         items += [(j.name, path_of(i, "name")), (j.link.name, path_of(i, "link.name"))]
     for nm, where in items:
-        if not isinstance(nm, str) or not NAME_RE.match(nm):
+        if not isinstance(nm, str) or not NAME_RE.fullmatch(nm):
             raise SpecError(spec.source, where, f"{NAME_RULE}; got {_shown(nm)}")
         key = name_key(nm)
         if key in keys:

@@ -84,8 +84,10 @@ def build_step(registry, *, n: int, payload_index: int, controller: str, dt: flo
     def plant(tt, xs):
         qq, vv = xs[:n], xs[n:]
         delta = disturbance_force(tt, env[1], env[2])
-        pen = ca.fmax(qq - upper, 0) + ca.fmin(qq - lower, 0)  # beyond a limit, else 0
-        stop = -stops * inertia * (w2 * pen + ca.if_else(pen != 0, dmp * vv, 0))
+        above, below = ca.fmax(qq - upper, 0), ca.fmin(qq - lower, 0)  # beyond a limit, else 0
+        # A wall pushes, it never pulls: the spring-damper force is clipped to point out of the stop.
+        push = -inertia * (w2 * (above + below) + dmp * vv)
+        stop = stops * (ca.if_else(above > 0, ca.fmin(push, 0), 0) + ca.if_else(below < 0, ca.fmax(push, 0), 0))
         force = tau_applied + stop - env[0] * fr(vv, p_plant) + ca.mtimes(J_f(qq, p_plant).T, delta)
         return ca.vertcat(vv, fd(qq, vv, force, p_plant))
 

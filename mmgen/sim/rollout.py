@@ -173,8 +173,11 @@ class Simulator:
         states = np.vstack([x0[None, :], xs[:-1]])
         roll = Rollout(controller=label or controller, t=t, q=states[:, :n], qd=states[:, n:2 * n],
                        tau=tau, s=s, e=e, ee=ee, ee_ref=np.zeros((N, 3)), payload=np.array(payload, float),
-                       wall_seconds=self.last_wall_seconds, tau_applied=tau_applied, lower=np.array(limits.lower),
-                       upper=np.array(limits.upper), effort=np.array(limits.effort))
+                       wall_seconds=self.last_wall_seconds, tau_applied=tau_applied,
+                       # What the plant enforced: a switched-off limit is no limit.
+                       lower=np.array(limits.lower) if limits.end_stops else np.full(n, -np.inf),
+                       upper=np.array(limits.upper) if limits.end_stops else np.full(n, np.inf),
+                       effort=np.array(limits.effort) if limits.saturation else np.full(n, np.inf))
         check_divergence(roll, xs, self.dt)
         return roll
 

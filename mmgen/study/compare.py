@@ -327,6 +327,9 @@ def _rule_runs(rule: str, sc: Scenario, robot: Robot, P: Prepared, backend: str)
     pid_label = f"PID ({sc.pid.form})"
     designed = _designed(sc, P.eq21)
     if rule == "equal-bandwidth":
+        if sc.pid.form != "scaled":
+            raise SpecError(sc.source, "pid.form", "the equal-bandwidth rule sets acceleration gains: it needs "
+                                                   "form = 'scaled'")
         ctc, pid = equal_bandwidth_gains(designed, n, sc.pid.form)
         return [Run(f"CTC [{rule}]", "ctc", ctc.to_vector(n).tolist(), rule=rule),
                 Run(f"{pid_label} [{rule}]", "pid", pid.to_vector(n).tolist(), rule=rule)]
@@ -337,11 +340,19 @@ def _rule_runs(rule: str, sc: Scenario, robot: Robot, P: Prepared, backend: str)
     PN = prepare(nom, robot, backend)
 
     def nominal_rms(controller: str, gains) -> float:
-        roll = PN.sim.run(controller, x0=PN.x0, ref=PN.R, noise=PN.noise, payload=PN.payload, p_true=PN.p_true,
-                          p_nom=robot.params, gains=np.asarray(gains.to_vector(n)), env=PN.env, limits=PN.limits)
+        """Nominal RMS of the error norm, m; inf when the calibration run diverges."""
+        try:
+            roll = PN.sim.run(controller, x0=PN.x0, ref=PN.R, noise=PN.noise, payload=PN.payload,
+                              p_true=PN.p_true, p_nom=robot.params, gains=np.asarray(gains.to_vector(n)),
+                              env=PN.env, limits=PN.limits, label=f"{controller} [equal-nominal calibration]")
+        except SimulationDiverged:
+            return float("inf")
         return rms_norm(task_indices(roll.t, PN.ref.p[:nom.steps] - roll.ee))
 
     target = nominal_rms("ntsmc", designed)
+    if not np.isfinite(target):
+        raise SimulationDiverged(f"{DESIGNED} diverged in the nominal version of {sc.name!r}: "
+                                 "the equal-nominal rule has no target")
     runs = []
     for label, ctrl, base in (("CTC", "ctc", sc.ctc), (pid_label, "pid", sc.pid)):
         c, rms, ok = match_nominal(lambda c, ctrl=ctrl, base=base: nominal_rms(ctrl, scaled_baseline(base, c)),

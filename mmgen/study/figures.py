@@ -9,17 +9,24 @@ does not flatten the rest (the caption says so; the spike is clipped).
 from __future__ import annotations
 
 import os
+import tempfile
 from pathlib import Path
 
 import numpy as np
 
+from .._version import __version__
+from ..controllers import NTSMCGains
 from ..fsutil import umask_mode
 from .compare import Result
 
-__all__ = ["write_figures"]
+__all__ = ["write_figures", "written_by_mmgen", "save_figure", "PNG_METADATA"]
 
 #: Seconds at the start excluded when scaling the torque axes.
 TORQUE_SCALE_SKIP_S = 0.5
+#: The figures a comparison may write.
+FIGURE_NAMES = ("path3d.png", "error_norm.png", "torques.png", "limits.png", "sliding.png")
+#: Written into every figure, so that mmgen knows its own PNGs before overwriting one.
+PNG_METADATA = {"Software": f"mmgen {__version__}"}
 
 
 def _pyplot():
@@ -29,16 +36,50 @@ def _pyplot():
     return plt
 
 
-def _save(fig, out: Path, name: str) -> Path:
-    """Write through a temporary file and a rename, with the umask's mode."""
+def save_figure(fig, path: Path) -> Path:
+    """Write a matplotlib figure as PNG through a temporary file and a rename.
+
+    The file gets the umask's mode and the ``Software`` tag of
+    :data:`PNG_METADATA`; the figure is closed.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+    path : Path
+        Where, in an existing folder.
+    """
     plt = _pyplot()
-    p = out / name
-    tmp = out / f".{name}.tmp.png"
-    fig.savefig(tmp, dpi=120, bbox_inches="tight")
-    plt.close(fig)
-    os.chmod(tmp, umask_mode())
-    tmp.replace(p)
-    return p
+    path = Path(path)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp.png")
+    os.close(fd)
+    try:
+        fig.savefig(tmp, dpi=120, bbox_inches="tight", metadata=PNG_METADATA)
+        os.chmod(tmp, umask_mode())
+        os.replace(tmp, path)
+    finally:
+        plt.close(fig)
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+    return path
+
+
+def _save(fig, out: Path, name: str) -> Path:
+    return save_figure(fig, out / name)
+
+
+def written_by_mmgen(path: Path) -> bool:
+    """Whether a PNG carries the ``Software`` tag mmgen writes into its figures.
+
+    Parameters
+    ----------
+    path : Path
+    """
+    try:
+        from PIL import Image
+        with Image.open(path) as im:
+            return str(im.info.get("Software", "")).startswith("mmgen")
+    except (OSError, ValueError):
+        return False
 
 
 def _path3d(res: Result, ok, out: Path) -> Path:
@@ -104,7 +145,7 @@ def _sliding(res: Result, sm, out: Path, pos_units: list[str]) -> Path:
     for i, ax in enumerate(axes[:, 0]):
         for r in sm:
             ax.plot(r.rollout.t, r.rollout.s[:, i], lw=0.8, label=r.label)
-            phi = r.gains[2 * n + i]
+            phi = float(NTSMCGains.unpack(np.asarray(r.gains), n).phi[i])
             ax.axhspan(-phi, phi, color="gray", alpha=0.15)
         ax.set_ylabel(f"s {res.joint_names[i]}\n[{pos_units[i]}]", fontsize=8)
         ax.set_yscale("symlog", linthresh=1e-3)

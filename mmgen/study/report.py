@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..controllers import RandomPerLink, Uniform
+from ..controllers import CTCGains, NTSMCGains, PIDGains, RandomPerLink, Uniform
 from ..fsutil import atomic_write
 from .compare import Result
 
@@ -29,7 +29,11 @@ log = logging.getLogger(__name__)
 
 
 def _finite(obj):
-    """``obj`` with every non-finite float replaced by None (recursively)."""
+    """``obj`` with every non-finite float replaced by None (recursively); numpy values become Python ones."""
+    if isinstance(obj, np.ndarray):
+        obj = obj.tolist()
+    elif isinstance(obj, np.generic):
+        obj = obj.item()
     if isinstance(obj, float):
         return obj if math.isfinite(obj) else None
     if isinstance(obj, dict):
@@ -47,7 +51,7 @@ def strict_json(obj) -> str:
     obj : JSON-able object
         Non-finite floats become null.
     """
-    return json.dumps(_finite(obj), indent=2, sort_keys=True, allow_nan=False, default=str)
+    return json.dumps(_finite(obj), indent=2, sort_keys=True, allow_nan=False)
 
 
 def _label_width(res: Result) -> int:
@@ -75,7 +79,12 @@ def format_table(res: Result, convention: str) -> str:
 
 
 def factor_dict(factor) -> dict:
-    """The typed uncertainty factor as JSON-able data."""
+    """The typed uncertainty factor as JSON-able data.
+
+    Parameters
+    ----------
+    factor : Uniform or RandomPerLink
+    """
     if isinstance(factor, Uniform):
         return {"kind": "uniform", "value": factor.value}
     if isinstance(factor, RandomPerLink):
@@ -92,7 +101,8 @@ def result_dict(res: Result) -> dict:
     """
     sc = res.scenario
     return _finite({
-        "scenario": json.loads(json.dumps(dataclasses.asdict(sc), default=str)),
+        "format": RESULTS_FORMAT,
+        "scenario": json.loads(json.dumps(_finite(dataclasses.asdict(sc)))),
         "joint_names": res.joint_names,
         "uncertainty_factor": factor_dict(res.uncertainty_factor),
         "payload_release_time": res.t_release,
@@ -111,7 +121,12 @@ def result_dict(res: Result) -> dict:
 
 
 def table_csv(res: Result) -> str:
-    """One row per controller and convention with every index (blank after a divergence)."""
+    """One row per controller and convention with every index (blank after a divergence).
+
+    Parameters
+    ----------
+    res : Result
+    """
     buf = io.StringIO()
     w = csv.writer(buf)
     w.writerow(["controller", "rule", "convention"] + [f"{a}_{k}" for a in AXES for k in KINDS]
@@ -132,26 +147,108 @@ def table_csv(res: Result) -> str:
     return buf.getvalue()
 
 
-def write_outputs(res: Result, out: Path) -> list[Path]:
-    """Write results.json, table.csv and the figures (:mod:`mmgen.study.figures`).
+def runs_csv(res: Result) -> str:
+    """A tidy table: one row per run (controller x rule) with every index of both conventions.
+
+    Parameters
+    ----------
+    res : Result
+    """
+    idx = [f"{a}_{k}_{c}" for c in CONVENTIONS for a in AXES for k in KINDS]
+    cols = (["label", "controller", "rule", "diverged"] + idx
+            + ["effort_N2s", "chattering_N", "peak_tau_over_limit", "saturated_percent_max", "limit_contacts",
+               "frequency_scale", "nominal_rms_m", "target_nominal_rms_m", "calibration_matched"])
+    buf = io.StringIO()
+    w = csv.writer(buf)
+    w.writerow(cols)
+    for r in res.runs:
+        lim, cal = r.limits or {}, r.calibration or {}
+        vals = [r.indices[a][c][k] for c in CONVENTIONS for a in AXES for k in KINDS] if r.indices else [""] * len(idx)
+        row = [r.label, r.controller, r.rule, r.diverged or ""] + vals + [
+            r.effort, r.chattering, lim.get("max_peak_tau_over_limit"), lim.get("max_saturated_percent"),
+            lim.get("total_limit_contacts"), cal.get("frequency_scale"), cal.get("nominal_rms"),
+            cal.get("target_nominal_rms"), cal.get("matched")]
+        w.writerow(["" if v is None else v for v in row])
+    return buf.getvalue()
+
+
+#: Marks a results.json that mmgen wrote (and the folder around it as mmgen's).
+RESULTS_FORMAT = "mmgen-results/1"
+
+
+def check_results_folder(out: Path, force: bool = False) -> dict | None:
+    """Refuse a non-empty folder that holds no mmgen results, unless ``force``.
+
+    Parameters
+    ----------
+    out : Path
+    force : bool
+        Write into it anyway (nothing there is deleted).
+
+    Returns
+    -------
+    dict or None
+        The earlier results.json of an mmgen results folder, else None.
+
+    Raises
+    ------
+    OutputError
+    """
+    from ..errors import OutputError
+    out = Path(out)
+    if not out.exists():
+        return None
+    if not out.is_dir():
+        raise OutputError(f"{out}: exists and is not a folder")
+    try:
+        old = json.loads((out / "results.json").read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        old = None
+    if isinstance(old, dict) and old.get("format") == RESULTS_FORMAT:
+        return old
+    if any(out.iterdir()) and not force:
+        raise OutputError(f"{out}: refusing to write results into a non-empty folder mmgen did not create (no mmgen "
+                          "results.json); choose a new or empty folder, or pass --force (nothing there is deleted)")
+    return None
+
+
+def write_outputs(res: Result, out: Path, *, force: bool = False) -> list[Path]:
+    """Write results.json, table.csv, runs.csv, one npz per run and the figures (:mod:`mmgen.study.figures`).
+
+    Only into a new or empty folder, or one holding earlier mmgen results
+    (whose files that this run does not write again are removed); every
+    file is written to a temporary name and renamed, results.json last.
 
     Parameters
     ----------
     res : Result
     out : Path
         The folder (created if missing).
+    force : bool
+        Write into a non-empty folder that holds no mmgen results (nothing there is deleted).
 
     Returns
     -------
     list of Path
+
+    Raises
+    ------
+    OutputError
     """
     from .figures import write_figures
     out = Path(out)
+    old = check_results_folder(out, force)
     out.mkdir(parents=True, exist_ok=True)
-    written = [atomic_write(out / "results.json", strict_json(result_dict(res)) + "\n"),
-               atomic_write(out / "table.csv", table_csv(res))]
+    written = [atomic_write(out / "table.csv", table_csv(res)), atomic_write(out / "runs.csv", runs_csv(res))]
     written += write_rollouts(res, out)
     written += write_figures(res, out)
+    names = sorted(p.name for p in written)
+    for stale in (old or {}).get("files", []):
+        p = out / str(stale)
+        if Path(str(stale)).name == str(stale) and stale not in names and p.is_file() and not p.is_symlink():
+            p.unlink()
+    data = dict(result_dict(res), files=names)
+    written.insert(0, atomic_write(out / "results.json", strict_json(data) + "\n"))
     return written
 
 
@@ -163,7 +260,13 @@ NPZ_FIELDS = {"t": "(N,) s", "q": "(N, n) m or rad", "qd": "(N, n) m/s or rad/s"
 
 
 def run_file_name(label: str) -> str:
-    """``run-<label>.npz`` with the label made a plain file name."""
+    """``run-<label>.npz`` with the label made a plain file name.
+
+    Parameters
+    ----------
+    label : str
+        The run's label, e.g. ``"PID (scaled) [equal-bandwidth]"``.
+    """
     import re
     return "run-" + re.sub(r"[^A-Za-z0-9]+", "-", label).strip("-").lower() + ".npz"
 
@@ -231,24 +334,42 @@ def markdown_tables(res: Result) -> dict[str, str]:
     return out
 
 
+def region_prefix(scenario: str, rules) -> str:
+    """README region prefix of a run: the scenario, plus ``:rules`` when tuning rules besides ``paper`` ran.
+
+    Parameters
+    ----------
+    scenario : str
+        The scenario's name.
+    rules : sequence of str
+    """
+    return scenario if tuple(rules) == ("paper",) else f"{scenario}:rules"
+
+
 def _key(res: Result) -> str:
-    """README region prefix: the scenario, plus ``:rules`` when tuning rules besides ``paper`` ran."""
-    return res.scenario.name if tuple(res.rules) == ("paper",) else f"{res.scenario.name}:rules"
+    return region_prefix(res.scenario.name, res.rules)
 
 
 def _gains_markdown(res: Result) -> str:
     n = len(res.joint_names)
-    lines = ["| controller | rule | gains (per joint, in joint order) | nominal RMS of the error norm, m (target) |",
+    lines = ["| controller | rule | gains (one value: every joint; else per joint, in joint order) "
+             "| nominal RMS of the error norm, m (target) |",
              "|---|---|---|---|"]
+    def vals(v):
+        a = np.atleast_1d(np.asarray(v, dtype=float))
+        return f"{a[0]:.3g}" if np.all(a == a[0]) else ", ".join(f"{x:.3g}" for x in a)
+
     for r in res.runs:
         g = np.asarray(r.gains)
         if r.controller == "ctc":
-            text = "K1 " + ", ".join(f"{v:.3g}" for v in g[:n]) + "; K2 " + ", ".join(f"{v:.3g}" for v in g[n:])
+            c = CTCGains.unpack(g, n)
+            text = f"K1 {vals(c.k1)}; K2 {vals(c.k2)}"
         elif r.controller == "pid":
-            text = "; ".join(f"{k} " + ", ".join(f"{v:.3g}" for v in g[i * n:(i + 1) * n])
-                             for i, k in enumerate(("Kp", "Ki", "Kd")))
+            c = PIDGains.unpack(g, n)
+            text = f"Kp {vals(c.kp)}; Ki {vals(c.ki)}; Kd {vals(c.kd)}"
         else:
-            text = "zeta " + ", ".join(f"{v:.3g}" for v in g[n:2 * n]) + f"; beta {g[0]:.3g}, phi {g[2 * n]:.3g}"
+            c = NTSMCGains.unpack(g, n)
+            text = f"zeta {vals(c.zeta)}; beta {vals(c.beta)}; phi {vals(c.phi)}"
         cal = r.calibration
         cal_text = "" if cal is None else (f"{cal['nominal_rms']:.3g} ({cal['target_nominal_rms']:.3g})"
                                            + ("" if cal["matched"] else ", not reached"))
@@ -344,7 +465,10 @@ def update_markdown(path: Path, blocks: dict[str, str]) -> Path:
 
     from ..errors import OutputError
     path = Path(path)
-    text = path.read_text(encoding="utf-8")
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise OutputError(f"{path}: cannot be read as UTF-8 text ({exc})") from None
     done = []
     for key, body in blocks.items():
         pat = re.compile(rf"(<!-- mmgen:{re.escape(key)} -->\n)(?:.*?\n)?(<!-- /mmgen:{re.escape(key)} -->)", re.S)

@@ -20,9 +20,10 @@ that produced them:
     finding on compiled rollouts of the scenario's nominal version
     (f_dis = 0, limits kept), so that its nominal RMS of the task-space
     error norm matches that of NTSMC with zeta by eq. 21 within
-    :data:`EQUAL_NOMINAL_RTOL`. A baseline that cannot reach it in
-    ``c`` in [:data:`C_MIN`, :data:`C_MAX`] gets the closest ``c`` and is
-    flagged.
+    :data:`EQUAL_NOMINAL_RTOL`. The search tries :data:`GRID_POINTS`
+    log-spaced scales in [:data:`C_MIN`, :data:`C_MAX`] and refines the
+    first bracket by Brent's method; a baseline with no bracket gets the
+    closest scale tried and is flagged "not reached".
 
 ``tuned`` (gains chosen for every controller by one optimiser, budget and
 cost) is not implemented yet.
@@ -47,8 +48,9 @@ log = logging.getLogger(__name__)
 RULES = ("paper", "equal-bandwidth", "equal-nominal")
 #: equal-nominal: relative tolerance of the matched nominal RMS.
 EQUAL_NOMINAL_RTOL = 0.05
-#: equal-nominal: the range of the frequency scale c searched.
+#: equal-nominal: the range of the frequency scale c searched, and the log-spaced points tried before root finding.
 C_MIN, C_MAX = 0.05, 200.0
+GRID_POINTS = 13
 
 
 def rms_norm(indices: dict) -> float:
@@ -138,26 +140,26 @@ def match_nominal(run_rms, target: float) -> tuple[float, float, bool]:
         Whether it is within :data:`EQUAL_NOMINAL_RTOL` of the target.
     """
     def f(logc):
-        return np.log(run_rms(float(np.exp(logc)))) - np.log(target)
-
-    grid = np.linspace(np.log(C_MIN), np.log(C_MAX), 13)
-    vals = []
-    for g in grid:
         try:
-            vals.append(f(g))
+            return float(np.log(run_rms(float(np.exp(logc)))) - np.log(target))
         except (SimulationDiverged, FloatingPointError):
-            vals.append(np.inf)
-    vals = np.array(vals)
+            return np.inf
+
+    grid = np.linspace(np.log(C_MIN), np.log(C_MAX), GRID_POINTS)
+    vals = np.array([f(g) for g in grid])
     for k in range(len(grid) - 1):
         a, b = vals[k], vals[k + 1]
         if np.isfinite(a) and np.isfinite(b) and a * b <= 0:
-            logc = brentq(f, grid[k], grid[k + 1], xtol=1e-3, rtol=1e-4)
+            try:
+                logc = brentq(f, grid[k], grid[k + 1], xtol=1e-3, rtol=1e-4)
+            except (ValueError, RuntimeError):  # a run diverged inside the bracket
+                continue
             rms = run_rms(float(np.exp(logc)))
             return float(np.exp(logc)), rms, abs(rms / target - 1) <= EQUAL_NOMINAL_RTOL
     finite = np.where(np.isfinite(vals), np.abs(vals), np.inf)
     k = int(np.argmin(finite))
     c = float(np.exp(grid[k]))
     rms = run_rms(c) if np.isfinite(finite[k]) else float("inf")
-    log.warning("equal-nominal: no frequency scale in [%g, %g] reaches the target RMS %.3g m; closest: c = %.3g "
-                "gives %.3g m", C_MIN, C_MAX, target, c, rms)
+    log.warning("equal-nominal: none of %d frequency scales in [%g, %g] brackets the target RMS %.3g m; closest: "
+                "c = %.3g gives %.3g m", GRID_POINTS, C_MIN, C_MAX, target, c, rms)
     return c, rms, bool(np.isfinite(rms) and abs(rms / target - 1) <= EQUAL_NOMINAL_RTOL)

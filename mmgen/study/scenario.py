@@ -94,6 +94,8 @@ UNCERTAINTY_MODES = ("none", "factor", "random", "worst")
 MAX_SUBSTEPS = 64
 #: A run needs at least this many controller ticks (indices are integrals over them).
 MIN_STEPS = 2
+#: More ticks than this are refused outright (the memory estimate refuses far fewer on any real machine).
+MAX_TICKS = 1e12
 #: Largest share of the machine's memory a study may plan to use.
 MEMORY_SHARE = 0.5
 #: fk(q_d) may leave the path by at most this much (m) before the scenario is refused.
@@ -271,7 +273,7 @@ class Field:
 
 
 def _name_rule(v):
-    if NAME_RE.match(v) and v not in (".", ".."):
+    if NAME_RE.fullmatch(v) and v not in (".", ".."):
         return None
     return (f"must be a plain file name (letters, digits, '.', '_', '-', starting with a letter or digit, "
             f"at most 64 characters): it names the output folder; got {v!r}")
@@ -414,6 +416,10 @@ def scenario_from_dict(data, source: str = "<string>") -> Scenario:
     kw["pid"] = dataclasses.replace(d.pid, **groups["pid"])
     if "payload_design_mass" not in kw and "payload_mass" in kw:
         kw["payload_design_mass"] = max(d.payload_design_mass, kw["payload_mass"])
+    ticks = kw.get("duration", d.duration) * kw.get("control_rate", d.control_rate)
+    if not ticks < MAX_TICKS:
+        raise SpecError(source, "duration", f"duration x control_rate = {ticks:.3g} controller ticks; at most "
+                                            f"{MAX_TICKS:.0e} are accepted")
     sc = Scenario(**kw)
     if sc.steps < MIN_STEPS:
         raise SpecError(source, "duration", f"duration x control_rate gives {sc.steps} controller ticks; a run needs "
@@ -448,6 +454,15 @@ def uncertainty_factor_of(sc: Scenario, worst: float | None = None):
 def estimated_bytes(sc: Scenario, n: int, npar: int, runs: int = 4) -> int:
     """Memory a comparison of ``runs`` controllers will allocate, bytes (an estimate from above).
 
+    Parameters
+    ----------
+    sc : Scenario
+    n, npar : int
+        Joints and parameters of the robot.
+    runs : int
+        Rollouts kept at once (every run of every rule).
+
+
     Per tick: the reference (3n) and its resolution (about 8n), the noise
     (2n) and payload, and for each run the rollout's outputs (the state with
     the constants it carries, 3n + 2 np + 3n + 5, then tau, s, e: 3n, and
@@ -464,7 +479,7 @@ def _machine_bytes() -> int:
         return 8 * 2**30
 
 
-def check_against_robot(sc: Scenario, n: int, npar: int | None = None) -> None:
+def check_against_robot(sc: Scenario, n: int, npar: int | None = None, runs: int = 4) -> None:
     """Rules that need the robot: per-joint vectors have n entries; the run fits in memory.
 
     Parameters
@@ -475,6 +490,8 @@ def check_against_robot(sc: Scenario, n: int, npar: int | None = None) -> None:
     npar : int or None
         Its parameters; when given, the run's memory is estimated and a run
         that would need more than :data:`MEMORY_SHARE` of the machine is refused.
+    runs : int
+        Rollouts the comparison keeps (see :func:`estimated_bytes`).
 
     Raises
     ------
@@ -482,7 +499,7 @@ def check_against_robot(sc: Scenario, n: int, npar: int | None = None) -> None:
     """
     src = sc.source
     if npar is not None:
-        need, have = estimated_bytes(sc, n, npar), _machine_bytes()
+        need, have = estimated_bytes(sc, n, npar, runs), _machine_bytes()
         if need > MEMORY_SHARE * have:
             raise SpecError(src, "duration", f"{sc.steps} controller ticks need about {need / 2**30:.3g} GiB; this "
                                              f"machine has {have / 2**30:.3g} GiB and a run may plan at most "
