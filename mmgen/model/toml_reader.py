@@ -18,7 +18,7 @@ for a commented example)::
 
     [joints.link]                  # the link this joint carries
     name = "upper_arm"
-    mass = 2.0                     # kg; 0 declares a massless virtual link
+    mass = 2.0                     # kg; 0 (and no inertia) declares a massless virtual link
     com = [0.0, 0.0, 0.15]         # m, link frame             (optional)
     inertia = { ixx = 0.02, iyy = 0.02, izz = 0.003, ixy = 0.0, ixz = 0.0, iyz = 0.0 }  # kg m^2 about the COM
 
