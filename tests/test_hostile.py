@@ -372,6 +372,7 @@ def test_the_urdf_reader_maps_robot_names_and_says_so(caplog):
 def test_exported_urdf_always_loads_in_pinocchio(rng):
     pin = pytest.importorskip("pinocchio")
     alphabet = "abcXYZ019_-"
+    loaded = 0
     for trial in range(8):
         def name(k):
             return "n" + "".join(rng.choice(list(alphabet), size=int(rng.integers(1, 12)))) + str(k)
@@ -386,6 +387,8 @@ def test_exported_urdf_always_loads_in_pinocchio(rng):
         assert model.nv == 2
         from mmgen.model.urdf import ee_link_name
         assert model.existFrame(ee_link_name(robot.spec))
+        loaded += 1
+    assert loaded >= 4, "too few generated robots were valid for the check to mean anything"
 
 
 # -- 15-20: exit codes, machine-readable output, clear messages --------------------------------------------------

@@ -112,14 +112,8 @@ def cmd_compare(args) -> int:
         written.append(update_markdown(Path(args.markdown), markdown_tables(res)))
     if args.figures:
         Path(args.figures).mkdir(parents=True, exist_ok=True)
-        for p in list(written):
-            dest = Path(args.figures) / p.name
-            if p.suffix != ".png":
-                continue
-            if dest.exists() and not written_by_mmgen(dest) and not args.force:
-                raise OutputError(f"--figures {args.figures}: {dest.name} exists and was not written by mmgen; "
-                                  "move it away or pass --force")
-            written.append(atomic_write(dest, p.read_bytes()))
+        for p in [p for p in written if p.suffix == ".png"]:  # their places were checked before the work
+            written.append(atomic_write(Path(args.figures) / p.name, p.read_bytes()))
     if args.json:
         emit_json(args.json, result_dict(res))
     if args.json != "-":
