@@ -198,8 +198,9 @@ def _profile(rep: dict, robot_name: str) -> list[str]:
         L.append(f"| {k} | {v} | {100 * v / total:.0f} % |")
     L += ["", f"The compiled rollout costs {_fmt_t(step_roll['median_s'])} per step against "
           f"{_fmt_t(step_c['median_s'])} in the C harness. What the rollout adds to the step "
-          "(not profiled in this run) is `mapaccum`'s bookkeeping, which carries the parameter vectors, gains and limits in the accumulated "
-          "state and copies it at every step, and the per-run call from Python.", ""]
+          "(not profiled in this run) is `mapaccum`'s bookkeeping, which carries the parameter vectors, "
+          "gains and limits in the accumulated state and copies it at every step, and the per-run call "
+          "from Python.", ""]
     return L
 
 
