@@ -4,14 +4,16 @@ Enters: a registry with dynamics and controllers, the run's constants
 (parameter vectors, gains, :class:`~mmgen.model.Environment`) and sampled
 inputs (reference, noise, payload schedule).
 Leaves: :class:`Rollout` logs of whole runs made by one call into compiled
-C, and the reference trajectory (:func:`resolve`). The one RK4 of mmgen is
+C, their forward sensitivities to the gains (:mod:`.sensitivity`),
+and the reference trajectory (:func:`resolve`). The one RK4 of mmgen is
 :func:`rk4_step`.
 """
 
 from .plant import CONTROLLERS, build_step
 from .rk4 import rk4, rk4_step
 from .rollout import Rollout, SimulationDiverged, Simulator, check_divergence
+from .sensitivity import Sensitivities
 from .trajectory import PathSpec, Reference, path_position, resolve
 
 __all__ = ["build_step", "CONTROLLERS", "rk4", "rk4_step", "Rollout", "SimulationDiverged", "Simulator",
-           "check_divergence", "PathSpec", "Reference", "path_position", "resolve"]
+           "check_divergence", "Sensitivities", "PathSpec", "Reference", "path_position", "resolve"]

@@ -18,6 +18,7 @@ from ..codegen import compiled_source, function_source
 from ..errors import SimulationDiverged
 from ..model.environment import Environment, PlantLimits
 from .plant import CONTROLLERS, build_step
+from .sensitivity import Sensitivities, run_sensitivities, sensitivity_step
 
 __all__ = ["CONTROLLERS", "Rollout", "SimulationDiverged", "Simulator", "check_divergence"]
 
@@ -99,6 +100,7 @@ class Simulator:
         self.payload_index = payload_index
         self.backend = backend
         self._roll: dict[str, ca.Function] = {}
+        self._sens: dict[tuple, ca.Function] = {}
         self._outs: dict[str, list[np.ndarray]] = {}
         self.step_functions = {c: build_step(registry, n=self.n, payload_index=payload_index, controller=c,
                                              dt=dt, substeps=substeps) for c in CONTROLLERS}
@@ -127,6 +129,52 @@ class Simulator:
                 f = ca.Function(name, mx_in, f.call(mx_in), f.name_in(), f.name_out())
             self._roll[controller] = _compiled(f) if self.backend == "c" else f
         return self._roll[controller]
+
+    def sensitivity_function(self, controller: str, free: tuple) -> ca.Function:
+        """The (compiled, cached) forward-sensitivity rollout of :mod:`mmgen.sim.sensitivity`.
+
+        Parameters
+        ----------
+        controller : {"ntsmc", "ctc", "pid"}
+        free : tuple of int
+            Positions in the controller's gain vector of the gains differentiated.
+
+        Returns
+        -------
+        casadi.Function
+        """
+        key = (controller, tuple(free))
+        if key not in self._sens:
+            npar = self.reg["fd"].function.size1_in(3)
+            step = sensitivity_step(self.step_functions[controller], self.n, 3 * self.n + 2 * npar, tuple(free))
+            name = f"{self.name}_sensitivity_{controller}_{len(free)}"
+            f = step.mapaccum(name, self.steps)
+            mx_in = f.mx_in()
+            f = ca.Function(name, mx_in, f.call(mx_in), f.name_in(), f.name_out())
+            self._sens[key] = _compiled(f) if self.backend == "c" else f
+        return self._sens[key]
+
+    def sensitivities(self, controller: str, free: tuple, *, x0, ref, noise, payload, p_true, p_nom, gains,
+                      env: Environment, limits: PlantLimits | None = None) -> Sensitivities:
+        """Derivatives of a run's logs with respect to the log of the gains ``free``.
+
+        Parameters
+        ----------
+        controller : {"ntsmc", "ctc", "pid"}
+        free : tuple of int
+            Positions in the gain vector (k of them).
+        x0, ref, noise, payload, p_true, p_nom, gains, env, limits
+            As :meth:`run`.
+
+        Returns
+        -------
+        Sensitivities
+        """
+        x0 = np.concatenate([np.asarray(x0, float), np.zeros(3 * self.n - len(x0))])
+        return run_sensitivities(self.sensitivity_function(controller, free), n=self.n, k=len(free), free=free,
+                                 x0=x0, ref=ref, noise=noise, payload=payload, p_true=p_true, p_nom=p_nom,
+                                 gains=np.asarray(gains, float), env=env, limits=limits or PlantLimits.none(self.n),
+                                 dt=self.dt)
 
     def run(self, controller: str, *, x0, ref: np.ndarray, noise: np.ndarray, payload: np.ndarray,
             p_true, p_nom, gains, env: Environment, limits: PlantLimits | None = None,

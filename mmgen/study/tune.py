@@ -1,0 +1,761 @@
+"""Gain tuning on compiled rollouts: one optimiser, budget and cost for every controller.
+
+:func:`tune` chooses a controller's gains by minimising a task-space cost
+over a handful of conditions sampled from the scenario's uncertainty
+envelope, subject to constraints that are the same for every controller:
+
+cost
+    ``itae``: sum over x, y, z of ``w_a int t |e_a| dt`` (m s^2), or ``rms``:
+    ``sqrt(sum_a w_a RMS_a^2)`` (m), with ``e = ee_ref - ee``; the mean over
+    the conditions, or the worst (``aggregate = "worst"``). Reported
+    normalised by the start point's cost.
+constraints (in every condition)
+    peak ``|tau_i| <= effort_i`` of the commanded force (so the tuned
+    controller never saturates its actuators); chattering index
+    (:func:`mmgen.study.metrics.chattering`, N) ``<= budget``, by default
+    the chattering of NTSMC with zeta by eq. 21 on the same conditions (no
+    tuned controller chatters more than the paper's design); no joint-limit
+    contact: ``lower_i <= q_i <= upper_i`` on every joint with limits.
+parameters
+    The logarithms of the per-joint gains, ``k1, k2`` (CTC), ``kp, ki, kd``
+    (PID), ``beta, zeta, phi`` (NTSMC; ``p, q`` stay), each bounded to
+    ``[g0 / span, g0 span]`` around its start ``g0``. Every controller
+    starts from the same information, the eq. 21 design: NTSMC from zeta by
+    eq. 21, CTC and PID from the equal-bandwidth rule
+    (:mod:`mmgen.study.rules`).
+conditions
+    ``conditions`` points of a Latin hypercube (seeded by ``seed``) over the
+    uncertainty factor ``[1 - range, 1 + range]`` (random per-link factors
+    for ``mode = "random"``), the payload ``[0, design_mass]`` kg and
+    ``w_d`` over ``frequency_range``; measurement noise drawn from the seed
+    too. The scenario's own run (its seed and point of the envelope) is not
+    among them: ``mmgen compare`` evaluates tuned gains on held-out
+    conditions.
+methods
+    ``derivative-free``: scipy's COBYQA (bounds and nonlinear constraints,
+    no derivatives), which applies to every law and is what the ``tuned``
+    rule uses for all three controllers; ``gradient``: scipy's SLSQP with
+    exact gradients of cost and constraints from CasADi forward
+    sensitivities through the compiled rollout
+    (:mod:`mmgen.sim.sensitivity`), for laws that are differentiable (CTC,
+    PID); ``auto``: ``gradient`` where the law is differentiable,
+    ``derivative-free`` for NTSMC, whose ``sig(edot)^(1/3)`` has an
+    unbounded derivative at ``edot = 0``.
+budget
+    At most ``budget`` cost evaluations (one evaluation is one rollout per
+    condition; a gradient evaluation counts once and is timed apart). The
+    answer is the best feasible point evaluated (lowest cost with every
+    constraint met), whatever the optimiser's last iterate.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import logging
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from scipy.optimize import Bounds, NonlinearConstraint, minimize
+from scipy.stats import qmc
+
+from .._version import __version__
+from ..controllers import CTCGains, NTSMCGains, PIDGains, RandomPerLink, Uniform, scaled_params
+from ..errors import MmgenError, SimulationDiverged, SpecError
+from ..fsutil import atomic_write
+from ..model.toml_reader import Table, read_source, toml_data
+from ..robot import Robot
+from ..sim import Rollout
+from .compare import DESIGNED, Prepared, plant_limits, prepare
+from .metrics import chattering
+from .scenario import Scenario
+
+__all__ = ["TuneOptions", "Condition", "ControllerTuning", "TuneReport", "tune", "tune_controller",
+           "tuning_conditions", "write_tuned", "load_tuned", "COSTS", "AGGREGATES", "METHODS", "FREE",
+           "TUNED_FORMAT", "DIVERGED_COST"]
+
+log = logging.getLogger(__name__)
+
+COSTS = ("itae", "rms")
+AGGREGATES = ("mean", "worst")
+METHODS = ("derivative-free", "gradient", "auto")
+#: The gains tuned per controller (per joint each).
+FREE = {"ntsmc": ("beta", "zeta", "phi"), "ctc": ("k1", "k2"), "pid": ("kp", "ki", "kd")}
+#: Laws whose rollouts are differentiable in their gains almost everywhere with bounded derivatives.
+SMOOTH = {"ntsmc": False, "ctc": True, "pid": True}
+#: Normalised cost given to a point where a rollout diverges (constraints then read -1).
+DIVERGED_COST = 1e3
+#: Format marker of a tuned-gains file.
+TUNED_FORMAT = "mmgen-tuned/1"
+GAIN_TYPES = {"ntsmc": NTSMCGains, "ctc": CTCGains, "pid": PIDGains}
+CONSTRAINTS = ("torque", "chattering", "limits")
+
+
+@dataclass(frozen=True)
+class TuneOptions:
+    """How :func:`tune` tunes (the module docstring gives the meaning of each).
+
+    Attributes
+    ----------
+    cost : {"itae", "rms"}
+    weights : tuple of 3 float
+        Weights of the x, y, z errors.
+    aggregate : {"mean", "worst"}
+        Over the conditions.
+    conditions : int
+        Conditions sampled from the envelope, >= 1.
+    budget : int
+        Cost evaluations per controller, >= 2.
+    method : {"derivative-free", "gradient", "auto"}
+    seed : int
+        Seed of the conditions (>= 0).
+    chattering_budget : float or None
+        N; None: the chattering of NTSMC with zeta by eq. 21 on the conditions (the worst one).
+    span : float
+        Each gain stays within [g0 / span, g0 span], > 1.
+    """
+
+    cost: str = "itae"
+    weights: tuple = (1.0, 1.0, 1.0)
+    aggregate: str = "mean"
+    conditions: int = 3
+    budget: int = 150
+    method: str = "derivative-free"
+    seed: int = 0
+    chattering_budget: float | None = None
+    span: float = 100.0
+
+    def check(self) -> None:
+        """Raise ValueError naming the first option out of its range."""
+        rules = [
+            ("cost", self.cost in COSTS, f"one of {', '.join(COSTS)}"),
+            ("aggregate", self.aggregate in AGGREGATES, f"one of {', '.join(AGGREGATES)}"),
+            ("method", self.method in METHODS, f"one of {', '.join(METHODS)}"),
+            ("weights", len(self.weights) == 3 and all(np.isfinite(w) and w >= 0 for w in self.weights)
+             and sum(self.weights) > 0, "three finite numbers >= 0, not all 0"),
+            ("conditions", isinstance(self.conditions, int) and 1 <= self.conditions <= 64, "an integer in [1, 64]"),
+            ("budget", isinstance(self.budget, int) and 2 <= self.budget <= 100_000, "an integer in [2, 100000]"),
+            ("seed", isinstance(self.seed, int) and self.seed >= 0, "an integer >= 0"),
+            ("chattering_budget", self.chattering_budget is None or (np.isfinite(self.chattering_budget)
+                                                                     and self.chattering_budget > 0), "> 0 (N)"),
+            ("span", np.isfinite(self.span) and self.span > 1, "> 1"),
+        ]
+        for name, ok, rule in rules:
+            if not ok:
+                raise ValueError(f"tune option {name} must be {rule}, got {getattr(self, name)!r}")
+
+
+@dataclass
+class Condition:
+    """One sampled condition of the envelope, ready to roll out.
+
+    Attributes
+    ----------
+    description : dict
+        ``factor`` (uniform value or "random"), ``payload_mass`` (kg), ``w_d`` (rad/s), ``noise_seed``.
+    x0 : (2n,) array
+    R : (N, 3n) array
+    noise : (N, 2n) array
+    payload : (N,) array, kg
+    p_true : (np,) array
+    env : Environment
+    limits : PlantLimits
+    ee_ref : (N, 3) array, m
+    t : (N,) array, s
+    """
+
+    description: dict
+    x0: np.ndarray
+    R: np.ndarray
+    noise: np.ndarray
+    payload: np.ndarray
+    p_true: np.ndarray
+    env: object
+    limits: object
+    ee_ref: np.ndarray
+    t: np.ndarray
+
+
+def tuning_conditions(sc: Scenario, robot: Robot, P: Prepared, count: int, seed: int) -> list[Condition]:
+    """``count`` conditions of the scenario's envelope (Latin hypercube, seeded), sharing P's reference.
+
+    Parameters
+    ----------
+    sc : Scenario
+    robot : Robot
+    P : Prepared
+        The scenario's prepared run (its reference and initial state are reused).
+    count : int
+    seed : int
+
+    Returns
+    -------
+    list of Condition
+    """
+    n, N = robot.n, sc.steps
+    u = qmc.LatinHypercube(d=3, seed=np.random.default_rng(seed)).random(count)
+    r = sc.uncertainty_range
+    lo_w, hi_w = sc.disturbance_frequency_range
+    t = np.arange(N) * sc.dt
+    out = []
+    for i in range(count):
+        rng = np.random.default_rng([seed, i])
+        if sc.uncertainty_mode == "none":
+            factor = Uniform(1.0)
+        elif sc.uncertainty_mode == "factor":
+            factor = Uniform(sc.uncertainty_factor)
+        elif sc.uncertainty_mode == "random":
+            factor = RandomPerLink(r)
+        else:
+            factor = Uniform(float(1 - r + 2 * r * u[i, 0]))
+        p_true = scaled_params(robot.layout, factor, rng)
+        mass = float(u[i, 1] * sc.payload_design_mass) if sc.payload_mass > 0 else 0.0
+        w_d = float(lo_w + (hi_w - lo_w) * u[i, 2]) if sc.disturbance_amplitude > 0 else sc.disturbance_frequency
+        noise = np.hstack([rng.normal(0, sc.noise_q_std, (N, n)), rng.normal(0, sc.noise_qd_std, (N, n))])
+        env = dataclasses.replace(P.env, disturbance_frequency=w_d)
+        payload = np.where(t < P.t_release, mass, 0.0)
+        desc = {"factor": str(factor), "payload_mass": mass, "w_d": w_d, "noise_seed": [seed, i]}
+        out.append(Condition(desc, P.x0, P.R, noise, payload, p_true, env,
+                             plant_limits(sc, robot, P.ref.q[0], p_true), P.ref.p[:N], t))
+    return out
+
+
+@dataclass
+class Evaluation:
+    """Cost and constraints at one point (``dcost``, ``dcons`` when gradients were asked)."""
+
+    cost: float
+    cons: np.ndarray
+    dcost: np.ndarray | None = None
+    dcons: np.ndarray | None = None
+    diverged: bool = False
+
+
+def _trapz(y, t):
+    """Trapezoidal integral over the first axis (y may carry trailing axes)."""
+    dt = np.diff(t).reshape((-1,) + (1,) * (y.ndim - 1))
+    return np.sum(0.5 * (y[1:] + y[:-1]) * dt, axis=0)
+
+
+def _condition_terms(roll: Rollout, cond: Condition, sens, opts: TuneOptions, budget: float):
+    """Raw cost and the three constraints (>= 0 when met) of one rollout, with gradients when ``sens`` is given."""
+    t, w = cond.t, np.asarray(opts.weights, float)
+    e = cond.ee_ref - roll.ee
+    grad = sens is not None
+    k = len(sens.free) if grad else 0
+    if opts.cost == "itae":
+        per = _trapz(t[:, None] * np.abs(e), t)
+        cost = float(w @ per)
+        dcost = -np.einsum("a,ak->k", w, _trapz((t[:, None] * np.sign(e))[:, :, None] * sens.dee, t)) if grad else None
+    else:
+        T = t[-1] - t[0]
+        sq = _trapz(e ** 2, t) / T
+        cost = float(np.sqrt(w @ sq))
+        dcost = (-np.einsum("a,ak->k", w, _trapz((2 * e)[:, :, None] * sens.dee, t)) / T / (2 * cost)) \
+            if grad else None
+    cons, dcons = np.ones(3), np.zeros((3, k))
+    eff = np.asarray(roll.effort, float)
+    lim = np.isfinite(eff)
+    if lim.any():
+        ratio = np.abs(roll.tau[:, lim]) / eff[lim]
+        kk, jj = np.unravel_index(int(np.argmax(ratio)), ratio.shape)
+        cons[0] = 1 - ratio[kk, jj]
+        if grad:
+            j = np.flatnonzero(lim)[jj]
+            dcons[0] = -np.sign(roll.tau[kk, j]) * sens.dtau[kk, j] / eff[j]
+    dtau = np.diff(roll.tau, axis=0)
+    cons[1] = 1 - float(np.sum(np.abs(dtau))) / budget
+    if grad:
+        dcons[1] = -np.einsum("ki,kij->j", np.sign(dtau), np.diff(sens.dtau, axis=0)) / budget
+    lower, upper = np.asarray(roll.lower, float), np.asarray(roll.upper, float)
+    lim = np.isfinite(lower) & np.isfinite(upper)
+    if lim.any():
+        rng_ = (upper - lower)[lim]
+        up = (upper[lim] - roll.q[:, lim]) / rng_
+        dn = (roll.q[:, lim] - lower[lim]) / rng_
+        m = np.minimum(up, dn)
+        kk, jj = np.unravel_index(int(np.argmin(m)), m.shape)
+        cons[2] = m[kk, jj]
+        if grad:
+            j = np.flatnonzero(lim)[jj]
+            sign = -1.0 if up[kk, jj] <= dn[kk, jj] else 1.0
+            dcons[2] = sign * sens.dq[kk, j] / rng_[jj]
+    return cost, cons, dcost, dcons
+
+
+class _BudgetExhausted(Exception):
+    pass
+
+
+class Objective:
+    """Cost and constraints of one controller's log-gains over the conditions.
+
+    Parameters
+    ----------
+    robot : Robot
+    sim : Simulator
+    controller : {"ntsmc", "ctc", "pid"}
+    start : (ng,) array
+        Start gain vector; the free entries are replaced by ``exp(theta)``.
+    free : tuple of int
+        Positions of the tuned gains in the vector.
+    conditions : list of Condition
+    options : TuneOptions
+    chattering_budget : float
+        N.
+    """
+
+    def __init__(self, robot, sim, controller, start, free, conditions, options, chattering_budget):
+        self.robot, self.sim, self.controller = robot, sim, controller
+        self.start, self.free = np.asarray(start, float), tuple(free)
+        self.conditions, self.opts, self.budget = conditions, options, float(chattering_budget)
+        self.scale: float | None = None  # the start's raw cost, set by the first evaluation
+        self.evaluations = self.gradient_evaluations = 0
+        self.rollout_seconds: list[float] = []
+        self.gradient_seconds: list[float] = []
+        self._cache: dict[bytes, Evaluation] = {}
+        self.best: tuple | None = None  # (feasible, cost or -violation, theta)
+        self.history: list[dict] = []
+
+    def gains(self, theta) -> np.ndarray:
+        """The full gain vector at log-gains ``theta``."""
+        g = self.start.copy()
+        g[list(self.free)] = np.exp(theta)
+        return g
+
+    def evaluate(self, theta, grad: bool = False) -> Evaluation:
+        """Cost (normalised) and constraints at ``theta``; cached per point.
+
+        Raises
+        ------
+        _BudgetExhausted
+            Once the budget of evaluations is spent.
+        """
+        theta = np.asarray(theta, float)
+        key = theta.tobytes()
+        hit = self._cache.get(key)
+        if hit is not None and (not grad or hit.dcost is not None or hit.diverged):
+            return hit
+        if hit is None and self.evaluations >= self.opts.budget:
+            raise _BudgetExhausted
+        g = self.gains(theta)
+        costs, conss, dcosts, dconss = [], [], [], []
+        t0 = time.perf_counter()
+        diverged = False
+        for c in self.conditions:
+            kw = dict(x0=c.x0, ref=c.R, noise=c.noise, payload=c.payload, p_true=c.p_true, p_nom=self.robot.params,
+                      gains=g, env=c.env, limits=c.limits)
+            try:
+                roll = self.sim.run(self.controller, label=self.controller, **kw)
+            except SimulationDiverged:
+                diverged = True
+                break
+            sens = self.sim.sensitivities(self.controller, self.free, **kw) if grad else None
+            cost, cons, dcost, dcons = _condition_terms(roll, c, sens, self.opts, self.budget)
+            costs.append(cost), conss.append(cons), dcosts.append(dcost), dconss.append(dcons)
+        wall = time.perf_counter() - t0
+        if hit is None:
+            self.evaluations += 1
+        (self.gradient_seconds if grad else self.rollout_seconds).append(wall)
+        if grad:
+            self.gradient_evaluations += 1
+        k = len(self.free)
+        if diverged:
+            ev = Evaluation(DIVERGED_COST, -np.ones(3), np.zeros(k) if grad else None,
+                            np.zeros((3, k)) if grad else None, diverged=True)
+        else:
+            i = int(np.argmax(costs)) if self.opts.aggregate == "worst" else None
+            if self.scale is None:
+                self.scale = float(costs[i]) if i is not None else float(np.mean(costs))
+            costs_a = np.array(costs) / self.scale
+            cost = float(costs_a[i]) if i is not None else float(np.mean(costs_a))
+            C = np.array(conss)
+            worst = np.argmin(C, axis=0)
+            cons = C[worst, np.arange(3)]
+            dcost = dcons = None
+            if grad:
+                D = np.array(dcosts) / self.scale
+                dcost = D[i] if i is not None else D.mean(axis=0)
+                dcons = np.array([dconss[worst[j]][j] for j in range(3)])
+            ev = Evaluation(cost, cons, dcost, dcons)
+        if not np.all(np.isfinite([ev.cost, *ev.cons])) or (grad and not (np.all(np.isfinite(ev.dcost))
+                                                                            and np.all(np.isfinite(ev.dcons)))):
+            log.warning("%s: non-finite cost, constraint or gradient at an evaluated point; treated as diverged",
+                        self.controller)
+            ev = Evaluation(DIVERGED_COST, -np.ones(3), np.zeros(k) if grad else None,
+                            np.zeros((3, k)) if grad else None, diverged=True)
+        self._cache[key] = ev
+        self._note(theta, ev)
+        return ev
+
+    def _note(self, theta, ev: Evaluation) -> None:
+        feasible = bool(np.all(ev.cons >= 0))
+        score = (feasible, -ev.cost if feasible else float(np.min(ev.cons)))
+        if self.best is None or score > self.best[:2]:
+            self.best = (*score, theta.copy(), ev)
+
+
+@dataclass
+class ControllerTuning:
+    """What :func:`tune_controller` found for one controller.
+
+    Attributes
+    ----------
+    controller : str
+    method : str
+        The method that ran.
+    gains : NTSMCGains or CTCGains or PIDGains
+        The best feasible point evaluated (or the least infeasible).
+    start : NTSMCGains or CTCGains or PIDGains
+    cost, start_cost : float
+        Normalised by the start's cost (the start is 1).
+    start_cost_raw : float
+        The start's cost in the cost's units (m s^2 for itae, m for rms).
+    constraints : dict
+        ``torque`` (1 - peak |tau|/effort), ``chattering`` (1 - chattering/budget),
+        ``limits`` (smallest distance to a position limit over the range); each >= 0 when met.
+    feasible : bool
+    evaluations, gradient_evaluations, iterations : int
+    wall_seconds : float
+    rollout_seconds, gradient_seconds : float or None
+        Mean wall time of one evaluation without and with gradients (all conditions), s.
+    message : str
+        The optimiser's own.
+    history : list of dict
+        One entry per iteration: evaluation count, cost, worst constraint.
+    """
+
+    controller: str
+    method: str
+    gains: object
+    start: object
+    cost: float
+    start_cost: float
+    start_cost_raw: float
+    constraints: dict
+    feasible: bool
+    evaluations: int
+    gradient_evaluations: int
+    iterations: int
+    wall_seconds: float
+    rollout_seconds: float | None
+    gradient_seconds: float | None
+    message: str
+    history: list = field(default_factory=list)
+
+
+def _gains_object(controller: str, base, vector: np.ndarray, n: int):
+    """The gains dataclass of ``vector``, keeping the base's non-tuned fields (p, q, form)."""
+    parts = GAIN_TYPES[controller].unpack(vector, n)
+    kw = {name: tuple(float(v) for v in np.asarray(getattr(parts, name))) for name in FREE[controller]}
+    return dataclasses.replace(base, **kw)
+
+
+def tune_controller(robot: Robot, sim, controller: str, start, conditions: list[Condition], options: TuneOptions,
+                    chattering_budget: float, progress=None) -> ControllerTuning:
+    """Tune one controller's gains (see the module docstring).
+
+    Parameters
+    ----------
+    robot : Robot
+    sim : Simulator
+        Built for the conditions' tick count.
+    controller : {"ntsmc", "ctc", "pid"}
+    start : NTSMCGains or CTCGains or PIDGains
+    conditions : list of Condition
+    options : TuneOptions
+    chattering_budget : float
+        N.
+    progress : callable or None
+        Called with one dict per iteration (controller, iteration, evaluations, cost, violation, gains).
+
+    Returns
+    -------
+    ControllerTuning
+
+    Raises
+    ------
+    SimulationDiverged
+        If the start point diverges in a condition.
+    """
+    options.check()
+    n = robot.n
+    method = options.method
+    if method == "auto":
+        method = "gradient" if SMOOTH[controller] else "derivative-free"
+    elif method == "gradient" and not SMOOTH[controller]:
+        log.warning("%s: its law is not differentiable everywhere (sig(edot)^(1/3), sat); gradients may be "
+                    "unbounded near edot = 0", controller)
+    v0 = start.to_vector(n)
+    names = GAIN_TYPES[controller].unpack(np.arange(len(v0)), n)
+    free = tuple(int(i) for name in FREE[controller] for i in np.asarray(getattr(names, name)))
+    obj = Objective(robot, sim, controller, v0, free, conditions, options, chattering_budget)
+    theta0 = np.log(v0[list(free)])
+    t0 = time.perf_counter()
+    first = obj.evaluate(theta0)  # sets the scale: every cost reported is relative to the start's
+    if first.diverged:
+        raise SimulationDiverged(f"{controller}: the start gains diverge in a tuning condition")
+    start_raw = obj.scale
+    span = np.log(options.span)
+    bounds = Bounds(theta0 - span, theta0 + span)
+    iters = [0]
+
+    def report(theta):
+        iters[0] += 1
+        ev = obj.evaluate(theta)
+        entry = {"controller": controller, "iteration": iters[0], "evaluations": obj.evaluations, "cost": ev.cost,
+                 "violation": float(max(0.0, -np.min(ev.cons))), "gains": obj.gains(theta)[list(free)].tolist()}
+        obj.history.append({k: entry[k] for k in ("iteration", "evaluations", "cost", "violation")})
+        log.info("%s iteration %d: %d evaluations, cost %.4g, violation %.3g", controller, iters[0],
+                 obj.evaluations, ev.cost, entry["violation"])
+        if progress is not None:
+            progress(entry)
+
+    message = ""
+    try:
+        if method == "derivative-free":
+            res = minimize(lambda th: obj.evaluate(th).cost, theta0, method="COBYQA", bounds=bounds,
+                           constraints=NonlinearConstraint(lambda th: obj.evaluate(th).cons, 0.0, np.inf),
+                           callback=lambda intermediate_result: report(intermediate_result.x),
+                           options={"maxfev": options.budget, "initial_tr_radius": 0.5, "final_tr_radius": 1e-3})
+        else:
+            res = minimize(lambda th: obj.evaluate(th).cost, theta0, method="SLSQP",
+                           jac=lambda th: obj.evaluate(th, grad=True).dcost, bounds=bounds,
+                           constraints=[{"type": "ineq", "fun": lambda th: obj.evaluate(th).cons,
+                                         "jac": lambda th: obj.evaluate(th, grad=True).dcons}],
+                           callback=report, options={"maxiter": options.budget, "ftol": 1e-6})
+        message = str(res.message)
+    except _BudgetExhausted:
+        message = f"budget of {options.budget} evaluations spent"
+    feasible, _, theta, ev = obj.best
+    best = obj.gains(theta)
+    return ControllerTuning(
+        controller=controller, method=method, gains=_gains_object(controller, start, best, n), start=start,
+        cost=ev.cost, start_cost=1.0, start_cost_raw=start_raw,
+        constraints=dict(zip(CONSTRAINTS, (float(c) for c in ev.cons))), feasible=bool(feasible),
+        evaluations=obj.evaluations, gradient_evaluations=obj.gradient_evaluations, iterations=iters[0],
+        wall_seconds=time.perf_counter() - t0,
+        rollout_seconds=float(np.mean(obj.rollout_seconds)) if obj.rollout_seconds else None,
+        gradient_seconds=float(np.mean(obj.gradient_seconds)) if obj.gradient_seconds else None,
+        message=message, history=obj.history)
+
+
+@dataclass
+class TuneReport:
+    """Everything :func:`tune` found.
+
+    Attributes
+    ----------
+    scenario : Scenario
+    options : TuneOptions
+    chattering_budget : float
+        N, the budget applied.
+    conditions : list of dict
+        Descriptions of the conditions.
+    results : dict
+        controller -> ControllerTuning.
+    seconds : float
+    """
+
+    scenario: Scenario
+    options: TuneOptions
+    chattering_budget: float
+    conditions: list
+    results: dict
+    seconds: float
+
+
+def start_gains(sc: Scenario, robot: Robot, P: Prepared) -> dict:
+    """The start of every controller: zeta by eq. 21 for NTSMC, the equal-bandwidth rule for CTC and PID.
+
+    Parameters
+    ----------
+    sc : Scenario
+    robot : Robot
+    P : Prepared
+
+    Raises
+    ------
+    SpecError
+        If the scenario's PID is not in the ``scaled`` form (the rule sets acceleration gains).
+    """
+    from .rules import equal_bandwidth_gains
+    if sc.pid.form != "scaled":
+        raise SpecError(sc.source, "pid.form", "tuning starts from the equal-bandwidth rule, which sets "
+                                               "acceleration gains: it needs form = 'scaled'")
+    designed = dataclasses.replace(sc.ntsmc, zeta=tuple(P.eq21["zeta_designed"]))
+    ctc, pid = equal_bandwidth_gains(designed, robot.n, sc.pid.form)
+    return {"ntsmc": designed, "ctc": ctc, "pid": pid}
+
+
+def tune(sc: Scenario, robot: Robot, *, controllers: tuple = ("ntsmc", "ctc", "pid"),
+         options: TuneOptions = TuneOptions(), backend: str = "c", progress=None) -> TuneReport:
+    """Tune the controllers of a scenario, each by the same cost, constraints, budget and method.
+
+    Parameters
+    ----------
+    sc : Scenario
+    robot : Robot
+        The robot the scenario names.
+    controllers : tuple of str
+    options : TuneOptions
+    backend : {"c", "casadi"}
+    progress : callable or None
+        See :func:`tune_controller`.
+
+    Returns
+    -------
+    TuneReport
+    """
+    options.check()
+    t0 = time.perf_counter()
+    P = prepare(sc, robot, backend)
+    starts = start_gains(sc, robot, P)
+    conds = tuning_conditions(sc, robot, P, options.conditions, options.seed)
+    budget = options.chattering_budget
+    if budget is None:
+        designed = starts["ntsmc"].to_vector(robot.n)
+        chats = []
+        for c in conds:
+            roll = P.sim.run("ntsmc", x0=c.x0, ref=c.R, noise=c.noise, payload=c.payload, p_true=c.p_true,
+                             p_nom=robot.params, gains=designed, env=c.env, limits=c.limits, label=DESIGNED)
+            chats.append(chattering(roll.tau))
+        budget = float(max(chats))
+        log.info("chattering budget: %.4g N (%s on the tuning conditions, the worst)", budget, DESIGNED)
+    results = {}
+    for ctrl in controllers:
+        if ctrl not in FREE:
+            raise ValueError(f"unknown controller {ctrl!r}; expected some of {', '.join(FREE)}")
+        log.info("tuning %s (%s, budget %d evaluations x %d conditions)", ctrl, options.method, options.budget,
+                 len(conds))
+        results[ctrl] = tune_controller(robot, P.sim, ctrl, starts[ctrl], conds, options, budget, progress)
+    return TuneReport(sc, options, budget, [c.description for c in conds], results, time.perf_counter() - t0)
+
+
+def _toml_value(v) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, int):
+        return str(v)
+    if isinstance(v, float):
+        if not np.isfinite(v):
+            raise ValueError(f"cannot write the non-finite number {v} to TOML")
+        return repr(v)
+    if isinstance(v, str):
+        return '"' + v.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    if isinstance(v, (list, tuple)):
+        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
+    raise TypeError(f"no TOML form for {v!r}")
+
+
+def tuned_text(report: TuneReport) -> str:
+    """The tuned-gains file of a report: scenario-style ``[ntsmc]``, ``[ctc]``, ``[pid]`` tables plus ``[tune]``.
+
+    Parameters
+    ----------
+    report : TuneReport
+    """
+    o = report.options
+    lines = [f"# Gains tuned by `mmgen tune` (mmgen {__version__}) for scenario {report.scenario.name!r}.",
+             "# The [ntsmc], [ctc], [pid] tables are those of a scenario file; `mmgen compare --tuned FILE` reads",
+             "# them for the `tuned` rule. [tune] records how they were found; rerunning with the same options",
+             "# reproduces them.", "",
+             f"format = {_toml_value(TUNED_FORMAT)}", f"scenario = {_toml_value(report.scenario.name)}", "",
+             "[tune]",
+             f"cost = {_toml_value(o.cost)}", f"weights = {_toml_value([float(w) for w in o.weights])}",
+             f"aggregate = {_toml_value(o.aggregate)}", f"conditions = {o.conditions}", f"budget = {o.budget}",
+             f"method = {_toml_value(o.method)}", f"seed = {o.seed}",
+             f"chattering_budget = {_toml_value(float(report.chattering_budget))}",
+             f"span = {_toml_value(float(o.span))}", ""]
+    for ctrl, r in report.results.items():
+        lines.append(f"[{ctrl}]")
+        for name in FREE[ctrl]:
+            lines.append(f"{name} = {_toml_value([float(x) for x in getattr(r.gains, name)])}")
+        if ctrl == "ntsmc":
+            lines += [f"p = {r.gains.p}", f"q = {r.gains.q}"]
+        if ctrl == "pid":
+            lines.append(f"form = {_toml_value(r.gains.form)}")
+        lines.append("")
+        lines.append(f"[result.{ctrl}]")
+        lines += [f"method = {_toml_value(r.method)}", f"cost = {_toml_value(float(r.cost))}",
+                  f"start_cost = {_toml_value(float(r.start_cost_raw))}", f"feasible = {_toml_value(r.feasible)}",
+                  f"evaluations = {r.evaluations}", f"iterations = {r.iterations}",
+                  f"torque_margin = {_toml_value(r.constraints['torque'])}",
+                  f"chattering_margin = {_toml_value(r.constraints['chattering'])}",
+                  f"limit_margin = {_toml_value(r.constraints['limits'])}", ""]
+    return "\n".join(lines)
+
+
+def write_tuned(report: TuneReport, path: str | Path, force: bool = False) -> Path:
+    """Write the tuned-gains file (atomically).
+
+    Parameters
+    ----------
+    report : TuneReport
+    path : str or Path
+        A ``.toml`` file.
+    force : bool
+        Replace a file that is not an mmgen tuned-gains file.
+
+    Raises
+    ------
+    OutputError
+        If ``path`` exists and is not a tuned-gains file (without ``force``), or is not a .toml name.
+    """
+    from ..errors import OutputError
+    path = Path(path)
+    if path.suffix.lower() != ".toml":
+        raise OutputError(f"{path}: a tuned-gains file must end in .toml")
+    if path.is_dir():
+        raise OutputError(f"{path}: is a folder")
+    if path.exists() and not force:
+        try:
+            marker = toml_data(read_source(str(path)), str(path)).get("format")
+        except (SpecError, MmgenError):
+            marker = None
+        if marker != TUNED_FORMAT:
+            raise OutputError(f"{path}: exists and is not an mmgen tuned-gains file (format = {TUNED_FORMAT!r}); "
+                              "not overwriting it (--force replaces it)")
+    return atomic_write(path, tuned_text(report))
+
+
+def load_tuned(path: str | Path, sc: Scenario) -> dict:
+    """Read a tuned-gains file: controller -> gains (the scenario's gains with the file's values).
+
+    Parameters
+    ----------
+    path : str or Path
+    sc : Scenario
+        Supplies what the file leaves out (p, q, form).
+
+    Returns
+    -------
+    dict
+        ``{"ntsmc": NTSMCGains, "ctc": CTCGains, "pid": PIDGains, "tune": dict}`` for the tables present.
+
+    Raises
+    ------
+    SpecError
+        Naming the file and field.
+    """
+    from .scenario import _read_fields
+    src = str(path)
+    data = toml_data(read_source(src), src)
+    top = Table(data, "", src)
+    top.declare(["format", "scenario", "tune", "result", *FREE])
+    if top.raw("format") != TUNED_FORMAT:
+        raise top.error("format", f"must be {TUNED_FORMAT!r} (a file written by mmgen tune)")
+    top.string("scenario")
+    top.finish()
+    values = _read_fields({k: data[k] for k in FREE if k in data}, src)
+    out: dict = {"tune": dict(data.get("tune", {})), "scenario": data["scenario"]}
+    for ctrl in FREE:
+        if ctrl not in data:
+            continue
+        kw = {attr.partition(".")[2]: v for attr, (v, _) in values.items() if attr.startswith(ctrl + ".")}
+        missing = [name for name in FREE[ctrl] if name not in kw]
+        if missing:
+            raise SpecError(src, f"{ctrl}.{missing[0]}", "is required in a tuned-gains file")
+        out[ctrl] = dataclasses.replace(getattr(sc, ctrl), **kw)
+    return out
