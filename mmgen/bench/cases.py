@@ -27,7 +27,7 @@ from ..model.environment import Environment, disturbance_force
 from ..sim import PathSpec, rk4_step
 
 __all__ = ["Case", "per_call_cases", "call_path_cases", "closed_loop_cases", "rollout_cases", "build_cases",
-           "edit_cases", "AGREE_RTOL", "STATE_ATOL", "BENCH_ENV", "DYNAMICS_CALLS", "PER_CALL_IMPLS", "LOOP_IMPLS"]
+           "edit_cases", "tuning_cases", "AGREE_RTOL", "STATE_ATOL", "BENCH_ENV", "DYNAMICS_CALLS", "PER_CALL_IMPLS", "LOOP_IMPLS"]
 
 log = logging.getLogger(__name__)
 
@@ -367,6 +367,59 @@ def rollout_cases(robot, quick: bool = False) -> list[Case]:
                           per=steps / N, note=f"{steps} steps, scaled to {N}" if steps != N else f"{N} steps",
                           once=True))
     return cases
+
+
+def tuning_cases(robot) -> list[Case]:
+    """The price of a gradient in gain tuning: one 20 s rollout against the same rollout with forward sensitivities.
+
+    CTC on the paper scenario with the tuner's start gains (equal-bandwidth
+    rule), plant limits on; the sensitivities to its 2n log-gains are
+    checked against central finite differences of the compiled rollout
+    before they are timed, and a finite-difference gradient (2n + 1 rollouts, one-sided) is
+    timed beside them.
+
+    Parameters
+    ----------
+    robot : mmgen.Robot
+
+    Returns
+    -------
+    list of Case
+    """
+    from ..study.compare import prepare
+    from ..study.scenario import PAPER
+    from ..study.tune import start_gains
+    P = prepare(PAPER, robot, "c")
+    n = robot.n
+    g = start_gains(PAPER, robot, P)["ctc"].to_vector(n)
+    free = tuple(range(2 * n))
+    kw = dict(x0=P.x0, ref=P.R, noise=P.noise, payload=P.payload, p_true=P.p_true, p_nom=robot.params, env=P.env,
+              limits=P.limits)
+
+    def check():
+        sens = P.sim.sensitivities("ctc", free, gains=g, **kw)
+        j, h = n + 3, 1e-6
+        up, dn = g.copy(), g.copy()
+        up[j] *= np.exp(h)
+        dn[j] *= np.exp(-h)
+        fd = (P.sim.run("ctc", gains=up, **kw).ee - P.sim.run("ctc", gains=dn, **kw).ee) / (2 * h)
+        agree("d ee / d log K2 (theta2 of the arm): forward sensitivities vs central differences", sens.dee[:, :, j],
+              fd, rtol=1e-4, atol=1e-6 * float(np.abs(fd).max()))
+
+    def finite_differences():
+        P.sim.raw("ctc", gains=g, **kw)
+        for j in free:
+            gj = g.copy()
+            gj[j] *= np.exp(1e-6)
+            P.sim.raw("ctc", gains=gj, **kw)
+
+    group = "gain tuning: one gradient of a 20 s CTC rollout"
+    return [Case(group, "one rollout (no gradient)", lambda: P.sim.raw("ctc", gains=g, **kw), lambda: None,
+                 note="the unit of the tuner's cost"),
+            Case(group, "forward sensitivities (CasADi)", lambda: P.sim.sensitivities("ctc", free, gains=g, **kw),
+                 check, note=f"exact gradient w.r.t. {len(free)} log-gains, one compiled call", once=True),
+            Case(group, "finite differences", finite_differences, lambda: None,
+                 note=f"{len(free) + 1} rollouts, one-sided", once=True)]
 
 
 class _CacheDir:

@@ -36,6 +36,7 @@ from .cases import (
     per_call_cases,
     rollout_cases,
     temporary_folder,
+    tuning_cases,
 )
 
 __all__ = ["Row", "run_suite", "time_case"]
@@ -227,7 +228,8 @@ def run_suite(robot_name: str = "mobile_manipulator", quick: bool = False, seed:
     for title, make in (("per-call rows (agreement checked first)", lambda: per_call_cases(robot, seed)),
                         ("call paths of M", lambda: call_path_cases(robot)),
                         ("closed-loop rows", lambda: closed_loop_cases(robot, quick)),
-                        ("20 s rollouts of the paper scenario", lambda: rollout_cases(robot, quick))):
+                        ("20 s rollouts of the paper scenario", lambda: rollout_cases(robot, quick)),
+                        ("gain tuning: gradient cost", lambda: tuning_cases(robot))):
         log.info("%s", title)
         rows += [time_case(c, max(3, repeats // 3) if c.per > 1 else repeats) for c in make()]
     log.info("C harness")

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -15,7 +16,8 @@ from ..robot import load_robot
 from ..study import compare, format_table, load_scenario, result_dict, write_outputs
 from ..study.figures import FIGURE_NAMES, written_by_mmgen
 from ..study.report import check_results_folder, markdown_tables, region_prefix, update_markdown
-from ..study.rules import RULES
+from ..study.rules import RULES, builtin_tuned
+from ..study.tune import load_tuned
 from ..study.scenario import check_against_robot
 from .common import add_json, check_output_dir, check_output_file, emit_json
 from .main import RunsDiverged, UsageError
@@ -83,7 +85,20 @@ def _print_result(res, sc) -> None:
 
 def cmd_compare(args) -> int:
     sc = _scenario(args.scenario)
-    rules = tuple(dict.fromkeys(args.rule or ["paper"]))
+    tuned_file = args.tuned or builtin_tuned(args.scenario)
+    if args.rule:
+        rules = tuple(dict.fromkeys(args.rule))
+        if "tuned" in rules and tuned_file is None:
+            raise UsageError(f"--rule tuned: no tuned gains for scenario {sc.name!r}; write them with `mmgen tune "
+                             f"--scenario {args.scenario} --out FILE` and pass --tuned FILE")
+    elif tuned_file is not None:
+        rules = ("paper", "tuned")
+    else:
+        rules = ("paper",)
+        if not args.quiet:
+            print(f"mmgen: note: no tuned gains for scenario {sc.name!r}, so the comparison runs the paper rule "
+                  "only (`mmgen tune` writes them; --tuned FILE reads them)", file=sys.stderr)
+    tuned = load_tuned(tuned_file, sc) if "tuned" in rules else None
     out = Path(args.out or Path("results") / sc.name)
     check_output_dir(out)
     check_results_folder(out, args.force)
@@ -106,7 +121,8 @@ def cmd_compare(args) -> int:
     check_against_robot(sc, robot.n, len(robot.params), runs=4 * len(rules))
     if args.backend == "c":
         check_toolchain()  # before minutes of work, not after
-    res = compare(sc, robot, backend=args.backend, design_zeta=True if args.design_zeta else None, rules=rules)
+    res = compare(sc, robot, backend=args.backend, design_zeta=True if args.design_zeta else None, rules=rules,
+                  tuned=tuned)
     written = write_outputs(res, out, force=args.force)
     if args.markdown:
         written.append(update_markdown(Path(args.markdown), markdown_tables(res)))
@@ -176,8 +192,12 @@ def add_commands(sub, epilog: str) -> None:
     p.add_argument("--backend", choices=("c", "casadi"), default="c",
                    help="compiled rollouts (default) or CasADi's virtual machine (no compiler needed)")
     p.add_argument("--rule", action="append", choices=RULES, metavar="RULE",
-                   help="tuning rule of the baselines, repeatable: paper (the printed gains, default), "
-                        "equal-bandwidth (the designed NTSMC's stiffness), equal-nominal (matched nominal RMS)")
+                   help="tuning rule, repeatable: paper (the printed gains), equal-bandwidth (the designed "
+                        "NTSMC's stiffness), equal-nominal (matched nominal RMS), tuned (mmgen tune's gains); "
+                        "default: paper and tuned where tuned gains exist, else paper")
+    p.add_argument("--tuned", metavar="FILE",
+                   help="tuned-gains file of `mmgen tune` for the tuned rule (default: the one shipped for a "
+                        "built-in scenario, if any)")
     p.add_argument("--markdown", metavar="FILE",
                    help="rewrite the result tables of this scenario in FILE (regions <!-- mmgen:SCENARIO:CONVENTION "
                         "--> of README.md)")

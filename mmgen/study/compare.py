@@ -56,7 +56,8 @@ class Run:
     rule : str
         The tuning rule that gave the gains (:mod:`mmgen.study.rules`).
     calibration : dict or None
-        equal-nominal: the frequency scale, the nominal RMS reached and its target.
+        equal-nominal: the frequency scale, the nominal RMS reached and its target;
+        tuned: the tuning cost relative to its start, feasibility and the gains file.
     """
 
     label: str
@@ -320,11 +321,23 @@ def _designed(sc: Scenario, eq21: dict) -> NTSMCGains:
     return replace(sc.ntsmc, zeta=tuple(eq21["zeta_designed"]))
 
 
-def _rule_runs(rule: str, sc: Scenario, robot: Robot, P: Prepared, backend: str) -> list[Run]:
-    """The baseline runs of a tuning rule other than ``paper`` (gains in :mod:`mmgen.study.rules`)."""
+def _rule_runs(rule: str, sc: Scenario, robot: Robot, P: Prepared, backend: str, tuned: dict | None) -> list[Run]:
+    """The runs of a tuning rule other than ``paper`` (gains in :mod:`mmgen.study.rules`)."""
     from .rules import equal_bandwidth_gains, match_nominal, nominal_version, rms_norm, scaled_baseline
     n = robot.n
     pid_label = f"PID ({sc.pid.form})"
+    if rule == "tuned":
+        if tuned is None:
+            raise ValueError("the tuned rule needs tuned gains (mmgen tune writes them; pass tuned=load_tuned(...))")
+        runs = []
+        for label, ctrl in (("NTSMC", "ntsmc"), ("CTC", "ctc"), (pid_label, "pid")):
+            if ctrl not in tuned:
+                raise SpecError(tuned.get("source", "<tuned gains>"), ctrl, "no tuned gains for this controller")
+            info = tuned.get("result", {}).get(ctrl, {})
+            runs.append(Run(f"{label} [{rule}]", ctrl, tuned[ctrl].to_vector(n).tolist(), rule=rule,
+                            calibration={"tuned_cost": info.get("cost"), "feasible": info.get("feasible"),
+                                         "source": tuned.get("source")}))
+        return runs
     designed = _designed(sc, P.eq21)
     if rule == "equal-bandwidth":
         if sc.pid.form != "scaled":
@@ -365,7 +378,7 @@ def _rule_runs(rule: str, sc: Scenario, robot: Robot, P: Prepared, backend: str)
 
 
 def compare(sc: Scenario, robot: Robot, *, backend: str = "c", design_zeta: bool | None = None,
-            controllers: tuple = ("ntsmc", "ctc", "pid"), rules: tuple = ("paper",)) -> Result:
+            controllers: tuple = ("ntsmc", "ctc", "pid"), rules: tuple = ("paper",), tuned: dict | None = None) -> Result:
     """Run the controllers of a scenario on identical conditions.
 
     Parameters
@@ -381,8 +394,10 @@ def compare(sc: Scenario, robot: Robot, *, backend: str = "c", design_zeta: bool
         Which of ``ntsmc``, ``ctc``, ``pid`` to run with the scenario's gains.
     rules : tuple of str
         Tuning rules (:data:`mmgen.study.rules.RULES`); each adds its
-        baseline runs. Any rule besides ``paper`` adds NTSMC with zeta by
-        eq. 21, against which it tunes.
+        runs. Any rule besides ``paper`` adds NTSMC with zeta by eq. 21,
+        against which it tunes; ``tuned`` runs all three controllers.
+    tuned : dict or None
+        Gains of the ``tuned`` rule (:func:`mmgen.study.tune.load_tuned`).
 
     Returns
     -------
@@ -399,7 +414,7 @@ def compare(sc: Scenario, robot: Robot, *, backend: str = "c", design_zeta: bool
     runs = _runs(sc, n, P.eq21, True if others else design_zeta, controllers) if "paper" in rules else \
         [Run(DESIGNED, "ntsmc", _designed(sc, P.eq21).to_vector(n).tolist())]
     for rule in others:
-        runs += _rule_runs(rule, sc, robot, P, backend)
+        runs += _rule_runs(rule, sc, robot, P, backend, tuned)
     for run in runs:
         _execute(run, P, sc, robot)
     return Result(scenario=sc, runs=runs, joint_names=robot.joint_names, joint_units=robot.joint_units,

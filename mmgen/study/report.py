@@ -157,7 +157,8 @@ def runs_csv(res: Result) -> str:
     idx = [f"{a}_{k}_{c}" for c in CONVENTIONS for a in AXES for k in KINDS]
     cols = (["label", "controller", "rule", "diverged"] + idx
             + ["effort_N2s", "chattering_N", "peak_tau_over_limit", "saturated_percent_max", "limit_contacts",
-               "frequency_scale", "nominal_rms_m", "target_nominal_rms_m", "calibration_matched"])
+               "frequency_scale", "nominal_rms_m", "target_nominal_rms_m", "calibration_matched", "tuning_cost",
+               "tuning_feasible"])
     buf = io.StringIO()
     w = csv.writer(buf)
     w.writerow(cols)
@@ -167,7 +168,7 @@ def runs_csv(res: Result) -> str:
         row = [r.label, r.controller, r.rule, r.diverged or ""] + vals + [
             r.effort, r.chattering, lim.get("max_peak_tau_over_limit"), lim.get("max_saturated_percent"),
             lim.get("total_limit_contacts"), cal.get("frequency_scale"), cal.get("nominal_rms"),
-            cal.get("target_nominal_rms"), cal.get("matched")]
+            cal.get("target_nominal_rms"), cal.get("matched"), cal.get("tuned_cost"), cal.get("feasible")]
         w.writerow(["" if v is None else v for v in row])
     return buf.getvalue()
 
@@ -335,7 +336,9 @@ def markdown_tables(res: Result) -> dict[str, str]:
 
 
 def region_prefix(scenario: str, rules) -> str:
-    """README region prefix of a run: the scenario, plus ``:rules`` when tuning rules besides ``paper`` ran.
+    """README region prefix of a run: the scenario, plus ``:rules`` unless the rules are the default ones.
+
+    The default is ``paper`` (and ``tuned`` where tuned gains exist).
 
     Parameters
     ----------
@@ -343,7 +346,7 @@ def region_prefix(scenario: str, rules) -> str:
         The scenario's name.
     rules : sequence of str
     """
-    return scenario if tuple(rules) == ("paper",) else f"{scenario}:rules"
+    return scenario if tuple(rules) in (("paper",), ("paper", "tuned")) else f"{scenario}:rules"
 
 
 def _key(res: Result) -> str:
@@ -353,7 +356,8 @@ def _key(res: Result) -> str:
 def _gains_markdown(res: Result) -> str:
     n = len(res.joint_names)
     lines = ["| controller | rule | gains (one value: every joint; else per joint, in joint order) "
-             "| nominal RMS of the error norm, m (target) |",
+             "| calibration (equal-nominal: nominal RMS of the error norm, m, and its target; tuned: tuning cost, "
+             "start = 1) |",
              "|---|---|---|---|"]
     def vals(v):
         a = np.atleast_1d(np.asarray(v, dtype=float))
@@ -371,8 +375,14 @@ def _gains_markdown(res: Result) -> str:
             c = NTSMCGains.unpack(g, n)
             text = f"zeta {vals(c.zeta)}; beta {vals(c.beta)}; phi {vals(c.phi)}"
         cal = r.calibration
-        cal_text = "" if cal is None else (f"{cal['nominal_rms']:.3g} ({cal['target_nominal_rms']:.3g})"
-                                           + ("" if cal["matched"] else ", not reached"))
+        if cal is None:
+            cal_text = ""
+        elif "tuned_cost" in cal:
+            cal_text = ("" if cal["tuned_cost"] is None else f"{cal['tuned_cost']:.3g}") \
+                + ("" if cal.get("feasible", True) else ", constraints not met")
+        else:
+            cal_text = (f"{cal['nominal_rms']:.3g} ({cal['target_nominal_rms']:.3g})"
+                        + ("" if cal["matched"] else ", not reached"))
         lines.append(f"| {r.label} | {r.rule} | {text} | {cal_text} |")
     return "\n".join(lines)
 
@@ -410,16 +420,21 @@ def _eq21_markdown(res: Result, designed) -> str:
 
 
 def _summary_markdown(res: Result, designed) -> str:
-    base = [r for r in res.runs if r.controller in ("ctc", "pid") and not r.diverged]
     lines = []
-    if base:
-        ratios = [min(r.indices[a]["continuous"]["RMS"] for r in base) / designed.indices[a]["continuous"]["RMS"]
+    for rule in res.rules:
+        own = next((r for r in res.runs if r.rule == rule and r.controller == "ntsmc" and not r.diverged), None)
+        ntsmc = own if rule == "tuned" else designed
+        base = [r for r in res.runs if r.rule == rule and r.controller in ("ctc", "pid") and not r.diverged]
+        if ntsmc is None or not base:
+            continue
+        ratios = [min(r.indices[a]["continuous"]["RMS"] for r in base) / ntsmc.indices[a]["continuous"]["RMS"]
                   for a in AXES]
-        wins = sum(designed.indices[a][c][k] < min(r.indices[a][c][k] for r in base)
+        wins = sum(ntsmc.indices[a][c][k] < min(r.indices[a][c][k] for r in base)
                    for a in AXES for c in CONVENTIONS for k in KINDS)
-        lines.append(f"* NTSMC with zeta by eq. 21 has a lower index than every baseline in {wins} of "
+        lines.append(f"* {rule} rule: {ntsmc.label} has a lower index than every {rule} baseline in {wins} of "
                      f"{len(AXES) * len(KINDS) * len(CONVENTIONS)} entries (both conventions); its RMS is "
-                     + ", ".join(f"{v:.0f}x" for v in ratios) + " lower than the better baseline's in x, y, z.")
+                     + ", ".join(f"{v:.2g}x lower" if v >= 1 else f"{1 / v:.2g}x higher" for v in ratios)
+                     + " than the better baseline's in x, y, z.")
     bl = designed.boundary_layer
     reach = [t for t in bl["reach_time"] if t is not None]
     lines.append(f"* Its sliding variables enter the boundary layer by t = {max(reach):.1f} s"

@@ -25,14 +25,20 @@ that produced them:
     first bracket by Brent's method; a baseline with no bracket gets the
     closest scale tried and is flagged "not reached".
 
-``tuned`` (gains chosen for every controller by one optimiser, budget and
-cost) is not implemented yet.
+``tuned``
+    Every controller (NTSMC too) gets the gains :mod:`mmgen.study.tune`
+    found for it: the same optimiser, budget, cost, constraints and start
+    information, on conditions sampled from the scenario's envelope that
+    exclude the scenario's own run. ``mmgen tune`` writes them to a file;
+    the built-in ``paper`` scenario ships the file mmgen's own run wrote
+    (:func:`builtin_tuned`).
 """
 
 from __future__ import annotations
 
 import dataclasses
 import logging
+from pathlib import Path
 
 import numpy as np
 from scipy.optimize import brentq
@@ -40,17 +46,32 @@ from scipy.optimize import brentq
 from ..controllers import CTCGains, NTSMCGains, PIDGains
 from ..sim import SimulationDiverged
 
-__all__ = ["RULES", "equal_bandwidth_gains", "scaled_baseline", "nominal_version", "rms_norm",
+__all__ = ["RULES", "builtin_tuned", "TUNED_DIR", "equal_bandwidth_gains", "scaled_baseline", "nominal_version", "rms_norm",
            "EQUAL_NOMINAL_RTOL", "C_MIN", "C_MAX"]
 
 log = logging.getLogger(__name__)
 
-RULES = ("paper", "equal-bandwidth", "equal-nominal")
+RULES = ("paper", "equal-bandwidth", "equal-nominal", "tuned")
+#: Tuned gains shipped for the built-in scenarios (written by ``mmgen tune SCENARIO``).
+TUNED_DIR = Path(__file__).with_name("tuned")
 #: equal-nominal: relative tolerance of the matched nominal RMS.
 EQUAL_NOMINAL_RTOL = 0.05
 #: equal-nominal: the range of the frequency scale c searched, and the log-spaced points tried before root finding.
 C_MIN, C_MAX = 0.05, 200.0
 GRID_POINTS = 13
+
+
+def builtin_tuned(scenario: str) -> Path | None:
+    """The shipped tuned-gains file of a built-in scenario, or None.
+
+    Parameters
+    ----------
+    scenario : str
+        A built-in scenario's name.
+    """
+    from .scenario import BUILTIN_SCENARIOS
+    path = TUNED_DIR / f"{scenario}.toml"
+    return path if scenario in BUILTIN_SCENARIOS and path.is_file() else None
 
 
 def rms_norm(indices: dict) -> float:

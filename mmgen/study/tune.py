@@ -45,7 +45,8 @@ budget
     At most ``budget`` cost evaluations (one evaluation is one rollout per
     condition; a gradient evaluation counts once and is timed apart). The
     answer is the best feasible point evaluated (lowest cost with every
-    constraint met), whatever the optimiser's last iterate.
+    constraint met to :data:`FEASIBILITY_TOL`), whatever the optimiser's
+    last iterate.
 """
 
 from __future__ import annotations
@@ -73,7 +74,7 @@ from .scenario import Scenario
 
 __all__ = ["TuneOptions", "Condition", "ControllerTuning", "TuneReport", "tune", "tune_controller",
            "tuning_conditions", "write_tuned", "load_tuned", "COSTS", "AGGREGATES", "METHODS", "FREE",
-           "TUNED_FORMAT", "DIVERGED_COST"]
+           "TUNED_FORMAT", "DIVERGED_COST", "FEASIBILITY_TOL"]
 
 log = logging.getLogger(__name__)
 
@@ -86,6 +87,9 @@ FREE = {"ntsmc": ("beta", "zeta", "phi"), "ctc": ("k1", "k2"), "pid": ("kp", "ki
 SMOOTH = {"ntsmc": False, "ctc": True, "pid": True}
 #: Normalised cost given to a point where a rollout diverges (constraints then read -1).
 DIVERGED_COST = 1e3
+#: A constraint (each is dimensionless, >= 0 when met) counts as met down to -FEASIBILITY_TOL: SLSQP lands on
+#: an active constraint to round-off, from either side.
+FEASIBILITY_TOL = 1e-6
 #: Format marker of a tuned-gains file.
 TUNED_FORMAT = "mmgen-tuned/1"
 GAIN_TYPES = {"ntsmc": NTSMCGains, "ctc": CTCGains, "pid": PIDGains}
@@ -390,7 +394,7 @@ class Objective:
         return ev
 
     def _note(self, theta, ev: Evaluation) -> None:
-        feasible = bool(np.all(ev.cons >= 0))
+        feasible = bool(np.all(ev.cons >= -FEASIBILITY_TOL))
         score = (feasible, -ev.cost if feasible else float(np.min(ev.cons)))
         if self.best is None or score > self.best[:2]:
             self.best = (*score, theta.copy(), ev)
@@ -507,7 +511,7 @@ def tune_controller(robot: Robot, sim, controller: str, start, conditions: list[
         entry = {"controller": controller, "iteration": iters[0], "evaluations": obj.evaluations, "cost": ev.cost,
                  "violation": float(max(0.0, -np.min(ev.cons))), "gains": obj.gains(theta)[list(free)].tolist()}
         obj.history.append({k: entry[k] for k in ("iteration", "evaluations", "cost", "violation")})
-        log.info("%s iteration %d: %d evaluations, cost %.4g, violation %.3g", controller, iters[0],
+        log.debug("%s iteration %d: %d evaluations, cost %.4g, violation %.3g", controller, iters[0],
                  obj.evaluations, ev.cost, entry["violation"])
         if progress is not None:
             progress(entry)
@@ -671,7 +675,8 @@ def tuned_text(report: TuneReport) -> str:
     for ctrl, r in report.results.items():
         lines.append(f"[{ctrl}]")
         for name in FREE[ctrl]:
-            lines.append(f"{name} = {_toml_value([float(x) for x in getattr(r.gains, name)])}")
+            v = getattr(r.gains, name)
+            lines.append(f"{name} = {_toml_value(float(v) if np.ndim(v) == 0 else [float(x) for x in v])}")
         if ctrl == "ntsmc":
             lines += [f"p = {r.gains.p}", f"q = {r.gains.q}"]
         if ctrl == "pid":
@@ -732,7 +737,8 @@ def load_tuned(path: str | Path, sc: Scenario) -> dict:
     Returns
     -------
     dict
-        ``{"ntsmc": NTSMCGains, "ctc": CTCGains, "pid": PIDGains, "tune": dict}`` for the tables present.
+        ``{"ntsmc": NTSMCGains, "ctc": CTCGains, "pid": PIDGains}`` for the tables present, plus
+        ``tune`` and ``result`` (the file's records), ``scenario`` and ``source`` (the path).
 
     Raises
     ------
@@ -749,7 +755,8 @@ def load_tuned(path: str | Path, sc: Scenario) -> dict:
     top.string("scenario")
     top.finish()
     values = _read_fields({k: data[k] for k in FREE if k in data}, src)
-    out: dict = {"tune": dict(data.get("tune", {})), "scenario": data["scenario"]}
+    out: dict = {"tune": dict(data.get("tune", {})), "result": dict(data.get("result", {})),
+                 "scenario": data["scenario"], "source": src}
     for ctrl in FREE:
         if ctrl not in data:
             continue

@@ -1,0 +1,127 @@
+"""``mmgen tune``: gains by one optimiser, budget and cost for every controller."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from ..codegen import check_toolchain
+from ..robot import load_robot
+from ..study.scenario import check_against_robot
+from ..study.tune import AGGREGATES, COSTS, FREE, METHODS, TuneOptions, tune, write_tuned
+from .common import add_json, check_output_file, emit_json
+from .main import UsageError
+
+__all__ = ["add_commands"]
+
+
+def _gain_text(gains, ctrl: str) -> str:
+    return "; ".join(f"{name} " + ", ".join(f"{v:.4g}" for v in np.atleast_1d(getattr(gains, name))) for name in FREE[ctrl])
+
+
+def cmd_tune(args) -> int:
+    from .study import _scenario
+    sc = _scenario(args.scenario)
+    out = Path(args.out or f"tuned-{sc.name}.toml")
+    check_output_file(out, "--out")
+    if args.json and args.json != "-":
+        check_output_file(args.json, "--json")
+    opts = TuneOptions(cost=args.cost, weights=tuple(args.weights), aggregate=args.aggregate,
+                       conditions=args.conditions, budget=args.budget, method=args.method, seed=args.seed,
+                       chattering_budget=args.chattering_budget, span=args.span)
+    try:
+        opts.check()
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
+    robot = load_robot(sc.robot)
+    check_against_robot(sc, robot.n, len(robot.params))
+    if args.backend == "c":
+        check_toolchain()
+    controllers = tuple(dict.fromkeys(args.controller or FREE))
+    quiet = args.quiet or args.json == "-"
+
+    def progress(e):
+        if not quiet:
+            print(f"{e['controller']:>5} it {e['iteration']:>4}  evals {e['evaluations']:>4}  cost {e['cost']:.4g}  "
+                  f"violation {e['violation']:.3g}  gains " + " ".join(f"{g:.3g}" for g in e["gains"]),
+                  file=sys.stderr, flush=True)
+
+    rep = tune(sc, robot, controllers=controllers, options=opts, backend=args.backend, progress=progress)
+    path = write_tuned(rep, out, force=args.force)
+    data = {"scenario": sc.name, "file": str(path), "chattering_budget": rep.chattering_budget,
+            "conditions": rep.conditions, "seconds": rep.seconds,
+            "options": {k: getattr(opts, k) for k in ("cost", "weights", "aggregate", "conditions", "budget",
+                                                      "method", "seed", "span")},
+            "controllers": {c: {"method": r.method, "cost": r.cost, "start_cost": r.start_cost_raw,
+                                "feasible": r.feasible, "constraints": r.constraints, "evaluations": r.evaluations,
+                                "gradient_evaluations": r.gradient_evaluations, "iterations": r.iterations,
+                                "wall_seconds": r.wall_seconds, "rollout_seconds": r.rollout_seconds,
+                                "gradient_seconds": r.gradient_seconds, "message": r.message,
+                                "gains": {k: np.atleast_1d(getattr(r.gains, k)).tolist() for k in FREE[c]}}
+                            for c, r in rep.results.items()}}
+    if args.json:
+        emit_json(args.json, data)
+    if args.json != "-":
+        unit = "m s^2" if opts.cost == "itae" else "m"
+        print(f"\ntuned on {len(rep.conditions)} conditions of the '{sc.name}' envelope ({opts.cost}, "
+              f"{opts.aggregate}); chattering budget {rep.chattering_budget:.4g} N")
+        print(f"{'controller':<12}{'method':<17}{'start cost':>12}{'tuned/start':>13}{'feasible':>10}"
+              f"{'evals':>7}{'iters':>7}{'wall [s]':>10}{'eval [s]':>10}{'grad [s]':>10}")
+        for c, r in rep.results.items():
+            grad = "-" if r.gradient_seconds is None else f"{r.gradient_seconds:.3g}"
+            print(f"{c:<12}{r.method:<17}{r.start_cost_raw:>12.4g}{r.cost:>13.4g}{'yes' if r.feasible else 'NO':>10}"
+                  f"{r.evaluations:>7d}{r.iterations:>7d}{r.wall_seconds:>10.1f}{r.rollout_seconds or np.nan:>10.3g}"
+                  f"{grad:>10}")
+        print(f"(start cost in {unit}; constraints: peak |tau| <= effort, chattering <= budget, no end-stop contact)")
+        for c, r in rep.results.items():
+            print(f"  {c}: {_gain_text(r.gains, c)}")
+        print(f"\nwrote {path}  ({rep.seconds:.1f} s in all); compare with: mmgen compare --scenario {args.scenario} "
+              f"--tuned {path}")
+    return 0
+
+
+def add_commands(sub, epilog: str) -> None:
+    """Register ``tune``.
+
+    Parameters
+    ----------
+    sub : argparse subparsers action
+        Where the subcommand is added.
+    epilog : str
+        Text shown after the subcommand's help (the exit codes).
+    """
+    d = TuneOptions()
+    p = sub.add_parser("tune", help="tune every controller's gains by one optimiser, budget and cost",
+                       epilog=epilog,
+                       description="Choose each controller's gains by minimising a task-space cost over conditions "
+                                   "sampled from the scenario's envelope, under the same constraints for all "
+                                   "(peak |tau| <= effort limits, chattering <= a budget, no end-stop contact), "
+                                   "and write them as a scenario-style TOML that `mmgen compare --tuned` reads "
+                                   "(mmgen/study/tune.py documents the method).")
+    p.add_argument("--scenario", default="paper", metavar="S", help="paper | nominal | FILE.toml (default: paper)")
+    p.add_argument("--out", metavar="FILE", help="tuned-gains file to write (default: tuned-SCENARIO.toml)")
+    p.add_argument("--controller", action="append", choices=tuple(FREE), metavar="C",
+                   help="controller to tune, repeatable: ntsmc, ctc, pid (default: all three)")
+    p.add_argument("--cost", choices=COSTS, default=d.cost, help=f"task-space ITAE or RMS (default: {d.cost})")
+    p.add_argument("--weights", type=float, nargs=3, default=list(d.weights), metavar=("WX", "WY", "WZ"),
+                   help="weights of the x, y, z errors (default: 1 1 1)")
+    p.add_argument("--aggregate", choices=AGGREGATES, default=d.aggregate,
+                   help=f"over the conditions: mean or worst case (default: {d.aggregate})")
+    p.add_argument("--conditions", type=int, default=d.conditions, metavar="N",
+                   help=f"conditions sampled from the envelope (default: {d.conditions})")
+    p.add_argument("--budget", type=int, default=d.budget, metavar="N",
+                   help=f"cost evaluations per controller (default: {d.budget})")
+    p.add_argument("--method", choices=METHODS, default=d.method,
+                   help="derivative-free (COBYQA, every law; default), gradient (SLSQP with CasADi forward "
+                        "sensitivities), auto (gradient for CTC and PID, derivative-free for NTSMC)")
+    p.add_argument("--seed", type=int, default=d.seed, metavar="N", help=f"seed of the conditions (default: {d.seed})")
+    p.add_argument("--chattering-budget", type=float, metavar="N",
+                   help="chattering budget, N (default: that of NTSMC with zeta by eq. 21 on the conditions)")
+    p.add_argument("--span", type=float, default=d.span, metavar="X",
+                   help=f"each gain stays within [g0/X, g0*X] of its start (default: {d.span:g})")
+    p.add_argument("--backend", choices=("c", "casadi"), default="c", help="compiled rollouts (default) or CasADi")
+    add_json(p, "the tuning summary")
+    p.add_argument("--force", action="store_true", help="replace an --out file that mmgen tune did not write")
+    p.set_defaults(func=cmd_tune)

@@ -1,0 +1,166 @@
+"""Gain tuning: sensitivities against finite differences, the tuner against an analytic optimum, the gains file.
+
+The known optimum: a 1 kg slider under computed torque with an exact model,
+started 0.1 m off its set point, no noise or disturbance. Its error obeys
+``e'' + K1 e' + K2 e = 0``, so the integral of e^2 is
+``x0' P x0`` with ``A' P + P A = -diag(1, 0)`` (scipy's Lyapunov solver),
+which decreases with K2 for every damping ratio: the peak-force constraint
+``m K2 e0 <= effort`` (the force peaks at t = 0) binds, and the best K1 at
+that K2 follows from minimising the Lyapunov integral over K1.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+from scipy.linalg import solve_continuous_lyapunov
+from scipy.optimize import minimize_scalar
+
+from mmgen import SpecError
+from mmgen.controllers import CTCGains
+from mmgen.errors import OutputError
+from mmgen.model import Environment, PlantLimits
+from mmgen.robot import load_robot
+from mmgen.study.scenario import PAPER
+from mmgen.study.tune import (FEASIBILITY_TOL, Condition, TuneOptions, TuneReport, load_tuned, tune_controller, tuned_text,
+                              write_tuned)
+
+SLIDER = """
+name = "slider"
+gravity = [0.0, 0.0, -9.81]
+base = "world"
+
+[[joints]]
+name = "x"
+type = "prismatic"
+axis = [1.0, 0.0, 0.0]
+limits = { lower = -1.0, upper = 1.0, effort = 10.0, velocity = 5.0 }
+
+[joints.link]
+name = "cart"
+mass = 1.0
+inertia = { ixx = 0.01, iyy = 0.01, izz = 0.01 }
+"""
+
+E0, EFFORT, MASS, DT, STEPS = 0.1, 10.0, 1.0, 1e-3, 3000
+QUIET = Environment(friction=False, disturbance_amplitude=0.0, disturbance_frequency=0.0)
+
+
+def _ise(k1: float, k2: float) -> float:
+    """Integral of e^2 over [0, inf) for e'' + k1 e' + k2 e = 0 from (E0, 0) (Lyapunov equation)."""
+    A = np.array([[0.0, 1.0], [-k2, -k1]])
+    P = solve_continuous_lyapunov(A.T, -np.diag([1.0, 0.0]))
+    x0 = np.array([E0, 0.0])
+    return float(x0 @ P @ x0)
+
+
+@pytest.fixture(scope="module")
+def slider(tmp_path_factory):
+    path = tmp_path_factory.mktemp("slider") / "slider.toml"
+    path.write_text(SLIDER)
+    robot = load_robot(path)
+    sim = robot.simulator(dt=DT, substeps=1, steps=STEPS, backend="c")
+    t = np.arange(STEPS) * DT
+    ee0 = np.asarray(robot.dynamics(backend="casadi").fk(np.zeros(1))).ravel()
+    lim = PlantLimits(effort=(EFFORT,), lower=(-1.0,), upper=(1.0,), stop_inertia=(MASS,), saturation=True,
+                      end_stops=True)
+    cond = Condition({"factor": "1"}, np.array([-E0, 0.0]), np.zeros((STEPS, 3)), np.zeros((STEPS, 2)),
+                     np.zeros(STEPS), robot.params, QUIET, lim, np.tile(ee0, (STEPS, 1)), t)
+    return robot, sim, cond
+
+
+@pytest.mark.parametrize("method", ["derivative-free", "gradient"])
+def test_the_tuner_finds_the_known_optimum_of_a_quadratic_cost(slider, method):
+    robot, sim, cond = slider
+    k2_star = EFFORT / (MASS * E0)  # the force m K2 e0 at t = 0 is the largest of the run
+    k1_star = minimize_scalar(lambda k1: _ise(k1, k2_star), bounds=(0.1, 100), method="bounded").x
+    start = CTCGains(k1=4.0, k2=20.0)
+    opts = TuneOptions(cost="rms", method=method, budget=80, chattering_budget=1e9)
+    res = tune_controller(robot, sim, "ctc", start, [cond], opts, chattering_budget=1e9)
+    k1, k2 = res.gains.k1[0], res.gains.k2[0]
+    assert res.feasible and res.constraints["torque"] >= -FEASIBILITY_TOL
+    assert k2 == pytest.approx(k2_star, rel=0.03)
+    assert k1 == pytest.approx(k1_star, rel=0.15)  # the integral is flat in K1 near its minimum
+    # The cost reached: RMS over the run, against the analytic optimum's (the run is long enough to settle).
+    T = (STEPS - 1) * DT
+    rms = res.cost * res.start_cost_raw
+    assert rms == pytest.approx(np.sqrt(_ise(k1_star, k2_star) / T), rel=0.02)
+    assert res.cost < 0.7  # and it is well below the start's
+    assert res.evaluations <= opts.budget
+
+
+def test_sensitivities_match_finite_differences_of_the_compiled_rollout(mm_robot):
+    n, N = mm_robot.n, 400
+    sim = mm_robot.simulator(dt=1e-3, substeps=1, steps=N, backend="c")
+    rng = np.random.default_rng(3)
+    q0 = np.asarray(PAPER.path.q_rest, float)
+    R = np.tile(np.concatenate([q0 + 0.05, np.zeros(2 * n)]), (N, 1))
+    kw = dict(x0=np.concatenate([q0, np.zeros(n)]), ref=R, noise=rng.normal(0, 1e-4, (N, 2 * n)),
+              payload=np.full(N, 1.0), p_true=mm_robot.params * 1.0, p_nom=mm_robot.params,
+              env=Environment(True, 5.0, 1.0), limits=None)
+    g = CTCGains(k1=tuple(rng.uniform(10, 30, n)), k2=tuple(rng.uniform(100, 400, n))).to_vector(n)
+    free = tuple(range(2 * n))
+    sens = sim.sensitivities("ctc", free, gains=g, **kw)
+    base = sim.run("ctc", gains=g, **kw)
+    for j in (0, 5, 2 * n - 1):
+        h = 1e-6
+        g1 = g.copy()
+        g1[j] *= np.exp(h)
+        g0 = g.copy()
+        g0[j] *= np.exp(-h)
+        r1, r0 = sim.run("ctc", gains=g1, **kw), sim.run("ctc", gains=g0, **kw)
+        for ad, a, b in ((sens.dq[:, :, j], r1.q, r0.q), (sens.dee[:, :, j], r1.ee, r0.ee),
+                         (sens.dtau[:, :, j], r1.tau, r0.tau)):
+            fd = (a - b) / (2 * h)
+            assert np.abs(fd).max() > 0
+            np.testing.assert_allclose(ad, fd, rtol=1e-4, atol=1e-6 * np.abs(fd).max())
+    assert base.q.shape == (N, n)
+
+
+def _report(robot, sc):
+    from mmgen.study.tune import ControllerTuning
+    n = robot.n
+    gains = {"ntsmc": dataclasses.replace(sc.ntsmc, zeta=tuple(np.linspace(1, 7, n))),
+             "ctc": CTCGains(k1=tuple(np.linspace(10, 20, n)), k2=tuple(np.linspace(100, 300, n))),
+             "pid": dataclasses.replace(sc.pid, kp=tuple(np.linspace(5, 9, n)), ki=(1.5,) * n, kd=(2.0,) * n)}
+    res = {c: ControllerTuning(c, "derivative-free", g, g, 0.5, 1.0, 2.0, {"torque": 0.1, "chattering": 0.2,
+                                                                             "limits": 0.3}, True, 10, 0, 9, 1.0,
+                               0.1, None, "done") for c, g in gains.items()}
+    return TuneReport(sc, TuneOptions(), 1e5, [], res, 1.0), gains
+
+
+def test_the_tuned_gains_file_reads_back_exactly(tmp_path, mm_robot):
+    rep, gains = _report(mm_robot, PAPER)
+    path = write_tuned(rep, tmp_path / "g.toml")
+    back = load_tuned(path, PAPER)
+    for c, g in gains.items():
+        np.testing.assert_array_equal(back[c].to_vector(mm_robot.n), g.to_vector(mm_robot.n))
+    assert back["result"]["ctc"]["cost"] == 0.5
+    write_tuned(rep, path)  # its own file may be replaced
+
+
+def test_the_gains_file_refuses_foreign_files_and_bad_fields(tmp_path, mm_robot):
+    rep, _ = _report(mm_robot, PAPER)
+    foreign = tmp_path / "notes.toml"
+    foreign.write_text('title = "mine"\n')
+    with pytest.raises(OutputError, match="not an mmgen tuned-gains file"):
+        write_tuned(rep, foreign)
+    assert foreign.read_text() == 'title = "mine"\n'
+    bad = tmp_path / "bad.toml"
+    bad.write_text(tuned_text(rep).replace("[ctc]\nk1 =", "[ctc]\nkone ="))
+    with pytest.raises(SpecError, match=r"bad.toml.*ctc\.kone"):
+        load_tuned(bad, PAPER)
+    bad.write_text(tuned_text(rep).replace('format = "mmgen-tuned/1"', 'format = "other"'))
+    with pytest.raises(SpecError, match="format"):
+        load_tuned(bad, PAPER)
+
+
+def test_tune_options_are_checked():
+    with pytest.raises(ValueError, match="budget"):
+        TuneOptions(budget=1).check()
+    with pytest.raises(ValueError, match="cost"):
+        TuneOptions(cost="ise").check()
+    with pytest.raises(ValueError, match="weights"):
+        TuneOptions(weights=(0.0, 0.0, 0.0)).check()
