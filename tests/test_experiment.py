@@ -14,7 +14,11 @@ AXES, KINDS, CONVENTIONS = "xyz", ("RMS", "IAE", "ITAE"), ("continuous", "paper"
 
 @pytest.fixture(scope="module")
 def paper():
-    return compare(PAPER, load_robot(PAPER.robot))
+    """The run `mmgen compare` makes by default: the paper rule and the shipped tuned gains."""
+    from mmgen.study.rules import builtin_tuned
+    from mmgen.study.tune import load_tuned
+    return compare(PAPER, load_robot(PAPER.robot), rules=("paper", "tuned"),
+                   tuned=load_tuned(builtin_tuned("paper"), PAPER))
 
 
 def _run(res, label):
@@ -166,3 +170,15 @@ def test_each_run_is_written_as_an_npz_numpy_reads(paper, tmp_path):
             assert set(NPZ_FIELDS) <= set(z.files) and str(z["label"]) == r.label
             np.testing.assert_array_equal(z["tau"], r.rollout.tau)
             assert z["q"].shape == (PAPER.steps, 7)
+
+
+def test_the_default_comparison_runs_paper_and_tuned_gains_with_limits_on(paper):
+    from mmgen.study.rules import builtin_tuned
+    from mmgen.study.tune import load_tuned
+    shipped = load_tuned(builtin_tuned("paper"), PAPER)
+    tuned = [r for r in paper.runs if r.rule == "tuned"]
+    assert [r.controller for r in tuned] == ["ntsmc", "ctc", "pid"]
+    for r in tuned:
+        np.testing.assert_array_equal(r.gains, shipped[r.controller].to_vector(7))
+        assert r.limits is not None and not r.diverged
+    assert PAPER.saturation and PAPER.end_stops

@@ -57,7 +57,7 @@ def test_match_nominal_finds_a_known_scale_and_flags_an_unreachable_target():
 
 @pytest.fixture(scope="module")
 def all_rules(mm_robot):
-    return compare(PAPER, mm_robot, rules=RULES)
+    return compare(PAPER, mm_robot, rules=tuple(r for r in RULES if r != "tuned"))  # README's rules table
 
 
 def test_equal_nominal_matches_the_designed_ntsmc_within_tolerance(mm_robot, all_rules):
@@ -86,7 +86,7 @@ def test_every_table_names_its_rule_and_the_readme_tables_are_this_run(all_rules
     from test_experiment import _readme_block
 
     from mmgen.study.report import markdown_tables, result_dict
-    assert {r.rule for r in all_rules.runs} == set(RULES)
+    assert {r.rule for r in all_rules.runs} == set(RULES) - {"tuned"}
     assert all(r.label.endswith(f"[{r.rule}]") for r in all_rules.runs if r.rule != "paper")
     assert all(run["rule"] for run in result_dict(all_rules)["runs"])
     shown = 0

@@ -24,8 +24,16 @@ from mmgen.errors import OutputError
 from mmgen.model import Environment, PlantLimits
 from mmgen.robot import load_robot
 from mmgen.study.scenario import PAPER
-from mmgen.study.tune import (FEASIBILITY_TOL, Condition, TuneOptions, TuneReport, load_tuned, tune_controller, tuned_text,
-                              write_tuned)
+from mmgen.study.tune import (
+    FEASIBILITY_TOL,
+    Condition,
+    TuneOptions,
+    TuneReport,
+    load_tuned,
+    tune_controller,
+    tuned_text,
+    write_tuned,
+)
 
 SLIDER = """
 name = "slider"
@@ -164,3 +172,23 @@ def test_tune_options_are_checked():
         TuneOptions(cost="ise").check()
     with pytest.raises(ValueError, match="weights"):
         TuneOptions(weights=(0.0, 0.0, 0.0)).check()
+
+
+def test_mmgen_tune_reproduces_the_shipped_gains_from_their_seed(mm_robot):
+    """The gains the `tuned` rule ships for the paper scenario are what `mmgen tune` gives with the file's options."""
+    from mmgen.study.rules import builtin_tuned
+    from mmgen.study.tune import FREE, tune
+    shipped = load_tuned(builtin_tuned("paper"), PAPER)
+    t = shipped["tune"]
+    opts = TuneOptions(cost=t["cost"], weights=tuple(t["weights"]), aggregate=t["aggregate"],
+                       conditions=t["conditions"], budget=t["budget"], method=t["method"], seed=t["seed"],
+                       span=t["span"])
+    rep = tune(PAPER, mm_robot, options=opts)
+    assert rep.chattering_budget == pytest.approx(t["chattering_budget"], rel=1e-9)
+    n = mm_robot.n
+    for c in FREE:
+        np.testing.assert_allclose(rep.results[c].gains.to_vector(n), shipped[c].to_vector(n), rtol=1e-6,
+                                   err_msg=f"{c}: rerun `mmgen tune --out mmgen/study/tuned/paper.toml --force`")
+        assert rep.results[c].feasible and shipped["result"][c]["feasible"]
+        # Tuning must have improved on the start (the eq. 21 design / equal-bandwidth gains).
+        assert rep.results[c].cost < 0.9

@@ -27,7 +27,8 @@ from ..model.environment import Environment, disturbance_force
 from ..sim import PathSpec, rk4_step
 
 __all__ = ["Case", "per_call_cases", "call_path_cases", "closed_loop_cases", "rollout_cases", "build_cases",
-           "edit_cases", "tuning_cases", "AGREE_RTOL", "STATE_ATOL", "BENCH_ENV", "DYNAMICS_CALLS", "PER_CALL_IMPLS", "LOOP_IMPLS"]
+           "edit_cases", "tuning_cases", "AGREE_RTOL", "STATE_ATOL", "BENCH_ENV", "DYNAMICS_CALLS", "PER_CALL_IMPLS",
+           "LOOP_IMPLS"]
 
 log = logging.getLogger(__name__)
 

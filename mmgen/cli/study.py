@@ -17,8 +17,8 @@ from ..study import compare, format_table, load_scenario, result_dict, write_out
 from ..study.figures import FIGURE_NAMES, written_by_mmgen
 from ..study.report import check_results_folder, markdown_tables, region_prefix, update_markdown
 from ..study.rules import RULES, builtin_tuned
-from ..study.tune import load_tuned
 from ..study.scenario import check_against_robot
+from ..study.tune import load_tuned
 from .common import add_json, check_output_dir, check_output_file, emit_json
 from .main import RunsDiverged, UsageError
 

@@ -18,7 +18,8 @@ __all__ = ["add_commands"]
 
 
 def _gain_text(gains, ctrl: str) -> str:
-    return "; ".join(f"{name} " + ", ".join(f"{v:.4g}" for v in np.atleast_1d(getattr(gains, name))) for name in FREE[ctrl])
+    return "; ".join(f"{name} " + ", ".join(f"{v:.4g}" for v in np.atleast_1d(getattr(gains, name)))
+                     for name in FREE[ctrl])
 
 
 def cmd_tune(args) -> int:

@@ -378,7 +378,8 @@ def _rule_runs(rule: str, sc: Scenario, robot: Robot, P: Prepared, backend: str,
 
 
 def compare(sc: Scenario, robot: Robot, *, backend: str = "c", design_zeta: bool | None = None,
-            controllers: tuple = ("ntsmc", "ctc", "pid"), rules: tuple = ("paper",), tuned: dict | None = None) -> Result:
+            controllers: tuple = ("ntsmc", "ctc", "pid"), rules: tuple = ("paper",),
+            tuned: dict | None = None) -> Result:
     """Run the controllers of a scenario on identical conditions.
 
     Parameters

@@ -131,7 +131,7 @@ def _torques(res: Result, ok, out: Path, force_units: list[str]) -> Path:
             pad = 0.15 * max(hi - lo, 1e-9)
             ax.set_ylim(lo - pad, hi + pad)
         ax.set_ylabel(f"{res.joint_names[i]}\n[{force_units[i]}]", fontsize=8)
-    axes[0, 0].legend(fontsize=7, ncol=len(ok))
+    axes[0, 0].legend(fontsize=7, ncol=min(4, len(ok)))
     axes[-1, 0].set_xlabel("t [s]")
     fig.suptitle(f"Commanded joint forces and torques (axes: 1-99 % of each command after "
                  f"{TORQUE_SCALE_SKIP_S:g} s; the start-up spike is clipped)", fontsize=9)
@@ -170,7 +170,10 @@ def _limits(res: Result, ok, out: Path) -> Path:
     a1.axhline(1.0, color="k", lw=1, ls="--")
     a1.set_ylabel("peak |tau| / effort limit")
     a1.set_title("Commanded force against the effort limit (above 1: the actuator saturates)")
-    a1.legend(fontsize=7, ncol=len(ok))
+    # Below the axes: with seven runs a legend inside covers the bars.
+    fig.legend(*a1.get_legend_handles_labels(), loc="lower center", ncol=min(4, len(ok)), fontsize=7,
+               frameon=False)
+    fig.subplots_adjust(bottom=0.19)
     a2.set_ylabel("ticks saturated [%]")
     a2.set_xticks(x, names)
     a2.set_xlabel("joint")

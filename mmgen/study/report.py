@@ -419,6 +419,11 @@ def _eq21_markdown(res: Result, designed) -> str:
     return "\n".join(lines)
 
 
+def _times(v: float) -> str:
+    """A ratio as "1.9x" or "41x"."""
+    return f"{v:.2g}x" if v < 10 else f"{v:.0f}x"
+
+
 def _summary_markdown(res: Result, designed) -> str:
     lines = []
     for rule in res.rules:
@@ -431,13 +436,16 @@ def _summary_markdown(res: Result, designed) -> str:
                   for a in AXES]
         wins = sum(ntsmc.indices[a][c][k] < min(r.indices[a][c][k] for r in base)
                    for a in AXES for c in CONVENTIONS for k in KINDS)
+        rows = [r for r in res.runs if r.rule == rule and not r.diverged]
+        best = [min(rows, key=lambda r: r.indices[a][c][k]).label for a in AXES for c in CONVENTIONS for k in KINDS]
+        counts = ", ".join(f"{lb} {best.count(lb)}" for lb in sorted(set(best), key=lambda lb: -best.count(lb)))
         lines.append(f"* {rule} rule: {ntsmc.label} has a lower index than every {rule} baseline in {wins} of "
-                     f"{len(AXES) * len(KINDS) * len(CONVENTIONS)} entries (both conventions); its RMS is "
-                     + ", ".join(f"{v:.2g}x lower" if v >= 1 else f"{1 / v:.2g}x higher" for v in ratios)
-                     + " than the better baseline's in x, y, z.")
+                     f"{len(best)} entries (both conventions); its RMS is "
+                     + ", ".join(_times(v) + " lower" if v >= 1 else _times(1 / v) + " higher" for v in ratios)
+                     + f" than the better baseline's in x, y, z. Lowest index per entry: {counts}.")
     bl = designed.boundary_layer
     reach = [t for t in bl["reach_time"] if t is not None]
-    lines.append(f"* Its sliding variables enter the boundary layer by t = {max(reach):.1f} s"
+    lines.append(f"* {designed.label}: its sliding variables enter the boundary layer by t = {max(reach):.1f} s"
                  + ("" if len(reach) == len(bl["reach_time"]) else " (some never do)")
                  + f" and stay inside for {100 * bl['fraction_inside_after_reaching_min']:.1f} % of the ticks "
                  f"afterwards on the joint that stays least (mean over joints "

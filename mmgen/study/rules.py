@@ -46,8 +46,8 @@ from scipy.optimize import brentq
 from ..controllers import CTCGains, NTSMCGains, PIDGains
 from ..sim import SimulationDiverged
 
-__all__ = ["RULES", "builtin_tuned", "TUNED_DIR", "equal_bandwidth_gains", "scaled_baseline", "nominal_version", "rms_norm",
-           "EQUAL_NOMINAL_RTOL", "C_MIN", "C_MAX"]
+__all__ = ["RULES", "builtin_tuned", "TUNED_DIR", "equal_bandwidth_gains", "scaled_baseline", "nominal_version",
+           "rms_norm", "EQUAL_NOMINAL_RTOL", "C_MIN", "C_MAX"]
 
 log = logging.getLogger(__name__)
 

@@ -16,7 +16,9 @@ constraints (in every condition)
     the chattering of NTSMC with zeta by eq. 21 on the same conditions (no
     tuned controller chatters more than the paper's design); no joint-limit
     contact: ``lower_i <= q_i <= upper_i`` on every joint with limits.
-parameters
+
+Parameters
+----------
     The logarithms of the per-joint gains, ``k1, k2`` (CTC), ``kp, ki, kd``
     (PID), ``beta, zeta, phi`` (NTSMC; ``p, q`` stay), each bounded to
     ``[g0 / span, g0 span]`` around its start ``g0``. Every controller
@@ -124,7 +126,7 @@ class TuneOptions:
     weights: tuple = (1.0, 1.0, 1.0)
     aggregate: str = "mean"
     conditions: int = 3
-    budget: int = 150
+    budget: int = 400
     method: str = "derivative-free"
     seed: int = 0
     chattering_budget: float | None = None
