@@ -674,3 +674,17 @@ def test_json_to_standard_output_is_json_alone():
 def test_an_unknown_scenario_name_is_a_usage_error():
     r = cli("compare", "--scenario", "papr")
     assert r.returncode == 2 and "--scenario 'papr'" in r.stderr, r.stderr
+
+
+def test_tune_refuses_bad_options_and_foreign_output_files(tmp_path):
+    r = cli("tune", "--budget", "1", "--out", tmp_path / "g.toml")
+    assert r.returncode == 2 and "budget" in r.stderr, r.stderr
+    r = cli("tune", "--weights", "0", "0", "0", "--out", tmp_path / "g.toml")
+    assert r.returncode == 2 and "weights" in r.stderr, r.stderr
+    mine = tmp_path / "mine.toml"
+    mine.write_text('title = "not tuned gains"\n')
+    r = cli("tune", "--budget", "2", "--conditions", "1", "--controller", "ctc", "--out", mine)
+    assert r.returncode == 6 and "not an mmgen tuned-gains file" in r.stderr, r.stderr
+    assert mine.read_text() == 'title = "not tuned gains"\n'
+    r = cli("compare", "--scenario", "nominal", "--rule", "tuned", "--out", tmp_path / "o")
+    assert r.returncode == 2 and "no tuned gains" in r.stderr, r.stderr

@@ -10,7 +10,7 @@ import numpy as np
 from ..codegen import check_toolchain
 from ..robot import load_robot
 from ..study.scenario import check_against_robot
-from ..study.tune import AGGREGATES, COSTS, FREE, METHODS, TuneOptions, tune, write_tuned
+from ..study.tune import AGGREGATES, COSTS, FREE, METHODS, TuneOptions, check_tuned_target, tune, write_tuned
 from .common import add_json, check_output_file, emit_json
 from .main import UsageError
 
@@ -27,6 +27,7 @@ def cmd_tune(args) -> int:
     sc = _scenario(args.scenario)
     out = Path(args.out or f"tuned-{sc.name}.toml")
     check_output_file(out, "--out")
+    check_tuned_target(out, args.force)
     if args.json and args.json != "-":
         check_output_file(args.json, "--json")
     opts = TuneOptions(cost=args.cost, weights=tuple(args.weights), aggregate=args.aggregate,

@@ -75,7 +75,7 @@ from .metrics import chattering
 from .scenario import Scenario
 
 __all__ = ["TuneOptions", "Condition", "ControllerTuning", "TuneReport", "tune", "tune_controller",
-           "tuning_conditions", "write_tuned", "load_tuned", "COSTS", "AGGREGATES", "METHODS", "FREE",
+           "tuning_conditions", "write_tuned", "load_tuned", "check_tuned_target", "COSTS", "AGGREGATES", "METHODS", "FREE",
            "TUNED_FORMAT", "DIVERGED_COST", "FEASIBILITY_TOL"]
 
 log = logging.getLogger(__name__)
@@ -332,6 +332,17 @@ class Objective:
 
     def evaluate(self, theta, grad: bool = False) -> Evaluation:
         """Cost (normalised) and constraints at ``theta``; cached per point.
+
+        Parameters
+        ----------
+        theta : (k,) array
+            Log-gains.
+        grad : bool
+            Also the gradients (a forward-sensitivity rollout per condition).
+
+        Returns
+        -------
+        Evaluation
 
         Raises
         ------
@@ -694,6 +705,32 @@ def tuned_text(report: TuneReport) -> str:
     return "\n".join(lines)
 
 
+def check_tuned_target(path: str | Path, force: bool = False) -> Path:
+    """Raise OutputError unless ``path`` may receive a tuned-gains file (checked before the work).
+
+    Parameters
+    ----------
+    path : str or Path
+        A ``.toml`` file: absent, or one mmgen tune wrote (any file with ``force``).
+    force : bool
+    """
+    from ..errors import OutputError
+    path = Path(path)
+    if path.suffix.lower() != ".toml":
+        raise OutputError(f"{path}: a tuned-gains file must end in .toml")
+    if path.is_dir():
+        raise OutputError(f"{path}: is a folder")
+    if path.exists() and not force:
+        try:
+            marker = toml_data(read_source(str(path)), str(path)).get("format")
+        except MmgenError:
+            marker = None
+        if marker != TUNED_FORMAT:
+            raise OutputError(f"{path}: exists and is not an mmgen tuned-gains file (format = {TUNED_FORMAT!r}); "
+                              "not overwriting it (--force replaces it)")
+    return path
+
+
 def write_tuned(report: TuneReport, path: str | Path, force: bool = False) -> Path:
     """Write the tuned-gains file (atomically).
 
@@ -710,21 +747,7 @@ def write_tuned(report: TuneReport, path: str | Path, force: bool = False) -> Pa
     OutputError
         If ``path`` exists and is not a tuned-gains file (without ``force``), or is not a .toml name.
     """
-    from ..errors import OutputError
-    path = Path(path)
-    if path.suffix.lower() != ".toml":
-        raise OutputError(f"{path}: a tuned-gains file must end in .toml")
-    if path.is_dir():
-        raise OutputError(f"{path}: is a folder")
-    if path.exists() and not force:
-        try:
-            marker = toml_data(read_source(str(path)), str(path)).get("format")
-        except (SpecError, MmgenError):
-            marker = None
-        if marker != TUNED_FORMAT:
-            raise OutputError(f"{path}: exists and is not an mmgen tuned-gains file (format = {TUNED_FORMAT!r}); "
-                              "not overwriting it (--force replaces it)")
-    return atomic_write(path, tuned_text(report))
+    return atomic_write(check_tuned_target(path, force), tuned_text(report))
 
 
 def load_tuned(path: str | Path, sc: Scenario) -> dict:
