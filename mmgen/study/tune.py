@@ -75,8 +75,8 @@ from .metrics import chattering
 from .scenario import Scenario
 
 __all__ = ["TuneOptions", "Condition", "ControllerTuning", "TuneReport", "tune", "tune_controller",
-           "tuning_conditions", "write_tuned", "load_tuned", "check_tuned_target", "COSTS", "AGGREGATES", "METHODS", "FREE",
-           "TUNED_FORMAT", "DIVERGED_COST", "FEASIBILITY_TOL"]
+           "tuning_conditions", "write_tuned", "load_tuned", "check_tuned_target", "COSTS", "AGGREGATES", "METHODS",
+           "FREE", "TUNED_FORMAT", "DIVERGED_COST", "FEASIBILITY_TOL"]
 
 log = logging.getLogger(__name__)
 
