@@ -40,7 +40,7 @@ def _epilog() -> str:
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of every subcommand."""
-    from . import bench, codegen, info, study, tune
+    from . import bench, codegen, info, study, sweep, tune
     ap = argparse.ArgumentParser(prog="mmgen", description=DESCRIPTION, epilog=_epilog(),
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--version", action="version", version=f"mmgen {__version__}")
@@ -49,7 +49,7 @@ def build_parser() -> argparse.ArgumentParser:
     verbosity.add_argument("-q", "--quiet", action="store_true", help="print only warnings, errors and results")
     sub = ap.add_subparsers(dest="command", required=True, metavar="COMMAND",
                             help="what to do; `mmgen COMMAND --help` lists its options")
-    for mod in (info, codegen, study, tune, bench):
+    for mod in (info, codegen, study, tune, sweep, bench):
         mod.add_commands(sub, _epilog())
     for p in sub.choices.values():  # keep the exit-code table's lines
         p.formatter_class = argparse.RawDescriptionHelpFormatter

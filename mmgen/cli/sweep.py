@@ -1,0 +1,106 @@
+"""``mmgen sweep``: robustness campaigns over ranges of conditions, locally or on a Dask cluster."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+from ..codegen import check_toolchain
+from ..errors import OutputError
+from ..study.report import update_markdown
+from ..study.sweep import BUILTIN_SWEEPS, load_sweep, run_sweep
+from ..study.sweep_report import summary, summary_markdown, summary_text, write_heatmaps
+from .common import add_json, check_output_dir, check_output_file, emit_json
+from .main import UsageError
+
+__all__ = ["add_commands"]
+
+
+def cmd_sweep(args) -> int:
+    what = args.spec
+    if what not in BUILTIN_SWEEPS and not what.lower().endswith(".toml"):
+        raise UsageError(f"{what!r}: neither a built-in sweep ({', '.join(BUILTIN_SWEEPS)}) nor a .toml file")
+    spec = load_sweep(what)
+    out = Path(args.out or Path("results") / f"sweep-{spec.name}")
+    check_output_dir(out)
+    if args.json and args.json != "-":
+        check_output_file(args.json, "--json")
+    marker = f"<!-- mmgen:sweep:{spec.name} -->"
+    if args.markdown:
+        check_output_file(args.markdown, "--markdown")
+        p = Path(args.markdown)
+        if not p.is_file() or marker not in p.read_text(encoding="utf-8", errors="replace"):
+            raise OutputError(f"--markdown {args.markdown}: no such file, or it has no region {marker} to update")
+    if args.workers is not None and args.workers < 1:
+        raise UsageError(f"--workers must be >= 1, got {args.workers}")
+    if args.backend == "c":
+        check_toolchain()
+    quiet = args.quiet or args.json == "-"
+    bar = None
+
+    def progress(done, total):
+        nonlocal bar
+        if quiet:
+            return
+        if bar is None:
+            from tqdm import tqdm
+            bar = tqdm(total=total, unit="point", desc=f"sweep {spec.name}", file=sys.stderr, dynamic_ncols=True)
+        bar.update(1)
+
+    res = run_sweep(spec, out, workers=args.workers, scheduler=args.scheduler, resume=args.resume,
+                    force=args.force, backend=args.backend, progress=progress)
+    if bar is not None:
+        bar.close()
+    pl, rows = res["plan"], res["rows"]
+    figs = write_heatmaps(pl, rows, out)
+    if args.markdown:
+        update_markdown(Path(args.markdown), {f"sweep:{spec.name}": summary_markdown(pl, rows)})
+    if args.json:
+        emit_json(args.json, {"sweep": spec.name, "folder": str(out), "points": len(pl.points),
+                              "runs_per_point": len(pl.runs), "computed_points": res["computed"],
+                              "skipped_points": res["skipped"], "seconds": res["seconds"],
+                              "run_seconds": res["run_seconds"],
+                              "summary": summary(pl, rows), "figures": [str(f) for f in figs]})
+    if args.json != "-":
+        print(summary_text(pl, rows))
+        runs = res["computed"] * len(pl.runs)
+        rate = runs / res["run_seconds"] if res["run_seconds"] > 0 else float("nan")
+        print(f"\n{len(pl.points)} points x {len(pl.runs)} runs; computed {res['computed']} points now "
+              f"({res['skipped']} already there) in {res['run_seconds']:.1f} s ({rate:.3g} rollouts/s; "
+              f"{res['seconds']:.1f} s in all)")
+        print(f"wrote {out / 'runs.csv'}, {out / 'sweep.json'}" + "".join(f", {f}" for f in figs))
+    missing = sum(1 for ks in pl.keys for _ in ks) - len(rows)
+    if missing:
+        raise OutputError(f"{missing} runs are missing from {out / 'runs.csv'}; run again with --resume")
+    return 0
+
+
+def add_commands(sub, epilog: str) -> None:
+    """Register ``sweep``.
+
+    Parameters
+    ----------
+    sub : argparse subparsers action
+        Where the subcommand is added.
+    epilog : str
+        Text shown after the subcommand's help (the exit codes).
+    """
+    p = sub.add_parser("sweep", help="robustness campaign: the controllers over ranges of conditions",
+                       epilog=epilog,
+                       description="Run the study's controllers under their tuning rules at every point of a grid "
+                                   "or Latin hypercube over payload, uncertainty, disturbance and noise; append one "
+                                   "row per run to DIR/runs.csv as points finish; write heatmaps and print a "
+                                   "robustness summary (mmgen/study/sweep.py documents the file format).")
+    p.add_argument("spec", metavar="SPEC", help=f"{' | '.join(BUILTIN_SWEEPS)} | FILE.toml")
+    p.add_argument("--out", metavar="DIR", help="sweep folder (default: results/sweep-NAME)")
+    p.add_argument("--workers", type=int, metavar="N",
+                   help="local worker processes (default: every core this process may use)")
+    p.add_argument("--scheduler", metavar="ADDRESS",
+                   help="run on a Dask cluster (tcp://host:8786) instead of local processes")
+    p.add_argument("--resume", action="store_true", help="complete an interrupted sweep in DIR (skips runs done)")
+    p.add_argument("--force", action="store_true", help="use a non-empty DIR that is not a sweep folder")
+    p.add_argument("--markdown", metavar="FILE",
+                   help="rewrite the region <!-- mmgen:sweep:NAME --> of FILE with the summary")
+    p.add_argument("--backend", choices=("c", "casadi"), default="c", help="compiled rollouts (default) or CasADi")
+    add_json(p, "the sweep summary")
+    p.set_defaults(func=cmd_sweep)

@@ -1,0 +1,630 @@
+"""Robustness campaigns: the study's controllers over ranges of conditions.
+
+A sweep file (TOML; values below are the built-in ``paper-ranges``)::
+
+    name = "paper-ranges"
+    scenario = "paper"             # the base scenario: built-in name or file
+    rules = ["paper", "tuned"]     # paper | equal-bandwidth | tuned
+    tuned = "gains.toml"           # tuned gains (default: the base scenario's shipped ones)
+    sampling = "grid"              # grid (every combination) | lhs (Latin hypercube)
+    samples = 32                   # lhs: points
+    seed = 0                       # lhs: seed of the design
+    budget_seconds = 7200          # refuse a sweep estimated to take longer (on one core)
+
+    [axes.payload_mass]            # kg
+    values = [0.0, 0.5, 1.0, 1.5, 2.0, 2.5]
+    [axes.uncertainty_factor]      # true / nominal link masses and inertias
+    start = 0.6
+    stop = 1.4
+    num = 5
+    [axes.disturbance_frequency]   # w_d, rad/s
+    start = 0.0
+    stop = 2.0
+    num = 5
+
+Axes (:data:`AXES`): ``payload_mass`` (kg), ``uncertainty_factor`` (a
+uniform factor), ``random_seed`` (random per-link factors within the base
+scenario's ``uncertainty.range``, one draw per seed; excludes
+``uncertainty_factor``), ``disturbance_frequency`` (rad/s),
+``disturbance_amplitude`` (N), ``noise_scale`` and ``offset_scale``
+(multiply the base scenario's noise and initial offset). Each axis gives
+``values`` or ``start``/``stop``/``num``; an ``lhs`` sweep draws from
+``[start, stop]``.
+
+The gains are fixed for the whole sweep, as a design is: the eq. 21 design
+is made once, over the base scenario's envelope, and the tuned gains come
+from their file. Every point uses the base scenario's noise seed (common
+random numbers: differences between cells are the conditions', not the
+noise's); results are identical for any number of workers.
+
+Each run (point x controller x rule) is one row of ``DIR/runs.csv``,
+appended as its point finishes and keyed by a hash of everything that
+determines it; ``resume`` skips the keys already there.
+"""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import hashlib
+import io
+import itertools
+import json
+import logging
+import os
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from scipy.stats import qmc
+
+from .._version import __version__
+from ..controllers import RandomPerLink, Uniform, scaled_params
+from ..errors import OutputError, SimulationDiverged, SpecError
+from ..fsutil import atomic_write
+from ..model.toml_reader import Table, read_source, toml_data
+from .metrics import chattering, effort, limit_indices, task_indices
+from .rules import rms_norm
+from .scenario import BUILTIN_SCENARIOS, Scenario, load_scenario
+
+__all__ = ["SweepSpec", "Axis", "AXES", "SWEEP_RULES", "BUILTIN_SWEEPS", "load_sweep", "plan", "run_point",
+           "run_sweep", "SweepPlan", "SWEEP_FORMAT", "COLUMNS", "read_rows"]
+
+log = logging.getLogger(__name__)
+
+SWEEP_FORMAT = "mmgen-sweep/1"
+#: Axis name -> (unit, rule on a value).
+AXES = {
+    "payload_mass": ("kg", lambda v: v >= 0, ">= 0"),
+    "uncertainty_factor": ("", lambda v: v > 0, "> 0"),
+    "random_seed": ("", lambda v: float(v).is_integer() and v >= 0, "an integer >= 0"),
+    "disturbance_frequency": ("rad/s", lambda v: v >= 0, ">= 0"),
+    "disturbance_amplitude": ("N", lambda v: v >= 0, ">= 0"),
+    "noise_scale": ("", lambda v: v >= 0, ">= 0"),
+    "offset_scale": ("", lambda v: v >= 0, ">= 0"),
+}
+SWEEP_RULES = ("paper", "equal-bandwidth", "tuned")
+SAMPLINGS = ("grid", "lhs")
+#: Estimated cost of one controller tick of a rollout, s (measured: about 5 us; kept above it).
+TICK_SECONDS = 8e-6
+#: Most points a sweep may have.
+MAX_POINTS = 100_000
+INDEX_COLUMNS = [f"{a}_{k}" for a in "xyz" for k in ("RMS", "IAE", "ITAE")]
+COLUMNS = (["key", "point", "label", "controller", "rule"] + [f"axis_{a}" for a in AXES]
+           + ["diverged", "rms_norm"] + INDEX_COLUMNS
+           + ["effort_N2s", "chattering_N", "peak_tau_over_limit", "saturated_percent_max", "limit_contacts",
+              "wall_seconds"])
+
+
+@dataclass(frozen=True)
+class Axis:
+    """One axis of a sweep: a name of :data:`AXES` and its values (grid) or range (lhs)."""
+
+    name: str
+    values: tuple
+
+
+@dataclass(frozen=True)
+class SweepSpec:
+    """A sweep file, checked.
+
+    Attributes
+    ----------
+    name : str
+    scenario : str
+        Built-in scenario name or the path of its file.
+    rules : tuple of str
+    tuned : str or None
+        Tuned-gains file.
+    sampling : {"grid", "lhs"}
+    samples, seed : int
+        lhs only.
+    axes : tuple of Axis
+    budget_seconds : float
+        Largest estimated one-core time accepted, s.
+    source : str
+    """
+
+    name: str
+    scenario: str
+    rules: tuple
+    tuned: str | None
+    sampling: str
+    samples: int
+    seed: int
+    axes: tuple
+    budget_seconds: float
+    source: str = "<builtin>"
+
+
+PAPER_RANGES = SweepSpec(
+    name="paper-ranges", scenario="paper", rules=("paper", "tuned"), tuned=None, sampling="grid", samples=0, seed=0,
+    axes=(Axis("payload_mass", (0.0, 0.5, 1.0, 1.5, 2.0, 2.5)),
+          Axis("uncertainty_factor", tuple(np.linspace(0.6, 1.4, 5).round(12))),
+          Axis("disturbance_frequency", tuple(np.linspace(0.0, 2.0, 5).round(12)))),
+    budget_seconds=7200.0)
+BUILTIN_SWEEPS = {"paper-ranges": PAPER_RANGES}
+
+
+def _axis(t: Table, name: str, sampling: str) -> Axis:
+    unit, ok, rule = AXES[name]
+    if t.has("values"):
+        t.declare(["start", "stop", "num"])
+        if any(t.has(k) for k in ("start", "stop", "num")):
+            raise t.error("values", "give either values or start/stop/num, not both")
+        vals = tuple(float(v) for v in t.vector("values", size=None))
+        if sampling == "lhs":
+            raise t.error("values", "an lhs sweep draws from a range: give start and stop")
+    else:
+        start, stop = t.number("start"), t.number("stop")
+        if sampling == "lhs":
+            if not start < stop:
+                raise t.error("stop", f"must be above start for an lhs range, got [{start}, {stop}]")
+            vals = (start, stop)
+        else:
+            num = t.raw("num")
+            if isinstance(num, bool) or not isinstance(num, int) or num < 1:
+                raise t.error("num", f"must be an integer >= 1, got {num!r}")
+            if num > 1 and not start < stop:
+                raise t.error("stop", f"must be above start, got [{start}, {stop}]")
+            vals = tuple(np.linspace(start, stop, num).round(12)) if num > 1 else (start,)
+    if not vals:
+        raise t.error("values", "empty range: an axis needs at least one value")
+    for v in vals:
+        if not np.isfinite(v) or not ok(v):
+            raise t.error("values" if t.has("values") else "start", f"every value must be {rule}, got {v}")
+    t.finish()
+    return Axis(name, vals)
+
+
+def load_sweep(what: str | Path) -> SweepSpec:
+    """A built-in sweep (``paper-ranges``) or a sweep file (rules in the module docstring).
+
+    Parameters
+    ----------
+    what : str or Path
+
+    Returns
+    -------
+    SweepSpec
+
+    Raises
+    ------
+    SpecError
+        Naming the file, the field and the rule.
+    """
+    s = str(what)
+    if s in BUILTIN_SWEEPS:
+        return BUILTIN_SWEEPS[s]
+    if Path(s).suffix.lower() != ".toml":
+        raise SpecError(s, "<file>", f"not a built-in sweep ({', '.join(BUILTIN_SWEEPS)}) nor a .toml file")
+    data = toml_data(read_source(s), s)
+    top = Table(data, "", s)
+    name = top.string("name")
+    if not all(c.isalnum() or c in "._-" for c in name) or not name or not name[0].isalnum() or len(name) > 64:
+        raise top.error("name", f"must be a plain file name (letters, digits, '.', '_', '-'), got {name!r}")
+    scenario = top.string("scenario", required=False, default="paper")
+    if scenario not in BUILTIN_SCENARIOS and not Path(scenario).is_absolute():
+        scenario = str((Path(s).parent / scenario).resolve())
+    rules = top.raw("rules", required=False, default=["paper"])
+    if not isinstance(rules, list) or not rules or any(r not in SWEEP_RULES for r in rules):
+        raise top.error("rules", f"must be a non-empty list of {', '.join(SWEEP_RULES)}, got {rules!r}")
+    tuned = top.string("tuned", required=False)
+    if tuned is not None and not Path(tuned).is_absolute():
+        tuned = str((Path(s).parent / tuned).resolve())
+    sampling = top.string("sampling", required=False, default="grid")
+    if sampling not in SAMPLINGS:
+        raise top.error("sampling", f"must be one of {', '.join(SAMPLINGS)}, got {sampling!r}")
+    samples = top.raw("samples", required=sampling == "lhs", default=0)
+    if isinstance(samples, bool) or not isinstance(samples, int) or (sampling == "lhs" and not 1 <= samples
+                                                                      <= MAX_POINTS):
+        raise top.error("samples", f"must be an integer in [1, {MAX_POINTS}], got {samples!r}")
+    seed = top.raw("seed", required=False, default=0)
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        raise top.error("seed", f"must be an integer >= 0, got {seed!r}")
+    budget = top.number("budget_seconds", required=False, default=PAPER_RANGES.budget_seconds)
+    if not budget > 0:
+        raise top.error("budget_seconds", f"must be > 0, got {budget}")
+    at = top.table("axes")
+    if not at.data:
+        raise at.error("axes", "a sweep needs at least one axis")
+    axes = []
+    for key in list(at.data):
+        if key not in AXES:
+            raise at.error(key, f"unknown axis; expected some of {', '.join(AXES)}")
+        axes.append(_axis(at.table(key), key, sampling))
+    names = {a.name for a in axes}
+    if {"random_seed", "uncertainty_factor"} <= names:
+        raise at.error("random_seed", "random per-link factors and a uniform factor are exclusive axes")
+    at.finish()
+    top.finish()
+    return SweepSpec(name, scenario, tuple(dict.fromkeys(rules)), tuned, sampling, samples, seed, tuple(axes),
+                     budget, s)
+
+
+@dataclass
+class RunDef:
+    """One controller x rule of every point: its label and gain vector."""
+
+    label: str
+    controller: str
+    rule: str
+    gains: list
+
+
+@dataclass
+class SweepPlan:
+    """Everything the workers need, and the list of points.
+
+    Attributes
+    ----------
+    spec : SweepSpec
+    base : Scenario
+    runs : list of RunDef
+    points : list of dict
+        Axis name -> value, one dict per point.
+    robot_spec : RobotSpec
+        The robot itself (not its file): workers never read the user's files.
+    fingerprint : str
+        Hash of the base scenario, the robot, the runs and mmgen's version (part of every key).
+    keys : list of list of str
+        Per point, per run: the row's key.
+    """
+
+    spec: SweepSpec
+    base: Scenario
+    robot_spec: object
+    runs: list
+    points: list
+    fingerprint: str
+    keys: list = field(default_factory=list)
+
+
+def _points(spec: SweepSpec) -> list[dict]:
+    names = [a.name for a in spec.axes]
+    if spec.sampling == "grid":
+        combos = itertools.product(*(a.values for a in spec.axes))
+        return [dict(zip(names, map(float, c))) for c in combos]
+    u = qmc.LatinHypercube(d=len(spec.axes), seed=np.random.default_rng(spec.seed)).random(spec.samples)
+    out = []
+    for row in u:
+        p = {}
+        for a, x in zip(spec.axes, row):
+            lo, hi = a.values
+            v = lo + (hi - lo) * x
+            p[a.name] = float(np.floor(v)) if a.name == "random_seed" else float(v)
+        out.append(p)
+    return out
+
+
+def _hash(obj) -> str:
+    return hashlib.sha256(json.dumps(obj, sort_keys=True, default=str).encode()).hexdigest()[:20]
+
+
+def plan(spec: SweepSpec, workers: int = 1) -> SweepPlan:
+    """The points, the runs and their gains; every rule checked before any work.
+
+    Parameters
+    ----------
+    spec : SweepSpec
+    workers : int
+        For the time estimate.
+
+    Returns
+    -------
+    SweepPlan
+
+    Raises
+    ------
+    SpecError
+        A grid beyond :data:`MAX_POINTS`, a sweep whose estimated time exceeds ``budget_seconds``, an axis
+        value the robot or scenario cannot take, or tuned gains missing.
+    """
+    from ..robot import load_robot
+    from .compare import DESIGNED, _eq21
+    from .rules import builtin_tuned, equal_bandwidth_gains
+    from .scenario import check_against_robot
+    from .tune import load_tuned
+    src = spec.source
+    count = int(np.prod([len(a.values) for a in spec.axes])) if spec.sampling == "grid" else spec.samples
+    if count > MAX_POINTS:
+        raise SpecError(src, "axes", f"the grid has {count} points; at most {MAX_POINTS} are accepted")
+    base = load_scenario(spec.scenario)
+    robot = load_robot(base.robot)
+    check_against_robot(base, robot.n, len(robot.params), runs=1)
+    n = robot.n
+    runs_per_point = sum({"paper": 4, "equal-bandwidth": 2, "tuned": 3}[r] for r in spec.rules)
+    est = count * runs_per_point * base.steps * TICK_SECONDS
+    if est > spec.budget_seconds:
+        raise SpecError(src, "budget_seconds", f"{count} points x {runs_per_point} runs x {base.steps} ticks are "
+                                               f"estimated at {est:.3g} s on one core, above the budget of "
+                                               f"{spec.budget_seconds:g} s (raise it or shrink the axes)")
+    tuned_file = spec.tuned or (builtin_tuned(spec.scenario) if spec.scenario in BUILTIN_SCENARIOS else None)
+    if "tuned" in spec.rules and tuned_file is None:
+        raise SpecError(src, "tuned", f"the tuned rule needs tuned gains for scenario {base.name!r} "
+                                      "(mmgen tune writes them)")
+    from ..sim import resolve
+    ref = resolve(robot.registry("inputs"), robot.params, base.path, base.dt)
+    eq21, _ = _eq21(base, robot, ref)
+    designed = dataclasses.replace(base.ntsmc, zeta=tuple(eq21["zeta_designed"]))
+    pid_label = f"PID ({base.pid.form})"
+    runs: list[RunDef] = []
+    for rule in spec.rules:
+        if rule == "paper":
+            runs += [RunDef("NTSMC", "ntsmc", rule, base.ntsmc.to_vector(n).tolist()),
+                     RunDef("CTC", "ctc", rule, base.ctc.to_vector(n).tolist()),
+                     RunDef(pid_label, "pid", rule, base.pid.to_vector(n).tolist()),
+                     RunDef(DESIGNED, "ntsmc", rule, designed.to_vector(n).tolist())]
+        elif rule == "equal-bandwidth":
+            ctc, pid = equal_bandwidth_gains(designed, n, base.pid.form)
+            runs += [RunDef(f"CTC [{rule}]", "ctc", rule, ctc.to_vector(n).tolist()),
+                     RunDef(f"{pid_label} [{rule}]", "pid", rule, pid.to_vector(n).tolist())]
+        else:
+            t = load_tuned(tuned_file, base)
+            runs += [RunDef(f"{lb} [{rule}]", c, rule, t[c].to_vector(n).tolist())
+                     for lb, c in (("NTSMC", "ntsmc"), ("CTC", "ctc"), (pid_label, "pid"))]
+    points = _points(spec)
+    for p in points:
+        if "random_seed" in p and base.uncertainty_range == 0:
+            raise SpecError(src, "axes.random_seed", "random factors need the base scenario's uncertainty.range > 0")
+    fp = _hash({"scenario": dataclasses.asdict(base), "robot": repr(robot.spec),
+                "runs": [dataclasses.asdict(r) for r in runs], "version": __version__})
+    pl = SweepPlan(spec, base, robot.spec, runs, points, fp)
+    pl.keys = [[_hash({"fp": fp, "point": p, "run": r.label}) for r in runs] for p in points]
+    return pl
+
+
+# Per-process state of a worker: the robot, its simulator and the reference, built once.
+_WORKER: dict = {}
+
+
+def _worker_state(base: Scenario, robot_spec, backend: str):
+    key = (_hash(dataclasses.asdict(base)), _hash(repr(robot_spec)), backend)
+    st = _WORKER.get(key)
+    if st is None:
+        from ..robot import Robot
+        from ..sim import resolve
+        robot = Robot(robot_spec)
+        ref = resolve(robot.registry("inputs"), robot.params, base.path, base.dt)
+        sim = robot.simulator(dt=base.dt, substeps=base.substeps, steps=base.steps, backend=backend)
+        st = _WORKER[key] = (robot, ref, sim)
+    return st
+
+
+def _variant(base: Scenario, point: dict) -> tuple[Scenario, object]:
+    """The base scenario at a point, and the true plant's uncertainty factor."""
+    kw = {}
+    if "payload_mass" in point:
+        kw["payload_mass"] = point["payload_mass"]
+    if "disturbance_frequency" in point:
+        kw["disturbance_frequency"] = point["disturbance_frequency"]
+    if "disturbance_amplitude" in point:
+        kw["disturbance_amplitude"] = point["disturbance_amplitude"]
+    if "noise_scale" in point:
+        kw["noise_q_std"] = base.noise_q_std * point["noise_scale"]
+        kw["noise_qd_std"] = base.noise_qd_std * point["noise_scale"]
+    if "offset_scale" in point:
+        kw["initial_offset"] = tuple(v * point["offset_scale"] for v in base.initial_offset)
+    sc = dataclasses.replace(base, **kw)
+    if "uncertainty_factor" in point:
+        factor = Uniform(point["uncertainty_factor"])
+    elif "random_seed" in point:
+        factor = RandomPerLink(base.uncertainty_range)
+    elif base.uncertainty_mode == "factor":
+        factor = Uniform(base.uncertainty_factor)
+    elif base.uncertainty_mode == "random":
+        factor = RandomPerLink(base.uncertainty_range)
+    elif base.uncertainty_mode == "worst":
+        factor = Uniform(1 - base.uncertainty_range)  # the end the paper scenario picks by eq. 21
+    else:
+        factor = Uniform(1.0)
+    return sc, factor
+
+
+def run_point(base: Scenario, robot_spec, point: dict, runs: list, keys: list, index: int,
+              backend: str = "c") -> list[dict]:
+    """Every run of one point: the rows of the table (a worker's unit of work).
+
+    Parameters
+    ----------
+    base : Scenario
+    robot_spec : RobotSpec
+        The robot (built once per worker process, compiled through the worker's cache).
+    point : dict
+        Axis name -> value.
+    runs : list of RunDef
+    keys : list of str
+        One per run.
+    index : int
+        The point's position in the sweep.
+    backend : {"c", "casadi"}
+
+    Returns
+    -------
+    list of dict
+        One row per run (columns :data:`COLUMNS`).
+    """
+    from .compare import plant_limits
+    robot, ref, sim = _worker_state(base, robot_spec, backend)
+    sc, factor = _variant(base, point)
+    n, N = robot.n, sc.steps
+    seed = int(point.get("random_seed", 0))
+    p_true = scaled_params(robot.layout, factor, np.random.default_rng([base.seed + 1, seed]))
+    rng = np.random.default_rng(base.seed)
+    noise = np.hstack([rng.normal(0, sc.noise_q_std, (N, n)), rng.normal(0, sc.noise_qd_std, (N, n))])
+    t = np.arange(N) * sc.dt
+    t_release = ref.time_at_fraction(sc.payload_release_fraction, sc.duration)
+    payload = np.where(t < t_release, sc.payload_mass, 0.0)
+    R = np.hstack([ref.q[:N], ref.qd[:N], ref.qdd[:N]])
+    x0 = np.concatenate([ref.q[0] + np.asarray(sc.initial_offset), np.zeros(n)])
+    limits = plant_limits(sc, robot, ref.q[0], p_true)
+    env = sc.environment
+    rows = []
+    for run, key in zip(runs, keys):
+        row = {"key": key, "point": index, "label": run.label, "controller": run.controller, "rule": run.rule}
+        row.update({f"axis_{a}": point.get(a) for a in AXES})
+        t0 = time.perf_counter()
+        try:
+            roll = sim.run(run.controller, x0=x0, ref=R, noise=noise, payload=payload, p_true=p_true,
+                           p_nom=robot.params, gains=np.asarray(run.gains), env=env, limits=limits, label=run.label)
+        except SimulationDiverged:
+            row.update({"diverged": 1, "wall_seconds": time.perf_counter() - t0})
+            rows.append(row)
+            continue
+        idx = task_indices(roll.t, ref.p[:N] - roll.ee)
+        lim = limit_indices(roll, sc.dt)
+        row.update({"diverged": 0, "rms_norm": rms_norm(idx),
+                    **{f"{a}_{k}": idx[a]["continuous"][k] for a in "xyz" for k in ("RMS", "IAE", "ITAE")},
+                    "effort_N2s": effort(roll.t, roll.tau), "chattering_N": chattering(roll.tau),
+                    "peak_tau_over_limit": lim["max_peak_tau_over_limit"],
+                    "saturated_percent_max": lim["max_saturated_percent"],
+                    "limit_contacts": lim["total_limit_contacts"], "wall_seconds": time.perf_counter() - t0})
+        rows.append(row)
+    return rows
+
+
+def _row_text(row: dict) -> str:
+    buf = io.StringIO()
+    csv.writer(buf, lineterminator="\n").writerow(
+        ["" if row.get(c) is None else (repr(row[c]) if isinstance(row[c], float) else row[c]) for c in COLUMNS])
+    return buf.getvalue()
+
+
+def read_rows(path: Path) -> list[dict]:
+    """The complete rows of a sweep table (a partial last line, from an interrupted write, is left out).
+
+    Parameters
+    ----------
+    path : Path
+        ``runs.csv``.
+    """
+    text = path.read_text(encoding="utf-8")
+    lines = text.splitlines(keepends=True)
+    if lines and not lines[-1].endswith("\n"):
+        lines = lines[:-1]
+    rows = list(csv.DictReader(io.StringIO("".join(lines))))
+    return [r for r in rows if None not in r and len(r) == len(COLUMNS) and r.get("wall_seconds")]
+
+
+def _open_folder(out: Path, pl: SweepPlan, resume: bool, force: bool) -> set:
+    """Check or create the sweep folder; the keys already in its table."""
+    meta = out / "sweep.json"
+    table = out / "runs.csv"
+    marker = {"format": SWEEP_FORMAT, "name": pl.spec.name, "fingerprint": pl.fingerprint,
+              "axes": {a.name: list(a.values) for a in pl.spec.axes}, "sampling": pl.spec.sampling,
+              "points": len(pl.points), "runs": [r.label for r in pl.runs], "columns": COLUMNS,
+              "mmgen": __version__}
+    if out.exists() and not out.is_dir():
+        raise OutputError(f"{out}: not a folder")
+    if meta.is_file():
+        try:
+            old = json.loads(meta.read_text(encoding="utf-8"))
+        except (OSError, ValueError):
+            old = {}
+        if old.get("format") != SWEEP_FORMAT:
+            raise OutputError(f"{out}: its sweep.json was not written by mmgen sweep; choose another folder")
+        if not resume:
+            raise OutputError(f"{out}: holds an earlier sweep; pass --resume to complete it, or choose another "
+                              "folder (nothing is deleted)")
+        if old.get("fingerprint") != pl.fingerprint or old.get("axes") != marker["axes"]:
+            raise OutputError(f"{out}: holds a different sweep (other axes, gains or mmgen version); --resume "
+                              "continues only the same one")
+    elif out.is_dir() and any(out.iterdir()) and not force:
+        raise OutputError(f"{out}: not empty and not an mmgen sweep folder; choose a new or empty folder, or pass "
+                          "--force (nothing there is deleted)")
+    out.mkdir(parents=True, exist_ok=True)
+    atomic_write(meta, json.dumps(marker, indent=1) + "\n")
+    if not table.is_file():
+        atomic_write(table, ",".join(COLUMNS) + "\n")
+        return set()
+    rows = read_rows(table)
+    text = table.read_text(encoding="utf-8")
+    if not text.endswith("\n"):  # a write cut short: keep the complete rows only
+        atomic_write(table, text[:text.rfind("\n") + 1])
+    return {r["key"] for r in rows}
+
+
+def run_sweep(spec: SweepSpec, out: Path, *, workers: int | None = None, scheduler: str | None = None,
+              resume: bool = False, force: bool = False, backend: str = "c", progress=None) -> dict:
+    """Run a sweep, appending one row per run to ``out/runs.csv`` as points finish.
+
+    Parameters
+    ----------
+    spec : SweepSpec
+    out : Path
+        The sweep folder (``sweep.json`` marks it as mmgen's).
+    workers : int or None
+        Local processes (default: the cores this process may use); 1 runs in this process.
+    scheduler : str or None
+        A Dask scheduler address (``tcp://host:8786``): the points go to its workers instead.
+    resume : bool
+        Skip the runs already in the table.
+    force : bool
+        Use a non-empty folder that is not a sweep folder (nothing is deleted).
+    backend : {"c", "casadi"}
+    progress : callable or None
+        ``progress(done, total)`` after each point, counting points.
+
+    Returns
+    -------
+    dict
+        ``plan``, ``rows`` (all rows of the table), ``computed`` (points run now), ``skipped``, ``seconds``
+        (in all) and ``run_seconds`` (the points alone, without planning and the eq. 21 design).
+    """
+    t0 = time.perf_counter()
+    pl = plan(spec, workers or 1)
+    out = Path(out)
+    done_keys = _open_folder(out, pl, resume, force)
+    todo = [i for i, ks in enumerate(pl.keys) if not all(k in done_keys for k in ks)]
+    skipped = len(pl.points) - len(todo)
+    if skipped:
+        log.info("resume: %d of %d points already in %s", skipped, len(pl.points), out / "runs.csv")
+    table = out / "runs.csv"
+    total = len(todo)
+    count = 0
+
+    def write(rows):
+        nonlocal count
+        with open(table, "a", encoding="utf-8") as fh:
+            fh.write("".join(_row_text(r) for r in rows if r["key"] not in done_keys))
+            fh.flush()
+            os.fsync(fh.fileno())
+        done_keys.update(r["key"] for r in rows)
+        count += 1
+        if progress is not None:
+            progress(count, total)
+
+    args = [(pl.base, pl.robot_spec, pl.points[i], pl.runs, pl.keys[i], i, backend) for i in todo]
+    t_run = time.perf_counter()
+    if scheduler:
+        from distributed import Client, as_completed
+        log.info("sweep: %d points on the Dask cluster at %s", total, scheduler)
+        with Client(scheduler, timeout=30) as client:
+            futures = [client.submit(run_point, *a, key=f"mmgen-sweep-{pl.keys[a[5]][0]}", pure=False,
+                                     retries=3) for a in args]
+            for fut in as_completed(futures):
+                write(fut.result())
+    else:
+        n_workers = workers or len(os.sched_getaffinity(0))
+        if n_workers <= 1 or total <= 1:
+            log.info("sweep: %d points in this process", total)
+            for a in args:
+                write(run_point(*a))
+        else:
+            import multiprocessing
+            from concurrent.futures import ProcessPoolExecutor, as_completed
+            log.info("sweep: %d points on %d local processes", total, n_workers)
+            ctx = multiprocessing.get_context("spawn")  # no inherited locks or CasADi state
+            with ProcessPoolExecutor(max_workers=min(n_workers, total), mp_context=ctx) as ex:
+                for fut in as_completed([ex.submit(run_point, *a) for a in args]):
+                    write(fut.result())
+    run_seconds = time.perf_counter() - t_run
+    rows = read_rows(table)
+    order = {k: (i, j) for i, ks in enumerate(pl.keys) for j, k in enumerate(ks)}
+    rows = sorted((r for r in rows if r["key"] in order), key=lambda r: order[r["key"]])
+    if len(rows) == sum(len(ks) for ks in pl.keys):
+        # Complete: rows in point and run order, whatever order the workers finished in.
+        atomic_write(table, ",".join(COLUMNS) + "\n" + "".join(_row_text(r) for r in rows))
+    return {"plan": pl, "rows": rows, "computed": total, "skipped": skipped, "seconds": time.perf_counter() - t0,
+            "run_seconds": run_seconds}

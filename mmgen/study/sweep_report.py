@@ -1,0 +1,242 @@
+"""What a sweep found: a robustness summary per controller and heatmaps over pairs of axes.
+
+Per tuning rule, the rows compared are that rule's (the ``paper`` rule:
+the printed gains and NTSMC with zeta by eq. 21; ``tuned``: the three tuned
+controllers; ``equal-bandwidth``: its CTC and PID against NTSMC with zeta
+by eq. 21). "NTSMC" of a rule is NTSMC with zeta by eq. 21, or the tuned
+NTSMC under ``tuned``. A diverged run counts as an infinite index.
+
+Heatmaps (grid sweeps): for a pair of axes, each cell takes, per
+controller, the worst value of the index over the other axes (the
+robustness reading), then shows the controller with the lowest worst value
+and the ratio NTSMC / best baseline (below 1: NTSMC ahead).
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from pathlib import Path
+
+import numpy as np
+
+from .compare import DESIGNED
+from .figures import _pyplot, save_figure
+from .sweep import AXES, SweepPlan
+
+__all__ = ["INDICES", "rule_rows", "summary", "summary_markdown", "summary_text", "write_heatmaps", "cells"]
+
+#: Index name -> (column or sum of columns, label).
+INDICES = {"rms_norm": (("rms_norm",), "RMS of the error norm [m]"),
+           "itae": (("x_ITAE", "y_ITAE", "z_ITAE"), "ITAE, x + y + z [m s^2]"),
+           "chattering": (("chattering_N",), "chattering [N]")}
+
+
+def _value(row: dict, index: str) -> float:
+    if str(row.get("diverged")) in ("1", "True"):
+        return math.inf
+    return float(sum(float(row[c]) for c in INDICES[index][0]))
+
+
+def rule_rows(plan: SweepPlan, rule: str) -> tuple[list[str], str, list[str]]:
+    """The labels a rule compares, its NTSMC's label and its baselines' labels.
+
+    Parameters
+    ----------
+    plan : SweepPlan
+    rule : str
+    """
+    own = [r for r in plan.runs if r.rule == rule]
+    if rule == "tuned":
+        ntsmc = next(r.label for r in own if r.controller == "ntsmc")
+    else:
+        ntsmc = DESIGNED
+    labels = list(dict.fromkeys([r.label for r in own] + [ntsmc]))
+    base = [r.label for r in own if r.controller in ("ctc", "pid")]
+    return labels, ntsmc, base
+
+
+def _table(rows: list[dict]) -> dict:
+    """(point, label) -> row."""
+    return {(int(r["point"]), r["label"]): r for r in rows}
+
+
+def summary(plan: SweepPlan, rows: list[dict], index: str = "rms_norm") -> dict:
+    """Worst, median and best value of an index per controller, and NTSMC's wins, per rule.
+
+    Parameters
+    ----------
+    plan : SweepPlan
+    rows : list of dict
+        Rows of the sweep table.
+    index : str
+        A key of :data:`INDICES`.
+
+    Returns
+    -------
+    dict
+        ``rule -> {"labels": {label: {"worst", "median", "best", "diverged"}}, "ntsmc", "ntsmc_wins", "points"}``.
+    """
+    tab = _table(rows)
+    out = {}
+    for rule in plan.spec.rules:
+        labels, ntsmc, base = rule_rows(plan, rule)
+        per = {}
+        for lb in labels:
+            v = np.array([_value(tab[(i, lb)], index) for i in range(len(plan.points)) if (i, lb) in tab])
+            fin = v[np.isfinite(v)]
+            per[lb] = {"worst": float(v.max()) if v.size else None,
+                       "median": float(np.median(v)) if v.size else None,
+                       "best": float(v.min()) if v.size else None,
+                       "diverged": int(np.sum(~np.isfinite(v))), "finite": int(fin.size)}
+        wins = 0
+        points = 0
+        for i in range(len(plan.points)):
+            if all((i, lb) in tab for lb in [ntsmc, *base]):
+                points += 1
+                wins += _value(tab[(i, ntsmc)], index) < min(_value(tab[(i, lb)], index) for lb in base)
+        out[rule] = {"labels": per, "ntsmc": ntsmc, "ntsmc_wins": int(wins), "points": points}
+    return out
+
+
+def summary_text(plan: SweepPlan, rows: list[dict]) -> str:
+    """The robustness summary as printed text (RMS of the error norm).
+
+    Parameters
+    ----------
+    plan : SweepPlan
+    rows : list of dict
+    """
+    s = summary(plan, rows)
+    w = max(len(lb) for r in s.values() for lb in r["labels"]) + 2
+    lines = ["robustness summary: RMS of the task-space error norm over the points [m]"]
+    for rule, r in s.items():
+        lines.append(f"\n{rule} rule: {r['ntsmc']} beats every baseline at {r['ntsmc_wins']} of {r['points']} "
+                     "points")
+        lines.append(f"  {'controller':<{w}}{'worst':>12}{'median':>12}{'best':>12}{'diverged':>10}")
+        for lb, v in r["labels"].items():
+            lines.append(f"  {lb:<{w}}{v['worst']:>12.4g}{v['median']:>12.4g}{v['best']:>12.4g}{v['diverged']:>10d}")
+    return "\n".join(lines)
+
+
+def summary_markdown(plan: SweepPlan, rows: list[dict]) -> str:
+    """The robustness summary as a Markdown table, with NTSMC's wins per rule and index.
+
+    Parameters
+    ----------
+    plan : SweepPlan
+    rows : list of dict
+    """
+    lines = ["| rule | controller | worst RMS, m | median RMS, m | best RMS, m | diverged |",
+             "|---|---|---|---|---|---|"]
+    s = summary(plan, rows)
+    for rule, r in s.items():
+        for lb, v in r["labels"].items():
+            lines.append(f"| {rule} | {lb} | {v['worst']:.3g} | {v['median']:.3g} | {v['best']:.3g} | "
+                         f"{v['diverged']} |")
+    lines.append("")
+    for index in INDICES:
+        si = summary(plan, rows, index)
+        lines.append("* " + index + ": " + "; ".join(
+            f"{rule} rule, {r['ntsmc']} lowest at {r['ntsmc_wins']} of {r['points']} points"
+            for rule, r in si.items()) + ".")
+    return "\n".join(lines)
+
+
+def cells(plan: SweepPlan, rows: list[dict], rule: str, index: str, ax_a: str, ax_b: str) -> dict:
+    """Per cell of a pair of axes: each label's worst value over the other axes.
+
+    Parameters
+    ----------
+    plan : SweepPlan
+    rows : list of dict
+    rule, index : str
+    ax_a, ax_b : str
+        Axis names of the sweep.
+
+    Returns
+    -------
+    dict
+        ``{"a": values, "b": values, "worst": {label: (len(a), len(b)) array}}``.
+    """
+    tab = _table(rows)
+    labels, _, _ = rule_rows(plan, rule)
+    va = sorted({p[ax_a] for p in plan.points})
+    vb = sorted({p[ax_b] for p in plan.points})
+    worst = {lb: np.full((len(va), len(vb)), np.nan) for lb in labels}
+    for i, p in enumerate(plan.points):
+        ia, ib = va.index(p[ax_a]), vb.index(p[ax_b])
+        for lb in labels:
+            if (i, lb) in tab:
+                v = _value(tab[(i, lb)], index)
+                cur = worst[lb][ia, ib]
+                worst[lb][ia, ib] = v if np.isnan(cur) else max(cur, v)
+    return {"a": va, "b": vb, "worst": worst}
+
+
+def _axis_label(name: str) -> str:
+    unit = AXES[name][0]
+    return name.replace("_", " ") + (f" [{unit}]" if unit else "")
+
+
+def write_heatmaps(plan: SweepPlan, rows: list[dict], out: Path) -> list[Path]:
+    """``heatmap-<rule>-<index>.png`` per rule and index: best controller and NTSMC / best baseline per pair of axes.
+
+    Parameters
+    ----------
+    plan : SweepPlan
+    rows : list of dict
+    out : Path
+        The sweep folder.
+
+    Returns
+    -------
+    list of Path
+        Empty for an lhs sweep or a single axis.
+    """
+    if plan.spec.sampling != "grid":
+        return []
+    names = [a.name for a in plan.spec.axes if len(a.values) > 1]
+    pairs = list(itertools.combinations(names, 2))
+    if not pairs:
+        return []
+    plt = _pyplot()
+    from matplotlib.colors import BoundaryNorm, ListedColormap, LogNorm
+    written = []
+    for rule in plan.spec.rules:
+        labels, ntsmc, base = rule_rows(plan, rule)
+        colors = plt.get_cmap("tab10").colors[:len(labels)]
+        for index, (_, what) in INDICES.items():
+            fig, axes = plt.subplots(len(pairs), 2, figsize=(11, 3.6 * len(pairs)), squeeze=False)
+            for k, (a, b) in enumerate(pairs):
+                c = cells(plan, rows, rule, index, a, b)
+                W = np.stack([c["worst"][lb] for lb in labels])
+                best = np.where(np.all(np.isnan(W), axis=0), np.nan, np.nanargmin(np.where(np.isnan(W), np.inf, W),
+                                                                                   axis=0))
+                ax = axes[k, 0]
+                im = ax.imshow(best.T, origin="lower", aspect="auto", cmap=ListedColormap(colors),
+                               norm=BoundaryNorm(np.arange(len(labels) + 1) - 0.5, len(labels)))
+                cb = fig.colorbar(im, ax=ax, ticks=range(len(labels)))
+                cb.ax.set_yticklabels(labels, fontsize=7)
+                ax.set_title(f"lowest worst-case {index} ({rule} rule)", fontsize=9)
+                ratio = c["worst"][ntsmc] / np.min(np.stack([c["worst"][lb] for lb in base]), axis=0)
+                ax2 = axes[k, 1]
+                finite = ratio[np.isfinite(ratio) & (ratio > 0)]
+                span = max(float(np.max(np.abs(np.log10(finite)))) if finite.size else 1.0, 0.1)
+                im2 = ax2.imshow(ratio.T, origin="lower", aspect="auto", cmap="RdBu_r",
+                                 norm=LogNorm(10 ** -span, 10 ** span))
+                fig.colorbar(im2, ax=ax2, label=f"{ntsmc} / best baseline")
+                for (i, j), v in np.ndenumerate(ratio):
+                    dark = np.isfinite(v) and v > 0 and abs(np.log10(v)) > span / 2
+                    ax2.text(i, j, "div" if not np.isfinite(v) else f"{v:.2g}", ha="center", va="center",
+                             fontsize=7, color="white" if dark else "black")
+                ax2.set_title("NTSMC / best baseline (worst case over the other axes)", fontsize=9)
+                for axx in (ax, ax2):
+                    axx.set_xticks(range(len(c["a"])), [f"{v:g}" for v in c["a"]], fontsize=7)
+                    axx.set_yticks(range(len(c["b"])), [f"{v:g}" for v in c["b"]], fontsize=7)
+                    axx.set_xlabel(_axis_label(a))
+                    axx.set_ylabel(_axis_label(b))
+            fig.suptitle(f"sweep '{plan.spec.name}', {rule} rule: {what}")
+            fig.tight_layout()
+            written.append(save_figure(fig, Path(out) / f"heatmap-{rule}-{index}.png"))
+    return written

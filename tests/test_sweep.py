@@ -1,0 +1,226 @@
+"""Sweeps: bad files refused before work, identical results for any number of workers, nothing lost to a kill.
+
+The Dask tests start a real ``dask scheduler`` and two ``dask worker``
+processes on localhost (from this environment's ``dask`` command, in a
+folder of their own), bounded by timeouts and killed at the end.
+"""
+
+from __future__ import annotations
+
+import csv
+import os
+import signal
+import socket
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from mmgen import SpecError
+from mmgen.study.sweep import BUILTIN_SWEEPS, COLUMNS, load_sweep, plan, read_rows, run_sweep
+
+SCENARIO = """name = "short"
+duration = {duration}
+[path]
+amplitude = [0.2, 0.1, 0.05]
+"""
+
+SWEEP = """name = "small"
+scenario = "short.toml"
+rules = ["paper"]
+[axes.payload_mass]
+values = [0.0, 2.0]
+[axes.uncertainty_factor]
+start = 0.6
+stop = 1.4
+num = {num}
+"""
+
+
+def _files(folder: Path, duration: float = 1.0, num: int = 2) -> Path:
+    folder.mkdir(parents=True, exist_ok=True)
+    (folder / "short.toml").write_text(SCENARIO.format(duration=duration))
+    (folder / "small.toml").write_text(SWEEP.format(num=num))
+    return folder / "small.toml"
+
+
+def _content(rows):
+    """Rows without their wall times, in table order."""
+    return [{k: v for k, v in r.items() if k != "wall_seconds"} for r in rows]
+
+
+def _table(folder: Path):
+    return _content(read_rows(folder / "runs.csv"))
+
+
+def _cli(*args, timeout=900, **kw):
+    return subprocess.run([sys.executable, "-m", "mmgen", *map(str, args)], capture_output=True, text=True,
+                          timeout=timeout, **kw)
+
+
+@pytest.mark.parametrize("patch, field", [
+    ("[axes.speed]\nvalues = [1.0]\n", "axes.speed"),
+    ("[axes.noise_scale]\nvalues = []\n", "axes.noise_scale.values"),
+    ("[axes.noise_scale]\nstart = 1.0\nstop = 0.5\nnum = 3\n", "axes.noise_scale.stop"),
+    ("[axes.payload_mass]\nvalues = [-1.0]\n", "axes.payload_mass"),
+    ("[axes.random_seed]\nvalues = [1.0, 2.0]\n", "axes.random_seed"),
+])
+def test_bad_sweep_files_name_the_field(tmp_path, patch, field):
+    path = _files(tmp_path)
+    text = path.read_text()
+    if "payload_mass" in patch:
+        text = text.replace("[axes.payload_mass]\nvalues = [0.0, 2.0]\n", "")
+    path.write_text(text + patch)
+    with pytest.raises(SpecError, match=field.replace(".", r"\.")):
+        load_sweep(path)
+
+
+def test_a_sweep_over_its_time_budget_is_refused_before_any_work(tmp_path):
+    path = _files(tmp_path)
+    path.write_text("budget_seconds = 0.01\n" + path.read_text())
+    with pytest.raises(SpecError, match="budget_seconds.*estimated"):
+        plan(load_sweep(path))
+    assert not (tmp_path / "out").exists()
+
+
+def test_paper_ranges_covers_the_paper_ranges():
+    spec = BUILTIN_SWEEPS["paper-ranges"]
+    ax = {a.name: a.values for a in spec.axes}
+    assert min(ax["payload_mass"]) == 0 and max(ax["payload_mass"]) == 2.5 and len(ax["payload_mass"]) >= 6
+    assert min(ax["uncertainty_factor"]) == pytest.approx(0.6) and max(ax["uncertainty_factor"]) == 1.4
+    assert min(ax["disturbance_frequency"]) == 0 and max(ax["disturbance_frequency"]) == 2
+    assert len(ax["uncertainty_factor"]) >= 5 and len(ax["disturbance_frequency"]) >= 5
+    assert "paper" in spec.rules  # four controllers: NTSMC twice, CTC, PID
+
+
+@pytest.fixture(scope="module")
+def local(tmp_path_factory):
+    """The small sweep in this process: the reference of every other run."""
+    folder = tmp_path_factory.mktemp("sweep")
+    spec = load_sweep(_files(folder, duration=1.0, num=2))
+    res = run_sweep(spec, folder / "one", workers=1)
+    return folder, spec, res
+
+
+def test_one_row_per_run_with_every_column(local):
+    folder, spec, res = local
+    rows = read_rows(folder / "one" / "runs.csv")
+    assert len(rows) == 4 * 4 and len({r["key"] for r in rows}) == len(rows)
+    with open(folder / "one" / "runs.csv") as fh:
+        assert next(csv.reader(fh)) == COLUMNS
+    assert all(r["diverged"] == "0" and float(r["rms_norm"]) > 0 for r in rows)
+    assert {r["axis_payload_mass"] for r in rows} == {"0.0", "2.0"}
+
+
+def test_two_workers_give_the_same_table(local):
+    folder, spec, res = local
+    run_sweep(spec, folder / "two", workers=2)
+    assert _table(folder / "two") == _table(folder / "one")
+
+
+def test_resume_completes_only_the_missing_runs(local):
+    folder, spec, res = local
+    out = folder / "cut"
+    run_sweep(spec, out, workers=1)
+    lines = (out / "runs.csv").read_text().splitlines(keepends=True)
+    (out / "runs.csv").write_text("".join(lines[:1 + 6]) + lines[7][:20])  # 6 rows, then a write cut short
+    with pytest.raises(Exception, match="--resume"):
+        run_sweep(spec, out, workers=1)
+    again = run_sweep(spec, out, workers=1, resume=True)
+    assert again["skipped"] == 1 and again["computed"] == 3  # point 0 complete; points 1-3 (re)run
+    assert _table(out) == _table(folder / "one")
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def _dask() -> str:
+    exe = Path(sys.executable).with_name("dask")
+    if not exe.exists():
+        pytest.skip("no dask command in this environment")
+    return str(exe)
+
+
+@pytest.fixture
+def cluster(tmp_path):
+    """A dask scheduler and two single-threaded workers on localhost; killed afterwards."""
+    port = _free_port()
+    addr = f"tcp://127.0.0.1:{port}"
+    work = tmp_path / "workers"
+    work.mkdir()
+    env = dict(os.environ, OMP_NUM_THREADS="1")
+    procs = [subprocess.Popen([_dask(), "scheduler", "--host", "127.0.0.1", "--port", str(port),
+                               "--no-dashboard"], cwd=work, env=env, stdout=subprocess.DEVNULL,
+                              stderr=subprocess.DEVNULL)]
+    from distributed import Client
+    deadline = time.monotonic() + 60
+    while True:
+        try:
+            Client(addr, timeout=2).close()
+            break
+        except OSError:
+            if time.monotonic() > deadline:
+                raise
+            time.sleep(0.5)
+    for _ in range(2):
+        procs.append(subprocess.Popen([_dask(), "worker", addr, "--nworkers", "1", "--nthreads", "1",
+                                       "--no-dashboard", "--local-directory", str(work)], cwd=work, env=env,
+                                      stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
+    with Client(addr, timeout=30) as c:
+        c.wait_for_workers(2, timeout=120)
+    yield addr, procs
+    for p in procs:
+        if p.poll() is None:
+            p.kill()
+        p.wait(timeout=30)
+
+
+def test_a_dask_cluster_gives_the_local_table_and_survives_a_killed_worker(local, cluster, tmp_path):
+    folder, spec, res = local
+    addr, procs = cluster
+    run_sweep(spec, tmp_path / "dask", scheduler=addr)
+    assert _table(tmp_path / "dask") == _table(folder / "one")
+    # A longer sweep; one worker is killed once the first point has landed.
+    big = load_sweep(_files(tmp_path / "big", duration=10.0, num=6))
+    ref = run_sweep(big, tmp_path / "big-local", workers=1)
+    out = tmp_path / "big-dask"
+    p = subprocess.Popen([sys.executable, "-m", "mmgen", "-q", "sweep", tmp_path / "big" / "small.toml", "--out",
+                          out, "--scheduler", addr], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 300
+    while not ((out / "runs.csv").is_file() and len(read_rows(out / "runs.csv")) > 0):
+        assert p.poll() is None and time.monotonic() < deadline, p.communicate()
+        time.sleep(0.05)
+    procs[1].kill()
+    _, err = p.communicate(timeout=600)
+    assert p.returncode == 0, err
+    rows = read_rows(out / "runs.csv")
+    assert len(rows) == len({r["key"] for r in rows}) == 12 * 4  # each run once
+    assert _content(rows) == _content(ref["rows"])
+
+
+def test_resume_after_the_client_is_killed(tmp_path):
+    spec_path = _files(tmp_path / "files", duration=10.0, num=6)
+    out = tmp_path / "out"
+    p = subprocess.Popen([sys.executable, "-m", "mmgen", "-q", "sweep", spec_path, "--out", out, "--workers", "1"],
+                         stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.monotonic() + 300
+    while not ((out / "runs.csv").is_file() and len(read_rows(out / "runs.csv")) >= 8):
+        assert p.poll() is None and time.monotonic() < deadline
+        time.sleep(0.02)
+    p.send_signal(signal.SIGKILL)
+    p.wait(timeout=60)
+    before = {r["key"] for r in read_rows(out / "runs.csv")}
+    assert 0 < len(before) < 48
+    r = _cli("sweep", spec_path, "--out", out, "--resume", "--workers", "1", "--json", "-")
+    assert r.returncode == 0, r.stderr
+    import json
+    summary = json.loads(r.stdout)
+    assert summary["skipped_points"] == len(before) // 4
+    assert summary["computed_points"] == 12 - len(before) // 4
+    rows = read_rows(out / "runs.csv")
+    assert len(rows) == len({x["key"] for x in rows}) == 48 and before <= {x["key"] for x in rows}
