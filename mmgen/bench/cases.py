@@ -13,6 +13,7 @@ once per state outside the timed call; python-control's ``nlsys`` and
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 import os
 import tempfile
@@ -27,8 +28,8 @@ from ..model.environment import Environment, disturbance_force
 from ..sim import PathSpec, rk4_step
 
 __all__ = ["Case", "per_call_cases", "call_path_cases", "closed_loop_cases", "rollout_cases", "build_cases",
-           "edit_cases", "tuning_cases", "AGREE_RTOL", "STATE_ATOL", "BENCH_ENV", "DYNAMICS_CALLS", "PER_CALL_IMPLS",
-           "LOOP_IMPLS"]
+           "edit_cases", "tuning_cases", "sweep_cases", "AGREE_RTOL", "STATE_ATOL", "BENCH_ENV", "DYNAMICS_CALLS",
+           "PER_CALL_IMPLS", "LOOP_IMPLS"]
 
 log = logging.getLogger(__name__)
 
@@ -421,6 +422,65 @@ def tuning_cases(robot) -> list[Case]:
                  check, note=f"exact gradient w.r.t. {len(free)} log-gains, one compiled call", once=True),
             Case(group, "finite differences", finite_differences, lambda: None,
                  note=f"{len(free) + 1} rollouts, one-sided", once=True)]
+
+
+def sweep_cases(quick: bool = False) -> list[Case]:
+    """Throughput of ``mmgen sweep``: one worker against two on the same points, and the ``paper-ranges`` sweep.
+
+    Planning (the eq. 21 design) is done once, outside the timing; the
+    two-worker table is checked equal to the one-worker table (wall times
+    aside) before anything is timed.
+
+    Parameters
+    ----------
+    quick : bool
+        8 points and no ``paper-ranges`` row.
+
+    Returns
+    -------
+    list of Case
+    """
+    from ..study.sweep import BUILTIN_SWEEPS, Axis, plan, read_rows, run_sweep
+    full = BUILTIN_SWEEPS["paper-ranges"]
+    factors = (0.6, 1.4) if quick else (0.6, 1.0, 1.4)
+    freqs = (0.0, 2.0) if quick else (0.0, 1.0, 2.0)
+    spec = dataclasses.replace(full, name="bench", rules=("paper",),
+                               axes=(Axis("payload_mass", (0.0, 2.5)), Axis("uncertainty_factor", factors),
+                                     Axis("disturbance_frequency", freqs)))
+    rollouts = 2 * len(factors) * len(freqs) * 4
+    tmp = temporary_folder()
+    _KEEP.append(tmp)  # removed with the process
+    plans: dict = {}
+    count = iter(range(10**6))
+
+    def run(sp, workers: int) -> Path:
+        pl = plans.setdefault(sp.name, None) or plans.setdefault(sp.name, plan(sp))
+        out = Path(tmp.name) / f"{sp.name}-{workers}-{next(count)}"
+        run_sweep(sp, out, workers=workers, plan_=pl)
+        return out
+
+    def table(out: Path) -> list:
+        return [{k: v for k, v in r.items() if k != "wall_seconds"} for r in read_rows(out / "runs.csv")]
+
+    def check():
+        plans.setdefault(spec.name, plan(spec))
+        if table(run(spec, 1)) != table(run(spec, 2)):
+            raise AssertionError("sweep: two workers gave a different table than one")
+
+    group = f"sweep throughput: {rollouts // 4} points x 4 runs (paper rule, 20 s rollouts)"
+    cases = [Case(group, f"{w} local worker{'s' if w > 1 else ''}", lambda w=w: run(spec, w),
+                  check if w == 1 else (lambda: None), per=rollouts, once=True,
+                  note="per rollout: the sweep's wall time over its rollouts") for w in (1, 2)]
+    if not quick:
+        n_full = int(np.prod([len(a.values) for a in full.axes])) * 7
+        cores = len(os.sched_getaffinity(0))
+        cases.append(Case("sweep: paper-ranges", f"{cores} local workers", lambda: run(full, cores),
+                          lambda: plans.setdefault(full.name, plan(full)), once=True,
+                          note=f"{n_full} rollouts (150 points x 7 runs), whole sweep without planning"))
+    return cases
+
+
+_KEEP: list = []
 
 
 class _CacheDir:

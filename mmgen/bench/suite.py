@@ -35,6 +35,7 @@ from .cases import (
     edit_cases,
     per_call_cases,
     rollout_cases,
+    sweep_cases,
     temporary_folder,
     tuning_cases,
 )
@@ -229,7 +230,8 @@ def run_suite(robot_name: str = "mobile_manipulator", quick: bool = False, seed:
                         ("call paths of M", lambda: call_path_cases(robot)),
                         ("closed-loop rows", lambda: closed_loop_cases(robot, quick)),
                         ("20 s rollouts of the paper scenario", lambda: rollout_cases(robot, quick)),
-                        ("gain tuning: gradient cost", lambda: tuning_cases(robot))):
+                        ("gain tuning: gradient cost", lambda: tuning_cases(robot)),
+                        ("sweep throughput", lambda: sweep_cases(quick))):
         log.info("%s", title)
         rows += [time_case(c, max(3, repeats // 3) if c.per > 1 else repeats) for c in make()]
     log.info("C harness")

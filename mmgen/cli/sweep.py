@@ -7,6 +7,8 @@ from pathlib import Path
 
 from ..codegen import check_toolchain
 from ..errors import OutputError
+from ..fsutil import atomic_write
+from ..study.figures import written_by_mmgen
 from ..study.report import update_markdown
 from ..study.sweep import BUILTIN_SWEEPS, load_sweep, run_sweep
 from ..study.sweep_report import summary, summary_markdown, summary_text, write_heatmaps
@@ -31,6 +33,8 @@ def cmd_sweep(args) -> int:
         p = Path(args.markdown)
         if not p.is_file() or marker not in p.read_text(encoding="utf-8", errors="replace"):
             raise OutputError(f"--markdown {args.markdown}: no such file, or it has no region {marker} to update")
+    if args.figures:
+        check_output_dir(args.figures, "--figures")
     if args.workers is not None and args.workers < 1:
         raise UsageError(f"--workers must be >= 1, got {args.workers}")
     if args.backend == "c":
@@ -53,6 +57,14 @@ def cmd_sweep(args) -> int:
         bar.close()
     pl, rows = res["plan"], res["rows"]
     figs = write_heatmaps(pl, rows, out)
+    if args.figures:
+        Path(args.figures).mkdir(parents=True, exist_ok=True)
+        for f in list(figs):
+            dest = Path(args.figures) / f"sweep-{spec.name}-{f.name}"
+            if dest.exists() and not written_by_mmgen(dest) and not args.force:
+                raise OutputError(f"--figures {args.figures}: {dest.name} exists and was not written by mmgen; "
+                                  "move it away or pass --force")
+            figs.append(atomic_write(dest, f.read_bytes()))
     if args.markdown:
         update_markdown(Path(args.markdown), {f"sweep:{spec.name}": summary_markdown(pl, rows)})
     if args.json:
@@ -101,6 +113,8 @@ def add_commands(sub, epilog: str) -> None:
     p.add_argument("--force", action="store_true", help="use a non-empty DIR that is not a sweep folder")
     p.add_argument("--markdown", metavar="FILE",
                    help="rewrite the region <!-- mmgen:sweep:NAME --> of FILE with the summary")
+    p.add_argument("--figures", metavar="DIR",
+                   help="also copy the heatmaps into DIR as sweep-NAME-heatmap-*.png (docs/figures for the README)")
     p.add_argument("--backend", choices=("c", "casadi"), default="c", help="compiled rollouts (default) or CasADi")
     add_json(p, "the sweep summary")
     p.set_defaults(func=cmd_sweep)

@@ -8,6 +8,7 @@ there is no Python loop over steps.
 
 from __future__ import annotations
 
+import threading
 import time
 from dataclasses import dataclass
 
@@ -101,7 +102,8 @@ class Simulator:
         self.backend = backend
         self._roll: dict[str, ca.Function] = {}
         self._sens: dict[tuple, ca.Function] = {}
-        self._outs: dict[str, list[np.ndarray]] = {}
+        self._buffers: dict[tuple, tuple] = {}
+        self._outs: dict[tuple, list[np.ndarray]] = {}
         self.step_functions = {c: build_step(registry, n=self.n, payload_index=payload_index, controller=c,
                                              dt=dt, substeps=substeps) for c in CONTROLLERS}
 
@@ -280,10 +282,14 @@ class Simulator:
                 raise ValueError(f"rollout input {F.name_in(i)} has {a.size} values, expected {F.nnz_in(i)}")
         # Output buffers persist per controller: the pass-through constants make
         # the first one large, and fresh pages would be faulted in on every run.
-        outs = self._outs.get(controller)
+        key = (controller, threading.get_ident())
+        outs = self._outs.get(key)
         if outs is None:
-            outs = self._outs[controller] = [np.empty((N, F.size1_out(i))) for i in range(F.n_out())]
-        buf, ev = F.buffer()
+            outs = self._outs[key] = [np.empty((N, F.size1_out(i))) for i in range(F.n_out())]
+        # One FunctionBuffer per controller and thread: making one costs milliseconds.
+        if key not in self._buffers:
+            self._buffers[key] = F.buffer()
+        buf, ev = self._buffers[key]
         for i, a in enumerate(args):
             buf.set_arg(i, memoryview(a))
         for i, o in enumerate(outs):

@@ -99,11 +99,9 @@ def task_indices(t: np.ndarray, err: np.ndarray) -> dict:
 
 def _longest_run(mask: np.ndarray) -> int:
     """Longest run of consecutive True values in a 1-D boolean array."""
-    best = cur = 0
-    for v in mask:
-        cur = cur + 1 if v else 0
-        best = max(best, cur)
-    return best
+    edges = np.diff(np.concatenate([[0], np.asarray(mask, dtype=np.int8), [0]]))
+    starts, ends = np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)
+    return int((ends - starts).max()) if starts.size else 0
 
 
 def limit_indices(roll, dt: float) -> dict:

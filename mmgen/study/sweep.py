@@ -546,7 +546,8 @@ def _open_folder(out: Path, pl: SweepPlan, resume: bool, force: bool) -> set:
 
 
 def run_sweep(spec: SweepSpec, out: Path, *, workers: int | None = None, scheduler: str | None = None,
-              resume: bool = False, force: bool = False, backend: str = "c", progress=None) -> dict:
+              resume: bool = False, force: bool = False, backend: str = "c", progress=None,
+              plan_: SweepPlan | None = None) -> dict:
     """Run a sweep, appending one row per run to ``out/runs.csv`` as points finish.
 
     Parameters
@@ -565,6 +566,8 @@ def run_sweep(spec: SweepSpec, out: Path, *, workers: int | None = None, schedul
     backend : {"c", "casadi"}
     progress : callable or None
         ``progress(done, total)`` after each point, counting points.
+    plan_ : SweepPlan or None
+        The sweep's plan, when the caller made it already (:func:`plan`).
 
     Returns
     -------
@@ -573,7 +576,7 @@ def run_sweep(spec: SweepSpec, out: Path, *, workers: int | None = None, schedul
         (in all) and ``run_seconds`` (the points alone, without planning and the eq. 21 design).
     """
     t0 = time.perf_counter()
-    pl = plan(spec, workers or 1)
+    pl = plan_ or plan(spec, workers or 1)
     out = Path(out)
     done_keys = _open_folder(out, pl, resume, force)
     todo = [i for i, ks in enumerate(pl.keys) if not all(k in done_keys for k in ks)]
@@ -615,7 +618,10 @@ def run_sweep(spec: SweepSpec, out: Path, *, workers: int | None = None, schedul
             import multiprocessing
             from concurrent.futures import ProcessPoolExecutor, as_completed
             log.info("sweep: %d points on %d local processes", total, n_workers)
-            ctx = multiprocessing.get_context("spawn")  # no inherited locks or CasADi state
+            # Build the robot and load its compiled rollouts once, here, and fork:
+            # every worker starts with them instead of spending seconds on its own.
+            _worker_state(pl.base, pl.robot_spec, backend)
+            ctx = multiprocessing.get_context("fork")
             with ProcessPoolExecutor(max_workers=min(n_workers, total), mp_context=ctx) as ex:
                 for fut in as_completed([ex.submit(run_point, *a) for a in args]):
                     write(fut.result())
