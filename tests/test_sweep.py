@@ -224,3 +224,20 @@ def test_resume_after_the_client_is_killed(tmp_path):
     assert summary["computed_points"] == 12 - len(before) // 4
     rows = read_rows(out / "runs.csv")
     assert len(rows) == len({x["key"] for x in rows}) == 48 and before <= {x["key"] for x in rows}
+
+
+def test_paper_ranges_runs_and_the_readme_summary_is_this_run(tmp_path):
+    """`mmgen sweep paper-ranges` end to end (all local cores); README's summary region must match it."""
+    from test_experiment import _readme_block
+
+    from mmgen.study.sweep_report import summary_markdown, write_heatmaps
+    res = run_sweep(BUILTIN_SWEEPS["paper-ranges"], tmp_path / "pr")
+    assert res["computed"] == 150 and len(res["rows"]) == 150 * 7
+    assert not any(r["diverged"] == "1" for r in res["rows"])
+    figs = write_heatmaps(res["plan"], res["rows"], tmp_path / "pr")
+    assert len(figs) == 6 and all(f.stat().st_size > 10_000 for f in figs)
+    got = _readme_block("sweep:paper-ranges")
+    if got is None:
+        pytest.skip("no README.md with result regions (tests run outside the repository)")
+    assert got == summary_markdown(res["plan"], res["rows"]), \
+        "README's sweep summary is stale: run `mmgen sweep paper-ranges --markdown README.md --figures docs/figures`"
