@@ -372,7 +372,7 @@ def rollout_cases(robot, quick: bool = False) -> list[Case]:
 
 
 def tuning_cases(robot) -> list[Case]:
-    """The price of a gradient in gain tuning: one 20 s rollout against the same rollout with forward sensitivities.
+    """The price of gain tuning: short CTC tuning runs by both methods, and one gradient against one rollout.
 
     CTC on the paper scenario with the tuner's start gains (equal-bandwidth
     rule), plant limits on; the sensitivities to its 2n log-gains are
@@ -415,8 +415,21 @@ def tuning_cases(robot) -> list[Case]:
             gj[j] *= np.exp(1e-6)
             P.sim.raw("ctc", gains=gj, **kw)
 
+    from ..study.tune import TuneOptions, start_gains, tune_controller, tuning_conditions
+    conds = tuning_conditions(PAPER, robot, P, 3, 0)
+    budgets = {"derivative-free": 30, "gradient": 8}
+
+    def tuning_run(method: str):
+        opts = TuneOptions(method=method, budget=budgets[method])
+        return tune_controller(robot, P.sim, "ctc", start_gains(PAPER, robot, P)["ctc"], conds, opts, 1e7)
+
+    runs = [Case("gain tuning: a CTC tuning run (3 conditions)", f"{m}, {b} evaluations",
+                 lambda m=m: tuning_run(m), lambda: None, once=True,
+                 note=("COBYQA" if m == "derivative-free" else "SLSQP, each gradient by forward sensitivities")
+                 + "; chattering budget 1e7 N")
+            for m, b in budgets.items()]
     group = "gain tuning: one gradient of a 20 s CTC rollout"
-    return [Case(group, "one rollout (no gradient)", lambda: P.sim.raw("ctc", gains=g, **kw), lambda: None,
+    return runs + [Case(group, "one rollout (no gradient)", lambda: P.sim.raw("ctc", gains=g, **kw), lambda: None,
                  note="the unit of the tuner's cost"),
             Case(group, "forward sensitivities (CasADi)", lambda: P.sim.sensitivities("ctc", free, gains=g, **kw),
                  check, note=f"exact gradient w.r.t. {len(free)} log-gains, one compiled call", once=True),

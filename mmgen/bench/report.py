@@ -176,6 +176,34 @@ def _goals(rep: dict) -> list[str]:
              f"{r_:.0f}x (compiled rollout), {pc['median_s'] / step_c['median_s']:.0f}x (C harness)", r_ >= 1000)
     goal("20 s rollout at 1 kHz under 20 ms wall from Python", _fmt_t(roll["median_s"]) + " (paper scenario, CTC)",
          roll["median_s"] < 0.02)
+    sweep = [r for r in rep["rows"] if r["group"].startswith("sweep throughput")]
+    one = next((r for r in sweep if r["name"] == "1 local worker"), None)
+    two = next((r for r in sweep if r["name"] == "2 local workers"), None)
+    if one and two:
+        sp = one["median_s"] / two["median_s"]
+        goal("sweep: 2 local workers at least 1.8x the rollouts of 1 (aim)",
+             f"{sp:.2f}x; {1 / one['median_s']:.3g} rollouts/s on one core", sp >= 1.8)
+    return L
+
+
+def _campaigns(rep: dict) -> list[str]:
+    """What tuning and sweeps cost, read off their rows."""
+    group = "gain tuning: one gradient of a 20 s CTC rollout"
+    grad, base, fd = (_row(rep, group, n) for n in ("forward sensitivities (CasADi)", "one rollout (no gradient)",
+                                                     "finite differences"))
+    full = next((r for r in rep["rows"] if r["group"] == "sweep: paper-ranges"), None)
+    L = []
+    if grad and base and fd:
+        L += ["", "## Tuning and sweeps", "",
+              f"An exact gradient of a 20 s CTC rollout with respect to its 14 log-gains (CasADi forward "
+              f"sensitivities, one compiled call) costs {grad['median_s'] / base['median_s']:.3g} rollouts; a "
+              f"one-sided finite-difference gradient costs {fd['median_s'] / base['median_s']:.3g}. Forward mode "
+              "carries 14 directions through every operation of the step, so it buys exactness (no step-size "
+              "error), not speed. `mmgen tune` defaults to its derivative-free method, which also applies to "
+              "NTSMC's non-smooth law; the `tuned` rule uses it for every controller."]
+    if full:
+        L += ["", f"The `paper-ranges` sweep (150 points x 7 runs = 1050 rollouts of 20 s) took "
+                  f"{full['median_s']:.3g} s on this machine ({full['name']}), planning excluded."]
     return L
 
 
@@ -223,5 +251,5 @@ def write_markdown(rep: dict, path: Path, command: str, robot_name: str = "mobil
     Path
         ``path``.
     """
-    L = _header(rep, command) + _table(rep) + _goals(rep) + _profile(rep, robot_name)
+    L = _header(rep, command) + _table(rep) + _goals(rep) + _campaigns(rep) + _profile(rep, robot_name)
     return atomic_write(path, "\n".join(L) + "\n")

@@ -99,7 +99,15 @@ COLUMNS = (["key", "point", "label", "controller", "rule"] + [f"axis_{a}" for a 
 
 @dataclass(frozen=True)
 class Axis:
-    """One axis of a sweep: a name of :data:`AXES` and its values (grid) or range (lhs)."""
+    """One axis of a sweep.
+
+    Attributes
+    ----------
+    name : str
+        A key of :data:`AXES`.
+    values : tuple of float
+        The grid's values, or ``(start, stop)`` of an lhs range, in the axis's unit.
+    """
 
     name: str
     values: tuple
