@@ -241,3 +241,42 @@ def test_paper_ranges_runs_and_the_readme_summary_is_this_run(tmp_path):
         pytest.skip("no README.md with result regions (tests run outside the repository)")
     assert got == summary_markdown(res["plan"], res["rows"]), \
         "README's sweep summary is stale: run `mmgen sweep paper-ranges --markdown README.md --figures docs/figures`"
+
+
+def test_repeated_grid_values_are_refused(tmp_path):
+    path = _files(tmp_path)
+    path.write_text(path.read_text().replace("values = [0.0, 2.0]", "values = [2.0, 2.0]"))
+    with pytest.raises(SpecError, match=r"axes\.payload_mass\.values.*repeats"):
+        load_sweep(path)
+
+
+def test_an_lhs_sweep_draws_seeded_points_inside_its_ranges(tmp_path):
+    path = _files(tmp_path)
+    text = path.read_text().replace("values = [0.0, 2.0]", "start = 0.0\nstop = 2.0").replace("num = 2\n", "")
+    path.write_text('sampling = "lhs"\nsamples = 9\nseed = 3\n' + text)
+    a, b = plan(load_sweep(path)), plan(load_sweep(path))
+    assert a.points == b.points and len(a.points) == 9
+    assert all(0 <= p["payload_mass"] <= 2 and 0.6 <= p["uncertainty_factor"] <= 1.4 for p in a.points)
+    # one point per ninth of each range: a Latin hypercube
+    assert sorted(int(p["payload_mass"] / 2 * 9) for p in a.points) == list(range(9))
+
+
+def test_force_never_overwrites_a_table_mmgen_did_not_write(local, tmp_path):
+    folder, spec, res = local
+    out = tmp_path / "mine"
+    out.mkdir()
+    (out / "runs.csv").write_text("my,own,table\n")
+    with pytest.raises(Exception, match="not empty"):
+        run_sweep(spec, out, workers=1)
+    with pytest.raises(Exception, match="runs.csv would be overwritten"):
+        run_sweep(spec, out, workers=1, force=True)
+    assert (out / "runs.csv").read_text() == "my,own,table\n"
+
+
+def test_equal_bandwidth_alone_is_compared_with_the_eq21_design(tmp_path):
+    from mmgen.study.sweep_report import rule_rows
+    path = _files(tmp_path)
+    path.write_text(path.read_text().replace('rules = ["paper"]', 'rules = ["equal-bandwidth"]'))
+    pl = plan(load_sweep(path))
+    labels, ntsmc, base = rule_rows(pl, "equal-bandwidth")
+    assert ntsmc in [r.label for r in pl.runs] and len(base) == 2

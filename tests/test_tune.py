@@ -192,3 +192,45 @@ def test_mmgen_tune_reproduces_the_shipped_gains_from_their_seed(mm_robot):
         assert rep.results[c].feasible and shipped["result"][c]["feasible"]
         # Tuning must have improved on the start (the eq. 21 design / equal-bandwidth gains).
         assert rep.results[c].cost < 0.9
+
+
+def test_cost_and_constraint_gradients_match_finite_differences_with_limits_on(mm_robot):
+    """Objective.evaluate(grad=True) against central differences of Objective.evaluate: PID (its integral state
+    in the sensitivities), limits on, the paper scenario's payload, disturbance and noise, a 0.6 s run."""
+    from mmgen.study.compare import prepare
+    from mmgen.study.tune import Objective, start_gains, tuning_conditions
+    sc = dataclasses.replace(PAPER, duration=0.6)
+    P = prepare(sc, mm_robot)
+    conds = tuning_conditions(sc, mm_robot, P, 2, 0)
+    start = start_gains(sc, mm_robot, P)["pid"]
+    v0 = start.to_vector(mm_robot.n)
+    free = tuple(range(3 * mm_robot.n))
+    for cost in ("itae", "rms"):
+        obj = Objective(mm_robot, P.sim, "pid", v0, free, conds, TuneOptions(cost=cost, budget=10_000), 1e6)
+        theta = np.log(v0[list(free)]) + np.random.default_rng(4).normal(0, 0.1, len(free))
+        ev = obj.evaluate(theta, grad=True)
+        assert not ev.diverged
+        for j in (0, 8, 20):
+            h = 1e-5
+            up, dn = theta.copy(), theta.copy()
+            up[j] += h
+            dn[j] -= h
+            eu, ed = obj.evaluate(up), obj.evaluate(dn)
+            assert ev.dcost[j] == pytest.approx((eu.cost - ed.cost) / (2 * h), rel=2e-3, abs=1e-9)
+            fd = (eu.cons - ed.cons) / (2 * h)
+            np.testing.assert_allclose(ev.dcons[:, j], fd, rtol=2e-3, atol=1e-8)
+
+
+def test_a_diverging_point_gives_zero_gradients_not_a_crash(slider):
+    """A point whose rollout diverges is cached without gradients first; a gradient request there must not fail."""
+    from mmgen.study.tune import DIVERGED_COST, Objective
+    robot, sim, cond = slider
+    v0 = CTCGains(k1=4.0, k2=20.0).to_vector(1)
+    free = dataclasses.replace(cond, limits=PlantLimits.none(1))  # no saturation to keep it bounded
+    obj = Objective(robot, sim, "ctc", v0, (0, 1), [free], TuneOptions(budget=10), 1e9)
+    obj.evaluate(np.log(v0))
+    bad = np.log([1e-3, 1e9])  # a K2 of 1e9 s^-2 at 1 kHz: the discrete loop is unstable
+    ev = obj.evaluate(bad)
+    assert ev.diverged and ev.cost == DIVERGED_COST
+    ev = obj.evaluate(bad, grad=True)
+    assert np.all(ev.dcost == 0) and ev.dcons.shape == (3, 2)

@@ -195,10 +195,11 @@ def _campaigns(rep: dict) -> list[str]:
     L = []
     if grad and base and fd:
         L += ["", "## Tuning and sweeps", "",
-              f"An exact gradient of a 20 s CTC rollout with respect to its 14 log-gains (CasADi forward "
+              f"An exact gradient of a 20 s CTC rollout with respect to its log-gains (K1, K2 per joint; CasADi "
+              f"forward "
               f"sensitivities, one compiled call) costs {grad['median_s'] / base['median_s']:.3g} rollouts; a "
               f"one-sided finite-difference gradient costs {fd['median_s'] / base['median_s']:.3g}. Forward mode "
-              "carries 14 directions through every operation of the step, so it buys exactness (no step-size "
+              "carries one direction per gain through every operation of the step, so it buys exactness (no step-size "
               "error), not speed. `mmgen tune` defaults to its derivative-free method, which also applies to "
               "NTSMC's non-smooth law; the `tuned` rule uses it for every controller."]
     if full:

@@ -98,6 +98,9 @@ def cmd_compare(args) -> int:
         if not args.quiet:
             print(f"mmgen: note: no tuned gains for scenario {sc.name!r}, so the comparison runs the paper rule "
                   "only (`mmgen tune` writes them; --tuned FILE reads them)", file=sys.stderr)
+    if args.tuned and "tuned" not in rules:
+        print(f"mmgen: note: --tuned {args.tuned} is not used: the rules compared are {', '.join(rules)}",
+              file=sys.stderr)
     tuned = load_tuned(tuned_file, sc) if "tuned" in rules else None
     out = Path(args.out or Path("results") / sc.name)
     check_output_dir(out)

@@ -35,6 +35,13 @@ def cmd_sweep(args) -> int:
             raise OutputError(f"--markdown {args.markdown}: no such file, or it has no region {marker} to update")
     if args.figures:
         check_output_dir(args.figures, "--figures")
+        from ..study.sweep_report import INDICES
+        for rule in spec.rules:  # every name the copy will use, before the work
+            for index in INDICES:
+                dest = Path(args.figures) / f"sweep-{spec.name}-heatmap-{rule}-{index}.png"
+                if dest.exists() and not written_by_mmgen(dest) and not args.force:
+                    raise OutputError(f"--figures {args.figures}: {dest.name} exists and was not written by mmgen; "
+                                      "move it away or pass --force")
     if args.workers is not None and args.workers < 1:
         raise UsageError(f"--workers must be >= 1, got {args.workers}")
     if args.backend == "c":
@@ -59,12 +66,8 @@ def cmd_sweep(args) -> int:
     figs = write_heatmaps(pl, rows, out)
     if args.figures:
         Path(args.figures).mkdir(parents=True, exist_ok=True)
-        for f in list(figs):
-            dest = Path(args.figures) / f"sweep-{spec.name}-{f.name}"
-            if dest.exists() and not written_by_mmgen(dest) and not args.force:
-                raise OutputError(f"--figures {args.figures}: {dest.name} exists and was not written by mmgen; "
-                                  "move it away or pass --force")
-            figs.append(atomic_write(dest, f.read_bytes()))
+        for f in list(figs):  # their names were checked before the work
+            figs.append(atomic_write(Path(args.figures) / f"sweep-{spec.name}-{f.name}", f.read_bytes()))
     if args.markdown:
         update_markdown(Path(args.markdown), {f"sweep:{spec.name}": summary_markdown(pl, rows)})
     if args.json:

@@ -329,12 +329,12 @@ def _rule_runs(rule: str, sc: Scenario, robot: Robot, P: Prepared, backend: str,
     if rule == "tuned":
         if tuned is None:
             raise ValueError("the tuned rule needs tuned gains (mmgen tune writes them; pass tuned=load_tuned(...))")
+        from .tune import tuned_vectors
+        vec = tuned_vectors(tuned, n)
         runs = []
         for label, ctrl in (("NTSMC", "ntsmc"), ("CTC", "ctc"), (pid_label, "pid")):
-            if ctrl not in tuned:
-                raise SpecError(tuned.get("source", "<tuned gains>"), ctrl, "no tuned gains for this controller")
             info = tuned.get("result", {}).get(ctrl, {})
-            runs.append(Run(f"{label} [{rule}]", ctrl, tuned[ctrl].to_vector(n).tolist(), rule=rule,
+            runs.append(Run(f"{label} [{rule}]", ctrl, vec[ctrl].tolist(), rule=rule,
                             calibration={"tuned_cost": info.get("cost"), "feasible": info.get("feasible"),
                                          "source": tuned.get("source")}))
         return runs

@@ -1,14 +1,15 @@
 """Robustness campaigns: the study's controllers over ranges of conditions.
 
-A sweep file (TOML; values below are the built-in ``paper-ranges``)::
+A sweep file (TOML; the built-in ``paper-ranges`` is this file without the
+lines marked "optional")::
 
     name = "paper-ranges"
     scenario = "paper"             # the base scenario: built-in name or file
     rules = ["paper", "tuned"]     # paper | equal-bandwidth | tuned
-    tuned = "gains.toml"           # tuned gains (default: the base scenario's shipped ones)
+    tuned = "gains.toml"           # optional; default: the base scenario's shipped tuned gains
     sampling = "grid"              # grid (every combination) | lhs (Latin hypercube)
-    samples = 32                   # lhs: points
-    seed = 0                       # lhs: seed of the design
+    samples = 32                   # optional, lhs only: points
+    seed = 0                       # optional, lhs only: seed of the design
     budget_seconds = 7200          # refuse a sweep estimated to take longer (on one core)
 
     [axes.payload_mass]            # kg
@@ -52,11 +53,13 @@ import itertools
 import json
 import logging
 import os
+import threading
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+from filelock import FileLock, Timeout
 from scipy.stats import qmc
 
 from .._version import __version__
@@ -179,9 +182,12 @@ def _axis(t: Table, name: str, sampling: str) -> Axis:
             vals = tuple(np.linspace(start, stop, num).round(12)) if num > 1 else (start,)
     if not vals:
         raise t.error("values", "empty range: an axis needs at least one value")
+    if len(set(vals)) != len(vals):
+        raise t.error("values", f"repeats a value ({sorted(vals)}): every grid point must be distinct")
     for v in vals:
         if not np.isfinite(v) or not ok(v):
-            raise t.error("values" if t.has("values") else "start", f"every value must be {rule}, got {v}")
+            where = "values" if t.has("values") else ("start" if v == vals[0] else "stop")
+            raise t.error(where, f"every value must be {rule}, got {v}")
     t.finish()
     return Axis(name, vals)
 
@@ -310,14 +316,12 @@ def _hash(obj) -> str:
     return hashlib.sha256(json.dumps(obj, sort_keys=True, default=str).encode()).hexdigest()[:20]
 
 
-def plan(spec: SweepSpec, workers: int = 1) -> SweepPlan:
+def plan(spec: SweepSpec) -> SweepPlan:
     """The points, the runs and their gains; every rule checked before any work.
 
     Parameters
     ----------
     spec : SweepSpec
-    workers : int
-        For the time estimate.
 
     Returns
     -------
@@ -333,7 +337,7 @@ def plan(spec: SweepSpec, workers: int = 1) -> SweepPlan:
     from .compare import DESIGNED, _eq21
     from .rules import builtin_tuned, equal_bandwidth_gains
     from .scenario import check_against_robot
-    from .tune import load_tuned
+    from .tune import load_tuned, tuned_vectors
     src = spec.source
     count = int(np.prod([len(a.values) for a in spec.axes])) if spec.sampling == "grid" else spec.samples
     if count > MAX_POINTS:
@@ -342,7 +346,8 @@ def plan(spec: SweepSpec, workers: int = 1) -> SweepPlan:
     robot = load_robot(base.robot)
     check_against_robot(base, robot.n, len(robot.params), runs=1)
     n = robot.n
-    runs_per_point = sum({"paper": 4, "equal-bandwidth": 2, "tuned": 3}[r] for r in spec.rules)
+    runs_per_point = sum({"paper": 4, "equal-bandwidth": 2, "tuned": 3}[r] for r in spec.rules) \
+        + ("equal-bandwidth" in spec.rules and "paper" not in spec.rules)
     est = count * runs_per_point * base.steps * TICK_SECONDS
     if est > spec.budget_seconds:
         raise SpecError(src, "budget_seconds", f"{count} points x {runs_per_point} runs x {base.steps} ticks are "
@@ -354,8 +359,13 @@ def plan(spec: SweepSpec, workers: int = 1) -> SweepPlan:
                                       "(mmgen tune writes them)")
     from ..sim import resolve
     ref = resolve(robot.registry("inputs"), robot.params, base.path, base.dt)
-    eq21, _ = _eq21(base, robot, ref)
+    eq21, bound = _eq21(base, robot, ref)
     designed = dataclasses.replace(base.ntsmc, zeta=tuple(eq21["zeta_designed"]))
+    if base.uncertainty_mode == "worst":
+        # The end of the range `mmgen compare` picks (compare.prepare): the larger eq. 21 ratio.
+        r, zp = base.uncertainty_range, np.array(eq21["zeta_paper"])
+        ratios = {f: float(np.max(bound.cases[(f, base.payload_mass)] / zp)) for f in (1 - r, 1 + r)}
+        base = dataclasses.replace(base, uncertainty_mode="factor", uncertainty_factor=max(ratios, key=ratios.get))
     pid_label = f"PID ({base.pid.form})"
     runs: list[RunDef] = []
     for rule in spec.rules:
@@ -365,12 +375,17 @@ def plan(spec: SweepSpec, workers: int = 1) -> SweepPlan:
                      RunDef(pid_label, "pid", rule, base.pid.to_vector(n).tolist()),
                      RunDef(DESIGNED, "ntsmc", rule, designed.to_vector(n).tolist())]
         elif rule == "equal-bandwidth":
+            if base.pid.form != "scaled":
+                raise SpecError(src, "rules", "the equal-bandwidth rule sets acceleration gains: the base "
+                                              "scenario's PID needs form = 'scaled'")
             ctc, pid = equal_bandwidth_gains(designed, n, base.pid.form)
+            if "paper" not in spec.rules:  # the NTSMC this rule is compared against
+                runs.append(RunDef(DESIGNED, "ntsmc", rule, designed.to_vector(n).tolist()))
             runs += [RunDef(f"CTC [{rule}]", "ctc", rule, ctc.to_vector(n).tolist()),
                      RunDef(f"{pid_label} [{rule}]", "pid", rule, pid.to_vector(n).tolist())]
         else:
-            t = load_tuned(tuned_file, base)
-            runs += [RunDef(f"{lb} [{rule}]", c, rule, t[c].to_vector(n).tolist())
+            vec = tuned_vectors(load_tuned(tuned_file, base), n)
+            runs += [RunDef(f"{lb} [{rule}]", c, rule, vec[c].tolist())
                      for lb, c in (("NTSMC", "ntsmc"), ("CTC", "ctc"), (pid_label, "pid"))]
     points = _points(spec)
     for p in points:
@@ -379,24 +394,33 @@ def plan(spec: SweepSpec, workers: int = 1) -> SweepPlan:
     fp = _hash({"scenario": dataclasses.asdict(base), "robot": repr(robot.spec),
                 "runs": [dataclasses.asdict(r) for r in runs], "version": __version__})
     pl = SweepPlan(spec, base, robot.spec, runs, points, fp)
-    pl.keys = [[_hash({"fp": fp, "point": p, "run": r.label}) for r in runs] for p in points]
+    pl.keys = [[_hash({"fp": fp, "index": i, "point": p, "run": r.label}) for r in runs]
+               for i, p in enumerate(points)]
     return pl
 
 
-# Per-process state of a worker: the robot, its simulator and the reference, built once.
+# Per-process state of a worker: the robot, its simulator and the reference, built once
+# (under a lock: a Dask worker may run several threads).
 _WORKER: dict = {}
+_WORKER_LOCK = threading.Lock()
 
 
 def _worker_state(base: Scenario, robot_spec, backend: str):
     key = (_hash(dataclasses.asdict(base)), _hash(repr(robot_spec)), backend)
-    st = _WORKER.get(key)
-    if st is None:
-        from ..robot import Robot
-        from ..sim import resolve
-        robot = Robot(robot_spec)
-        ref = resolve(robot.registry("inputs"), robot.params, base.path, base.dt)
-        sim = robot.simulator(dt=base.dt, substeps=base.substeps, steps=base.steps, backend=backend)
-        st = _WORKER[key] = (robot, ref, sim)
+    with _WORKER_LOCK:
+        return _WORKER.get(key) or _build_state(key, base, robot_spec, backend)
+
+
+def _build_state(key, base: Scenario, robot_spec, backend: str, controllers=("ntsmc", "ctc", "pid")):
+    """Build a worker's robot, reference and simulator, and load the compiled rollouts it will call."""
+    from ..robot import Robot
+    from ..sim import resolve
+    robot = Robot(robot_spec)
+    ref = resolve(robot.registry("inputs"), robot.params, base.path, base.dt)
+    sim = robot.simulator(dt=base.dt, substeps=base.substeps, steps=base.steps, backend=backend)
+    for c in controllers:
+        sim.rollout_function(c)  # compiled (or loaded from the cache) now, not in the first point
+    st = _WORKER[key] = (robot, ref, sim)
     return st
 
 
@@ -423,15 +447,13 @@ def _variant(base: Scenario, point: dict) -> tuple[Scenario, object]:
         factor = Uniform(base.uncertainty_factor)
     elif base.uncertainty_mode == "random":
         factor = RandomPerLink(base.uncertainty_range)
-    elif base.uncertainty_mode == "worst":
-        factor = Uniform(1 - base.uncertainty_range)  # the end the paper scenario picks by eq. 21
-    else:
+    else:  # "none" (plan() turned "worst" into the factor compare picks)
         factor = Uniform(1.0)
     return sc, factor
 
 
 def run_point(base: Scenario, robot_spec, point: dict, runs: list, keys: list, index: int,
-              backend: str = "c") -> list[dict]:
+              backend: str = "c", version: str = __version__) -> list[dict]:
     """Every run of one point: the rows of the table (a worker's unit of work).
 
     Parameters
@@ -447,18 +469,25 @@ def run_point(base: Scenario, robot_spec, point: dict, runs: list, keys: list, i
     index : int
         The point's position in the sweep.
     backend : {"c", "casadi"}
+    version : str
+        The client's mmgen version: a worker running another refuses the work.
 
     Returns
     -------
     list of dict
         One row per run (columns :data:`COLUMNS`).
     """
+    if version != __version__:
+        raise RuntimeError(f"this worker runs mmgen {__version__}, the sweep's client {version}: install the same "
+                           "version on every worker")
     from .compare import plant_limits
     robot, ref, sim = _worker_state(base, robot_spec, backend)
     sc, factor = _variant(base, point)
     n, N = robot.n, sc.steps
-    seed = int(point.get("random_seed", 0))
-    p_true = scaled_params(robot.layout, factor, np.random.default_rng([base.seed + 1, seed]))
+    # Random factors: compare's draw (seed + 1) for the base scenario, one draw per seed on the axis.
+    rng_f = np.random.default_rng([base.seed + 1, int(point["random_seed"])]) if "random_seed" in point \
+        else np.random.default_rng(base.seed + 1)
+    p_true = scaled_params(robot.layout, factor, rng_f)
     rng = np.random.default_rng(base.seed)
     noise = np.hstack([rng.normal(0, sc.noise_q_std, (N, n)), rng.normal(0, sc.noise_qd_std, (N, n))])
     t = np.arange(N) * sc.dt
@@ -515,14 +544,21 @@ def read_rows(path: Path) -> list[dict]:
     return [r for r in rows if None not in r and len(r) == len(COLUMNS) and r.get("wall_seconds")]
 
 
-def _open_folder(out: Path, pl: SweepPlan, resume: bool, force: bool) -> set:
-    """Check or create the sweep folder; the keys already in its table."""
+def _open_folder(out: Path, pl: SweepPlan, resume: bool, force: bool) -> tuple[set, FileLock]:
+    """Check or create the sweep folder; the keys already in its table, and the folder's lock (held).
+
+    A folder is mmgen's when its ``sweep.json`` says so. ``force`` lets a
+    sweep into a non-empty folder that is not, but never over a ``runs.csv``,
+    ``sweep.json`` or heatmap that mmgen did not write there.
+    """
+    from .figures import written_by_mmgen
     meta = out / "sweep.json"
     table = out / "runs.csv"
     marker = {"format": SWEEP_FORMAT, "name": pl.spec.name, "fingerprint": pl.fingerprint,
               "axes": {a.name: list(a.values) for a in pl.spec.axes}, "sampling": pl.spec.sampling,
-              "points": len(pl.points), "runs": [r.label for r in pl.runs], "columns": COLUMNS,
-              "mmgen": __version__}
+              "samples": pl.spec.samples, "seed": pl.spec.seed, "points": len(pl.points),
+              "runs": [r.label for r in pl.runs], "columns": COLUMNS, "mmgen": __version__}
+    marker = json.loads(json.dumps(marker))  # as it reads back
     if out.exists() and not out.is_dir():
         raise OutputError(f"{out}: not a folder")
     if meta.is_file():
@@ -530,27 +566,46 @@ def _open_folder(out: Path, pl: SweepPlan, resume: bool, force: bool) -> set:
             old = json.loads(meta.read_text(encoding="utf-8"))
         except (OSError, ValueError):
             old = {}
-        if old.get("format") != SWEEP_FORMAT:
+        if not isinstance(old, dict) or old.get("format") != SWEEP_FORMAT:
             raise OutputError(f"{out}: its sweep.json was not written by mmgen sweep; choose another folder")
         if not resume:
             raise OutputError(f"{out}: holds an earlier sweep; pass --resume to complete it, or choose another "
                               "folder (nothing is deleted)")
-        if old.get("fingerprint") != pl.fingerprint or old.get("axes") != marker["axes"]:
-            raise OutputError(f"{out}: holds a different sweep (other axes, gains or mmgen version); --resume "
-                              "continues only the same one")
-    elif out.is_dir() and any(out.iterdir()) and not force:
-        raise OutputError(f"{out}: not empty and not an mmgen sweep folder; choose a new or empty folder, or pass "
-                          "--force (nothing there is deleted)")
+        if old != marker:
+            raise OutputError(f"{out}: holds a different sweep (other axes, sampling, gains or mmgen version); "
+                              "--resume continues only the same one")
+    elif out.is_dir() and any(out.iterdir()):
+        if not force:
+            raise OutputError(f"{out}: not empty and not an mmgen sweep folder; choose a new or empty folder, or "
+                              "pass --force (nothing there is deleted)")
+        foreign = [p.name for p in [table, *out.glob("heatmap-*.png")] if p.exists()
+                   and not (p.suffix == ".png" and written_by_mmgen(p))]
+        if foreign:
+            raise OutputError(f"{out}: {', '.join(sorted(foreign))} would be overwritten and mmgen did not write "
+                              "it; choose another folder")
     out.mkdir(parents=True, exist_ok=True)
+    lock = FileLock(str(out / ".sweep.lock"))
+    try:
+        lock.acquire(timeout=0)
+    except Timeout:
+        raise OutputError(f"{out}: another mmgen sweep is writing into this folder") from None
     atomic_write(meta, json.dumps(marker, indent=1) + "\n")
     if not table.is_file():
         atomic_write(table, ",".join(COLUMNS) + "\n")
-        return set()
+        return set(), lock
     rows = read_rows(table)
     text = table.read_text(encoding="utf-8")
     if not text.endswith("\n"):  # a write cut short: keep the complete rows only
         atomic_write(table, text[:text.rfind("\n") + 1])
-    return {r["key"] for r in rows}
+    return {r["key"] for r in rows}, lock
+
+
+def _cores() -> int:
+    """Cores this process may use (all of them where the OS cannot say)."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:
+        return os.cpu_count() or 1
 
 
 def run_sweep(spec: SweepSpec, out: Path, *, workers: int | None = None, scheduler: str | None = None,
@@ -584,9 +639,17 @@ def run_sweep(spec: SweepSpec, out: Path, *, workers: int | None = None, schedul
         (in all) and ``run_seconds`` (the points alone, without planning and the eq. 21 design).
     """
     t0 = time.perf_counter()
-    pl = plan_ or plan(spec, workers or 1)
+    pl = plan_ or plan(spec)
     out = Path(out)
-    done_keys = _open_folder(out, pl, resume, force)
+    done_keys, lock = _open_folder(out, pl, resume, force)
+    try:
+        return _run(pl, out, t0, done_keys, workers, scheduler, backend, progress)
+    finally:
+        lock.release()
+        Path(lock.lock_file).unlink(missing_ok=True)
+
+
+def _run(pl: SweepPlan, out: Path, t0: float, done_keys: set, workers, scheduler, backend, progress) -> dict:
     todo = [i for i, ks in enumerate(pl.keys) if not all(k in done_keys for k in ks)]
     skipped = len(pl.points) - len(todo)
     if skipped:
@@ -606,18 +669,22 @@ def run_sweep(spec: SweepSpec, out: Path, *, workers: int | None = None, schedul
         if progress is not None:
             progress(count, total)
 
-    args = [(pl.base, pl.robot_spec, pl.points[i], pl.runs, pl.keys[i], i, backend) for i in todo]
+    args = [(pl.base, pl.robot_spec, pl.points[i], pl.runs, pl.keys[i], i, backend, __version__) for i in todo]
     t_run = time.perf_counter()
     if scheduler:
         from distributed import Client, as_completed
         log.info("sweep: %d points on the Dask cluster at %s", total, scheduler)
-        with Client(scheduler, timeout=30) as client:
+        try:
+            client = Client(scheduler, timeout=30)
+        except (OSError, TimeoutError, ValueError) as exc:
+            raise OutputError(f"--scheduler {scheduler}: cannot reach a Dask scheduler there ({exc})") from None
+        with client:
             futures = [client.submit(run_point, *a, key=f"mmgen-sweep-{pl.keys[a[5]][0]}", pure=False,
                                      retries=3) for a in args]
             for fut in as_completed(futures):
                 write(fut.result())
     else:
-        n_workers = workers or len(os.sched_getaffinity(0))
+        n_workers = workers or _cores()
         if n_workers <= 1 or total <= 1:
             log.info("sweep: %d points in this process", total)
             for a in args:
@@ -626,10 +693,13 @@ def run_sweep(spec: SweepSpec, out: Path, *, workers: int | None = None, schedul
             import multiprocessing
             from concurrent.futures import ProcessPoolExecutor, as_completed
             log.info("sweep: %d points on %d local processes", total, n_workers)
-            # Build the robot and load its compiled rollouts once, here, and fork:
-            # every worker starts with them instead of spending seconds on its own.
-            _worker_state(pl.base, pl.robot_spec, backend)
-            ctx = multiprocessing.get_context("fork")
+            if "fork" in multiprocessing.get_all_start_methods():
+                # Build the robot and load its compiled rollouts once, here, and fork:
+                # every worker starts with them instead of spending seconds on its own.
+                _worker_state(pl.base, pl.robot_spec, backend)
+                ctx = multiprocessing.get_context("fork")
+            else:
+                ctx = multiprocessing.get_context("spawn")
             with ProcessPoolExecutor(max_workers=min(n_workers, total), mp_context=ctx) as ex:
                 for fut in as_completed([ex.submit(run_point, *a) for a in args]):
                     write(fut.result())

@@ -15,7 +15,10 @@ constraints (in every condition)
     (:func:`mmgen.study.metrics.chattering`, N) ``<= budget``, by default
     the chattering of NTSMC with zeta by eq. 21 on the same conditions (no
     tuned controller chatters more than the paper's design); no joint-limit
-    contact: ``lower_i <= q_i <= upper_i`` on every joint with limits.
+    contact: ``lower_i <= q_i <= upper_i`` on every joint with limits. The
+    force and position constraints use the limits the plant applies: a
+    scenario that turns saturation or end stops off (``[limits]``) tunes
+    without them.
 
 Parameters
 ----------
@@ -32,7 +35,9 @@ conditions
     ``w_d`` over ``frequency_range``; measurement noise drawn from the seed
     too. The scenario's own run (its seed and point of the envelope) is not
     among them: ``mmgen compare`` evaluates tuned gains on held-out
-    conditions.
+    conditions, unless the scenario has no envelope to sample (no
+    uncertainty range, payload, disturbance or noise, as ``nominal``): then
+    every condition is the scenario's own, and :func:`tune` says so.
 methods
     ``derivative-free``: scipy's COBYQA (bounds and nonlinear constraints,
     no derivatives), which applies to every law and is what the ``tuned``
@@ -75,8 +80,8 @@ from .metrics import chattering
 from .scenario import Scenario
 
 __all__ = ["TuneOptions", "Condition", "ControllerTuning", "TuneReport", "tune", "tune_controller",
-           "tuning_conditions", "write_tuned", "load_tuned", "check_tuned_target", "COSTS", "AGGREGATES", "METHODS",
-           "FREE", "TUNED_FORMAT", "DIVERGED_COST", "FEASIBILITY_TOL"]
+           "tuning_conditions", "write_tuned", "load_tuned", "tuned_vectors", "check_tuned_target", "COSTS",
+           "AGGREGATES", "METHODS", "FREE", "TUNED_FORMAT", "DIVERGED_COST", "FEASIBILITY_TOL"]
 
 log = logging.getLogger(__name__)
 
@@ -378,9 +383,8 @@ class Objective:
         if grad:
             self.gradient_evaluations += 1
         k = len(self.free)
-        if diverged:
-            ev = Evaluation(DIVERGED_COST, -np.ones(3), np.zeros(k) if grad else None,
-                            np.zeros((3, k)) if grad else None, diverged=True)
+        if diverged:  # zero gradients, asked for or not: a later gradient request hits this entry
+            ev = Evaluation(DIVERGED_COST, -np.ones(3), np.zeros(k), np.zeros((3, k)), diverged=True)
         else:
             i = int(np.argmax(costs)) if self.opts.aggregate == "worst" else None
             if self.scale is None:
@@ -400,8 +404,7 @@ class Objective:
                                                                             and np.all(np.isfinite(ev.dcons)))):
             log.warning("%s: non-finite cost, constraint or gradient at an evaluated point; treated as diverged",
                         self.controller)
-            ev = Evaluation(DIVERGED_COST, -np.ones(3), np.zeros(k) if grad else None,
-                            np.zeros((3, k)) if grad else None, diverged=True)
+            ev = Evaluation(DIVERGED_COST, -np.ones(3), np.zeros(k), np.zeros((3, k)), diverged=True)
         self._cache[key] = ev
         self._note(theta, ev)
         return ev
@@ -537,6 +540,8 @@ def tune_controller(robot: Robot, sim, controller: str, start, conditions: list[
                            callback=lambda intermediate_result: report(intermediate_result.x),
                            options={"maxfev": options.budget, "initial_tr_radius": 0.5, "final_tr_radius": 1e-3})
         else:
+            # Trial points of SLSQP's line search need no gradient; an accepted point's gradient reruns its
+            # plain rollouts too (a tenth of the sensitivity rollouts' time).
             res = minimize(lambda th: obj.evaluate(th).cost, theta0, method="SLSQP",
                            jac=lambda th: obj.evaluate(th, grad=True).dcost, bounds=bounds,
                            constraints=[{"type": "ineq", "fun": lambda th: obj.evaluate(th).cons,
@@ -630,6 +635,10 @@ def tune(sc: Scenario, robot: Robot, *, controllers: tuple = ("ntsmc", "ctc", "p
     P = prepare(sc, robot, backend)
     starts = start_gains(sc, robot, P)
     conds = tuning_conditions(sc, robot, P, options.conditions, options.seed)
+    if sc.uncertainty_mode in ("none", "factor") and sc.payload_mass == 0 and sc.disturbance_amplitude == 0 \
+            and sc.noise_q_std == 0 and sc.noise_qd_std == 0:
+        log.warning("scenario %r has no envelope to sample: the tuning conditions are its own run, so "
+                    "`mmgen compare` will not evaluate the tuned gains on held-out conditions", sc.name)
     budget = options.chattering_budget
     if budget is None:
         designed = starts["ntsmc"].to_vector(robot.n)
@@ -750,6 +759,38 @@ def write_tuned(report: TuneReport, path: str | Path, force: bool = False) -> Pa
     return atomic_write(check_tuned_target(path, force), tuned_text(report))
 
 
+def tuned_vectors(tuned: dict, n: int) -> dict:
+    """The gain vectors of a tuned-gains file for an n-joint robot.
+
+    Parameters
+    ----------
+    tuned : dict
+        :func:`load_tuned`'s result.
+    n : int
+        Joints of the robot the gains are used on.
+
+    Returns
+    -------
+    dict
+        controller -> gain vector, for ``ntsmc``, ``ctc`` and ``pid``.
+
+    Raises
+    ------
+    SpecError
+        Naming the file and the controller's table when one is missing or does not fit the robot.
+    """
+    src = tuned.get("source", "<tuned gains>")
+    out = {}
+    for ctrl in FREE:
+        if ctrl not in tuned:
+            raise SpecError(src, ctrl, "no tuned gains for this controller (the tuned rule runs all three)")
+        try:
+            out[ctrl] = tuned[ctrl].to_vector(n)
+        except ValueError as exc:
+            raise SpecError(src, ctrl, f"{exc} (the robot has {n} joints)") from None
+    return out
+
+
 def load_tuned(path: str | Path, sc: Scenario) -> dict:
     """Read a tuned-gains file: controller -> gains (the scenario's gains with the file's values).
 
@@ -777,8 +818,15 @@ def load_tuned(path: str | Path, sc: Scenario) -> dict:
     top.declare(["format", "scenario", "tune", "result", *FREE])
     if top.raw("format") != TUNED_FORMAT:
         raise top.error("format", f"must be {TUNED_FORMAT!r} (a file written by mmgen tune)")
-    top.string("scenario")
+    name = top.string("scenario")
+    for key in ("tune", "result"):
+        if top.has(key) and not isinstance(top.raw(key), dict):
+            raise top.error(key, "must be a table")
+    if isinstance(data.get("result"), dict) and not all(isinstance(v, dict) for v in data["result"].values()):
+        raise top.error("result", "must hold one table per controller")
     top.finish()
+    if name != sc.name:
+        log.warning("%s: gains tuned for scenario %r, used with scenario %r", src, name, sc.name)
     values = _read_fields({k: data[k] for k in FREE if k in data}, src)
     out: dict = {"tune": dict(data.get("tune", {})), "result": dict(data.get("result", {})),
                  "scenario": data["scenario"], "source": src}
