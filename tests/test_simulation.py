@@ -122,3 +122,29 @@ def test_metrics_on_signals_with_known_integrals():
     assert c["ITAE"] == pytest.approx(0.25 * 1000 * 1001 / 2)
     tau = np.array([[0.0, 1.0], [2.0, -1.0], [1.0, -1.0]])
     assert chattering(tau) == pytest.approx(2 + 1 + 2 + 0)
+
+
+@pytest.mark.parametrize("ctrl", ["ntsmc", "ctc", "pid"])
+def test_the_c_loop_and_casadis_mapaccum_give_the_same_run(mm_robot, reference, ctrl):
+    """The compiled C loop (constants passed once) and the mapaccum in CasADi's VM, limits on, noise and payload."""
+    import dataclasses
+
+    from mmgen.controllers import NTSMCGains, PIDGains
+    steps, n = 300, mm_robot.n
+    gains = {"ntsmc": NTSMCGains(), "ctc": CTCGains(k1=20.0, k2=100.0), "pid": PIDGains()}[ctrl].to_vector(n)
+    from mmgen.study.compare import plant_limits
+    from mmgen.study.scenario import PAPER
+    lim = plant_limits(PAPER, mm_robot, reference.q[0], mm_robot.params)  # the robot's limits, on
+    lim = dataclasses.replace(lim, effort=tuple(0.2 * e for e in lim.effort))  # low enough to saturate
+    logs = []
+    for backend in ("c", "casadi"):
+        sim, R, _, payload, x0 = _setup(mm_robot, reference, steps, 1, backend=backend)
+        noise = np.random.default_rng(2).normal(0, 1e-4, (steps, 2 * n))
+        p = mm_robot.params
+        roll = sim.run(ctrl, x0=x0, ref=R, noise=noise, payload=payload, p_true=p * 1.0, p_nom=p, gains=gains,
+                       env=ENV, limits=lim)
+        logs.append(roll)
+    a, b = logs
+    assert np.any(np.abs(a.tau) > np.asarray(lim.effort)), "the run must saturate"
+    for k in ("q", "qd", "tau", "tau_applied", "s", "e", "ee"):
+        np.testing.assert_allclose(getattr(a, k), getattr(b, k), rtol=1e-12, atol=1e-12, err_msg=k)

@@ -226,10 +226,10 @@ def _profile(rep: dict, robot_name: str) -> list[str]:
     for k, v in prof.items():
         L.append(f"| {k} | {v} | {100 * v / total:.0f} % |")
     L += ["", f"The compiled rollout costs {_fmt_t(step_roll['median_s'])} per step against "
-          f"{_fmt_t(step_c['median_s'])} in the C harness. What the rollout adds to the step "
-          "(not profiled in this run) is `mapaccum`'s bookkeeping, which carries the parameter vectors, "
-          "gains and limits in the accumulated state and copies it at every step, and the per-run call "
-          "from Python.", ""]
+          f"{_fmt_t(step_c['median_s'])} in the C harness. The rollout is the same step called by a C loop "
+          "(codegen_templates/c/rollout_loop.in.c) with the constants passed once; what it adds (not "
+          "profiled in this run) is writing every tick's state, forces and end-effector position to the "
+          "output rows, and the per-run call from Python.", ""]
     return L
 
 

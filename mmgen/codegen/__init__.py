@@ -16,6 +16,7 @@ from .build import (
                     check_toolchain,
                     code_fingerprint,
                     compiled_functions,
+                    compiled_library,
                     compiled_source,
                     find_compiler,
 )
@@ -38,5 +39,6 @@ from .templates import function_context, render, template_dir
 __all__ = ["ownership", "emit", "write", "check", "explain", "read_manifest", "Tree", "CheckResult", "function_source",
            "banner",
            "PRECISIONS", "export", "export_tree", "example_inputs", "TARGETS", "compiled_functions",
-           "compiled_source", "build_shared_library", "cache_dir", "code_fingerprint", "check_toolchain",
+           "compiled_source", "compiled_library", "build_shared_library", "cache_dir", "code_fingerprint",
+           "check_toolchain",
            "find_compiler", "CFLAGS", "render", "template_dir", "function_context"]

@@ -52,7 +52,8 @@ from ..model.info import ModelInfo
 from .emit import emit, tool_versions
 
 __all__ = ["CompilerNotFound", "CompileError", "CacheError", "find_compiler", "cache_dir", "compiled_functions",
-           "check_toolchain", "build_shared_library", "compiled_source", "CFLAGS", "code_fingerprint"]
+           "check_toolchain", "build_shared_library", "compiled_source", "compiled_library", "CFLAGS",
+           "code_fingerprint"]
 
 log = logging.getLogger(__name__)
 
@@ -401,6 +402,35 @@ def compiled_functions(model: ModelInfo, mode: str, functions: tuple[str, ...],
                            {"robot": model.name, "params": mode})
 
     return _cached(key, folder, build)
+
+
+def compiled_library(name: str, code: str) -> Path:
+    """Compile one C file into the cache, keyed by its text, and return the shared library's path.
+
+    For C that is not a CasADi function (the rollout loop of
+    :mod:`mmgen.sim.rollout`, called through ctypes); the library is
+    checksummed and built under the key's lock like every other.
+
+    Parameters
+    ----------
+    name : str
+        The source file's stem.
+    code : str
+        The C source.
+
+    Returns
+    -------
+    Path
+
+    Raises
+    ------
+    CompilerNotFound, CompileError, CacheError
+    """
+    _usable_cache()
+    key = _sha("\0".join([code, _cc_id(find_compiler()), *CFLAGS]))
+    folder = cache_dir() / "sources" / key
+    _cached(key, folder, lambda: _build_into(folder, {f"{name}.c": code}, {}, {}))
+    return folder / _read_meta(folder / "meta.json")["library"]
 
 
 def compiled_source(cname: str, code: str) -> ca.Function:

@@ -94,9 +94,10 @@ def build_step(registry, *, n: int, payload_index: int, controller: str, dt: flo
     xs = rk4(plant, t, x[:2 * n], dt, substeps)
     z_next = z + dt * (q_d - q_m)
     x_next = ca.vertcat(xs, z_next)
-    # mapaccum maps every input it does not accumulate, so constants ride
-    # along in the accumulated vector: copying them costs far less than
-    # handing the compiled loop N copies of each.
+    # The constants travel with the state: mapaccum (the casadi backend, and
+    # the sensitivities) maps every input it does not accumulate, so they ride
+    # in the accumulated vector; the C loop of the c backend splits them off
+    # and passes them once (Simulator.c_loop).
     consts = ca.vertcat(p_true, p_nom, gains, env, lim)
     return ca.Function(f"step_{controller}", [ca.vertcat(x, consts), ref, noise, m, t],
                        [ca.vertcat(x_next, consts), tau, s, q_d - q, fk(q, p_plant), tau_applied],

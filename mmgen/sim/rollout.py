@@ -1,13 +1,19 @@
 """Compiled rollouts of controller + plant.
 
-A rollout is the closed-loop step of :mod:`mmgen.sim.plant` under
-``casadi.Function.mapaccum``, generated into C and compiled (cached like
-every other artifact), so a whole run is one call into compiled code:
-there is no Python loop over steps.
+With the ``c`` backend a rollout is the closed-loop step of
+:mod:`mmgen.sim.plant`, generated as C by CasADi, driven by a loop from
+the template ``codegen_templates/c/rollout_loop.in.c`` that takes the
+constants once and calls the step N times, compiled (cached like every
+other artifact) and called through ctypes: a whole run is one call into
+compiled code, with no Python loop over steps and no per-tick copy of the
+constants. The ``casadi`` backend runs the same step under
+``casadi.Function.mapaccum`` in CasADi's virtual machine; both give the
+same numbers (bitwise, in the tests).
 """
 
 from __future__ import annotations
 
+import ctypes
 import threading
 import time
 from dataclasses import dataclass
@@ -15,7 +21,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from ..codegen import compiled_source, function_source
+from ..codegen import compiled_library, compiled_source, function_source, render
 from ..errors import SimulationDiverged
 from ..model.environment import Environment, PlantLimits
 from .plant import CONTROLLERS, build_step
@@ -103,6 +109,7 @@ class Simulator:
         self._roll: dict[str, ca.Function] = {}
         self._sens: dict[tuple, ca.Function] = {}
         self._buffers: dict[tuple, tuple] = {}
+        self._loops: dict[str, tuple] = {}
         self._outs: dict[tuple, list[np.ndarray]] = {}
         self.step_functions = {c: build_step(registry, n=self.n, payload_index=payload_index, controller=c,
                                              dt=dt, substeps=substeps) for c in CONTROLLERS}
@@ -131,6 +138,52 @@ class Simulator:
                 f = ca.Function(name, mx_in, f.call(mx_in), f.name_in(), f.name_out())
             self._roll[controller] = _compiled(f) if self.backend == "c" else f
         return self._roll[controller]
+
+    def c_loop(self, controller: str) -> tuple:
+        """The compiled C rollout loop of one controller (built on first use, then reused).
+
+        Parameters
+        ----------
+        controller : {"ntsmc", "ctc", "pid"}
+
+        Returns
+        -------
+        tuple
+            ``(function, sz_w, sz_iw, library)``: the ctypes function, its work sizes and the loaded library.
+        """
+        if controller not in self._loops:
+            step = self.step_functions[controller]
+            nx = 3 * self.n
+            x, c = ca.SX.sym("x", nx), ca.SX.sym("c", step.size1_in(0) - nx)
+            ins = [ca.SX.sym(step.name_in(i), step.sparsity_in(i)) for i in range(1, step.n_in())]
+            out = step(ca.vertcat(x, c), *ins)
+            name = f"{self.name}_step_{controller}"
+            f = ca.Function(name, [x, c, *ins], [out[0][:nx], *out[1:]])
+            code, f = function_source(name, f, "double")
+            loop = f"{self.name}_rollout_loop_{controller}"
+            code += render("c/rollout_loop.in.c", {"name": loop, "step": name, "nx": nx, "n": self.n,
+                                                   "sz_arg": max(f.sz_arg(), f.n_in()),
+                                                   "sz_res": max(f.sz_res(), f.n_out()),
+                                                   "sz_w": max(f.sz_w(), 1), "sz_iw": max(f.sz_iw(), 1)})
+            lib = ctypes.CDLL(str(compiled_library(loop, code)))
+            fn = getattr(lib, loop)
+            D, I = ctypes.POINTER(ctypes.c_double), ctypes.POINTER(ctypes.c_int)
+            fn.argtypes = [D] * 6 + [ctypes.c_int] + [D] * 7 + [I]
+            fn.restype = ctypes.c_int
+            self._loops[controller] = (fn, getattr(lib, f"{loop}_sz_w")(), getattr(lib, f"{loop}_sz_iw")(), lib)
+        return self._loops[controller]
+
+    def load(self, controller: str) -> None:
+        """Build or load, now, the compiled rollout of ``controller`` (otherwise its first run does).
+
+        Parameters
+        ----------
+        controller : {"ntsmc", "ctc", "pid"}
+        """
+        if self.backend == "c":
+            self.c_loop(controller)
+        else:
+            self.rollout_function(controller)
 
     def sensitivity_function(self, controller: str, free: tuple) -> ca.Function:
         """The (compiled, cached) forward-sensitivity rollout of :mod:`mmgen.sim.sensitivity`.
@@ -218,7 +271,7 @@ class Simulator:
         limits = limits or PlantLimits.none(n)
         outs = self.raw(controller, x0=x0, ref=ref, noise=noise, payload=payload, p_true=p_true, p_nom=p_nom,
                         gains=gains, env=env, limits=limits)
-        xs = outs[0][:, :3 * n].copy()
+        xs = outs[0].copy()
         tau, s, e, ee, tau_applied = (o.copy() for o in outs[1:])
         states = np.vstack([x0[None, :], xs[:-1]])
         roll = Rollout(controller=label or controller, t=t, q=states[:, :n], qd=states[:, n:2 * n],
@@ -233,7 +286,7 @@ class Simulator:
 
     def raw(self, controller: str, *, x0, ref, noise, payload, p_true, p_nom, gains, env: Environment,
             limits: PlantLimits | None = None) -> list:
-        """The rollout's output buffers, unchecked: ``[x_consts (N, 3n + c), tau, s, e, ee, tau_applied]``.
+        """The rollout's output buffers, unchecked: ``[x (N, 3n), tau, s, e, ee, tau_applied]``.
 
         Row k of the first holds the state after tick k. The buffers are
         reused by the next call; copy what you keep.
@@ -267,36 +320,56 @@ class Simulator:
         ValueError
             If an input does not have the number of values the rollout function expects.
         """
-        N = self.steps
-        F = self.rollout_function(controller)
-        # A row-major (N, k) numpy array is CasADi's column-major (k, N):
-        # binding the arrays to a FunctionBuffer skips every conversion, which
-        # otherwise costs more than the compiled rollout itself.
+        N, n = self.steps, self.n
         c = np.ascontiguousarray
-        x0 = np.concatenate([np.asarray(x0, float), np.zeros(3 * self.n - len(x0))])
-        lim = (limits or PlantLimits.none(self.n)).to_vector()
-        xc0 = np.concatenate([x0, p_true, p_nom, gains, env.to_vector(), lim]).astype(float)
-        args = [xc0, c(ref, dtype=float), c(noise, dtype=float), c(payload, dtype=float), np.arange(N) * self.dt]
-        for i, a in enumerate(args):
-            if a.size != F.nnz_in(i):
-                raise ValueError(f"rollout input {F.name_in(i)} has {a.size} values, expected {F.nnz_in(i)}")
-        # Output buffers persist per controller: the pass-through constants make
-        # the first one large, and fresh pages would be faulted in on every run.
+        x0 = np.concatenate([np.asarray(x0, float), np.zeros(3 * n - len(x0))])
+        lim = (limits or PlantLimits.none(n)).to_vector()
+        consts = np.concatenate([p_true, p_nom, gains, env.to_vector(), lim]).astype(float)
+        args = [x0, consts, c(ref, dtype=float), c(noise, dtype=float), c(payload, dtype=float),
+                np.arange(N) * self.dt]
+        step = self.step_functions[controller]
+        want = [3 * n, step.size1_in(0) - 3 * n] + [step.nnz_in(i) * N for i in range(1, step.n_in())]
+        names = ["x0", "constants", *step.name_in()[1:]]
+        for a, k, nm in zip(args, want, names):
+            if a.size != k:
+                raise ValueError(f"rollout input {nm} has {a.size} values, expected {k}")
+        # Output buffers persist per controller and thread: fresh pages would be
+        # faulted in on every run.
         key = (controller, threading.get_ident())
         outs = self._outs.get(key)
         if outs is None:
-            outs = self._outs[key] = [np.empty((N, F.size1_out(i))) for i in range(F.n_out())]
-        # One FunctionBuffer per controller and thread: making one costs milliseconds.
+            sizes = [3 * n] + [step.size1_out(i) for i in range(1, step.n_out())]
+            outs = self._outs[key] = [np.empty((N, k)) for k in sizes]
+        if self.backend == "c":
+            fn, sz_w, sz_iw, _ = self.c_loop(controller)
+            if key not in self._buffers:
+                self._buffers[key] = (np.empty(sz_w), np.empty(sz_iw, dtype=np.intc))
+            w, iw = self._buffers[key]
+            D = ctypes.POINTER(ctypes.c_double)
+            ptr = [a.ctypes.data_as(D) for a in (*args, *outs, w)]
+            t0 = time.perf_counter()
+            status = fn(*ptr[:6], N, *ptr[6:], iw.ctypes.data_as(ctypes.POINTER(ctypes.c_int)))
+            self.last_wall_seconds = time.perf_counter() - t0
+            if status:
+                raise RuntimeError(f"the compiled rollout of {controller} failed (status {status})")
+            return outs
+        F = self.rollout_function(controller)
+        # A row-major (N, k) numpy array is CasADi's column-major (k, N):
+        # binding the arrays to a FunctionBuffer skips every conversion, which
+        # otherwise costs more than the rollout itself.
         if key not in self._buffers:
-            self._buffers[key] = F.buffer()
-        buf, ev = self._buffers[key]
-        for i, a in enumerate(args):
+            self._buffers[key] = (F.buffer(), [np.empty((N, F.size1_out(0)))])
+        (buf, ev), (xc,) = self._buffers[key]
+        vm_args = [np.concatenate([x0, consts]), *args[2:]]
+        for i, a in enumerate(vm_args):
             buf.set_arg(i, memoryview(a))
-        for i, o in enumerate(outs):
+        buf.set_res(0, memoryview(xc))
+        for i, o in enumerate(outs[1:], start=1):
             buf.set_res(i, memoryview(o))
         t0 = time.perf_counter()
         ev()
         self.last_wall_seconds = time.perf_counter() - t0
+        outs[0][:] = xc[:, :3 * n]
         return outs
 
 

@@ -419,7 +419,7 @@ def _build_state(key, base: Scenario, robot_spec, backend: str, controllers=("nt
     ref = resolve(robot.registry("inputs"), robot.params, base.path, base.dt)
     sim = robot.simulator(dt=base.dt, substeps=base.substeps, steps=base.steps, backend=backend)
     for c in controllers:
-        sim.rollout_function(c)  # compiled (or loaded from the cache) now, not in the first point
+        sim.load(c)  # compiled (or loaded from the cache) now, not in the first point
     st = _WORKER[key] = (robot, ref, sim)
     return st
 
