@@ -55,6 +55,25 @@ def _table(folder: Path):
     return _content(read_rows(folder / "runs.csv"))
 
 
+def _close(a, b, rtol=1e-9):
+    """Two tables equal up to round-off in their numbers (separate processes may derive the model with
+    operations in another order); keys, labels and axis values exactly."""
+    assert len(a) == len(b)
+    for ra, rb in zip(a, b):
+        assert ra.keys() == rb.keys()
+        for k in ra:
+            try:
+                x, y = float(ra[k]), float(rb[k])
+            except ValueError:
+                assert ra[k] == rb[k], k
+                continue
+            if k == "key" or k.startswith("axis_") or k in ("point", "diverged", "limit_contacts"):
+                assert ra[k] == rb[k], k
+            else:
+                assert x == pytest.approx(y, rel=rtol, abs=1e-12), k
+    return True
+
+
 def _cli(*args, timeout=900, **kw):
     return subprocess.run([sys.executable, "-m", "mmgen", *map(str, args)], capture_output=True, text=True,
                           timeout=timeout, **kw)
@@ -184,7 +203,7 @@ def test_a_dask_cluster_gives_the_local_table_and_survives_a_killed_worker(local
     folder, spec, res = local
     addr, procs = cluster
     run_sweep(spec, tmp_path / "dask", scheduler=addr)
-    assert _table(tmp_path / "dask") == _table(folder / "one")
+    assert _close(_table(tmp_path / "dask"), _table(folder / "one"))
     # A longer sweep; one worker is killed once the first point has landed.
     big = load_sweep(_files(tmp_path / "big", duration=10.0, num=6))
     ref = run_sweep(big, tmp_path / "big-local", workers=1)
@@ -200,7 +219,7 @@ def test_a_dask_cluster_gives_the_local_table_and_survives_a_killed_worker(local
     assert p.returncode == 0, err
     rows = read_rows(out / "runs.csv")
     assert len(rows) == len({r["key"] for r in rows}) == 12 * 4  # each run once
-    assert _content(rows) == _content(ref["rows"])
+    assert _close(_content(rows), _content(ref["rows"]))
 
 
 def test_resume_after_the_client_is_killed(tmp_path):

@@ -312,8 +312,30 @@ def _points(spec: SweepSpec) -> list[dict]:
     return out
 
 
+#: Significant digits of the numbers a row's key is made of.
+KEY_DIGITS = 12
+
+
+def _canon(obj):
+    """``obj`` with every float rounded to :data:`KEY_DIGITS` significant digits.
+
+    Two processes may derive the same model with operations in another
+    order (the symbolic stage iterates over hashed sets), so gains designed
+    from it can differ in the last bits; the keys must not.
+    """
+    if isinstance(obj, float):
+        return float(f"{obj:.{KEY_DIGITS}g}")
+    if isinstance(obj, dict):
+        return {str(k): _canon(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_canon(v) for v in obj]
+    if dataclasses.is_dataclass(obj) and not isinstance(obj, type):
+        return _canon(dataclasses.asdict(obj))
+    return obj
+
+
 def _hash(obj) -> str:
-    return hashlib.sha256(json.dumps(obj, sort_keys=True, default=str).encode()).hexdigest()[:20]
+    return hashlib.sha256(json.dumps(_canon(obj), sort_keys=True, default=str).encode()).hexdigest()[:20]
 
 
 def plan(spec: SweepSpec) -> SweepPlan:
@@ -391,7 +413,7 @@ def plan(spec: SweepSpec) -> SweepPlan:
     for p in points:
         if "random_seed" in p and base.uncertainty_range == 0:
             raise SpecError(src, "axes.random_seed", "random factors need the base scenario's uncertainty.range > 0")
-    fp = _hash({"scenario": dataclasses.asdict(base), "robot": repr(robot.spec),
+    fp = _hash({"scenario": dataclasses.asdict(base), "robot": robot.spec,
                 "runs": [dataclasses.asdict(r) for r in runs], "version": __version__})
     pl = SweepPlan(spec, base, robot.spec, runs, points, fp)
     pl.keys = [[_hash({"fp": fp, "index": i, "point": p, "run": r.label}) for r in runs]
@@ -406,7 +428,7 @@ _WORKER_LOCK = threading.Lock()
 
 
 def _worker_state(base: Scenario, robot_spec, backend: str):
-    key = (_hash(dataclasses.asdict(base)), _hash(repr(robot_spec)), backend)
+    key = (_hash(dataclasses.asdict(base)), _hash(robot_spec), backend)
     with _WORKER_LOCK:
         return _WORKER.get(key) or _build_state(key, base, robot_spec, backend)
 
