@@ -95,8 +95,9 @@ class Simulator:
     steps : int
         Ticks per rollout.
     backend : {"c", "casadi"}
-        ``c``: generated and compiled (default); ``casadi``: the same
-        mapaccum in CasADi's virtual machine (slower, no compiler needed).
+        ``c``: the step generated as C and driven by the compiled C loop
+        (default); ``casadi``: the step under mapaccum in CasADi's virtual
+        machine (slower, no compiler needed).
     """
 
     def __init__(self, registry, *, name: str, payload_index: int, dt: float, substeps: int, steps: int,
@@ -115,7 +116,10 @@ class Simulator:
                                              dt=dt, substeps=substeps) for c in CONTROLLERS}
 
     def rollout_function(self, controller: str) -> ca.Function:
-        """The (compiled, cached) mapaccum of one controller's step over :attr:`steps` ticks.
+        """The mapaccum of one controller's step over :attr:`steps` ticks (what the ``casadi`` backend runs).
+
+        The ``c`` backend runs :meth:`c_loop` instead; this stays available
+        (compiled) for comparisons.
 
         Parameters
         ----------
