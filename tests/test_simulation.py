@@ -148,3 +148,24 @@ def test_the_c_loop_and_casadis_mapaccum_give_the_same_run(mm_robot, reference, 
     assert np.any(np.abs(a.tau) > np.asarray(lim.effort)), "the run must saturate"
     for k in ("q", "qd", "tau", "tau_applied", "s", "e", "ee"):
         np.testing.assert_allclose(getattr(a, k), getattr(b, k), rtol=1e-12, atol=1e-12, err_msg=k)
+
+
+def test_a_batched_call_gives_each_run_as_its_own_call_does(mm_robot, reference):
+    """Three CTC runs of different gains, payloads and noise in one compiled call, each against run();
+    a diverging member is reported as such without spoiling the others."""
+    steps, n = 300, mm_robot.n
+    sim, R, _, payload, x0 = _setup(mm_robot, reference, steps, 1, backend="c")
+    rng = np.random.default_rng(7)
+    p = mm_robot.params
+    runs = [dict(x0=x0, ref=R, noise=rng.normal(0, 1e-4, (steps, 2 * n)), payload=payload * f, p_true=p * f,
+                 p_nom=p, gains=CTCGains(k1=k, k2=k * k / 4).to_vector(n), env=ENV, label=f"run {i}")
+            for i, (f, k) in enumerate([(1.0, 10.0), (0.8, 30.0), (1.2, 20.0)])]
+    runs.append(dict(runs[0], gains=CTCGains(k1=-50.0, k2=-500.0).to_vector(n), label="unstable"))
+    batch = sim.run_batch("ctc", runs)
+    for r, b in zip(runs[:3], batch[:3]):
+        one = sim.run("ctc", **r)
+        for k in ("q", "qd", "tau", "tau_applied", "ee"):
+            np.testing.assert_array_equal(getattr(b, k), getattr(one, k), err_msg=k)
+        assert b.controller == r["label"]
+    from mmgen.sim import SimulationDiverged
+    assert isinstance(batch[3], SimulationDiverged) and "unstable" in str(batch[3])

@@ -33,3 +33,20 @@ int {{ name }}(const casadi_real* x0, const casadi_real* c, const casadi_real* r
 
 int {{ name }}_sz_w(void) { return {{ sz_w }}; }
 int {{ name }}_sz_iw(void) { return {{ sz_iw }}; }
+
+/* B rollouts in one call, one after the other, sharing t: every other array
+   holds B blocks, block b of x0 and c ({{ nx }} and nc values) and of each
+   per-tick array (N rows) belonging to rollout b. Returns 0, or 1 + the
+   index of the first rollout whose step failed. */
+int {{ name }}_batch(int B, int nc, const casadi_real* x0, const casadi_real* c, const casadi_real* ref,
+                     const casadi_real* noise, const casadi_real* m, const casadi_real* t, int N,
+                     casadi_real* xs, casadi_real* tau, casadi_real* s, casadi_real* e, casadi_real* ee,
+                     casadi_real* tau_applied, casadi_real* w, int* iw) {
+  int b;
+  for (b = 0; b < B; ++b) {
+    if ({{ name }}(x0 + b * {{ nx }}, c + b * nc, ref + b * N * {{ 3 * n }}, noise + b * N * {{ 2 * n }},
+                   m + b * N, t, N, xs + b * N * {{ nx }}, tau + b * N * {{ n }}, s + b * N * {{ n }},
+                   e + b * N * {{ n }}, ee + b * N * 3, tau_applied + b * N * {{ n }}, w, iw)) return 1 + b;
+  }
+  return 0;
+}

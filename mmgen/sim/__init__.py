@@ -4,7 +4,7 @@ Enters: a registry with dynamics and controllers, the run's constants
 (parameter vectors, gains, :class:`~mmgen.model.Environment`) and sampled
 inputs (reference, noise, payload schedule).
 Leaves: :class:`Rollout` logs of whole runs made by one call into compiled
-C, their forward sensitivities to the gains (:mod:`.sensitivity`),
+C (several runs per call with ``Simulator.run_batch``), their forward sensitivities to the gains (:mod:`.sensitivity`),
 and the reference trajectory (:func:`resolve`). The one RK4 of mmgen is
 :func:`rk4_step`.
 """

@@ -153,7 +153,8 @@ class Simulator:
         Returns
         -------
         tuple
-            ``(function, sz_w, sz_iw, library)``: the ctypes function, its work sizes and the loaded library.
+            ``(function, sz_w, sz_iw, library, batch)``: the ctypes function, its work sizes, the loaded
+            library and the batched function.
         """
         if controller not in self._loops:
             step = self.step_functions[controller]
@@ -174,7 +175,11 @@ class Simulator:
             D, I = ctypes.POINTER(ctypes.c_double), ctypes.POINTER(ctypes.c_int)
             fn.argtypes = [D] * 6 + [ctypes.c_int] + [D] * 7 + [I]
             fn.restype = ctypes.c_int
-            self._loops[controller] = (fn, getattr(lib, f"{loop}_sz_w")(), getattr(lib, f"{loop}_sz_iw")(), lib)
+            batch = getattr(lib, f"{loop}_batch")
+            batch.argtypes = [ctypes.c_int, ctypes.c_int] + [D] * 6 + [ctypes.c_int] + [D] * 7 + [I]
+            batch.restype = ctypes.c_int
+            self._loops[controller] = (fn, getattr(lib, f"{loop}_sz_w")(), getattr(lib, f"{loop}_sz_iw")(), lib,
+                                       batch)
         return self._loops[controller]
 
     def load(self, controller: str) -> None:
@@ -269,24 +274,90 @@ class Simulator:
         ------
         SimulationDiverged
         """
-        n, N = self.n, self.steps
+        n = self.n
         x0 = np.concatenate([np.asarray(x0, float), np.zeros(3 * n - len(x0))])
-        t = np.arange(N) * self.dt
         limits = limits or PlantLimits.none(n)
         outs = self.raw(controller, x0=x0, ref=ref, noise=noise, payload=payload, p_true=p_true, p_nom=p_nom,
                         gains=gains, env=env, limits=limits)
-        xs = outs[0].copy()
-        tau, s, e, ee, tau_applied = (o.copy() for o in outs[1:])
+        return self._rollout(controller, label, x0, [o.copy() for o in outs], payload, limits,
+                             self.last_wall_seconds)
+
+    def _rollout(self, controller, label, x0, outs, payload, limits, wall) -> Rollout:
+        """A Rollout of one run's logs (owned arrays), divergence checked."""
+        n, N = self.n, self.steps
+        t = np.arange(N) * self.dt
+        xs, tau, s, e, ee, tau_applied = outs
         states = np.vstack([x0[None, :], xs[:-1]])
         roll = Rollout(controller=label or controller, t=t, q=states[:, :n], qd=states[:, n:2 * n],
                        tau=tau, s=s, e=e, ee=ee, ee_ref=np.zeros((N, 3)), payload=np.array(payload, float),
-                       wall_seconds=self.last_wall_seconds, tau_applied=tau_applied,
+                       wall_seconds=wall, tau_applied=tau_applied,
                        # What the plant enforced: a switched-off limit is no limit.
                        lower=np.array(limits.lower) if limits.end_stops else np.full(n, -np.inf),
                        upper=np.array(limits.upper) if limits.end_stops else np.full(n, np.inf),
                        effort=np.array(limits.effort) if limits.saturation else np.full(n, np.inf))
         check_divergence(roll, xs, self.dt)
         return roll
+
+    def run_batch(self, controller: str, runs: list[dict]) -> list:
+        """Several rollouts of one controller in one compiled call (``c`` backend; one call each otherwise).
+
+        Parameters
+        ----------
+        controller : {"ntsmc", "ctc", "pid"}
+        runs : list of dict
+            Keyword arguments of :meth:`run` (``x0``, ``ref``, ``noise``, ``payload``, ``p_true``, ``p_nom``,
+            ``gains``, ``env``, ``limits``, ``label``), one dict per rollout.
+
+        Returns
+        -------
+        list
+            A :class:`Rollout` per run, or the :class:`SimulationDiverged` of a run that diverged; the
+            wall time of the call is shared out evenly.
+        """
+        if self.backend != "c" or len(runs) <= 1:
+            out = []
+            for r in runs:
+                try:
+                    out.append(self.run(controller, **r))
+                except SimulationDiverged as exc:
+                    out.append(exc)
+            return out
+        n, N, B = self.n, self.steps, len(runs)
+        step = self.step_functions[controller]
+        nc = step.size1_in(0) - 3 * n
+        x0s, cs, lims = [], [], []
+        for r in runs:
+            x0s.append(np.concatenate([np.asarray(r["x0"], float), np.zeros(3 * n - len(r["x0"]))]))
+            lims.append(r.get("limits") or PlantLimits.none(n))
+            cs.append(np.concatenate([r["p_true"], r["p_nom"], r["gains"], r["env"].to_vector(),
+                                      lims[-1].to_vector()]).astype(float))
+            if cs[-1].size != nc:
+                raise ValueError(f"rollout constants have {cs[-1].size} values, expected {nc}")
+        stack = [np.ascontiguousarray(np.stack([np.asarray(r[k], float) for r in runs]))
+                 for k in ("ref", "noise", "payload")]
+        for a, k in zip(stack, (3 * n, 2 * n, 1)):
+            if a.size != B * N * k:
+                raise ValueError(f"a batched rollout input has {a.size} values, expected {B * N * k}")
+        sizes = [3 * n] + [step.size1_out(i) for i in range(1, step.n_out())]
+        outs = [np.empty((B, N, k)) for k in sizes]
+        _, sz_w, sz_iw, _, batch = self.c_loop(controller)
+        w, iw = np.empty(sz_w), np.empty(sz_iw, dtype=np.intc)
+        D = ctypes.POINTER(ctypes.c_double)
+        keep = (np.stack(x0s), np.stack(cs), *stack, np.arange(N) * self.dt, *outs, w)  # alive during the call
+        ptr = [a.ctypes.data_as(D) for a in keep]
+        t0 = time.perf_counter()
+        status = batch(B, nc, *ptr[:6], N, *ptr[6:], iw.ctypes.data_as(ctypes.POINTER(ctypes.c_int)))
+        wall = (time.perf_counter() - t0) / B
+        if status:
+            raise RuntimeError(f"the compiled rollout of {controller} failed in run {status - 1} (batched)")
+        result = []
+        for b, r in enumerate(runs):
+            try:
+                result.append(self._rollout(controller, r.get("label"), x0s[b], [o[b] for o in outs],
+                                            r["payload"], lims[b], wall))
+            except SimulationDiverged as exc:
+                result.append(exc)
+        return result
 
     def raw(self, controller: str, *, x0, ref, noise, payload, p_true, p_nom, gains, env: Environment,
             limits: PlantLimits | None = None) -> list:
@@ -345,7 +416,7 @@ class Simulator:
             sizes = [3 * n] + [step.size1_out(i) for i in range(1, step.n_out())]
             outs = self._outs[key] = [np.empty((N, k)) for k in sizes]
         if self.backend == "c":
-            fn, sz_w, sz_iw, _ = self.c_loop(controller)
+            fn, sz_w, sz_iw, _, _ = self.c_loop(controller)
             if key not in self._buffers:
                 self._buffers[key] = (np.empty(sz_w), np.empty(sz_iw, dtype=np.intc))
             w, iw = self._buffers[key]
