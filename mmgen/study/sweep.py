@@ -317,7 +317,11 @@ KEY_DIGITS = 12
 
 
 def _canon(obj):
-    """``obj`` with every float rounded to :data:`KEY_DIGITS` significant digits.
+    """``obj`` with every float rounded to :data:`KEY_DIGITS` significant digits, ``source`` fields left out.
+
+    A key must not depend on where a file was read from (the same robot
+    is installed at another path on a Dask worker, or imported from a
+    source tree).
 
     Two processes may derive the same model with operations in another
     order (the symbolic stage iterates over hashed sets), so gains designed
@@ -325,8 +329,8 @@ def _canon(obj):
     """
     if isinstance(obj, float):
         return float(f"{obj:.{KEY_DIGITS}g}")
-    if isinstance(obj, dict):
-        return {str(k): _canon(v) for k, v in obj.items()}
+    if isinstance(obj, dict):  # where a description came from is not what it says
+        return {str(k): _canon(v) for k, v in obj.items() if k != "source"}
     if isinstance(obj, (list, tuple)):
         return [_canon(v) for v in obj]
     if dataclasses.is_dataclass(obj) and not isinstance(obj, type):
