@@ -523,34 +523,30 @@ def run_point(base: Scenario, robot_spec, point: dict, runs: list, keys: list, i
     x0 = np.concatenate([ref.q[0] + np.asarray(sc.initial_offset), np.zeros(n)])
     limits = plant_limits(sc, robot, ref.q[0], p_true)
     env = sc.environment
-    rows = {}
-    # The runs of one controller go to the compiled loop in one call.
-    for ctrl in dict.fromkeys(r.controller for r in runs):
-        mine = [(j, r) for j, r in enumerate(runs) if r.controller == ctrl]
+    rows = []
+    # One call per run: batching the runs of a controller in one compiled call
+    # (Simulator.run_batch) measured about 10 % slower per rollout (BENCHMARKS.md).
+    for run, key in zip(runs, keys):
+        row = {"key": key, "point": index, "label": run.label, "controller": run.controller, "rule": run.rule}
+        row.update({f"axis_{a}": point.get(a) for a in AXES})
         t0 = time.perf_counter()
-        rolls = sim.run_batch(ctrl, [dict(x0=x0, ref=R, noise=noise, payload=payload, p_true=p_true, p_nom=robot.params,
-                                          gains=np.asarray(r.gains), env=env, limits=limits, label=r.label)
-                                     for _, r in mine])
-        wall = (time.perf_counter() - t0) / len(mine)
-        for (j, run), roll in zip(mine, rolls):
-            row = {"key": keys[j], "point": index, "label": run.label, "controller": run.controller, "rule": run.rule}
-            row.update({f"axis_{a}": point.get(a) for a in AXES})
-            if isinstance(roll, SimulationDiverged):
-                row.update({"diverged": 1, "wall_seconds": wall})
-                rows[j] = row
-                continue
-            t1 = time.perf_counter()
-            idx = task_indices(roll.t, ref.p[:N] - roll.ee)
-            lim = limit_indices(roll, sc.dt)
-            row.update({"diverged": 0, "rms_norm": rms_norm(idx),
-                        **{f"{a}_{k}": idx[a]["continuous"][k] for a in "xyz" for k in ("RMS", "IAE", "ITAE")},
-                        "effort_N2s": effort(roll.t, roll.tau), "chattering_N": chattering(roll.tau),
-                        "peak_tau_over_limit": lim["max_peak_tau_over_limit"],
-                        "saturated_percent_max": lim["max_saturated_percent"],
-                        "limit_contacts": lim["total_limit_contacts"],
-                        "wall_seconds": wall + time.perf_counter() - t1})
-            rows[j] = row
-    return [rows[j] for j in range(len(runs))]
+        try:
+            roll = sim.run(run.controller, x0=x0, ref=R, noise=noise, payload=payload, p_true=p_true,
+                           p_nom=robot.params, gains=np.asarray(run.gains), env=env, limits=limits, label=run.label)
+        except SimulationDiverged:
+            row.update({"diverged": 1, "wall_seconds": time.perf_counter() - t0})
+            rows.append(row)
+            continue
+        idx = task_indices(roll.t, ref.p[:N] - roll.ee)
+        lim = limit_indices(roll, sc.dt)
+        row.update({"diverged": 0, "rms_norm": rms_norm(idx),
+                    **{f"{a}_{k}": idx[a]["continuous"][k] for a in "xyz" for k in ("RMS", "IAE", "ITAE")},
+                    "effort_N2s": effort(roll.t, roll.tau), "chattering_N": chattering(roll.tau),
+                    "peak_tau_over_limit": lim["max_peak_tau_over_limit"],
+                    "saturated_percent_max": lim["max_saturated_percent"],
+                    "limit_contacts": lim["total_limit_contacts"], "wall_seconds": time.perf_counter() - t0})
+        rows.append(row)
+    return rows
 
 
 def _row_text(row: dict) -> str:
