@@ -525,7 +525,7 @@ def run_point(base: Scenario, robot_spec, point: dict, runs: list, keys: list, i
     env = sc.environment
     rows = []
     # One call per run: batching the runs of a controller in one compiled call
-    # (Simulator.run_batch) measured about 10 % slower per rollout (BENCHMARKS.md).
+    # (Simulator.run_batch) measured within -4 % to +10 % of this per rollout.
     for run, key in zip(runs, keys):
         row = {"key": key, "point": index, "label": run.label, "controller": run.controller, "rule": run.rule}
         row.update({f"axis_{a}": point.get(a) for a in AXES})
