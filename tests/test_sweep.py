@@ -56,8 +56,8 @@ def _table(folder: Path):
 
 
 def _close(a, b, rtol=1e-9):
-    """Two tables equal up to round-off in their numbers (separate processes may derive the model with
-    operations in another order); keys, labels and axis values exactly."""
+    """Two tables equal up to round-off in their numbers (they come from separate processes); keys, labels
+    and axis values exactly."""
     assert len(a) == len(b)
     for ra, rb in zip(a, b):
         assert ra.keys() == rb.keys()

@@ -321,11 +321,8 @@ def _canon(obj):
 
     A key must not depend on where a file was read from (the same robot
     is installed at another path on a Dask worker, or imported from a
-    source tree).
-
-    Two processes may derive the same model with operations in another
-    order (the symbolic stage iterates over hashed sets), so gains designed
-    from it can differ in the last bits; the keys must not.
+    source tree), nor on the last bits of a number (gains designed by
+    another process, as a precaution).
     """
     if isinstance(obj, float):
         return float(f"{obj:.{KEY_DIGITS}g}")
