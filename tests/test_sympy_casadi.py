@@ -1,14 +1,14 @@
 """The sympy expressions and the CasADi graphs translated from them agree.
 
-The sympy side is evaluated by sympy's own lambdify (its CSE and printer),
-not by mmgen's translator, in both parameter modes.
+The sympy side is evaluated by sympy's own lambdify (its printer, with the
+derivation's intermediate variables handed over as its common
+subexpressions), not by mmgen's translator, in both parameter modes.
 """
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
-import sympy as sp
 from pinref import random_params
 
 TOL = 1e-12
@@ -17,15 +17,14 @@ TOL = 1e-12
 @pytest.mark.parametrize("mode", ["inputs", "baked"])
 def test_every_function_agrees_with_sympy(mm_robot, mode, rng):
     m = mm_robot.symbolic(mode)
-    args = list(m.q) + list(m.qd) + list(m.qdd) + list(m.param_symbols)
     exprs = [m.M, m.C, m.Cqd, m.g, m.tau, m.fk, m.J, m.T, m.V, m.friction]
-    f = sp.lambdify(args, exprs, modules="numpy", cse=True)
+    f = m.lambdify(exprs)
     dyn = mm_robot.dynamics(mode, backend="casadi")
     n = mm_robot.n
     for _ in range(10):
         q, qd, qdd = rng.uniform(-np.pi, np.pi, n), rng.uniform(-2, 2, n), rng.uniform(-5, 5, n)
         p = random_params(mm_robot, rng) if mode == "inputs" else dyn.params
-        M, C, h, g, tau, fk, J, T, V, fr = (np.array(v, dtype=float) for v in f(*q, *qd, *qdd, *p))
+        M, C, h, g, tau, fk, J, T, V, fr = (np.array(v, dtype=float) for v in f(*q, *qd, *qdd, *np.zeros(n), *p))
         pp = None if mode == "baked" else p
         got = {
             "M": (dyn.M(q, pp), M), "C": (dyn.C(q, qd, pp), C), "Cqd": (dyn.Cqd(q, qd, pp), h.ravel()),

@@ -223,7 +223,7 @@ typedef double mobile_manipulator_real;
 #define MOBILE_MANIPULATOR_M_SZ_ARG 2
 #define MOBILE_MANIPULATOR_M_SZ_RES 1
 #define MOBILE_MANIPULATOR_M_SZ_IW 0
-#define MOBILE_MANIPULATOR_M_SZ_W 85
+#define MOBILE_MANIPULATOR_M_SZ_W 97
 int mobile_manipulator_M_casadi(const mobile_manipulator_real** arg, mobile_manipulator_real** res, int* iw, mobile_manipulator_real* w, int mem);
 int mobile_manipulator_M(const mobile_manipulator_real *q, const mobile_manipulator_real *p, mobile_manipulator_real *M);
 
@@ -237,7 +237,7 @@ int mobile_manipulator_M(const mobile_manipulator_real *q, const mobile_manipula
 #define MOBILE_MANIPULATOR_C_SZ_ARG 3
 #define MOBILE_MANIPULATOR_C_SZ_RES 1
 #define MOBILE_MANIPULATOR_C_SZ_IW 0
-#define MOBILE_MANIPULATOR_C_SZ_W 225
+#define MOBILE_MANIPULATOR_C_SZ_W 114
 int mobile_manipulator_C_casadi(const mobile_manipulator_real** arg, mobile_manipulator_real** res, int* iw, mobile_manipulator_real* w, int mem);
 int mobile_manipulator_C(const mobile_manipulator_real *q, const mobile_manipulator_real *qd, const mobile_manipulator_real *p, mobile_manipulator_real *C);
 
@@ -251,7 +251,7 @@ int mobile_manipulator_C(const mobile_manipulator_real *q, const mobile_manipula
 #define MOBILE_MANIPULATOR_CQD_SZ_ARG 3
 #define MOBILE_MANIPULATOR_CQD_SZ_RES 1
 #define MOBILE_MANIPULATOR_CQD_SZ_IW 0
-#define MOBILE_MANIPULATOR_CQD_SZ_W 70
+#define MOBILE_MANIPULATOR_CQD_SZ_W 92
 int mobile_manipulator_Cqd_casadi(const mobile_manipulator_real** arg, mobile_manipulator_real** res, int* iw, mobile_manipulator_real* w, int mem);
 int mobile_manipulator_Cqd(const mobile_manipulator_real *q, const mobile_manipulator_real *qd, const mobile_manipulator_real *p, mobile_manipulator_real *Cqd);
 
@@ -264,7 +264,7 @@ int mobile_manipulator_Cqd(const mobile_manipulator_real *q, const mobile_manipu
 #define MOBILE_MANIPULATOR_G_SZ_ARG 2
 #define MOBILE_MANIPULATOR_G_SZ_RES 1
 #define MOBILE_MANIPULATOR_G_SZ_IW 0
-#define MOBILE_MANIPULATOR_G_SZ_W 36
+#define MOBILE_MANIPULATOR_G_SZ_W 34
 int mobile_manipulator_g_casadi(const mobile_manipulator_real** arg, mobile_manipulator_real** res, int* iw, mobile_manipulator_real* w, int mem);
 int mobile_manipulator_g(const mobile_manipulator_real *q, const mobile_manipulator_real *p, mobile_manipulator_real *g);
 
@@ -279,7 +279,7 @@ int mobile_manipulator_g(const mobile_manipulator_real *q, const mobile_manipula
 #define MOBILE_MANIPULATOR_RNEA_SZ_ARG 4
 #define MOBILE_MANIPULATOR_RNEA_SZ_RES 1
 #define MOBILE_MANIPULATOR_RNEA_SZ_IW 0
-#define MOBILE_MANIPULATOR_RNEA_SZ_W 83
+#define MOBILE_MANIPULATOR_RNEA_SZ_W 105
 int mobile_manipulator_rnea_casadi(const mobile_manipulator_real** arg, mobile_manipulator_real** res, int* iw, mobile_manipulator_real* w, int mem);
 int mobile_manipulator_rnea(const mobile_manipulator_real *q, const mobile_manipulator_real *qd, const mobile_manipulator_real *qdd, const mobile_manipulator_real *p, mobile_manipulator_real *tau);
 
@@ -294,7 +294,7 @@ int mobile_manipulator_rnea(const mobile_manipulator_real *q, const mobile_manip
 #define MOBILE_MANIPULATOR_FD_SZ_ARG 4
 #define MOBILE_MANIPULATOR_FD_SZ_RES 1
 #define MOBILE_MANIPULATOR_FD_SZ_IW 0
-#define MOBILE_MANIPULATOR_FD_SZ_W 151
+#define MOBILE_MANIPULATOR_FD_SZ_W 164
 int mobile_manipulator_fd_casadi(const mobile_manipulator_real** arg, mobile_manipulator_real** res, int* iw, mobile_manipulator_real* w, int mem);
 int mobile_manipulator_fd(const mobile_manipulator_real *q, const mobile_manipulator_real *qd, const mobile_manipulator_real *tau, const mobile_manipulator_real *p, mobile_manipulator_real *qdd);
 
@@ -320,7 +320,7 @@ int mobile_manipulator_fk(const mobile_manipulator_real *q, const mobile_manipul
 #define MOBILE_MANIPULATOR_JACOBIAN_SZ_ARG 2
 #define MOBILE_MANIPULATOR_JACOBIAN_SZ_RES 1
 #define MOBILE_MANIPULATOR_JACOBIAN_SZ_IW 0
-#define MOBILE_MANIPULATOR_JACOBIAN_SZ_W 21
+#define MOBILE_MANIPULATOR_JACOBIAN_SZ_W 19
 int mobile_manipulator_jacobian_casadi(const mobile_manipulator_real** arg, mobile_manipulator_real** res, int* iw, mobile_manipulator_real* w, int mem);
 int mobile_manipulator_jacobian(const mobile_manipulator_real *q, const mobile_manipulator_real *p, mobile_manipulator_real *J);
 
@@ -335,7 +335,7 @@ int mobile_manipulator_jacobian(const mobile_manipulator_real *q, const mobile_m
 #define MOBILE_MANIPULATOR_ENERGY_SZ_ARG 3
 #define MOBILE_MANIPULATOR_ENERGY_SZ_RES 2
 #define MOBILE_MANIPULATOR_ENERGY_SZ_IW 0
-#define MOBILE_MANIPULATOR_ENERGY_SZ_W 47
+#define MOBILE_MANIPULATOR_ENERGY_SZ_W 69
 int mobile_manipulator_energy_casadi(const mobile_manipulator_real** arg, mobile_manipulator_real** res, int* iw, mobile_manipulator_real* w, int mem);
 int mobile_manipulator_energy(const mobile_manipulator_real *q, const mobile_manipulator_real *qd, const mobile_manipulator_real *p, mobile_manipulator_real *T, mobile_manipulator_real *V);
 
@@ -367,7 +367,7 @@ int mobile_manipulator_friction(const mobile_manipulator_real *qd, const mobile_
 #define MOBILE_MANIPULATOR_NTSMC_SZ_ARG 7
 #define MOBILE_MANIPULATOR_NTSMC_SZ_RES 2
 #define MOBILE_MANIPULATOR_NTSMC_SZ_IW 0
-#define MOBILE_MANIPULATOR_NTSMC_SZ_W 168
+#define MOBILE_MANIPULATOR_NTSMC_SZ_W 226
 int mobile_manipulator_ntsmc_casadi(const mobile_manipulator_real** arg, mobile_manipulator_real** res, int* iw, mobile_manipulator_real* w, int mem);
 int mobile_manipulator_ntsmc(const mobile_manipulator_real *q, const mobile_manipulator_real *qd, const mobile_manipulator_real *q_d, const mobile_manipulator_real *qd_d, const mobile_manipulator_real *qdd_d, const mobile_manipulator_real *p, const mobile_manipulator_real *gains, mobile_manipulator_real *tau, mobile_manipulator_real *s);
 
@@ -385,7 +385,7 @@ int mobile_manipulator_ntsmc(const mobile_manipulator_real *q, const mobile_mani
 #define MOBILE_MANIPULATOR_CTC_SZ_ARG 7
 #define MOBILE_MANIPULATOR_CTC_SZ_RES 1
 #define MOBILE_MANIPULATOR_CTC_SZ_IW 0
-#define MOBILE_MANIPULATOR_CTC_SZ_W 161
+#define MOBILE_MANIPULATOR_CTC_SZ_W 214
 int mobile_manipulator_ctc_casadi(const mobile_manipulator_real** arg, mobile_manipulator_real** res, int* iw, mobile_manipulator_real* w, int mem);
 int mobile_manipulator_ctc(const mobile_manipulator_real *q, const mobile_manipulator_real *qd, const mobile_manipulator_real *q_d, const mobile_manipulator_real *qd_d, const mobile_manipulator_real *qdd_d, const mobile_manipulator_real *p, const mobile_manipulator_real *gains, mobile_manipulator_real *tau);
 
@@ -403,7 +403,7 @@ int mobile_manipulator_ctc(const mobile_manipulator_real *q, const mobile_manipu
 #define MOBILE_MANIPULATOR_PID_SZ_ARG 7
 #define MOBILE_MANIPULATOR_PID_SZ_RES 1
 #define MOBILE_MANIPULATOR_PID_SZ_IW 0
-#define MOBILE_MANIPULATOR_PID_SZ_W 94
+#define MOBILE_MANIPULATOR_PID_SZ_W 120
 int mobile_manipulator_pid_casadi(const mobile_manipulator_real** arg, mobile_manipulator_real** res, int* iw, mobile_manipulator_real* w, int mem);
 int mobile_manipulator_pid(const mobile_manipulator_real *q, const mobile_manipulator_real *qd, const mobile_manipulator_real *q_d, const mobile_manipulator_real *qd_d, const mobile_manipulator_real *z, const mobile_manipulator_real *p, const mobile_manipulator_real *gains, mobile_manipulator_real *tau);
 

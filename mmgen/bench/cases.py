@@ -110,7 +110,6 @@ def per_call_cases(robot, seed: int = 5) -> list[Case]:
     list of Case
         One per function and implementation; Pinocchio's only when it is installed.
     """
-    import sympy as sp
 
     from .baselines import NumpyNE
     rng = np.random.default_rng(seed)
@@ -120,10 +119,8 @@ def per_call_cases(robot, seed: int = 5) -> list[Case]:
     vm = robot.dynamics(backend="casadi")
     npne = NumpyNE(robot)
     sym = robot.symbolic()
-    args = (*q, *qd, *qdd, *robot.params)
-    flat = list(sym.q) + list(sym.qd) + list(sym.qdd) + list(sym.param_symbols)
-    lam = {k: sp.lambdify(flat, getattr(sym, a), modules="numpy", cse=True)
-           for k, a in (("M", "M"), ("Cqd", "Cqd"), ("g", "g"), ("rnea", "tau"))}
+    args = (*q, *qd, *qdd, *np.zeros(n), *robot.params)
+    lam = {k: sym.lambdify(getattr(sym, a)) for k, a in (("M", "M"), ("Cqd", "Cqd"), ("g", "g"), ("rnea", "tau"))}
 
     def lam_fd():
         return np.linalg.solve(np.array(lam["M"](*args)), qdd - np.array(lam["Cqd"](*args)).ravel()

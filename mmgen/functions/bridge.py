@@ -132,7 +132,7 @@ class _Translator:
 
 
 def to_casadi(exprs: Sequence[sp.Expr], symbols: Mapping[sp.Symbol, ca.SX],
-              cse: bool = True) -> list[ca.SX]:
+              cse: bool = True, assignments: Sequence[tuple[sp.Symbol, sp.Expr]] = ()) -> list[ca.SX]:
     """Translate sympy expressions to CasADi SX scalars.
 
     Parameters
@@ -148,6 +148,11 @@ def to_casadi(exprs: Sequence[sp.Expr], symbols: Mapping[sp.Symbol, ca.SX],
         ``casadi.cse`` merges structurally equal subgraphs. Both keep the
         values exact; ``sympy.cse`` does the same job but takes tens of
         seconds on a 6-DOF arm with tilted axes.
+    assignments : sequence of (sympy.Symbol, sympy.Expr)
+        A straight-line program (:class:`mmgen.symbolic.program.Program`):
+        each symbol is translated, in order, as its expression, which may use
+        the inputs and the symbols assigned before it. Only assignments that
+        the outputs need end up in the CasADi graph.
 
     Returns
     -------
@@ -155,6 +160,10 @@ def to_casadi(exprs: Sequence[sp.Expr], symbols: Mapping[sp.Symbol, ca.SX],
     """
     exprs = [sp.sympify(x) for x in exprs]
     tr = _Translator(symbols)
+    for s, e in assignments:
+        if s in tr.symbols:
+            raise TranslationError(f"intermediate symbol {s} is assigned twice or shadows an input")
+        tr.symbols[s] = tr(e)
     out = [tr(x) for x in exprs]
     if cse:
         out = ca.cse(out)
@@ -162,7 +171,7 @@ def to_casadi(exprs: Sequence[sp.Expr], symbols: Mapping[sp.Symbol, ca.SX],
 
 
 def matrix_to_casadi(mats: Iterable[sp.Matrix], symbols: Mapping[sp.Symbol, ca.SX],
-                     cse: bool = True) -> list[ca.SX]:
+                     cse: bool = True, assignments: Sequence[tuple[sp.Symbol, sp.Expr]] = ()) -> list[ca.SX]:
     """Translate several sympy matrices at once into CasADi SX matrices of the same shapes.
 
     Parameters
@@ -173,6 +182,8 @@ def matrix_to_casadi(mats: Iterable[sp.Matrix], symbols: Mapping[sp.Symbol, ca.S
         The inputs; every free symbol of ``mats`` must be a key.
     cse : bool
         Eliminate common subexpressions with ``casadi.cse`` (default); see :func:`to_casadi`.
+    assignments : sequence of (sympy.Symbol, sympy.Expr)
+        Intermediate variables, translated in order first; see :func:`to_casadi`.
 
     Returns
     -------
@@ -186,7 +197,7 @@ def matrix_to_casadi(mats: Iterable[sp.Matrix], symbols: Mapping[sp.Symbol, ca.S
     """
     mats = [sp.Matrix(m) for m in mats]
     flat = [x for m in mats for x in m]  # row-major
-    out = to_casadi(flat, symbols, cse)
+    out = to_casadi(flat, symbols, cse, assignments)
     res, k = [], 0
     for m in mats:
         r, c = m.shape

@@ -186,12 +186,13 @@ def build_dynamics(model: SymbolicModel, joint_units) -> Registry:
         symbols[model.q[i]] = ins["q"][i]
         symbols[model.qd[i]] = ins["qd"][i]
         symbols[model.qdd[i]] = ins["qdd"][i]
+        symbols[model.tau_in[i]] = ins["tau"][i]
     for i, s in enumerate(model.param_symbols):
         symbols[s] = ins["p"][i]
-    M, C, g, Cqd, rnea, fk, J, T, V, fr = (ca.densify(x) for x in matrix_to_casadi(
-        [model.M, model.C, model.g, model.Cqd, model.tau, model.fk, model.J,
-         sp.Matrix([model.T]), sp.Matrix([model.V]), model.friction], symbols))
-    out = {"M": M, "C": C, "Cqd": Cqd, "g": g, "tau": rnea, "qdd": ldl_solve(M, ins["tau"] - Cqd - g),
+    M, C, g, Cqd, rnea, fd, fk, J, T, V, fr = (ca.densify(x) for x in matrix_to_casadi(
+        [model.M, model.C, model.g, model.Cqd, model.tau, model.qdd_fd, model.fk, model.J,
+         sp.Matrix([model.T]), sp.Matrix([model.V]), model.friction], symbols, assignments=model.assignments))
+    out = {"M": M, "C": C, "Cqd": Cqd, "g": g, "tau": rnea, "qdd": fd,
            "pos": fk, "J": J, "T": T, "V": V, "tau_f": fr}
     ports = state_ports(n, npar, joint_units)
     reg = Registry()

@@ -6,6 +6,6 @@ Leaves: a :class:`SymbolicModel` of sympy matrices (M, C, Cqd, g, tau, fk,
 J, energies, friction). Only sympy and numpy are used here.
 """
 
-from .newton_euler import PARAM_MODES, ParamMode, SymbolicModel, derive
+from .recursive import PARAM_MODES, ParamMode, SymbolicModel, derive
 
 __all__ = ["SymbolicModel", "derive", "ParamMode", "PARAM_MODES"]

@@ -1,0 +1,657 @@
+"""Symbolic rigid-body dynamics by the recursive algorithms, with intermediate variables.
+
+Every quantity of every algorithm is one assignment of a
+:class:`~mmgen.symbolic.program.Program` (a fresh symbol per entry unless it
+is a number or a single symbol), so the derived program grows linearly with
+the number of bodies, where substituting everything into flat expressions
+grows polynomially. Exact zeros of axis-aligned joints and fixed frames
+vanish while deriving, because the constants are sympy numbers.
+
+Conventions (Featherstone's spatial algebra, Pinocchio's frames):
+
+* A spatial motion vector is (angular, linear) = (w, v), v the velocity of
+  the body point at the frame origin; a force is (moment, force) = (n, f).
+* Body i hangs from ``parent[i]`` (-1: the world) through its joint: the joint
+  frame sits at ``p_i`` (m) with rotation ``R0_i`` in the parent frame and the
+  joint moves along or about the unit ``axis_i`` of that frame; the body frame
+  is the joint frame after the motion, ``E_i = R0_i Rot(axis_i, q_i)``.
+* A spatial inertia about a frame origin is ``(m, h = m c, Ib)``, with ``Ib``
+  the rotational inertia about the origin (not the centre of mass):
+  ``I (w', a) = (Ib w' + h x a, m a - h x w')``.
+
+Algorithms (``tau`` inputs, ``g`` and ``Cqd`` are Newton-Euler passes; the
+rest are in the world frame, where composite quantities simply add):
+
+* ``rnea``: recursive Newton-Euler in body frames (gravity as a base
+  acceleration ``-g``); ``g = rnea(q, 0, 0)``, ``Cqd = rnea(q, qd, 0)``
+  without gravity.
+* ``M``: composite rigid bodies (CRBA), ``M_ij = S_i . (Ic_j S_j)`` for ``i``
+  an ancestor of ``j``, zero for bodies on other branches.
+* ``C``: the O(n^2) recursion of Echeandia & Wensing (2021, "Numerical
+  methods to compute the Coriolis matrix and Christoffel symbols for
+  rigid-body systems") with the body-level factorisation
+  ``B(I, v) = 1/2 ((v x*) I - I (v x) + (I v) xbar*)``, which gives the
+  Christoffel-consistent C (``Mdot = C + C^T``), as Pinocchio's
+  ``computeCoriolisMatrix`` does. For a single body ``B`` reduces to
+  ``[[B_ww, 0], [-[P]x, 0]]`` with ``P`` the linear momentum (derived in
+  :func:`_body_coriolis`), so only 12 numbers per body are summed.
+* ``fd``: ``M`` factorised as ``L^T D L`` along the tree (Featherstone's
+  LTDL: fill-in stays on the ancestor paths), then two triangular solves.
+* ``fk`` and ``jacobian`` from the world placements of the same recursion.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Literal
+
+import numpy as np
+import sympy as sp
+
+from ..model.geometry import rpy_to_matrix
+from ..model.params import ParamLayout, gravity_param, joint_param, layout, link_param, payload_param
+from ..model.spec import FRICTION_KEYS, FRICTION_SMOOTHING, RobotSpec
+from .program import ONE, ZERO, Program, cross, dot, mm, mtv, mv, skew_mul
+
+__all__ = ["SymbolicModel", "derive", "ParamMode", "PARAM_MODES"]
+
+#: How the runtime parameters enter the generated code: ``inputs`` (one
+#: vector ``p`` passed at run time) or ``baked`` (numeric constants).
+ParamMode = Literal["inputs", "baked"]
+PARAM_MODES = ("inputs", "baked")
+
+#: Constants within this of an integer become that integer (rotation entries
+#: computed in floating point, e.g. cos(pi/2) = 6e-17).
+_CLEAN_TOL = 1e-14
+
+
+def _num(v: float) -> sp.Expr:
+    """A sympy number: exact when ``v`` is (numerically) an integer."""
+    r = round(v)
+    if abs(v - r) <= _CLEAN_TOL:
+        return sp.Integer(int(r))
+    return sp.Float(v, 17)
+
+
+def _const_vec(v) -> list:
+    return [_num(float(x)) for x in v]
+
+
+def _const_mat(m) -> list:
+    m = np.asarray(m, dtype=float)
+    return [[_num(float(m[r, c])) for c in range(3)] for r in range(3)]
+
+
+@dataclass
+class SymbolicModel:
+    """The derived dynamics: a straight-line program and its outputs.
+
+    Every output entry is a number, an input symbol or an intermediate
+    symbol assigned in :attr:`assignments`; :meth:`expanded` substitutes them
+    (for small models and tests), :meth:`lambdify` evaluates them with sympy.
+
+    Attributes
+    ----------
+    q, qd, qdd, tau_in : sympy.Matrix, (n, 1)
+        Joint positions (m or rad), velocities, accelerations, and the joint
+        forces (N or N m) that forward dynamics takes.
+    param_symbols : list of sympy.Symbol
+        The runtime parameters in ``inputs`` mode, empty in ``baked`` mode.
+    assignments : list of (sympy.Symbol, sympy.Expr)
+        The intermediate variables, in evaluation order.
+    M : sympy.Matrix (n, n)
+        Mass matrix (CRBA).
+    C : sympy.Matrix (n, n)
+        Christoffel-consistent Coriolis matrix (``Mdot - 2C`` skew-symmetric).
+    g : sympy.Matrix (n, 1)
+        Gravity forces.
+    Cqd : sympy.Matrix (n, 1)
+        Newton-Euler velocity terms, equal to ``C qd``.
+    tau : sympy.Matrix (n, 1)
+        Inverse dynamics ``M qdd + C qd + g`` (Newton-Euler).
+    qdd_fd : sympy.Matrix (n, 1)
+        Forward dynamics ``M^-1 (tau_in - C qd - g)`` (no friction).
+    fk : sympy.Matrix (3, 1)
+        End-effector position in the world frame, m.
+    J : sympy.Matrix (3, n)
+        Its Jacobian ``d fk / d q``.
+    T, V : sympy.Expr
+        Kinetic (J) and potential energy (J, zero at the world origin),
+        summed over the bodies (not from M).
+    friction : sympy.Matrix (n, 1)
+        Joint friction forces ``tau_f(qd)`` (the plant applies ``tau - tau_f``).
+    mode : {"inputs", "baked"}
+    layout : ParamLayout
+        Layout of the parameter vector; ``param_symbols`` follow its order.
+    fd_method : str
+        How ``qdd_fd`` is computed.
+    derive_seconds : float
+        Wall-clock time of the derivation, s.
+    extras : dict
+        Further named data; :func:`derive` leaves it empty.
+    """
+
+    q: sp.Matrix
+    qd: sp.Matrix
+    qdd: sp.Matrix
+    tau_in: sp.Matrix
+    param_symbols: list
+    assignments: list
+    M: sp.Matrix
+    C: sp.Matrix
+    g: sp.Matrix
+    Cqd: sp.Matrix
+    tau: sp.Matrix
+    qdd_fd: sp.Matrix
+    fk: sp.Matrix
+    J: sp.Matrix
+    T: sp.Expr
+    V: sp.Expr
+    friction: sp.Matrix
+    mode: str
+    layout: ParamLayout
+    fd_method: str = "crba-ltdl"
+    derive_seconds: float = 0.0
+    extras: dict = field(default_factory=dict)
+
+    @property
+    def inputs(self) -> list:
+        """Every input symbol: q, qd, qdd, tau_in, then the parameters."""
+        return [*self.q, *self.qd, *self.qdd, *self.tau_in, *self.param_symbols]
+
+    def expanded(self, exprs):
+        """``exprs`` with every intermediate symbol replaced by its expression over the inputs.
+
+        Parameters
+        ----------
+        exprs : sympy expression or Matrix, or a list of them
+
+        Returns
+        -------
+        The same structure, expanded. Its size is that of a flat derivation:
+        use it on small models only.
+        """
+        prog = Program()
+        prog.assignments = self.assignments
+        sub = prog.substitution()
+        if isinstance(exprs, (list, tuple)):
+            return [sp.sympify(e).xreplace(sub) for e in exprs]
+        return sp.sympify(exprs).xreplace(sub)
+
+    def lambdify(self, exprs, modules="numpy"):
+        """A numeric function of :attr:`inputs` (in that order) built by ``sympy.lambdify``.
+
+        sympy prints the assignments as its own common subexpressions, so the
+        evaluation is sympy's (not mmgen's CasADi translation).
+
+        Parameters
+        ----------
+        exprs : list of sympy expressions or matrices
+        modules : str
+            As for ``sympy.lambdify``.
+
+        Returns
+        -------
+        callable
+        """
+        assignments = self.assignments
+        return sp.lambdify(self.inputs, exprs, modules=modules, cse=lambda e: (assignments, e))
+
+
+@dataclass
+class _Body:
+    """One body with its joint, in sympy (see the module docstring for the conventions)."""
+
+    name: str
+    type: str
+    parent: int
+    axis: list      # unit 3-vector, exact numbers
+    E: list         # (3, 3) parent -> body rotation
+    p: list         # (3,) body origin in the parent frame, m
+    m: sp.Expr      # kg
+    h: list         # (3,) m c, kg m
+    Ib: list        # (3, 3) rotational inertia about the body origin, kg m^2
+
+
+def _inertia_about_origin(prog: Program, m, c, Ic) -> tuple[list, list]:
+    """h = m c and Ib = Ic + m (|c|^2 1 - c c^T) (parallel axes), as assignments."""
+    h = prog.vec([m * x for x in c])
+    Ib = [[None] * 3 for _ in range(3)]
+    for r in range(3):
+        for k in range(r, 3):
+            if r == k:
+                e = Ic[r][r] + sp.Add(*[c[a] * h[a] for a in range(3) if a != r])
+            else:
+                e = Ic[r][k] - c[r] * h[k]
+            Ib[r][k] = Ib[k][r] = prog.let(e)
+    return h, Ib
+
+
+def _add_point_mass(prog: Program, b: _Body, mp, cp) -> None:
+    """Merge a point mass ``mp`` at ``cp`` (body frame) into body ``b``."""
+    hp = [mp * x for x in cp]
+    b.m = prog.let(b.m + mp)
+    newh = prog.vec([b.h[a] + hp[a] for a in range(3)])
+    for r in range(3):
+        for k in range(r, 3):
+            if r == k:
+                e = b.Ib[r][r] + sp.Add(*[cp[a] * hp[a] for a in range(3) if a != r])
+            else:
+                e = b.Ib[r][k] - cp[r] * hp[k]
+            b.Ib[r][k] = b.Ib[k][r] = prog.let(e)
+    b.h = newh
+
+
+class _Tree:
+    """The robot as sympy bodies with joints, its parameters as symbols or numbers."""
+
+    def __init__(self, spec: RobotSpec, prog: Program, q, value):
+        self.n = spec.n
+        self.parent = list(getattr(spec, "parents", range(-1, spec.n - 1)))
+        self.bodies: list[_Body] = []
+        for i, j in enumerate(spec.joints):
+            axis = _const_vec(j.axis)
+            R0 = _const_mat(rpy_to_matrix(j.rpy))
+            p0 = _const_vec(j.xyz)
+            if j.type == "revolute":
+                c, s = prog.let(sp.cos(q[i])), prog.let(sp.sin(q[i]))
+                K = [[ZERO, -axis[2], axis[1]], [axis[2], ZERO, -axis[0]], [-axis[1], axis[0], ZERO]]
+                K2 = mm(K, K)
+                Rj = [[(ONE if r == k else ZERO) + s * K[r][k] + (1 - c) * K2[r][k] for k in range(3)]
+                      for r in range(3)]
+                E = prog.mat(mm(R0, Rj))
+                p = p0
+            else:
+                E = R0
+                d = mv(R0, axis)
+                p = prog.vec([p0[a] + d[a] * q[i] for a in range(3)])
+            lk = j.link
+            if lk.massless:
+                m, h, Ib = ZERO, [ZERO] * 3, [[ZERO] * 3 for _ in range(3)]
+            else:
+                nm = lk.name
+                m = value(link_param(nm, "mass"))
+                com = [value(link_param(nm, f"com_{a}")) for a in "xyz"]
+                keys = {(0, 0): "ixx", (1, 1): "iyy", (2, 2): "izz", (0, 1): "ixy", (0, 2): "ixz", (1, 2): "iyz"}
+                Ic = [[value(link_param(nm, keys[(min(r, k), max(r, k))])) for k in range(3)] for r in range(3)]
+                h, Ib = _inertia_about_origin(prog, m, com, Ic)
+            self.bodies.append(_Body(j.name, j.type, self.parent[i], axis, E, p, m, h, Ib))
+        # End effector and payload: a frame and a point mass on the last body.
+        self.ee_body = self.n - 1
+        self.ee_R = _const_mat(rpy_to_matrix(spec.end_effector.rpy))
+        self.ee_p = _const_vec(spec.end_effector.xyz)
+        off = [value(payload_param(f"offset_{a}")) for a in "xyz"]
+        cp = [self.ee_p[a] + x for a, x in enumerate(mv(self.ee_R, off))]
+        _add_point_mass(prog, self.bodies[self.ee_body], value(payload_param("mass")), cp)
+        self.gravity = [value(gravity_param(a)) for a in "xyz"]
+        self.friction = [[value(joint_param(j.name, k)) for k in FRICTION_KEYS] for j in spec.joints]
+
+    def ancestors(self, i: int) -> list[int]:
+        """i, its parent, ... up to a root."""
+        out = []
+        while i >= 0:
+            out.append(i)
+            i = self.parent[i]
+        return out
+
+
+def _apply_inertia(m, h, Ib, w, a) -> tuple[list, list]:
+    """(Ib w + h x a, m a - h x w): a spatial inertia applied to a motion vector."""
+    hxa, hxw = cross(h, a), cross(h, w)
+    Iw = mv(Ib, w)
+    return [Iw[k] + hxa[k] for k in range(3)], [m * a[k] - hxw[k] for k in range(3)]
+
+
+def _rnea(prog: Program, tree: _Tree, qd, qdd, gravity: bool) -> list:
+    """Recursive Newton-Euler in body frames; ``qd``/``qdd`` None mean zero.
+
+    Returns the joint forces, a list of n sympy expressions.
+    """
+    n = tree.n
+    zero3 = [ZERO] * 3
+    base_a = [-x for x in tree.gravity] if gravity else zero3
+    W, V, AW, AV, F, N = [None] * n, [None] * n, [None] * n, [None] * n, [None] * n, [None] * n
+    for i, b in enumerate(tree.bodies):
+        lam = b.parent
+        w0, v0 = (W[lam], V[lam]) if lam >= 0 else (zero3, zero3)
+        aw0, av0 = (AW[lam], AV[lam]) if lam >= 0 else (zero3, base_a)
+        z = b.axis
+        # Motion transform parent -> body: rotate by E^T after moving the point to the new origin.
+        w = mtv(b.E, w0)
+        v = mtv(b.E, [v0[k] + x for k, x in enumerate(cross(w0, b.p))])
+        aw = mtv(b.E, aw0)
+        av = mtv(b.E, [av0[k] + x for k, x in enumerate(cross(aw0, b.p))])
+        if qd is not None:
+            if b.type == "revolute":
+                w = [w[k] + z[k] * qd[i] for k in range(3)]
+                w = prog.vec(w)
+                v = prog.vec(v)
+                sq = [z[k] * qd[i] for k in range(3)]
+                wxs, vxs = cross(w, sq), cross(v, sq)
+                aw = [aw[k] + wxs[k] for k in range(3)]
+                av = [av[k] + vxs[k] for k in range(3)]
+            else:
+                v = [v[k] + z[k] * qd[i] for k in range(3)]
+                w = prog.vec(w)
+                v = prog.vec(v)
+                wxs = cross(w, [z[k] * qd[i] for k in range(3)])
+                av = [av[k] + wxs[k] for k in range(3)]
+        if qdd is not None:
+            if b.type == "revolute":
+                aw = [aw[k] + z[k] * qdd[i] for k in range(3)]
+            else:
+                av = [av[k] + z[k] * qdd[i] for k in range(3)]
+        aw, av = prog.vec(aw), prog.vec(av)
+        W[i], V[i], AW[i], AV[i] = w, v, aw, av
+        nn, ff = _apply_inertia(b.m, b.h, b.Ib, aw, av)
+        if qd is not None:
+            L, P = _apply_inertia(b.m, b.h, b.Ib, w, v)
+            L, P = prog.vec(L), prog.vec(P)
+            wxL, vxP, wxP = cross(w, L), cross(v, P), cross(w, P)
+            nn = [nn[k] + wxL[k] + vxP[k] for k in range(3)]
+            ff = [ff[k] + wxP[k] for k in range(3)]
+        N[i], F[i] = prog.vec(nn), prog.vec(ff)
+    tau = [ZERO] * n
+    for i in reversed(range(n)):
+        b = tree.bodies[i]
+        tau[i] = prog.let(dot(b.axis, N[i] if b.type == "revolute" else F[i]))
+        lam = b.parent
+        if lam >= 0:
+            Ef = mv(b.E, F[i])
+            En = mv(b.E, N[i])
+            pxf = cross(b.p, Ef)
+            F[lam] = prog.vec([F[lam][k] + Ef[k] for k in range(3)])
+            N[lam] = prog.vec([N[lam][k] + En[k] + pxf[k] for k in range(3)])
+    return tau
+
+
+@dataclass
+class _World:
+    """World placements and joint motion subspaces (Plücker coordinates at the world origin)."""
+
+    R: list       # (n,) of (3, 3) body rotations
+    p: list       # (n,) of (3,) body origins, m
+    S: list       # (n,) of ((3,), (3,)) joint motion subspace (angular, linear)
+
+
+def _world(prog: Program, tree: _Tree) -> _World:
+    R, p, S = [None] * tree.n, [None] * tree.n, [None] * tree.n
+    for i, b in enumerate(tree.bodies):
+        lam = b.parent
+        if lam < 0:
+            R[i], p[i] = b.E, b.p
+        else:
+            R[i] = prog.mat(mm(R[lam], b.E))
+            p[i] = prog.vec([p[lam][k] + x for k, x in enumerate(mv(R[lam], b.p))])
+        # The axis is the same in the joint and the body frame (the motion is about/along it).
+        a = prog.vec(mv(R[i], b.axis))
+        S[i] = (a, prog.vec(cross(p[i], a))) if b.type == "revolute" else ([ZERO] * 3, a)
+    return _World(R, p, S)
+
+
+def _world_inertia(prog: Program, b: _Body, R, p) -> tuple:
+    """A body's spatial inertia about the world origin in world axes: (m, h, Ib)."""
+    Rh = mv(R, b.h)
+    Rh = prog.vec(Rh)
+    hw = prog.vec([Rh[k] + b.m * p[k] for k in range(3)])
+    A = prog.mat(mm(R, b.Ib))
+    mp = [b.m * x for x in p]
+    diag = prog.let(dot(mp, p) + 2 * dot(p, Rh))
+    Ib = [[None] * 3 for _ in range(3)]
+    for r in range(3):
+        for k in range(r, 3):
+            e = sp.Add(*[A[r][a] * R[k][a] for a in range(3)]) - mp[r] * p[k] - Rh[r] * p[k] - p[r] * Rh[k]
+            if r == k:
+                e = e + diag
+            Ib[r][k] = Ib[k][r] = prog.let(e)
+    return b.m, hw, Ib
+
+
+def _add_inertia(prog: Program, X, Y) -> tuple:
+    m = prog.let(X[0] + Y[0])
+    h = prog.vec([X[1][k] + Y[1][k] for k in range(3)])
+    Ib = [[None] * 3 for _ in range(3)]
+    for r in range(3):
+        for k in range(r, 3):
+            Ib[r][k] = Ib[k][r] = prog.let(X[2][r][k] + Y[2][r][k])
+    return m, h, Ib
+
+
+def _sdot(S, f):
+    """Motion . force for spatial vectors given as (angular, linear) pairs."""
+    return dot(S[0], f[0]) + dot(S[1], f[1])
+
+
+def _composites(prog: Program, tree: _Tree, world: _World) -> tuple[list, list]:
+    """The bodies' spatial inertias in the world frame, and the composites of their subtrees."""
+    bodyI = [_world_inertia(prog, b, world.R[i], world.p[i]) for i, b in enumerate(tree.bodies)]
+    Ic = list(bodyI)
+    for i in reversed(range(tree.n)):
+        lam = tree.parent[i]
+        if lam >= 0:
+            Ic[lam] = _add_inertia(prog, Ic[lam], Ic[i])
+    return bodyI, Ic
+
+
+def _crba(prog: Program, tree: _Tree, world: _World, Ic) -> tuple[list, list]:
+    """Mass matrix by composite rigid bodies; also returns the forces ``Ic_j S_j``."""
+    n = tree.n
+    M = [[ZERO] * n for _ in range(n)]
+    Fs = []
+    for j in range(n):
+        m, h, Ib = Ic[j]
+        F = _apply_inertia(m, h, Ib, *world.S[j])
+        F = (prog.vec(F[0]), prog.vec(F[1]))
+        Fs.append(F)
+        for i in tree.ancestors(j):
+            M[i][j] = M[j][i] = prog.let(_sdot(world.S[i], F))
+    return M, Fs
+
+
+def _body_coriolis(prog: Program, Iw, w, v) -> tuple[list, list]:
+    """The two nonzero blocks of B(I, v) = 1/2 ((v x*) I - I (v x) + (I v) xbar*) for one body.
+
+    With ``I = [[Ib, [h]], [-[h], m]]``, ``v x = [[W, 0], [V, W]]`` and
+    ``(n, f) xbar* = [[-[n], -[f]], [-[f], 0]]`` (so that ``(f xbar*) u = u x* f``),
+    and ``(L, P) = I v``, ``P = m v + w x h``::
+
+        (v x*) I - I (v x) = [[W Ib - Ib W - V H - H V, [w x h] + m V],
+                              [-[w x h] - m V,           0          ]]
+
+    and ``[P] = m V + [w x h]``, so ``B = [[B_ww, 0], [-[P], 0]]`` with
+    ``B_ww = 1/2 (X + X^T - Y - Y^T - [L])``, ``X = W Ib``, ``Y = V [h]``.
+
+    Returns ``(B_ww as a 3 x 3 nested list, P)``.
+    """
+    m, h, Ib = Iw
+    L, P = _apply_inertia(m, h, Ib, w, v)
+    L, P = prog.vec(L), prog.vec(P)
+    X = skew_mul(w, Ib)
+    H = [[ZERO, -h[2], h[1]], [h[2], ZERO, -h[0]], [-h[1], h[0], ZERO]]
+    Y = skew_mul(v, H)
+    Lx = [[ZERO, -L[2], L[1]], [L[2], ZERO, -L[0]], [-L[1], L[0], ZERO]]
+    half = sp.Rational(1, 2)
+    B = [[prog.let(half * (X[r][k] + X[k][r] - Y[r][k] - Y[k][r] - Lx[r][k])) for k in range(3)] for r in range(3)]
+    return B, P
+
+
+def _coriolis(prog: Program, tree: _Tree, world: _World, bodyI, Ic, Fs, qd) -> list:
+    """Christoffel-consistent Coriolis matrix, O(n^2) (Echeandia & Wensing 2021, Algorithm 1)."""
+    n = tree.n
+    vw, vv = [None] * n, [None] * n
+    Sd = [None] * n
+    Bc = [None] * n
+    for i, b in enumerate(tree.bodies):
+        lam = b.parent
+        w0, v0 = (vw[lam], vv[lam]) if lam >= 0 else ([ZERO] * 3, [ZERO] * 3)
+        a, l = world.S[i]
+        vw[i] = prog.vec([w0[k] + a[k] * qd[i] for k in range(3)])
+        vv[i] = prog.vec([v0[k] + l[k] * qd[i] for k in range(3)])
+        wa, wl, va = cross(vw[i], a), cross(vw[i], l), cross(vv[i], a)
+        Sd[i] = (prog.vec(wa), prog.vec([wl[k] + va[k] for k in range(3)]))
+        Bc[i] = _body_coriolis(prog, bodyI[i], vw[i], vv[i])
+    for i in reversed(range(n)):
+        lam = tree.parent[i]
+        if lam >= 0:
+            Bp, Pp = Bc[lam]
+            Bi, Pi = Bc[i]
+            Bc[lam] = ([[prog.let(Bp[r][k] + Bi[r][k]) for k in range(3)] for r in range(3)],
+                       prog.vec([Pp[k] + Pi[k] for k in range(3)]))
+    C = [[ZERO] * n for _ in range(n)]
+    for j in range(n):
+        m, h, Ib = Ic[j]
+        Baa, P = Bc[j]
+        a, l = world.S[j]
+        IS = _apply_inertia(m, h, Ib, *Sd[j])
+        Ba, Pa = mv(Baa, a), cross(P, a)
+        f1 = (prog.vec([IS[0][k] + Ba[k] for k in range(3)]), prog.vec([IS[1][k] - Pa[k] for k in range(3)]))
+        f2 = Fs[j]
+        Bta, Pl = mtv(Baa, a), cross(P, l)
+        f3 = prog.vec([Bta[k] + Pl[k] for k in range(3)])
+        C[j][j] = prog.let(_sdot(world.S[j], f1))
+        for i in tree.ancestors(j)[1:]:
+            C[i][j] = prog.let(_sdot(world.S[i], f1))
+            C[j][i] = prog.let(_sdot(Sd[i], f2) + dot(world.S[i][0], f3))
+    return C
+
+
+def _ltdl_solve(prog: Program, tree: _Tree, M, b) -> list:
+    """Solve ``M x = b`` by ``M = L^T D L`` along the tree (Featherstone's LTDL).
+
+    ``L`` is unit lower triangular with ``L_ij`` nonzero only for ``j`` an
+    ancestor of ``i``, so a branch adds no fill-in. Needs parents numbered
+    before their children.
+    """
+    n = tree.n
+    H = [row[:] for row in M]
+    par = tree.parent
+    for k in reversed(range(n)):
+        i = par[k]
+        while i >= 0:
+            a = prog.let(H[k][i] / H[k][k])
+            j = i
+            while j >= 0:
+                H[i][j] = prog.let(H[i][j] - a * H[k][j])
+                j = par[j]
+            H[k][i] = a
+            i = par[i]
+    x = list(b)
+    for i in reversed(range(n)):  # L^T y = b
+        j = par[i]
+        while j >= 0:
+            x[j] = prog.let(x[j] - H[i][j] * x[i])
+            j = par[j]
+    for i in range(n):  # D z = y, then L x = z
+        x[i] = x[i] / H[i][i]
+        j = par[i]
+        while j >= 0:
+            x[i] = x[i] - H[i][j] * x[j]
+            j = par[j]
+        x[i] = prog.let(x[i])
+    return x
+
+
+def _ee(prog: Program, tree: _Tree, world: _World) -> tuple[list, list]:
+    """End-effector position (3,) and its position Jacobian as n columns."""
+    b = tree.ee_body
+    pe = prog.vec([world.p[b][k] + x for k, x in enumerate(mv(world.R[b], tree.ee_p))])
+    cols = [[ZERO] * 3 for _ in range(tree.n)]
+    for i in tree.ancestors(b):
+        a, l = world.S[i]
+        if tree.bodies[i].type == "revolute":
+            axp = cross(a, pe)
+            cols[i] = prog.vec([l[k] + axp[k] for k in range(3)])  # linear velocity of the point pe
+        else:
+            cols[i] = l
+    return pe, cols
+
+
+def _energies(prog: Program, tree: _Tree, world: _World, qd) -> tuple:
+    """Kinetic energy from the bodies' spatial velocities; potential from their centres of mass."""
+    T, V = ZERO, ZERO
+    vw = [None] * tree.n
+    vv = [None] * tree.n
+    for i, b in enumerate(tree.bodies):
+        lam = b.parent
+        w0, v0 = (vw[lam], vv[lam]) if lam >= 0 else ([ZERO] * 3, [ZERO] * 3)
+        w = mtv(b.E, w0)
+        v = mtv(b.E, [v0[k] + x for k, x in enumerate(cross(w0, b.p))])
+        if b.type == "revolute":
+            w = [w[k] + b.axis[k] * qd[i] for k in range(3)]
+        else:
+            v = [v[k] + b.axis[k] * qd[i] for k in range(3)]
+        vw[i], vv[i] = prog.vec(w), prog.vec(v)
+        L, P = _apply_inertia(b.m, b.h, b.Ib, vw[i], vv[i])
+        T = T + sp.Rational(1, 2) * (dot(vw[i], L) + dot(vv[i], P))
+        mc = [b.m * world.p[i][k] + x for k, x in enumerate(mv(world.R[i], b.h))]
+        V = V - dot(tree.gravity, mc)
+    return prog.let(T), prog.let(V)
+
+
+def _friction(tree: _Tree, qd) -> list:
+    fric = []
+    for i in range(tree.n):
+        visc, coul, stat, vs = tree.friction[i]
+        fric.append(visc * qd[i] + (coul + (stat - coul) * sp.exp(-(qd[i] / vs) ** 2))
+                    * sp.tanh(qd[i] / FRICTION_SMOOTHING))
+    return fric
+
+
+def derive(spec: RobotSpec, mode: ParamMode = "inputs") -> SymbolicModel:
+    """Derive the symbolic dynamics of a robot by the recursive algorithms.
+
+    Parameters
+    ----------
+    spec : RobotSpec
+    mode : {"inputs", "baked"}
+        ``inputs``: inertial parameters, payload, gravity and friction are
+        symbols (see :mod:`mmgen.model.params`); ``baked``: they are numbers,
+        folded (with their zeros) while deriving.
+
+    Returns
+    -------
+    SymbolicModel
+    """
+    if mode not in PARAM_MODES:
+        raise ValueError(f"parameter mode must be 'inputs' or 'baked', got {mode!r}")
+    t0 = time.perf_counter()
+    lay = layout(spec)
+    n = spec.n
+    names = [j.name for j in spec.joints]
+    # sp.Symbol, not sp.symbols: the latter parses its string (commas, spaces
+    # and colons would split or expand a name).
+    q = [sp.Symbol(f"q_{m}", real=True) for m in names]
+    qd = [sp.Symbol(f"qd_{m}", real=True) for m in names]
+    qdd = [sp.Symbol(f"qdd_{m}", real=True) for m in names]
+    tau_in = [sp.Symbol(f"tau_{m}", real=True) for m in names]
+    if mode == "inputs":
+        params = [sp.Symbol(nm, real=True) for nm in lay.names]
+        table = dict(zip(lay.names, params))
+    else:
+        params = []
+        table = {nm: _num(v) for nm, v in zip(lay.names, lay.values)}
+    # Input names all contain a letter before any digit run and none starts with "_",
+    # so the intermediate names "_v<k>" cannot collide with them.
+    prog = Program("_v")
+    tree = _Tree(spec, prog, q, table.__getitem__)
+
+    tau = _rnea(prog, tree, qd, qdd, gravity=True)
+    g = _rnea(prog, tree, None, None, gravity=True)
+    Cqd = _rnea(prog, tree, qd, None, gravity=False)
+    world = _world(prog, tree)
+    bodyI, Ic = _composites(prog, tree, world)
+    M, Fs = _crba(prog, tree, world, Ic)
+    C = _coriolis(prog, tree, world, bodyI, Ic, Fs, qd)
+    nle = _rnea(prog, tree, qd, None, gravity=True)
+    qdd_fd = _ltdl_solve(prog, tree, M, [tau_in[i] - nle[i] for i in range(n)])
+    fk, Jcols = _ee(prog, tree, world)
+    T, V = _energies(prog, tree, world, qd)
+    J = sp.Matrix(3, n, lambda r, c: Jcols[c][r])
+    col = sp.Matrix
+    return SymbolicModel(
+        q=col(q), qd=col(qd), qdd=col(qdd), tau_in=col(tau_in), param_symbols=params,
+        assignments=prog.assignments, M=sp.Matrix(M), C=sp.Matrix(C), g=col(g), Cqd=col(Cqd), tau=col(tau),
+        qdd_fd=col(qdd_fd), fk=col(fk), J=J, T=T, V=V, friction=col(_friction(tree, qd)), mode=mode,
+        layout=lay, derive_seconds=time.perf_counter() - t0)
