@@ -229,13 +229,17 @@ class Robot:
         return to_urdf(self.spec)
 
 
-def load_robot(robot: str | Path) -> Robot:
+def load_robot(robot: str | Path, **urdf_options) -> Robot:
     """Load a built-in robot by name, or a ``.toml`` or ``.urdf`` file.
 
     Parameters
     ----------
     robot : str or Path
         ``"mobile_manipulator"`` (see :func:`builtin_robots`) or a path.
+    **urdf_options
+        For a URDF file: ``ee`` (end-effector link or frame), ``root`` and
+        ``tip`` (a sub-chain), ``mimic`` (``"lock"``) and ``snap`` (tolerance,
+        rad; None turns it off); see :func:`mmgen.model.urdf.parse_urdf`.
 
     Returns
     -------
@@ -246,6 +250,6 @@ def load_robot(robot: str | Path) -> Robot:
     SpecError
         If the description is invalid or the file cannot be read.
     """
-    return Robot(load_spec(robot))
+    return Robot(load_spec(robot, **urdf_options))
 
 

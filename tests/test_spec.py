@@ -113,14 +113,64 @@ def test_unknown_robot_name():
 ARM = (DATA / "rpr_arm.urdf").read_text()
 
 
-def test_urdf_branching_tree_refused():
-    text = ARM.replace("</robot>", """
+BRANCH = ARM.replace("</robot>", """
   <link name="extra"/>
   <joint name="side" type="revolute"><parent link="slider"/><child link="extra"/>
     <axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
 </robot>""")
-    with pytest.raises(SpecError, match=r"link\[@name='slider'\].*only serial chains"):
-        parse_urdf(text, "branch.urdf")
+
+
+def test_urdf_tree_needs_its_end_effector_named():
+    with pytest.raises(SpecError, match=r"branch.urdf: <end effector>: .*tree with 2 tips \(extra, hand\).*ee="):
+        parse_urdf(BRANCH, "branch.urdf")
+
+
+def test_urdf_tree_branch_without_mass_refused():
+    with pytest.raises(SpecError, match=r"link\[@name='extra'\]/mass.*end of a branch must have mass"):
+        parse_urdf(BRANCH, "branch.urdf", ee="tool")
+
+
+def test_urdf_tree_loads_with_parents_and_a_named_end_effector():
+    text = BRANCH.replace('<link name="extra"/>', """<link name="extra"><inertial><mass value="0.3"/>
+      <inertia ixx="0.001" iyy="0.001" izz="0.001"/></inertial></link>""")
+    spec = parse_urdf(text, "branch.urdf", ee="tool")
+    names = [j.name for j in spec.joints]
+    assert set(names) == {"lift", "shoulder", "elbow", "extend", "roll", "pitch", "side"}
+    par = spec.parents
+    side = names.index("side")
+    assert spec.joints[par[side]].link.name == "slider"
+    assert all(p < i for i, p in enumerate(par))
+    assert spec.end_effector.frame == "tool" and spec.joints[spec.ee_index].name == "pitch"
+    # A sub-chain: the branch is locked and its link kept as a fixed body of "slider".
+    sub = parse_urdf(text, "branch.urdf", tip="tool")
+    assert "side" not in [j.name for j in sub.joints] and sub.locked == ("side",)
+    slider = next(j.link for j in sub.joints if j.link.name == "slider")
+    full = next(j.link for j in spec.joints if j.link.name == "slider")
+    assert slider.mass == pytest.approx(full.mass + 0.3)
+
+
+def test_urdf_closed_loop_refused():
+    text = ARM.replace("</robot>", """
+  <joint name="loop" type="fixed"><parent link="upper"/><child link="slider"/></joint>
+</robot>""")
+    with pytest.raises(SpecError, match=r"joint\[@name='loop'\].*two parent joints.*closed kinematic loops"):
+        parse_urdf(text, "loop.urdf")
+
+
+def test_urdf_rounded_angles_snap_and_are_reported():
+    text = ARM.replace("</robot>", """
+  <link name="cam"/>
+  <joint name="cam_mount" type="fixed"><parent link="upper"/><child link="cam"/>
+    <origin rpy="1.5708 0 0"/></joint>
+</robot>""")
+    spec = parse_urdf(text, "r.urdf")
+    cam = next(f for f in spec.frames if f.name == "cam")
+    assert cam.rpy[0] == np.pi / 2
+    where, change = max(spec.adjustments, key=lambda c: c[1])
+    assert "cam_mount" in where and change == pytest.approx(1.5708 - np.pi / 2, rel=1e-6)
+    raw = parse_urdf(text, "r.urdf", snap=None)
+    assert next(f for f in raw.frames if f.name == "cam").rpy[0] == pytest.approx(1.5708, abs=1e-12)
+    assert raw.adjustments == ()
 
 
 @pytest.mark.parametrize("jtype", ["floating", "planar"])
@@ -130,10 +180,12 @@ def test_urdf_unsupported_joint_types_refused(jtype):
         parse_urdf(text, "f.urdf")
 
 
-def test_urdf_mimic_refused():
-    text = ARM.replace('<axis xyz="1 0 0"/>', '<axis xyz="1 0 0"/><mimic joint="elbow"/>')
-    with pytest.raises(SpecError, match="mimic"):
+def test_urdf_mimic_refused_unless_locked():
+    text = ARM.replace('<axis xyz="1 0 0"/>', '<axis xyz="1 0 0"/><mimic joint="elbow" offset="0.25"/>', 1)
+    with pytest.raises(SpecError, match=r"/mimic.*mimic='lock'"):
         parse_urdf(text, "m.urdf")
+    spec = parse_urdf(text, "m.urdf", mimic="lock")
+    assert len(spec.locked) == 1 and spec.locked[0] not in [j.name for j in spec.joints]
 
 
 def test_urdf_bad_inertia_names_link():

@@ -37,12 +37,18 @@ class PinRef:
         Parameter vector to apply (:meth:`set_params`); default the robot's.
     """
 
-    def __init__(self, robot, urdf_text: str | None = None, frame: str | None = None, p=None):
+    def __init__(self, robot, urdf_text: str | None = None, frame: str | None = None, p=None, model=None):
         self.robot = robot
-        self.model = pin.buildModelFromXML(urdf_text if urdf_text is not None else robot.to_urdf())
+        self.model = model if model is not None else pin.buildModelFromXML(
+            urdf_text if urdf_text is not None else robot.to_urdf())
         self.data = self.model.createData()
         if self.model.nv != robot.n:
             raise ValueError(f"Pinocchio model has {self.model.nv} velocities, the robot {robot.n} joints")
+        # Joints are matched by name: Pinocchio numbers a tree depth-first in its own order.
+        self.jid = [self.model.getJointId(nm) for nm in robot.joint_names]
+        if any(j >= self.model.njoints for j in self.jid):
+            raise ValueError("the Pinocchio model lacks some of the robot's joints")
+        self.iv = np.array([self.model.joints[j].idx_v for j in self.jid])
         self.frame = self.model.getFrameId(frame or ee_link_name(robot.spec))
         if self.frame >= self.model.nframes:
             raise ValueError(f"no frame {frame!r} in the Pinocchio model")
@@ -51,11 +57,24 @@ class PinRef:
 
     def config(self, q) -> np.ndarray:
         """Mmgen joint positions -> Pinocchio configuration (continuous joints are cos/sin pairs)."""
-        out = []
-        for i in range(1, self.model.njoints):
-            qi = q[self.model.joints[i].idx_v]
-            out += [np.cos(qi), np.sin(qi)] if self.model.joints[i].nq == 2 else [qi]
-        return np.array(out)
+        out = np.zeros(self.model.nq)
+        for i, j in enumerate(self.jid):
+            jm = self.model.joints[j]
+            if jm.nq == 2:
+                out[jm.idx_q:jm.idx_q + 2] = np.cos(q[i]), np.sin(q[i])
+            else:
+                out[jm.idx_q] = q[i]
+        return out
+
+    def _vec(self, v) -> np.ndarray:
+        """Pinocchio's velocity-space vector in mmgen's joint order."""
+        return np.asarray(v)[self.iv]
+
+    def _pin_vec(self, v) -> np.ndarray:
+        """Mmgen's joint-order vector in Pinocchio's velocity order."""
+        out = np.empty(self.model.nv)
+        out[self.iv] = v
+        return out
 
     def set_params(self, p) -> None:
         """Give every Pinocchio body the inertial data and gravity of mmgen parameter vector ``p``."""
@@ -64,11 +83,11 @@ class PinRef:
         for i, j in enumerate(spec.joints):
             b = d.links.get(j.link.name)
             inertia = pin.Inertia.Zero() if b is None else pin.Inertia(b.mass, b.com, b.inertia)
-            if i == spec.n - 1:
+            if i == spec.ee_index:
                 R_ee = rpy_to_matrix(spec.end_effector.rpy)
                 c = np.array(spec.end_effector.xyz) + R_ee @ d.payload_offset
                 inertia = inertia + pin.Inertia(d.payload_mass, c, np.zeros((3, 3)))
-            self.model.inertias[i + 1] = inertia
+            self.model.inertias[self.jid[i]] = inertia
         self.model.gravity.linear = d.gravity
 
     # Pinocchio configuration in, as a Pinocchio user calls it.
@@ -98,24 +117,29 @@ class PinRef:
     # mmgen joint positions in, copies out (for agreement checks).
     def M(self, q):
         """Mass matrix, (n, n)."""
-        return self.M_config(self.config(q))
+        return self.M_config(self.config(q))[np.ix_(self.iv, self.iv)]
 
     def g(self, q):
         """Gravity forces, (n,)."""
-        return self.g_config(self.config(q)).copy()
+        return self._vec(self.g_config(self.config(q)))
 
     def Cqd(self, q, qd):
         """Velocity terms C(q, qd) qd, (n,)."""
-        pq = self.config(q)
-        return self.nle_config(pq, qd) - self.g_config(pq)
+        pq, v = self.config(q), self._pin_vec(qd)
+        return self._vec(self.nle_config(pq, v) - self.g_config(pq))
+
+    def C(self, q, qd):
+        """Coriolis matrix by ``pin.computeCoriolisMatrix``, (n, n)."""
+        C = pin.computeCoriolisMatrix(self.model, self.data, self.config(q), self._pin_vec(qd))
+        return C[np.ix_(self.iv, self.iv)]
 
     def rnea(self, q, qd, qdd):
         """Inverse dynamics, (n,)."""
-        return pin.rnea(self.model, self.data, self.config(q), qd, qdd).copy()
+        return self._vec(pin.rnea(self.model, self.data, self.config(q), self._pin_vec(qd), self._pin_vec(qdd)))
 
     def fd(self, q, qd, tau):
         """Forward dynamics (ABA), (n,)."""
-        return self.fd_config(self.config(q), qd, tau).copy()
+        return self._vec(self.fd_config(self.config(q), self._pin_vec(qd), self._pin_vec(tau)))
 
     def fk(self, q):
         """End-effector position, (3,), m."""
@@ -124,4 +148,4 @@ class PinRef:
 
     def jacobian(self, q):
         """End-effector position Jacobian, (3, n)."""
-        return self.jacobian_config(self.config(q)).copy()
+        return self.jacobian_config(self.config(q))[:, self.iv]

@@ -29,7 +29,7 @@ def builtin_robots() -> list[str]:
     return sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".toml"))
 
 
-def load_spec(robot: str | Path) -> RobotSpec:
+def load_spec(robot: str | Path, **urdf_options) -> RobotSpec:
     """Read a built-in robot by name, or a ``.toml`` or ``.urdf`` file.
 
     Parameters
@@ -37,6 +37,9 @@ def load_spec(robot: str | Path) -> RobotSpec:
     robot : str or Path
         A name from :func:`builtin_robots`, or the path of a ``.toml`` or
         ``.urdf`` file (chosen by its suffix).
+    **urdf_options
+        ``ee``, ``root``, ``tip``, ``mimic``, ``snap`` for a URDF file (see
+        :func:`mmgen.model.urdf.parse_urdf`).
 
     Returns
     -------
@@ -49,6 +52,10 @@ def load_spec(robot: str | Path) -> RobotSpec:
         If the description is invalid or the file cannot be read.
     """
     s = str(robot)
+    is_urdf = Path(s).suffix.lower() == ".urdf"
+    if urdf_options and not is_urdf:
+        raise SpecError(s, "<options>", f"{', '.join(sorted(urdf_options))}: these options apply to URDF files; "
+                                       "a TOML description names its end effector itself")
     if s in builtin_robots():
         res = importlib.resources.files(__name__) / "robots" / f"{s}.toml"
         with importlib.resources.as_file(res) as path:
@@ -58,6 +65,6 @@ def load_spec(robot: str | Path) -> RobotSpec:
     if suffix == ".toml":
         return load_toml(path)
     if suffix == ".urdf":
-        return load_urdf(path)
+        return load_urdf(path, **urdf_options)
     raise SpecError(s, "<file>", f"not a built-in robot ({', '.join(builtin_robots())}) "
                                  "nor a .toml or .urdf file")

@@ -1,9 +1,11 @@
-"""Robot description: frozen dataclasses for a serial chain, and their rules.
+"""Robot description: frozen dataclasses for a kinematic tree, and their rules.
 
 The description follows URDF conventions, so that the same robot can be
 handed to Pinocchio or RViz through :func:`mmgen.urdf.to_urdf`:
 
-* joint ``i`` connects link ``i-1`` (the world for ``i = 0``) to link ``i``;
+* joint ``i`` connects its parent link to link ``i``: the parent is the
+  link of joint ``i-1`` (the base for ``i = 0``) unless ``Joint.parent``
+  names another link that comes earlier (or the base), which makes a tree;
 * its ``origin`` (xyz in m, rpy in rad, fixed-axis roll-pitch-yaw,
   ``R = Rz(yaw) Ry(pitch) Rx(roll)``) places the joint frame in the parent
   link frame;
@@ -20,7 +22,9 @@ Names reach C macros, sympy symbols, file names and parameter names, so
 they follow one rule (:data:`NAME_RULE`): joint and link names are 1 to
 64 ASCII letters, digits, ``_`` or ``-``, starting with a letter or digit;
 two names of the same kind may not differ only in case or in ``-``/``_``
-(their C macros would be the same). The robot name is a C identifier
+(their C macros would be the same); a joint may share its name with a
+link, as URDF allows, because the two never meet in one namespace. The
+robot name is a C identifier
 without leading, trailing or doubled underscores, at most 48 characters.
 A chain has at most :data:`MAX_JOINTS` joints.
 """
@@ -43,6 +47,7 @@ __all__ = [
     "Link",
     "Joint",
     "EndEffector",
+    "Frame",
     "Payload",
     "RobotSpec",
     "validate",
@@ -227,6 +232,9 @@ class Joint:
         The child link.
     limits : Limits
     friction : Friction
+    parent : str or None
+        Name of the parent link (or the base); None: the previous joint's link
+        (the base for the first joint), which makes a serial chain.
     """
 
     name: str
@@ -237,22 +245,51 @@ class Joint:
     rpy: Vec3 = (0.0, 0.0, 0.0)
     limits: Limits = field(default_factory=Limits)
     friction: Friction = field(default_factory=Friction)
+    parent: str | None = None
+
+
+@dataclass(frozen=True)
+class Frame:
+    """A named frame fixed to a link (a sensor, tool flange or folded fixed link).
+
+    Parameters
+    ----------
+    name : str
+    link : str
+        The link (or the base) it is fixed to.
+    xyz, rpy : (3,) tuple of float
+        Its placement in that link's frame, m and rad.
+    """
+
+    name: str
+    link: str
+    xyz: Vec3 = (0.0, 0.0, 0.0)
+    rpy: Vec3 = (0.0, 0.0, 0.0)
 
 
 @dataclass(frozen=True)
 class EndEffector:
-    """End-effector frame, fixed in the last link: xyz in m, rpy in rad.
+    """End-effector frame, fixed in a link: xyz in m, rpy in rad.
+
+    It carries the payload and is the point of ``fk``, ``jacobian`` and the
+    task-space study.
 
     Parameters
     ----------
     xyz : (3,) tuple of float
-        Origin of the frame in the last link frame, m.
+        Origin of the frame in the link frame, m.
     rpy : (3,) tuple of float
         Its orientation, fixed-axis roll-pitch-yaw, rad.
+    link : str or None
+        The link it is fixed to; None: the last joint's link.
+    frame : str or None
+        The named frame it was chosen as, if any (for messages and export).
     """
 
     xyz: Vec3 = (0.0, 0.0, 0.0)
     rpy: Vec3 = (0.0, 0.0, 0.0)
+    link: str | None = None
+    frame: str | None = None
 
 
 @dataclass(frozen=True)
@@ -273,14 +310,14 @@ class Payload:
 
 @dataclass(frozen=True)
 class RobotSpec:
-    """A serial-chain robot.
+    """A robot: a tree of one-degree-of-freedom joints fixed to the world.
 
     Parameters
     ----------
     name : str
         A C identifier: it prefixes every generated C symbol.
     joints : tuple of Joint
-        From the world outwards.
+        From the world outwards: every joint comes after its parent's.
     end_effector : EndEffector
     payload : Payload
     gravity : (3,) tuple of float
@@ -289,6 +326,13 @@ class RobotSpec:
         Name of the fixed world link (used in URDF export).
     source : str
         Where the description came from (for error messages).
+    frames : tuple of Frame
+        Named frames fixed to links (from folded fixed joints).
+    adjustments : tuple of (str, float)
+        What the loader changed in the model, as (field, size of the change in
+        rad or 1): rounded angles and axis components snapped to exact values.
+    locked : tuple of str
+        Joints of the file that the loader locked (folded as fixed).
     """
 
     name: str
@@ -298,11 +342,39 @@ class RobotSpec:
     gravity: Vec3 = (0.0, 0.0, -9.81)
     base: str = "world"
     source: str = "<memory>"
+    frames: tuple[Frame, ...] = ()
+    adjustments: tuple[tuple[str, float], ...] = ()
+    locked: tuple[str, ...] = ()
 
     @property
     def n(self) -> int:
         """Number of joints."""
         return len(self.joints)
+
+    @property
+    def parents(self) -> tuple[int, ...]:
+        """Index of each joint's parent joint, -1 for the base (needs a validated spec)."""
+        index = {j.link.name: i for i, j in enumerate(self.joints)}
+        out = []
+        for i, j in enumerate(self.joints):
+            if j.parent is None:
+                out.append(i - 1)
+            else:
+                out.append(-1 if j.parent == self.base else index[j.parent])
+        return tuple(out)
+
+    @property
+    def ee_index(self) -> int:
+        """Index of the joint whose link carries the end effector."""
+        lk = self.end_effector.link
+        if lk is None:
+            return self.n - 1
+        return next(i for i, j in enumerate(self.joints) if j.link.name == lk)
+
+    @property
+    def is_chain(self) -> bool:
+        """Whether every joint hangs from the previous one."""
+        return self.parents == tuple(range(-1, self.n - 1))
 
 
 # --------------------------------------------------------------------------
@@ -405,6 +477,7 @@ def validate(spec: RobotSpec, path_of: PathOf = _toml_path) -> RobotSpec:
         raise SpecError(src, path_of(-1, "joints"),
                         f"{len(spec.joints)} joints: at most {MAX_JOINTS} are supported")
     _check_names(spec, path_of)
+    _check_tree(spec, path_of)
     for i, j in enumerate(spec.joints):
         _check_joint(src, j, lambda fld, i=i: path_of(i, fld))
     _check_masses(spec, path_of)
@@ -419,11 +492,21 @@ def _shown(v) -> str:
 
 
 def _check_names(spec: RobotSpec, path_of: PathOf) -> None:
-    """Names follow :data:`NAME_RULE` and are unique, also up to case and ``-``/``_``."""
+    """Names follow :data:`NAME_RULE` and are unique per kind, also up to case and ``-``/``_``.
+
+    Joints are one kind; links, frames and the base another (they share the
+    frame namespace of ``fk`` and URDF export).
+    """
+    joints = [(j.name, path_of(i, "name")) for i, j in enumerate(spec.joints)]
+    links = [(spec.base, path_of(-1, "base"))] + [(j.link.name, path_of(i, "link.name"))
+                                                 for i, j in enumerate(spec.joints)]
+    links += [(f.name, path_of(-1, f"frames[{k}].name")) for k, f in enumerate(spec.frames)]
+    _check_unique(spec, joints)
+    _check_unique(spec, links)
+
+
+def _check_unique(spec: RobotSpec, items) -> None:
     keys: dict[str, tuple[str, str]] = {}
-    items = [(spec.base, path_of(-1, "base"))]
-    for i, j in enumerate(spec.joints):
-        items += [(j.name, path_of(i, "name")), (j.link.name, path_of(i, "link.name"))]
     for nm, where in items:
         if not isinstance(nm, str) or not NAME_RE.fullmatch(nm):
             raise SpecError(spec.source, where, f"{NAME_RULE}; got {_shown(nm)}")
@@ -488,15 +571,37 @@ def _check_friction(src: str, fr: Friction, at: Callable[[str], str]) -> None:
                         f"static friction ({fr.static}) must be >= Coulomb friction ({fr.coulomb})")
 
 
+def _check_tree(spec: RobotSpec, path_of: PathOf) -> None:
+    """Parents come first; the end effector and the frames sit on links that exist."""
+    seen = {spec.base}
+    for i, j in enumerate(spec.joints):
+        if j.parent is not None and j.parent not in seen:
+            raise SpecError(spec.source, path_of(i, "parent"),
+                            f"parent link {j.parent!r} must be the base or the link of an earlier joint")
+        seen.add(j.link.name)
+    lk = spec.end_effector.link
+    if lk is not None and lk not in seen - {spec.base}:
+        raise SpecError(spec.source, path_of(-1, "end_effector.link"),
+                        f"{lk!r} is not the link of a joint")
+    for k, f in enumerate(spec.frames):
+        if f.link not in seen:
+            raise SpecError(spec.source, path_of(-1, f"frames[{k}].link"), f"{f.link!r} is not a link")
+        for fld in ("xyz", "rpy"):
+            _check_vec3(spec.source, path_of(-1, f"frames[{k}].{fld}"), getattr(f, fld))
+
+
 def _check_masses(spec: RobotSpec, path_of: PathOf) -> None:
     """Every joint must move some mass, or M(q) is singular."""
     if all(j.link.massless for j in spec.joints):
         raise SpecError(spec.source, path_of(-1, "joints"),
                         "every link is massless: the mass matrix would be singular")
-    if spec.joints[-1].link.massless:
-        # The last joint only moves the last link (and the payload, which may be 0).
-        raise SpecError(spec.source, path_of(len(spec.joints) - 1, "link.mass"),
-                        "the last link must have mass, or its joint moves nothing")
+    parents = spec.parents
+    has_child = {p for p in parents if p >= 0}
+    for i, j in enumerate(spec.joints):
+        # A leaf joint only moves its own link (and the payload, which may be 0).
+        if i not in has_child and j.link.massless:
+            raise SpecError(spec.source, path_of(i, "link.mass"),
+                            "a link at the end of a branch must have mass, or its joint moves nothing")
 
 
 def _check_globals(spec: RobotSpec, path_of: PathOf) -> None:

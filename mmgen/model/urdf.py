@@ -1,11 +1,21 @@
-"""URDF import (serial chains) and export.
+"""URDF import (kinematic trees) and export.
 
-Import accepts ``revolute``, ``continuous``, ``prismatic`` and ``fixed``
-joints. Fixed joints are merged: the child's inertia is added to its parent
-link (parallel-axis theorem) and the fixed transform is folded into the next
-joint's origin. The end effector is the origin of the last link of the chain
-(after any trailing fixed joints). Branching trees, ``mimic``, ``floating``
-and ``planar`` joints are refused.
+Import accepts trees of ``revolute``, ``continuous``, ``prismatic`` and
+``fixed`` joints, as Pinocchio reads them:
+
+* fixed joints (and whole fixed subtrees) are folded into their moving
+  ancestor: inertias merge by the parallel-axis theorem, and every folded
+  link stays available as a named :class:`~mmgen.model.spec.Frame`;
+* the end effector is a named link or frame (``ee=``), by default the tip
+  of the chain: the last moving link, followed down while it has exactly
+  one fixed child link;
+* ``root=``/``tip=`` keep one sub-chain, locking the other joints at 0;
+* ``mimic`` joints are refused unless ``mimic="lock"`` locks them at their
+  offset; ``floating`` and ``planar`` joints and closed loops are refused,
+  naming the joint;
+* rounded constants (``1.5708`` for pi/2) snap to exact values within
+  :data:`SNAP_TOL`, recorded in ``RobotSpec.adjustments``; a near-zero
+  cosine would otherwise make every product of the derivation dense.
 
 URDF requires ``effort`` and ``velocity`` on every limit; an exported robot
 that has none writes 0, and an imported 0 is read as "not given". Likewise
@@ -16,6 +26,7 @@ from __future__ import annotations
 
 import dataclasses
 import logging
+import math
 import re
 import xml.etree.ElementTree as ET
 from pathlib import Path
@@ -24,14 +35,24 @@ import numpy as np
 
 from ..errors import SpecError
 from .geometry import combine_inertias, matrix_to_rpy, rpy_to_matrix
-from .spec import ROBOT_NAME_RULE, EndEffector, Friction, Inertia, Joint, Limits, Link, Payload, RobotSpec, validate
+from .spec import (ROBOT_NAME_RULE, EndEffector, Frame, Friction, Inertia, Joint, Limits, Link, Payload, RobotSpec,
+                   validate)
 from .toml_reader import read_source
 
 log = logging.getLogger(__name__)
 
-__all__ = ["load_urdf", "parse_urdf", "to_urdf", "ee_link_name"]
+__all__ = ["load_urdf", "parse_urdf", "to_urdf", "ee_link_name", "snap_angle", "SNAP_TOL"]
 
 _ACCEPTED = {"revolute", "continuous", "prismatic", "fixed"}
+_REFUSED = {
+    "floating": "a floating base has 6 degrees of freedom and a quaternion; mmgen models fixed-base robots",
+    "planar": "model a planar base as three joints (prismatic x, prismatic y, revolute yaw)",
+    "spherical": "model it as three revolute joints with intersecting axes",
+}
+
+#: Default snapping tolerance, rad (and for axis components): files print pi/2
+#: as 1.5708 (3.7e-6 from it) or 1.57079632679.
+SNAP_TOL = 1e-5
 
 
 def _floats(src: str, where: str, text: str | None, default: tuple[float, ...]) -> np.ndarray:
@@ -119,8 +140,11 @@ def ee_link_name(spec: RobotSpec) -> str:
     return name
 
 
-def _topology(source: str, root: ET.Element) -> tuple[dict, dict, str]:
-    """Links by name, joints by parent link, and the root link; refuses what a chain cannot be."""
+def _topology(source: str, root: ET.Element, mimic: str) -> tuple[dict, dict, dict, str]:
+    """Links by name, child joints by parent link, the parent joint of each link, and the root link.
+
+    Refuses what mmgen cannot represent, naming the joint and the feature.
+    """
     links = {}
     for el in root.findall("link"):
         nm = el.get("name")
@@ -130,34 +154,96 @@ def _topology(source: str, root: ET.Element) -> tuple[dict, dict, str]:
             raise SpecError(source, f"link[@name='{nm}']", "duplicate link name")
         links[nm] = el
     joints_by_parent: dict[str, list[ET.Element]] = {}
-    children = set()
+    parent_joint: dict[str, ET.Element] = {}
+    names = set()
     for el in root.findall("joint"):
         nm = el.get("name", "")
         where = f"joint[@name='{nm}']"
+        if nm in names:
+            raise SpecError(source, where, "duplicate joint name")
+        names.add(nm)
         jt = el.get("type")
-        if el.find("mimic") is not None:
-            raise SpecError(source, f"{where}/mimic",
-                            "mimic joints are not supported (every joint is a degree of freedom)")
+        if jt in _REFUSED:
+            raise SpecError(source, f"{where}@type", f"{jt} joints are not supported: {_REFUSED[jt]}")
         if jt not in _ACCEPTED:
             raise SpecError(source, f"{where}@type",
-                            f"joint type {jt!r} is not supported; a serial chain of "
-                            f"{', '.join(sorted(_ACCEPTED))} joints is required")
+                            f"joint type {jt!r} is not supported; accepted: {', '.join(sorted(_ACCEPTED))}")
+        if el.find("mimic") is not None and mimic != "lock":
+            raise SpecError(source, f"{where}/mimic",
+                            "mimic joints are not supported as coupled coordinates yet; load with "
+                            "mimic='lock' to lock them at their offset (their links are kept as fixed bodies), "
+                            "or choose a sub-chain with tip=... that avoids them")
         p, c = el.find("parent"), el.find("child")
         if p is None or c is None or p.get("link") not in links or c.get("link") not in links:
             raise SpecError(source, where, "parent and child must name existing links")
+        child = c.get("link")
+        if child in parent_joint:
+            raise SpecError(source, where, f"link {child!r} has two parent joints "
+                            f"({parent_joint[child].get('name')!r} too): closed kinematic loops are not supported")
+        parent_joint[child] = el
         joints_by_parent.setdefault(p.get("link"), []).append(el)
-        if c.get("link") in children:
-            raise SpecError(source, where, f"link {c.get('link')!r} has two parent joints")
-        children.add(c.get("link"))
-    roots = [nm for nm in links if nm not in children]
+    if not links:
+        raise SpecError(source, "<tree>", "the file has no <link> elements")
+    roots = [nm for nm in links if nm not in parent_joint]
     if len(roots) != 1:
-        raise SpecError(source, "<tree>", f"expected exactly one root link, found {roots}")
-    for parent, js in joints_by_parent.items():
-        if len(js) > 1:
-            raise SpecError(source, f"link[@name='{parent}']",
-                            f"branches into {len(js)} joints ({', '.join(j.get('name') for j in js)}): "
-                            "only serial chains are supported")
-    return links, joints_by_parent, roots[0]
+        raise SpecError(source, "<tree>", f"expected exactly one root link, found {roots or 'none (a loop)'}")
+    return links, joints_by_parent, parent_joint, roots[0]
+
+
+def snap_angle(v: float, tol: float) -> float:
+    """``v`` moved to the nearest multiple of pi/2 when it is within ``tol`` of it.
+
+    Parameters
+    ----------
+    v : float
+        Angle, rad.
+    tol : float
+        Tolerance, rad.
+
+    Returns
+    -------
+    float
+    """
+    k = round(v / (math.pi / 2))
+    exact = k * (math.pi / 2)
+    return exact if abs(v - exact) <= tol else v
+
+
+def _snap_axis(axis: np.ndarray, tol: float) -> np.ndarray:
+    """Axis components within ``tol`` of 0 become 0, then the axis is normalised again."""
+    out = np.where(np.abs(axis) <= tol, 0.0, axis)
+    n = np.linalg.norm(out)
+    if n == 0.0:
+        return axis
+    out = out / n
+    return np.where(np.abs(np.abs(out) - 1.0) <= tol, np.sign(out), out)
+
+
+class _Snapper:
+    """Snaps rounded constants (``1.5708`` for pi/2) and records the largest change."""
+
+    def __init__(self, tol: float | None):
+        self.tol = tol
+        self.changes: list[tuple[str, float]] = []
+
+    def rpy(self, where: str, R: np.ndarray) -> tuple[float, float, float]:
+        rpy = matrix_to_rpy(R)
+        if not self.tol:
+            return rpy
+        out = tuple(snap_angle(v, self.tol) for v in rpy)
+        self._note(where, max(abs(a - b) for a, b in zip(rpy, out)))
+        return out
+
+    def axis(self, where: str, axis: np.ndarray) -> np.ndarray:
+        if not self.tol:
+            return axis
+        out = _snap_axis(axis, self.tol)
+        self._note(where, float(np.max(np.abs(out - axis / np.linalg.norm(axis)))))
+        return out
+
+    def _note(self, where: str, d: float) -> None:
+        if d > 1e-15:
+            self.changes.append((where, d))
 
 
 def _limits(source: str, where: str, el: ET.Element) -> Limits:
@@ -191,52 +277,120 @@ def _flush(bodies, name: str) -> Link:
     return Link(name=name, mass=m, com=tuple(float(x) for x in c), inertia=Inertia.from_matrix(I))
 
 
-def _walk_chain(source: str, links: dict, joints_by_parent: dict, root: str) -> tuple[list[Joint], np.ndarray]:
-    """The moving joints from the root outwards, fixed joints folded in.
+def _path_to(parent_joint: dict, root: str, tip: str) -> set[str]:
+    """Names of the joints on the path from link ``root`` down to link ``tip``."""
+    out, cur = set(), tip
+    while cur != root:
+        el = parent_joint.get(cur)
+        if el is None:
+            raise ValueError(cur)
+        out.add(el.get("name"))
+        cur = el.find("parent").get("link")
+    return out
 
-    Also returns the transform from the last moving link to the chain's tip
-    (the end effector).
+
+def _walk_tree(source: str, links: dict, joints_by_parent: dict, root: str, keep, snap: _Snapper):
+    """The moving joints in depth-first order (parents first), fixed and locked joints folded in.
+
+    ``keep(el)`` tells whether a revolute/prismatic joint stays a degree of
+    freedom; the others are folded at their lock value. Returns the joints,
+    the frames (one per folded link, in its moving ancestor's frame), and the
+    names of the locked joints, and the fixed child links of every link.
     """
     joints: list[Joint] = []
-    # Transform from the current moving link frame to the frame where the
-    # next joint's origin is expressed (accumulates fixed joints).
-    pending = np.eye(4)
-    # Bodies (m, com, I) fixed to the current moving link, in its frame.
-    bodies: list = []
-    cur, cur_is_world, link_name = root, True, None
-    while cur in joints_by_parent:
-        el = joints_by_parent[cur][0]
-        nm = el.get("name", "")
-        where = f"joint[@name='{nm}']"
-        child = el.find("child").get("link")
-        T = pending @ _origin(source, where, el.find("origin"))
-        cm, cc, cI = _inertial(source, links[child])
-        if el.get("type") == "fixed":
-            # Fold the child into the current frame.
+    frames: list[Frame] = []
+    locked: list[str] = []
+    fixed_children: dict[str, list[str]] = {}
+    bodies: dict[str, list] = {}  # moving link -> bodies (m, com, I) fixed to it, in its frame
+    # Stack of (link, moving ancestor link or None for the world, transform ancestor -> link).
+    stack = [(root, None, np.eye(4))]
+    order: list[str] = []
+    while stack:
+        link, anchor, T_al = stack.pop()
+        order.append(link)
+        for el in reversed(joints_by_parent.get(link, [])):
+            nm = el.get("name", "")
+            where = f"joint[@name='{nm}']"
+            child = el.find("child").get("link")
+            T = T_al @ _origin(source, where, el.find("origin"))
+            jt = el.get("type")
+            cm, cc, cI = _inertial(source, links[child])
+            if jt != "fixed" and keep(el):
+                axis_el = el.find("axis")
+                axis = _floats(source, f"{where}/axis@xyz", axis_el.get("xyz") if axis_el is not None else None,
+                               (1.0, 0.0, 0.0))
+                if np.linalg.norm(axis) == 0.0:
+                    raise SpecError(source, f"{where}/axis@xyz", "axis must not be the zero vector")
+                axis = snap.axis(f"{where}/axis@xyz", axis / np.linalg.norm(axis))
+                kind = "prismatic" if jt == "prismatic" else "revolute"
+                joints.append(Joint(name=nm, type=kind, axis=tuple(float(a) for a in axis),
+                                    link=Link(child, 0.0), xyz=tuple(float(x) for x in T[:3, 3]),
+                                    rpy=snap.rpy(f"{where}/origin@rpy", T[:3, :3]),
+                                    limits=_limits(source, where, el), friction=_friction(source, where, el),
+                                    parent=anchor))
+                bodies[child] = [(cm, cc, cI)]
+                stack.append((child, child, np.eye(4)))
+                continue
+            if jt != "fixed":
+                # A locked joint: folded at its lock value (the mimic offset, else 0).
+                locked.append(nm)
+                T = T @ _joint_motion(source, where, el, _lock_value(source, where, el))
+            fixed_children.setdefault(link, []).append(child)
             R = T[:3, :3]
-            if not cur_is_world:
-                bodies.append((cm, R @ cc + T[:3, 3], R @ cI @ R.T))
-            pending, cur = T, child
-            continue
-        if joints:
-            joints[-1] = dataclasses.replace(joints[-1], link=_flush(bodies, link_name))
-        axis_el = el.find("axis")
-        axis = _floats(source, f"{where}/axis@xyz", axis_el.get("xyz") if axis_el is not None else None,
-                       (1.0, 0.0, 0.0))
-        jt = "prismatic" if el.get("type") == "prismatic" else "revolute"
-        joints.append(Joint(name=nm, type=jt, axis=tuple(float(a) for a in axis),
-                            link=Link(child, 0.0), xyz=tuple(float(x) for x in T[:3, 3]),
-                            rpy=matrix_to_rpy(T[:3, :3]), limits=_limits(source, where, el),
-                            friction=_friction(source, where, el)))
-        bodies, link_name, pending = [(cm, cc, cI)], child, np.eye(4)
-        cur, cur_is_world = child, False
-    if joints:
-        joints[-1] = dataclasses.replace(joints[-1], link=_flush(bodies, link_name))
-    return joints, pending
+            if anchor is not None:
+                bodies[anchor].append((cm, R @ cc + T[:3, 3], R @ cI @ R.T))
+            frames.append(Frame(name=child, link=anchor or root, xyz=tuple(float(x) for x in T[:3, 3]),
+                                rpy=snap.rpy(f"{where}/origin@rpy", R)))
+            stack.append((child, anchor, T))
+    joints = [dataclasses.replace(j, link=_flush(bodies[j.link.name], j.link.name)) for j in joints]
+    return joints, frames, locked, fixed_children
 
 
-def parse_urdf(text: str, source: str = "<string>") -> RobotSpec:
-    """Build a validated :class:`RobotSpec` from URDF text (see module docstring).
+def _lock_value(source: str, where: str, el: ET.Element) -> float:
+    m = el.find("mimic")
+    return 0.0 if m is None else float(_attr_float(source, f"{where}/mimic", m, "offset", 0.0))
+
+
+def _joint_motion(source: str, where: str, el: ET.Element, value: float) -> np.ndarray:
+    """4x4 transform of a revolute or prismatic joint at position ``value``."""
+    axis_el = el.find("axis")
+    axis = _floats(source, f"{where}/axis@xyz", axis_el.get("xyz") if axis_el is not None else None, (1.0, 0.0, 0.0))
+    axis = axis / np.linalg.norm(axis)
+    T = np.eye(4)
+    if el.get("type") == "prismatic":
+        T[:3, 3] = axis * value
+    else:
+        K = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
+        T[:3, :3] = np.eye(3) + math.sin(value) * K + (1 - math.cos(value)) * K @ K
+    return T
+
+
+def _default_ee(source: str, robot: str, joints: list[Joint], fixed_children: dict) -> str:
+    """The tip of a chain: the last moving link, followed down while it has exactly one fixed child link.
+
+    Where several fixed links hang there, the one :func:`to_urdf` writes
+    (``<robot>_end_effector``) is taken, so that an exported robot reads back the same.
+    """
+    parents = [j.parent for j in joints]
+    chain = all(p == (joints[i - 1].link.name if i else None) for i, p in enumerate(parents))
+    if not chain:
+        leaves = [j.link.name for j in joints if j.link.name not in parents]
+        raise SpecError(source, "<end effector>",
+                        f"the moving joints form a tree with {len(leaves)} tips ({', '.join(leaves[:8])}): "
+                        "name the end-effector link or frame with ee=..., or a sub-chain with tip=...")
+    cur = joints[-1].link.name
+    while True:
+        kids = fixed_children.get(cur, ())
+        mine = [k for k in kids if k.startswith(f"{robot}_end_effector")]
+        if len(kids) == 1 or len(mine) == 1:
+            cur = kids[0] if len(kids) == 1 else mine[0]
+        else:
+            return cur
+
+
+def parse_urdf(text: str, source: str = "<string>", *, ee: str | None = None, root: str | None = None,
+               tip: str | None = None, mimic: str = "error", snap: float | None = SNAP_TOL) -> RobotSpec:
+    """Build a validated :class:`RobotSpec` from URDF text (see the module docstring).
 
     Parameters
     ----------
@@ -244,49 +398,106 @@ def parse_urdf(text: str, source: str = "<string>") -> RobotSpec:
         URDF (XML) text with a ``<robot>`` root.
     source : str
         File name named in error messages and recorded as the spec's ``source``.
+    ee : str or None
+        The end-effector link or frame (a link reached by fixed joints). Default: ``tip``, else the
+        tip of the chain (the last moving link followed down its line of fixed links); a tree of
+        moving joints needs it named.
+    root, tip : str or None
+        Keep only the sub-chain from link ``root`` (the file's root by default; it becomes the base)
+        down to link ``tip``: joints off that path are locked at 0 and their links kept as fixed bodies.
+    mimic : {"error", "lock"}
+        ``lock`` locks mimic joints at their offset (their links kept as fixed bodies); ``error``
+        (the default) refuses them, so that no joint is dropped silently.
+    snap : float or None
+        Tolerance (rad, and for unit-axis components) within which joint-origin angles snap to
+        multiples of pi/2 and axis components to 0 or +-1; None or 0 turns snapping off. The
+        changes are recorded in ``RobotSpec.adjustments``.
 
     Returns
     -------
     RobotSpec
-        Its payload is empty; the end effector is the tip of the chain.
+        Its payload is empty.
 
     Raises
     ------
     SpecError
-        On malformed XML, a structure that is not a serial chain, an unsupported joint or an invalid field.
+        On malformed XML, an unsupported structure or joint, a name that is not found, or an invalid field.
     """
+    if mimic not in ("error", "lock"):
+        raise ValueError(f"mimic must be 'error' or 'lock', got {mimic!r}")
     try:
-        root = ET.fromstring(text)
+        xml = ET.fromstring(text)
     except ET.ParseError as exc:
         raise SpecError(source, "<syntax>", f"not well-formed XML: {exc}") from None
     except RecursionError:
         raise SpecError(source, "<syntax>", "elements nested too deeply") from None
-    if root.tag != "robot":
-        raise SpecError(source, "<root>", f"the root element must be <robot>, got <{root.tag}>")
-    links, joints_by_parent, base = _topology(source, root)
-    joints, tip = _walk_chain(source, links, joints_by_parent, base)
-    ee = EndEffector(xyz=tuple(float(x) for x in tip[:3, 3]), rpy=matrix_to_rpy(tip[:3, :3]))
-    spec = RobotSpec(name=_name(source, root.get("name", "robot")), joints=tuple(joints), end_effector=ee,
-                     payload=Payload(), base=base, source=source)
-    names = [j.name for j in joints]
+    if xml.tag != "robot":
+        raise SpecError(source, "<root>", f"the root element must be <robot>, got <{xml.tag}>")
+    links, joints_by_parent, parent_joint, file_root = _topology(source, xml, mimic)
+    base = file_root if root is None else root
+    for what, nm in (("root", root), ("tip", tip), ("ee", ee)):
+        if nm is not None and nm not in links:
+            raise SpecError(source, f"<{what}>", f"no link {nm!r} in the file")
+    keep_only = None
+    if tip is not None:
+        try:
+            keep_only = _path_to(parent_joint, base, tip)
+        except ValueError:
+            raise SpecError(source, "<tip>", f"link {tip!r} is not below the root {base!r}") from None
+
+    def keep(el):
+        if el.find("mimic") is not None:
+            return False
+        return keep_only is None or el.get("name") in keep_only
+
+    snapper = _Snapper(snap)
+    joints, frames, locked, fixed_children = _walk_tree(source, links, joints_by_parent, base, keep, snapper)
+    if not joints:
+        raise SpecError(source, "<tree>", "no revolute, continuous or prismatic joint: nothing moves")
+    robot = _name(source, xml.get("name", "robot"))
+    ee_link = ee if ee is not None else (tip if tip is not None else _default_ee(source, robot, joints,
+                                                                                   fixed_children))
+    moving = {j.link.name for j in joints}
+    if ee_link in moving:
+        end = EndEffector(link=ee_link, frame=ee_link)
+    else:
+        f = next((f for f in frames if f.name == ee_link), None)
+        if f is None or f.link not in moving:
+            raise SpecError(source, "<ee>", f"{ee_link!r} is not fixed to a moving link below {base!r}")
+        end = EndEffector(xyz=f.xyz, rpy=f.rpy, link=f.link, frame=f.name)
+    # The chain of old: parents given only where the tree branches.
+    out = []
+    for i, j in enumerate(joints):
+        prev = joints[i - 1].link.name if i else None
+        out.append(dataclasses.replace(j, parent=None if j.parent == prev else (j.parent or base)))
+    spec = RobotSpec(name=robot, joints=tuple(out), end_effector=end,
+                     payload=Payload(), base=base, source=source, frames=tuple(frames),
+                     adjustments=tuple(snapper.changes), locked=tuple(locked))
+    names = [j.name for j in out]
 
     def path_of(i: int, field: str) -> str:
         if i < 0:
             return field
         if field.startswith("link."):
-            return f"link[@name='{joints[i].link.name}']/{field[5:]}"
+            return f"link[@name='{out[i].link.name}']/{field[5:]}"
         return f"joint[@name='{names[i]}']/{field}"
 
+    if snapper.changes:
+        where, d = max(snapper.changes, key=lambda c: c[1])
+        log.info("%s: snapped %d rounded constants to exact values (largest change %.3g at %s)",
+                 source, len(snapper.changes), d, where)
     return validate(spec, path_of)
 
 
-def load_urdf(path: str | Path) -> RobotSpec:
-    """Load a serial-chain URDF file.
+def load_urdf(path: str | Path, **options) -> RobotSpec:
+    """Load a URDF file.
 
     Parameters
     ----------
     path : str or Path
         The URDF file, read as UTF-8.
+    **options
+        ``ee``, ``root``, ``tip``, ``mimic`` and ``snap``, as for :func:`parse_urdf`.
 
     Returns
     -------
@@ -295,9 +506,9 @@ def load_urdf(path: str | Path) -> RobotSpec:
     Raises
     ------
     SpecError
-        If the file cannot be read or is not an accepted serial chain (see :func:`parse_urdf`).
+        If the file cannot be read or is not accepted (see :func:`parse_urdf`).
     """
-    return parse_urdf(read_source(path), str(path))
+    return parse_urdf(read_source(path), str(path), **options)
 
 
 def _fmt(v) -> str:
@@ -326,6 +537,8 @@ def to_urdf(spec: RobotSpec) -> str:
     ET.SubElement(root, "link", name=spec.base)
     parent = spec.base
     for j in spec.joints:
+        if j.parent is not None:
+            parent = j.parent
         lk = j.link
         link_el = ET.SubElement(root, "link", name=lk.name)
         if not lk.massless:
@@ -358,9 +571,22 @@ def to_urdf(spec: RobotSpec) -> str:
         ET.SubElement(inert, "mass", value=repr(float(spec.payload.mass)))
         ET.SubElement(inert, "inertia", ixx="0.0", ixy="0.0", ixz="0.0", iyy="0.0", iyz="0.0", izz="0.0")
     jel = ET.SubElement(root, "joint", name=f"{ee_name}_joint", type="fixed")
-    ET.SubElement(jel, "parent", link=parent)
+    ET.SubElement(jel, "parent", link=spec.joints[spec.ee_index].link.name)
     ET.SubElement(jel, "child", link=ee_name)
     ET.SubElement(jel, "origin", xyz=_fmt(spec.end_effector.xyz), rpy=_fmt(spec.end_effector.rpy))
+    taken = {j.name for j in spec.joints} | {f"{ee_name}_joint"}
+    for f in spec.frames:
+        # Massless links on fixed joints: Pinocchio and RViz see the same named frames.
+        ET.SubElement(root, "link", name=f.name)
+        jn, k = f"{f.name}_fixed", 1
+        while jn in taken:
+            k += 1
+            jn = f"{f.name}_fixed_{k}"
+        taken.add(jn)
+        fel = ET.SubElement(root, "joint", name=jn, type="fixed")
+        ET.SubElement(fel, "parent", link=f.link)
+        ET.SubElement(fel, "child", link=f.name)
+        ET.SubElement(fel, "origin", xyz=_fmt(f.xyz), rpy=_fmt(f.rpy))
     ET.indent(root)
     return '<?xml version="1.0"?>\n' + ET.tostring(root, encoding="unicode") + "\n"
 

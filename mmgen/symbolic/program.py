@@ -74,11 +74,29 @@ class Program:
         return s
 
     def vec(self, v: Sequence) -> list:
-        """:meth:`let` on every entry of a vector."""
+        """:meth:`let` on every entry of a vector.
+
+        Parameters
+        ----------
+        v : sequence of sympy expressions
+
+        Returns
+        -------
+        list
+        """
         return [self.let(x) for x in v]
 
     def mat(self, m: Sequence[Sequence]) -> list:
-        """:meth:`let` on every entry of a nested-list matrix."""
+        """:meth:`let` on every entry of a nested-list matrix.
+
+        Parameters
+        ----------
+        m : sequence of sequences of sympy expressions
+
+        Returns
+        -------
+        list of lists
+        """
         return [[self.let(x) for x in row] for row in m]
 
     def __len__(self) -> int:
@@ -97,31 +115,64 @@ class Program:
 
 
 def cross(a, b) -> list:
-    """a x b of 3-vectors."""
+    """a x b of 3-vectors.
+
+    Parameters
+    ----------
+    a, b : sequence of 3 sympy expressions
+    """
     return [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
 
 
 def dot(a, b):
-    """a . b of equal-length vectors."""
+    """a . b of equal-length vectors.
+
+    Parameters
+    ----------
+    a, b : sequence of sympy expressions
+    """
     return sp.Add(*[x * y for x, y in zip(a, b)])
 
 
 def mv(R, v) -> list:
-    """R v for a 3 x 3 nested list R."""
+    """R v for a 3 x 3 nested list R.
+
+    Parameters
+    ----------
+    R : 3 x 3 nested list
+    v : sequence of 3 sympy expressions
+    """
     return [R[r][0] * v[0] + R[r][1] * v[1] + R[r][2] * v[2] for r in range(3)]
 
 
 def mtv(R, v) -> list:
-    """R^T v for a 3 x 3 nested list R."""
+    """R^T v for a 3 x 3 nested list R.
+
+    Parameters
+    ----------
+    R : 3 x 3 nested list
+    v : sequence of 3 sympy expressions
+    """
     return [R[0][c] * v[0] + R[1][c] * v[1] + R[2][c] * v[2] for c in range(3)]
 
 
 def mm(A, B) -> list:
-    """A B of 3 x 3 nested lists."""
+    """A B of 3 x 3 nested lists.
+
+    Parameters
+    ----------
+    A, B : 3 x 3 nested lists
+    """
     return [[A[r][0] * B[0][c] + A[r][1] * B[1][c] + A[r][2] * B[2][c] for c in range(3)] for r in range(3)]
 
 
 def skew_mul(a, M) -> list:
-    """[a]x M for a 3-vector a and a 3 x 3 nested list M (column by column cross products)."""
+    """[a]x M for a 3-vector a and a 3 x 3 nested list M (column by column cross products).
+
+    Parameters
+    ----------
+    a : sequence of 3 sympy expressions
+    M : 3 x 3 nested list
+    """
     cols = [cross(a, [M[0][c], M[1][c], M[2][c]]) for c in range(3)]
     return [[cols[c][r] for c in range(3)] for r in range(3)]

@@ -249,7 +249,7 @@ class _Tree:
 
     def __init__(self, spec: RobotSpec, prog: Program, q, value):
         self.n = spec.n
-        self.parent = list(getattr(spec, "parents", range(-1, spec.n - 1)))
+        self.parent = list(spec.parents)
         self.bodies: list[_Body] = []
         for i, j in enumerate(spec.joints):
             axis = _const_vec(j.axis)
@@ -278,8 +278,8 @@ class _Tree:
                 Ic = [[value(link_param(nm, keys[(min(r, k), max(r, k))])) for k in range(3)] for r in range(3)]
                 h, Ib = _inertia_about_origin(prog, m, com, Ic)
             self.bodies.append(_Body(j.name, j.type, self.parent[i], axis, E, p, m, h, Ib))
-        # End effector and payload: a frame and a point mass on the last body.
-        self.ee_body = self.n - 1
+        # End effector and payload: a frame and a point mass on its body.
+        self.ee_body = spec.ee_index
         self.ee_R = _const_mat(rpy_to_matrix(spec.end_effector.rpy))
         self.ee_p = _const_vec(spec.end_effector.xyz)
         off = [value(payload_param(f"offset_{a}")) for a in "xyz"]

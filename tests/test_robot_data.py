@@ -1,0 +1,120 @@
+"""Real robots: the arms of ``example-robot-data`` load as shipped and agree with Pinocchio.
+
+Pinocchio reads the same file; joints that mmgen locks (off the chosen
+sub-chain, or mimic joints under ``mimic="lock"``) are locked in Pinocchio
+too, with ``pin.buildReducedModel`` at the same values. With snapping off
+the two models are the same file and agree to 1e-9; with the default
+snapping mmgen's model differs by at most the recorded adjustments, and it
+agrees to 1e-9 with Pinocchio reading mmgen's own URDF export.
+"""
+
+from __future__ import annotations
+
+import sysconfig
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import numpy as np
+import pytest
+from pinref import PinRef
+from test_pinocchio import assert_close
+
+import mmgen
+
+pin = pytest.importorskip("pinocchio", reason="Pinocchio (pip install pin, or '.[test]') is the reference here")
+
+ROBOTS = Path(sysconfig.get_paths()["purelib"]) / "cmeel.prefix" / "share" / "example-robot-data" / "robots"
+
+#: file, load options, the Pinocchio frame of the end effector.
+ARMS = {
+    "ur3": ("ur_description/urdf/ur3_robot.urdf", {"ee": "tool0"}, "tool0"),
+    "ur5": ("ur_description/urdf/ur5_robot.urdf", {"ee": "tool0"}, "tool0"),
+    "ur10": ("ur_description/urdf/ur10_robot.urdf", {"ee": "tool0"}, "tool0"),
+    "panda": ("panda_description/urdf/panda.urdf", {"tip": "panda_hand", "mimic": "lock"}, "panda_hand"),
+    "kinova": ("kinova_description/robots/kinova.urdf", {"ee": "j2s6s200_end_effector"}, "j2s6s200_end_effector"),
+    "xarm7": ("xarm_description/urdf/xarm7.urdf", {}, "link_eef"),
+    "z1": ("z1_description/urdf/z1.urdf", {"tip": "link06"}, "link06"),
+    "tiago_arm": ("tiago_description/robots/tiago.urdf", {"tip": "arm_tool_link", "mimic": "lock"}, "arm_tool_link"),
+    "pr2_arm": ("pr2_description/urdf/pr2.urdf", {"tip": "r_gripper_palm_link", "mimic": "lock"},
+                "r_gripper_palm_link"),
+    "baxter_arm": ("baxter_description/urdf/baxter.urdf", {"tip": "right_hand_link", "mimic": "lock"},
+                   "right_hand_link"),
+    "talos_arm": ("talos_data/robots/talos_left_arm.urdf", {"tip": "arm_left_7_link", "mimic": "lock"},
+                  "arm_left_7_link"),
+    "so100": ("so_arm_description/urdf/so100.urdf", {}, "jaw"),
+    "so101": ("so_arm_description/urdf/so101.urdf", {}, "moving_jaw_so101_v1_link"),
+}
+
+pytestmark = pytest.mark.skipif(not ROBOTS.is_dir(), reason="example-robot-data (a test dependency) is not installed")
+
+
+def _mimic_offsets(path: Path) -> dict:
+    root = ET.parse(path).getroot()
+    return {j.get("name"): float(j.find("mimic").get("offset", 0.0)) for j in root.findall("joint")
+            if j.find("mimic") is not None}
+
+
+def _pinocchio(robot, path: Path, frame: str):
+    """Pinocchio's model of the file, with the joints mmgen locked locked at the same values."""
+    full = pin.buildModelFromUrdf(str(path))
+    keep = set(robot.joint_names)
+    offsets = _mimic_offsets(path)
+    q0 = pin.neutral(full)
+    lock = []
+    for jid in range(1, full.njoints):
+        nm = full.names[jid]
+        if nm in keep:
+            continue
+        lock.append(jid)
+        jm = full.joints[jid]
+        if nm in offsets and jm.nq == 1:
+            q0[jm.idx_q] = offsets[nm]
+    model = pin.buildReducedModel(full, lock, q0) if lock else full
+    return PinRef(robot, model=model, frame=frame)
+
+
+def _compare(dyn, ref, n, rng, tol_scale=1.0):
+    from test_pinocchio import RTOL_SCALE
+    tol = RTOL_SCALE * tol_scale
+
+    def close(a, b, what):
+        a, b = np.asarray(a), np.asarray(b)
+        scale = max(np.max(np.abs(b)), 1.0)
+        err = np.max(np.abs(a - b))
+        assert err <= tol * scale, f"{what}: max error {err:.3e} at scale {scale:.3e}"
+
+    for _ in range(10):
+        q, qd = rng.uniform(-np.pi, np.pi, n), rng.uniform(-2, 2, n)
+        qdd, tau = rng.uniform(-5, 5, n), rng.uniform(-20, 20, n)
+        close(dyn.M(q), ref.M(q), "M")
+        close(dyn.C(q, qd), ref.C(q, qd), "C (computeCoriolisMatrix)")
+        close(dyn.Cqd(q, qd), ref.Cqd(q, qd), "C qd")
+        close(dyn.g(q), ref.g(q), "g")
+        close(dyn.rnea(q, qd, qdd), ref.rnea(q, qd, qdd), "rnea")
+        close(dyn.fd(q, qd, tau), ref.fd(q, qd, tau), "fd")
+        close(dyn.fk(q), ref.fk(q), "fk")
+        close(dyn.jacobian(q), ref.jacobian(q), "jacobian")
+
+
+@pytest.mark.parametrize("name", sorted(ARMS))
+def test_arm_as_shipped_agrees_with_pinocchio(name):
+    rel, options, frame = ARMS[name]
+    path = ROBOTS / rel
+    robot = mmgen.load_robot(path, snap=None, **options)
+    assert robot.spec.adjustments == ()
+    ref = _pinocchio(robot, path, frame)
+    _compare(robot.dynamics(backend="casadi"), ref, robot.n, np.random.default_rng(7))
+
+
+@pytest.mark.parametrize("name", ["kinova", "xarm7", "so101", "ur5"])
+def test_snapped_arm_agrees_with_its_export_and_stays_near_the_file(name, tmp_path):
+    rel, options, frame = ARMS[name]
+    path = ROBOTS / rel
+    robot = mmgen.load_robot(path, **options)
+    largest = max((d for _, d in robot.spec.adjustments), default=0.0)
+    assert largest <= 1e-5
+    dyn = robot.dynamics(backend="casadi")
+    # Exactly the model mmgen wrote out ...
+    _compare(dyn, PinRef(robot), robot.n, np.random.default_rng(8))
+    # ... and within the snapped amounts of the file as shipped.
+    _compare(dyn, _pinocchio(robot, path, frame), robot.n, np.random.default_rng(9), tol_scale=max(1.0, 100 * largest / 1e-9))
