@@ -33,6 +33,62 @@ def test_shapes_and_defaults(mm_robot, rng):
     assert dyn.functions["fd"].name_in() == ["q", "qd", "tau", "p"]
 
 
+@pytest.mark.parametrize("backend", ["casadi", "c"])
+def test_fast_call_path_equals_the_checked_path(mm_robot, rng, backend):
+    """float64 arrays take the fast path; lists, other threads and explicit p the checked one."""
+    import threading
+    dyn = mm_robot.dynamics(backend=backend)
+    n = mm_robot.n
+    q, qd, x = (rng.uniform(-1, 1, n) for _ in range(3))
+    p2 = mm_robot.params
+    p2[mm_robot.layout.index("payload.mass")] = 3.0
+    calls = {"M": (q,), "C": (q, qd), "Cqd": (q, qd), "g": (q,), "rnea": (q, qd, x), "fd": (q, qd, x),
+             "fk": (q,), "jacobian": (q,), "frame_pose": (q,), "frame_jacobian": (q,), "energy": (q, qd),
+             "friction": (qd,)}
+    for name, args in calls.items():
+        fast = getattr(dyn, name)
+        slow = getattr(type(dyn), name).__get__(dyn)  # the checked method the fast one shadows
+        lists = [list(a) for a in args]
+        for p in (None, p2, None):  # defaults, another vector, and the defaults restored
+            a, b = fast(*args, p=p), slow(*lists, p=p)
+            for u, v in zip(a if isinstance(a, tuple) else (a,), b if isinstance(b, tuple) else (b,)):
+                np.testing.assert_array_equal(u, v, err_msg=f"{name} p={'default' if p is None else 'p2'}")
+        out = {}
+        t = threading.Thread(target=lambda: out.setdefault("r", fast(*args)))
+        t.start()
+        t.join()
+        r, here = out["r"], fast(*args)
+        for u, v in zip(r if isinstance(r, tuple) else (r,), here if isinstance(here, tuple) else (here,)):
+            np.testing.assert_array_equal(u, v, err_msg=f"{name} from another thread")
+    # The returned arrays are copies: the next call does not change them.
+    M1 = dyn.M(q)
+    M1c = M1.copy()
+    dyn.M(qd)
+    np.testing.assert_array_equal(M1, M1c)
+    with pytest.raises(ValueError, match="read-only"):
+        dyn.params[0] = 1.0
+
+
+def test_batch_equals_one_call_per_state(mm_robot, rng):
+    dyn = mm_robot.dynamics(backend="c")
+    n, N = mm_robot.n, 50
+    Q, V, A = (rng.uniform(-1, 1, (N, n)) for _ in range(3))
+    P = np.tile(mm_robot.params, (N, 1))
+    P[:, mm_robot.layout.index("payload.mass")] = rng.uniform(0, 3, N)
+    M = dyn.batch("M", Q)
+    J = dyn.batch("jacobian", Q)
+    tau = dyn.batch("rnea", Q, V, A, p=P)
+    T, Vp = dyn.batch("energy", Q, V)
+    assert M.shape == (N, n, n) and J.shape == (N, 3, n) and tau.shape == (N, n) and T.shape == (N,)
+    for k in range(N):
+        np.testing.assert_array_equal(M[k], dyn.M(Q[k]))
+        np.testing.assert_array_equal(J[k], dyn.jacobian(Q[k]))
+        np.testing.assert_array_equal(tau[k], dyn.rnea(Q[k], V[k], A[k], P[k]))
+        assert (T[k], Vp[k]) == dyn.energy(Q[k], V[k])
+    with pytest.raises(ValueError, match=r"must have shape \(N, 7\)"):
+        dyn.batch("rnea", Q, V, A[:3])
+
+
 def test_parameters_change_the_result_without_rederiving(mm_robot, rng):
     dyn = mm_robot.dynamics(backend="casadi")
     q = rng.uniform(-1, 1, mm_robot.n)

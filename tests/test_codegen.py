@@ -142,3 +142,17 @@ def test_sanitizer_harness_runs_clean_and_matches_the_vm(mm_robot, tmp_path):
                 scale = max(1.0, float(np.max(np.abs(want[k])))) if want[k].size else 1.0
                 np.testing.assert_allclose(v, want[k], rtol=0, atol=1e-12 * scale,
                                            err_msg=f"{call['fn']}.{k}")
+
+
+def test_float_export_flushes_constants_that_would_underflow(caplog):
+    """A constant below FLT_MIN (round-off like 1e-48) would fail -Werror in float; it becomes 0, logged."""
+    import logging
+
+    from mmgen.codegen.emit import to_single_precision
+    code = "  a0=1.0000000000000001e-48;\n  a1=(2.5000000000000000e-01*a0);\n  a2=sin(a1);\n"
+    with caplog.at_level(logging.WARNING, logger="mmgen.codegen.emit"):
+        out = to_single_precision(code)
+    assert out == "  a0=0.f;\n  a1=(2.5000000000000000e-01f*a0);\n  a2=sinf(a1);\n"
+    assert "1 constants below the smallest normal float became 0" in caplog.text
+    # ... and the smallest normal float itself stays.
+    assert to_single_precision("x=1.2e-38;") == "x=1.2e-38f;"

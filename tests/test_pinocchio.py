@@ -47,6 +47,11 @@ def _compare(dyn, ref, rng, n, p):
         assert_close(dyn.fd(q, qd, tau, p), ref.fd(q, qd, tau), "forward dynamics")
         assert_close(dyn.fk(q, p), ref.fk(q), "end-effector position")
         assert_close(dyn.jacobian(q, p), ref.jacobian(q), "Jacobian")
+        R, pos = dyn.frame_pose(q, p)
+        Rr, pr = ref.frame_pose(q)
+        assert_close(R, Rr, "frame rotation")
+        assert_close(pos, pr, "frame position")
+        assert_close(dyn.frame_jacobian(q, p), ref.frame_jacobian(q), "6 x n frame Jacobian")
 
 
 def test_default_parameters_match_pinocchio(any_robot, rng):

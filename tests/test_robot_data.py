@@ -17,7 +17,6 @@ from pathlib import Path
 import numpy as np
 import pytest
 from pinref import PinRef
-from test_pinocchio import assert_close
 
 import mmgen
 
@@ -94,6 +93,11 @@ def _compare(dyn, ref, n, rng, tol_scale=1.0):
         close(dyn.fd(q, qd, tau), ref.fd(q, qd, tau), "fd")
         close(dyn.fk(q), ref.fk(q), "fk")
         close(dyn.jacobian(q), ref.jacobian(q), "jacobian")
+        R, pos = dyn.frame_pose(q)
+        Rr, pr = ref.frame_pose(q)
+        close(R, Rr, "frame rotation")
+        close(pos, pr, "frame position")
+        close(dyn.frame_jacobian(q), ref.frame_jacobian(q), "6 x n frame Jacobian")
 
 
 @pytest.mark.parametrize("name", sorted(ARMS))
@@ -117,4 +121,5 @@ def test_snapped_arm_agrees_with_its_export_and_stays_near_the_file(name, tmp_pa
     # Exactly the model mmgen wrote out ...
     _compare(dyn, PinRef(robot), robot.n, np.random.default_rng(8))
     # ... and within the snapped amounts of the file as shipped.
-    _compare(dyn, _pinocchio(robot, path, frame), robot.n, np.random.default_rng(9), tol_scale=max(1.0, 100 * largest / 1e-9))
+    loose = max(1.0, 100 * largest / 1e-9)
+    _compare(dyn, _pinocchio(robot, path, frame), robot.n, np.random.default_rng(9), tol_scale=loose)

@@ -110,7 +110,6 @@ def per_call_cases(robot, seed: int = 5) -> list[Case]:
     list of Case
         One per function and implementation; Pinocchio's only when it is installed.
     """
-
     from .baselines import NumpyNE
     rng = np.random.default_rng(seed)
     n = robot.n

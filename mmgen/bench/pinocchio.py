@@ -149,3 +149,16 @@ class PinRef:
     def jacobian(self, q):
         """End-effector position Jacobian, (3, n)."""
         return self.jacobian_config(self.config(q))[:, self.iv]
+
+    def frame_pose(self, q):
+        """End-effector frame rotation (3, 3) and position (3,)."""
+        pin.framesForwardKinematics(self.model, self.data, self.config(q))
+        M = self.data.oMf[self.frame]
+        return M.rotation.copy(), M.translation.copy()
+
+    def frame_jacobian(self, q):
+        """End-effector frame Jacobian, (6, n), LOCAL_WORLD_ALIGNED, linear rows first."""
+        pq = self.config(q)
+        pin.computeJointJacobians(self.model, self.data, pq)
+        pin.framesForwardKinematics(self.model, self.data, pq)
+        return pin.getFrameJacobian(self.model, self.data, self.frame, pin.LOCAL_WORLD_ALIGNED)[:, self.iv]

@@ -9,8 +9,7 @@ from pathlib import Path
 
 from .. import codegen
 from ..errors import OutputError
-from ..robot import load_robot
-from .common import add_robot, check_output_dir
+from .common import add_robot, check_output_dir, robot_from
 
 __all__ = ["add_commands"]
 
@@ -33,7 +32,7 @@ def _check_owner(out: Path, robot: str, force: bool) -> None:
 
 
 def cmd_generate(args) -> int:
-    robot = load_robot(args.robot)
+    robot = robot_from(args)
     out = Path(args.out or Path("generated") / robot.name)
     if not args.check:
         check_output_dir(out)
@@ -65,7 +64,7 @@ def cmd_generate(args) -> int:
 
 
 def cmd_export(args) -> int:
-    robot = load_robot(args.robot)
+    robot = robot_from(args)
     check_output_dir(args.out)
     _check_owner(Path(args.out), robot.name, args.force)
     precision = args.precision or ("float" if args.target == "cortex-m4" else "double")

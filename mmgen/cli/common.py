@@ -22,6 +22,34 @@ def add_robot(p) -> None:
     """
     p.add_argument("robot", nargs="?", default="mobile_manipulator", metavar="ROBOT",
                    help="built-in robot name or a .toml/.urdf file (default: mobile_manipulator)")
+    g = p.add_argument_group("URDF options")
+    g.add_argument("--ee", metavar="NAME", help="end-effector link or frame (default: the tip of the chain)")
+    g.add_argument("--root", metavar="LINK", help="keep the sub-tree below LINK (it becomes the fixed base)")
+    g.add_argument("--tip", metavar="LINK", help="keep the chain from the root to LINK; lock the other joints at 0")
+    g.add_argument("--mimic", choices=("error", "lock"), default=None,
+                   help="mimic joints: refuse them (error, the default) or lock them at their offset")
+    g.add_argument("--no-snap", action="store_true",
+                   help="keep rounded constants as written (default: snap angles within 1e-5 rad of k pi/2 "
+                        "and axis components to exact values)")
+
+
+def robot_from(args):
+    """The robot named by :func:`add_robot`'s arguments.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+
+    Returns
+    -------
+    mmgen.Robot
+    """
+    from ..robot import load_robot
+    opts = {k: getattr(args, k, None) for k in ("ee", "root", "tip", "mimic")}
+    opts = {k: v for k, v in opts.items() if v is not None}
+    if getattr(args, "no_snap", False):
+        opts["snap"] = None
+    return load_robot(args.robot, **opts)
 
 
 def add_json(p, what: str) -> None:

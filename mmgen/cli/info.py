@@ -9,8 +9,7 @@ import numpy as np
 
 from ..fsutil import atomic_write
 from ..functions import op_count
-from ..robot import load_robot
-from .common import add_json, add_robot, check_output_file, emit_json
+from .common import add_json, add_robot, check_output_file, emit_json, robot_from
 
 __all__ = ["add_commands"]
 
@@ -27,6 +26,32 @@ def _joints_table(robot) -> list[str]:
         ax = "[" + ", ".join(f"{a:g}" for a in j.axis) + "]"
         mass = "massless" if j.link.massless else f"{j.link.mass:g}"
         lines.append(f"  {i:>2}  {j.name:<{wj}} {j.type:<10} {ax:<16} {j.link.name:<{wl}} {mass:>8}")
+    return lines
+
+
+def _structure_lines(spec) -> list[str]:
+    """Tree, frames, locked joints and what the loader snapped."""
+    par = spec.parents
+    if spec.is_chain:
+        lines = ["structure: serial chain"]
+    else:
+        # Only the joints that do not hang from the joint listed before them.
+        branches = [f"{j.name} on {spec.joints[p].link.name if p >= 0 else spec.base}"
+                    for i, (j, p) in enumerate(zip(spec.joints, par)) if p != i - 1]
+        lines = [f"structure: tree; branches: {', '.join(branches)}"]
+    if spec.frames:
+        shown = ", ".join(f.name for f in spec.frames[:12])
+        more = f" and {len(spec.frames) - 12} more" if len(spec.frames) > 12 else ""
+        lines.append(f"frames: {len(spec.frames)} ({shown}{more})")
+    if spec.locked:
+        lines.append(f"locked joints: {len(spec.locked)} ({', '.join(spec.locked[:12])}"
+                     f"{' ...' if len(spec.locked) > 12 else ''})")
+    if spec.adjustments:
+        where, d = max(spec.adjustments, key=lambda c: c[1])
+        lines.append(f"snapped {len(spec.adjustments)} rounded constants to exact values; largest change "
+                     f"{d:.3g} (rad or axis component) at {where} (--no-snap keeps them)")
+    else:
+        lines.append("snapped constants: none")
     return lines
 
 
@@ -49,7 +74,7 @@ def _params_lines(robot, all_params: bool) -> list[str]:
 
 
 def cmd_info(args) -> int:
-    robot = load_robot(args.robot)
+    robot = robot_from(args)
     spec = robot.spec
     if args.json and args.json != "-":
         check_output_file(args.json)
@@ -58,16 +83,20 @@ def cmd_info(args) -> int:
     print(f"robot {robot.name}  ({spec.source})")
     print(f"{robot.n} joints, gravity {list(spec.gravity)} m/s^2\n")
     print("\n".join(_joints_table(robot)))
-    print(f"\nend effector {list(spec.end_effector.xyz)} m in {spec.joints[-1].link.name}; "
-          f"payload {spec.payload.mass:g} kg at {list(spec.payload.offset)} m\n")
+    ee = spec.end_effector
+    named = f" (frame {ee.frame})" if ee.frame else ""
+    print(f"\nend effector{named} {list(ee.xyz)} m in {spec.joints[spec.ee_index].link.name}; "
+          f"payload {spec.payload.mass:g} kg at {list(spec.payload.offset)} m")
+    print("\n".join(_structure_lines(spec)) + "\n")
     print("\n".join(_params_lines(robot, args.all_params)))
     t0 = time.perf_counter()
     sym = robot.symbolic(args.mode)
     t1 = time.perf_counter()
     reg = robot.registry(args.mode, controllers=True)
     t2 = time.perf_counter()
-    print(f"\nderivation ({args.mode} mode): Newton-Euler in sympy {sym.derive_seconds:.2f} s, "
-          f"sympy -> CasADi {t2 - t1:.2f} s, total {t2 - t0:.2f} s")
+    print(f"\nderivation ({args.mode} mode): recursive algorithms in sympy, {len(sym.assignments)} intermediate "
+          f"variables, {sym.derive_seconds:.2f} s; sympy -> CasADi {t2 - t1:.2f} s; total {t2 - t0:.2f} s")
+    print(f"forward dynamics: {reg['fd'].doc}")
     print("\noperation counts (arithmetic operations per evaluation):")
     ops = {}
     for name, e in reg.items():
@@ -85,7 +114,12 @@ def cmd_info(args) -> int:
 
 
 def _info_dict(robot, mode: str, derive_seconds: float, ops: dict) -> dict:
-    return {"robot": robot.name, "source": robot.spec.source, "joints": robot.joint_names,
+    spec = robot.spec
+    return {"robot": robot.name, "source": spec.source, "joints": robot.joint_names,
+            "parents": list(spec.parents), "end_effector": {"link": spec.joints[spec.ee_index].link.name,
+                                                            "frame": spec.end_effector.frame},
+            "frames": [f.name for f in spec.frames], "locked": list(spec.locked),
+            "largest_snap": max((d for _, d in spec.adjustments), default=0.0),
             "parameters": dict(zip(robot.param_names, robot.params.tolist())), "mode": mode,
             "derive_seconds": derive_seconds, "operation_counts": ops}
 
@@ -98,7 +132,7 @@ def _info_json(args, robot) -> int:
 
 
 def cmd_urdf(args) -> int:
-    text = load_robot(args.robot).to_urdf()
+    text = robot_from(args).to_urdf()
     if args.output and args.output != "-":
         check_output_file(args.output)
         atomic_write(args.output, text)

@@ -82,6 +82,10 @@ def banner(robot: str, structure_hash: str) -> str:
             "Do not edit: run `mmgen generate`. */")
 
 
+#: Smallest positive normal single-precision float.
+_FLT_MIN = 1.1754943508222875e-38
+
+
 def to_single_precision(code: str) -> str:
     """Rewrite CasADi-generated C so that it computes in float throughout.
 
@@ -95,14 +99,30 @@ def to_single_precision(code: str) -> str:
         CasADi-generated C.
     """
     out = []
+    flushed = []
+
+    def single(m) -> str:
+        # A literal below the smallest normal float (1.2e-38) would underflow, which -Werror
+        # builds reject (-Woverflow); such constants are round-off (e.g. cos of a rounded
+        # pi/2, squared), so they become 0, and the change is logged.
+        text = m.group(1)
+        v = float(text)
+        if v != 0.0 and abs(v) < _FLT_MIN:
+            flushed.append(text)
+            return "0.f"
+        return text + "f"
+
     for line in code.splitlines(keepends=True):
         s = line.lstrip()
         if s.startswith("#") or s.startswith("/*") or s.startswith("*"):
             out.append(line)
             continue
-        line = _FLOAT_RE.sub(lambda m: m.group(1) + "f", line)
+        line = _FLOAT_RE.sub(single, line)
         line = _MATH_RE.sub(lambda m: m.group(1) + "f(", line)
         out.append(line)
+    if flushed:
+        log.warning("single precision: %d constants below the smallest normal float became 0 "
+                    "(largest %s)", len(flushed), max(flushed, key=lambda t: abs(float(t))))
     return "".join(out)
 
 

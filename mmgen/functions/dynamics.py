@@ -5,20 +5,22 @@ the :class:`~mmgen.functions.numeric.Dynamics` method and the C function
 ``<robot>_<name>``), inputs, outputs, units and description. For a robot
 with n joints and np parameters:
 
-============  ===========================  ==============================
-name          inputs                       outputs
-============  ===========================  ==============================
-M             q, p                         M (n, n)
-C             q, qd, p                     C (n, n), Christoffel form
-Cqd           q, qd, p                     Cqd (n,) = C qd (Newton–Euler)
-g             q, p                         g (n,)
-rnea          q, qd, qdd, p                tau (n,)
-fd            q, qd, tau, p                qdd (n,)
-fk            q, p                         pos (3,)
-jacobian      q, p                         J (3, n)
-energy        q, qd, p                     T, V (scalars)
-friction      qd, p                        tau_f (n,)
-============  ===========================  ==============================
+================  =============================  ==================================
+name              inputs                         outputs
+================  =============================  ==================================
+M                 q, p                           M (n, n)
+C                 q, qd, p                       C (n, n), Christoffel form
+Cqd               q, qd, p                       Cqd (n,) = C qd (Newton–Euler)
+g                 q, p                           g (n,)
+rnea              q, qd, qdd, p                  tau (n,)
+fd                q, qd, tau, p                  qdd (n,)
+fk                q, p                           pos (3,)
+jacobian          q, p                           J (3, n)
+frame_pose        q, p                           R (3, 3), pos (3,)
+frame_jacobian    q, p                           J6 (6, n), LOCAL_WORLD_ALIGNED
+energy            q, qd, p                       T, V (scalars)
+friction          qd, p                          tau_f (n,)
+================  =============================  ==================================
 
 The Jacobian is ``jacobian``, not ``jac``: CasADi reserves ``jac`` as a
 function name.
@@ -33,7 +35,7 @@ import sympy as sp
 
 from ..symbolic import SymbolicModel
 from .bridge import matrix_to_casadi
-from .registry import Entry, Port, Registry
+from .registry import Entry, Port, Registry, op_count
 
 __all__ = ["DYNAMICS", "FunctionDef", "build_dynamics", "ldl_solve", "state_ports"]
 
@@ -74,12 +76,19 @@ DYNAMICS: tuple[FunctionDef, ...] = (
     FunctionDef("rnea", ("q", "qd", "qdd", "p"), (("tau", "n", 1, "N or N m", "joint forces"),),
                 "Inverse dynamics tau = M qdd + C qd + g (recursive Newton-Euler).", "inverse_dynamics"),
     FunctionDef("fd", ("q", "qd", "tau", "p"), (("qdd", "n", 1, "m/s^2 or rad/s^2", "joint accelerations"),),
-                "Forward dynamics qdd = M^-1 (tau - C qd - g), by an LDL^T solve (no friction).",
+                "Forward dynamics qdd = M^-1 (tau - C qd - g) (no friction).",
                 "forward_dynamics"),
     FunctionDef("fk", ("q", "p"), (("pos", 3, 1, "m", "end-effector position, world frame"),),
                 "End-effector position.", "ee_position"),
     FunctionDef("jacobian", ("q", "p"), (("J", 3, "n", "m/rad or 1", "position Jacobian d pos / d q (column-major)"),),
                 "End-effector position Jacobian.", "ee_jacobian"),
+    FunctionDef("frame_pose", ("q", "p"), (("R", 3, 3, "1", "end-effector frame orientation, world axes"),
+                                           ("pos", 3, 1, "m", "end-effector frame origin, world frame")),
+                "End-effector frame pose: rotation and position in the world frame."),
+    FunctionDef("frame_jacobian", ("q", "p"),
+                (("J6", 6, "n", "m/rad or 1 (rows 0-2), 1 or 0 (rows 3-5)",
+                  "geometric Jacobian, LOCAL_WORLD_ALIGNED: linear rows 0-2, angular rows 3-5"),),
+                "End-effector frame Jacobian (6 x n, linear then angular, world axes at the frame origin)."),
     FunctionDef("energy", ("q", "qd", "p"), (("T", 1, 1, "J", "kinetic energy"),
                                              ("V", 1, 1, "J", "potential energy, zero at the world origin")),
                 "Kinetic and potential energy.", "energies"),
@@ -160,6 +169,20 @@ def ldl_solve(A: ca.SX, b: ca.SX) -> ca.SX:
     return ca.vertcat(*x)
 
 
+#: What the forward-dynamics candidates of :class:`~mmgen.symbolic.SymbolicModel` are called in documentation.
+FD_METHODS = {"aba": "the articulated-body algorithm", "crba-ltdl": "CRBA and a tree LDL^T solve"}
+
+
+def _cheapest_fd(cands: dict, inputs) -> tuple[ca.SX, str]:
+    """The forward-dynamics graph with the fewest operations, and a one-line doc naming the choice."""
+    counts = {k: op_count(ca.Function("fd_" + k.replace("-", "_"), inputs, [v])) for k, v in cands.items()}
+    best = min(counts, key=lambda k: (counts[k], k))
+    others = ", ".join(f"{k} {c}" for k, c in counts.items() if k != best)
+    doc = (f"Forward dynamics qdd = M^-1 (tau - C qd - g) by {FD_METHODS.get(best, best)} (no friction; "
+           f"{counts[best]} operations" + (f", against {others}" if others else "") + ").")
+    return cands[best], doc
+
+
 def _dim(v, n: int, npar: int) -> int:
     return {"n": n, "np": npar}.get(v, v)
 
@@ -189,17 +212,21 @@ def build_dynamics(model: SymbolicModel, joint_units) -> Registry:
         symbols[model.tau_in[i]] = ins["tau"][i]
     for i, s in enumerate(model.param_symbols):
         symbols[s] = ins["p"][i]
-    M, C, g, Cqd, rnea, fd, fk, J, T, V, fr = (ca.densify(x) for x in matrix_to_casadi(
-        [model.M, model.C, model.g, model.Cqd, model.tau, model.qdd_fd, model.fk, model.J,
-         sp.Matrix([model.T]), sp.Matrix([model.V]), model.friction], symbols, assignments=model.assignments))
+    cands = model.fd_candidates or {model.fd_method: model.qdd_fd}
+    M, C, g, Cqd, rnea, fk, J, Ree, J6, T, V, fr, *fds = (ca.densify(x) for x in matrix_to_casadi(
+        [model.M, model.C, model.g, model.Cqd, model.tau, model.fk, model.J, model.R_ee, model.J6,
+         sp.Matrix([model.T]), sp.Matrix([model.V]), model.friction, *cands.values()], symbols,
+        assignments=model.assignments))
+    fd, fd_doc = _cheapest_fd(dict(zip(cands, fds)), [ins[k] for k in ("q", "qd", "tau", "p")])
     out = {"M": M, "C": C, "Cqd": Cqd, "g": g, "tau": rnea, "qdd": fd,
-           "pos": fk, "J": J, "T": T, "V": V, "tau_f": fr}
+           "pos": fk, "J": J, "R": Ree, "J6": J6, "T": T, "V": V, "tau_f": fr}
     ports = state_ports(n, npar, joint_units)
     reg = Registry()
     for d in DYNAMICS:
         outs = tuple(Port(o[0], (_dim(o[1], n, npar), _dim(o[2], n, npar)), o[3], o[4]) for o in d.outputs)
         f = ca.Function(d.name, [ins[k] for k in d.inputs], [out[o.name] for o in outs],
                         list(d.inputs), [o.name for o in outs])
-        reg.add(Entry(f, d.doc, tuple(ports[k] for k in d.inputs), outs,
+        doc = fd_doc if d.name == "fd" else d.doc
+        reg.add(Entry(f, doc, tuple(ports[k] for k in d.inputs), outs,
                       (d.deprecated_alias,) if d.deprecated_alias else ()))
     return reg

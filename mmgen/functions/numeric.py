@@ -13,6 +13,14 @@ registry entry and of the C function.
 Thread safety: a :class:`Dynamics` object keeps one set of evaluation
 buffers per thread (made on a thread's first call), so one object may be
 called from several threads at once.
+
+Speed: on the thread that made it, a method called with float64 arrays of
+the right shape and the default parameters takes a fast path, written
+for it once (:func:`_fast_method`): the inputs are copied into bound
+buffers through memoryviews, the function runs, and the one allocation is
+the returned copy. Anything else (another thread, lists, other dtypes, a
+parameter vector) takes the checked path, which gives the same numbers.
+:meth:`Dynamics.batch` evaluates many states in one call.
 """
 
 from __future__ import annotations
@@ -130,12 +138,18 @@ class Dynamics:
         self.functions = dict(functions)
         self.n = n
         self.params = np.asarray(params, dtype=float).copy()
+        self.params.setflags(write=False)  # the fast path relies on the defaults never changing
         self.mode = mode
         self.backend = backend
         # One set of bound buffers per thread: two threads sharing one set
         # would overwrite each other's inputs and outputs mid-call.
         self._local = threading.local()
         self._thread_buffers()
+        owner = threading.get_ident()
+        for d in DYNAMICS:
+            if d.name in self.functions:
+                # Instance attributes shadow the (documented, checked) class methods.
+                setattr(self, d.name, _fast_method(self, d, owner))
 
     def _thread_buffers(self) -> dict:
         self._local.fast = {k: FastFunction(f) for k, f in self.functions.items()}
@@ -145,6 +159,70 @@ class Dynamics:
         if p is None:
             return self.params
         return _vec(p, self.params.size, "p")
+
+    def batch(self, name: str, *states, p=None):
+        """Evaluate function ``name`` at many states in one call.
+
+        Parameters
+        ----------
+        name : str
+            A method name (``"M"``, ``"rnea"``, ...).
+        *states : (N, n) arrays
+            The state inputs of that function (e.g. ``q`` for ``M``; ``q, qd, qdd`` for
+            ``rnea``), one row per state.
+        p : (np,) array, (N, np) array or None
+            One parameter vector for all states, one per state, or None for the defaults.
+
+        Returns
+        -------
+        array or tuple of arrays
+            Each output stacked over the states: (N,) for scalars, (N, rows) for vectors,
+            (N, rows, cols) for matrices.
+        """
+        f = self.functions[name]
+        kinds = [f.name_in(i) for i in range(f.n_in())]
+        nstate = len(kinds) - 1
+        if len(states) != nstate:
+            raise TypeError(f"batch({name!r}) takes {', '.join(kinds[:-1])} (and p), got {len(states)} arrays")
+        arrs = [np.ascontiguousarray(a, dtype=float) for a in states]
+        N = arrs[0].shape[0] if arrs and arrs[0].ndim == 2 else -1
+        for a, k in zip(arrs, kinds):
+            if a.ndim != 2 or a.shape != (N, self.n):
+                raise ValueError(f"{k} must have shape (N, {self.n}) with the same N for every input, got {a.shape}")
+        pp = self.params if p is None else np.asarray(p, dtype=float)
+        if pp.shape not in ((self.params.size,), (N, self.params.size)):
+            raise ValueError(f"p must have shape ({self.params.size},) or ({N}, {self.params.size}), got {pp.shape}")
+        # One FunctionBuffer bound to a row of inputs and of outputs, moved along the rows: a
+        # mapped CasADi function measured about 10 us per state in conversions, this well under 1.
+        buf, ev = f.buffer()
+        ins = [np.zeros(f.numel_in(i)) for i in range(f.n_in())]
+        for i, a in enumerate(ins):
+            buf.set_arg(i, memoryview(a))
+        shapes = [(f.size1_out(i), f.size2_out(i)) for i in range(f.n_out())]
+        res = [np.zeros(r * c) for r, c in shapes]
+        for i, r in enumerate(res):
+            buf.set_res(i, memoryview(r))
+        stacked = [np.empty((N, r * c)) for r, c in shapes]
+        vin = [memoryview(a) for a in ins]
+        per_state = pp.ndim == 2
+        ins[-1][:] = pp if not per_state else 0.0
+        for k in range(N):
+            for v, a in zip(vin, arrs):
+                v[:] = a[k]
+            if per_state:
+                ins[-1][:] = pp[k]
+            ev()
+            for st, r in zip(stacked, res):
+                st[k] = r
+        out = []
+        for (rows, cols), st in zip(shapes, stacked):
+            if rows == 1 and cols == 1:
+                out.append(st.reshape(N))
+            elif cols == 1:
+                out.append(st)
+            else:  # column-major per state
+                out.append(st.reshape(N, cols, rows).transpose(0, 2, 1).copy())
+        return out[0] if len(out) == 1 else tuple(out)
 
     def forward(self, q, qd, tau, p=None) -> np.ndarray:
         """Deprecated alias of :meth:`fd` (removed in 0.3).
@@ -172,3 +250,113 @@ class Dynamics:
 for _d in DYNAMICS:
     setattr(Dynamics, _d.name, _method(_d))
 del _d
+
+
+def _fast_method(dyn: Dynamics, d: FunctionDef, owner: int):
+    """The fast path of one method for the thread ``owner`` (see the module docstring).
+
+    Its own FunctionBuffer (not the thread's), so the checked path stays independent.
+    """
+    f = dyn.functions[d.name]
+    slow = getattr(Dynamics, d.name).__get__(dyn)
+    state = [k for k in d.inputs if k != "p"]
+    buf, ev = f.buffer()
+    args = [np.zeros(f.numel_in(i)) for i in range(f.n_in())]
+    for i, a in enumerate(args):
+        buf.set_arg(i, memoryview(a))
+    args[-1][:] = dyn.params
+    views = [memoryview(a) for a in args[:-1]]
+    vp = memoryview(args[-1])
+    defaults = dyn.params
+    # Whether the bound parameter buffer holds the defaults (a call with p writes p there).
+    at_defaults = [True]
+
+    def set_p(p) -> None:
+        if p is None:
+            if not at_defaults[0]:
+                vp[:] = defaults
+                at_defaults[0] = True
+        else:
+            at_defaults[0] = False
+            vp[:] = p
+    outs = []
+    for i in range(f.n_out()):
+        r, c = f.size1_out(i), f.size2_out(i)
+        # CasADi writes column-major: a C-order (c, r) array holds the transpose.
+        o = np.zeros((c, r)) if c > 1 else np.zeros(r)
+        buf.set_res(i, memoryview(o.reshape(-1)))
+        outs.append((o, r, c))
+    # The buffer reads and writes these arrays through raw pointers: the closures below must
+    # keep every one of them (and the buffer) alive.
+    keep = (buf, args, outs)
+    ident = threading.get_ident
+    kind = []
+    for o, r, c in outs:
+        if r == 1 and c == 1:
+            kind.append(0)
+        elif c == 1:
+            kind.append(1)
+        else:
+            kind.append(2)
+
+    def result():
+        res = []
+        for (o, r, c), k in zip(outs, kind):
+            res.append(float(o[0]) if k == 0 else (o.copy() if k == 1 else o.T.copy()))
+        return tuple(res)
+
+    if len(state) == 1 and len(outs) == 1 and kind[0] != 0:
+        (o, _, _), = outs
+        v0, = views
+        # M is symmetric, so its column-major buffer needs no transpose; other matrices do.
+        out = o if (kind[0] == 1 or d.name == "M") else o.T
+
+        def call(x, p=None):
+            # A memoryview takes only a float64 buffer of the same shape; anything else raises
+            # and goes the checked way, which converts or names the problem.
+            if ident() == owner:
+                try:
+                    v0[:] = x
+                    if p is not None or not at_defaults[0]:
+                        set_p(p)
+                except (TypeError, ValueError):
+                    return slow(x, p)
+                ev()
+                return out.copy()
+            return slow(x, p)
+    elif len(outs) == 1 and kind[0] == 1:  # vector out (rnea, fd, Cqd, ...): the common case, unrolled
+        (o, _, _), = outs
+        nv = len(views)
+
+        def call(*xs, p=None):
+            if len(xs) == nv and ident() == owner:
+                try:
+                    for v, x in zip(views, xs):
+                        v[:] = x
+                    if p is not None or not at_defaults[0]:
+                        set_p(p)
+                except (TypeError, ValueError):
+                    return slow(*xs, p=p)
+                ev()
+                return o.copy()
+            return slow(*xs, p=p)
+    else:
+        single = len(outs) == 1
+
+        def call(*xs, p=None):
+            if len(xs) == len(state) and ident() == owner:
+                try:
+                    for v, x in zip(views, xs):
+                        v[:] = x
+                    if p is not None or not at_defaults[0]:
+                        set_p(p)
+                except (TypeError, ValueError):
+                    return slow(*xs, p=p)
+                ev()
+                res = result()
+                return res[0] if single else res
+            return slow(*xs, p=p)
+    call.__name__ = call.__qualname__ = d.name
+    call.__doc__ = slow.__doc__
+    call._buffers = keep
+    return call

@@ -35,8 +35,19 @@ import numpy as np
 
 from ..errors import SpecError
 from .geometry import combine_inertias, matrix_to_rpy, rpy_to_matrix
-from .spec import (ROBOT_NAME_RULE, EndEffector, Frame, Friction, Inertia, Joint, Limits, Link, Payload, RobotSpec,
-                   validate)
+from .spec import (
+    ROBOT_NAME_RULE,
+    EndEffector,
+    Frame,
+    Friction,
+    Inertia,
+    Joint,
+    Limits,
+    Link,
+    Payload,
+    RobotSpec,
+    validate,
+)
 from .toml_reader import read_source
 
 log = logging.getLogger(__name__)

@@ -115,7 +115,7 @@ class Program:
 
 
 def cross(a, b) -> list:
-    """a x b of 3-vectors.
+    """A x b of 3-vectors.
 
     Parameters
     ----------
@@ -125,7 +125,7 @@ def cross(a, b) -> list:
 
 
 def dot(a, b):
-    """a . b of equal-length vectors.
+    """A . b of equal-length vectors.
 
     Parameters
     ----------

@@ -42,7 +42,6 @@ rest are in the world frame, where composite quantities simply add):
 
 from __future__ import annotations
 
-import math
 import time
 from dataclasses import dataclass, field
 from typing import Literal
@@ -117,6 +116,12 @@ class SymbolicModel:
         End-effector position in the world frame, m.
     J : sympy.Matrix (3, n)
         Its Jacobian ``d fk / d q``.
+    R_ee : sympy.Matrix (3, 3)
+        End-effector frame orientation in the world frame.
+    J6 : sympy.Matrix (6, n)
+        Geometric Jacobian of the end-effector frame, LOCAL_WORLD_ALIGNED
+        (Pinocchio's convention): rows 0-2 the velocity of the frame origin
+        (``J``), rows 3-5 the angular velocity, both in world axes.
     T, V : sympy.Expr
         Kinetic (J) and potential energy (J, zero at the world origin),
         summed over the bodies (not from M).
@@ -125,8 +130,12 @@ class SymbolicModel:
     mode : {"inputs", "baked"}
     layout : ParamLayout
         Layout of the parameter vector; ``param_symbols`` follow its order.
+    fd_candidates : dict of str -> sympy.Matrix (n, 1)
+        Forward dynamics by each algorithm: ``"crba-ltdl"`` (``M`` factorised
+        along the tree, the bias from Newton-Euler) and ``"aba"`` (articulated
+        bodies). The CasADi stage keeps the one with fewer operations.
     fd_method : str
-        How ``qdd_fd`` is computed.
+        How ``qdd_fd`` is computed (``"crba-ltdl"``).
     derive_seconds : float
         Wall-clock time of the derivation, s.
     extras : dict
@@ -147,11 +156,14 @@ class SymbolicModel:
     qdd_fd: sp.Matrix
     fk: sp.Matrix
     J: sp.Matrix
+    R_ee: sp.Matrix
+    J6: sp.Matrix
     T: sp.Expr
     V: sp.Expr
     friction: sp.Matrix
     mode: str
     layout: ParamLayout
+    fd_candidates: dict = field(default_factory=dict)
     fd_method: str = "crba-ltdl"
     derive_seconds: float = 0.0
     extras: dict = field(default_factory=dict)
@@ -216,7 +228,7 @@ class _Body:
 
 
 def _inertia_about_origin(prog: Program, m, c, Ic) -> tuple[list, list]:
-    """h = m c and Ib = Ic + m (|c|^2 1 - c c^T) (parallel axes), as assignments."""
+    """H = m c and Ib = Ic + m (|c|^2 1 - c c^T) (parallel axes), as assignments."""
     h = prog.vec([m * x for x in c])
     Ib = [[None] * 3 for _ in range(3)]
     for r in range(3):
@@ -517,6 +529,135 @@ def _coriolis(prog: Program, tree: _Tree, world: _World, bodyI, Ic, Fs, qd) -> l
     return C
 
 
+def _sym3(prog: Program, M) -> list:
+    """Let the upper triangle of a symmetric 3 x 3 and mirror it."""
+    out = [[None] * 3 for _ in range(3)]
+    for r in range(3):
+        for k in range(r, 3):
+            out[r][k] = out[k][r] = prog.let(M[r][k])
+    return out
+
+
+def _transpose(M) -> list:
+    return [[M[k][r] for k in range(3)] for r in range(3)]
+
+
+def _conj(prog: Program, E, M, symmetric: bool) -> list:
+    """E M E^T as assignments (M symmetric: only the upper triangle is computed)."""
+    EM = prog.mat(mm(E, M))
+    out = [[None] * 3 for _ in range(3)]
+    for r in range(3):
+        for k in range(r if symmetric else 0, 3):
+            e = prog.let(EM[r][0] * E[k][0] + EM[r][1] * E[k][1] + EM[r][2] * E[k][2])
+            out[r][k] = e
+            if symmetric:
+                out[k][r] = e
+    return out
+
+
+def _articulated_to_parent(prog: Program, b: _Body, A, B, Cm) -> tuple:
+    """X^T I X for a symmetric spatial operator I = [[A, B], [B^T, Cm]] of a body, into its parent's frame.
+
+    Rotation first (each block conjugated by E), then the shift to the
+    parent origin p, with T = [[1, [p]], [0, 1]] the force shift::
+
+        C' = Cm',  B' = B' + [p] Cm',  A' = A' + Z + Z^T - [p] Cm' [p],  Z = [p] B'^T
+    """
+    Ar, Br, Cr = _conj(prog, b.E, A, True), _conj(prog, b.E, B, False), _conj(prog, b.E, Cm, True)
+    p = b.p
+    pC = prog.mat(skew_mul(p, Cr))                 # [p] C'
+    Bn = prog.mat([[Br[r][k] + pC[r][k] for k in range(3)] for r in range(3)])
+    Z = skew_mul(p, _transpose(Br))                # [p] B'^T
+    pCp = skew_mul(p, _transpose(pC))              # [p] ([p] C')^T = -[p] C' [p]... see below
+    # ([p] C')^T = C'^T [p]^T = -C' [p], so [p] ([p] C')^T = -[p] C' [p].
+    An = _sym3(prog, [[Ar[r][k] + Z[r][k] + Z[k][r] + pCp[r][k] for k in range(3)] for r in range(3)])
+    return An, Bn, Cr
+
+
+def _aba(prog: Program, tree: _Tree, qd, tau) -> list:
+    """Forward dynamics by the articulated-body algorithm (Featherstone), in body frames."""
+    n = tree.n
+    zero3 = [ZERO] * 3
+    W, V, CW, CV = [None] * n, [None] * n, [None] * n, [None] * n
+    IA, PA = [None] * n, [None] * n
+    for i, b in enumerate(tree.bodies):
+        lam = b.parent
+        w0, v0 = (W[lam], V[lam]) if lam >= 0 else (zero3, zero3)
+        z = b.axis
+        w = mtv(b.E, w0)
+        v = mtv(b.E, [v0[k] + x for k, x in enumerate(cross(w0, b.p))])
+        sq = [z[k] * qd[i] for k in range(3)]
+        if b.type == "revolute":
+            w = prog.vec([w[k] + sq[k] for k in range(3)])
+            v = prog.vec(v)
+            CW[i], CV[i] = prog.vec(cross(w, sq)), prog.vec(cross(v, sq))
+        else:
+            w = prog.vec(w)
+            v = prog.vec([v[k] + sq[k] for k in range(3)])
+            CW[i], CV[i] = zero3, prog.vec(cross(w, sq))
+        W[i], V[i] = w, v
+        L, P = _apply_inertia(b.m, b.h, b.Ib, w, v)
+        L, P = prog.vec(L), prog.vec(P)
+        wxL, vxP, wxP = cross(w, L), cross(v, P), cross(w, P)
+        PA[i] = (prog.vec([wxL[k] + vxP[k] for k in range(3)]), prog.vec(wxP))
+        H = [[ZERO, -b.h[2], b.h[1]], [b.h[2], ZERO, -b.h[0]], [-b.h[1], b.h[0], ZERO]]
+        IA[i] = (b.Ib, H, [[b.m if r == k else ZERO for k in range(3)] for r in range(3)])
+    U, D, u = [None] * n, [None] * n, [None] * n
+    for i in reversed(range(n)):
+        b = tree.bodies[i]
+        A, B, Cm = IA[i]
+        z = b.axis
+        if b.type == "revolute":   # S = (z, 0): U = I S = (A z, B^T z)
+            Ui = (prog.vec(mv(A, z)), prog.vec(mtv(B, z)))
+        else:                      # S = (0, z): U = (B z, Cm z)
+            Ui = (prog.vec(mv(B, z)), prog.vec(mv(Cm, z)))
+        U[i] = Ui
+        D[i] = prog.let(dot(z, Ui[0] if b.type == "revolute" else Ui[1]))
+        pn, pf = PA[i]
+        u[i] = prog.let(tau[i] - dot(z, pn if b.type == "revolute" else pf))
+        lam = b.parent
+        if lam < 0:
+            continue
+        Ud = (prog.vec([x / D[i] for x in Ui[0]]), prog.vec([x / D[i] for x in Ui[1]]))
+        # Ia = IA - U U^T / D, block by block.
+        Aa = _sym3(prog, [[A[r][k] - Ui[0][r] * Ud[0][k] for k in range(3)] for r in range(3)])
+        Ba = prog.mat([[B[r][k] - Ui[0][r] * Ud[1][k] for k in range(3)] for r in range(3)])
+        Ca = _sym3(prog, [[Cm[r][k] - Ui[1][r] * Ud[1][k] for k in range(3)] for r in range(3)])
+        # pa = pA + Ia c + U u / D
+        c = (CW[i], CV[i])
+        Iac_n = [a + bb for a, bb in zip(mv(Aa, c[0]), mv(Ba, c[1]))]
+        Iac_f = [a + bb for a, bb in zip(mtv(Ba, c[0]), mv(Ca, c[1]))]
+        pa_n = prog.vec([pn[k] + Iac_n[k] + Ud[0][k] * u[i] for k in range(3)])
+        pa_f = prog.vec([pf[k] + Iac_f[k] + Ud[1][k] * u[i] for k in range(3)])
+        An, Bn, Cn = _articulated_to_parent(prog, b, Aa, Ba, Ca)
+        Ap, Bp, Cp = IA[lam]
+        IA[lam] = (_sym3(prog, [[Ap[r][k] + An[r][k] for k in range(3)] for r in range(3)]),
+                   prog.mat([[Bp[r][k] + Bn[r][k] for k in range(3)] for r in range(3)]),
+                   _sym3(prog, [[Cp[r][k] + Cn[r][k] for k in range(3)] for r in range(3)]))
+        Ef, En = mv(b.E, pa_f), mv(b.E, pa_n)
+        pxf = cross(b.p, Ef)
+        qn, qf = PA[lam]
+        PA[lam] = (prog.vec([qn[k] + En[k] + pxf[k] for k in range(3)]), prog.vec([qf[k] + Ef[k] for k in range(3)]))
+    qdd = [None] * n
+    AW, AV = [None] * n, [None] * n
+    base_a = [-x for x in tree.gravity]
+    for i, b in enumerate(tree.bodies):
+        lam = b.parent
+        aw0, av0 = (AW[lam], AV[lam]) if lam >= 0 else (zero3, base_a)
+        aw = mtv(b.E, aw0)
+        av = mtv(b.E, [av0[k] + x for k, x in enumerate(cross(aw0, b.p))])
+        aw = prog.vec([aw[k] + CW[i][k] for k in range(3)])
+        av = prog.vec([av[k] + CV[i][k] for k in range(3)])
+        qdd[i] = prog.let((u[i] - dot(U[i][0], aw) - dot(U[i][1], av)) / D[i])
+        z = b.axis
+        if b.type == "revolute":
+            aw = prog.vec([aw[k] + z[k] * qdd[i] for k in range(3)])
+        else:
+            av = prog.vec([av[k] + z[k] * qdd[i] for k in range(3)])
+        AW[i], AV[i] = aw, av
+    return qdd
+
+
 def _ltdl_solve(prog: Program, tree: _Tree, M, b) -> list:
     """Solve ``M x = b`` by ``M = L^T D L`` along the tree (Featherstone's LTDL).
 
@@ -553,19 +694,26 @@ def _ltdl_solve(prog: Program, tree: _Tree, M, b) -> list:
     return x
 
 
-def _ee(prog: Program, tree: _Tree, world: _World) -> tuple[list, list]:
-    """End-effector position (3,) and its position Jacobian as n columns."""
+def _ee(prog: Program, tree: _Tree, world: _World) -> tuple[list, list, list, list]:
+    """End-effector position (3,), rotation (3, 3), and the linear and angular Jacobian columns (n of 3).
+
+    The Jacobian is Pinocchio's LOCAL_WORLD_ALIGNED one: the velocity of the
+    frame origin and the angular velocity, both in world axes.
+    """
     b = tree.ee_body
     pe = prog.vec([world.p[b][k] + x for k, x in enumerate(mv(world.R[b], tree.ee_p))])
-    cols = [[ZERO] * 3 for _ in range(tree.n)]
+    Re = prog.mat(mm(world.R[b], tree.ee_R))
+    lin = [[ZERO] * 3 for _ in range(tree.n)]
+    ang = [[ZERO] * 3 for _ in range(tree.n)]
     for i in tree.ancestors(b):
         a, l = world.S[i]
         if tree.bodies[i].type == "revolute":
             axp = cross(a, pe)
-            cols[i] = prog.vec([l[k] + axp[k] for k in range(3)])  # linear velocity of the point pe
+            lin[i] = prog.vec([l[k] + axp[k] for k in range(3)])  # linear velocity of the point pe
+            ang[i] = a
         else:
-            cols[i] = l
-    return pe, cols
+            lin[i] = l
+    return pe, Re, lin, ang
 
 
 def _energies(prog: Program, tree: _Tree, world: _World, qd) -> tuple:
@@ -646,12 +794,15 @@ def derive(spec: RobotSpec, mode: ParamMode = "inputs") -> SymbolicModel:
     C = _coriolis(prog, tree, world, bodyI, Ic, Fs, qd)
     nle = _rnea(prog, tree, qd, None, gravity=True)
     qdd_fd = _ltdl_solve(prog, tree, M, [tau_in[i] - nle[i] for i in range(n)])
-    fk, Jcols = _ee(prog, tree, world)
+    qdd_aba = _aba(prog, tree, qd, tau_in)
+    fk, Re, Jcols, Wcols = _ee(prog, tree, world)
     T, V = _energies(prog, tree, world, qd)
     J = sp.Matrix(3, n, lambda r, c: Jcols[c][r])
+    J6 = sp.Matrix(6, n, lambda r, c: Jcols[c][r] if r < 3 else Wcols[c][r - 3])
     col = sp.Matrix
     return SymbolicModel(
         q=col(q), qd=col(qd), qdd=col(qdd), tau_in=col(tau_in), param_symbols=params,
         assignments=prog.assignments, M=sp.Matrix(M), C=sp.Matrix(C), g=col(g), Cqd=col(Cqd), tau=col(tau),
-        qdd_fd=col(qdd_fd), fk=col(fk), J=J, T=T, V=V, friction=col(_friction(tree, qd)), mode=mode,
+        qdd_fd=col(qdd_fd), fd_candidates={"crba-ltdl": col(qdd_fd), "aba": col(qdd_aba)},
+        fk=col(fk), J=J, R_ee=sp.Matrix(Re), J6=J6, T=T, V=V, friction=col(_friction(tree, qd)), mode=mode,
         layout=lay, derive_seconds=time.perf_counter() - t0)
