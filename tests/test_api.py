@@ -54,7 +54,7 @@ def test_fast_call_path_equals_the_checked_path(mm_robot, rng, backend):
             for u, v in zip(a if isinstance(a, tuple) else (a,), b if isinstance(b, tuple) else (b,)):
                 np.testing.assert_array_equal(u, v, err_msg=f"{name} p={'default' if p is None else 'p2'}")
         out = {}
-        t = threading.Thread(target=lambda: out.setdefault("r", fast(*args)))
+        t = threading.Thread(target=lambda f=fast, a=args, o=out: o.setdefault("r", f(*a)))
         t.start()
         t.join()
         r, here = out["r"], fast(*args)

@@ -290,18 +290,12 @@ def _fast_method(dyn: Dynamics, d: FunctionDef, owner: int):
     # keep every one of them (and the buffer) alive.
     keep = (buf, args, outs)
     ident = threading.get_ident
-    kind = []
-    for o, r, c in outs:
-        if r == 1 and c == 1:
-            kind.append(0)
-        elif c == 1:
-            kind.append(1)
-        else:
-            kind.append(2)
+    # 0: scalar, 1: vector, 2: matrix.
+    kind = [0 if (r == 1 and c == 1) else (1 if c == 1 else 2) for _, r, c in outs]
 
     def result():
         res = []
-        for (o, r, c), k in zip(outs, kind):
+        for (o, _, _), k in zip(outs, kind):
             res.append(float(o[0]) if k == 0 else (o.copy() if k == 1 else o.T.copy()))
         return tuple(res)
 
