@@ -79,11 +79,11 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a11=3.4999999999999998e-01;
   a12=arg[0]? arg[0][6] : 0;
   a13=cos(a12);
-  a10=(a10*a13);
+  a10=(a13*a10);
+  a12=sin(a12);
   a05=sin(a05);
   a09=(a05*a09);
-  a12=sin(a12);
-  a09=(a09*a12);
+  a09=(a12*a09);
   a10=(a10-a09);
   a10=(a11*a10);
   a00=(a00+a10);
@@ -97,9 +97,9 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a02=(a06*a03);
   a08=(a04*a02);
   a00=(a00+a08);
-  a02=(a02*a13);
+  a02=(a13*a02);
   a03=(a05*a03);
-  a03=(a03*a12);
+  a03=(a12*a03);
   a02=(a02-a03);
   a02=(a11*a02);
   a00=(a00+a02);

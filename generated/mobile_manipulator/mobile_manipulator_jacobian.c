@@ -87,11 +87,11 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a15=3.4999999999999998e-01;
   a16=arg[0]? arg[0][6] : 0;
   a17=cos(a16);
-  a13=(a13*a17);
+  a13=(a17*a13);
+  a16=sin(a16);
   a08=sin(a08);
   a18=(a08*a12);
-  a16=sin(a16);
-  a18=(a18*a16);
+  a18=(a16*a18);
   a13=(a13-a18);
   a13=(a15*a13);
   a13=(a14+a13);
@@ -106,9 +106,9 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a05=(a09*a04);
   a11=(a07*a05);
   a11=(a03+a11);
-  a05=(a05*a17);
+  a05=(a17*a05);
   a10=(a08*a04);
-  a10=(a10*a16);
+  a10=(a16*a10);
   a05=(a05-a10);
   a05=(a15*a05);
   a05=(a11+a05);

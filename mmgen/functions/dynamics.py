@@ -170,17 +170,16 @@ def ldl_solve(A: ca.SX, b: ca.SX) -> ca.SX:
 
 
 #: What the forward-dynamics candidates of :class:`~mmgen.symbolic.SymbolicModel` are called in documentation.
-FD_METHODS = {"aba": "the articulated-body algorithm", "crba-ltdl": "CRBA and a tree LDL^T solve"}
+FD_METHODS = {"aba": "the articulated-body algorithm", "crba-ltdl": "CRBA (body frames) and a tree LDL^T solve",
+              "crba-world-ltdl": "CRBA (world frame) and a tree LDL^T solve"}
 
 
-def _cheapest_fd(cands: dict, inputs) -> tuple[ca.SX, str]:
-    """The forward-dynamics graph with the fewest operations, and a one-line doc naming the choice."""
-    counts = {k: op_count(ca.Function("fd_" + k.replace("-", "_"), inputs, [v])) for k, v in cands.items()}
+def _cheapest(cands: dict, inputs) -> tuple[ca.SX, tuple[str, int], str]:
+    """The candidate graph with the fewest operations: (graph, (its name, its count), the others as text)."""
+    counts = {k: op_count(ca.Function("candidate", inputs, [v])) for k, v in cands.items()}
     best = min(counts, key=lambda k: (counts[k], k))
     others = ", ".join(f"{k} {c}" for k, c in counts.items() if k != best)
-    doc = (f"Forward dynamics qdd = M^-1 (tau - C qd - g) by {FD_METHODS.get(best, best)} (no friction; "
-           f"{counts[best]} operations" + (f", against {others}" if others else "") + ").")
-    return cands[best], doc
+    return cands[best], (best, counts[best]), others
 
 
 def _dim(v, n: int, npar: int) -> int:
@@ -213,11 +212,18 @@ def build_dynamics(model: SymbolicModel, joint_units) -> Registry:
     for i, s in enumerate(model.param_symbols):
         symbols[s] = ins["p"][i]
     cands = model.fd_candidates or {model.fd_method: model.qdd_fd}
-    M, C, g, Cqd, rnea, fk, J, Ree, J6, T, V, fr, *fds = (ca.densify(x) for x in matrix_to_casadi(
-        [model.M, model.C, model.g, model.Cqd, model.tau, model.fk, model.J, model.R_ee, model.J6,
-         sp.Matrix([model.T]), sp.Matrix([model.V]), model.friction, *cands.values()], symbols,
+    mcands = model.M_candidates or {"body frames": model.M}
+    C, g, Cqd, rnea, fk, J, Ree, J6, T, V, fr, *rest = (ca.densify(x) for x in matrix_to_casadi(
+        [model.C, model.g, model.Cqd, model.tau, model.fk, model.J, model.R_ee, model.J6,
+         sp.Matrix([model.T]), sp.Matrix([model.V]), model.friction, *cands.values(), *mcands.values()], symbols,
         assignments=model.assignments))
-    fd, fd_doc = _cheapest_fd(dict(zip(cands, fds)), [ins[k] for k in ("q", "qd", "tau", "p")])
+    fds, Ms = rest[:len(cands)], rest[len(cands):]
+    fd, fd_count, fd_others = _cheapest(dict(zip(cands, fds)), [ins[k] for k in ("q", "qd", "tau", "p")])
+    fd_doc = (f"Forward dynamics qdd = M^-1 (tau - C qd - g) by {FD_METHODS.get(fd_count[0], fd_count[0])} "
+              f"(no friction; {fd_count[1]} operations, against {fd_others}).")
+    M, M_count, M_others = _cheapest(dict(zip(mcands, Ms)), [ins[k] for k in ("q", "p")])
+    M_doc = (f"Joint-space mass matrix M(q) by CRBA in {M_count[0]} ({M_count[1]} operations"
+             + (f", against {M_others}" if M_others else "") + ").")
     out = {"M": M, "C": C, "Cqd": Cqd, "g": g, "tau": rnea, "qdd": fd,
            "pos": fk, "J": J, "R": Ree, "J6": J6, "T": T, "V": V, "tau_f": fr}
     ports = state_ports(n, npar, joint_units)
@@ -226,7 +232,7 @@ def build_dynamics(model: SymbolicModel, joint_units) -> Registry:
         outs = tuple(Port(o[0], (_dim(o[1], n, npar), _dim(o[2], n, npar)), o[3], o[4]) for o in d.outputs)
         f = ca.Function(d.name, [ins[k] for k in d.inputs], [out[o.name] for o in outs],
                         list(d.inputs), [o.name for o in outs])
-        doc = fd_doc if d.name == "fd" else d.doc
+        doc = {"fd": fd_doc, "M": M_doc}.get(d.name, d.doc)
         reg.add(Entry(f, doc, tuple(ports[k] for k in d.inputs), outs,
                       (d.deprecated_alias,) if d.deprecated_alias else ()))
     return reg

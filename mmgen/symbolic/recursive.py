@@ -101,7 +101,7 @@ class SymbolicModel:
     assignments : list of (sympy.Symbol, sympy.Expr)
         The intermediate variables, in evaluation order.
     M : sympy.Matrix (n, n)
-        Mass matrix (CRBA).
+        Mass matrix (CRBA in body frames; see :attr:`M_candidates`).
     C : sympy.Matrix (n, n)
         Christoffel-consistent Coriolis matrix (``Mdot - 2C`` skew-symmetric).
     g : sympy.Matrix (n, 1)
@@ -130,10 +130,16 @@ class SymbolicModel:
     mode : {"inputs", "baked"}
     layout : ParamLayout
         Layout of the parameter vector; ``param_symbols`` follow its order.
+    M_candidates : dict of str -> sympy.Matrix (n, n)
+        ``M`` by CRBA with composites carried in ``"body frames"`` (keeps the
+        sparsity of axis-aligned joints) or summed in the ``"world frame"``
+        (cheaper for tilted axes on long chains). The CasADi stage keeps the
+        one with fewer operations; :attr:`M` is the body-frame one.
     fd_candidates : dict of str -> sympy.Matrix (n, 1)
-        Forward dynamics by each algorithm: ``"crba-ltdl"`` (``M`` factorised
-        along the tree, the bias from Newton-Euler) and ``"aba"`` (articulated
-        bodies). The CasADi stage keeps the one with fewer operations.
+        Forward dynamics by each algorithm: ``"crba-ltdl"`` and
+        ``"crba-world-ltdl"`` (``M`` of either frame factorised along the
+        tree, the bias from Newton-Euler) and ``"aba"`` (articulated bodies).
+        The CasADi stage keeps the one with fewer operations.
     fd_method : str
         How ``qdd_fd`` is computed (``"crba-ltdl"``).
     derive_seconds : float
@@ -163,6 +169,7 @@ class SymbolicModel:
     friction: sp.Matrix
     mode: str
     layout: ParamLayout
+    M_candidates: dict = field(default_factory=dict)
     fd_candidates: dict = field(default_factory=dict)
     fd_method: str = "crba-ltdl"
     derive_seconds: float = 0.0
@@ -225,6 +232,10 @@ class _Body:
     m: sp.Expr      # kg
     h: list         # (3,) m c, kg m
     Ib: list        # (3, 3) rotational inertia about the body origin, kg m^2
+    # The rigid bodies fixed to this link as given, (m, c, I about c): the link's own and the
+    # payload. Newton-Euler applies them as they are (Pinocchio's form, no conversion to
+    # (m, h, Ib), which only the composite algorithms need).
+    parts: list = field(default_factory=list)
 
 
 def _inertia_about_origin(prog: Program, m, c, Ic) -> tuple[list, list]:
@@ -280,6 +291,7 @@ class _Tree:
                 d = mv(R0, axis)
                 p = prog.vec([p0[a] + d[a] * q[i] for a in range(3)])
             lk = j.link
+            parts = []
             if lk.massless:
                 m, h, Ib = ZERO, [ZERO] * 3, [[ZERO] * 3 for _ in range(3)]
             else:
@@ -289,14 +301,18 @@ class _Tree:
                 keys = {(0, 0): "ixx", (1, 1): "iyy", (2, 2): "izz", (0, 1): "ixy", (0, 2): "ixz", (1, 2): "iyz"}
                 Ic = [[value(link_param(nm, keys[(min(r, k), max(r, k))])) for k in range(3)] for r in range(3)]
                 h, Ib = _inertia_about_origin(prog, m, com, Ic)
-            self.bodies.append(_Body(j.name, j.type, self.parent[i], axis, E, p, m, h, Ib))
+                parts.append((m, com, Ic))
+            self.bodies.append(_Body(j.name, j.type, self.parent[i], axis, E, p, m, h, Ib, parts))
         # End effector and payload: a frame and a point mass on its body.
         self.ee_body = spec.ee_index
         self.ee_R = _const_mat(rpy_to_matrix(spec.end_effector.rpy))
         self.ee_p = _const_vec(spec.end_effector.xyz)
         off = [value(payload_param(f"offset_{a}")) for a in "xyz"]
         cp = [self.ee_p[a] + x for a, x in enumerate(mv(self.ee_R, off))]
-        _add_point_mass(prog, self.bodies[self.ee_body], value(payload_param("mass")), cp)
+        mp = value(payload_param("mass"))
+        cp = prog.vec(cp)
+        _add_point_mass(prog, self.bodies[self.ee_body], mp, cp)
+        self.bodies[self.ee_body].parts.append((mp, cp, None))
         self.gravity = [value(gravity_param(a)) for a in "xyz"]
         self.friction = [[value(joint_param(j.name, k)) for k in FRICTION_KEYS] for j in spec.joints]
 
@@ -314,6 +330,21 @@ def _apply_inertia(m, h, Ib, w, a) -> tuple[list, list]:
     hxa, hxw = cross(h, a), cross(h, w)
     Iw = mv(Ib, w)
     return [Iw[k] + hxa[k] for k in range(3)], [m * a[k] - hxw[k] for k in range(3)]
+
+
+def _apply_part(prog: Program, m, c, Ic, w, a) -> tuple[list, list]:
+    """A body given as (mass, centre of mass, inertia about it; None: a point mass) applied to (w, a).
+
+    ``f = m (a - c x w)`` and ``n = Ic w + c x f``: the same force as
+    ``(Ib w + h x a, m a - h x w)`` without converting the inertia to the origin.
+    """
+    cxw = cross(c, w)
+    f = prog.vec([m * (a[k] - cxw[k]) for k in range(3)])
+    cxf = cross(c, f)
+    if Ic is None:
+        return prog.vec(cxf), f
+    Iw = mv(Ic, w)
+    return prog.vec([Iw[k] + cxf[k] for k in range(3)]), f
 
 
 def _rnea(prog: Program, tree: _Tree, qd, qdd, gravity: bool) -> list:
@@ -357,13 +388,16 @@ def _rnea(prog: Program, tree: _Tree, qd, qdd, gravity: bool) -> list:
                 av = [av[k] + z[k] * qdd[i] for k in range(3)]
         aw, av = prog.vec(aw), prog.vec(av)
         W[i], V[i], AW[i], AV[i] = w, v, aw, av
-        nn, ff = _apply_inertia(b.m, b.h, b.Ib, aw, av)
-        if qd is not None:
-            L, P = _apply_inertia(b.m, b.h, b.Ib, w, v)
-            L, P = prog.vec(L), prog.vec(P)
-            wxL, vxP, wxP = cross(w, L), cross(v, P), cross(w, P)
-            nn = [nn[k] + wxL[k] + vxP[k] for k in range(3)]
-            ff = [ff[k] + wxP[k] for k in range(3)]
+        nn, ff = zero3, zero3
+        for m, c, Ic in b.parts:
+            pn, pf = _apply_part(prog, m, c, Ic, aw, av)
+            if qd is not None:
+                L, P = _apply_part(prog, m, c, Ic, w, v)
+                wxL, vxP, wxP = cross(w, L), cross(v, P), cross(w, P)
+                pn = [pn[k] + wxL[k] + vxP[k] for k in range(3)]
+                pf = [pf[k] + wxP[k] for k in range(3)]
+            nn = [nn[k] + pn[k] for k in range(3)]
+            ff = [ff[k] + pf[k] for k in range(3)]
         N[i], F[i] = prog.vec(nn), prog.vec(ff)
     tau = [ZERO] * n
     for i in reversed(range(n)):
@@ -447,19 +481,55 @@ def _composites(prog: Program, tree: _Tree, world: _World) -> tuple[list, list]:
     return bodyI, Ic
 
 
-def _crba(prog: Program, tree: _Tree, world: _World, Ic) -> tuple[list, list]:
-    """Mass matrix by composite rigid bodies; also returns the forces ``Ic_j S_j``."""
-    n = tree.n
-    M = [[ZERO] * n for _ in range(n)]
-    Fs = []
-    for j in range(n):
+def _world_forces(prog: Program, tree: _Tree, world: _World, Ic) -> list:
+    """The forces ``Ic_j S_j`` of the world-frame composites (the Coriolis recursion needs them)."""
+    out = []
+    for j in range(tree.n):
         m, h, Ib = Ic[j]
         F = _apply_inertia(m, h, Ib, *world.S[j])
-        F = (prog.vec(F[0]), prog.vec(F[1]))
-        Fs.append(F)
-        for i in tree.ancestors(j):
-            M[i][j] = M[j][i] = prog.let(_sdot(world.S[i], F))
-    return M, Fs
+        out.append((prog.vec(F[0]), prog.vec(F[1])))
+    return out
+
+
+def _crba(prog: Program, tree: _Tree) -> list:
+    """Mass matrix by composite rigid bodies in body frames.
+
+    Composites are carried to the parent frame by the rigid-body transform
+    of an inertia; each column's force ``Ic_j S_j`` (a column of ``Ic_j``
+    for an axis-aligned joint) climbs the ancestors by force transforms, and
+    ``M_ij = S_i . F`` picks one of its components. Body frames keep the
+    sparsity of axis-aligned joints and fixed frames, which world axes lose.
+    """
+    n = tree.n
+    Ic = [(b.m, b.h, b.Ib) for b in tree.bodies]
+    for i in reversed(range(n)):
+        lam = tree.parent[i]
+        if lam >= 0:
+            b = tree.bodies[i]
+            Ic[lam] = _add_inertia(prog, Ic[lam], _world_inertia(prog, _Body(
+                b.name, b.type, b.parent, b.axis, b.E, b.p, *Ic[i]), b.E, b.p))
+    M = [[ZERO] * n for _ in range(n)]
+    for j in range(n):
+        b = tree.bodies[j]
+        m, h, Ib = Ic[j]
+        z = b.axis
+        S = (z, [ZERO] * 3) if b.type == "revolute" else ([ZERO] * 3, z)
+        Fn, Ff = _apply_inertia(m, h, Ib, *S)
+        Fn, Ff = prog.vec(Fn), prog.vec(Ff)
+        M[j][j] = prog.let(_sdot(S, (Fn, Ff)))
+        i = j
+        while tree.parent[i] >= 0:
+            bi = tree.bodies[i]
+            Ef = mv(bi.E, Ff)
+            En = mv(bi.E, Fn)
+            pxf = cross(bi.p, Ef)
+            Ff = prog.vec(Ef)
+            Fn = prog.vec([En[k] + pxf[k] for k in range(3)])
+            i = tree.parent[i]
+            bp = tree.bodies[i]
+            Sp = (bp.axis, [ZERO] * 3) if bp.type == "revolute" else ([ZERO] * 3, bp.axis)
+            M[i][j] = M[j][i] = prog.let(_sdot(Sp, (Fn, Ff)))
+    return M
 
 
 def _body_coriolis(prog: Program, Iw, w, v) -> tuple[list, list]:
@@ -790,11 +860,19 @@ def derive(spec: RobotSpec, mode: ParamMode = "inputs") -> SymbolicModel:
     Cqd = _rnea(prog, tree, qd, None, gravity=False)
     world = _world(prog, tree)
     bodyI, Ic = _composites(prog, tree, world)
-    M, Fs = _crba(prog, tree, world, Ic)
-    C = _coriolis(prog, tree, world, bodyI, Ic, Fs, qd)
+    Fw = _world_forces(prog, tree, world, Ic)
+    M_local = _crba(prog, tree)
+    M_world = [[ZERO] * n for _ in range(n)]
+    for j in range(n):
+        for i in tree.ancestors(j):
+            M_world[i][j] = M_world[j][i] = prog.let(_sdot(world.S[i], Fw[j]))
+    C = _coriolis(prog, tree, world, bodyI, Ic, Fw, qd)
     nle = _rnea(prog, tree, qd, None, gravity=True)
-    qdd_fd = _ltdl_solve(prog, tree, M, [tau_in[i] - nle[i] for i in range(n)])
+    bias = [tau_in[i] - nle[i] for i in range(n)]
+    fd_local = _ltdl_solve(prog, tree, M_local, bias)
+    fd_world = _ltdl_solve(prog, tree, M_world, bias)
     qdd_aba = _aba(prog, tree, qd, tau_in)
+    M, qdd_fd = M_local, fd_local
     fk, Re, Jcols, Wcols = _ee(prog, tree, world)
     T, V = _energies(prog, tree, world, qd)
     J = sp.Matrix(3, n, lambda r, c: Jcols[c][r])
@@ -803,6 +881,7 @@ def derive(spec: RobotSpec, mode: ParamMode = "inputs") -> SymbolicModel:
     return SymbolicModel(
         q=col(q), qd=col(qd), qdd=col(qdd), tau_in=col(tau_in), param_symbols=params,
         assignments=prog.assignments, M=sp.Matrix(M), C=sp.Matrix(C), g=col(g), Cqd=col(Cqd), tau=col(tau),
-        qdd_fd=col(qdd_fd), fd_candidates={"crba-ltdl": col(qdd_fd), "aba": col(qdd_aba)},
+        qdd_fd=col(qdd_fd), M_candidates={"body frames": sp.Matrix(M_local), "world frame": sp.Matrix(M_world)},
+        fd_candidates={"crba-ltdl": col(fd_local), "crba-world-ltdl": col(fd_world), "aba": col(qdd_aba)},
         fk=col(fk), J=J, R_ee=sp.Matrix(Re), J6=J6, T=T, V=V, friction=col(_friction(tree, qd)), mode=mode,
         layout=lay, derive_seconds=time.perf_counter() - t0)

@@ -1,0 +1,256 @@
+"""The "cpin" anchor: Pinocchio's own algorithms evaluated on CasADi SX.
+
+The PyPI ``pin`` wheel has no ``pinocchio.casadi`` module, so the anchor is
+a small C++ program (``codegen_templates/cpp/cpin_anchor.cpp``) compiled on
+demand against the headers that the wheels ship: Pinocchio's under
+``cmeel.prefix/include`` (``pin``), Eigen's (``cmeel-eigen``, or Debian's
+``libeigen3-dev``), and CasADi's headers and library (``casadi``). It is
+built once into mmgen's cache (about 3 minutes on 2 cores) and reused.
+
+:func:`cpin_functions` hands the program a robot as Pinocchio reads it (the
+robot's URDF export, so joints, frames and inertias are Pinocchio's own
+reading), and loads back the SX functions of ``crba``, ``rnea``, ``aba``,
+``nonLinearEffects``, ``computeGeneralizedGravity`` and
+``computeCoriolisMatrix``, with every inertia and gravity as inputs as in
+mmgen's ``inputs`` mode; ``crba`` and ``aba`` are kept in whichever of
+Pinocchio's LOCAL or WORLD conventions needs fewer operations. Their
+outputs pass through ``casadi.cse`` like mmgen's.
+
+Where a piece is missing (no C++ compiler, no Eigen headers, no Pinocchio
+headers), :class:`AnchorUnavailable` says which, once, and the benchmarks
+skip the anchor.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import logging
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+
+import casadi as ca
+import numpy as np
+
+from ..codegen.build import cache_dir
+from ..codegen.templates import template_dir
+from ..functions.registry import op_count
+from ..model.geometry import rpy_to_matrix
+
+log = logging.getLogger(__name__)
+
+__all__ = ["AnchorUnavailable", "CpinModel", "anchor_binary", "cpin_functions", "model_text"]
+
+#: Compile definitions of Pinocchio's CMake target (boost.variant of 25 joint types,
+#: and the explicit template instantiations of the ``pin`` wheel's library).
+DEFINES = ("-DBOOST_MPL_LIMIT_LIST_SIZE=30", "-DBOOST_MPL_LIMIT_VECTOR_SIZE=30",
+           "-DBOOST_MPL_CFG_NO_PREPROCESSED_HEADERS", "-DBOOST_FUSION_INVOKE_MAX_ARITY=12",
+           "-DPINOCCHIO_ENABLE_TEMPLATE_INSTANTIATION")
+CXXFLAGS = ("-std=c++17", "-O1")
+
+#: Pinocchio joint models the anchor rebuilds (``JointModel<kind>``).
+KINDS = ("RX", "RY", "RZ", "RUBX", "RUBY", "RUBZ", "RevoluteUnaligned", "RevoluteUnboundedUnaligned",
+         "PX", "PY", "PZ", "PrismaticUnaligned")
+_SHORT = {"RevoluteUnaligned": "RU", "RevoluteUnboundedUnaligned": "RUBU", "PrismaticUnaligned": "PU"}
+
+
+class AnchorUnavailable(RuntimeError):
+    """The cpin anchor cannot be built here; the message names what is missing."""
+
+
+def _prefixes() -> list[Path]:
+    """``cmeel.prefix`` folders on the path (where the ``pin`` and ``cmeel-eigen`` wheels install)."""
+    out = []
+    for p in sys.path:
+        c = Path(p) / "cmeel.prefix"
+        if c.is_dir() and c not in out:
+            out.append(c)
+    return out
+
+
+def _toolchain() -> tuple[str, list[str], list[str]]:
+    """(C++ compiler, include flags, link flags), or AnchorUnavailable naming the missing piece."""
+    cxx = os.environ.get("CXX") or shutil.which("g++") or shutil.which("c++") or shutil.which("clang++")
+    if not cxx:
+        raise AnchorUnavailable("no C++ compiler (g++, c++ or clang++; or set CXX)")
+    prefixes = _prefixes()
+    pin_inc = next((p / "include" for p in prefixes if (p / "include" / "pinocchio" / "fwd.hpp").is_file()), None)
+    if pin_inc is None:
+        raise AnchorUnavailable("no Pinocchio headers (the PyPI 'pin' wheel installs them under cmeel.prefix)")
+    eigen = next((d for d in [p / "include" / "eigen3" for p in prefixes] + [Path("/usr/include/eigen3")]
+                  if (d / "Eigen" / "Core").is_file()), None)
+    if eigen is None:
+        raise AnchorUnavailable("no Eigen headers (pip install cmeel-eigen, or apt-get install libeigen3-dev)")
+    cas = Path(ca.__file__).parent
+    if not (cas / "include" / "casadi" / "casadi.hpp").is_file():
+        raise AnchorUnavailable(f"no CasADi headers in {cas / 'include'}")
+    lib = pin_inc.parent / "lib"
+    incs = [f"-I{pin_inc}", f"-I{eigen}", f"-I{cas / 'include'}"]
+    links = [f"-L{cas}", "-lcasadi", f"-L{lib}", "-lpinocchio_default",
+             f"-Wl,-rpath,{cas}", f"-Wl,-rpath,{lib}"]
+    return cxx, incs, links
+
+
+def anchor_binary() -> Path:
+    """The compiled anchor program, built into the cache on first use.
+
+    Returns
+    -------
+    Path
+
+    Raises
+    ------
+    AnchorUnavailable
+        When the compiler, the headers or the build fail (the message says which).
+    """
+    cxx, incs, links = _toolchain()
+    src = (template_dir() / "cpp" / "cpin_anchor.cpp").read_text()
+    try:
+        import pinocchio
+        pin_version = pinocchio.__version__
+    except ImportError:  # pragma: no cover - the headers come with the wheel
+        pin_version = "?"
+    key = hashlib.sha256("\0".join([src, cxx, *incs, *links, *DEFINES, *CXXFLAGS, pin_version,
+                                    ca.__version__]).encode()).hexdigest()[:24]
+    dest = cache_dir() / "cpin" / key / "cpin_anchor"
+    if dest.is_file():
+        return dest
+    dest.parent.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory(dir=dest.parent) as tmp:
+        cpp = Path(tmp) / "cpin_anchor.cpp"
+        cpp.write_text(src)
+        out = Path(tmp) / "cpin_anchor"
+        log.warning("building the cpin anchor (Pinocchio %s on CasADi SX), once: about 3 minutes", pin_version)
+        r = subprocess.run([cxx, *CXXFLAGS, *DEFINES, *incs, str(cpp), "-o", str(out), *links],
+                           capture_output=True, text=True)
+        if r.returncode != 0:
+            raise AnchorUnavailable(f"the cpin anchor did not compile ({cxx}):\n{r.stderr[-3000:]}")
+        os.replace(out, dest)  # atomic: a concurrent build of the same key writes the same program
+    return dest
+
+
+def model_text(ref) -> str:
+    """The anchor's model description of a Pinocchio model: one line per joint.
+
+    Parameters
+    ----------
+    ref : mmgen.bench.pinocchio.PinRef
+        Pinocchio's model of the robot, with its inertias set.
+
+    Returns
+    -------
+    str
+    """
+    m = ref.model
+    spec = ref.robot.spec
+    lines = ["# parent kind axis(3) R(9, row-major) p(3) mass com(3) I_com(xx xy yy xz yz zz)",
+             f"payload {ref.jid[spec.ee_index]}"]
+    for jid in range(1, m.njoints):
+        kind = m.joints[jid].shortname().removeprefix("JointModel")
+        if kind not in KINDS:
+            raise ValueError(f"joint {m.names[jid]!r}: Pinocchio joint model {kind} is not rebuilt by the anchor")
+        axis = np.zeros(3)
+        if kind.endswith("Unaligned"):
+            # The robot's own axis, by name (Pinocchio's generic joint model hides it in Python).
+            axis = np.asarray(ref.robot.spec.joints[ref.robot.joint_names.index(m.names[jid])].axis, float)
+            axis /= np.linalg.norm(axis)
+        pl = m.jointPlacements[jid]
+        I = m.inertias[jid]
+        J = I.inertia
+        vals = [*axis, *pl.rotation.ravel(), *pl.translation, I.mass, *I.lever,
+                J[0, 0], J[0, 1], J[1, 1], J[0, 2], J[1, 2], J[2, 2]]
+        lines.append(f"{m.parents[jid]} {_SHORT.get(kind, kind)} " + " ".join(repr(float(v)) for v in vals))
+    return "\n".join(lines) + "\n"
+
+
+@dataclass(frozen=True)
+class CpinModel:
+    """Pinocchio's algorithms of one robot as CasADi functions.
+
+    Attributes
+    ----------
+    functions : dict of str -> casadi.Function
+        ``M`` (crba), ``rnea``, ``fd`` (aba), ``nle``, ``g``, ``C``
+        (computeCoriolisMatrix), ``Cqd`` (nle - g); inputs named like mmgen's
+        (``q``, ``qd``, ``qdd``/``tau``, ``p``), in Pinocchio's joint order.
+    params : (10 nb + 7,) array
+        The anchor's ``p``: the robot's link inertias (mass, com, inertia
+        about the com: xx xy yy xz yz zz per body), gravity, and the payload
+        (mass, position in the frame of the joint that carries it).
+    order : (n,) array of int
+        Pinocchio's velocity index of each mmgen joint.
+    conventions : dict of str -> str
+        ``"LOCAL"`` or ``"WORLD"`` for ``M`` and ``fd``: the cheaper one.
+    """
+
+    functions: dict
+    params: np.ndarray
+    order: np.ndarray
+    conventions: dict
+
+    def ops(self) -> dict:
+        """Operation counts of every function (as :func:`mmgen.functions.op_count`)."""
+        return {k: op_count(f) for k, f in self.functions.items()}
+
+
+def _cse(f: ca.Function, name: str) -> ca.Function:
+    ins = f.sx_in()
+    return ca.Function(name, ins, ca.cse(f.call(ins)), f.name_in(), f.name_out())
+
+
+def cpin_functions(robot) -> CpinModel:
+    """Build (once) and run the anchor on ``robot``.
+
+    Parameters
+    ----------
+    robot : mmgen.Robot
+
+    Returns
+    -------
+    CpinModel
+
+    Raises
+    ------
+    AnchorUnavailable
+        Where the anchor cannot be built or run.
+    """
+    from .pinocchio import PinRef
+
+    ref = PinRef(robot)
+    # The link inertias without the payload: the anchor adds the payload itself, as an input.
+    ref.set_params(robot.layout.with_payload(robot.params, 0.0))
+    exe = anchor_binary()
+    with tempfile.TemporaryDirectory() as tmp:
+        (Path(tmp) / "model.txt").write_text(model_text(ref))
+        r = subprocess.run([str(exe), str(Path(tmp) / "model.txt"), tmp], capture_output=True, text=True)
+        if r.returncode != 0:
+            raise AnchorUnavailable(f"the cpin anchor failed on {robot.name}: {r.stderr.strip()[-2000:]}")
+        raw = {p.stem: ca.Function.load(str(p)) for p in Path(tmp).glob("*.casadi")}
+    fs = {k: _cse(f, k) for k, f in raw.items()}
+    conv = {}
+    out = {}
+    for mine, theirs in (("M", "crba"), ("fd", "aba")):
+        loc, wor = fs[f"{theirs}_local"], fs[f"{theirs}_world"]
+        pick = "LOCAL" if op_count(loc) <= op_count(wor) else "WORLD"
+        conv[mine] = pick
+        out[mine] = _cse(loc if pick == "LOCAL" else wor, mine)
+    out["rnea"], out["g"], out["C"], out["nle"] = fs["rnea"], fs["g"], fs["coriolis"], fs["nle"]
+    q, qd, p = (ca.SX.sym(k, robot.n if k != "p" else out["g"].numel_in(1)) for k in ("q", "qd", "p"))
+    out["Cqd"] = ca.Function("Cqd", [q, qd, p], ca.cse([out["nle"](q, qd, p) - out["g"](q, p)]),
+                             ["q", "qd", "p"], ["out"])
+    m = ref.model
+    params = []
+    for jid in range(1, m.njoints):
+        I = m.inertias[jid]
+        J = I.inertia
+        params += [I.mass, *I.lever, J[0, 0], J[0, 1], J[1, 1], J[0, 2], J[1, 2], J[2, 2]]
+    params += list(m.gravity.linear)
+    spec = robot.spec
+    d = robot.layout.decode(robot.params)
+    R_ee = rpy_to_matrix(spec.end_effector.rpy)
+    params += [d.payload_mass, *(np.array(spec.end_effector.xyz) + R_ee @ d.payload_offset)]
+    return CpinModel(out, np.array(params), ref.iv.copy(), conv)
