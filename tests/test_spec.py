@@ -294,3 +294,28 @@ def test_loader_raises_only_spec_error_on_arbitrary_text(text):
         parse_toml(text, "text.toml")
     except SpecError:
         pass
+
+
+def test_toml_tree_with_named_parent_and_end_effector_link():
+    text = SMALL + """
+[[joints]]
+name = "j3"
+type = "revolute"
+parent = "l1"
+axis = [0.0, 1.0, 0.0]
+xyz = [0.0, 0.1, 0.0]
+[joints.link]
+name = "l3"
+mass = 0.3
+inertia = { ixx = 0.001, iyy = 0.001, izz = 0.001 }
+[end_effector]
+link = "l2"
+xyz = [0.1, 0.0, 0.0]
+"""
+    spec = parse_toml(text, "tree.toml")
+    assert spec.parents == (-1, 0, 0) and not spec.is_chain
+    assert spec.ee_index == 1
+    with pytest.raises(SpecError, match=r"tree.toml: joints\[2\].parent: parent link 'nowhere'"):
+        parse_toml(text.replace('parent = "l1"', 'parent = "nowhere"'), "tree.toml")
+    with pytest.raises(SpecError, match=r"end_effector.link: 'l9' is not the link of a joint"):
+        parse_toml(text.replace('link = "l2"', 'link = "l9"'), "tree.toml")

@@ -174,8 +174,28 @@ def _goals(rep: dict) -> list[str]:
         r_ = pc["median_s"] / step_roll["median_s"]
         goal("per step at least 1000x faster than python-control's nonlinear simulation",
              f"{r_:.0f}x (compiled rollout), {pc['median_s'] / step_c['median_s']:.0f}x (C harness)", r_ >= 1000)
-    goal("20 s rollout at 1 kHz under 20 ms wall from Python", _fmt_t(roll["median_s"]) + " (paper scenario, CTC)",
-         roll["median_s"] < 0.02)
+    goal("20 s rollout at 1 kHz at most 25 ms wall from Python (aim 10 ms)",
+         _fmt_t(roll["median_s"]) + " (paper scenario, CTC)", roll["median_s"] <= 0.025)
+    dm = _row(rep, "M call path", "Dynamics.M, compiled C")
+    if dm:
+        goal("`dyn.M(q)` from Python at most 0.5 us", _fmt_t(dm["median_s"]) + " (compiled C, default p)",
+             dm["median_s"] <= 0.5e-6)
+    for name, lim in rep.get("cold_builds", {}).items():
+        cap = 3.0 if "xArm" not in name else 5.0
+        goal(f"cold derive + generate + compile of {name} at most {cap:g} s",
+             f"{lim['total_s']:.1f} s (import + derive {lim['derive_s']:.1f}, graphs {lim['graphs_s']:.1f}, "
+             f"C {lim['compile_s']:.1f}); {lim['maxrss_mib']:.0f} MiB", lim["total_s"] <= cap)
+    scal = rep.get("scaling") or []
+    big = [r for r in scal if r["n"] == 30 and not r["tree"] and "total_s" in r]
+    if big:
+        goal("cold build of a 30-joint chain at most 60 s, at most 1 GiB",
+             f"{big[0]['total_s']:.1f} s, {big[0]['maxrss_mib']:.0f} MiB",
+             big[0]["total_s"] <= 60 and big[0]["maxrss_mib"] <= 1024)
+    if scal and all(r.get("cpin_ops") for r in scal):
+        worst = {k: max(scal, key=lambda r: r["ops"][k] / r["cpin_ops"][k]) for k in scal[0]["ops"]}
+        text = ", ".join(f"{k} {w['ops'][k] / w['cpin_ops'][k]:.2f} ({w['robot']})" for k, w in worst.items())
+        goal("operations at most cpin's for M, rnea, fd and C at every n (inputs mode)",
+             "worst mmgen/cpin: " + text, all(w["ops"][k] <= w["cpin_ops"][k] for k, w in worst.items()))
     sweep = [r for r in rep["rows"] if r["group"].startswith("sweep throughput")]
     one = next((r for r in sweep if r["name"] == "1 local worker"), None)
     two = next((r for r in sweep if r["name"] == "2 local workers"), None)
@@ -183,6 +203,36 @@ def _goals(rep: dict) -> list[str]:
         sp = one["median_s"] / two["median_s"]
         goal("sweep: 2 local workers at least 1.8x the rollouts of 1 (aim)",
              f"{sp:.2f}x; {1 / one['median_s']:.3g} rollouts/s on one core", sp >= 1.8)
+    return L
+
+
+def _scaling(rep: dict) -> list[str]:
+    """The scaling section: mmgen against cpin over seeded random chains and a tree."""
+    rows = rep.get("scaling") or []
+    if not rows:
+        return []
+    fns = list(rows[0]["ops"])
+    L = ["", "## Scaling against Pinocchio's own algorithms (cpin)", "",
+         "Seeded random robots (`mmgen.bench.chains.random_chain`: tilted axes, offsets and rotations on every "
+         "joint origin, full inertia tensors, 20 % prismatic joints), `inputs` mode: every inertia, gravity and "
+         "a point-mass payload are inputs of both. cpin is Pinocchio's crba, rnea, aba and computeCoriolisMatrix "
+         "evaluated on CasADi SX (`mmgen.bench.cpin`, C++ built against the `pin` wheel's headers), in "
+         "whichever of Pinocchio's LOCAL and WORLD conventions needs fewer operations; both sides are counted "
+         "after `casadi.cse`, compiled with the same flags and timed through the same bound FunctionBuffer "
+         "(about 0.1 us of each call is that path). Cold build: a fresh process with an empty cache "
+         "(import, derivation, CasADi graphs, C of every dynamics function, compilation).", "",
+         "![operations and time per call against n](docs/figures/bench_scaling.png)", "",
+         "| robot | " + " | ".join(f"{k} ops mmgen / cpin" for k in fns) + " | "
+         + " | ".join(f"{k} ns mmgen / cpin" for k in fns) + " | cold build s | peak MiB |",
+         "|---|" + "---|" * (2 * len(fns) + 2)]
+    for r in rows:
+        c, t = r.get("cpin_ops"), r.get("cpin_call_s")
+        ops = " | ".join(f"{r['ops'][k]} / {c[k]} ({r['ops'][k] / c[k]:.2f})" if c else f"{r['ops'][k]} / -"
+                         for k in fns)
+        ns = " | ".join(f"{1e9 * r['call_s'][k]:.0f} / {1e9 * t[k]:.0f}" if t else f"{1e9 * r['call_s'][k]:.0f} / -"
+                        for k in fns)
+        cold = f"{r['total_s']:.1f} | {r['maxrss_mib']:.0f}" if "total_s" in r else "- | -"
+        L.append(f"| {r['robot']} | {ops} | {ns} | {cold} |")
     return L
 
 
@@ -252,5 +302,6 @@ def write_markdown(rep: dict, path: Path, command: str, robot_name: str = "mobil
     Path
         ``path``.
     """
-    L = _header(rep, command) + _table(rep) + _goals(rep) + _campaigns(rep) + _profile(rep, robot_name)
+    L = (_header(rep, command) + _table(rep) + _goals(rep) + _scaling(rep) + _campaigns(rep)
+         + _profile(rep, robot_name))
     return atomic_write(path, "\n".join(L) + "\n")

@@ -39,6 +39,7 @@ from .cases import (
     temporary_folder,
     tuning_cases,
 )
+from .scaling import SCALING_NS, cold_build, scaling
 
 __all__ = ["Row", "run_suite", "time_case"]
 
@@ -248,5 +249,19 @@ def run_suite(robot_name: str = "mobile_manipulator", quick: bool = False, seed:
     c_step = {r.group.split(": ")[1]: r.median_s for r in rows
               if r.group.startswith("closed-loop step") and r.name == "mmgen C (C harness)"}
     frac = {c: ops[c] / c_step[c] / peak for c in ops if c in c_step and peak}
+    log.info("scaling against cpin")
+    scal = scaling(ns=(2, 7) if quick else SCALING_NS, tree_n=None if quick else 12)
+    cold = {robot_name: cold_build(f"mmgen.load_robot({robot_name!r})")}
+    arm = _xarm7()
+    if arm:
+        cold["xArm7 (example-robot-data)"] = cold_build(f"mmgen.load_robot({str(arm)!r})")
     return {**_machine(), "quick": quick, "rows": [asdict(r) for r in rows], "step_ops": ops, "peak_flops": peak,
-            "peak_fraction": frac}
+            "peak_fraction": frac, "scaling": scal, "cold_builds": cold}
+
+
+def _xarm7() -> Path | None:
+    """The xArm7 URDF of example-robot-data, where that package is installed."""
+    import sysconfig
+    p = (Path(sysconfig.get_paths()["purelib"]) / "cmeel.prefix" / "share" / "example-robot-data" / "robots"
+         / "xarm_description" / "urdf" / "xarm7.urdf")
+    return p if p.is_file() else None

@@ -28,6 +28,9 @@ def cmd_bench(args) -> int:
         emit_json(args.json, rep)
     if args.plot:
         print(f"wrote {plot_steps(rep, Path(args.plot))}")
+        if rep.get("scaling"):
+            from ..bench.scaling import plot_scaling
+            print(f"wrote {plot_scaling(rep['scaling'], Path(args.plot).with_name('bench_scaling.png'))}")
     if args.markdown:
         print(f"wrote {write_markdown(rep, Path(args.markdown), REPORT_COMMAND, args.robot)}")
     return 0
@@ -49,6 +52,7 @@ def add_commands(sub, epilog: str) -> None:
     add_robot(p)
     p.add_argument("--quick", action="store_true", help="fewer repeats and shorter horizons (a CI smoke run)")
     add_json(p, "the full report")
-    p.add_argument("--plot", metavar="FILE", help="write the per-step bar chart (PNG)")
+    p.add_argument("--plot", metavar="FILE", help="write the per-step bar chart (PNG), and the scaling plot "
+                                                  "bench_scaling.png beside it")
     p.add_argument("--markdown", metavar="FILE", help="write the report (BENCHMARKS.md) from this run's measurements")
     p.set_defaults(func=cmd_bench)

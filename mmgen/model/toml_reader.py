@@ -11,6 +11,8 @@ for a commented example)::
     name = "shoulder"
     type = "revolute"              # or "prismatic"
     axis = [0.0, 0.0, 1.0]         # unit vector, joint frame
+    parent = "torso"               # parent link (optional; default: the previous joint's link,
+                                   # the base for the first joint); naming one makes a tree
     xyz = [0.0, 0.0, 0.1]          # joint origin in parent link, m (optional)
     rpy = [0.0, 0.0, 0.0]          # rad, URDF convention       (optional)
     limits = { lower = -3.0, upper = 3.0, effort = 50.0, velocity = 2.0 }   # optional
@@ -23,6 +25,7 @@ for a commented example)::
     inertia = { ixx = 0.02, iyy = 0.02, izz = 0.003, ixy = 0.0, ixz = 0.0, iyz = 0.0 }  # kg m^2 about the COM
 
     [end_effector]                 # in the last link frame    (optional)
+    link = "upper_arm"             # the link it is fixed to   (optional; default: the last joint's)
     xyz = [0.0, 0.0, 0.2]
     rpy = [0.0, 0.0, 0.0]
 
@@ -338,6 +341,7 @@ def _link(t: Table) -> Link:
 def _joint(t: Table) -> Joint:
     name = t.string("name")
     jtype = t.string("type")
+    parent = t.string("parent", required=False, default=None)
     axis = t.vector("axis")
     xyz = t.vector("xyz", required=False, default=(0.0, 0.0, 0.0))
     rpy = t.vector("rpy", required=False, default=(0.0, 0.0, 0.0))
@@ -360,7 +364,7 @@ def _joint(t: Table) -> Joint:
     link = _link(t.table("link"))
     t.finish()
     return Joint(name=name, type=jtype, axis=axis, link=link, xyz=xyz, rpy=rpy,
-                 limits=limits, friction=friction)
+                 limits=limits, friction=friction, parent=parent)
 
 
 def spec_from_dict(data: Any, source: str = "<string>") -> RobotSpec:
@@ -391,7 +395,8 @@ def spec_from_dict(data: Any, source: str = "<string>") -> RobotSpec:
     et = top.table("end_effector", required=False)
     if et is not None:
         ee = EndEffector(xyz=et.vector("xyz", required=False, default=(0.0, 0.0, 0.0)),
-                         rpy=et.vector("rpy", required=False, default=(0.0, 0.0, 0.0)))
+                         rpy=et.vector("rpy", required=False, default=(0.0, 0.0, 0.0)),
+                         link=et.string("link", required=False, default=None))
         et.finish()
     payload = Payload()
     pt = top.table("payload", required=False)

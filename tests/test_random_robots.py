@@ -1,0 +1,87 @@
+"""Seeded random chains and trees (tilted axes, offsets on every axis, full inertias) against Pinocchio.
+
+Pinocchio reads each robot's URDF export; every function is compared at the
+default and at random physical parameters, relative to 1e-9 of the values'
+scale. Mdot - 2C is checked skew-symmetric with Mdot from central differences.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from pinref import PinRef, random_params
+from test_pinocchio import assert_close
+
+import mmgen
+from mmgen.bench.chains import random_chain
+
+CASES = [(2, False), (4, False), (7, False), (10, False), (14, False), (20, False), (30, False),
+         (12, True), (30, True)]
+
+
+@pytest.fixture(scope="module", params=CASES, ids=[f"{'tree' if t else 'chain'}{n}" for n, t in CASES])
+def random_robot(request):
+    n, tree = request.param
+    return mmgen.Robot(random_chain(n, seed=11, tree=tree))
+
+
+def _check(dyn, ref, rng, n, p):
+    for _ in range(4):
+        q, qd = rng.uniform(-np.pi, np.pi, n), rng.uniform(-2, 2, n)
+        qdd, tau = rng.uniform(-5, 5, n), rng.uniform(-20, 20, n)
+        assert_close(dyn.M(q, p), ref.M(q), "M")
+        assert_close(dyn.C(q, qd, p), ref.C(q, qd), "C (computeCoriolisMatrix)")
+        assert_close(dyn.Cqd(q, qd, p), ref.Cqd(q, qd), "C qd")
+        assert_close(dyn.g(q, p), ref.g(q), "g")
+        assert_close(dyn.rnea(q, qd, qdd, p), ref.rnea(q, qd, qdd), "rnea")
+        assert_close(dyn.fd(q, qd, tau, p), ref.fd(q, qd, tau), "fd")
+        assert_close(dyn.fk(q, p), ref.fk(q), "fk")
+        assert_close(dyn.jacobian(q, p), ref.jacobian(q), "jacobian")
+        R, pos = dyn.frame_pose(q, p)
+        Rr, pr = ref.frame_pose(q)
+        assert_close(R, Rr, "frame rotation")
+        assert_close(dyn.frame_jacobian(q, p), ref.frame_jacobian(q), "6 x n frame Jacobian")
+
+
+def test_random_robot_matches_pinocchio(random_robot):
+    rng = np.random.default_rng(3)
+    ref = PinRef(random_robot)
+    dyn = random_robot.dynamics(backend="casadi")
+    _check(dyn, ref, rng, random_robot.n, None)
+    p = random_params(random_robot, rng)
+    ref.set_params(p)
+    _check(dyn, ref, rng, random_robot.n, p)
+
+
+def test_random_robot_mdot_minus_2c_is_skew(random_robot):
+    rng = np.random.default_rng(4)
+    dyn = random_robot.dynamics(backend="casadi")
+    n = random_robot.n
+    for _ in range(3):
+        q, qd = rng.uniform(-np.pi, np.pi, n), rng.uniform(-2, 2, n)
+        h = 1e-6
+        Mdot = (dyn.M(q + h * qd) - dyn.M(q - h * qd)) / (2 * h)
+        N = Mdot - 2 * dyn.C(q, qd)
+        # Christoffel consistency is stronger: Mdot = C + C^T.
+        scale = max(np.abs(Mdot).max(), 1.0)
+        assert np.abs(N + N.T).max() <= 1e-6 * scale
+        assert np.abs(Mdot - dyn.C(q, qd) - dyn.C(q, qd).T).max() <= 1e-6 * scale
+
+
+def test_random_tree_has_branch_sparsity():
+    """M_ij is exactly 0 where neither joint is an ancestor of the other."""
+    spec = random_chain(12, seed=11, tree=True)
+    robot = mmgen.Robot(spec)
+    par = spec.parents
+
+    def ancestors(i):
+        out = set()
+        while i >= 0:
+            out.add(i)
+            i = par[i]
+        return out
+
+    M = robot.dynamics(backend="casadi").M(np.linspace(-1, 1, 12))
+    pairs = [(i, j) for i in range(12) for j in range(12) if i not in ancestors(j) and j not in ancestors(i)]
+    assert pairs, "the seeded tree has branches"
+    assert all(M[i, j] == 0.0 for i, j in pairs)
