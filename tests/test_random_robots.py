@@ -85,3 +85,23 @@ def test_random_tree_has_branch_sparsity():
     pairs = [(i, j) for i in range(12) for j in range(12) if i not in ancestors(j) and j not in ancestors(i)]
     assert pairs, "the seeded tree has branches"
     assert all(M[i, j] == 0.0 for i, j in pairs)
+
+
+def test_random_tree_free_motion_conserves_energy():
+    """Free motion (no friction, no torque) of a random tree, integrated by scipy: T + V stays constant."""
+    from scipy.integrate import solve_ivp
+    robot = mmgen.Robot(random_chain(8, seed=11, tree=True))
+    dyn = robot.dynamics(backend="casadi")
+    n = robot.n
+    rng = np.random.default_rng(5)
+    x0 = np.concatenate([rng.uniform(-1, 1, n), rng.uniform(-1, 1, n)])
+    zero = np.zeros(n)
+
+    def rhs(_t, x):
+        return np.concatenate([x[n:], dyn.fd(x[:n], x[n:], zero)])
+
+    sol = solve_ivp(rhs, (0.0, 1.0), x0, rtol=1e-10, atol=1e-10, dense_output=True)
+    assert sol.success
+    E = [sum(dyn.energy(x[:n], x[n:])) for x in sol.sol(np.linspace(0, 1, 11)).T]
+    T0 = dyn.energy(x0[:n], x0[n:])[0]
+    assert max(abs(e - E[0]) for e in E) <= 1e-6 * max(T0, 1.0)

@@ -10,7 +10,10 @@
 // computeGeneralizedGravity and computeCoriolisMatrix on symbols, and saves
 // each as a serialized casadi::Function that Python loads.
 //
-// usage: cpin_anchor MODEL.txt OUTDIR
+// With a third argument "baked", inertias, gravity and payload stay the
+// model's numbers (mmgen's `baked` mode) and `p` is empty.
+//
+// usage: cpin_anchor MODEL.txt OUTDIR [baked]
 #include <pinocchio/autodiff/casadi.hpp>
 
 #include <pinocchio/multibody.hpp>
@@ -46,10 +49,11 @@ static SX to_sx(const MatSX& m) {
 }
 
 int main(int argc, char** argv) {
-  if (argc != 3) {
-    std::cerr << "usage: cpin_anchor MODEL.txt OUTDIR\n";
+  if (argc != 3 && !(argc == 4 && std::string(argv[3]) == "baked")) {
+    std::cerr << "usage: cpin_anchor MODEL.txt OUTDIR [baked]\n";
     return 2;
   }
+  const bool baked = argc == 4;
   std::ifstream in(argv[1]);
   if (!in) {
     std::cerr << "cannot read " << argv[1] << "\n";
@@ -59,13 +63,20 @@ int main(int argc, char** argv) {
   pin::Model model;
   std::string line;
   int payload_joint = -1;
+  double payload[4] = {0.0, 0.0, 0.0, 0.0};
+  Eigen::Vector3d gravity(0.0, 0.0, -9.81);
   // Each line: parent kind ax ay az  R(9, row-major) p(3)  m cx cy cz ixx ixy iyy ixz iyz izz
   while (std::getline(in, line)) {
     if (line.empty() || line[0] == '#') continue;
     std::istringstream s(line);
-    if (line.rfind("payload ", 0) == 0) {  // "payload <joint index>": the joint that carries it
+    if (line.rfind("payload ", 0) == 0) {  // "payload <joint index> m cx cy cz": the joint that carries it
       std::string word;
-      s >> word >> payload_joint;
+      s >> word >> payload_joint >> payload[0] >> payload[1] >> payload[2] >> payload[3];
+      continue;
+    }
+    if (line.rfind("gravity ", 0) == 0) {
+      std::string word;
+      s >> word >> gravity(0) >> gravity(1) >> gravity(2);
       continue;
     }
     int parent;
@@ -115,21 +126,28 @@ int main(int argc, char** argv) {
     std::cerr << "the model needs a line 'payload <joint index>'\n";
     return 2;
   }
-  // p: 10 per body, gravity (3), payload mass and position in its joint's frame (4).
-  SX pi = SX::sym("p", 10 * nb + 7);
-  // Inertias and gravity as inputs: mass, com (3), inertia about the com (xx xy yy xz yz zz).
-  for (int k = 0; k < nb; ++k) {
-    Eigen::Matrix<SX, 3, 1> c(pi(10 * k + 1), pi(10 * k + 2), pi(10 * k + 3));
-    Eigen::Matrix<SX, 3, 3> I;
-    I << pi(10 * k + 4), pi(10 * k + 5), pi(10 * k + 7), pi(10 * k + 5), pi(10 * k + 6), pi(10 * k + 8),
-        pi(10 * k + 7), pi(10 * k + 8), pi(10 * k + 9);
-    ms.inertias[k + 1] = pin::InertiaTpl<SX>(pi(10 * k), c, I);
+  // p: 10 per body, gravity (3), payload mass and position in its joint's frame (4); empty when baked.
+  SX pi = SX::sym("p", baked ? 0 : 10 * nb + 7);
+  if (baked) {
+    model.gravity.linear() = gravity;
+    model.inertias[payload_joint] += pin::Inertia(payload[0], Eigen::Vector3d(payload[1], payload[2], payload[3]),
+                                                   Eigen::Matrix3d::Zero());
+    ms = model.cast<SX>();
+  } else {
+    // Inertias and gravity as inputs: mass, com (3), inertia about the com (xx xy yy xz yz zz).
+    for (int k = 0; k < nb; ++k) {
+      Eigen::Matrix<SX, 3, 1> c(pi(10 * k + 1), pi(10 * k + 2), pi(10 * k + 3));
+      Eigen::Matrix<SX, 3, 3> I;
+      I << pi(10 * k + 4), pi(10 * k + 5), pi(10 * k + 7), pi(10 * k + 5), pi(10 * k + 6), pi(10 * k + 8),
+          pi(10 * k + 7), pi(10 * k + 8), pi(10 * k + 9);
+      ms.inertias[k + 1] = pin::InertiaTpl<SX>(pi(10 * k), c, I);
+    }
+    ms.gravity.linear() << pi(10 * nb), pi(10 * nb + 1), pi(10 * nb + 2);
+    // The payload as a Pinocchio user adds one: a point inertia added to its joint's body.
+    Eigen::Matrix<SX, 3, 1> cp(pi(10 * nb + 4), pi(10 * nb + 5), pi(10 * nb + 6));
+    Eigen::Matrix<SX, 3, 3> zero3 = Eigen::Matrix<SX, 3, 3>::Zero();
+    ms.inertias[payload_joint] = ms.inertias[payload_joint] + pin::InertiaTpl<SX>(pi(10 * nb + 3), cp, zero3);
   }
-  ms.gravity.linear() << pi(10 * nb), pi(10 * nb + 1), pi(10 * nb + 2);
-  // The payload as a Pinocchio user adds one: a point inertia added to its joint's body.
-  Eigen::Matrix<SX, 3, 1> cp(pi(10 * nb + 4), pi(10 * nb + 5), pi(10 * nb + 6));
-  Eigen::Matrix<SX, 3, 3> zero3 = Eigen::Matrix<SX, 3, 3>::Zero();
-  ms.inertias[payload_joint] = ms.inertias[payload_joint] + pin::InertiaTpl<SX>(pi(10 * nb + 3), cp, zero3);
   // Configuration from joint angles: unbounded joints take (cos, sin), like mmgen computes them.
   VecSX qc(model.nq), vv(nv), av(nv), tv(nv);
   for (int k = 1; k <= nb; ++k) {

@@ -43,7 +43,7 @@ from ..model.geometry import rpy_to_matrix
 
 log = logging.getLogger(__name__)
 
-__all__ = ["AnchorUnavailable", "CpinModel", "anchor_binary", "cpin_functions", "model_text"]
+__all__ = ["AnchorUnavailable", "CpinModel", "anchor_binary", "cpin_functions", "cpin_registry", "model_text"]
 
 #: Compile definitions of Pinocchio's CMake target (boost.variant of 25 joint types,
 #: and the explicit template instantiations of the ``pin`` wheel's library).
@@ -139,16 +139,22 @@ def model_text(ref) -> str:
     Parameters
     ----------
     ref : mmgen.bench.pinocchio.PinRef
-        Pinocchio's model of the robot, with its inertias set.
+        Pinocchio's model of the robot, with its link inertias set (without the payload).
 
     Returns
     -------
     str
+        Lines ``payload <joint> m cx cy cz`` (the payload in that joint's frame), ``gravity gx gy gz``,
+        then one line per joint.
     """
     m = ref.model
-    spec = ref.robot.spec
+    robot = ref.robot
+    spec = robot.spec
+    d = robot.layout.decode(robot.params)
+    cp = np.array(spec.end_effector.xyz) + rpy_to_matrix(spec.end_effector.rpy) @ d.payload_offset
     lines = ["# parent kind axis(3) R(9, row-major) p(3) mass com(3) I_com(xx xy yy xz yz zz)",
-             f"payload {ref.jid[spec.ee_index]}"]
+             f"payload {ref.jid[spec.ee_index]} " + " ".join(repr(float(v)) for v in (d.payload_mass, *cp)),
+             "gravity " + " ".join(repr(float(v)) for v in d.gravity)]
     for jid in range(1, m.njoints):
         kind = m.joints[jid].shortname().removeprefix("JointModel")
         if kind not in KINDS:
@@ -202,12 +208,14 @@ def _cse(f: ca.Function, name: str) -> ca.Function:
     return ca.Function(name, ins, ca.cse(f.call(ins)), f.name_in(), f.name_out())
 
 
-def cpin_functions(robot) -> CpinModel:
+def cpin_functions(robot, mode: str = "inputs") -> CpinModel:
     """Build (once) and run the anchor on ``robot``.
 
     Parameters
     ----------
     robot : mmgen.Robot
+    mode : {"inputs", "baked"}
+        ``baked``: the robot's inertias, gravity and payload are numbers and ``p`` is empty.
 
     Returns
     -------
@@ -226,7 +234,10 @@ def cpin_functions(robot) -> CpinModel:
     exe = anchor_binary()
     with tempfile.TemporaryDirectory() as tmp:
         (Path(tmp) / "model.txt").write_text(model_text(ref))
-        r = subprocess.run([str(exe), str(Path(tmp) / "model.txt"), tmp], capture_output=True, text=True)
+        if mode not in ("inputs", "baked"):
+            raise ValueError(f"mode must be 'inputs' or 'baked', got {mode!r}")
+        argv = [str(exe), str(Path(tmp) / "model.txt"), tmp] + (["baked"] if mode == "baked" else [])
+        r = subprocess.run(argv, capture_output=True, text=True)
         if r.returncode != 0:
             raise AnchorUnavailable(f"the cpin anchor failed on {robot.name}: {r.stderr.strip()[-2000:]}")
         raw = {p.stem: ca.Function.load(str(p)) for p in Path(tmp).glob("*.casadi")}
@@ -248,9 +259,90 @@ def cpin_functions(robot) -> CpinModel:
         I = m.inertias[jid]
         J = I.inertia
         params += [I.mass, *I.lever, J[0, 0], J[0, 1], J[1, 1], J[0, 2], J[1, 2], J[2, 2]]
-    params += list(m.gravity.linear)
     spec = robot.spec
     d = robot.layout.decode(robot.params)
+    params += list(d.gravity)
     R_ee = rpy_to_matrix(spec.end_effector.rpy)
     params += [d.payload_mass, *(np.array(spec.end_effector.xyz) + R_ee @ d.payload_offset)]
-    return CpinModel(out, np.array(params), ref.iv.copy(), conv)
+    return CpinModel(out, np.array(params) if mode == "inputs" else np.zeros(0), ref.iv.copy(), conv)
+
+
+def _param_map(robot, ref_model, iv) -> ca.Function:
+    """mmgen's parameter vector p -> the anchor's (link inertias per Pinocchio joint, gravity, payload)."""
+    from ..model.params import gravity_param, link_param, payload_param
+    lay = robot.layout
+    spec = robot.spec
+    p = ca.SX.sym("p", len(lay))
+
+    def val(name):
+        return p[lay.index(name)]
+
+    out = []
+    for jid in range(1, ref_model.njoints):
+        lk = spec.joints[robot.joint_names.index(ref_model.names[jid])].link
+        if lk.massless:
+            out += [0.0] * 10
+            continue
+        out += [val(link_param(lk.name, k)) for k in ("mass", "com_x", "com_y", "com_z",
+                                                       "ixx", "ixy", "iyy", "ixz", "iyz", "izz")]
+    out += [val(gravity_param(a)) for a in "xyz"]
+    R_ee = rpy_to_matrix(spec.end_effector.rpy)
+    off = ca.vertcat(*(val(payload_param(f"offset_{a}")) for a in "xyz"))
+    cp = ca.DM(list(spec.end_effector.xyz)) + ca.DM(R_ee) @ off
+    out += [val(payload_param("mass")), cp[0], cp[1], cp[2]]
+    return ca.Function("cpin_params", [p], [ca.vertcat(*out)], ["p"], ["p_cpin"])
+
+
+def cpin_registry(robot, cm: CpinModel | None = None):
+    """mmgen's dynamics registry with ``M``, ``Cqd``, ``g`` and ``fd`` computed by cpin.
+
+    The replaced functions keep mmgen's signatures (joint order, parameter
+    vector), so controllers and closed-loop steps built on this registry
+    run the same plant and laws on Pinocchio's algorithms: the "cpin-built
+    step" of the benchmarks. Friction, Jacobian and fk stay mmgen's.
+
+    Parameters
+    ----------
+    robot : mmgen.Robot
+    cm : CpinModel or None
+        From :func:`cpin_functions` (computed when None).
+
+    Returns
+    -------
+    mmgen.functions.Registry
+        Dynamics followed by the NTSMC, CTC and PID laws built on it.
+    """
+    from ..controllers.laws import build_controllers
+    from ..functions.registry import Entry, Registry
+    from .pinocchio import PinRef
+
+    cm = cm or cpin_functions(robot)
+    n = robot.n
+    pmap = _param_map(robot, PinRef(robot).model, cm.order)
+    base = robot.registry()
+    iv = [int(k) for k in cm.order]
+    perm = ca.DM.zeros(n, n)  # (mmgen vector) = perm @ (Pinocchio vector)
+    for i, k in enumerate(iv):
+        perm[i, k] = 1.0
+    entries = []
+    for name, e in base.items():
+        if name not in ("M", "Cqd", "g", "fd"):
+            entries.append(e)
+            continue
+        f = e.function
+        ins = f.sx_in()
+        named = dict(zip(f.name_in(), ins))
+        pp = pmap(named["p"])
+        to_pin = {k: perm.T @ v for k, v in named.items() if k != "p"}
+        if name == "M":
+            out = perm @ cm.functions["M"](to_pin["q"], pp) @ perm.T
+        elif name == "Cqd":
+            out = perm @ cm.functions["Cqd"](to_pin["q"], to_pin["qd"], pp)
+        elif name == "g":
+            out = perm @ cm.functions["g"](to_pin["q"], pp)
+        else:
+            out = perm @ cm.functions["fd"](to_pin["q"], to_pin["qd"], to_pin["tau"], pp)
+        g = ca.Function(name, ins, ca.cse([out]), f.name_in(), f.name_out())
+        entries.append(Entry(g, f"{e.doc} (cpin)", e.inputs, e.outputs))
+    dyn = Registry(entries)
+    return dyn.merged(build_controllers(dyn, n))

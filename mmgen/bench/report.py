@@ -176,6 +176,13 @@ def _goals(rep: dict) -> list[str]:
              f"{r_:.0f}x (compiled rollout), {pc['median_s'] / step_c['median_s']:.0f}x (C harness)", r_ >= 1000)
     goal("20 s rollout at 1 kHz at most 25 ms wall from Python (aim 10 ms)",
          _fmt_t(roll["median_s"]) + " (paper scenario, CTC)", roll["median_s"] <= 0.025)
+    for ctrl in ("ctc", "ntsmc"):
+        mine = _row(rep, f"closed-loop step: {ctrl}", "mmgen C (C harness)")
+        theirs = _row(rep, f"closed-loop step: {ctrl}", "cpin C (C harness)")
+        if mine and theirs:
+            goal(f"{ctrl.upper()} closed-loop step at most the cpin-built step (aim 1.0 us)",
+                 f"{_fmt_t(mine['median_s'])} against {_fmt_t(theirs['median_s'])} (C harness; {mine['note']} / "
+                 f"{theirs['note']})", mine["median_s"] <= theirs["median_s"])
     dm = _row(rep, "M call path", "Dynamics.M, compiled C")
     if dm:
         goal("`dyn.M(q)` from Python at most 0.5 us", _fmt_t(dm["median_s"]) + " (compiled C, default p)",
@@ -196,6 +203,13 @@ def _goals(rep: dict) -> list[str]:
         text = ", ".join(f"{k} {w['ops'][k] / w['cpin_ops'][k]:.2f} ({w['robot']})" for k, w in worst.items())
         goal("operations at most cpin's for M, rnea, fd and C at every n (inputs mode)",
              "worst mmgen/cpin: " + text, all(w["ops"][k] <= w["cpin_ops"][k] for k, w in worst.items()))
+    if scal and all(r.get("cpin_baked_ops") for r in scal):
+        worst = {k: max(scal, key=lambda r: r["baked_ops"][k] / r["cpin_baked_ops"][k]) for k in scal[0]["ops"]}
+        text = ", ".join(f"{k} {w['baked_ops'][k] / w['cpin_baked_ops'][k]:.2f} ({w['robot']})"
+                         for k, w in worst.items())
+        goal("baked mode: operations at most 0.7x cpin's baked counts at every n",
+             "worst mmgen/cpin: " + text,
+             all(w["baked_ops"][k] <= 0.7 * w["cpin_baked_ops"][k] for k, w in worst.items()))
     sweep = [r for r in rep["rows"] if r["group"].startswith("sweep throughput")]
     one = next((r for r in sweep if r["name"] == "1 local worker"), None)
     two = next((r for r in sweep if r["name"] == "2 local workers"), None)
@@ -233,6 +247,12 @@ def _scaling(rep: dict) -> list[str]:
                         for k in fns)
         cold = f"{r['total_s']:.1f} | {r['maxrss_mib']:.0f}" if "total_s" in r else "- | -"
         L.append(f"| {r['robot']} | {ops} | {ns} | {cold} |")
+    if all(r.get("cpin_baked_ops") for r in rows):
+        L += ["", "`baked` mode (inertias, gravity and payload are numbers in both):", "",
+              "| robot | " + " | ".join(f"{k} ops mmgen / cpin" for k in fns) + " |", "|---|" + "---|" * len(fns)]
+        for r in rows:
+            b, c = r["baked_ops"], r["cpin_baked_ops"]
+            L.append(f"| {r['robot']} | " + " | ".join(f"{b[k]} / {c[k]} ({b[k] / c[k]:.2f})" for k in fns) + " |")
     return L
 
 

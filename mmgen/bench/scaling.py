@@ -147,6 +147,7 @@ def scaling(ns=SCALING_NS, seed: int = 1, tree_n: int | None = 12, cold: bool = 
     list of dict
         One per robot: ``robot``, ``n``, ``ops`` and ``cpin_ops`` (dicts over
         :data:`FUNCTIONS`, ``cpin_ops`` None when the anchor is unavailable),
+        ``baked_ops`` and ``cpin_baked_ops`` (the same in ``baked`` mode),
         ``call_s`` and ``cpin_call_s``, and the cold-build fields of :func:`cold_build`.
     """
     from .cpin import AnchorUnavailable, cpin_functions
@@ -162,15 +163,19 @@ def scaling(ns=SCALING_NS, seed: int = 1, tree_n: int | None = 12, cold: bool = 
         inputs = {"q": q, "qd": v, "qdd": v, "tau": v}
         row = {"robot": robot.name, "n": n, "tree": tree, "ops": {k: op_count(f) for k, f in mine.items()},
                "call_s": _per_call(mine, {**inputs, "p": robot.params})}
+        baked = robot.registry("baked")
+        row["baked_ops"] = {k: op_count(baked[k].function) for k in FUNCTIONS}
         try:
             cm = cpin_functions(robot)
             theirs = {k: cm.functions[k] for k in FUNCTIONS}
             row["cpin_ops"] = {k: op_count(f) for k, f in theirs.items()}
             row["cpin_conventions"] = cm.conventions
             row["cpin_call_s"] = _per_call(theirs, {**inputs, "p": cm.params})
+            cb = cpin_functions(robot, "baked")
+            row["cpin_baked_ops"] = {k: op_count(cb.functions[k]) for k in FUNCTIONS}
         except AnchorUnavailable as exc:
             log.warning("scaling without the cpin anchor: %s", exc)
-            row["cpin_ops"] = row["cpin_call_s"] = None
+            row["cpin_ops"] = row["cpin_call_s"] = row["cpin_baked_ops"] = None
         if cold:
             row.update(cold_build(f"mmgen.Robot(random_chain({n}, {seed}, tree={tree}))"))
         rows.append(row)

@@ -125,8 +125,9 @@ def _c_harness(robot, rows, repeats, flags=("-O2",)):
     q = np.linspace(-1, 1, n)
     ex = {"q": q, "qd": q[::-1].copy(), "qdd": 0.5 * q, "tau": q + 1, "p": P}
     benches, files = [], dict(tree.files)
-    for name in ("M", "Cqd", "g", "rnea", "fd"):
+    for name in ("M", "Cqd", "C", "g", "rnea", "fd"):
         f = reg[name].function
+        _CPIN_NOTES[(f"per call: {name}", "mmgen C (C harness)")] = f"{op_count(f)} ops"
         benches.append(function_context(robot.name, reg[name], name=name,
                                         in_values=[[repr(float(v)) for v in ex[k]] for k in f.name_in()],
                                         out_sizes=[f.nnz_out(i) for i in range(f.n_out())]))
@@ -142,6 +143,7 @@ def _c_harness(robot, rows, repeats, flags=("-O2",)):
         benches.append({"name": f"step_{ctrl}", "cname": cname, "in_values": [[_c_literal(v) for v in a] for a in ins],
                         "out_sizes": [g.nnz_out(i) for i in range(g.n_out())],
                         "sz_arg": g.sz_arg(), "sz_res": g.sz_res(), "sz_iw": g.sz_iw(), "sz_w": g.sz_w()})
+    _cpin_benches(robot, benches, files, gains, q, P)
     with tempfile.TemporaryDirectory() as tmp:
         for k, v in files.items():
             Path(tmp, k).write_text(v)
@@ -153,6 +155,16 @@ def _c_harness(robot, rows, repeats, flags=("-O2",)):
                 o = str(Path(tmp, k[:-2] + ".o"))
                 subprocess.run([*cc, "-std=c99", *flags, "-c", str(Path(tmp, k)), "-o", o], check=True)
                 objs.append(o)
+        for o in objs:  # code size next to time: past ~90 KB a step is front-end bound
+            stem = Path(o).stem
+            if "step_" not in stem:
+                continue
+            ctrl = stem.rsplit("step_", 1)[1]
+            impl = "cpin C (C harness)" if stem.startswith("cpin_") else "mmgen C (C harness)"
+            out_ = subprocess.run(["size", o], capture_output=True, text=True).stdout.split("\n")
+            text = int(out_[1].split()[0]) if len(out_) > 1 and out_[1].split() else 0
+            key = (f"closed-loop step: {ctrl}", impl)
+            _CPIN_NOTES[key] = ", ".join(x for x in (_CPIN_NOTES.get(key, ""), f".text {text / 1024:.0f} KiB") if x)
         exe = str(Path(tmp, "bench"))
         subprocess.run([*cc, "-std=c99", "-O2", "-fno-tree-vectorize", str(Path(tmp, "bench.c")), *objs, "-lm",
                         "-o", exe], check=True, cwd=tmp)
@@ -164,9 +176,56 @@ def _c_harness(robot, rows, repeats, flags=("-O2",)):
             peak = float(parts[1])
             continue
         name, med, lo, hi = parts[0], *map(float, parts[1:4])
+        impl = "mmgen C (C harness)"
+        if name.startswith("cpin_"):
+            name, impl = name[5:], "cpin C (C harness)"
         group = f"per call: {name}" if not name.startswith("step_") else f"closed-loop step: {name[5:]}"
-        rows.append(Row(group, "mmgen C (C harness)", med * 1e-9, lo * 1e-9, hi * 1e-9))
+        rows.append(Row(group, impl, med * 1e-9, lo * 1e-9, hi * 1e-9, _CPIN_NOTES.get((group, impl), "")))
     return peak
+
+
+#: Notes of the cpin rows, filled by :func:`_cpin_benches`.
+_CPIN_NOTES: dict = {}
+
+
+def _cpin_benches(robot, benches, files, gains, q, P) -> None:
+    """Add cpin's functions and the cpin-built closed-loop steps to the C harness, when the anchor builds."""
+    from .cpin import AnchorUnavailable, cpin_functions, cpin_registry
+    try:
+        cm = cpin_functions(robot)
+    except AnchorUnavailable as exc:
+        log.warning("C harness without the cpin anchor: %s", exc)
+        return
+    n = robot.n
+    qp = np.empty(n)
+    qp[cm.order] = q
+    ex = {"q": qp, "qd": qp[::-1].copy(), "qdd": 0.5 * qp, "tau": qp + 1, "p": cm.params}
+    for name in ("M", "Cqd", "C", "g", "rnea", "fd"):
+        f = cm.functions[name]
+        cname = f"cpin_{name}"
+        code, g = function_source(cname, f, "double")
+        files[f"{cname}.c"] = code
+        benches.append({"name": cname, "cname": cname,
+                        "in_values": [[_c_literal(v) for v in ex[k]] for k in f.name_in()],
+                        "out_sizes": [g.nnz_out(i) for i in range(g.n_out())],
+                        "sz_arg": g.sz_arg(), "sz_res": g.sz_res(), "sz_iw": g.sz_iw(), "sz_w": g.sz_w()})
+        _CPIN_NOTES[(f"per call: {name}", "cpin C (C harness)")] = (
+            f"Pinocchio on CasADi SX, {op_count(f)} ops" + (f" ({cm.conventions[name]})" if name in cm.conventions
+                                                            else ""))
+    reg_c = cpin_registry(robot, cm)
+    for ctrl in ("ctc", "ntsmc"):
+        step = build_step(reg_c, n=n, payload_index=robot.layout.payload_index, controller=ctrl, dt=1e-3, substeps=1)
+        cname = f"cpin_step_{ctrl}"
+        code, g = function_source(cname, step, "double")
+        files[f"{cname}.c"] = code
+        xc = np.concatenate([q, np.zeros(2 * n), P, P, gains[ctrl], BENCH_ENV.to_vector(),
+                             PlantLimits.none(n).to_vector()])
+        ins = [xc, np.concatenate([q, np.zeros(2 * n)]), np.zeros(2 * n), [1.0], [0.5]]
+        benches.append({"name": cname, "cname": cname, "in_values": [[_c_literal(v) for v in a] for a in ins],
+                        "out_sizes": [g.nnz_out(i) for i in range(g.n_out())],
+                        "sz_arg": g.sz_arg(), "sz_res": g.sz_res(), "sz_iw": g.sz_iw(), "sz_w": g.sz_w()})
+        _CPIN_NOTES[(f"closed-loop step: {ctrl}", "cpin C (C harness)")] = (
+            f"same plant and laws on cpin's crba/nle/aba, {op_count(step)} ops")
 
 
 def _codegen_rows(robot_name: str, rows: list, quick: bool, repeats: int) -> None:
