@@ -267,8 +267,8 @@ def cpin_functions(robot, mode: str = "inputs") -> CpinModel:
     return CpinModel(out, np.array(params) if mode == "inputs" else np.zeros(0), ref.iv.copy(), conv)
 
 
-def _param_map(robot, ref_model, iv) -> ca.Function:
-    """mmgen's parameter vector p -> the anchor's (link inertias per Pinocchio joint, gravity, payload)."""
+def _param_map(robot, ref_model) -> ca.Function:
+    """The anchor's parameter vector (link inertias per Pinocchio joint, gravity, payload) from mmgen's p."""
     from ..model.params import gravity_param, link_param, payload_param
     lay = robot.layout
     spec = robot.spec
@@ -294,7 +294,7 @@ def _param_map(robot, ref_model, iv) -> ca.Function:
 
 
 def cpin_registry(robot, cm: CpinModel | None = None):
-    """mmgen's dynamics registry with ``M``, ``Cqd``, ``g`` and ``fd`` computed by cpin.
+    """The dynamics registry of mmgen with ``M``, ``Cqd``, ``g`` and ``fd`` computed by cpin.
 
     The replaced functions keep mmgen's signatures (joint order, parameter
     vector), so controllers and closed-loop steps built on this registry
@@ -318,7 +318,7 @@ def cpin_registry(robot, cm: CpinModel | None = None):
 
     cm = cm or cpin_functions(robot)
     n = robot.n
-    pmap = _param_map(robot, PinRef(robot).model, cm.order)
+    pmap = _param_map(robot, PinRef(robot).model)
     base = robot.registry()
     iv = [int(k) for k in cm.order]
     perm = ca.DM.zeros(n, n)  # (mmgen vector) = perm @ (Pinocchio vector)
