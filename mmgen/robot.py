@@ -174,6 +174,8 @@ class Robot:
             # A warm cache hit needs no derivation: the registry is built
             # only if the library has to be compiled.
             names = tuple(d.name for d in DYNAMICS)
+            if self.spec.requested_frames:
+                names += ("frames_pose", "frames_jacobian")
             try:
                 funcs = compiled_functions(self.info, mode, names, lambda: self.registry(mode))
                 return Dynamics(funcs, self.n, defaults, mode, "c")

@@ -138,3 +138,18 @@ def test_cli_reports_spec_errors_cleanly(tmp_path):
     out = subprocess.run([sys.executable, "-m", "mmgen", "info", str(bad)], capture_output=True, text=True)
     assert out.returncode == 3  # bad input file (README, "Exit codes")
     assert "Traceback" not in out.stderr and "empty" in out.stderr
+
+
+def test_a_dropped_dynamics_object_is_freed_at_once(mm_robot):
+    """No reference cycle: the compiled library it holds is released without waiting for the cyclic GC."""
+    import gc
+    import weakref
+    gc.disable()
+    try:
+        d = mm_robot.dynamics(backend="casadi")
+        d.M(np.zeros(mm_robot.n))
+        r = weakref.ref(d)
+        del d
+        assert r() is None
+    finally:
+        gc.enable()

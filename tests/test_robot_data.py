@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from pinref import PinRef
+from test_pinocchio import assert_close
 
 import mmgen
 
@@ -123,3 +124,33 @@ def test_snapped_arm_agrees_with_its_export_and_stays_near_the_file(name, tmp_pa
     # ... and within the snapped amounts of the file as shipped.
     loose = max(1.0, 100 * largest / 1e-9)
     _compare(dyn, _pinocchio(robot, path, frame), robot.n, np.random.default_rng(9), tol_scale=loose)
+
+
+def test_requested_frames_match_pinocchio():
+    """frames_pose and frames_jacobian of several requested frames, against Pinocchio's frames."""
+    rel, options, _ = ARMS["ur5"]
+    path = ROBOTS / rel
+    names = ["base", "ee_link", "wrist_2_link", "tool0", "shoulder_link"]
+    robot = mmgen.load_robot(path, snap=None, frames=names, **options)
+    ref = _pinocchio(robot, path, "tool0")
+    for backend in ("casadi", "c"):
+        dyn = robot.dynamics(backend=backend)
+        rng = np.random.default_rng(12)
+        for _ in range(5):
+            q = rng.uniform(-np.pi, np.pi, robot.n)
+            poses, J6s = dyn.frames_pose(q), dyn.frames_jacobian(q)
+            assert poses.shape == (3, 4 * len(names)) and J6s.shape == (6 * len(names), robot.n)
+            pq = ref.config(q)
+            pin.computeJointJacobians(ref.model, ref.data, pq)
+            pin.framesForwardKinematics(ref.model, ref.data, pq)
+            for k, nm in enumerate(names):
+                fid = ref.model.getFrameId(nm)
+                oMf = ref.data.oMf[fid]
+                assert_close(poses[:, 4 * k:4 * k + 3], oMf.rotation, f"{nm} rotation")
+                assert_close(poses[:, 4 * k + 3], oMf.translation, f"{nm} position")
+                J = pin.getFrameJacobian(ref.model, ref.data, fid, pin.LOCAL_WORLD_ALIGNED)[:, ref.iv]
+                assert_close(J6s[6 * k:6 * k + 6], J, f"{nm} Jacobian")
+    with pytest.raises(mmgen.SpecError, match=r"frames\[0\]: 'nowhere' is neither a link nor a frame"):
+        mmgen.load_robot(path, frames=["nowhere"], **options)
+    with pytest.raises(AttributeError, match="frames are requested"):
+        mmgen.load_robot(path, **options).dynamics(backend="casadi").frames_pose(np.zeros(6))

@@ -28,6 +28,8 @@ def add_robot(p) -> None:
     g.add_argument("--tip", metavar="LINK", help="keep the chain from the root to LINK; lock the other joints at 0")
     g.add_argument("--mimic", choices=("error", "lock"), default=None,
                    help="mimic joints: refuse them (error, the default) or lock them at their offset")
+    g.add_argument("--frames", metavar="NAME", nargs="+",
+                   help="links or frames whose poses and Jacobians are generated too (frames_pose, frames_jacobian)")
     g.add_argument("--no-snap", action="store_true",
                    help="keep rounded constants as written (default: snap angles within 1e-5 rad of k pi/2 "
                         "and axis components to exact values)")
@@ -45,7 +47,7 @@ def robot_from(args):
     mmgen.Robot
     """
     from ..robot import load_robot
-    opts = {k: getattr(args, k, None) for k in ("ee", "root", "tip", "mimic")}
+    opts = {k: getattr(args, k, None) for k in ("ee", "root", "tip", "mimic", "frames")}
     opts = {k: v for k, v in opts.items() if v is not None}
     if getattr(args, "no_snap", False):
         opts["snap"] = None

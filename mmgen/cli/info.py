@@ -43,6 +43,8 @@ def _structure_lines(spec) -> list[str]:
         shown = ", ".join(f.name for f in spec.frames[:12])
         more = f" and {len(spec.frames) - 12} more" if len(spec.frames) > 12 else ""
         lines.append(f"frames: {len(spec.frames)} ({shown}{more})")
+    if spec.requested_frames:
+        lines.append(f"requested frames (frames_pose, frames_jacobian): {', '.join(spec.requested_frames)}")
     if spec.locked:
         lines.append(f"locked joints: {len(spec.locked)} ({', '.join(spec.locked[:12])}"
                      f"{' ...' if len(spec.locked) > 12 else ''})")

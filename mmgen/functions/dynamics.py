@@ -37,7 +37,7 @@ from ..symbolic import SymbolicModel
 from .bridge import matrix_to_casadi
 from .registry import Entry, Port, Registry, op_count
 
-__all__ = ["DYNAMICS", "FunctionDef", "build_dynamics", "ldl_solve", "state_ports"]
+__all__ = ["DYNAMICS", "FRAME_FUNCTIONS", "FunctionDef", "build_dynamics", "ldl_solve", "state_ports"]
 
 
 @dataclass(frozen=True)
@@ -94,6 +94,19 @@ DYNAMICS: tuple[FunctionDef, ...] = (
                 "Kinetic and potential energy.", "energies"),
     FunctionDef("friction", ("qd", "p"), (("tau_f", "n", 1, "N or N m", "joint friction, opposing motion"),),
                 "Smooth joint friction (viscous, Coulomb, Stribeck).", "joint_friction"),
+)
+
+
+#: Functions of the requested frames (``RobotSpec.requested_frames``, k of them), registered only when k > 0.
+FRAME_FUNCTIONS: tuple[FunctionDef, ...] = (
+    FunctionDef("frames_pose", ("q", "p"),
+                (("poses", 3, "4k", "1 (R), m (p)",
+                  "[R_1 p_1 R_2 p_2 ...]: rotation and origin of each requested frame, world frame"),),
+                "Poses of the requested frames, 3 x 4 blocks [R | p] side by side in the requested order."),
+    FunctionDef("frames_jacobian", ("q", "p"),
+                (("J6s", "6k", "n", "m/rad or 1 (linear rows), 1 or 0 (angular rows)",
+                  "6 x n Jacobians of the requested frames stacked, LOCAL_WORLD_ALIGNED, linear rows first"),),
+                "Geometric Jacobians of the requested frames, 6 x n blocks stacked in the requested order."),
 )
 
 
@@ -182,8 +195,17 @@ def _cheapest(cands: dict, inputs) -> tuple[ca.SX, tuple[str, int], str]:
     return cands[best], (best, counts[best]), others
 
 
-def _dim(v, n: int, npar: int) -> int:
-    return {"n": n, "np": npar}.get(v, v)
+def _dim(v, n: int, npar: int, k: int = 0) -> int:
+    return {"n": n, "np": npar, "4k": 4 * k, "6k": 6 * k}.get(v, v)
+
+
+def _frame_blocks(model: SymbolicModel) -> list:
+    """The requested frames' poses (3, 4k) and Jacobians (6k, n), or nothing when none is requested."""
+    if not model.frames:
+        return []
+    poses = sp.Matrix.hstack(*[sp.Matrix.hstack(R, p) for _, R, p, _ in model.frames])
+    jacs = sp.Matrix.vstack(*[J for _, _, _, J in model.frames])
+    return [poses, jacs]
 
 
 def build_dynamics(model: SymbolicModel, joint_units) -> Registry:
@@ -215,9 +237,10 @@ def build_dynamics(model: SymbolicModel, joint_units) -> Registry:
     mcands = model.M_candidates or {"body frames": model.M}
     C, g, Cqd, rnea, fk, J, Ree, J6, T, V, fr, *rest = (ca.densify(x) for x in matrix_to_casadi(
         [model.C, model.g, model.Cqd, model.tau, model.fk, model.J, model.R_ee, model.J6,
-         sp.Matrix([model.T]), sp.Matrix([model.V]), model.friction, *cands.values(), *mcands.values()], symbols,
+         sp.Matrix([model.T]), sp.Matrix([model.V]), model.friction, *cands.values(), *mcands.values(),
+         *_frame_blocks(model)], symbols,
         assignments=model.assignments))
-    fds, Ms = rest[:len(cands)], rest[len(cands):]
+    fds, Ms = rest[:len(cands)], rest[len(cands):len(cands) + len(mcands)]
     fd, fd_count, fd_others = _cheapest(dict(zip(cands, fds)), [ins[k] for k in ("q", "qd", "tau", "p")])
     fd_doc = (f"Forward dynamics qdd = M^-1 (tau - C qd - g) by {FD_METHODS.get(fd_count[0], fd_count[0])} "
               f"(no friction; {fd_count[1]} operations, against {fd_others}).")
@@ -226,10 +249,13 @@ def build_dynamics(model: SymbolicModel, joint_units) -> Registry:
              + (f", against {M_others}" if M_others else "") + ").")
     out = {"M": M, "C": C, "Cqd": Cqd, "g": g, "tau": rnea, "qdd": fd,
            "pos": fk, "J": J, "R": Ree, "J6": J6, "T": T, "V": V, "tau_f": fr}
+    k = len(model.frames)
+    if k:
+        out["poses"], out["J6s"] = (ca.densify(x) for x in rest[len(cands) + len(mcands):])
     ports = state_ports(n, npar, joint_units)
     reg = Registry()
-    for d in DYNAMICS:
-        outs = tuple(Port(o[0], (_dim(o[1], n, npar), _dim(o[2], n, npar)), o[3], o[4]) for o in d.outputs)
+    for d in DYNAMICS + (FRAME_FUNCTIONS if k else ()):
+        outs = tuple(Port(o[0], (_dim(o[1], n, npar, k), _dim(o[2], n, npar, k)), o[3], o[4]) for o in d.outputs)
         f = ca.Function(d.name, [ins[k] for k in d.inputs], [out[o.name] for o in outs],
                         list(d.inputs), [o.name for o in outs])
         doc = {"fd": fd_doc, "M": M_doc}.get(d.name, d.doc)

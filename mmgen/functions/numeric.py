@@ -27,12 +27,13 @@ from __future__ import annotations
 
 import threading
 import warnings
+import weakref
 from typing import Mapping
 
 import casadi as ca
 import numpy as np
 
-from .dynamics import DYNAMICS, FunctionDef
+from .dynamics import DYNAMICS, FRAME_FUNCTIONS, FunctionDef
 
 __all__ = ["FastFunction", "Dynamics"]
 
@@ -92,6 +93,9 @@ def _method(d: FunctionDef):
     single = len(d.outputs) == 1
 
     def call(self, *args, p=None):
+        if d.name not in self.functions:
+            raise AttributeError(f"{d.name}: this robot has no such function (frames_pose and frames_jacobian "
+                                 "exist when frames are requested: load_robot(..., frames=[...]))")
         if len(args) == len(state) + 1 and p is None:  # p given positionally
             *args, p = args
         if len(args) != len(state):
@@ -146,7 +150,7 @@ class Dynamics:
         self._local = threading.local()
         self._thread_buffers()
         owner = threading.get_ident()
-        for d in DYNAMICS:
+        for d in DYNAMICS + FRAME_FUNCTIONS:
             if d.name in self.functions:
                 # Instance attributes shadow the (documented, checked) class methods.
                 setattr(self, d.name, _fast_method(self, d, owner))
@@ -247,7 +251,7 @@ class Dynamics:
         return self.fd(q, qd, tau, p)
 
 
-for _d in DYNAMICS:
+for _d in DYNAMICS + FRAME_FUNCTIONS:
     setattr(Dynamics, _d.name, _method(_d))
 del _d
 
@@ -258,7 +262,15 @@ def _fast_method(dyn: Dynamics, d: FunctionDef, owner: int):
     Its own FunctionBuffer (not the thread's), so the checked path stays independent.
     """
     f = dyn.functions[d.name]
-    slow = getattr(Dynamics, d.name).__get__(dyn)
+    # A weak reference: the closures live in dyn's own __dict__, and a strong one would make a
+    # cycle that keeps dyn (and the loaded library) alive until the cyclic collector runs.
+    ref = weakref.ref(dyn)
+    checked = getattr(Dynamics, d.name)
+
+    def slow(*args, p=None):
+        return checked(ref(), *args, p=p)
+
+    slow.__doc__ = checked.__doc__
     state = [k for k in d.inputs if k != "p"]
     buf, ev = f.buffer()
     args = [np.zeros(f.numel_in(i)) for i in range(f.n_in())]
@@ -314,10 +326,10 @@ def _fast_method(dyn: Dynamics, d: FunctionDef, owner: int):
                     if p is not None or not at_defaults[0]:
                         set_p(p)
                 except (TypeError, ValueError):
-                    return slow(x, p)
+                    return slow(x, p=p)
                 ev()
                 return out.copy()
-            return slow(x, p)
+            return slow(x, p=p)
     elif len(outs) == 1 and kind[0] == 1:  # vector out (rnea, fd, Cqd, ...): the common case, unrolled
         (o, _, _), = outs
         nv = len(views)

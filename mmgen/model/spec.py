@@ -333,6 +333,9 @@ class RobotSpec:
         rad or 1): rounded angles and axis components snapped to exact values.
     locked : tuple of str
         Joints of the file that the loader locked (folded as fixed).
+    requested_frames : tuple of str
+        Links or frames whose poses and 6 x n Jacobians are generated besides
+        the end effector's (``frames_pose``, ``frames_jacobian``), in this order.
     """
 
     name: str
@@ -345,6 +348,7 @@ class RobotSpec:
     frames: tuple[Frame, ...] = ()
     adjustments: tuple[tuple[str, float], ...] = ()
     locked: tuple[str, ...] = ()
+    requested_frames: tuple[str, ...] = ()
 
     @property
     def n(self) -> int:
@@ -370,6 +374,33 @@ class RobotSpec:
         if lk is None:
             return self.n - 1
         return next(i for i, j in enumerate(self.joints) if j.link.name == lk)
+
+    def frame_placement(self, name: str) -> tuple[int, tuple, tuple]:
+        """Where a link or frame sits: (joint index of its link, -1 for the base; xyz, m; rpy, rad).
+
+        Parameters
+        ----------
+        name : str
+            A link of a joint, a frame of :attr:`frames`, or the base.
+
+        Returns
+        -------
+        tuple
+
+        Raises
+        ------
+        KeyError
+            If there is no such link or frame.
+        """
+        index = {j.link.name: i for i, j in enumerate(self.joints)}
+        if name in index:
+            return index[name], (0.0, 0.0, 0.0), (0.0, 0.0, 0.0)
+        if name == self.base:
+            return -1, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0)
+        for f in self.frames:
+            if f.name == name:
+                return index.get(f.link, -1), f.xyz, f.rpy
+        raise KeyError(name)
 
     @property
     def is_chain(self) -> bool:
@@ -588,6 +619,14 @@ def _check_tree(spec: RobotSpec, path_of: PathOf) -> None:
             raise SpecError(spec.source, path_of(-1, f"frames[{k}].link"), f"{f.link!r} is not a link")
         for fld in ("xyz", "rpy"):
             _check_vec3(spec.source, path_of(-1, f"frames[{k}].{fld}"), getattr(f, fld))
+    names = seen | {f.name for f in spec.frames}
+    for k, nm in enumerate(spec.requested_frames):
+        if nm not in names:
+            near = sorted(n for n in names if n[:3].lower() == str(nm)[:3].lower())[:6]
+            raise SpecError(spec.source, path_of(-1, f"frames[{k}]"),
+                            f"{nm!r} is neither a link nor a frame" + (f" (close: {', '.join(near)})" if near else ""))
+    if len(set(spec.requested_frames)) != len(spec.requested_frames):
+        raise SpecError(spec.source, path_of(-1, "frames"), "a frame is requested twice")
 
 
 def _check_masses(spec: RobotSpec, path_of: PathOf) -> None:

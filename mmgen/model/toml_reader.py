@@ -6,6 +6,7 @@ for a commented example)::
     name = "my_robot"              # C identifier, prefixes generated symbols
     gravity = [0.0, 0.0, -9.81]    # m/s^2, world frame        (optional)
     base = "world"                 # name of the fixed link    (optional)
+    frames = ["upper_arm"]         # links whose poses and Jacobians are generated too (optional)
 
     [[joints]]                     # one table per joint, world outwards
     name = "shoulder"
@@ -390,6 +391,9 @@ def spec_from_dict(data: Any, source: str = "<string>") -> RobotSpec:
     name = top.string("name")
     gravity = top.vector("gravity", required=False, default=(0.0, 0.0, -9.81))
     base = top.string("base", required=False, default="world")
+    frames = top.raw("frames", required=False, default=[])
+    if not isinstance(frames, list) or not all(isinstance(f, str) for f in frames):
+        raise top.error("frames", f"must be a list of link names, got {frames!r}")
     joints = tuple(_joint(t) for t in top.tables("joints"))
     ee = EndEffector()
     et = top.table("end_effector", required=False)
@@ -406,7 +410,7 @@ def spec_from_dict(data: Any, source: str = "<string>") -> RobotSpec:
         pt.finish()
     top.finish()
     spec = RobotSpec(name=name, joints=joints, end_effector=ee, payload=payload,
-                     gravity=gravity, base=base, source=source)
+                     gravity=gravity, base=base, source=source, requested_frames=tuple(frames))
     return validate(spec)
 
 

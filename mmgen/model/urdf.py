@@ -400,7 +400,8 @@ def _default_ee(source: str, robot: str, joints: list[Joint], fixed_children: di
 
 
 def parse_urdf(text: str, source: str = "<string>", *, ee: str | None = None, root: str | None = None,
-               tip: str | None = None, mimic: str = "error", snap: float | None = SNAP_TOL) -> RobotSpec:
+               tip: str | None = None, mimic: str = "error", snap: float | None = SNAP_TOL,
+               frames=()) -> RobotSpec:
     """Build a validated :class:`RobotSpec` from URDF text (see the module docstring).
 
     Parameters
@@ -423,6 +424,9 @@ def parse_urdf(text: str, source: str = "<string>", *, ee: str | None = None, ro
         Tolerance (rad, and for unit-axis components) within which joint-origin angles snap to
         multiples of pi/2 and axis components to 0 or +-1; None or 0 turns snapping off. The
         changes are recorded in ``RobotSpec.adjustments``.
+    frames : sequence of str
+        Links or frames whose poses and 6 x n Jacobians are generated besides the end
+        effector's (``frames_pose``, ``frames_jacobian``).
 
     Returns
     -------
@@ -436,6 +440,9 @@ def parse_urdf(text: str, source: str = "<string>", *, ee: str | None = None, ro
     """
     if mimic not in ("error", "lock"):
         raise ValueError(f"mimic must be 'error' or 'lock', got {mimic!r}")
+    if isinstance(frames, str):
+        raise TypeError("frames must be a sequence of names, not one string")
+    requested = tuple(str(f) for f in frames)
     try:
         xml = ET.fromstring(text)
     except ET.ParseError as exc:
@@ -483,7 +490,8 @@ def parse_urdf(text: str, source: str = "<string>", *, ee: str | None = None, ro
         out.append(dataclasses.replace(j, parent=None if j.parent == prev else (j.parent or base)))
     spec = RobotSpec(name=robot, joints=tuple(out), end_effector=end,
                      payload=Payload(), base=base, source=source, frames=tuple(frames),
-                     adjustments=tuple(snapper.changes), locked=tuple(locked))
+                     adjustments=tuple(snapper.changes), locked=tuple(locked),
+                     requested_frames=requested)
     names = [j.name for j in out]
 
     def path_of(i: int, field: str) -> str:
@@ -508,7 +516,7 @@ def load_urdf(path: str | Path, **options) -> RobotSpec:
     path : str or Path
         The URDF file, read as UTF-8.
     **options
-        ``ee``, ``root``, ``tip``, ``mimic`` and ``snap``, as for :func:`parse_urdf`.
+        ``ee``, ``root``, ``tip``, ``mimic``, ``snap`` and ``frames``, as for :func:`parse_urdf`.
 
     Returns
     -------

@@ -122,6 +122,9 @@ class SymbolicModel:
         Geometric Jacobian of the end-effector frame, LOCAL_WORLD_ALIGNED
         (Pinocchio's convention): rows 0-2 the velocity of the frame origin
         (``J``), rows 3-5 the angular velocity, both in world axes.
+    frames : list of (str, sympy.Matrix (3, 3), sympy.Matrix (3, 1), sympy.Matrix (6, n))
+        The requested frames (``RobotSpec.requested_frames``): name, rotation,
+        position and Jacobian, as for the end effector.
     T, V : sympy.Expr
         Kinetic (J) and potential energy (J, zero at the world origin),
         summed over the bodies (not from M).
@@ -164,6 +167,7 @@ class SymbolicModel:
     J: sp.Matrix
     R_ee: sp.Matrix
     J6: sp.Matrix
+    frames: list
     T: sp.Expr
     V: sp.Expr
     friction: sp.Matrix
@@ -764,18 +768,20 @@ def _ltdl_solve(prog: Program, tree: _Tree, M, b) -> list:
     return x
 
 
-def _ee(prog: Program, tree: _Tree, world: _World) -> tuple[list, list, list, list]:
-    """End-effector position (3,), rotation (3, 3), and the linear and angular Jacobian columns (n of 3).
+def _frame(prog: Program, tree: _Tree, world: _World, body: int, R_off, p_off) -> tuple[list, list, list, list]:
+    """A frame fixed to ``body`` (-1: the base) at (R_off, p_off): position (3,), rotation (3, 3),
+    and the linear and angular Jacobian columns (n of 3).
 
     The Jacobian is Pinocchio's LOCAL_WORLD_ALIGNED one: the velocity of the
     frame origin and the angular velocity, both in world axes.
     """
-    b = tree.ee_body
-    pe = prog.vec([world.p[b][k] + x for k, x in enumerate(mv(world.R[b], tree.ee_p))])
-    Re = prog.mat(mm(world.R[b], tree.ee_R))
     lin = [[ZERO] * 3 for _ in range(tree.n)]
     ang = [[ZERO] * 3 for _ in range(tree.n)]
-    for i in tree.ancestors(b):
+    if body < 0:
+        return list(p_off), [list(r) for r in R_off], lin, ang
+    pe = prog.vec([world.p[body][k] + x for k, x in enumerate(mv(world.R[body], p_off))])
+    Re = prog.mat(mm(world.R[body], R_off))
+    for i in tree.ancestors(body):
         a, l = world.S[i]
         if tree.bodies[i].type == "revolute":
             axp = cross(a, pe)
@@ -784,6 +790,11 @@ def _ee(prog: Program, tree: _Tree, world: _World) -> tuple[list, list, list, li
         else:
             lin[i] = l
     return pe, Re, lin, ang
+
+
+def _ee(prog: Program, tree: _Tree, world: _World) -> tuple[list, list, list, list]:
+    """End-effector frame: see :func:`_frame`."""
+    return _frame(prog, tree, world, tree.ee_body, tree.ee_R, tree.ee_p)
 
 
 def _energies(prog: Program, tree: _Tree, world: _World, qd) -> tuple:
@@ -874,6 +885,12 @@ def derive(spec: RobotSpec, mode: ParamMode = "inputs") -> SymbolicModel:
     qdd_aba = _aba(prog, tree, qd, tau_in)
     M, qdd_fd = M_local, fd_local
     fk, Re, Jcols, Wcols = _ee(prog, tree, world)
+    frames = []
+    for name in spec.requested_frames:
+        body, xyz, rpy = spec.frame_placement(name)
+        fp, fR, fl, fa = _frame(prog, tree, world, body, _const_mat(rpy_to_matrix(rpy)), _const_vec(xyz))
+        frames.append((name, sp.Matrix(fR), sp.Matrix(fp),
+                       sp.Matrix(6, n, lambda r, c, fl=fl, fa=fa: fl[c][r] if r < 3 else fa[c][r - 3])))
     T, V = _energies(prog, tree, world, qd)
     J = sp.Matrix(3, n, lambda r, c: Jcols[c][r])
     J6 = sp.Matrix(6, n, lambda r, c: Jcols[c][r] if r < 3 else Wcols[c][r - 3])
@@ -883,5 +900,5 @@ def derive(spec: RobotSpec, mode: ParamMode = "inputs") -> SymbolicModel:
         assignments=prog.assignments, M=sp.Matrix(M), C=sp.Matrix(C), g=col(g), Cqd=col(Cqd), tau=col(tau),
         qdd_fd=col(qdd_fd), M_candidates={"body frames": sp.Matrix(M_local), "world frame": sp.Matrix(M_world)},
         fd_candidates={"crba-ltdl": col(fd_local), "crba-world-ltdl": col(fd_world), "aba": col(qdd_aba)},
-        fk=col(fk), J=J, R_ee=sp.Matrix(Re), J6=J6, T=T, V=V, friction=col(_friction(tree, qd)), mode=mode,
+        fk=col(fk), J=J, R_ee=sp.Matrix(Re), J6=J6, frames=frames, T=T, V=V, friction=col(_friction(tree, qd)), mode=mode,
         layout=lay, derive_seconds=time.perf_counter() - t0)
