@@ -75,7 +75,8 @@ def test_baked_mode_edit_recompiles_only_changed_functions(cache, tmp_path, capl
     with caplog.at_level(logging.INFO, logger="mmgen"):
         dyn = edited.dynamics("baked", backend="c")
     msg = "\n".join(r.getMessage() for r in caplog.records)
-    assert "compiled mobile_manipulator_friction.c; reused 9 cached objects" in msg, msg
+    from mmgen.functions import DYNAMICS
+    assert f"compiled mobile_manipulator_friction.c; reused {len(DYNAMICS) - 1} cached objects" in msg, msg
     qd = np.full(7, 0.5)
     np.testing.assert_allclose(dyn.friction(qd), base.dynamics(backend="casadi").friction(qd, p), rtol=1e-12)
 

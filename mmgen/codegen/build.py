@@ -28,6 +28,7 @@ is raised with the compiler's whole output; an unusable cache folder raises
 
 from __future__ import annotations
 
+import concurrent.futures
 import functools
 import hashlib
 import json
@@ -249,8 +250,13 @@ def build_shared_library(sources: dict[str, str], dest: Path, flags: tuple[str, 
     with tempfile.TemporaryDirectory() as inc:
         for hname, htext in headers.items():
             Path(inc, hname).write_text(htext, encoding="utf-8")
-        for name, text in sorted(sources.items()):
-            obj, new = _object(cc, flags, name, text, root, inc if headers else None, header_key)
+        items = sorted(sources.items())
+        # One compiler process per core: the files are independent, and the compiler, not
+        # Python, does the work (threads only wait on the subprocesses).
+        with concurrent.futures.ThreadPoolExecutor(max_workers=max(1, min(len(items), os.cpu_count() or 1))) as ex:
+            results = list(ex.map(lambda it: _object(cc, flags, it[0], it[1], root, inc if headers else None,
+                                                     header_key), items))
+        for (name, _), (obj, new) in zip(items, results):
             objs.append(obj)
             if new:
                 built.append(name)

@@ -14,11 +14,15 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from typing import TYPE_CHECKING
+
 import casadi as ca
-import control
 import numpy as np
 
 from .gains import CTCGains, PIDGains
+
+if TYPE_CHECKING:  # python-control takes about 1 s to import (scipy.signal): only where it is used
+    import control
 
 __all__ = ["analyze", "Analysis", "plant_statespace", "closed_loop"]
 
@@ -40,6 +44,7 @@ def plant_statespace(reg, q_star: np.ndarray, p: np.ndarray) -> control.StateSpa
     control.StateSpace
         2n states, n inputs (N or N m), 2n outputs (C = I, D = 0).
     """
+    import control
     n = len(q_star)
     fd = reg["fd"].function
     q, qd, tau = ca.SX.sym("q", n), ca.SX.sym("qd", n), ca.SX.sym("tau", n)
@@ -53,6 +58,7 @@ def plant_statespace(reg, q_star: np.ndarray, p: np.ndarray) -> control.StateSpa
 
 def _controller_statespace(reg, name: str, q_star, p, gains) -> control.StateSpace:
     """Linearised controller with input y = [q, qd] (measured) and output tau - tau*."""
+    import control
     n = len(q_star)
     f = reg[name].function
     q, qd, z = ca.SX.sym("q", n), ca.SX.sym("qd", n), ca.SX.sym("z", n)
@@ -89,6 +95,7 @@ def closed_loop(reg, name: str, q_star, p, gains) -> control.StateSpace:
     -------
     control.StateSpace
     """
+    import control
     P = plant_statespace(reg, q_star, p)
     K = _controller_statespace(reg, name, q_star, p, gains)
     return control.feedback(P, K, sign=+1)
@@ -143,6 +150,7 @@ def analyze(reg, q_star, p, ctc: CTCGains, pid: PIDGains) -> Analysis:
     -------
     Analysis
     """
+    import control
     q_star = np.asarray(q_star, dtype=float)
     n = len(q_star)
     rows = {}
