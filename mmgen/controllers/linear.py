@@ -13,7 +13,6 @@ its gains (literal or inertia-scaled), which is the point of the report.
 from __future__ import annotations
 
 from dataclasses import dataclass
-
 from typing import TYPE_CHECKING
 
 import casadi as ca
