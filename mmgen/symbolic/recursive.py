@@ -769,8 +769,10 @@ def _ltdl_solve(prog: Program, tree: _Tree, M, b) -> list:
 
 
 def _frame(prog: Program, tree: _Tree, world: _World, body: int, R_off, p_off) -> tuple[list, list, list, list]:
-    """A frame fixed to ``body`` (-1: the base) at (R_off, p_off): position (3,), rotation (3, 3),
-    and the linear and angular Jacobian columns (n of 3).
+    """A frame fixed to ``body`` (-1: the base) at (R_off, p_off).
+
+    Returns its position (3,), rotation (3, 3), and the linear and angular
+    Jacobian columns (n of 3).
 
     The Jacobian is Pinocchio's LOCAL_WORLD_ALIGNED one: the velocity of the
     frame origin and the angular velocity, both in world axes.
@@ -900,5 +902,5 @@ def derive(spec: RobotSpec, mode: ParamMode = "inputs") -> SymbolicModel:
         assignments=prog.assignments, M=sp.Matrix(M), C=sp.Matrix(C), g=col(g), Cqd=col(Cqd), tau=col(tau),
         qdd_fd=col(qdd_fd), M_candidates={"body frames": sp.Matrix(M_local), "world frame": sp.Matrix(M_world)},
         fd_candidates={"crba-ltdl": col(fd_local), "crba-world-ltdl": col(fd_world), "aba": col(qdd_aba)},
-        fk=col(fk), J=J, R_ee=sp.Matrix(Re), J6=J6, frames=frames, T=T, V=V, friction=col(_friction(tree, qd)), mode=mode,
-        layout=lay, derive_seconds=time.perf_counter() - t0)
+        fk=col(fk), J=J, R_ee=sp.Matrix(Re), J6=J6, frames=frames, T=T, V=V, friction=col(_friction(tree, qd)),
+        mode=mode, layout=lay, derive_seconds=time.perf_counter() - t0)
