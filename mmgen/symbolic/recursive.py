@@ -343,7 +343,10 @@ def _apply_part(prog: Program, m, c, Ic, w, a) -> tuple[list, list]:
     ``(Ib w + h x a, m a - h x w)`` without converting the inertia to the origin.
     """
     cxw = cross(c, w)
-    f = prog.vec([m * (a[k] - cxw[k]) for k in range(3)])
+    # The difference gets its own symbol: a numeric m (baked mode) would otherwise be
+    # distributed over the sum by sympy, one multiplication per term.
+    d = prog.vec([a[k] - cxw[k] for k in range(3)])
+    f = prog.vec([m * d[k] for k in range(3)])
     cxf = cross(c, f)
     if Ic is None:
         return prog.vec(cxf), f
@@ -367,9 +370,9 @@ def _rnea(prog: Program, tree: _Tree, qd, qdd, gravity: bool) -> list:
         z = b.axis
         # Motion transform parent -> body: rotate by E^T after moving the point to the new origin.
         w = mtv(b.E, w0)
-        v = mtv(b.E, [v0[k] + x for k, x in enumerate(cross(w0, b.p))])
+        v = mtv(b.E, prog.vec([v0[k] + x for k, x in enumerate(cross(w0, b.p))]))
         aw = mtv(b.E, aw0)
-        av = mtv(b.E, [av0[k] + x for k, x in enumerate(cross(aw0, b.p))])
+        av = mtv(b.E, prog.vec([av0[k] + x for k, x in enumerate(cross(aw0, b.p))]))
         if qd is not None:
             if b.type == "revolute":
                 w = [w[k] + z[k] * qd[i] for k in range(3)]
@@ -409,7 +412,7 @@ def _rnea(prog: Program, tree: _Tree, qd, qdd, gravity: bool) -> list:
         tau[i] = prog.let(dot(b.axis, N[i] if b.type == "revolute" else F[i]))
         lam = b.parent
         if lam >= 0:
-            Ef = mv(b.E, F[i])
+            Ef = prog.vec(mv(b.E, F[i]))  # a symbol each: a numeric p would distribute over the sums
             En = mv(b.E, N[i])
             pxf = cross(b.p, Ef)
             F[lam] = prog.vec([F[lam][k] + Ef[k] for k in range(3)])
@@ -448,7 +451,7 @@ def _world_inertia(prog: Program, b: _Body, R, p) -> tuple:
     hw = prog.vec([Rh[k] + b.m * p[k] for k in range(3)])
     A = prog.mat(mm(R, b.Ib))
     mp = [b.m * x for x in p]
-    diag = prog.let(dot(mp, p) + 2 * dot(p, Rh))
+    diag = prog.let(dot(mp, p) + 2 * prog.let(dot(p, Rh)))
     Ib = [[None] * 3 for _ in range(3)]
     for r in range(3):
         for k in range(r, 3):
@@ -524,7 +527,7 @@ def _crba(prog: Program, tree: _Tree) -> list:
         i = j
         while tree.parent[i] >= 0:
             bi = tree.bodies[i]
-            Ef = mv(bi.E, Ff)
+            Ef = prog.vec(mv(bi.E, Ff))  # a symbol each: a numeric p would distribute over the sums
             En = mv(bi.E, Fn)
             pxf = cross(bi.p, Ef)
             Ff = prog.vec(Ef)
@@ -559,7 +562,9 @@ def _body_coriolis(prog: Program, Iw, w, v) -> tuple[list, list]:
     Y = skew_mul(v, H)
     Lx = [[ZERO, -L[2], L[1]], [L[2], ZERO, -L[0]], [-L[1], L[0], ZERO]]
     half = sp.Rational(1, 2)
-    B = [[prog.let(half * (X[r][k] + X[k][r] - Y[r][k] - Y[k][r] - Lx[r][k])) for k in range(3)] for r in range(3)]
+    # half times a let sum: sympy would distribute the number over the five terms.
+    B = [[prog.let(half * prog.let(X[r][k] + X[k][r] - Y[r][k] - Y[k][r] - Lx[r][k])) for k in range(3)]
+         for r in range(3)]
     return B, P
 
 
@@ -659,7 +664,7 @@ def _aba(prog: Program, tree: _Tree, qd, tau) -> list:
         w0, v0 = (W[lam], V[lam]) if lam >= 0 else (zero3, zero3)
         z = b.axis
         w = mtv(b.E, w0)
-        v = mtv(b.E, [v0[k] + x for k, x in enumerate(cross(w0, b.p))])
+        v = mtv(b.E, prog.vec([v0[k] + x for k, x in enumerate(cross(w0, b.p))]))
         sq = [z[k] * qd[i] for k in range(3)]
         if b.type == "revolute":
             w = prog.vec([w[k] + sq[k] for k in range(3)])
@@ -708,7 +713,7 @@ def _aba(prog: Program, tree: _Tree, qd, tau) -> list:
         IA[lam] = (_sym3(prog, [[Ap[r][k] + An[r][k] for k in range(3)] for r in range(3)]),
                    prog.mat([[Bp[r][k] + Bn[r][k] for k in range(3)] for r in range(3)]),
                    _sym3(prog, [[Cp[r][k] + Cn[r][k] for k in range(3)] for r in range(3)]))
-        Ef, En = mv(b.E, pa_f), mv(b.E, pa_n)
+        Ef, En = prog.vec(mv(b.E, pa_f)), mv(b.E, pa_n)
         pxf = cross(b.p, Ef)
         qn, qf = PA[lam]
         PA[lam] = (prog.vec([qn[k] + En[k] + pxf[k] for k in range(3)]), prog.vec([qf[k] + Ef[k] for k in range(3)]))
@@ -719,7 +724,7 @@ def _aba(prog: Program, tree: _Tree, qd, tau) -> list:
         lam = b.parent
         aw0, av0 = (AW[lam], AV[lam]) if lam >= 0 else (zero3, base_a)
         aw = mtv(b.E, aw0)
-        av = mtv(b.E, [av0[k] + x for k, x in enumerate(cross(aw0, b.p))])
+        av = mtv(b.E, prog.vec([av0[k] + x for k, x in enumerate(cross(aw0, b.p))]))
         aw = prog.vec([aw[k] + CW[i][k] for k in range(3)])
         av = prog.vec([av[k] + CV[i][k] for k in range(3)])
         qdd[i] = prog.let((u[i] - dot(U[i][0], aw) - dot(U[i][1], av)) / D[i])
@@ -808,15 +813,15 @@ def _energies(prog: Program, tree: _Tree, world: _World, qd) -> tuple:
         lam = b.parent
         w0, v0 = (vw[lam], vv[lam]) if lam >= 0 else ([ZERO] * 3, [ZERO] * 3)
         w = mtv(b.E, w0)
-        v = mtv(b.E, [v0[k] + x for k, x in enumerate(cross(w0, b.p))])
+        v = mtv(b.E, prog.vec([v0[k] + x for k, x in enumerate(cross(w0, b.p))]))
         if b.type == "revolute":
             w = [w[k] + b.axis[k] * qd[i] for k in range(3)]
         else:
             v = [v[k] + b.axis[k] * qd[i] for k in range(3)]
         vw[i], vv[i] = prog.vec(w), prog.vec(v)
         L, P = _apply_inertia(b.m, b.h, b.Ib, vw[i], vv[i])
-        T = T + sp.Rational(1, 2) * (dot(vw[i], L) + dot(vv[i], P))
-        mc = [b.m * world.p[i][k] + x for k, x in enumerate(mv(world.R[i], b.h))]
+        T = T + sp.Rational(1, 2) * prog.let(dot(vw[i], L) + dot(vv[i], P))
+        mc = prog.vec([b.m * world.p[i][k] + x for k, x in enumerate(mv(world.R[i], b.h))])
         V = V - dot(tree.gravity, mc)
     return prog.let(T), prog.let(V)
 
