@@ -215,7 +215,7 @@ typedef double mobile_manipulator_real;
 }
 
 /* ------------------------------------------------------------------------
- * M: Joint-space mass matrix M(q) by CRBA in body frames (271 operations, against world frame 629).
+ * M: Joint-space mass matrix M(q) by CRBA in body frames (269 operations, against world frame 589).
  *   in  q      7x1  joint positions [[m, m, rad, m, rad, rad, rad]]
  *   in  p      85x1  runtime parameter vector [see the parameter table]
  *   out M      7x7  mass matrix, symmetric positive definite [kg, kg m, kg m^2]
@@ -223,7 +223,7 @@ typedef double mobile_manipulator_real;
 #define MOBILE_MANIPULATOR_M_SZ_ARG 2
 #define MOBILE_MANIPULATOR_M_SZ_RES 1
 #define MOBILE_MANIPULATOR_M_SZ_IW 0
-#define MOBILE_MANIPULATOR_M_SZ_W 65
+#define MOBILE_MANIPULATOR_M_SZ_W 66
 int mobile_manipulator_M_casadi(const mobile_manipulator_real** arg, mobile_manipulator_real** res, int* iw, mobile_manipulator_real* w, int mem);
 int mobile_manipulator_M(const mobile_manipulator_real *q, const mobile_manipulator_real *p, mobile_manipulator_real *M);
 
@@ -237,7 +237,7 @@ int mobile_manipulator_M(const mobile_manipulator_real *q, const mobile_manipula
 #define MOBILE_MANIPULATOR_C_SZ_ARG 3
 #define MOBILE_MANIPULATOR_C_SZ_RES 1
 #define MOBILE_MANIPULATOR_C_SZ_IW 0
-#define MOBILE_MANIPULATOR_C_SZ_W 113
+#define MOBILE_MANIPULATOR_C_SZ_W 111
 int mobile_manipulator_C_casadi(const mobile_manipulator_real** arg, mobile_manipulator_real** res, int* iw, mobile_manipulator_real* w, int mem);
 int mobile_manipulator_C(const mobile_manipulator_real *q, const mobile_manipulator_real *qd, const mobile_manipulator_real *p, mobile_manipulator_real *C);
 
@@ -251,7 +251,7 @@ int mobile_manipulator_C(const mobile_manipulator_real *q, const mobile_manipula
 #define MOBILE_MANIPULATOR_CQD_SZ_ARG 3
 #define MOBILE_MANIPULATOR_CQD_SZ_RES 1
 #define MOBILE_MANIPULATOR_CQD_SZ_IW 0
-#define MOBILE_MANIPULATOR_CQD_SZ_W 87
+#define MOBILE_MANIPULATOR_CQD_SZ_W 90
 int mobile_manipulator_Cqd_casadi(const mobile_manipulator_real** arg, mobile_manipulator_real** res, int* iw, mobile_manipulator_real* w, int mem);
 int mobile_manipulator_Cqd(const mobile_manipulator_real *q, const mobile_manipulator_real *qd, const mobile_manipulator_real *p, mobile_manipulator_real *Cqd);
 
@@ -279,12 +279,12 @@ int mobile_manipulator_g(const mobile_manipulator_real *q, const mobile_manipula
 #define MOBILE_MANIPULATOR_RNEA_SZ_ARG 4
 #define MOBILE_MANIPULATOR_RNEA_SZ_RES 1
 #define MOBILE_MANIPULATOR_RNEA_SZ_IW 0
-#define MOBILE_MANIPULATOR_RNEA_SZ_W 93
+#define MOBILE_MANIPULATOR_RNEA_SZ_W 96
 int mobile_manipulator_rnea_casadi(const mobile_manipulator_real** arg, mobile_manipulator_real** res, int* iw, mobile_manipulator_real* w, int mem);
 int mobile_manipulator_rnea(const mobile_manipulator_real *q, const mobile_manipulator_real *qd, const mobile_manipulator_real *qdd, const mobile_manipulator_real *p, mobile_manipulator_real *tau);
 
 /* ------------------------------------------------------------------------
- * fd: Forward dynamics qdd = M^-1 (tau - C qd - g) by the articulated-body algorithm (no friction; 885 operations, against crba-ltdl 1008, crba-world-ltdl 1370).
+ * fd: Forward dynamics qdd = M^-1 (tau - C qd - g) by the articulated-body algorithm (no friction; 885 operations, against crba-ltdl 976, crba-world-ltdl 1300).
  *   in  q      7x1  joint positions [[m, m, rad, m, rad, rad, rad]]
  *   in  qd     7x1  joint velocities [m/s or rad/s per joint]
  *   in  tau    7x1  joint forces and torques [N or N m per joint]
@@ -394,7 +394,7 @@ int mobile_manipulator_friction(const mobile_manipulator_real *qd, const mobile_
 #define MOBILE_MANIPULATOR_NTSMC_SZ_ARG 7
 #define MOBILE_MANIPULATOR_NTSMC_SZ_RES 2
 #define MOBILE_MANIPULATOR_NTSMC_SZ_IW 0
-#define MOBILE_MANIPULATOR_NTSMC_SZ_W 184
+#define MOBILE_MANIPULATOR_NTSMC_SZ_W 188
 int mobile_manipulator_ntsmc_casadi(const mobile_manipulator_real** arg, mobile_manipulator_real** res, int* iw, mobile_manipulator_real* w, int mem);
 int mobile_manipulator_ntsmc(const mobile_manipulator_real *q, const mobile_manipulator_real *qd, const mobile_manipulator_real *q_d, const mobile_manipulator_real *qd_d, const mobile_manipulator_real *qdd_d, const mobile_manipulator_real *p, const mobile_manipulator_real *gains, mobile_manipulator_real *tau, mobile_manipulator_real *s);
 
@@ -412,7 +412,7 @@ int mobile_manipulator_ntsmc(const mobile_manipulator_real *q, const mobile_mani
 #define MOBILE_MANIPULATOR_CTC_SZ_ARG 7
 #define MOBILE_MANIPULATOR_CTC_SZ_RES 1
 #define MOBILE_MANIPULATOR_CTC_SZ_IW 0
-#define MOBILE_MANIPULATOR_CTC_SZ_W 171
+#define MOBILE_MANIPULATOR_CTC_SZ_W 175
 int mobile_manipulator_ctc_casadi(const mobile_manipulator_real** arg, mobile_manipulator_real** res, int* iw, mobile_manipulator_real* w, int mem);
 int mobile_manipulator_ctc(const mobile_manipulator_real *q, const mobile_manipulator_real *qd, const mobile_manipulator_real *q_d, const mobile_manipulator_real *qd_d, const mobile_manipulator_real *qdd_d, const mobile_manipulator_real *p, const mobile_manipulator_real *gains, mobile_manipulator_real *tau);
 
@@ -430,7 +430,7 @@ int mobile_manipulator_ctc(const mobile_manipulator_real *q, const mobile_manipu
 #define MOBILE_MANIPULATOR_PID_SZ_ARG 7
 #define MOBILE_MANIPULATOR_PID_SZ_RES 1
 #define MOBILE_MANIPULATOR_PID_SZ_IW 0
-#define MOBILE_MANIPULATOR_PID_SZ_W 88
+#define MOBILE_MANIPULATOR_PID_SZ_W 87
 int mobile_manipulator_pid_casadi(const mobile_manipulator_real** arg, mobile_manipulator_real** res, int* iw, mobile_manipulator_real* w, int mem);
 int mobile_manipulator_pid(const mobile_manipulator_real *q, const mobile_manipulator_real *qd, const mobile_manipulator_real *q_d, const mobile_manipulator_real *qd_d, const mobile_manipulator_real *z, const mobile_manipulator_real *p, const mobile_manipulator_real *gains, mobile_manipulator_real *tau);
 

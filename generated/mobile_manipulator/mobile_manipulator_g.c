@@ -108,7 +108,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a25=(a24*a15);
   a22=(a22+a25);
   a22=(a14+a22);
-  a25=(a22*a10);
+  a25=(a10*a22);
   a07=(a07*a13);
   a24=(a24*a16);
   a21=(a21*a15);

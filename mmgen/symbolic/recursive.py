@@ -395,16 +395,21 @@ def _rnea(prog: Program, tree: _Tree, qd, qdd, gravity: bool) -> list:
                 av = [av[k] + z[k] * qdd[i] for k in range(3)]
         aw, av = prog.vec(aw), prog.vec(av)
         W[i], V[i], AW[i], AV[i] = w, v, aw, av
-        nn, ff = zero3, zero3
+        nn, ff, LL, PP = zero3, zero3, zero3, zero3
         for m, c, Ic in b.parts:
             pn, pf = _apply_part(prog, m, c, Ic, aw, av)
-            if qd is not None:
-                L, P = _apply_part(prog, m, c, Ic, w, v)
-                wxL, vxP, wxP = cross(w, L), cross(v, P), cross(w, P)
-                pn = [pn[k] + wxL[k] + vxP[k] for k in range(3)]
-                pf = [pf[k] + wxP[k] for k in range(3)]
             nn = [nn[k] + pn[k] for k in range(3)]
             ff = [ff[k] + pf[k] for k in range(3)]
+            if qd is not None:
+                L, P = _apply_part(prog, m, c, Ic, w, v)
+                LL = [LL[k] + L[k] for k in range(3)]
+                PP = [PP[k] + P[k] for k in range(3)]
+        if qd is not None and b.parts:
+            # v x* (I v) once for the summed momenta of the parts.
+            LL, PP = prog.vec(LL), prog.vec(PP)
+            wxL, vxP, wxP = cross(w, LL), cross(v, PP), cross(w, PP)
+            nn = [nn[k] + wxL[k] + vxP[k] for k in range(3)]
+            ff = [ff[k] + wxP[k] for k in range(3)]
         N[i], F[i] = prog.vec(nn), prog.vec(ff)
     tau = [ZERO] * n
     for i in reversed(range(n)):
@@ -445,21 +450,23 @@ def _world(prog: Program, tree: _Tree) -> _World:
 
 
 def _world_inertia(prog: Program, b: _Body, R, p) -> tuple:
-    """A body's spatial inertia about the world origin in world axes: (m, h, Ib)."""
-    Rh = mv(R, b.h)
-    Rh = prog.vec(Rh)
-    hw = prog.vec([Rh[k] + b.m * p[k] for k in range(3)])
+    """A body's spatial inertia carried by the placement (R, p): (m, h, Ib) about the new origin.
+
+    With ``u = R h`` and ``w = u + m p`` (the new ``h``), the parallel-axis
+    shift of ``R Ib R^T`` is ``-m [p]^2 - [p][u] - [u][p] = (p . (w + u)) 1 - w p^T - p u^T``.
+    """
+    u = prog.vec(mv(R, b.h))
+    w = prog.vec([u[k] + b.m * p[k] for k in range(3)])
     A = prog.mat(mm(R, b.Ib))
-    mp = [b.m * x for x in p]
-    diag = prog.let(dot(mp, p) + 2 * prog.let(dot(p, Rh)))
+    d = prog.let(dot(p, [w[k] + u[k] for k in range(3)]))
     Ib = [[None] * 3 for _ in range(3)]
     for r in range(3):
         for k in range(r, 3):
-            e = sp.Add(*[A[r][a] * R[k][a] for a in range(3)]) - mp[r] * p[k] - Rh[r] * p[k] - p[r] * Rh[k]
+            e = sp.Add(*[A[r][a] * R[k][a] for a in range(3)]) - w[r] * p[k] - p[r] * u[k]
             if r == k:
-                e = e + diag
+                e = e + d
             Ib[r][k] = Ib[k][r] = prog.let(e)
-    return b.m, hw, Ib
+    return b.m, w, Ib
 
 
 def _add_inertia(prog: Program, X, Y) -> tuple:
