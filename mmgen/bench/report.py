@@ -247,6 +247,19 @@ def _scaling(rep: dict) -> list[str]:
                         for k in fns)
         cold = f"{r['total_s']:.1f} | {r['maxrss_mib']:.0f}" if "total_s" in r else "- | -"
         L.append(f"| {r['robot']} | {ops} | {ns} | {cold} |")
+    behind = [(r["robot"], k, r["ops"][k] / r["cpin_ops"][k]) for r in rows if r.get("cpin_ops")
+              for k in fns if r["ops"][k] > r["cpin_ops"][k]]
+    if behind:
+        L += ["", "Where mmgen has more operations than cpin (inputs mode): "
+              + ", ".join(f"{k} on {rb} ({x:.2f}x)" for rb, k, x in behind) + ". Profile: on chains of tilted "
+              "axes nothing vanishes structurally, and the body-frame composites lose the sparsity they exploit "
+              "on axis-aligned joints; M is then the world-frame CRBA, which costs one inertia transform per body "
+              "and 11 operations per pair of joints, the same recursion as Pinocchio's WORLD crba. mmgen's extra "
+              "per body is the conversion of its parameters (mass, centre of mass, inertia about it) into the "
+              "(m, m c, inertia about the origin) form the composites add up (about 20 operations per body), and "
+              "forward dynamics inherits M's difference through CRBA + LDL^T, or pays for the general 6 x 6 "
+              "articulated-inertia transform in ABA. Counts come from `casadi.Function.n_instructions` after "
+              "`casadi.cse` for both; time per call follows the counts only loosely (see the ns columns)."]
     if all(r.get("cpin_baked_ops") for r in rows):
         L += ["", "`baked` mode (inertias, gravity and payload are numbers in both):", "",
               "| robot | " + " | ".join(f"{k} ops mmgen / cpin" for k in fns) + " |", "|---|" + "---|" * len(fns)]

@@ -19,25 +19,35 @@ Conventions (Featherstone's spatial algebra, Pinocchio's frames):
   the rotational inertia about the origin (not the centre of mass):
   ``I (w', a) = (Ib w' + h x a, m a - h x w')``.
 
-Algorithms (``tau`` inputs, ``g`` and ``Cqd`` are Newton-Euler passes; the
-rest are in the world frame, where composite quantities simply add):
+Algorithms:
 
 * ``rnea``: recursive Newton-Euler in body frames (gravity as a base
-  acceleration ``-g``); ``g = rnea(q, 0, 0)``, ``Cqd = rnea(q, qd, 0)``
-  without gravity.
+  acceleration ``-g``), each body applied as given (mass, centre of mass,
+  inertia about it, as Pinocchio does); ``g = rnea(q, 0, 0)``,
+  ``Cqd = rnea(q, qd, 0)`` without gravity.
 * ``M``: composite rigid bodies (CRBA), ``M_ij = S_i . (Ic_j S_j)`` for ``i``
-  an ancestor of ``j``, zero for bodies on other branches.
+  an ancestor of ``j``, zero for bodies on other branches; twice, with the
+  composites carried in body frames (keeps the sparsity of axis-aligned
+  joints) and summed in the world frame (cheaper for long chains of tilted
+  axes). The CasADi stage compiles the one with fewer operations.
 * ``C``: the O(n^2) recursion of Echeandia & Wensing (2021, "Numerical
   methods to compute the Coriolis matrix and Christoffel symbols for
-  rigid-body systems") with the body-level factorisation
+  rigid-body systems") in the world frame, with the body-level factorisation
   ``B(I, v) = 1/2 ((v x*) I - I (v x) + (I v) xbar*)``, which gives the
   Christoffel-consistent C (``Mdot = C + C^T``), as Pinocchio's
   ``computeCoriolisMatrix`` does. For a single body ``B`` reduces to
   ``[[B_ww, 0], [-[P]x, 0]]`` with ``P`` the linear momentum (derived in
   :func:`_body_coriolis`), so only 12 numbers per body are summed.
-* ``fd``: ``M`` factorised as ``L^T D L`` along the tree (Featherstone's
-  LTDL: fill-in stays on the ancestor paths), then two triangular solves.
-* ``fk`` and ``jacobian`` from the world placements of the same recursion.
+* ``fd``: the articulated-body algorithm, and ``M`` (either frame)
+  factorised as ``L^T D L`` along the tree (Featherstone's LTDL: fill-in
+  stays on the ancestor paths) with two triangular solves; the CasADi stage
+  compiles the cheapest.
+* ``fk``, ``jacobian`` and the frame poses and 6 x n Jacobians from the
+  world placements of the same recursion.
+
+One habit keeps the counts low: a sum gets its own symbol before a number
+multiplies it, since sympy distributes a numeric factor over a sum (one
+multiplication per term instead of one).
 """
 
 from __future__ import annotations
