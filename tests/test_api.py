@@ -140,6 +140,14 @@ def test_cli_reports_spec_errors_cleanly(tmp_path):
     assert "Traceback" not in out.stderr and "empty" in out.stderr
 
 
+def test_a_method_works_after_its_dynamics_object_is_gone(mm_robot):
+    M = mm_robot.dynamics(backend="casadi").M  # the object itself is not kept
+    q = np.linspace(-1, 1, mm_robot.n)
+    np.testing.assert_array_equal(M(list(q)), M(q))
+    with pytest.raises(ValueError, match=r"q must have shape \(7,\)"):
+        M(np.zeros(6))
+
+
 def test_a_dropped_dynamics_object_is_freed_at_once(mm_robot):
     """No reference cycle: the compiled library it holds is released without waiting for the cyclic GC."""
     import gc

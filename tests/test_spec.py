@@ -121,7 +121,7 @@ BRANCH = ARM.replace("</robot>", """
 
 
 def test_urdf_tree_needs_its_end_effector_named():
-    with pytest.raises(SpecError, match=r"branch.urdf: <end effector>: .*tree with 2 tips \(extra, hand\).*ee="):
+    with pytest.raises(SpecError, match=r"branch.urdf: <end effector>: .*tree with 2 tips \(hand, extra\).*ee="):
         parse_urdf(BRANCH, "branch.urdf")
 
 
@@ -319,3 +319,44 @@ xyz = [0.1, 0.0, 0.0]
         parse_toml(text.replace('parent = "l1"', 'parent = "nowhere"'), "tree.toml")
     with pytest.raises(SpecError, match=r"end_effector.link: 'l9' is not the link of a joint"):
         parse_toml(text.replace('link = "l2"', 'link = "l9"'), "tree.toml")
+
+
+def test_urdf_tree_order_is_pinocchios_and_survives_round_trips(tmp_path):
+    """Joints are numbered depth-first with children in file order (as Pinocchio numbers them), and an
+    exported tree reads back with the same order, end effector and frames, twice over."""
+    text = BRANCH.replace('<link name="extra"/>', """<link name="extra"><inertial><mass value="0.3"/>
+      <inertia ixx="0.001" iyy="0.001" izz="0.001"/></inertial></link>""")
+    spec = parse_urdf(text, "branch.urdf", ee="tool")
+    pin = pytest.importorskip("pinocchio")
+    model = pin.buildModelFromXML(text)
+    assert [j.name for j in spec.joints] == [model.names[i] for i in range(1, model.njoints)]
+    import mmgen
+    robot = mmgen.Robot(spec)
+    for _ in range(2):
+        back = parse_urdf(robot.to_urdf(), "back.urdf")
+        assert [j.name for j in back.joints] == [j.name for j in spec.joints]
+        assert back.parents == spec.parents
+        assert back.joints[back.ee_index].link.name == spec.joints[spec.ee_index].link.name
+        assert back.end_effector.xyz == pytest.approx(spec.end_effector.xyz)
+        robot = mmgen.Robot(back)
+
+
+def test_urdf_mimic_joint_off_the_chosen_sub_chain_is_locked_without_asking():
+    text = BRANCH.replace('<link name="extra"/>', """<link name="extra"><inertial><mass value="0.3"/>
+      <inertia ixx="0.001" iyy="0.001" izz="0.001"/></inertial></link>""").replace(
+        '<axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>',
+        '<axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/><mimic joint="elbow"/></joint>')
+    with pytest.raises(SpecError, match=r"joint\[@name='side'\]/mimic"):
+        parse_urdf(text, "m.urdf", ee="tool")
+    spec = parse_urdf(text, "m.urdf", tip="tool")
+    assert "side" in spec.locked
+
+
+def test_urdf_snapping_leaves_no_residue_through_folded_fixed_joints():
+    text = ARM.replace('<origin xyz="0.3 0.02 0.01" rpy="0.0 0.5 -0.2"/>',
+                       '<origin xyz="0.3 0.02 0.01" rpy="0 1.5708 0"/>')
+    assert text != ARM
+    spec = parse_urdf(text, "s.urdf")
+    for j in spec.joints:
+        for v in (*j.xyz, *j.rpy):
+            assert v == 0.0 or abs(v) > 1e-5, f"{j.name}: residue {v!r}"

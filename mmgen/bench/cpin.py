@@ -251,8 +251,15 @@ def cpin_functions(robot, mode: str = "inputs") -> CpinModel:
         out[mine] = _cse(loc if pick == "LOCAL" else wor, mine)
     out["rnea"], out["g"], out["C"], out["nle"] = fs["rnea"], fs["g"], fs["coriolis"], fs["nle"]
     q, qd, p = (ca.SX.sym(k, robot.n if k != "p" else out["g"].numel_in(1)) for k in ("q", "qd", "p"))
-    out["Cqd"] = ca.Function("Cqd", [q, qd, p], ca.cse([out["nle"](q, qd, p) - out["g"](q, p)]),
-                             ["q", "qd", "p"], ["out"])
+    if mode == "inputs":
+        # C(q, qd) qd as a Pinocchio user gets it without paying for gravity twice: nonLinearEffects
+        # with the gravity inputs at 0 (CasADi drops the zero terms).
+        nb = (p.numel() - 7) // 10
+        p0 = ca.vertcat(p[:10 * nb], ca.SX.zeros(3), p[10 * nb + 3:])
+        cqd = out["nle"](q, qd, p0)
+    else:  # gravity is a number here: subtract it
+        cqd = out["nle"](q, qd, p) - out["g"](q, p)
+    out["Cqd"] = ca.Function("Cqd", [q, qd, p], ca.cse([cqd]), ["q", "qd", "p"], ["out"])
     m = ref.model
     params = []
     for jid in range(1, m.njoints):

@@ -27,7 +27,6 @@ from __future__ import annotations
 
 import threading
 import warnings
-import weakref
 from typing import Mapping
 
 import casadi as ca
@@ -262,15 +261,28 @@ def _fast_method(dyn: Dynamics, d: FunctionDef, owner: int):
     Its own FunctionBuffer (not the thread's), so the checked path stays independent.
     """
     f = dyn.functions[d.name]
-    # A weak reference: the closures live in dyn's own __dict__, and a strong one would make a
-    # cycle that keeps dyn (and the loaded library) alive until the cyclic collector runs.
-    ref = weakref.ref(dyn)
-    checked = getattr(Dynamics, d.name)
+    # The checked path owns what it needs (not dyn: the closures live in dyn's own __dict__, and
+    # a reference back would make a cycle that keeps dyn and its loaded library alive until the
+    # cyclic collector runs). It serves other threads from buffers of their own.
+    n, defaults, local = dyn.n, dyn.params, threading.local()
+    nstate = sum(1 for k in d.inputs if k != "p")
+    names = [k for k in d.inputs if k != "p"]
+    one_out = len(d.outputs) == 1
 
     def slow(*args, p=None):
-        return checked(ref(), *args, p=p)
+        if len(args) == nstate + 1 and p is None:  # p given positionally
+            *args, p = args
+        if len(args) != nstate:
+            raise TypeError(f"{d.name}() takes {', '.join(names)} and optionally p, got {len(args)} arguments")
+        vals = [_vec(a, n, k) for a, k in zip(args, names)]
+        pp = defaults if p is None else _vec(p, defaults.size, "p")
+        ff = local.__dict__.get("f")
+        if ff is None:
+            ff = local.f = FastFunction(f)
+        res = ff(*vals, pp)
+        return res[0] if one_out else tuple(res)
 
-    slow.__doc__ = checked.__doc__
+    slow.__doc__ = getattr(Dynamics, d.name).__doc__
     state = [k for k in d.inputs if k != "p"]
     buf, ev = f.buffer()
     args = [np.zeros(f.numel_in(i)) for i in range(f.n_in())]

@@ -89,12 +89,19 @@ def _attr_float(src: str, where: str, el: ET.Element, key: str, default: float |
     return float(_floats(src, f"{where}@{key}", v, (0.0,))[0])
 
 
-def _origin(src: str, where: str, el: ET.Element | None) -> np.ndarray:
-    """4x4 transform of an ``<origin>`` element (identity when absent)."""
+def _origin(src: str, where: str, el: ET.Element | None, snap: "_Snapper | None" = None) -> np.ndarray:
+    """4x4 transform of an ``<origin>`` element (identity when absent).
+
+    With ``snap``, each angle is snapped as written, before any composition, so
+    that folded fixed joints leave no residue in the translations either.
+    """
     T = np.eye(4)
     if el is None:
         return T
-    T[:3, :3] = rpy_to_matrix(_floats(src, f"{where}/origin@rpy", el.get("rpy"), (0.0, 0.0, 0.0)))
+    rpy = _floats(src, f"{where}/origin@rpy", el.get("rpy"), (0.0, 0.0, 0.0))
+    if snap is not None:
+        rpy = snap.angles(f"{where}/origin@rpy", rpy)
+    T[:3, :3] = rpy_to_matrix(rpy)
     T[:3, 3] = _floats(src, f"{where}/origin@xyz", el.get("xyz"), (0.0, 0.0, 0.0))
     return T
 
@@ -143,7 +150,8 @@ def ee_link_name(spec: RobotSpec) -> str:
     ----------
     spec : RobotSpec
     """
-    taken = {spec.base} | {j.name for j in spec.joints} | {j.link.name for j in spec.joints}
+    taken = ({spec.base} | {j.name for j in spec.joints} | {j.link.name for j in spec.joints}
+             | {f.name for f in spec.frames if f.name != spec.end_effector.frame})
     name, k = f"{spec.name}_end_effector", 1
     while name in taken or f"{name}_joint" in taken:
         k += 1
@@ -179,11 +187,6 @@ def _topology(source: str, root: ET.Element, mimic: str) -> tuple[dict, dict, di
         if jt not in _ACCEPTED:
             raise SpecError(source, f"{where}@type",
                             f"joint type {jt!r} is not supported; accepted: {', '.join(sorted(_ACCEPTED))}")
-        if el.find("mimic") is not None and mimic != "lock":
-            raise SpecError(source, f"{where}/mimic",
-                            "mimic joints are not supported as coupled coordinates yet; load with "
-                            "mimic='lock' to lock them at their offset (their links are kept as fixed bodies), "
-                            "or choose a sub-chain with tip=... that avoids them")
         p, c = el.find("parent"), el.find("child")
         if p is None or c is None or p.get("link") not in links or c.get("link") not in links:
             raise SpecError(source, where, "parent and child must name existing links")
@@ -245,6 +248,13 @@ class _Snapper:
         self._note(where, max(abs(a - b) for a, b in zip(rpy, out)))
         return out
 
+    def angles(self, where: str, rpy) -> np.ndarray:
+        if not self.tol:
+            return np.asarray(rpy, dtype=float)
+        out = np.array([snap_angle(float(v), self.tol) for v in rpy])
+        self._note(where, float(np.max(np.abs(out - np.asarray(rpy, dtype=float)))))
+        return out
+
     def axis(self, where: str, axis: np.ndarray) -> np.ndarray:
         if not self.tol:
             return axis
@@ -301,47 +311,47 @@ def _path_to(parent_joint: dict, root: str, tip: str) -> set[str]:
 
 
 def _walk_tree(source: str, links: dict, joints_by_parent: dict, root: str, keep, snap: _Snapper):
-    """The moving joints in depth-first order (parents first), fixed and locked joints folded in.
+    """The moving joints in depth-first order, children in file order (Pinocchio's numbering).
 
-    ``keep(el)`` tells whether a revolute/prismatic joint stays a degree of
-    freedom; the others are folded at their lock value. Returns the joints,
-    the frames (one per folded link, in its moving ancestor's frame), and the
-    names of the locked joints, and the fixed child links of every link.
+    Fixed and locked joints are folded in. ``keep(el)`` tells whether a
+    revolute/prismatic joint stays a degree of freedom; the others are folded
+    at their lock value. Returns the joints, the frames (one per folded link,
+    in its moving ancestor's frame), the names of the locked joints, and the
+    fixed child links of every link.
     """
     joints: list[Joint] = []
     frames: list[Frame] = []
     locked: list[str] = []
     fixed_children: dict[str, list[str]] = {}
     bodies: dict[str, list] = {}  # moving link -> bodies (m, com, I) fixed to it, in its frame
-    # Stack of (link, moving ancestor link or None for the world, transform ancestor -> link).
-    stack = [(root, None, np.eye(4))]
-    order: list[str] = []
+    # Stack of joints still to visit: (joint element, parent link, its moving ancestor link or
+    # None for the world, transform ancestor -> parent link). Children go on in reverse file
+    # order, so that they come off in file order.
+    stack = [(el, root, None, np.eye(4)) for el in reversed(joints_by_parent.get(root, []))]
     while stack:
-        link, anchor, T_al = stack.pop()
-        order.append(link)
-        for el in reversed(joints_by_parent.get(link, [])):
-            nm = el.get("name", "")
-            where = f"joint[@name='{nm}']"
-            child = el.find("child").get("link")
-            T = T_al @ _origin(source, where, el.find("origin"))
-            jt = el.get("type")
-            cm, cc, cI = _inertial(source, links[child])
-            if jt != "fixed" and keep(el):
-                axis_el = el.find("axis")
-                axis = _floats(source, f"{where}/axis@xyz", axis_el.get("xyz") if axis_el is not None else None,
-                               (1.0, 0.0, 0.0))
-                if np.linalg.norm(axis) == 0.0:
-                    raise SpecError(source, f"{where}/axis@xyz", "axis must not be the zero vector")
-                axis = snap.axis(f"{where}/axis@xyz", axis / np.linalg.norm(axis))
-                kind = "prismatic" if jt == "prismatic" else "revolute"
-                joints.append(Joint(name=nm, type=kind, axis=tuple(float(a) for a in axis),
-                                    link=Link(child, 0.0), xyz=tuple(float(x) for x in T[:3, 3]),
-                                    rpy=snap.rpy(f"{where}/origin@rpy", T[:3, :3]),
-                                    limits=_limits(source, where, el), friction=_friction(source, where, el),
-                                    parent=anchor))
-                bodies[child] = [(cm, cc, cI)]
-                stack.append((child, child, np.eye(4)))
-                continue
+        el, link, anchor, T_al = stack.pop()
+        nm = el.get("name", "")
+        where = f"joint[@name='{nm}']"
+        child = el.find("child").get("link")
+        T = T_al @ _origin(source, where, el.find("origin"), snap)
+        jt = el.get("type")
+        cm, cc, cI = _inertial(source, links[child])
+        if jt != "fixed" and keep(el):
+            axis_el = el.find("axis")
+            axis = _floats(source, f"{where}/axis@xyz", axis_el.get("xyz") if axis_el is not None else None,
+                           (1.0, 0.0, 0.0))
+            if np.linalg.norm(axis) == 0.0:
+                raise SpecError(source, f"{where}/axis@xyz", "axis must not be the zero vector")
+            axis = snap.axis(f"{where}/axis@xyz", axis / np.linalg.norm(axis))
+            kind = "prismatic" if jt == "prismatic" else "revolute"
+            joints.append(Joint(name=nm, type=kind, axis=tuple(float(a) for a in axis),
+                                link=Link(child, 0.0), xyz=tuple(float(x) for x in T[:3, 3]),
+                                rpy=snap.rpy(f"{where}/origin@rpy", T[:3, :3]),
+                                limits=_limits(source, where, el), friction=_friction(source, where, el),
+                                parent=anchor))
+            bodies[child] = [(cm, cc, cI)]
+            child_anchor, T_child = child, np.eye(4)
+        else:
             if jt != "fixed":
                 # A locked joint: folded at its lock value (the mimic offset, else 0).
                 locked.append(nm)
@@ -352,7 +362,8 @@ def _walk_tree(source: str, links: dict, joints_by_parent: dict, root: str, keep
                 bodies[anchor].append((cm, R @ cc + T[:3, 3], R @ cI @ R.T))
             frames.append(Frame(name=child, link=anchor or root, xyz=tuple(float(x) for x in T[:3, 3]),
                                 rpy=snap.rpy(f"{where}/origin@rpy", R)))
-            stack.append((child, anchor, T))
+            child_anchor, T_child = anchor, T
+        stack.extend((c, child, child_anchor, T_child) for c in reversed(joints_by_parent.get(child, [])))
     joints = [dataclasses.replace(j, link=_flush(bodies[j.link.name], j.link.name)) for j in joints]
     return joints, frames, locked, fixed_children
 
@@ -384,6 +395,9 @@ def _default_ee(source: str, robot: str, joints: list[Joint], fixed_children: di
     """
     parents = [j.parent for j in joints]
     chain = all(p == (joints[i - 1].link.name if i else None) for i, p in enumerate(parents))
+    exported = [k for kids in fixed_children.values() for k in kids if k.startswith(f"{robot}_end_effector")]
+    if not chain and len(exported) == 1:
+        return exported[0]  # mmgen's own export of a tree
     if not chain:
         leaves = [j.link.name for j in joints if j.link.name not in parents]
         raise SpecError(source, "<end effector>",
@@ -468,6 +482,15 @@ def parse_urdf(text: str, source: str = "<string>", *, ee: str | None = None, ro
             return False
         return keep_only is None or el.get("name") in keep_only
 
+    if mimic != "lock":
+        # Only mimic joints that would be kept refuse the file: off a chosen sub-chain they are
+        # locked like every other joint there.
+        for el in xml.findall("joint"):
+            if el.find("mimic") is not None and (keep_only is None or el.get("name") in keep_only):
+                raise SpecError(source, f"joint[@name='{el.get('name', '')}']/mimic",
+                                "mimic joints are not supported as coupled coordinates yet; load with "
+                                "mimic='lock' to lock them at their offset (their links are kept as fixed "
+                                "bodies), or choose a sub-chain with tip=... that avoids them")
     snapper = _Snapper(snap)
     joints, frames, locked, fixed_children = _walk_tree(source, links, joints_by_parent, base, keep, snapper)
     if not joints:
@@ -595,6 +618,8 @@ def to_urdf(spec: RobotSpec) -> str:
     ET.SubElement(jel, "origin", xyz=_fmt(spec.end_effector.xyz), rpy=_fmt(spec.end_effector.rpy))
     taken = {j.name for j in spec.joints} | {f"{ee_name}_joint"}
     for f in spec.frames:
+        if f.name == ee_name:
+            continue  # the end-effector link above is this frame (a robot that mmgen exported before)
         # Massless links on fixed joints: Pinocchio and RViz see the same named frames.
         ET.SubElement(root, "link", name=f.name)
         jn, k = f"{f.name}_fixed", 1
