@@ -25,7 +25,32 @@ static int cmp(const void *a, const void *b) {
 
 volatile double sink;
 
+/* ns per flop of 16 register-resident chains (2 flops per step each), best of REPEATS. */
+static double peak_ns_per_flop(void) {
+  /* Distinct starting values, or the compiler merges the identical chains into one. */
+  double a0 = 1.00, a1 = 1.01, a2 = 1.02, a3 = 1.03, a4 = 1.04, a5 = 1.05, a6 = 1.06, a7 = 1.07;
+  double a8 = 1.08, a9 = 1.09, a10 = 1.10, a11 = 1.11, a12 = 1.12, a13 = 1.13, a14 = 1.14, a15 = 1.15;
+  const double m = 0.999999, c = 1e-7;
+  double best = 1e300;
+  long k, iters = 10000000;
+  int r;
+  for (r = 0; r < REPEATS; ++r) {
+    double t0 = now_ns();
+    for (k = 0; k < iters; ++k) {
+      a0 = a0 * m + c; a1 = a1 * m + c; a2 = a2 * m + c; a3 = a3 * m + c;
+      a4 = a4 * m + c; a5 = a5 * m + c; a6 = a6 * m + c; a7 = a7 * m + c;
+      a8 = a8 * m + c; a9 = a9 * m + c; a10 = a10 * m + c; a11 = a11 * m + c;
+      a12 = a12 * m + c; a13 = a13 * m + c; a14 = a14 * m + c; a15 = a15 * m + c;
+    }
+    t0 = (now_ns() - t0) / ((double)iters * 32.0);
+    if (t0 < best) best = t0;
+  }
+  sink = a0 + a1 + a2 + a3 + a4 + a5 + a6 + a7 + a8 + a9 + a10 + a11 + a12 + a13 + a14 + a15;
+  return best;
+}
+
 int main(void) {
+  double peak_first = peak_ns_per_flop(), peak_best;
 {% for b in benches %}
   {
 {% for i in range(b.in_values|length) %}
@@ -58,20 +83,12 @@ int main(void) {
     printf("{{ b.name }} %.3f %.3f %.3f %ld\n", t[REPEATS / 2], t[0], t[REPEATS - 1], iters);
   }
 {% endfor %}
-  /* Scalar floating-point peak: 8 independent multiply-add chains. */
-  {
-    double a[8] = {1, 1, 1, 1, 1, 1, 1, 1}, m = 0.999999, c = 1e-7, t0, best = 1e300;
-    long k, iters = 20000000;
-    int r, j;
-    for (r = 0; r < REPEATS; ++r) {
-      t0 = now_ns();
-      for (k = 0; k < iters; ++k)
-        for (j = 0; j < 8; ++j) a[j] = a[j] * m + c;
-      t0 = (now_ns() - t0) / ((double)iters * 16.0);  /* ns per flop */
-      if (t0 < best) best = t0;
-    }
-    sink = a[0] + a[7];
-    printf("peak_flops %.6g\n", 1e9 / best);
-  }
+  /* Scalar floating-point peak, measured robustly: 16 independent multiply-add chains held in
+   * registers (locals, no array), the best of REPEATS runs taken before and after the functions
+   * above so that a busy moment does not set it (peak_first is the first reading). */
+  peak_best = peak_ns_per_flop();
+  if (peak_first < peak_best) peak_best = peak_first;
+  printf("peak_flops %.6g\n", 1e9 / peak_best);
+  printf("peak_flops_first %.6g\n", 1e9 / peak_first);
   return 0;
 }

@@ -298,12 +298,15 @@ def _profile(rep: dict, robot_name: str) -> list[str]:
     step_roll = _row(rep, "closed-loop step: ctc", "mmgen compiled rollout")
     L = ["", "## Where the operations of a step go", "",
          f"One CTC closed-loop step is {total} arithmetic operations (CasADi's count; NTSMC "
-         f"{rep['step_ops']['ntsmc']}, PID {rep['step_ops']['pid']}). A C kernel of 8 independent multiply-add "
-         f"chains (-O2 -fno-tree-vectorize) measured {rep['peak_flops'] / 1e9:.2f} GFLOP/s in this run; counting "
-         "each operation as one flop the C step reaches "
+         f"{rep['step_ops']['ntsmc']}, PID {rep['step_ops']['pid']}). A C kernel of 16 independent multiply-add "
+         f"chains held in registers (-O2 -fno-tree-vectorize, the best of its runs before and after the "
+         f"functions) measured {rep['peak_flops'] / 1e9:.2f} GFLOP/s in this run; counting each operation as "
+         "one flop the C step reaches "
          + ", ".join(f"{c} {100 * v:.0f} %" for c, v in rep["peak_fraction"].items())
-         + " of that. The kernel's reading depends on the machine's load and is a lower bound of the peak, so "
-         "this fraction is an upper bound, not a proof that the step is compute-bound. Operations by part "
+         + " of that. The steps are straight-line code of about 90 KiB (the .text sizes in the table): past "
+         "that size time follows code size (instruction fetch), not the operation count, and the sin/cos of "
+         "the inlined calls are not shared, so the fraction says how far from arithmetic-bound the step is, not "
+         "how good its arithmetic is. Operations by part "
          "(counts of the registered functions, which the step inlines):", "",
          "| part | operations | share |", "|---|---|---|"]
     for k, v in prof.items():

@@ -44,7 +44,7 @@ SCALING_NS = (2, 4, 7, 10, 14, 20, 30)
 FUNCTIONS = ("M", "rnea", "fd", "C")
 
 _COLD = """
-import json, resource, sys, time
+import json, sys, time
 t0 = time.perf_counter()
 import mmgen
 from mmgen.bench.chains import random_chain
@@ -55,9 +55,11 @@ robot.registry()
 t2 = time.perf_counter()
 robot.dynamics(backend="c")
 t3 = time.perf_counter()
+# Peak memory: this process's high-water mark (VmHWM; ru_maxrss would carry the parent's over
+# fork and exec). The compiler processes are not counted.
+hwm = next(int(line.split()[1]) for line in open("/proc/self/status") if line.startswith("VmHWM:"))
 print(json.dumps({{"derive_s": t1 - t0, "graphs_s": t2 - t1, "compile_s": t3 - t2, "total_s": t3 - t0,
-                  "intermediates": len(sym.assignments),
-                  "maxrss_mib": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}}))
+                  "intermediates": len(sym.assignments), "maxrss_mib": hwm / 1024}}))
 """
 
 
@@ -74,7 +76,8 @@ def cold_build(load: str) -> dict:
     dict
         ``derive_s`` (import and derivation), ``graphs_s`` (CasADi), ``compile_s`` (C
         generation and compilation of every dynamics function), ``total_s``,
-        ``intermediates`` and ``maxrss_mib`` (peak resident memory).
+        ``intermediates`` and ``maxrss_mib`` (peak resident memory of the Python process,
+        from Linux's ``/proc``; the compiler processes are not counted).
     """
     with tempfile.TemporaryDirectory() as cache:
         env = dict(os.environ, MMGEN_CACHE_DIR=cache)

@@ -175,6 +175,8 @@ def _c_harness(robot, rows, repeats, flags=("-O2",)):
         if parts[0] == "peak_flops":
             peak = float(parts[1])
             continue
+        if parts[0] == "peak_flops_first":
+            continue
         name, med, lo, hi = parts[0], *map(float, parts[1:4])
         impl = "mmgen C (C harness)"
         if name.startswith("cpin_"):
