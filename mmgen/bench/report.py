@@ -60,7 +60,7 @@ def format_report(rep: dict) -> str:
                          f"  x{ratio:>9.3g} vs {base['name']}  {r['note']}")
     lines.append(f"\nclosed-loop step operation count (CasADi): {rep['step_ops']}")
     if rep["peak_flops"]:
-        lines.append(f"scalar FP peak (8 independent multiply-add chains in C, -O2 -fno-tree-vectorize): "
+        lines.append(f"scalar FP peak (16 register-resident multiply-add chains in C, -O2 -fno-tree-vectorize): "
                      f"{rep['peak_flops'] / 1e9:.2f} GFLOP/s; the C step reaches "
                      + ", ".join(f"{c}: {100 * v:.1f} %" for c, v in rep["peak_fraction"].items()))
     return "\n".join(lines)

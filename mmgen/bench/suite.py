@@ -240,7 +240,7 @@ def _codegen_rows(robot_name: str, rows: list, quick: bool, repeats: int) -> Non
     t2 = time.perf_counter()
     tree = emit(r.info, reg, "inputs", "double")
     t3 = time.perf_counter()
-    for name, t in (("derivation (sympy Newton-Euler)", t1 - t0), ("CasADi graph build", t2 - t1),
+    for name, t in (("derivation (sympy, recursive algorithms)", t1 - t0), ("CasADi graph build", t2 - t1),
                     ("C emission", t3 - t2)):
         rows.append(Row("code generation", name, t, t, t))
     srcs = {k: v for k, v in tree.files.items() if k.endswith(".c") and not k.endswith("_api.c")}
