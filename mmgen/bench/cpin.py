@@ -248,7 +248,9 @@ def cpin_functions(robot, mode: str = "inputs") -> CpinModel:
         loc, wor = fs[f"{theirs}_local"], fs[f"{theirs}_world"]
         pick = "LOCAL" if op_count(loc) <= op_count(wor) else "WORLD"
         conv[mine] = pick
-        out[mine] = _cse(loc if pick == "LOCAL" else wor, mine)
+        chosen = loc if pick == "LOCAL" else wor  # already through cse: only the name changes
+        out[mine] = ca.Function(mine, chosen.sx_in(), chosen.call(chosen.sx_in()), chosen.name_in(),
+                                chosen.name_out())
     out["rnea"], out["g"], out["C"], out["nle"] = fs["rnea"], fs["g"], fs["coriolis"], fs["nle"]
     q, qd, p = (ca.SX.sym(k, robot.n if k != "p" else out["g"].numel_in(1)) for k in ("q", "qd", "p"))
     if mode == "inputs":

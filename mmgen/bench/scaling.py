@@ -94,8 +94,8 @@ def _per_call(functions: dict, inputs: dict, repeats: int = 7) -> dict:
     out = {}
     with tempfile.TemporaryDirectory() as tmp:
         srcs, names = {}, {}
-        for k, f in functions.items():
-            cname = f"bench_{k.lower()}_{abs(hash(k)) % 10**6}"
+        for i, (k, f) in enumerate(functions.items()):
+            cname = f"bench_{i}_{k}"
             code, _ = function_source(cname, f, "double")
             srcs[f"{cname}.c"] = code
             names[k] = cname

@@ -125,9 +125,10 @@ def _c_harness(robot, rows, repeats, flags=("-O2",)):
     q = np.linspace(-1, 1, n)
     ex = {"q": q, "qd": q[::-1].copy(), "qdd": 0.5 * q, "tau": q + 1, "p": P}
     benches, files = [], dict(tree.files)
+    notes: dict = {}  # (group, implementation) -> note of its row
     for name in ("M", "Cqd", "C", "g", "rnea", "fd"):
         f = reg[name].function
-        _CPIN_NOTES[(f"per call: {name}", "mmgen C (C harness)")] = f"{op_count(f)} ops"
+        notes[(f"per call: {name}", "mmgen C (C harness)")] = f"{op_count(f)} ops"
         benches.append(function_context(robot.name, reg[name], name=name,
                                         in_values=[[repr(float(v)) for v in ex[k]] for k in f.name_in()],
                                         out_sizes=[f.nnz_out(i) for i in range(f.n_out())]))
@@ -143,7 +144,7 @@ def _c_harness(robot, rows, repeats, flags=("-O2",)):
         benches.append({"name": f"step_{ctrl}", "cname": cname, "in_values": [[_c_literal(v) for v in a] for a in ins],
                         "out_sizes": [g.nnz_out(i) for i in range(g.n_out())],
                         "sz_arg": g.sz_arg(), "sz_res": g.sz_res(), "sz_iw": g.sz_iw(), "sz_w": g.sz_w()})
-    _cpin_benches(robot, benches, files, gains, q, P)
+    _cpin_benches(robot, benches, files, notes, gains, q, P)
     with tempfile.TemporaryDirectory() as tmp:
         for k, v in files.items():
             Path(tmp, k).write_text(v)
@@ -164,7 +165,7 @@ def _c_harness(robot, rows, repeats, flags=("-O2",)):
             out_ = subprocess.run(["size", o], capture_output=True, text=True).stdout.split("\n")
             text = int(out_[1].split()[0]) if len(out_) > 1 and out_[1].split() else 0
             key = (f"closed-loop step: {ctrl}", impl)
-            _CPIN_NOTES[key] = ", ".join(x for x in (_CPIN_NOTES.get(key, ""), f".text {text / 1024:.0f} KiB") if x)
+            notes[key] = ", ".join(x for x in (notes.get(key, ""), f".text {text / 1024:.0f} KiB") if x)
         exe = str(Path(tmp, "bench"))
         subprocess.run([*cc, "-std=c99", "-O2", "-fno-tree-vectorize", str(Path(tmp, "bench.c")), *objs, "-lm",
                         "-o", exe], check=True, cwd=tmp)
@@ -182,15 +183,11 @@ def _c_harness(robot, rows, repeats, flags=("-O2",)):
         if name.startswith("cpin_"):
             name, impl = name[5:], "cpin C (C harness)"
         group = f"per call: {name}" if not name.startswith("step_") else f"closed-loop step: {name[5:]}"
-        rows.append(Row(group, impl, med * 1e-9, lo * 1e-9, hi * 1e-9, _CPIN_NOTES.get((group, impl), "")))
+        rows.append(Row(group, impl, med * 1e-9, lo * 1e-9, hi * 1e-9, notes.get((group, impl), "")))
     return peak
 
 
-#: Notes of the cpin rows, filled by :func:`_cpin_benches`.
-_CPIN_NOTES: dict = {}
-
-
-def _cpin_benches(robot, benches, files, gains, q, P) -> None:
+def _cpin_benches(robot, benches, files, notes, gains, q, P) -> None:
     """Add cpin's functions and the cpin-built closed-loop steps to the C harness, when the anchor builds."""
     from .cpin import AnchorUnavailable, cpin_functions, cpin_registry
     try:
@@ -211,7 +208,7 @@ def _cpin_benches(robot, benches, files, gains, q, P) -> None:
                         "in_values": [[_c_literal(v) for v in ex[k]] for k in f.name_in()],
                         "out_sizes": [g.nnz_out(i) for i in range(g.n_out())],
                         "sz_arg": g.sz_arg(), "sz_res": g.sz_res(), "sz_iw": g.sz_iw(), "sz_w": g.sz_w()})
-        _CPIN_NOTES[(f"per call: {name}", "cpin C (C harness)")] = (
+        notes[(f"per call: {name}", "cpin C (C harness)")] = (
             f"Pinocchio on CasADi SX, {op_count(f)} ops" + (f" ({cm.conventions[name]})" if name in cm.conventions
                                                             else ""))
     reg_c = cpin_registry(robot, cm)
@@ -226,7 +223,7 @@ def _cpin_benches(robot, benches, files, gains, q, P) -> None:
         benches.append({"name": cname, "cname": cname, "in_values": [[_c_literal(v) for v in a] for a in ins],
                         "out_sizes": [g.nnz_out(i) for i in range(g.n_out())],
                         "sz_arg": g.sz_arg(), "sz_res": g.sz_res(), "sz_iw": g.sz_iw(), "sz_w": g.sz_w()})
-        _CPIN_NOTES[(f"closed-loop step: {ctrl}", "cpin C (C harness)")] = (
+        notes[(f"closed-loop step: {ctrl}", "cpin C (C harness)")] = (
             f"same plant and laws on cpin's crba/nle/aba, {op_count(step)} ops")
 
 

@@ -86,23 +86,28 @@ def _vec(x, n: int, what: str) -> np.ndarray:
     return a
 
 
+def _checked_call(d: FunctionDef, n: int, defaults: np.ndarray, fast: "FastFunction", args, p):
+    """The checked path of one method: arguments counted, shapes validated, then ``fast`` evaluated."""
+    state = [k for k in d.inputs if k != "p"]
+    if len(args) == len(state) + 1 and p is None:  # p given positionally
+        *args, p = args
+    if len(args) != len(state):
+        raise TypeError(f"{d.name}() takes {', '.join(state)} and optionally p, got {len(args)} arguments")
+    vals = [_vec(a, n, k) for a, k in zip(args, state)]
+    res = fast(*vals, defaults if p is None else _vec(p, defaults.size, "p"))
+    return res[0] if len(d.outputs) == 1 else tuple(res)
+
+
 def _method(d: FunctionDef):
     """A Dynamics method for one table row: checks shapes, then calls the buffer."""
     state = [k for k in d.inputs if k != "p"]
-    single = len(d.outputs) == 1
 
     def call(self, *args, p=None):
         if d.name not in self.functions:
             raise AttributeError(f"{d.name}: this robot has no such function (frames_pose and frames_jacobian "
                                  "exist when frames are requested: load_robot(..., frames=[...]))")
-        if len(args) == len(state) + 1 and p is None:  # p given positionally
-            *args, p = args
-        if len(args) != len(state):
-            raise TypeError(f"{d.name}() takes {', '.join(state)} and optionally p, got {len(args)} arguments")
-        vals = [_vec(a, self.n, k) for a, k in zip(args, state)]
         fast = self._local.__dict__.get("fast") or self._thread_buffers()
-        res = fast[d.name](*vals, self._p(p))
-        return res[0] if single else tuple(res)
+        return _checked_call(d, self.n, self.params, fast[d.name], args, p)
 
     outs = ", ".join(f"{o[0]} ({o[1]}, {o[2]})".replace(", 1)", ",)") for o in d.outputs)
     call.__name__ = call.__qualname__ = d.name
@@ -157,11 +162,6 @@ class Dynamics:
     def _thread_buffers(self) -> dict:
         self._local.fast = {k: FastFunction(f) for k, f in self.functions.items()}
         return self._local.fast
-
-    def _p(self, p) -> np.ndarray:
-        if p is None:
-            return self.params
-        return _vec(p, self.params.size, "p")
 
     def batch(self, name: str, *states, p=None):
         """Evaluate function ``name`` at many states in one call.
@@ -265,22 +265,12 @@ def _fast_method(dyn: Dynamics, d: FunctionDef, owner: int):
     # a reference back would make a cycle that keeps dyn and its loaded library alive until the
     # cyclic collector runs). It serves other threads from buffers of their own.
     n, defaults, local = dyn.n, dyn.params, threading.local()
-    nstate = sum(1 for k in d.inputs if k != "p")
-    names = [k for k in d.inputs if k != "p"]
-    one_out = len(d.outputs) == 1
 
     def slow(*args, p=None):
-        if len(args) == nstate + 1 and p is None:  # p given positionally
-            *args, p = args
-        if len(args) != nstate:
-            raise TypeError(f"{d.name}() takes {', '.join(names)} and optionally p, got {len(args)} arguments")
-        vals = [_vec(a, n, k) for a, k in zip(args, names)]
-        pp = defaults if p is None else _vec(p, defaults.size, "p")
         ff = local.__dict__.get("f")
         if ff is None:
             ff = local.f = FastFunction(f)
-        res = ff(*vals, pp)
-        return res[0] if one_out else tuple(res)
+        return _checked_call(d, n, defaults, ff, args, p)
 
     slow.__doc__ = getattr(Dynamics, d.name).__doc__
     state = [k for k in d.inputs if k != "p"]
