@@ -29,8 +29,8 @@ def random_params(robot, rng) -> np.ndarray:
     lay = robot.layout
     p = robot.params.copy()
     v = dict(zip(lay.names, p))
-    for j in robot.spec.joints:
-        lk = j.link
+    for b in robot.spec.tree:  # the links of mimic joints too
+        lk = b.joint.link
         if lk.massless:
             continue
         n = lk.name

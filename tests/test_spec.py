@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import dataclasses
 import tomllib
+import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import numpy as np
@@ -13,6 +15,8 @@ from hypothesis import strategies as st
 
 import mmgen
 from mmgen import SpecError
+from mmgen.bench.chains import random_chain
+from mmgen.model.spec import validate
 from mmgen.model.toml_reader import parse_toml, spec_from_dict
 from mmgen.model.urdf import parse_urdf
 
@@ -180,12 +184,62 @@ def test_urdf_unsupported_joint_types_refused(jtype):
         parse_urdf(text, "f.urdf")
 
 
-def test_urdf_mimic_refused_unless_locked():
-    text = ARM.replace('<axis xyz="1 0 0"/>', '<axis xyz="1 0 0"/><mimic joint="elbow" offset="0.25"/>', 1)
-    with pytest.raises(SpecError, match=r"/mimic.*mimic='lock'"):
-        parse_urdf(text, "m.urdf")
-    spec = parse_urdf(text, "m.urdf", mimic="lock")
-    assert len(spec.locked) == 1 and spec.locked[0] not in [j.name for j in spec.joints]
+def test_urdf_mimic_joint_coupled_by_default_locked_or_refused_on_request():
+    text = ARM.replace('<axis xyz="1 0 0"/>', '<axis xyz="1 0 0"/><mimic joint="elbow" multiplier="-2" offset="0.25"/>',
+                       1)
+    name = next(el.get("name") for el in ET.fromstring(text).findall("joint") if el.find("mimic") is not None)
+    spec = parse_urdf(text, "m.urdf")
+    assert [(m.joint.name, m.leader, m.multiplier, m.offset) for m in spec.mimics] == [(name, "elbow", -2.0, 0.25)]
+    assert name not in [j.name for j in spec.joints] and spec.locked == ()
+    assert sum(b.mimic for b in spec.tree) == 1 and len(spec.tree) == spec.n + 1
+    with pytest.raises(SpecError, match=rf"joint\[@name='{name}'\]/mimic.*mimic='error'.*mimic='couple'"):
+        parse_urdf(text, "m.urdf", mimic="error")
+    locked = parse_urdf(text, "m.urdf", mimic="lock")
+    assert locked.locked == (name,) and locked.mimics == () and locked.n == spec.n
+
+
+def test_urdf_mimic_of_a_mimic_is_composed_and_loops_refused():
+    text = BRANCH.replace('<link name="extra"/>', """<link name="extra"><inertial><mass value="0.3"/>
+      <inertia ixx="0.001" iyy="0.001" izz="0.001"/></inertial></link>""")
+    two = text.replace('<axis xyz="1 0 0"/>', '<axis xyz="1 0 0"/><mimic joint="elbow" multiplier="2" offset="0.1"/>',
+                       1).replace('<axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>',
+                                  '<axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/>'
+                                  '<mimic joint="MIMIC" multiplier="3" offset="-0.2"/></joint>')
+    first = next(el.get("name") for el in ET.fromstring(two).findall("joint")
+                 if el.find("mimic") is not None and el.find("mimic").get("joint") == "elbow")
+    spec = parse_urdf(two.replace("MIMIC", first), "m.urdf", ee="tool")
+    side = next(m for m in spec.mimics if m.joint.name == "side")
+    # q_side = 3 (2 q_elbow + 0.1) - 0.2
+    assert (side.leader, side.multiplier, side.offset) == ("elbow", 6.0, pytest.approx(0.1))
+    loop = two.replace("MIMIC", "side").replace('<mimic joint="elbow" multiplier="2"', '<mimic joint="side" multiplier="2"')
+    with pytest.raises(SpecError, match="loop"):
+        parse_urdf(loop, "m.urdf", ee="tool")
+    with pytest.raises(SpecError, match=r"joint\[@name='side'\]/mimic@joint: 'nope' is not a joint"):
+        parse_urdf(two.replace("MIMIC", "nope"), "m.urdf", ee="tool")
+
+
+@pytest.mark.parametrize("field, value, match", [
+    ("leader", "ghost", r"mimics\[0\]\.leader: 'ghost' is not a joint"),
+    ("multiplier", 0.0, r"mimics\[0\]\.multiplier: must be a finite nonzero number"),
+    ("multiplier", float("nan"), r"mimics\[0\]\.multiplier"),
+    ("offset", float("inf"), r"mimics\[0\]\.offset: must be a finite number"),
+])
+def test_spec_mimic_fields_checked(field, value, match):
+    spec = random_chain(3, seed=1, mimic=1)
+    bad = dataclasses.replace(spec, mimics=(dataclasses.replace(spec.mimics[0], **{field: value}),))
+    with pytest.raises(SpecError, match=match):
+        validate(bad)
+
+
+def test_spec_mimic_parent_must_exist_and_not_lie_below_it():
+    spec = random_chain(3, seed=1, mimic=1)
+    m = spec.mimics[0]
+    for parent, match in ((None, "a mimic joint must name its parent link"), ("nowhere", "parent link .nowhere. must be the base or the link of a joint above"),
+                          (m.joint.link.name, "parent link .* must be the base or the link of a joint above")):
+        bad = dataclasses.replace(spec, mimics=(dataclasses.replace(m, joint=dataclasses.replace(m.joint,
+                                                                                                  parent=parent)),))
+        with pytest.raises(SpecError, match=r"mimics\[0\]\.joint\.parent: " + match):
+            validate(bad)
 
 
 def test_urdf_bad_inertia_names_link():
@@ -341,15 +395,18 @@ def test_urdf_tree_order_is_pinocchios_and_survives_round_trips(tmp_path):
         robot = mmgen.Robot(back)
 
 
-def test_urdf_mimic_joint_off_the_chosen_sub_chain_is_locked_without_asking():
+def test_urdf_mimic_joint_of_a_kept_joint_stays_coupled_off_the_chosen_sub_chain():
     text = BRANCH.replace('<link name="extra"/>', """<link name="extra"><inertial><mass value="0.3"/>
       <inertia ixx="0.001" iyy="0.001" izz="0.001"/></inertial></link>""").replace(
         '<axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>',
         '<axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/><mimic joint="elbow"/></joint>')
     with pytest.raises(SpecError, match=r"joint\[@name='side'\]/mimic"):
-        parse_urdf(text, "m.urdf", ee="tool")
+        parse_urdf(text, "m.urdf", ee="tool", mimic="error")
     spec = parse_urdf(text, "m.urdf", tip="tool")
-    assert "side" in spec.locked
+    assert [m.joint.name for m in spec.mimics] == ["side"] and "side" not in spec.locked
+    # Its leader off the sub-chain: locked with it.
+    short = parse_urdf(text, "m.urdf", tip="upper")
+    assert "side" in short.locked and short.mimics == ()
 
 
 def test_urdf_snapping_leaves_no_residue_through_folded_fixed_joints():

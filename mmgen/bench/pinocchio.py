@@ -39,9 +39,19 @@ class PinRef:
 
     def __init__(self, robot, urdf_text: str | None = None, frame: str | None = None, p=None, model=None):
         self.robot = robot
-        self.model = model if model is not None else pin.buildModelFromXML(
-            urdf_text if urdf_text is not None else robot.to_urdf())
+        # Mimic joints: Pinocchio's own mimic model (nv = the robot's coordinates). Its
+        # computeCoriolisMatrix ignores the coupling (pin 4.1: C qd differs from nle - g), so C
+        # comes from the model without mimic joints, reduced: C = A^T C_full A.
+        self.coupled = bool(robot.spec.mimics)
+        text = urdf_text if urdf_text is not None else robot.to_urdf()
+        self.model = model if model is not None else pin.buildModelFromXML(text, mimic=self.coupled)
         self.data = self.model.createData()
+        self.full = pin.buildModelFromXML(text) if self.coupled and model is None else None
+        if self.full is not None:
+            self.full_data = self.full.createData()
+            self.A = np.zeros((self.full.nv, robot.n))
+            for b in robot.spec.tree:
+                self.A[self.full.joints[self.full.getJointId(b.joint.name)].idx_v, b.coord] = b.multiplier
         if self.model.nv != robot.n:
             raise ValueError(f"Pinocchio model has {self.model.nv} velocities, the robot {robot.n} joints")
         # Joints are matched by name: Pinocchio numbers a tree depth-first in its own order.
@@ -66,6 +76,18 @@ class PinRef:
                 out[jm.idx_q] = q[i]
         return out
 
+    def _full_config(self, q) -> np.ndarray:
+        """Configuration of the model without mimic joints: each mimic joint at ``a q_leader + b``."""
+        out = np.zeros(self.full.nq)
+        for b in self.robot.spec.tree:
+            jm = self.full.joints[self.full.getJointId(b.joint.name)]
+            x = b.multiplier * q[b.coord] + b.offset
+            if jm.nq == 2:
+                out[jm.idx_q:jm.idx_q + 2] = np.cos(x), np.sin(x)
+            else:
+                out[jm.idx_q] = x
+        return out
+
     def _vec(self, v) -> np.ndarray:
         """Pinocchio's velocity-space vector in mmgen's joint order."""
         return np.asarray(v)[self.iv]
@@ -80,20 +102,32 @@ class PinRef:
         """Give every Pinocchio body the inertial data and gravity of mmgen parameter vector ``p``."""
         d = self.robot.layout.decode(p)
         spec = self.robot.spec
-        for i, j in enumerate(spec.joints):
+        models = [self.model] + ([self.full] if self.full is not None else [])
+        for i, tb in enumerate(spec.tree):
+            j = tb.joint
             b = d.links.get(j.link.name)
             inertia = pin.Inertia.Zero() if b is None else pin.Inertia(b.mass, b.com, b.inertia)
             if i == spec.ee_index:
                 R_ee = rpy_to_matrix(spec.end_effector.rpy)
                 c = np.array(spec.end_effector.xyz) + R_ee @ d.payload_offset
                 inertia = inertia + pin.Inertia(d.payload_mass, c, np.zeros((3, 3)))
-            self.model.inertias[self.jid[i]] = inertia
-        self.model.gravity.linear = d.gravity
+            for m in models:
+                m.inertias[m.getJointId(j.name)] = inertia
+        for m in models:
+            m.gravity.linear = d.gravity
 
     # Pinocchio configuration in, as a Pinocchio user calls it.
     def M_config(self, pq) -> np.ndarray:
         """``pin.crba`` mirrored to the full symmetric matrix (crba fills the upper triangle)."""
+        if self.coupled:
+            # Pinocchio 4.1's crba with mimic joints is right on a fresh Data only: on a reused one,
+            # entries of earlier calls stay (measured here: up to 0.57 on a random 8-joint tree).
+            return self._fresh_crba(pq)
         M = pin.crba(self.model, self.data, pq)
+        return np.triu(M) + np.triu(M, 1).T
+
+    def _fresh_crba(self, pq) -> np.ndarray:
+        M = pin.crba(self.model, self.model.createData(), pq)
         return np.triu(M) + np.triu(M, 1).T
 
     def nle_config(self, pq, qd) -> np.ndarray:
@@ -105,7 +139,9 @@ class PinRef:
         return pin.computeGeneralizedGravity(self.model, self.data, pq)
 
     def fd_config(self, pq, qd, tau) -> np.ndarray:
-        """``pin.aba``."""
+        """``pin.aba``; with mimic joints (which aba refuses) ``M^-1 (tau - nle)`` from crba and nle."""
+        if self.coupled:
+            return np.linalg.solve(self.M_config(pq), tau - self.nle_config(pq, qd))
         return pin.aba(self.model, self.data, pq, qd, tau)
 
     def jacobian_config(self, pq) -> np.ndarray:
@@ -129,7 +165,12 @@ class PinRef:
         return self._vec(self.nle_config(pq, v) - self.g_config(pq))
 
     def C(self, q, qd):
-        """Coriolis matrix by ``pin.computeCoriolisMatrix``, (n, n)."""
+        """Coriolis matrix by ``pin.computeCoriolisMatrix``, (n, n); with mimic joints ``A^T C_full A``."""
+        if self.coupled:
+            if self.full is None:
+                raise ValueError("the Coriolis matrix of a robot with mimic joints needs the URDF (no model=)")
+            Cf = pin.computeCoriolisMatrix(self.full, self.full_data, self._full_config(q), self.A @ qd)
+            return self.A.T @ Cf @ self.A
         C = pin.computeCoriolisMatrix(self.model, self.data, self.config(q), self._pin_vec(qd))
         return C[np.ix_(self.iv, self.iv)]
 

@@ -5,7 +5,8 @@ coefficients are not baked into the code: they form one vector ``p`` whose
 layout (names and order) is fixed by the robot's structure, so editing or
 perturbing any of them needs no new derivation. Layout, in order:
 
-* for each link with inertia, in chain order: ``link.<link>.mass`` (kg),
+* for each link with inertia, in tree order (``RobotSpec.tree``: the links of
+  mimic joints too): ``link.<link>.mass`` (kg),
   ``link.<link>.com_x|y|z`` (m, link frame),
   ``link.<link>.ixx|iyy|izz|ixy|ixz|iyz`` (kg m^2, about the COM);
 * ``payload.mass`` (kg), ``payload.offset_x|y|z`` (m, end-effector frame);
@@ -307,15 +308,17 @@ class ParamLayout:
             If the resulting description is invalid.
         """
         d = self.decode(p)
-        joints = []
-        for j in spec.joints:
-            lk = j.link
-            if not lk.massless:
-                b = d.links[lk.name]
-                lk = Link(name=lk.name, mass=b.mass, com=tuple(b.com.tolist()),
-                          inertia=Inertia.from_matrix(b.inertia))
-            joints.append(dataclasses.replace(j, link=lk, friction=d.friction[j.name]))
-        new = dataclasses.replace(spec, joints=tuple(joints),
+
+        def link(lk: Link) -> Link:
+            if lk.massless:
+                return lk
+            b = d.links[lk.name]
+            return Link(name=lk.name, mass=b.mass, com=tuple(b.com.tolist()), inertia=Inertia.from_matrix(b.inertia))
+
+        joints = tuple(dataclasses.replace(j, link=link(j.link), friction=d.friction[j.name]) for j in spec.joints)
+        mimics = tuple(dataclasses.replace(m, joint=dataclasses.replace(m.joint, link=link(m.joint.link)))
+                       for m in spec.mimics)
+        new = dataclasses.replace(spec, joints=joints, mimics=mimics,
                                   payload=Payload(d.payload_mass, tuple(d.payload_offset.tolist())),
                                   gravity=tuple(d.gravity.tolist()))
         return validate(new)
@@ -344,8 +347,8 @@ def layout(spec: RobotSpec) -> ParamLayout:
         values.append(float(value))
 
     links = []
-    for j in spec.joints:
-        lk = j.link
+    for b in spec.tree:
+        lk = b.joint.link
         if lk.massless:
             continue
         links.append(lk.name)

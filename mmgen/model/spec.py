@@ -48,6 +48,8 @@ __all__ = [
     "Joint",
     "EndEffector",
     "Frame",
+    "Mimic",
+    "TreeBody",
     "Payload",
     "RobotSpec",
     "validate",
@@ -249,6 +251,62 @@ class Joint:
 
 
 @dataclass(frozen=True)
+class Mimic:
+    """A joint that follows another: ``q = multiplier * q_leader + offset``.
+
+    URDF's ``<mimic>`` and Pinocchio's convention. The joint is a body of the
+    tree (it moves its link and everything below) but not a coordinate: its
+    velocity and acceleration are ``multiplier`` times the leader's, and the
+    forces it transmits add ``multiplier`` times their projection to the
+    leader's joint force. Its limits and friction are not modelled (the
+    leader's are).
+
+    Parameters
+    ----------
+    joint : Joint
+        The joint and its link; ``joint.parent`` must name its parent link.
+    leader : str
+        Name of the joint it follows, one of ``RobotSpec.joints`` (not another mimic).
+    multiplier : float
+        Nonzero (a zero multiplier is a fixed joint: lock it instead), 1.
+    offset : float
+        rad or m.
+    """
+
+    joint: Joint
+    leader: str
+    multiplier: float = 1.0
+    offset: float = 0.0
+
+
+@dataclass(frozen=True)
+class TreeBody:
+    """One moving body of the kinematic tree (see :attr:`RobotSpec.tree`).
+
+    Attributes
+    ----------
+    joint : Joint
+        The joint and the link it carries.
+    parent : int
+        Index of the parent body in the tree, -1 for the base.
+    coord : int
+        Index in ``RobotSpec.joints`` of the coordinate that moves the joint.
+    multiplier, offset : float
+        The joint's position is ``multiplier * q[coord] + offset`` (1 and 0
+        except for a mimic joint).
+    mimic : bool
+        Whether the joint is a :class:`Mimic`.
+    """
+
+    joint: Joint
+    parent: int
+    coord: int
+    multiplier: float = 1.0
+    offset: float = 0.0
+    mimic: bool = False
+
+
+@dataclass(frozen=True)
 class Frame:
     """A named frame fixed to a link (a sensor, tool flange or folded fixed link).
 
@@ -336,6 +394,10 @@ class RobotSpec:
     requested_frames : tuple of str
         Links or frames whose poses and 6 x n Jacobians are generated besides
         the end effector's (``frames_pose``, ``frames_jacobian``), in this order.
+    mimics : tuple of Mimic
+        Joints that follow a joint of ``joints`` (coupled coordinates). They
+        are bodies of :attr:`tree` but not coordinates: ``n`` counts
+        ``joints`` only.
     """
 
     name: str
@@ -349,34 +411,79 @@ class RobotSpec:
     adjustments: tuple[tuple[str, float], ...] = ()
     locked: tuple[str, ...] = ()
     requested_frames: tuple[str, ...] = ()
+    mimics: tuple[Mimic, ...] = ()
 
     @property
     def n(self) -> int:
-        """Number of joints."""
+        """Number of joints (coordinates; mimic joints are not counted)."""
         return len(self.joints)
+
+    def parent_link(self, i: int) -> str:
+        """Name of the parent link of ``joints[i]`` (the base for the first joint without a parent)."""
+        j = self.joints[i]
+        if j.parent is not None:
+            return j.parent
+        return self.joints[i - 1].link.name if i > 0 else self.base
+
+    @property
+    def tree(self) -> tuple[TreeBody, ...]:
+        """Every moving body, joints and mimic joints, parents before children (needs a validated spec).
+
+        Without mimic joints this is ``joints`` in order. A mimic joint comes
+        right before the first joint that hangs below it, else after all
+        joints (in the order of ``mimics``).
+        """
+        coord = {j.name: i for i, j in enumerate(self.joints)}
+        by_link = {m.joint.link.name: k for k, m in enumerate(self.mimics)}
+        out: list[TreeBody] = []
+        index: dict[str, int] = {self.base: -1}
+
+        def place_mimic(k: int) -> None:
+            m = self.mimics[k]
+            if m.joint.link.name in index:
+                return
+            if m.joint.parent not in index:
+                place_mimic(by_link[m.joint.parent])
+            index[m.joint.link.name] = len(out)
+            out.append(TreeBody(m.joint, index[m.joint.parent], coord[m.leader], m.multiplier, m.offset, True))
+
+        for i, j in enumerate(self.joints):
+            pl = self.parent_link(i)
+            if pl not in index:
+                place_mimic(by_link[pl])
+            index[j.link.name] = len(out)
+            out.append(TreeBody(j, index[pl], i))
+        for k in range(len(self.mimics)):
+            place_mimic(k)
+        return tuple(out)
 
     @property
     def parents(self) -> tuple[int, ...]:
-        """Index of each joint's parent joint, -1 for the base (needs a validated spec)."""
-        index = {j.link.name: i for i, j in enumerate(self.joints)}
+        """Index of each joint's nearest ancestor among ``joints``, -1 for the base (needs a validated spec).
+
+        Mimic joints in between are skipped: see :attr:`tree` for the bodies.
+        """
+        tree = self.tree
         out = []
-        for i, j in enumerate(self.joints):
-            if j.parent is None:
-                out.append(i - 1)
-            else:
-                out.append(-1 if j.parent == self.base else index[j.parent])
+        for b in tree:
+            if b.mimic:
+                continue
+            p = b.parent
+            while p >= 0 and tree[p].mimic:
+                p = tree[p].parent
+            out.append(-1 if p < 0 else tree[p].coord)
         return tuple(out)
 
     @property
     def ee_index(self) -> int:
-        """Index of the joint whose link carries the end effector."""
+        """Index in :attr:`tree` of the body that carries the end effector."""
         lk = self.end_effector.link
         if lk is None:
-            return self.n - 1
-        return next(i for i, j in enumerate(self.joints) if j.link.name == lk)
+            lk = self.joints[-1].link.name
+        return next(i for i, b in enumerate(self.tree) if b.joint.link.name == lk)
 
     def frame_placement(self, name: str) -> tuple[int, tuple, tuple]:
-        """Where a link or frame sits: (joint index of its link, -1 for the base; xyz, m; rpy, rad).
+        """Where a link or frame sits: (index in :attr:`tree` of its body, -1 for the base; xyz, m; rpy, rad).
 
         Parameters
         ----------
@@ -392,7 +499,7 @@ class RobotSpec:
         KeyError
             If there is no such link or frame.
         """
-        index = {j.link.name: i for i, j in enumerate(self.joints)}
+        index = {b.joint.link.name: i for i, b in enumerate(self.tree)}
         if name in index:
             return index[name], (0.0, 0.0, 0.0), (0.0, 0.0, 0.0)
         if name == self.base:
@@ -404,8 +511,8 @@ class RobotSpec:
 
     @property
     def is_chain(self) -> bool:
-        """Whether every joint hangs from the previous one."""
-        return self.parents == tuple(range(-1, self.n - 1))
+        """Whether every moving body (mimic joints included) hangs from the previous one."""
+        return all(b.parent == i - 1 for i, b in enumerate(self.tree))
 
 
 # --------------------------------------------------------------------------
@@ -416,6 +523,10 @@ PathOf = Callable[[int, str], str]
 
 def _toml_path(i: int, fieldname: str) -> str:
     return f"joints[{i}].{fieldname}" if i >= 0 else fieldname
+
+
+def _mimic_path(k: int, fieldname: str) -> str:
+    return f"mimics[{k}].{fieldname}"
 
 
 def _finite(v: float) -> bool:
@@ -480,7 +591,7 @@ def name_key(name: str) -> str:
     return name.upper().replace("-", "_")
 
 
-def validate(spec: RobotSpec, path_of: PathOf = _toml_path) -> RobotSpec:
+def validate(spec: RobotSpec, path_of: PathOf = _toml_path, mimic_path_of: PathOf = _mimic_path) -> RobotSpec:
     """Check every rule of a robot description.
 
     Parameters
@@ -489,6 +600,9 @@ def validate(spec: RobotSpec, path_of: PathOf = _toml_path) -> RobotSpec:
     path_of : callable (joint index, field) -> str
         Formats a field path in the notation of the source file
         (index ``-1`` for fields outside the joint list).
+    mimic_path_of : callable (mimic index, field) -> str
+        The same for the fields of ``spec.mimics[k]`` (``joint.`` prefixes
+        the fields of its joint).
 
     Returns
     -------
@@ -504,14 +618,17 @@ def validate(spec: RobotSpec, path_of: PathOf = _toml_path) -> RobotSpec:
         raise SpecError(src, path_of(-1, "name"), f"{ROBOT_NAME_RULE}; got {_shown(spec.name)}")
     if len(spec.joints) == 0:
         raise SpecError(src, path_of(-1, "joints"), "the chain is empty: at least one joint is needed")
-    if len(spec.joints) > MAX_JOINTS:
+    if len(spec.joints) + len(spec.mimics) > MAX_JOINTS:
         raise SpecError(src, path_of(-1, "joints"),
-                        f"{len(spec.joints)} joints: at most {MAX_JOINTS} are supported")
-    _check_names(spec, path_of)
-    _check_tree(spec, path_of)
+                        f"{len(spec.joints) + len(spec.mimics)} joints: at most {MAX_JOINTS} are supported")
+    _check_names(spec, path_of, mimic_path_of)
+    _check_mimics(spec, mimic_path_of)
+    _check_tree(spec, path_of, mimic_path_of)
     for i, j in enumerate(spec.joints):
         _check_joint(src, j, lambda fld, i=i: path_of(i, fld))
-    _check_masses(spec, path_of)
+    for k, m in enumerate(spec.mimics):
+        _check_joint(src, m.joint, lambda fld, k=k: mimic_path_of(k, f"joint.{fld}"))
+    _check_masses(spec, path_of, mimic_path_of)
     _check_globals(spec, path_of)
     return spec
 
@@ -522,15 +639,17 @@ def _shown(v) -> str:
     return r if len(r) <= 80 else r[:60] + f"... ({len(v) if isinstance(v, str) else '?'} characters)"
 
 
-def _check_names(spec: RobotSpec, path_of: PathOf) -> None:
+def _check_names(spec: RobotSpec, path_of: PathOf, mimic_path_of: PathOf) -> None:
     """Names follow :data:`NAME_RULE` and are unique per kind, also up to case and ``-``/``_``.
 
-    Joints are one kind; links, frames and the base another (they share the
-    frame namespace of ``fk`` and URDF export).
+    Joints (mimic joints too) are one kind; links, frames and the base another
+    (they share the frame namespace of ``fk`` and URDF export).
     """
     joints = [(j.name, path_of(i, "name")) for i, j in enumerate(spec.joints)]
+    joints += [(m.joint.name, mimic_path_of(k, "joint.name")) for k, m in enumerate(spec.mimics)]
     links = [(spec.base, path_of(-1, "base"))] + [(j.link.name, path_of(i, "link.name"))
                                                  for i, j in enumerate(spec.joints)]
+    links += [(m.joint.link.name, mimic_path_of(k, "joint.link.name")) for k, m in enumerate(spec.mimics)]
     links += [(f.name, path_of(-1, f"frames[{k}].name")) for k, f in enumerate(spec.frames)]
     _check_unique(spec, joints)
     _check_unique(spec, links)
@@ -602,14 +721,56 @@ def _check_friction(src: str, fr: Friction, at: Callable[[str], str]) -> None:
                         f"static friction ({fr.static}) must be >= Coulomb friction ({fr.coulomb})")
 
 
-def _check_tree(spec: RobotSpec, path_of: PathOf) -> None:
-    """Parents come first; the end effector and the frames sit on links that exist."""
+def _check_mimics(spec: RobotSpec, mimic_path_of: PathOf) -> None:
+    """A mimic joint follows a joint of ``joints`` with a finite, nonzero multiplier."""
+    names = {j.name for j in spec.joints}
+    mimic_names = {m.joint.name for m in spec.mimics}
+    for k, m in enumerate(spec.mimics):
+        if m.leader not in names:
+            what = "another mimic joint: name the joint that one follows" if m.leader in mimic_names \
+                else "not a joint of the robot"
+            raise SpecError(spec.source, mimic_path_of(k, "leader"), f"{m.leader!r} is {what}")
+        if not _finite(m.multiplier) or m.multiplier == 0.0:
+            raise SpecError(spec.source, mimic_path_of(k, "multiplier"),
+                            f"must be a finite nonzero number (a zero multiplier makes a fixed joint: lock it), "
+                            f"got {m.multiplier!r}")
+        if not _finite(m.offset):
+            raise SpecError(spec.source, mimic_path_of(k, "offset"), f"must be a finite number, got {m.offset!r}")
+
+
+def _check_tree(spec: RobotSpec, path_of: PathOf, mimic_path_of: PathOf) -> None:
+    """Parents exist and come first; the end effector and the frames sit on links that exist.
+
+    A joint's parent is the base or the link of an earlier joint, or of a
+    mimic joint that hangs (through other mimic joints) from one of those; a
+    mimic joint's parent is named and may not lie below it.
+    """
+    mimic_of = {m.joint.link.name: k for k, m in enumerate(spec.mimics)}
+    for k, m in enumerate(spec.mimics):
+        if m.joint.parent is None:
+            raise SpecError(spec.source, mimic_path_of(k, "joint.parent"), "a mimic joint must name its parent link")
     seen = {spec.base}
+
+    def reaches(link: str, k0: int | None = None) -> bool:
+        """Whether ``link`` is seen, or a mimic link whose parents lead to a seen link (no loop)."""
+        steps = 0
+        while link not in seen:
+            k = mimic_of.get(link)
+            if k is None or steps > len(spec.mimics) or k == k0:
+                return False
+            link, steps = spec.mimics[k].joint.parent, steps + 1
+        return True
+
     for i, j in enumerate(spec.joints):
-        if j.parent is not None and j.parent not in seen:
+        if j.parent is not None and not reaches(j.parent):
             raise SpecError(spec.source, path_of(i, "parent"),
                             f"parent link {j.parent!r} must be the base or the link of an earlier joint")
         seen.add(j.link.name)
+    for k, m in enumerate(spec.mimics):
+        if not reaches(m.joint.parent, k):
+            raise SpecError(spec.source, mimic_path_of(k, "joint.parent"),
+                            f"parent link {m.joint.parent!r} must be the base or the link of a joint above this one")
+    seen |= set(mimic_of)
     lk = spec.end_effector.link
     if lk is not None and lk not in seen - {spec.base}:
         raise SpecError(spec.source, path_of(-1, "end_effector.link"),
@@ -629,17 +790,26 @@ def _check_tree(spec: RobotSpec, path_of: PathOf) -> None:
         raise SpecError(spec.source, path_of(-1, "frames"), "a frame is requested twice")
 
 
-def _check_masses(spec: RobotSpec, path_of: PathOf) -> None:
-    """Every joint must move some mass, or M(q) is singular."""
-    if all(j.link.massless for j in spec.joints):
+def _check_masses(spec: RobotSpec, path_of: PathOf, mimic_path_of: PathOf) -> None:
+    """Every coordinate must move some mass, or M(q) is singular."""
+    tree = spec.tree
+    if all(b.joint.link.massless for b in tree):
         raise SpecError(spec.source, path_of(-1, "joints"),
                         "every link is massless: the mass matrix would be singular")
-    parents = spec.parents
-    has_child = {p for p in parents if p >= 0}
-    for i, j in enumerate(spec.joints):
-        # A leaf joint only moves its own link (and the payload, which may be 0).
-        if i not in has_child and j.link.massless:
-            raise SpecError(spec.source, path_of(i, "link.mass"),
+    heavy = [not b.joint.link.massless for b in tree]
+    for i in reversed(range(len(tree))):
+        if heavy[i] and tree[i].parent >= 0:
+            heavy[tree[i].parent] = True
+    moves = [False] * spec.n
+    for i, b in enumerate(tree):
+        moves[b.coord] |= heavy[i]
+    # Reported at the last body that moves nothing: a leaf (the payload may be 0).
+    for i in reversed(range(len(tree))):
+        b = tree[i]
+        if not moves[b.coord] and not heavy[i]:
+            where = mimic_path_of(spec.mimics.index(next(m for m in spec.mimics if m.joint is b.joint)),
+                                  "joint.link.mass") if b.mimic else path_of(b.coord, "link.mass")
+            raise SpecError(spec.source, where,
                             "a link at the end of a branch must have mass, or its joint moves nothing")
 
 

@@ -9,10 +9,15 @@ Import accepts trees of ``revolute``, ``continuous``, ``prismatic`` and
 * the end effector is a named link or frame (``ee=``), by default the tip
   of the chain: the last moving link, followed down while it has exactly
   one fixed child link;
-* ``root=``/``tip=`` keep one sub-chain, locking the other joints at 0;
-* ``mimic`` joints are refused unless ``mimic="lock"`` locks them at their
-  offset; ``floating`` and ``planar`` joints and closed loops are refused,
-  naming the joint;
+* ``root=``/``tip=`` keep one sub-chain, locking the other joints at 0
+  (mimic joints of a kept joint stay coupled);
+* ``mimic`` joints become coupled coordinates (``RobotSpec.mimics``:
+  ``q = multiplier * q_leader + offset``, Pinocchio's convention; a mimic of
+  a mimic is composed down to the joint it finally follows); ``mimic="lock"``
+  locks them instead at the value they take with their leader at 0 (their
+  offset), and ``mimic="error"`` refuses them; a mimic joint whose leader is
+  locked is locked too. ``floating`` and ``planar`` joints and closed loops
+  are refused, naming the joint;
 * rounded constants (``1.5708`` for pi/2) snap to exact values within
   :data:`SNAP_TOL`, recorded in ``RobotSpec.adjustments``; a near-zero
   cosine would otherwise make every product of the derivation dense.
@@ -44,6 +49,7 @@ from .spec import (
     Joint,
     Limits,
     Link,
+    Mimic,
     Payload,
     RobotSpec,
     validate,
@@ -52,7 +58,10 @@ from .toml_reader import read_source
 
 log = logging.getLogger(__name__)
 
-__all__ = ["load_urdf", "parse_urdf", "to_urdf", "ee_link_name", "snap_angle", "SNAP_TOL"]
+__all__ = ["load_urdf", "parse_urdf", "to_urdf", "ee_link_name", "snap_angle", "SNAP_TOL", "MIMIC_MODES"]
+
+#: What the loader does with ``<mimic>`` joints (see :func:`parse_urdf`).
+MIMIC_MODES = ("couple", "lock", "error")
 
 _ACCEPTED = {"revolute", "continuous", "prismatic", "fixed"}
 _REFUSED = {
@@ -150,7 +159,8 @@ def ee_link_name(spec: RobotSpec) -> str:
     ----------
     spec : RobotSpec
     """
-    taken = ({spec.base} | {j.name for j in spec.joints} | {j.link.name for j in spec.joints}
+    joints = [b.joint for b in spec.tree]
+    taken = ({spec.base} | {j.name for j in joints} | {j.link.name for j in joints}
              | {f.name for f in spec.frames if f.name != spec.end_effector.frame})
     name, k = f"{spec.name}_end_effector", 1
     while name in taken or f"{name}_joint" in taken:
@@ -310,12 +320,12 @@ def _path_to(parent_joint: dict, root: str, tip: str) -> set[str]:
     return out
 
 
-def _walk_tree(source: str, links: dict, joints_by_parent: dict, root: str, keep, snap: _Snapper):
+def _walk_tree(source: str, links: dict, joints_by_parent: dict, root: str, keep, lock_value, snap: _Snapper):
     """The moving joints in depth-first order, children in file order (Pinocchio's numbering).
 
     Fixed and locked joints are folded in. ``keep(el)`` tells whether a
-    revolute/prismatic joint stays a degree of freedom; the others are folded
-    at their lock value. Returns the joints, the frames (one per folded link,
+    revolute/prismatic joint stays a moving joint; the others are folded at
+    ``lock_value(name)``. Returns the joints, the frames (one per folded link,
     in its moving ancestor's frame), the names of the locked joints, and the
     fixed child links of every link.
     """
@@ -353,9 +363,9 @@ def _walk_tree(source: str, links: dict, joints_by_parent: dict, root: str, keep
             child_anchor, T_child = child, np.eye(4)
         else:
             if jt != "fixed":
-                # A locked joint: folded at its lock value (the mimic offset, else 0).
+                # A locked joint: folded at its lock value (a mimic joint's with its leader at 0, else 0).
                 locked.append(nm)
-                T = T @ _joint_motion(source, where, el, _lock_value(source, where, el))
+                T = T @ _joint_motion(source, where, el, lock_value(nm))
             fixed_children.setdefault(link, []).append(child)
             R = T[:3, :3]
             if anchor is not None:
@@ -368,9 +378,37 @@ def _walk_tree(source: str, links: dict, joints_by_parent: dict, root: str, keep
     return joints, frames, locked, fixed_children
 
 
-def _lock_value(source: str, where: str, el: ET.Element) -> float:
-    m = el.find("mimic")
-    return 0.0 if m is None else float(_attr_float(source, f"{where}/mimic", m, "offset", 0.0))
+def _mimics(source: str, xml: ET.Element) -> dict[str, tuple[str, float, float]]:
+    """Every mimic joint of the file -> (the non-mimic joint it follows, multiplier, offset), composed.
+
+    ``q = a2 (a1 q0 + b1) + b2`` for a mimic of a mimic; a loop of mimic
+    joints or a missing leader is a SpecError. A ``<mimic>`` on a fixed joint
+    is ignored; a mimic joint of a fixed joint is locked (its leader never moves).
+    """
+    by_name = {el.get("name", ""): el for el in xml.findall("joint")}
+    direct = {}
+    for nm, el in by_name.items():
+        m = el.find("mimic")
+        if m is None or el.get("type") == "fixed":
+            continue  # a fixed joint does not move, whatever it would follow
+        where = f"joint[@name='{nm}']/mimic"
+        leader = m.get("joint")
+        if leader not in by_name:
+            raise SpecError(source, f"{where}@joint", f"{leader!r} is not a joint of the file")
+        direct[nm] = (leader, _attr_float(source, where, m, "multiplier", 1.0),
+                      _attr_float(source, where, m, "offset", 0.0))
+    out = {}
+    for nm in direct:
+        leader, a, b = direct[nm]
+        seen = {nm}
+        while leader in direct:
+            if leader in seen:
+                raise SpecError(source, f"joint[@name='{nm}']/mimic@joint", "mimic joints follow each other in a loop")
+            seen.add(leader)
+            l2, a2, b2 = direct[leader]
+            leader, a, b = l2, a * a2, a * b2 + b
+        out[nm] = (leader, a, b)
+    return out
 
 
 def _joint_motion(source: str, where: str, el: ET.Element, value: float) -> np.ndarray:
@@ -414,7 +452,7 @@ def _default_ee(source: str, robot: str, joints: list[Joint], fixed_children: di
 
 
 def parse_urdf(text: str, source: str = "<string>", *, ee: str | None = None, root: str | None = None,
-               tip: str | None = None, mimic: str = "error", snap: float | None = SNAP_TOL,
+               tip: str | None = None, mimic: str = "couple", snap: float | None = SNAP_TOL,
                frames=()) -> RobotSpec:
     """Build a validated :class:`RobotSpec` from URDF text (see the module docstring).
 
@@ -431,9 +469,10 @@ def parse_urdf(text: str, source: str = "<string>", *, ee: str | None = None, ro
     root, tip : str or None
         Keep only the sub-chain from link ``root`` (the file's root by default; it becomes the base)
         down to link ``tip``: joints off that path are locked at 0 and their links kept as fixed bodies.
-    mimic : {"error", "lock"}
-        ``lock`` locks mimic joints at their offset (their links kept as fixed bodies); ``error``
-        (the default) refuses them, so that no joint is dropped silently.
+    mimic : {"couple", "lock", "error"}
+        ``couple`` (the default) keeps mimic joints as coupled coordinates (``RobotSpec.mimics``);
+        ``lock`` locks them at their offset (their links kept as fixed bodies); ``error`` refuses them.
+        A mimic joint with multiplier 0 is locked at its offset in every mode (it cannot move).
     snap : float or None
         Tolerance (rad, and for unit-axis components) within which joint-origin angles snap to
         multiples of pi/2 and axis components to 0 or +-1; None or 0 turns snapping off. The
@@ -452,8 +491,8 @@ def parse_urdf(text: str, source: str = "<string>", *, ee: str | None = None, ro
     SpecError
         On malformed XML, an unsupported structure or joint, a name that is not found, or an invalid field.
     """
-    if mimic not in ("error", "lock"):
-        raise ValueError(f"mimic must be 'error' or 'lock', got {mimic!r}")
+    if mimic not in MIMIC_MODES:
+        raise ValueError(f"mimic must be one of {', '.join(MIMIC_MODES)}, got {mimic!r}")
     if isinstance(frames, str):
         raise TypeError("frames must be a sequence of names, not one string")
     requested = tuple(str(f) for f in frames)
@@ -477,22 +516,36 @@ def parse_urdf(text: str, source: str = "<string>", *, ee: str | None = None, ro
         except ValueError:
             raise SpecError(source, "<tip>", f"link {tip!r} is not below the root {base!r}") from None
 
-    def keep(el):
-        if el.find("mimic") is not None:
-            return False
-        return keep_only is None or el.get("name") in keep_only
-
-    if mimic != "lock":
+    follows = _mimics(source, xml)
+    moving = {el.get("name", "") for el in xml.findall("joint") if el.get("type") != "fixed"}
+    kept = moving if keep_only is None else moving & keep_only
+    if mimic == "error":
         # Only mimic joints that would be kept refuse the file: off a chosen sub-chain they are
         # locked like every other joint there.
-        for el in xml.findall("joint"):
-            if el.find("mimic") is not None and (keep_only is None or el.get("name") in keep_only):
-                raise SpecError(source, f"joint[@name='{el.get('name', '')}']/mimic",
-                                "mimic joints are not supported as coupled coordinates yet; load with "
-                                "mimic='lock' to lock them at their offset (their links are kept as fixed "
-                                "bodies), or choose a sub-chain with tip=... that avoids them")
+        for nm in sorted(follows.keys() & kept):
+            raise SpecError(source, f"joint[@name='{nm}']/mimic",
+                            "mimic joints are refused (mimic='error'); load with mimic='couple' (the default) "
+                            "to keep them as coupled coordinates, or mimic='lock' to lock them at their offset")
+    # A mimic joint stays coupled while the joint it follows moves (and it can move itself), off a
+    # chosen sub-chain too: it moves with a joint that is kept.
+    leaders = {nm for nm in kept if nm not in follows}
+    kept = leaders | ({nm for nm, (ld, a, _) in follows.items() if ld in leaders and a != 0.0}
+                      if mimic == "couple" else set())
+    for nm in sorted(follows.keys() - kept):
+        ld, a, _ = follows[nm]
+        if mimic == "couple" and (a == 0.0 or ld not in moving):
+            log.info("%s: mimic joint %r locked at its offset (%s)", source, nm,
+                     "multiplier 0" if a == 0.0 else f"it follows the fixed joint {ld!r}")
+
+    def keep(el):
+        return el.get("name", "") in kept
+
+    def lock_value(nm: str) -> float:
+        return follows[nm][2] if nm in follows else 0.0
+
     snapper = _Snapper(snap)
-    joints, frames, locked, fixed_children = _walk_tree(source, links, joints_by_parent, base, keep, snapper)
+    joints, frames, locked, fixed_children = _walk_tree(source, links, joints_by_parent, base, keep, lock_value,
+                                                        snapper)
     if not joints:
         raise SpecError(source, "<tree>", "no revolute, continuous or prismatic joint: nothing moves")
     robot = _name(source, xml.get("name", "robot"))
@@ -506,15 +559,20 @@ def parse_urdf(text: str, source: str = "<string>", *, ee: str | None = None, ro
         if f is None or f.link not in moving:
             raise SpecError(source, "<ee>", f"{ee_link!r} is not fixed to a moving link below {base!r}")
         end = EndEffector(xyz=f.xyz, rpy=f.rpy, link=f.link, frame=f.name)
-    # The chain of old: parents given only where the tree branches.
-    out = []
-    for i, j in enumerate(joints):
-        prev = joints[i - 1].link.name if i else None
+    # The chain of old: parents given only where the tree branches; mimic joints name theirs.
+    out, mimics = [], []
+    for j in joints:
+        if j.name in follows:
+            leader, a, b = follows[j.name]
+            mimics.append(Mimic(joint=dataclasses.replace(j, parent=j.parent or base), leader=leader,
+                                multiplier=float(a), offset=float(b)))
+            continue
+        prev = out[-1].link.name if out else None
         out.append(dataclasses.replace(j, parent=None if j.parent == prev else (j.parent or base)))
     spec = RobotSpec(name=robot, joints=tuple(out), end_effector=end,
                      payload=Payload(), base=base, source=source, frames=tuple(frames),
                      adjustments=tuple(snapper.changes), locked=tuple(locked),
-                     requested_frames=requested)
+                     requested_frames=requested, mimics=tuple(mimics))
     names = [j.name for j in out]
 
     def path_of(i: int, field: str) -> str:
@@ -524,11 +582,19 @@ def parse_urdf(text: str, source: str = "<string>", *, ee: str | None = None, ro
             return f"link[@name='{out[i].link.name}']/{field[5:]}"
         return f"joint[@name='{names[i]}']/{field}"
 
+    def mimic_path_of(k: int, field: str) -> str:
+        j = mimics[k].joint
+        if field.startswith("joint.link."):
+            return f"link[@name='{j.link.name}']/{field[11:]}"
+        if field.startswith("joint."):
+            return f"joint[@name='{j.name}']/{field[6:]}"
+        return f"joint[@name='{j.name}']/mimic@" + {"leader": "joint"}.get(field, field)
+
     if snapper.changes:
         where, d = max(snapper.changes, key=lambda c: c[1])
         log.info("%s: snapped %d rounded constants to exact values (largest change %.3g at %s)",
                  source, len(snapper.changes), d, where)
-    return validate(spec, path_of)
+    return validate(spec, path_of, mimic_path_of)
 
 
 def load_urdf(path: str | Path, **options) -> RobotSpec:
@@ -577,10 +643,11 @@ def to_urdf(spec: RobotSpec) -> str:
     """
     root = ET.Element("robot", name=spec.name)
     ET.SubElement(root, "link", name=spec.base)
-    parent = spec.base
-    for j in spec.joints:
-        if j.parent is not None:
-            parent = j.parent
+    tree = spec.tree
+    mimic_of = {m.joint.name: m for m in spec.mimics}
+    for b in tree:
+        j = b.joint
+        parent = tree[b.parent].joint.link.name if b.parent >= 0 else spec.base
         lk = j.link
         link_el = ET.SubElement(root, "link", name=lk.name)
         if not lk.massless:
@@ -604,7 +671,10 @@ def to_urdf(spec: RobotSpec) -> str:
         if j.friction.viscous or j.friction.coulomb:
             ET.SubElement(jel, "dynamics", damping=repr(float(j.friction.viscous)),
                           friction=repr(float(j.friction.coulomb)))
-        parent = lk.name
+        if b.mimic:
+            m = mimic_of[j.name]
+            ET.SubElement(jel, "mimic", joint=m.leader, multiplier=repr(float(m.multiplier)),
+                          offset=repr(float(m.offset)))
     ee_name = ee_link_name(spec)
     ee_el = ET.SubElement(root, "link", name=ee_name)
     if spec.payload.mass > 0:
@@ -613,10 +683,10 @@ def to_urdf(spec: RobotSpec) -> str:
         ET.SubElement(inert, "mass", value=repr(float(spec.payload.mass)))
         ET.SubElement(inert, "inertia", ixx="0.0", ixy="0.0", ixz="0.0", iyy="0.0", iyz="0.0", izz="0.0")
     jel = ET.SubElement(root, "joint", name=f"{ee_name}_joint", type="fixed")
-    ET.SubElement(jel, "parent", link=spec.joints[spec.ee_index].link.name)
+    ET.SubElement(jel, "parent", link=tree[spec.ee_index].joint.link.name)
     ET.SubElement(jel, "child", link=ee_name)
     ET.SubElement(jel, "origin", xyz=_fmt(spec.end_effector.xyz), rpy=_fmt(spec.end_effector.rpy))
-    taken = {j.name for j in spec.joints} | {f"{ee_name}_joint"}
+    taken = {b.joint.name for b in tree} | {f"{ee_name}_joint"}
     for f in spec.frames:
         if f.name == ee_name:
             continue  # the end-effector link above is this frame (a robot that mmgen exported before)

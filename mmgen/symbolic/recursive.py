@@ -285,15 +285,22 @@ class _Tree:
     """The robot as sympy bodies with joints, its parameters as symbols or numbers."""
 
     def __init__(self, spec: RobotSpec, prog: Program, q, value):
-        self.n = spec.n
-        self.parent = list(spec.parents)
+        bodies = spec.tree
+        self.n = len(bodies)          # bodies (mimic joints included)
+        self.nc = spec.n              # coordinates
+        self.parent = [b.parent for b in bodies]
+        self.coord = [b.coord for b in bodies]
+        self.mult = [_num(b.multiplier) for b in bodies]
+        self.coupled = any(b.mimic for b in bodies)
         self.bodies: list[_Body] = []
-        for i, j in enumerate(spec.joints):
+        for i, tb in enumerate(bodies):
+            j = tb.joint
             axis = _const_vec(j.axis)
             R0 = _const_mat(rpy_to_matrix(j.rpy))
             p0 = _const_vec(j.xyz)
+            qi = q[tb.coord] if not tb.mimic else prog.let(self.mult[i] * q[tb.coord] + _num(tb.offset))
             if j.type == "revolute":
-                c, s = prog.let(sp.cos(q[i])), prog.let(sp.sin(q[i]))
+                c, s = prog.let(sp.cos(qi)), prog.let(sp.sin(qi))
                 K = [[ZERO, -axis[2], axis[1]], [axis[2], ZERO, -axis[0]], [-axis[1], axis[0], ZERO]]
                 K2 = mm(K, K)
                 Rj = [[(ONE if r == k else ZERO) + s * K[r][k] + (1 - c) * K2[r][k] for k in range(3)]
@@ -303,7 +310,7 @@ class _Tree:
             else:
                 E = R0
                 d = mv(R0, axis)
-                p = prog.vec([p0[a] + d[a] * q[i] for a in range(3)])
+                p = prog.vec([p0[a] + d[a] * qi for a in range(3)])
             lk = j.link
             parts = []
             if lk.massless:
@@ -337,6 +344,42 @@ class _Tree:
             out.append(i)
             i = self.parent[i]
         return out
+
+    def spread(self, prog: Program, x):
+        """Coordinate values (velocities, accelerations; None: zero) -> one per body: ``multiplier * x[coord]``."""
+        if x is None or not self.coupled:
+            return x
+        return [x[c] if a == ONE else prog.let(a * x[c]) for c, a in zip(self.coord, self.mult)]
+
+    def reduce(self, prog: Program, v) -> list:
+        """Body forces (a list of n) -> coordinate forces: ``out[c] = sum of multiplier * v[i]`` over c's bodies."""
+        if not self.coupled:
+            return v
+        out = [ZERO] * self.nc
+        for i, x in enumerate(v):
+            out[self.coord[i]] = out[self.coord[i]] + self.mult[i] * x
+        return [prog.let(x) for x in out]
+
+    def reduce_matrix(self, prog: Program, M, symmetric: bool) -> list:
+        """``A^T M A`` for the body-level matrix ``M`` (n x n), ``A`` mapping coordinate to body velocities."""
+        if not self.coupled:
+            return M
+        rows = [self.reduce(prog, [M[i][k] for i in range(self.n)]) for k in range(self.n)]  # rows[k][c]
+        out = [[None] * self.nc for _ in range(self.nc)]
+        for c in range(self.nc):
+            row = self.reduce(prog, [rows[k][c] for k in range(self.n)])   # row[d] = (A^T M A)[c][d]
+            for d in range(c if symmetric else 0, self.nc):
+                out[c][d] = row[d]
+                if symmetric:
+                    out[d][c] = row[d]
+        return out
+
+    def reduce_columns(self, prog: Program, cols) -> list:
+        """Body-level Jacobian columns (n of 3-vectors) -> coordinate-level ones (``J A``)."""
+        if not self.coupled:
+            return cols
+        per = [self.reduce(prog, [cols[i][r] for i in range(self.n)]) for r in range(3)]
+        return [[per[r][c] for r in range(3)] for c in range(self.nc)]
 
 
 def _apply_inertia(m, h, Ib, w, a) -> tuple[list, list]:
@@ -754,16 +797,36 @@ def _aba(prog: Program, tree: _Tree, qd, tau) -> list:
     return qdd
 
 
-def _ltdl_solve(prog: Program, tree: _Tree, M, b) -> list:
-    """Solve ``M x = b`` by ``M = L^T D L`` along the tree (Featherstone's LTDL).
+def _elimination_tree(M) -> list[int]:
+    """Parents for :func:`_ltdl_solve` from the zero pattern of a symmetric ``M``.
+
+    Eliminating the last coordinate first, the filled row ``k`` of ``L`` holds
+    the ``par`` chain of ``k``: ``par[k]`` is its largest-numbered neighbour
+    left after the fill of the rows eliminated before. For a tree's own ``M``
+    this is the tree; mimic joints couple coordinates across branches.
+    """
+    n = len(M)
+    nz = [{c for c in range(r) if M[r][c] != 0} for r in range(n)]
+    par = [-1] * n
+    for k in reversed(range(n)):
+        if nz[k]:
+            par[k] = max(nz[k])
+            # Eliminating k couples all of its neighbours (fill-in).
+            for i in nz[k]:
+                nz[i] |= {j for j in nz[k] if j < i}
+    return par
+
+
+def _ltdl_solve(prog: Program, par: list[int], M, b) -> list:
+    """Solve ``M x = b`` by ``M = L^T D L`` along the tree ``par`` (Featherstone's LTDL).
 
     ``L`` is unit lower triangular with ``L_ij`` nonzero only for ``j`` an
     ancestor of ``i``, so a branch adds no fill-in. Needs parents numbered
-    before their children.
+    before their children, and ``M_ij = 0`` unless one of ``i``, ``j`` is an
+    ancestor of the other (see :func:`_elimination_tree`).
     """
-    n = tree.n
+    n = len(M)
     H = [row[:] for row in M]
-    par = tree.parent
     for k in reversed(range(n)):
         i = par[k]
         while i >= 0:
@@ -845,7 +908,7 @@ def _energies(prog: Program, tree: _Tree, world: _World, qd) -> tuple:
 
 def _friction(tree: _Tree, qd) -> list:
     fric = []
-    for i in range(tree.n):
+    for i in range(tree.nc):
         visc, coul, stat, vs = tree.friction[i]
         fric.append(visc * qd[i] + (coul + (stat - coul) * sp.exp(-(qd[i] / vs) ** 2))
                     * sp.tanh(qd[i] / FRICTION_SMOOTHING))
@@ -890,32 +953,41 @@ def derive(spec: RobotSpec, mode: ParamMode = "inputs") -> SymbolicModel:
     prog = Program("_v")
     tree = _Tree(spec, prog, q, table.__getitem__)
 
-    tau = _rnea(prog, tree, qd, qdd, gravity=True)
-    g = _rnea(prog, tree, None, None, gravity=True)
-    Cqd = _rnea(prog, tree, qd, None, gravity=False)
+    # Per body: a mimic joint moves at multiplier times its leader's rate.
+    qd_b, qdd_b = tree.spread(prog, qd), tree.spread(prog, qdd)
+    tau = tree.reduce(prog, _rnea(prog, tree, qd_b, qdd_b, gravity=True))
+    g = tree.reduce(prog, _rnea(prog, tree, None, None, gravity=True))
+    Cqd = tree.reduce(prog, _rnea(prog, tree, qd_b, None, gravity=False))
     world = _world(prog, tree)
     bodyI, Ic = _composites(prog, tree, world)
     Fw = _world_forces(prog, tree, world, Ic)
-    M_local = _crba(prog, tree)
-    M_world = [[ZERO] * n for _ in range(n)]
-    for j in range(n):
+    M_local = tree.reduce_matrix(prog, _crba(prog, tree), symmetric=True)
+    M_world = [[ZERO] * tree.n for _ in range(tree.n)]
+    for j in range(tree.n):
         for i in tree.ancestors(j):
             M_world[i][j] = M_world[j][i] = prog.let(_sdot(world.S[i], Fw[j]))
-    C = _coriolis(prog, tree, world, bodyI, Ic, Fw, qd)
-    nle = _rnea(prog, tree, qd, None, gravity=True)
+    M_world = tree.reduce_matrix(prog, M_world, symmetric=True)
+    C = tree.reduce_matrix(prog, _coriolis(prog, tree, world, bodyI, Ic, Fw, qd_b), symmetric=False)
+    nle = tree.reduce(prog, _rnea(prog, tree, qd_b, None, gravity=True))
     bias = [tau_in[i] - nle[i] for i in range(n)]
-    fd_local = _ltdl_solve(prog, tree, M_local, bias)
-    fd_world = _ltdl_solve(prog, tree, M_world, bias)
-    qdd_aba = _aba(prog, tree, qd, tau_in)
+    par = _elimination_tree(M_local) if tree.coupled else tree.parent
+    fd_local = _ltdl_solve(prog, par, M_local, bias)
+    fd_world = _ltdl_solve(prog, _elimination_tree(M_world) if tree.coupled else tree.parent, M_world, bias)
+    fd_candidates = {"crba-ltdl": sp.Matrix(fd_local), "crba-world-ltdl": sp.Matrix(fd_world)}
+    if not tree.coupled:
+        # The articulated-body recursion has no coupled coordinates (Pinocchio's aba refuses mimic joints too).
+        fd_candidates["aba"] = sp.Matrix(_aba(prog, tree, qd, tau_in))
     M, qdd_fd = M_local, fd_local
     fk, Re, Jcols, Wcols = _ee(prog, tree, world)
+    Jcols, Wcols = tree.reduce_columns(prog, Jcols), tree.reduce_columns(prog, Wcols)
     frames = []
     for name in spec.requested_frames:
         body, xyz, rpy = spec.frame_placement(name)
         fp, fR, fl, fa = _frame(prog, tree, world, body, _const_mat(rpy_to_matrix(rpy)), _const_vec(xyz))
+        fl, fa = tree.reduce_columns(prog, fl), tree.reduce_columns(prog, fa)
         frames.append((name, sp.Matrix(fR), sp.Matrix(fp),
                        sp.Matrix(6, n, lambda r, c, fl=fl, fa=fa: fl[c][r] if r < 3 else fa[c][r - 3])))
-    T, V = _energies(prog, tree, world, qd)
+    T, V = _energies(prog, tree, world, qd_b)
     J = sp.Matrix(3, n, lambda r, c: Jcols[c][r])
     J6 = sp.Matrix(6, n, lambda r, c: Jcols[c][r] if r < 3 else Wcols[c][r - 3])
     col = sp.Matrix
@@ -923,6 +995,6 @@ def derive(spec: RobotSpec, mode: ParamMode = "inputs") -> SymbolicModel:
         q=col(q), qd=col(qd), qdd=col(qdd), tau_in=col(tau_in), param_symbols=params,
         assignments=prog.assignments, M=sp.Matrix(M), C=sp.Matrix(C), g=col(g), Cqd=col(Cqd), tau=col(tau),
         qdd_fd=col(qdd_fd), M_candidates={"body frames": sp.Matrix(M_local), "world frame": sp.Matrix(M_world)},
-        fd_candidates={"crba-ltdl": col(fd_local), "crba-world-ltdl": col(fd_world), "aba": col(qdd_aba)},
+        fd_candidates=fd_candidates,
         fk=col(fk), J=J, R_ee=sp.Matrix(Re), J6=J6, frames=frames, T=T, V=V, friction=col(_friction(tree, qd)),
         mode=mode, layout=lay, derive_seconds=time.perf_counter() - t0)
