@@ -3,6 +3,11 @@
 Pinocchio reads each robot's URDF export; every function is compared at the
 default and at random physical parameters, relative to 1e-9 of the values'
 scale. Mdot - 2C is checked skew-symmetric with Mdot from central differences.
+
+Trees with mimic joints are read by Pinocchio as mimic models
+(``mimic=True``); their Coriolis matrix is compared with ``A^T C A`` of the
+model without mimic joints, as ``computeCoriolisMatrix`` of Pinocchio 4.1
+ignores the coupling (see :class:`mmgen.bench.pinocchio.PinRef`).
 """
 
 from __future__ import annotations
@@ -15,14 +20,16 @@ from test_pinocchio import assert_close
 import mmgen
 from mmgen.bench.chains import random_chain
 
-CASES = [(2, False), (4, False), (7, False), (10, False), (14, False), (20, False), (30, False),
-         (12, True), (30, True)]
+#: (joints, tree, mimic joints)
+CASES = [(2, False, 0), (4, False, 0), (7, False, 0), (10, False, 0), (14, False, 0), (20, False, 0), (30, False, 0),
+         (12, True, 0), (30, True, 0), (8, True, 4), (20, True, 8)]
 
 
-@pytest.fixture(scope="module", params=CASES, ids=[f"{'tree' if t else 'chain'}{n}" for n, t in CASES])
+@pytest.fixture(scope="module", params=CASES,
+                ids=[f"{'tree' if t else 'chain'}{n}" + (f"m{m}" if m else "") for n, t, m in CASES])
 def random_robot(request):
-    n, tree = request.param
-    return mmgen.Robot(random_chain(n, seed=11, tree=tree))
+    n, tree, mimic = request.param
+    return mmgen.Robot(random_chain(n, seed=11, tree=tree, mimic=mimic))
 
 
 def _check(dyn, ref, rng, n, p):
@@ -87,10 +94,15 @@ def test_random_tree_has_branch_sparsity():
     assert all(M[i, j] == 0.0 for i, j in pairs)
 
 
-def test_random_tree_free_motion_conserves_energy():
-    """Free motion (no friction, no torque) of a random tree, integrated by scipy: T + V stays constant."""
+@pytest.mark.parametrize("mimic", [0, 3], ids=["tree8", "tree8m3"])
+def test_random_tree_free_motion_conserves_energy(mimic):
+    """Free motion (no friction, no torque) of a random tree, integrated by scipy: T + V stays constant.
+
+    With mimic joints the energies are summed over every body (mimic links
+    too), independently of M, so this also checks the reduction of the dynamics.
+    """
     from scipy.integrate import solve_ivp
-    robot = mmgen.Robot(random_chain(8, seed=11, tree=True))
+    robot = mmgen.Robot(random_chain(8, seed=11, tree=True, mimic=mimic))
     dyn = robot.dynamics(backend="casadi")
     n = robot.n
     rng = np.random.default_rng(5)

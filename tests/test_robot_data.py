@@ -2,7 +2,9 @@
 
 Pinocchio reads the same file; joints that mmgen locks (off the chosen
 sub-chain, or mimic joints under ``mimic="lock"``) are locked in Pinocchio
-too, with ``pin.buildReducedModel`` at the same values. With snapping off
+too, with ``pin.buildReducedModel`` at the same values. Whole robots with
+grippers keep their mimic joints coupled, and Pinocchio reads them as its
+mimic model. With snapping off
 the two models are the same file and agree to 1e-9; with the default
 snapping mmgen's model differs by at most the recorded adjustments, and it
 agrees to 1e-9 with Pinocchio reading mmgen's own URDF export.
@@ -109,6 +111,29 @@ def test_arm_as_shipped_agrees_with_pinocchio(name):
     assert robot.spec.adjustments == ()
     ref = _pinocchio(robot, path, frame)
     _compare(robot.dynamics(backend="casadi"), ref, robot.n, np.random.default_rng(7))
+
+
+#: Whole robots with mimic joints, coupled (the default): file, end effector (the Pinocchio frame too).
+COUPLED = {
+    "panda_gripper": ("panda_description/urdf/panda.urdf", "panda_hand"),
+    "pr2": ("pr2_description/urdf/pr2.urdf", "r_gripper_palm_link"),
+    "tiago_pro": ("tiago_pro_description/robots/tiago_pro.urdf", "arm_left_tool_link"),
+}
+
+
+@pytest.mark.parametrize("name", sorted(COUPLED))
+def test_robot_with_mimic_joints_agrees_with_pinocchios_mimic_model(name):
+    """Pinocchio reads the same file with ``mimic=True`` (its C from the model without mimic joints, reduced)."""
+    rel, frame = COUPLED[name]
+    path = ROBOTS / rel
+    robot = mmgen.load_robot(path, snap=None, ee=frame)
+    root = ET.parse(path).getroot()
+    moving_mimics = {j.get("name") for j in root.findall("joint")
+                     if j.find("mimic") is not None and j.get("type") != "fixed"}
+    assert {m.joint.name for m in robot.spec.mimics} == moving_mimics and robot.spec.locked == ()
+    ref = PinRef(robot, urdf_text=path.read_text(), frame=frame)
+    assert ref.model.nv == robot.n
+    _compare(robot.dynamics(backend="casadi"), ref, robot.n, np.random.default_rng(8))
 
 
 @pytest.mark.parametrize("name", ["kinova", "xarm7", "so101", "ur5"])

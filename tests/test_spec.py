@@ -417,3 +417,86 @@ def test_urdf_snapping_leaves_no_residue_through_folded_fixed_joints():
     for j in spec.joints:
         for v in (*j.xyz, *j.rpy):
             assert v == 0.0 or abs(v) > 1e-5, f"{j.name}: residue {v!r}"
+
+
+def test_urdf_export_of_mimic_joints_reads_back_the_same_robot():
+    spec = random_chain(8, seed=11, mimic=4)
+    back = parse_urdf(mmgen.Robot(spec).to_urdf(), "back.urdf", snap=None)
+    assert sorted((m.joint.name, m.leader, m.multiplier, m.offset, m.joint.parent) for m in back.mimics) == \
+        sorted((m.joint.name, m.leader, m.multiplier, m.offset, m.joint.parent) for m in spec.mimics)
+    # The loader numbers the joints depth-first (Pinocchio's order): compare by name.
+    names = [j.name for j in spec.joints]
+    perm = [names.index(j.name) for j in back.joints]
+    assert sorted(perm) == list(range(spec.n))
+    a, b = mmgen.Robot(spec).dynamics(backend="casadi"), mmgen.Robot(back).dynamics(backend="casadi")
+    q = np.linspace(-1.0, 1.2, spec.n)
+    np.testing.assert_allclose(b.M(q[perm]), a.M(q)[np.ix_(perm, perm)], rtol=1e-12, atol=1e-14)
+    np.testing.assert_allclose(b.fk(q[perm]), a.fk(q), rtol=1e-12, atol=1e-14)
+
+
+GRIPPER_TOML = """
+name = "gripper"
+[[joints]]
+name = "wrist"
+type = "revolute"
+axis = [0.0, 0.6, 0.8]
+[joints.link]
+name = "palm"
+mass = 1.0
+com = [0.02, 0.0, 0.05]
+inertia = { ixx = 0.01, iyy = 0.012, izz = 0.009 }
+[[joints]]
+name = "left"
+type = "prismatic"
+axis = [0.0, 1.0, 0.0]
+xyz = [0.0, 0.02, 0.1]
+[joints.link]
+name = "left_finger"
+mass = 0.1
+com = [0.0, 0.0, 0.02]
+inertia = { ixx = 0.001, iyy = 0.001, izz = 0.0005 }
+[[joints]]
+name = "right"
+type = "prismatic"
+parent = "palm"
+axis = [0.0, -1.0, 0.0]
+xyz = [0.0, -0.02, 0.1]
+mimic = { joint = "left", multiplier = 1.0, offset = 0.0 }
+[joints.link]
+name = "right_finger"
+mass = 0.1
+com = [0.0, 0.0, 0.02]
+inertia = { ixx = 0.001, iyy = 0.001, izz = 0.0005 }
+[end_effector]
+link = "palm"
+xyz = [0.0, 0.0, 0.12]
+"""
+
+
+def test_toml_mimic_joint_is_coupled_and_matches_pinocchio():
+    from pinref import PinRef
+    spec = parse_toml(GRIPPER_TOML, "g.toml")
+    assert spec.n == 2 and [(m.joint.name, m.leader, m.joint.parent) for m in spec.mimics] == [("right", "left", "palm")]
+    robot = mmgen.Robot(spec)
+    ref = PinRef(robot)
+    dyn = robot.dynamics(backend="casadi")
+    for q in ([0.3, 0.01], [-1.1, 0.03]):
+        np.testing.assert_allclose(dyn.M(q), ref.M(q), rtol=1e-12, atol=1e-14)
+        np.testing.assert_allclose(dyn.g(q), ref.g(q), rtol=1e-12, atol=1e-14)
+    # Symmetric fingers: closing them moves no net mass sideways, so it exerts nothing on the wrist.
+    assert abs(dyn.M([0.3, 0.01])[0, 1]) < 1e-15
+
+
+def test_toml_mimic_errors_name_the_joint_entry():
+    bad = GRIPPER_TOML.replace('mimic = { joint = "left", multiplier = 1.0, offset = 0.0 }',
+                               'mimic = { joint = "left", multiplier = 0.0 }')
+    with pytest.raises(SpecError, match=r"g.toml: joints\[2\]\.mimic\.multiplier: must be a finite nonzero"):
+        parse_toml(bad, "g.toml")
+    bad = GRIPPER_TOML.replace('mimic = { joint = "left", multiplier = 1.0, offset = 0.0 }',
+                               'mimic = { joint = "right" }')
+    with pytest.raises(SpecError, match=r"joints\[2\]\.mimic\.joint: 'right' is another mimic joint"):
+        parse_toml(bad, "g.toml")
+    bad = GRIPPER_TOML.replace('mimic = { joint = "left", multiplier = 1.0, offset = 0.0 }',
+                               'mimic = { joint = "left", gain = 2.0 }')
+    with pytest.raises(SpecError, match=r"joints\[2\]\.mimic.*gain"):
+        parse_toml(bad, "g.toml")

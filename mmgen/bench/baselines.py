@@ -41,6 +41,9 @@ class NumpyNE:
 
     def __init__(self, robot, p=None):
         spec = robot.spec
+        if not spec.is_chain or spec.ee_index != spec.n - 1:
+            raise ValueError(f"{robot.name}: the numpy Newton-Euler baseline models serial chains with the end "
+                             "effector on the last link only")
         d = robot.layout.decode(p)
         self.n = spec.n
         self.types = [j.type for j in spec.joints]

@@ -150,6 +150,10 @@ def model_text(ref) -> str:
     m = ref.model
     robot = ref.robot
     spec = robot.spec
+    if spec.mimics:
+        # Pinocchio's aba refuses mimic joints, and the anchor's joint list has no coupling.
+        raise ValueError(f"{robot.name}: the cpin anchor does not model mimic joints "
+                         f"({', '.join(m.joint.name for m in spec.mimics)})")
     d = robot.layout.decode(robot.params)
     cp = np.array(spec.end_effector.xyz) + rpy_to_matrix(spec.end_effector.rpy) @ d.payload_offset
     lines = ["# parent kind axis(3) R(9, row-major) p(3) mass com(3) I_com(xx xy yy xz yz zz)",

@@ -26,8 +26,9 @@ def add_robot(p) -> None:
     g.add_argument("--ee", metavar="NAME", help="end-effector link or frame (default: the tip of the chain)")
     g.add_argument("--root", metavar="LINK", help="keep the sub-tree below LINK (it becomes the fixed base)")
     g.add_argument("--tip", metavar="LINK", help="keep the chain from the root to LINK; lock the other joints at 0")
-    g.add_argument("--mimic", choices=("error", "lock"), default=None,
-                   help="mimic joints: refuse them (error, the default) or lock them at their offset")
+    g.add_argument("--mimic", choices=("couple", "lock", "error"), default=None,
+                   help="mimic joints: coupled coordinates q = a q_leader + b (couple, the default), locked at "
+                        "their offset (lock), or refused (error)")
     g.add_argument("--frames", metavar="NAME", nargs="+",
                    help="links or frames whose poses and Jacobians are generated too (frames_pose, frames_jacobian)")
     g.add_argument("--no-snap", action="store_true",

@@ -31,14 +31,18 @@ def _joints_table(robot) -> list[str]:
 
 def _structure_lines(spec) -> list[str]:
     """Tree, frames, locked joints and what the loader snapped."""
-    par = spec.parents
+    tree = spec.tree
     if spec.is_chain:
         lines = ["structure: serial chain"]
     else:
-        # Only the joints that do not hang from the joint listed before them.
-        branches = [f"{j.name} on {spec.joints[p].link.name if p >= 0 else spec.base}"
-                    for i, (j, p) in enumerate(zip(spec.joints, par)) if p != i - 1]
+        # Only the joints (mimic joints too) that do not hang from the one listed before them.
+        branches = [f"{b.joint.name} on {tree[b.parent].joint.link.name if b.parent >= 0 else spec.base}"
+                    for i, b in enumerate(tree) if b.parent != i - 1]
         lines = [f"structure: tree; branches: {', '.join(branches)}"]
+    if spec.mimics:
+        shown = ", ".join(f"{m.joint.name} = {m.multiplier:g} {m.leader} {m.offset:+g}" for m in spec.mimics[:8])
+        more = f" and {len(spec.mimics) - 8} more" if len(spec.mimics) > 8 else ""
+        lines.append(f"mimic joints (coupled, not coordinates): {len(spec.mimics)} ({shown}{more})")
     if spec.frames:
         shown = ", ".join(f.name for f in spec.frames[:12])
         more = f" and {len(spec.frames) - 12} more" if len(spec.frames) > 12 else ""
@@ -87,7 +91,7 @@ def cmd_info(args) -> int:
     print("\n".join(_joints_table(robot)))
     ee = spec.end_effector
     named = f" (frame {ee.frame})" if ee.frame else ""
-    print(f"\nend effector{named} {list(ee.xyz)} m in {spec.joints[spec.ee_index].link.name}; "
+    print(f"\nend effector{named} {list(ee.xyz)} m in {spec.tree[spec.ee_index].joint.link.name}; "
           f"payload {spec.payload.mass:g} kg at {list(spec.payload.offset)} m")
     print("\n".join(_structure_lines(spec)) + "\n")
     print("\n".join(_params_lines(robot, args.all_params)))
@@ -118,9 +122,11 @@ def cmd_info(args) -> int:
 def _info_dict(robot, mode: str, derive_seconds: float, ops: dict) -> dict:
     spec = robot.spec
     return {"robot": robot.name, "source": spec.source, "joints": robot.joint_names,
-            "parents": list(spec.parents), "end_effector": {"link": spec.joints[spec.ee_index].link.name,
+            "parents": list(spec.parents), "end_effector": {"link": spec.tree[spec.ee_index].joint.link.name,
                                                             "frame": spec.end_effector.frame},
             "frames": [f.name for f in spec.frames], "locked": list(spec.locked),
+            "mimics": [{"joint": m.joint.name, "leader": m.leader, "multiplier": m.multiplier, "offset": m.offset}
+                       for m in spec.mimics],
             "largest_snap": max((d for _, d in spec.adjustments), default=0.0),
             "parameters": dict(zip(robot.param_names, robot.params.tolist())), "mode": mode,
             "derive_seconds": derive_seconds, "operation_counts": ops}

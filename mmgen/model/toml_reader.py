@@ -18,6 +18,8 @@ for a commented example)::
     rpy = [0.0, 0.0, 0.0]          # rad, URDF convention       (optional)
     limits = { lower = -3.0, upper = 3.0, effort = 50.0, velocity = 2.0 }   # optional
     friction = { viscous = 0.5, coulomb = 0.3, static = 0.4, stribeck_velocity = 0.05 }  # optional
+    mimic = { joint = "elbow", multiplier = 1.0, offset = 0.0 }  # optional: q = multiplier q_elbow + offset,
+                                   # a coupled joint (not a coordinate; no friction or limits of its own)
 
     [joints.link]                  # the link this joint carries
     name = "upper_arm"
@@ -39,13 +41,14 @@ Unknown keys are errors (they are almost always typos).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import tomllib
 from pathlib import Path
 from typing import Any
 
 from ..errors import SpecError
-from .spec import EndEffector, Friction, Inertia, Joint, Limits, Link, Payload, RobotSpec, validate
+from .spec import EndEffector, Friction, Inertia, Joint, Limits, Link, Mimic, Payload, RobotSpec, validate
 
 __all__ = ["load_toml", "parse_toml", "spec_from_dict", "Table", "read_source", "toml_data"]
 
@@ -339,7 +342,7 @@ def _link(t: Table) -> Link:
     return Link(name=name, mass=mass, com=com, inertia=inertia)
 
 
-def _joint(t: Table) -> Joint:
+def _joint(t: Table) -> tuple[Joint, tuple | None]:
     name = t.string("name")
     jtype = t.string("type")
     parent = t.string("parent", required=False, default=None)
@@ -362,10 +365,17 @@ def _joint(t: Table) -> Joint:
             stribeck_velocity=ft.number("stribeck_velocity", required=False, default=0.01),
         )
         ft.finish()
+    mt = t.table("mimic", required=False)
+    follows = None
+    if mt is not None:
+        follows = (mt.string("joint"), mt.number("multiplier", required=False, default=1.0),
+                   mt.number("offset", required=False, default=0.0))
+        mt.finish()
     link = _link(t.table("link"))
     t.finish()
-    return Joint(name=name, type=jtype, axis=axis, link=link, xyz=xyz, rpy=rpy,
-                 limits=limits, friction=friction, parent=parent)
+    joint = Joint(name=name, type=jtype, axis=axis, link=link, xyz=xyz, rpy=rpy,
+                  limits=limits, friction=friction, parent=parent)
+    return joint, follows
 
 
 def spec_from_dict(data: Any, source: str = "<string>") -> RobotSpec:
@@ -394,7 +404,20 @@ def spec_from_dict(data: Any, source: str = "<string>") -> RobotSpec:
     frames = top.raw("frames", required=False, default=[])
     if not isinstance(frames, list) or not all(isinstance(f, str) for f in frames):
         raise top.error("frames", f"must be a list of link names, got {frames!r}")
-    joints = tuple(_joint(t) for t in top.tables("joints"))
+    entries = [_joint(t) for t in top.tables("joints")]
+    joints, mimics, at, mimic_at = [], [], [], []
+    prev = base
+    for k, (j, follows) in enumerate(entries):
+        if follows is None:
+            # "The previous joint's link" is the previous entry's, a mimic joint's too.
+            last = joints[-1].link.name if joints else base
+            parent = j.parent if j.parent is not None else (None if prev == last else prev)
+            joints.append(dataclasses.replace(j, parent=parent))
+            at.append(k)
+        else:
+            mimics.append(Mimic(dataclasses.replace(j, parent=j.parent if j.parent is not None else prev), *follows))
+            mimic_at.append(k)
+        prev = j.link.name
     ee = EndEffector()
     et = top.table("end_effector", required=False)
     if et is not None:
@@ -409,9 +432,18 @@ def spec_from_dict(data: Any, source: str = "<string>") -> RobotSpec:
                           offset=pt.vector("offset", required=False, default=(0.0, 0.0, 0.0)))
         pt.finish()
     top.finish()
-    spec = RobotSpec(name=name, joints=joints, end_effector=ee, payload=payload,
-                     gravity=gravity, base=base, source=source, requested_frames=tuple(frames))
-    return validate(spec)
+    spec = RobotSpec(name=name, joints=tuple(joints), end_effector=ee, payload=payload,
+                     gravity=gravity, base=base, source=source, requested_frames=tuple(frames), mimics=tuple(mimics))
+
+    def path_of(i: int, field: str) -> str:
+        return f"joints[{at[i]}].{field}" if i >= 0 else field
+
+    def mimic_path_of(k: int, field: str) -> str:
+        if field.startswith("joint."):
+            return f"joints[{mimic_at[k]}].{field[6:]}"
+        return f"joints[{mimic_at[k]}].mimic." + {"leader": "joint"}.get(field, field)
+
+    return validate(spec, path_of, mimic_path_of)
 
 
 def read_source(path: str | Path) -> str:
