@@ -240,7 +240,7 @@ def load_robot(robot: str | Path, **urdf_options) -> Robot:
         ``"mobile_manipulator"`` (see :func:`builtin_robots`) or a path.
     **urdf_options
         For a URDF file: ``ee`` (end-effector link or frame), ``root`` and
-        ``tip`` (a sub-chain), ``mimic`` (``"lock"``) and ``snap`` (tolerance,
+        ``tip`` (a sub-chain), ``mimic`` (``"couple"``, ``"lock"`` or ``"error"``) and ``snap`` (tolerance,
         rad; None turns it off); see :func:`mmgen.model.urdf.parse_urdf`.
 
     Returns

@@ -117,3 +117,22 @@ def test_random_tree_free_motion_conserves_energy(mimic):
     E = [sum(dyn.energy(x[:n], x[n:])) for x in sol.sol(np.linspace(0, 1, 11)).T]
     T0 = dyn.energy(x0[:n], x0[n:])[0]
     assert max(abs(e - E[0]) for e in E) <= 1e-6 * max(T0, 1.0)
+
+
+@pytest.mark.parametrize("n, tree, mimic", [(7, False, 0), (12, True, 0), (8, True, 4)],
+                         ids=["chain7", "tree12", "tree8m4"])
+def test_every_mass_matrix_and_forward_dynamics_candidate_matches_pinocchio(n, tree, mimic):
+    """Not only the cheapest: each algorithm mmgen may choose agrees with Pinocchio."""
+    robot = mmgen.Robot(random_chain(n, seed=11, tree=tree, mimic=mimic))
+    ref = PinRef(robot)
+    sm = robot.symbolic("inputs")
+    names = list(sm.fd_candidates) + list(sm.M_candidates)
+    assert ("aba" in names and "aba-world" in names) == (not mimic)
+    f = sm.lambdify([*sm.fd_candidates.values(), *sm.M_candidates.values()])
+    rng = np.random.default_rng(6)
+    for _ in range(2):
+        q, qd, tau = rng.uniform(-np.pi, np.pi, n), rng.uniform(-2, 2, n), rng.uniform(-20, 20, n)
+        out = f(*q, *qd, *np.zeros(n), *tau, *robot.params)
+        for name, v in zip(names, out):
+            want = ref.fd(q, qd, tau) if name in sm.fd_candidates else ref.M(q)
+            assert_close(np.asarray(v, float).reshape(want.shape), want, name)

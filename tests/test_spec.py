@@ -211,7 +211,8 @@ def test_urdf_mimic_of_a_mimic_is_composed_and_loops_refused():
     side = next(m for m in spec.mimics if m.joint.name == "side")
     # q_side = 3 (2 q_elbow + 0.1) - 0.2
     assert (side.leader, side.multiplier, side.offset) == ("elbow", 6.0, pytest.approx(0.1))
-    loop = two.replace("MIMIC", "side").replace('<mimic joint="elbow" multiplier="2"', '<mimic joint="side" multiplier="2"')
+    loop = two.replace("MIMIC", "side").replace('<mimic joint="elbow" multiplier="2"',
+                                                '<mimic joint="side" multiplier="2"')
     with pytest.raises(SpecError, match="loop"):
         parse_urdf(loop, "m.urdf", ee="tool")
     with pytest.raises(SpecError, match=r"joint\[@name='side'\]/mimic@joint: 'nope' is not a joint"):
@@ -234,8 +235,10 @@ def test_spec_mimic_fields_checked(field, value, match):
 def test_spec_mimic_parent_must_exist_and_not_lie_below_it():
     spec = random_chain(3, seed=1, mimic=1)
     m = spec.mimics[0]
-    for parent, match in ((None, "a mimic joint must name its parent link"), ("nowhere", "parent link .nowhere. must be the base or the link of a joint above"),
-                          (m.joint.link.name, "parent link .* must be the base or the link of a joint above")):
+    above = "must be the base or the link of a joint above"
+    for parent, match in ((None, "a mimic joint must name its parent link"),
+                          ("nowhere", f"parent link .nowhere. {above}"),
+                          (m.joint.link.name, f"parent link .* {above}")):
         bad = dataclasses.replace(spec, mimics=(dataclasses.replace(m, joint=dataclasses.replace(m.joint,
                                                                                                   parent=parent)),))
         with pytest.raises(SpecError, match=r"mimics\[0\]\.joint\.parent: " + match):
@@ -476,7 +479,8 @@ xyz = [0.0, 0.0, 0.12]
 def test_toml_mimic_joint_is_coupled_and_matches_pinocchio():
     from pinref import PinRef
     spec = parse_toml(GRIPPER_TOML, "g.toml")
-    assert spec.n == 2 and [(m.joint.name, m.leader, m.joint.parent) for m in spec.mimics] == [("right", "left", "palm")]
+    assert spec.n == 2
+    assert [(m.joint.name, m.leader, m.joint.parent) for m in spec.mimics] == [("right", "left", "palm")]
     robot = mmgen.Robot(spec)
     ref = PinRef(robot)
     dyn = robot.dynamics(backend="casadi")

@@ -183,7 +183,9 @@ def ldl_solve(A: ca.SX, b: ca.SX) -> ca.SX:
 
 
 #: What the forward-dynamics candidates of :class:`~mmgen.symbolic.SymbolicModel` are called in documentation.
-FD_METHODS = {"aba": "the articulated-body algorithm", "crba-ltdl": "CRBA (body frames) and a tree LDL^T solve",
+FD_METHODS = {"aba": "the articulated-body algorithm (body frames)",
+              "aba-world": "the articulated-body algorithm (world frame)",
+              "crba-ltdl": "CRBA (body frames) and a tree LDL^T solve",
               "crba-world-ltdl": "CRBA (world frame) and a tree LDL^T solve"}
 
 

@@ -26,6 +26,8 @@ __all__ = ["ModelInfo", "spec_dict", "hash_json", "INPUTS_MODE_IGNORED_FIELDS"]
 INPUTS_MODE_IGNORED_FIELDS = (
     "joints[*].friction", "joints[*].limits", "joints[*].link.mass", "joints[*].link.com",
     "joints[*].link.inertia", "payload", "gravity",
+    "mimics[*].joint.friction", "mimics[*].joint.limits", "mimics[*].joint.link.mass", "mimics[*].joint.link.com",
+    "mimics[*].joint.link.inertia",
 )
 
 
@@ -44,6 +46,8 @@ def spec_dict(spec: RobotSpec) -> dict:
     """
     d = dataclasses.asdict(spec)
     d.pop("source", None)
+    if not d["mimics"]:
+        del d["mimics"]  # so that robots without mimic joints keep the hashes of mmgen before them
     return json.loads(json.dumps(d))  # tuples -> lists, as read back from manifest.json
 
 
@@ -138,9 +142,11 @@ class ModelInfo:
         """
         d = copy.deepcopy(self.spec_data)
         if mode == "inputs":
-            massless = [j["link"]["mass"] == 0.0 and not any(j["link"]["inertia"].values()) for j in d["joints"]]
+            joints = d["joints"] + [m["joint"] for m in d.get("mimics", ())]
+            massless = [j["link"]["mass"] == 0.0 and not any(j["link"]["inertia"].values()) for j in joints]
             for path in INPUTS_MODE_IGNORED_FIELDS:
-                _drop(d, path)
-            for j, m in zip(d["joints"], massless):
+                if path.partition("[")[0] in d:
+                    _drop(d, path)
+            for j, m in zip(joints, massless):
                 j["link"]["massless"] = m
         return hash_json(d)

@@ -13,7 +13,11 @@ handed to Pinocchio or RViz through :func:`mmgen.urdf.to_urdf`:
   expressed in the joint frame; the child link frame is the joint frame
   after that motion;
 * a link's centre of mass and inertia tensor (about the centre of mass, axes
-  parallel to the link frame) are given in the link frame.
+  parallel to the link frame) are given in the link frame;
+* a mimic joint (:class:`Mimic`, in ``RobotSpec.mimics``) is a joint of the
+  tree that follows one of ``joints``: ``q = multiplier q_leader + offset``.
+  The coordinates are ``joints``; :attr:`RobotSpec.tree` lists every moving
+  body, mimic joints included.
 
 Every rule is checked once by :func:`validate`, which both loaders call;
 a broken rule raises :class:`mmgen.SpecError` naming the file and field.
@@ -26,7 +30,7 @@ two names of the same kind may not differ only in case or in ``-``/``_``
 link, as URDF allows, because the two never meet in one namespace. The
 robot name is a C identifier
 without leading, trailing or doubled underscores, at most 48 characters.
-A chain has at most :data:`MAX_JOINTS` joints.
+A robot has at most :data:`MAX_JOINTS` joints, mimic joints included.
 """
 
 from __future__ import annotations
@@ -419,7 +423,13 @@ class RobotSpec:
         return len(self.joints)
 
     def parent_link(self, i: int) -> str:
-        """Name of the parent link of ``joints[i]`` (the base for the first joint without a parent)."""
+        """Name of the parent link of ``joints[i]`` (the base for the first joint without a parent).
+
+        Parameters
+        ----------
+        i : int
+            Index in :attr:`joints`.
+        """
         j = self.joints[i]
         if j.parent is not None:
             return j.parent

@@ -522,6 +522,26 @@ def _world_inertia(prog: Program, b: _Body, R, p) -> tuple:
     return b.m, w, Ib
 
 
+def _world_body_inertia(prog: Program, b: _Body, R, p) -> tuple:
+    """A body's spatial inertia (m, h, Ib) about the world origin, from its parts as given.
+
+    Each part (m, c, I_c) moves as a centre of mass ``c' = R c + p`` and an
+    inertia ``R I_c R^T`` about it, then shifts to the origin (parallel axes),
+    which is cheaper than carrying ``(m, m c, I about the body origin)``:
+    that form costs its own conversion first.
+    """
+    total = None
+    for m, c, Ic in b.parts:
+        cw = prog.vec([p[k] + x for k, x in enumerate(mv(R, c))])
+        zero = [[ZERO] * 3 for _ in range(3)]
+        Iw = zero if Ic is None else _conj(prog, R, Ic, True)
+        h, Ib = _inertia_about_origin(prog, m, cw, Iw)
+        total = (m, h, Ib) if total is None else _add_inertia(prog, total, (m, h, Ib))
+    if total is None:
+        return ZERO, [ZERO] * 3, [[ZERO] * 3 for _ in range(3)]
+    return total
+
+
 def _add_inertia(prog: Program, X, Y) -> tuple:
     m = prog.let(X[0] + Y[0])
     h = prog.vec([X[1][k] + Y[1][k] for k in range(3)])
@@ -539,7 +559,7 @@ def _sdot(S, f):
 
 def _composites(prog: Program, tree: _Tree, world: _World) -> tuple[list, list]:
     """The bodies' spatial inertias in the world frame, and the composites of their subtrees."""
-    bodyI = [_world_inertia(prog, b, world.R[i], world.p[i]) for i, b in enumerate(tree.bodies)]
+    bodyI = [_world_body_inertia(prog, b, world.R[i], world.p[i]) for i, b in enumerate(tree.bodies)]
     Ic = list(bodyI)
     for i in reversed(range(tree.n)):
         lam = tree.parent[i]
@@ -797,6 +817,78 @@ def _aba(prog: Program, tree: _Tree, qd, tau) -> list:
     return qdd
 
 
+def _aba_world(prog: Program, tree: _Tree, world: _World, bodyI, qd, tau) -> list:
+    """Forward dynamics by the articulated-body algorithm with every quantity in the world frame.
+
+    Pinocchio's ``Convention::WORLD``: articulated inertias are summed in
+    world axes (no transform from child to parent), at the price of full
+    6 x 6 products with the world motion subspaces ``S_i``. The velocity
+    product of a joint is ``c_i = v_i x (S_i qd_i)``, and the base
+    accelerates by ``-g``. ``bodyI`` are the bodies' world inertias
+    (:func:`_composites`).
+    """
+    n = tree.n
+    zero3 = [ZERO] * 3
+    W, V, Cw, Cv, IA, PA = [None] * n, [None] * n, [None] * n, [None] * n, [None] * n, [None] * n
+    for i, b in enumerate(tree.bodies):
+        lam = b.parent
+        w0, v0 = (W[lam], V[lam]) if lam >= 0 else (zero3, zero3)
+        a, l = world.S[i]
+        sa, sl = [x * qd[i] for x in a], [x * qd[i] for x in l]
+        W[i] = prog.vec([w0[k] + sa[k] for k in range(3)])
+        V[i] = prog.vec([v0[k] + sl[k] for k in range(3)])
+        wl, va = cross(W[i], sl), cross(V[i], sa)
+        Cw[i], Cv[i] = prog.vec(cross(W[i], sa)), prog.vec([wl[k] + va[k] for k in range(3)])
+        m, h, Ib = bodyI[i]
+        L, P = _apply_inertia(m, h, Ib, W[i], V[i])
+        L, P = prog.vec(L), prog.vec(P)
+        wL, vP, wP = cross(W[i], L), cross(V[i], P), cross(W[i], P)
+        PA[i] = (prog.vec([wL[k] + vP[k] for k in range(3)]), prog.vec(wP))
+        H = [[ZERO, -h[2], h[1]], [h[2], ZERO, -h[0]], [-h[1], h[0], ZERO]]
+        IA[i] = (Ib, H, [[m if r == k else ZERO for k in range(3)] for r in range(3)])
+    U, D, u = [None] * n, [None] * n, [None] * n
+    for i in reversed(range(n)):
+        A, B, Cm = IA[i]
+        a, l = world.S[i]
+        # U = I S = (A a + B l, B^T a + Cm l)
+        U[i] = (prog.vec([x + y for x, y in zip(mv(A, a), mv(B, l))]),
+                prog.vec([x + y for x, y in zip(mtv(B, a), mv(Cm, l))]))
+        D[i] = prog.let(dot(a, U[i][0]) + dot(l, U[i][1]))
+        pn, pf = PA[i]
+        u[i] = prog.let(tau[i] - dot(a, pn) - dot(l, pf))
+        lam = tree.parent[i]
+        if lam < 0:
+            continue
+        Un, Uf = U[i]
+        Ud = (prog.vec([x / D[i] for x in Un]), prog.vec([x / D[i] for x in Uf]))
+        Aa = _sym3(prog, [[A[r][k] - Un[r] * Ud[0][k] for k in range(3)] for r in range(3)])
+        Ba = prog.mat([[B[r][k] - Un[r] * Ud[1][k] for k in range(3)] for r in range(3)])
+        Ca = _sym3(prog, [[Cm[r][k] - Uf[r] * Ud[1][k] for k in range(3)] for r in range(3)])
+        cn, cf = Cw[i], Cv[i]
+        In = [x + y for x, y in zip(mv(Aa, cn), mv(Ba, cf))]
+        If = [x + y for x, y in zip(mtv(Ba, cn), mv(Ca, cf))]
+        Ap, Bp, Cp = IA[lam]
+        IA[lam] = (_sym3(prog, [[Ap[r][k] + Aa[r][k] for k in range(3)] for r in range(3)]),
+                   prog.mat([[Bp[r][k] + Ba[r][k] for k in range(3)] for r in range(3)]),
+                   _sym3(prog, [[Cp[r][k] + Ca[r][k] for k in range(3)] for r in range(3)]))
+        qn, qf = PA[lam]
+        PA[lam] = (prog.vec([qn[k] + pn[k] + In[k] + Ud[0][k] * u[i] for k in range(3)]),
+                   prog.vec([qf[k] + pf[k] + If[k] + Ud[1][k] * u[i] for k in range(3)]))
+    qdd = [None] * n
+    AW, AV = [None] * n, [None] * n
+    base_a = [-x for x in tree.gravity]
+    for i, b in enumerate(tree.bodies):
+        lam = b.parent
+        aw0, av0 = (AW[lam], AV[lam]) if lam >= 0 else (zero3, base_a)
+        aw = prog.vec([aw0[k] + Cw[i][k] for k in range(3)])
+        av = prog.vec([av0[k] + Cv[i][k] for k in range(3)])
+        qdd[i] = prog.let((u[i] - dot(U[i][0], aw) - dot(U[i][1], av)) / D[i])
+        a, l = world.S[i]
+        AW[i] = prog.vec([aw[k] + a[k] * qdd[i] for k in range(3)])
+        AV[i] = prog.vec([av[k] + l[k] * qdd[i] for k in range(3)])
+    return qdd
+
+
 def _elimination_tree(M) -> list[int]:
     """Parents for :func:`_ltdl_solve` from the zero pattern of a symmetric ``M``.
 
@@ -990,6 +1082,9 @@ def derive(spec: RobotSpec, mode: ParamMode = "inputs") -> SymbolicModel:
     T, V = _energies(prog, tree, world, qd_b)
     J = sp.Matrix(3, n, lambda r, c: Jcols[c][r])
     J6 = sp.Matrix(6, n, lambda r, c: Jcols[c][r] if r < 3 else Wcols[c][r - 3])
+    if not tree.coupled:
+        # Last, so that the program before it is that of the candidates above alone.
+        fd_candidates["aba-world"] = sp.Matrix(_aba_world(prog, tree, world, bodyI, qd, tau_in))
     col = sp.Matrix
     return SymbolicModel(
         q=col(q), qd=col(qd), qdd=col(qdd), tau_in=col(tau_in), param_symbols=params,
