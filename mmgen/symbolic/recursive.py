@@ -250,6 +250,7 @@ class _Body:
     # payload. Newton-Euler applies them as they are (Pinocchio's form, no conversion to
     # (m, h, Ib), which only the composite algorithms need).
     parts: list = field(default_factory=list)
+    axis_parent: list | None = None  # (3,) the axis in the parent frame, R0 axis: constant (Rot(axis, q) keeps it)
 
 
 def _inertia_about_origin(prog: Program, m, c, Ic) -> tuple[list, list]:
@@ -323,7 +324,7 @@ class _Tree:
                 Ic = [[value(link_param(nm, keys[(min(r, k), max(r, k))])) for k in range(3)] for r in range(3)]
                 h, Ib = _inertia_about_origin(prog, m, com, Ic)
                 parts.append((m, com, Ic))
-            self.bodies.append(_Body(j.name, j.type, self.parent[i], axis, E, p, m, h, Ib, parts))
+            self.bodies.append(_Body(j.name, j.type, self.parent[i], axis, E, p, m, h, Ib, parts, mv(R0, axis)))
         # End effector and payload: a frame and a point mass on its body.
         self.ee_body = spec.ee_index
         self.ee_R = _const_mat(rpy_to_matrix(spec.end_effector.rpy))
@@ -496,8 +497,9 @@ def _world(prog: Program, tree: _Tree) -> _World:
         else:
             R[i] = prog.mat(mm(R[lam], b.E))
             p[i] = prog.vec([p[lam][k] + x for k, x in enumerate(mv(R[lam], b.p))])
-        # The axis is the same in the joint and the body frame (the motion is about/along it).
-        a = prog.vec(mv(R[i], b.axis))
+        # The axis is the same in the joint and the body frame (the motion is about/along it), and
+        # constant in the parent frame: R_i axis = R_parent R0 axis.
+        a = prog.vec(b.axis_parent if lam < 0 else mv(R[lam], b.axis_parent))
         S[i] = (a, prog.vec(cross(p[i], a))) if b.type == "revolute" else ([ZERO] * 3, a)
     return _World(R, p, S)
 
@@ -595,6 +597,21 @@ def _crba(prog: Program, tree: _Tree) -> list:
             b = tree.bodies[i]
             Ic[lam] = _add_inertia(prog, Ic[lam], _world_inertia(prog, _Body(
                 b.name, b.type, b.parent, b.axis, b.E, b.p, *Ic[i]), b.E, b.p))
+    projections: dict[int, tuple[list, list]] = {}
+
+    def proj(i: int) -> tuple[list, list]:
+        """(s_n, s_f) with S_parent . X*_i F = s_n . F_n + s_f . F_f for a force F in body i's frame.
+
+        ``X*_i F = (E F_n + p x E F_f, E F_f)``, so ``s_n = E^T z_n`` and
+        ``s_f = E^T (z_n x p + z_f)`` for the parent's motion ``(z_n, z_f)``.
+        """
+        if i not in projections:
+            bi, bp = tree.bodies[i], tree.bodies[tree.parent[i]]
+            zn, zf = (bp.axis, [ZERO] * 3) if bp.type == "revolute" else ([ZERO] * 3, bp.axis)
+            u = prog.vec([x + zf[k] for k, x in enumerate(cross(zn, bi.p))])
+            projections[i] = (prog.vec(mtv(bi.E, zn)), prog.vec(mtv(bi.E, u)))
+        return projections[i]
+
     M = [[ZERO] * n for _ in range(n)]
     for j in range(n):
         b = tree.bodies[j]
@@ -607,6 +624,12 @@ def _crba(prog: Program, tree: _Tree) -> list:
         i = j
         while tree.parent[i] >= 0:
             bi = tree.bodies[i]
+            if tree.parent[tree.parent[i]] < 0:
+                # The last step, into a root: the root's joint seen from body i instead of the force
+                # carried over (11 operations per column instead of about 47).
+                sn, sf = proj(i)
+                M[bi.parent][j] = M[j][bi.parent] = prog.let(dot(sn, Fn) + dot(sf, Ff))
+                break
             Ef = prog.vec(mv(bi.E, Ff))  # a symbol each: a numeric p would distribute over the sums
             En = mv(bi.E, Fn)
             pxf = cross(bi.p, Ef)
