@@ -91,6 +91,10 @@ def build_step(registry, *, n: int, payload_index: int, controller: str, dt: flo
         force = tau_applied + stop - env[0] * fr(vv, p_plant) + ca.mtimes(J_f(qq, p_plant).T, delta)
         return ca.vertcat(vv, fd(qq, vv, force, p_plant))
 
+    # The four RK4 stages are inlined into one straight-line step. Calling one shared plant function
+    # per stage (an MX step) shrinks the code about fourfold but measured slower here (20 s rollouts
+    # of the built-in robot: CTC 43.6 against 41.5 ms, NTSMC 51.8 against 47.4 ms): terms that depend
+    # on the parameters only are then computed at every stage instead of once.
     xs = rk4(plant, t, x[:2 * n], dt, substeps)
     z_next = z + dt * (q_d - q_m)
     x_next = ca.vertcat(xs, z_next)
