@@ -160,63 +160,75 @@ def _goals(rep: dict) -> list[str]:
     pin = _row(rep, "closed-loop step: ctc", "Python loop + Pinocchio")
     pc = _row(rep, "closed-loop step: ctc", "python-control nlsys")
     roll = _row(rep, "20 s rollout (paper scenario): ctc", "mmgen compiled rollout")
-    L = ["", "## Goals", "", "| goal | measured | met |", "|---|---|---|"]
+    L = ["", "## Goals", "", "A missed goal says by how much: the measured value as a multiple of the "
+         "limit (at most) or of the target (at least).", "", "| goal | measured | met |", "|---|---|---|"]
 
-    def goal(text, value, ok):
-        L.append(f"| {text} | {value} | {'yes' if ok else '**no**'} |")
+    def goal(text, value, measured, limit, at_most=True):
+        ok = measured <= limit if at_most else measured >= limit
+        by = "" if ok else f", {measured / limit:.2f}x the {'limit' if at_most else 'target'}"
+        L.append(f"| {text} | {value} | {'yes' if ok else '**no**' + by} |")
     goal("closed-loop step in C at most 0.5 us", _fmt_t(step_c["median_s"]) + " (C harness, CTC)",
-         step_c["median_s"] <= 0.5e-6)
+         step_c["median_s"], 0.5e-6)
     if pin:
         r_ = pin["median_s"] / step_roll["median_s"]
         goal("per step at least 30x faster than a Python + Pinocchio loop",
-             f"{r_:.0f}x (compiled rollout), {pin['median_s'] / step_c['median_s']:.0f}x (C harness)", r_ >= 30)
+             f"{r_:.0f}x (compiled rollout), {pin['median_s'] / step_c['median_s']:.0f}x (C harness)", r_, 30,
+             at_most=False)
     if pc:  # python-control: a discrete-time nlsys of the same sampled loop
         r_ = pc["median_s"] / step_roll["median_s"]
         goal("per step at least 1000x faster than python-control's nonlinear simulation",
-             f"{r_:.0f}x (compiled rollout), {pc['median_s'] / step_c['median_s']:.0f}x (C harness)", r_ >= 1000)
+             f"{r_:.0f}x (compiled rollout), {pc['median_s'] / step_c['median_s']:.0f}x (C harness)", r_, 1000,
+             at_most=False)
     goal("20 s rollout at 1 kHz at most 25 ms wall from Python (aim 10 ms)",
-         _fmt_t(roll["median_s"]) + " (paper scenario, CTC)", roll["median_s"] <= 0.025)
+         _fmt_t(roll["median_s"]) + " (paper scenario, CTC)", roll["median_s"], 0.025)
     for ctrl in ("ctc", "ntsmc"):
         mine = _row(rep, f"closed-loop step: {ctrl}", "mmgen C (C harness)")
         theirs = _row(rep, f"closed-loop step: {ctrl}", "cpin C (C harness)")
         if mine and theirs:
-            goal(f"{ctrl.upper()} closed-loop step at most the cpin-built step (aim 1.0 us)",
+            goal(f"{ctrl.upper()} closed-loop step at most the cpin-built step",
                  f"{_fmt_t(mine['median_s'])} against {_fmt_t(theirs['median_s'])} (C harness; {mine['note']} / "
-                 f"{theirs['note']})", mine["median_s"] <= theirs["median_s"])
+                 f"{theirs['note']})", mine["median_s"], theirs["median_s"])
+            goal(f"{ctrl.upper()} closed-loop step at most 1.0 us (aim)", _fmt_t(mine["median_s"]) + " (C harness)",
+                 mine["median_s"], 1.0e-6)
     dm = _row(rep, "M call path", "Dynamics.M, compiled C")
     if dm:
         goal("`dyn.M(q)` from Python at most 0.5 us", _fmt_t(dm["median_s"]) + " (compiled C, default p)",
-             dm["median_s"] <= 0.5e-6)
+             dm["median_s"], 0.5e-6)
     for name, lim in rep.get("cold_builds", {}).items():
         cap = 3.0 if "xArm" not in name else 5.0
         goal(f"cold derive + generate + compile of {name} at most {cap:g} s",
              f"{lim['total_s']:.1f} s (import + derive {lim['derive_s']:.1f}, graphs {lim['graphs_s']:.1f}, "
-             f"C {lim['compile_s']:.1f}); {lim['maxrss_mib']:.0f} MiB", lim["total_s"] <= cap)
+             f"C {lim['compile_s']:.1f}); {lim['maxrss_mib']:.0f} MiB", lim["total_s"], cap)
     scal = rep.get("scaling") or []
     big = [r for r in scal if r["n"] == 30 and not r["tree"] and "total_s" in r]
     if big:
-        goal("cold build of a 30-joint chain at most 60 s, at most 1 GiB",
-             f"{big[0]['total_s']:.1f} s, {big[0]['maxrss_mib']:.0f} MiB",
-             big[0]["total_s"] <= 60 and big[0]["maxrss_mib"] <= 1024)
+        goal("cold build of a 30-joint chain at most 60 s", f"{big[0]['total_s']:.1f} s", big[0]["total_s"], 60)
+        goal("cold build of a 30-joint chain at most 1 GiB", f"{big[0]['maxrss_mib']:.0f} MiB",
+             big[0]["maxrss_mib"], 1024)
     if scal and all(r.get("cpin_ops") for r in scal):
         worst = {k: max(scal, key=lambda r: r["ops"][k] / r["cpin_ops"][k]) for k in scal[0]["ops"]}
         text = ", ".join(f"{k} {w['ops'][k] / w['cpin_ops'][k]:.2f} ({w['robot']})" for k, w in worst.items())
         goal("operations at most cpin's for M, rnea, fd and C at every n (inputs mode)",
-             "worst mmgen/cpin: " + text, all(w["ops"][k] <= w["cpin_ops"][k] for k, w in worst.items()))
+             "worst mmgen/cpin: " + text, max(w["ops"][k] / w["cpin_ops"][k] for k, w in worst.items()), 1.0)
     if scal and all(r.get("cpin_baked_ops") for r in scal):
         worst = {k: max(scal, key=lambda r: r["baked_ops"][k] / r["cpin_baked_ops"][k]) for k in scal[0]["ops"]}
         text = ", ".join(f"{k} {w['baked_ops'][k] / w['cpin_baked_ops'][k]:.2f} ({w['robot']})"
                          for k, w in worst.items())
         goal("baked mode: operations at most 0.7x cpin's baked counts at every n",
              "worst mmgen/cpin: " + text,
-             all(w["baked_ops"][k] <= 0.7 * w["cpin_baked_ops"][k] for k, w in worst.items()))
+             max(w["baked_ops"][k] / w["cpin_baked_ops"][k] for k, w in worst.items()), 0.7)
     sweep = [r for r in rep["rows"] if r["group"].startswith("sweep throughput")]
     one = next((r for r in sweep if r["name"] == "1 local worker"), None)
     two = next((r for r in sweep if r["name"] == "2 local workers"), None)
     if one and two:
         sp = one["median_s"] / two["median_s"]
         goal("sweep: 2 local workers at least 1.8x the rollouts of 1 (aim)",
-             f"{sp:.2f}x; {1 / one['median_s']:.3g} rollouts/s on one core", sp >= 1.8)
+             f"{sp:.2f}x; {1 / one['median_s']:.3g} rollouts/s on one core", sp, 1.8, at_most=False)
+    floor = _row(rep, "M call path", "FunctionBuffer (floor)")
+    if dm and floor and dm["median_s"] > 0.5e-6:
+        L += ["", f"Profile of `dyn.M(q)`: {_fmt_t(floor['median_s'])} of its {_fmt_t(dm['median_s'])} are the "
+              "bound FunctionBuffer evaluating M (the floor row); the rest is the thread check, copying q into the "
+              "bound input through a memoryview and the one allocation, the returned copy of M."]
     return L
 
 
@@ -251,21 +263,25 @@ def _scaling(rep: dict) -> list[str]:
               for k in fns if r["ops"][k] > r["cpin_ops"][k]]
     if behind:
         L += ["", "Where mmgen has more operations than cpin (inputs mode): "
-              + ", ".join(f"{k} on {rb} ({x:.2f}x)" for rb, k, x in behind) + ". Profile: on chains of tilted "
-              "axes nothing vanishes structurally, and the body-frame composites lose the sparsity they exploit "
-              "on axis-aligned joints; M is then the world-frame CRBA, which costs one inertia transform per body "
-              "and 11 operations per pair of joints, the same recursion as Pinocchio's WORLD crba. mmgen's extra "
-              "per body is the conversion of its parameters (mass, centre of mass, inertia about it) into the "
-              "(m, m c, inertia about the origin) form the composites add up (about 20 operations per body), and "
-              "forward dynamics inherits M's difference through CRBA + LDL^T, or pays for the general 6 x 6 "
-              "articulated-inertia transform in ABA. Counts come from `casadi.Function.n_instructions` after "
-              "`casadi.cse` for both; time per call follows the counts only loosely (see the ns columns)."]
+              + ", ".join(f"{k} on {rb} ({x:.2f}x)" for rb, k, x in behind) + "."]
+    L += ["", "How the counts come about: on chains of tilted axes nothing vanishes structurally, so M and fd "
+          "use the world-frame recursions there (CRBA summed in world axes; ABA with articulated inertias summed "
+          "in world axes, Pinocchio's WORLD convention), and mmgen's margin comes from how the bodies reach the "
+          "world frame (each part moved as its own centre of mass and inertia, no conversion to the body origin "
+          "first) and from sympy folding what is constant (a joint axis in its parent frame, the projection of "
+          "a root joint into its child's frame). On axis-aligned joints the body-frame recursions win, keeping "
+          "their zeros. Counts come from `casadi.Function.n_instructions` after `casadi.cse` for both; time per "
+          "call follows the counts only loosely (see the ns columns)."]
     if all(r.get("cpin_baked_ops") for r in rows):
         L += ["", "`baked` mode (inertias, gravity and payload are numbers in both):", "",
               "| robot | " + " | ".join(f"{k} ops mmgen / cpin" for k in fns) + " |", "|---|" + "---|" * len(fns)]
         for r in rows:
             b, c = r["baked_ops"], r["cpin_baked_ops"]
             L.append(f"| {r['robot']} | " + " | ".join(f"{b[k]} / {c[k]} ({b[k] / c[k]:.2f})" for k in fns) + " |")
+        if any(r["baked_ops"][k] > 0.7 * r["cpin_baked_ops"][k] for r in rows for k in fns):
+            L += ["", "Profile where baked mode misses 0.7x: the random chains' inertias are full and their axes "
+                  "tilted, so numbers fold into the same products on both sides and the margin stays that of "
+                  "inputs mode; there are no zeros for a derivation that knows the structure to remove."]
     return L
 
 
