@@ -215,7 +215,7 @@ typedef double mobile_manipulator_real;
 }
 
 /* ------------------------------------------------------------------------
- * M: Joint-space mass matrix M(q) by CRBA in body frames (269 operations, against world frame 589).
+ * M: Joint-space mass matrix M(q) by CRBA in body frames (269 operations, against world frame 482).
  *   in  q      7x1  joint positions [[m, m, rad, m, rad, rad, rad]]
  *   in  p      85x1  runtime parameter vector [see the parameter table]
  *   out M      7x7  mass matrix, symmetric positive definite [kg, kg m, kg m^2]
@@ -237,7 +237,7 @@ int mobile_manipulator_M(const mobile_manipulator_real *q, const mobile_manipula
 #define MOBILE_MANIPULATOR_C_SZ_ARG 3
 #define MOBILE_MANIPULATOR_C_SZ_RES 1
 #define MOBILE_MANIPULATOR_C_SZ_IW 0
-#define MOBILE_MANIPULATOR_C_SZ_W 111
+#define MOBILE_MANIPULATOR_C_SZ_W 113
 int mobile_manipulator_C_casadi(const mobile_manipulator_real** arg, mobile_manipulator_real** res, int* iw, mobile_manipulator_real* w, int mem);
 int mobile_manipulator_C(const mobile_manipulator_real *q, const mobile_manipulator_real *qd, const mobile_manipulator_real *p, mobile_manipulator_real *C);
 
@@ -284,7 +284,7 @@ int mobile_manipulator_rnea_casadi(const mobile_manipulator_real** arg, mobile_m
 int mobile_manipulator_rnea(const mobile_manipulator_real *q, const mobile_manipulator_real *qd, const mobile_manipulator_real *qdd, const mobile_manipulator_real *p, mobile_manipulator_real *tau);
 
 /* ------------------------------------------------------------------------
- * fd: Forward dynamics qdd = M^-1 (tau - C qd - g) by the articulated-body algorithm (no friction; 885 operations, against crba-ltdl 976, crba-world-ltdl 1300).
+ * fd: Forward dynamics qdd = M^-1 (tau - C qd - g) by the articulated-body algorithm (body frames) (no friction; 885 operations, against crba-ltdl 976, crba-world-ltdl 1193, aba-world 1246).
  *   in  q      7x1  joint positions [[m, m, rad, m, rad, rad, rad]]
  *   in  qd     7x1  joint velocities [m/s or rad/s per joint]
  *   in  tau    7x1  joint forces and torques [N or N m per joint]
