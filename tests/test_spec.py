@@ -504,3 +504,7 @@ def test_toml_mimic_errors_name_the_joint_entry():
                                'mimic = { joint = "left", gain = 2.0 }')
     with pytest.raises(SpecError, match=r"joints\[2\]\.mimic.*gain"):
         parse_toml(bad, "g.toml")
+    bad = GRIPPER_TOML.replace('mimic = { joint = "left", multiplier = 1.0, offset = 0.0 }',
+                               'mimic = { joint = "left" }\nfriction = { viscous = 0.1 }')
+    with pytest.raises(SpecError, match=r"joints\[2\]\.friction: a mimic joint has no friction or limits"):
+        parse_toml(bad, "g.toml")

@@ -272,9 +272,9 @@ class Mimic:
     leader : str
         Name of the joint it follows, one of ``RobotSpec.joints`` (not another mimic).
     multiplier : float
-        Nonzero (a zero multiplier is a fixed joint: lock it instead), 1.
+        Nonzero (a zero multiplier is a fixed joint: lock it instead); default 1.
     offset : float
-        rad or m.
+        rad or m; default 0.
     """
 
     joint: Joint

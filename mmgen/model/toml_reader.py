@@ -368,6 +368,9 @@ def _joint(t: Table) -> tuple[Joint, tuple | None]:
     mt = t.table("mimic", required=False)
     follows = None
     if mt is not None:
+        for key in ("friction", "limits"):
+            if t.has(key):
+                raise t.error(key, "a mimic joint has no friction or limits of its own (its leader's apply)")
         follows = (mt.string("joint"), mt.number("multiplier", required=False, default=1.0),
                    mt.number("offset", required=False, default=0.0))
         mt.finish()

@@ -559,6 +559,10 @@ def parse_urdf(text: str, source: str = "<string>", *, ee: str | None = None, ro
         if f is None or f.link not in moving:
             raise SpecError(source, "<ee>", f"{ee_link!r} is not fixed to a moving link below {base!r}")
         end = EndEffector(xyz=f.xyz, rpy=f.rpy, link=f.link, frame=f.name)
+    damped = [j.name for j in joints if j.name in follows and j.friction != Friction()]
+    if damped:
+        log.warning("%s: the <dynamics> of mimic joints are not modelled (their leader's friction applies): %s",
+                    source, ", ".join(damped))
     # The chain of old: parents given only where the tree branches; mimic joints name theirs.
     out, mimics = [], []
     for j in joints:
