@@ -136,3 +136,41 @@ def test_every_mass_matrix_and_forward_dynamics_candidate_matches_pinocchio(n, t
         for name, v in zip(names, out):
             want = ref.fd(q, qd, tau) if name in sm.fd_candidates else ref.M(q)
             assert_close(np.asarray(v, float).reshape(want.shape), want, name)
+
+
+def _with_fixed_branches(urdf: str, rng, k: int) -> str:
+    """``urdf`` with ``k`` massive links on fixed joints (sensors, tools) hung from random links."""
+    import xml.etree.ElementTree as ET
+
+    def vec(lo, hi):
+        return " ".join(repr(float(v)) for v in rng.uniform(lo, hi, 3))
+    root = ET.fromstring(urdf.split("?>", 1)[1])
+    links = [el.get("name") for el in root.findall("link")]
+    for i in range(k):
+        parent = links[int(rng.integers(1, len(links)))]
+        link = ET.SubElement(root, "link", name=f"fixed{i}")
+        inert = ET.SubElement(link, "inertial")
+        ET.SubElement(inert, "origin", xyz=vec(-0.1, 0.1), rpy=vec(-1, 1))
+        ET.SubElement(inert, "mass", value=repr(float(rng.uniform(0.1, 1.0))))
+        ET.SubElement(inert, "inertia", ixx="0.002", iyy="0.003", izz="0.004", ixy="0.0002", ixz="0", iyz="0")
+        joint = ET.SubElement(root, "joint", name=f"fixed{i}_joint", type="fixed")
+        ET.SubElement(joint, "parent", link=parent)
+        ET.SubElement(joint, "child", link=f"fixed{i}")
+        ET.SubElement(joint, "origin", xyz=vec(-0.2, 0.2), rpy=vec(-3, 3))
+        links.append(f"fixed{i}")  # a fixed branch may grow from another fixed link
+    return ET.tostring(root, encoding="unicode")
+
+
+@pytest.mark.parametrize("mimic", [0, 4], ids=["tree10", "tree10m4"])
+def test_random_tree_with_fixed_branches_read_from_urdf_matches_pinocchio(mimic):
+    """Fixed subtrees folded into their moving parents, as Pinocchio reads the same file."""
+    from mmgen.model.urdf import parse_urdf
+    rng = np.random.default_rng(9)
+    spec = random_chain(10, seed=5, tree=True, mimic=mimic)
+    text = _with_fixed_branches(mmgen.Robot(spec).to_urdf(), rng, 6)
+    robot = mmgen.Robot(parse_urdf(text, "fixed.urdf", snap=None))
+    assert robot.n == 10 and len(robot.spec.mimics) == mimic
+    assert {f"fixed{i}" for i in range(6)} <= {f.name for f in robot.spec.frames}
+    ref = PinRef(robot, urdf_text=text)
+    dyn = robot.dynamics(backend="casadi")
+    _check(dyn, ref, np.random.default_rng(3), robot.n, None)
