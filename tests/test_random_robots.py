@@ -174,3 +174,44 @@ def test_random_tree_with_fixed_branches_read_from_urdf_matches_pinocchio(mimic)
     ref = PinRef(robot, urdf_text=text)
     dyn = robot.dynamics(backend="casadi")
     _check(dyn, ref, np.random.default_rng(3), robot.n, None)
+
+
+def test_mimic_joint_of_another_type_matches_pinocchio_on_the_model_without_mimic_joints():
+    """A prismatic joint following a revolute one (rack and pinion), which Pinocchio's mimic model refuses.
+
+    Reference: Pinocchio on the robot with every mimic joint made a free joint, reduced numerically with
+    ``q_full = A q + b`` (``M = A^T M_full A``, ``tau = A^T tau_full``, ``J = J_full A``).
+    """
+    import dataclasses
+
+    from mmgen.model.spec import validate
+    spec = random_chain(6, seed=4, mimic=3)
+    flip = {"revolute": "prismatic", "prismatic": "revolute"}
+    spec = validate(dataclasses.replace(spec, mimics=tuple(
+        dataclasses.replace(m, joint=dataclasses.replace(m.joint, type=flip[m.joint.type])) for m in spec.mimics)))
+    kinds = {j.name: j.type for j in spec.joints}
+    assert any(m.joint.type != kinds[m.leader] for m in spec.mimics)
+    tree = spec.tree
+    free = validate(dataclasses.replace(spec, mimics=(), end_effector=dataclasses.replace(
+        spec.end_effector, link=tree[spec.ee_index].joint.link.name), joints=tuple(
+        dataclasses.replace(b.joint, parent=tree[b.parent].joint.link.name if b.parent >= 0 else spec.base)
+        for b in tree)))
+    A = np.zeros((len(tree), spec.n))
+    for i, b in enumerate(tree):
+        A[i, b.coord] = b.multiplier
+    off = np.array([b.offset for b in tree])
+    coupled, full = mmgen.Robot(spec), mmgen.Robot(free)
+    ref = PinRef(full)
+    dyn = coupled.dynamics(backend="casadi")
+    rng = np.random.default_rng(2)
+    for _ in range(3):
+        q, qd, tau = rng.uniform(-2, 2, spec.n), rng.uniform(-2, 2, spec.n), rng.uniform(-20, 20, spec.n)
+        qf, vf = A @ q + off, A @ qd
+        M = A.T @ ref.M(qf) @ A
+        assert_close(dyn.M(q), M, "M")
+        assert_close(dyn.C(q, qd), A.T @ ref.C(qf, vf) @ A, "C")
+        assert_close(dyn.g(q), A.T @ ref.g(qf), "g")
+        assert_close(dyn.Cqd(q, qd), A.T @ ref.Cqd(qf, vf), "C qd")
+        assert_close(dyn.fd(q, qd, tau), np.linalg.solve(M, tau - A.T @ (ref.Cqd(qf, vf) + ref.g(qf))), "fd")
+        assert_close(dyn.fk(q), ref.fk(qf), "fk")
+        assert_close(dyn.frame_jacobian(q), ref.frame_jacobian(qf) @ A, "6 x n frame Jacobian")
