@@ -104,13 +104,12 @@ def _random_mimic_tree(n: int, seed: int, prismatic: float, mimic: int) -> Robot
     total = n + mimic
     is_mimic = np.zeros(total, bool)
     is_mimic[1 + rng.choice(total - 1, size=mimic, replace=False)] = True
-    made, links, parent_of = [], ["base"], []
+    made, links = [], ["base"]
     for k in range(total):
         axis = rng.normal(size=3)
         axis /= np.linalg.norm(axis)
         kind = "prismatic" if rng.uniform() < prismatic else "revolute"
         p = int(rng.integers(0, len(links)))
-        parent_of.append(p - 1)  # body index, -1 for the base
         made.append(Joint(f"b{k}", kind, tuple(axis.tolist()), _random_link(rng, f"l{k}"),
                           xyz=tuple(rng.uniform(-0.3, 0.3, 3).tolist()),
                           rpy=tuple(rng.uniform(-np.pi, np.pi, 3).tolist()),
@@ -119,8 +118,7 @@ def _random_mimic_tree(n: int, seed: int, prismatic: float, mimic: int) -> Robot
     names = {}
     for k in range(total):
         names[k] = f"m{int(is_mimic[:k].sum())}" if is_mimic[k] else f"j{k - int(is_mimic[:k].sum())}"
-    made = [Joint(names[k], j.type, j.axis, j.link, j.xyz, j.rpy, j.limits, parent=j.parent)
-            for k, j in enumerate(made)]
+    made = [dataclasses.replace(j, name=names[k]) for k, j in enumerate(made)]
 
     def build(leader: dict) -> RobotSpec:
         kind_of = {names[k]: made[k].type for k in range(total)}

@@ -6,6 +6,10 @@ and evaluates Pinocchio's own algorithms. The ``*_config`` methods take a
 Pinocchio configuration (continuous joints as (cos, sin) pairs), converted
 once by :meth:`PinRef.config`, which is how a Pinocchio user times a call;
 the plain methods take mmgen's joint positions, for agreement checks.
+A robot with mimic joints is read as Pinocchio's mimic model; its Coriolis
+matrix comes from the model without mimic joints, reduced (Pinocchio 4.1's
+``computeCoriolisMatrix`` ignores the coupling), and its forward dynamics
+from crba and nle (``aba`` refuses mimic joints).
 
 Pinocchio (PyPI ``pin``) is a test and benchmark dependency only: importing
 this module without it raises ImportError.
