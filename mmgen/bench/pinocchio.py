@@ -107,11 +107,12 @@ class PinRef:
         d = self.robot.layout.decode(p)
         spec = self.robot.spec
         models = [self.model] + ([self.full] if self.full is not None else [])
+        ee = spec.ee_index
         for i, tb in enumerate(spec.tree):
             j = tb.joint
             b = d.links.get(j.link.name)
             inertia = pin.Inertia.Zero() if b is None else pin.Inertia(b.mass, b.com, b.inertia)
-            if i == spec.ee_index:
+            if i == ee:
                 R_ee = rpy_to_matrix(spec.end_effector.rpy)
                 c = np.array(spec.end_effector.xyz) + R_ee @ d.payload_offset
                 inertia = inertia + pin.Inertia(d.payload_mass, c, np.zeros((3, 3)))
@@ -125,7 +126,7 @@ class PinRef:
         """``pin.crba`` mirrored to the full symmetric matrix (crba fills the upper triangle)."""
         if self.coupled:
             # Pinocchio 4.1's crba with mimic joints is right on a fresh Data only: on a reused one,
-            # entries of earlier calls stay (measured here: up to 0.57 on a random 8-joint tree).
+            # state of earlier calls stays (measured here: M off by up to 1.0 on a random 8-joint tree).
             return self._fresh_crba(pq)
         M = pin.crba(self.model, self.data, pq)
         return np.triu(M) + np.triu(M, 1).T

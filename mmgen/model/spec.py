@@ -35,6 +35,7 @@ A robot has at most :data:`MAX_JOINTS` joints, mimic joints included.
 
 from __future__ import annotations
 
+import functools
 import math
 import re
 from dataclasses import dataclass, field
@@ -435,7 +436,7 @@ class RobotSpec:
             return j.parent
         return self.joints[i - 1].link.name if i > 0 else self.base
 
-    @property
+    @functools.cached_property  # a frozen spec never changes; replace() makes a new one
     def tree(self) -> tuple[TreeBody, ...]:
         """Every moving body, joints and mimic joints, parents before children (needs a validated spec).
 
@@ -817,8 +818,8 @@ def _check_masses(spec: RobotSpec, path_of: PathOf, mimic_path_of: PathOf) -> No
     for i in reversed(range(len(tree))):
         b = tree[i]
         if not moves[b.coord] and not heavy[i]:
-            where = mimic_path_of(spec.mimics.index(next(m for m in spec.mimics if m.joint is b.joint)),
-                                  "joint.link.mass") if b.mimic else path_of(b.coord, "link.mass")
+            where = (mimic_path_of(next(k for k, m in enumerate(spec.mimics) if m.joint is b.joint), "joint.link.mass")
+                     if b.mimic else path_of(b.coord, "link.mass"))
             raise SpecError(spec.source, where,
                             "a link at the end of a branch must have mass, or its joint moves nothing")
 

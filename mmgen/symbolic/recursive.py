@@ -365,14 +365,13 @@ class _Tree:
         """``A^T M A`` for the body-level matrix ``M`` (n x n), ``A`` mapping coordinate to body velocities."""
         if not self.coupled:
             return M
-        rows = [self.reduce(prog, [M[i][k] for i in range(self.n)]) for k in range(self.n)]  # rows[k][c]
+        AtM = [self.reduce(prog, [M[i][k] for i in range(self.n)]) for k in range(self.n)]  # AtM[k][c]
         out = [[None] * self.nc for _ in range(self.nc)]
         for c in range(self.nc):
-            row = self.reduce(prog, [rows[k][c] for k in range(self.n)])   # row[d] = (A^T M A)[c][d]
-            for d in range(c if symmetric else 0, self.nc):
-                out[c][d] = row[d]
+            for d in range(c if symmetric else 0, self.nc):  # (A^T M A)[c][d], the upper triangle if symmetric
+                out[c][d] = prog.let(sp.Add(*[a * AtM[k][c] for k, a in enumerate(self.mult) if self.coord[k] == d]))
                 if symmetric:
-                    out[d][c] = row[d]
+                    out[d][c] = out[c][d]
         return out
 
     def reduce_columns(self, prog: Program, cols) -> list:
@@ -756,6 +755,28 @@ def _articulated_to_parent(prog: Program, b: _Body, A, B, Cm) -> tuple:
     return An, Bn, Cr
 
 
+def _articulated_less(prog: Program, IA, U, D) -> tuple:
+    """``(U / D, IA - U U^T / D)`` block by block, for IA = [[A, B], [B^T, Cm]] and U = (U_n, U_f)."""
+    A, B, Cm = IA
+    Un, Uf = U
+    Ud = (prog.vec([x / D for x in Un]), prog.vec([x / D for x in Uf]))
+    return Ud, (_sym3(prog, [[A[r][k] - Un[r] * Ud[0][k] for k in range(3)] for r in range(3)]),
+                prog.mat([[B[r][k] - Un[r] * Ud[1][k] for k in range(3)] for r in range(3)]),
+                _sym3(prog, [[Cm[r][k] - Uf[r] * Ud[1][k] for k in range(3)] for r in range(3)]))
+
+
+def _apply6(IA, n, f) -> tuple[list, list]:
+    """A symmetric spatial operator [[A, B], [B^T, Cm]] applied to the motion (n, f)."""
+    A, B, Cm = IA
+    return ([x + y for x, y in zip(mv(A, n), mv(B, f))], [x + y for x, y in zip(mtv(B, n), mv(Cm, f))])
+
+
+def _add_articulated(prog: Program, X, Y) -> tuple:
+    return (_sym3(prog, [[X[0][r][k] + Y[0][r][k] for k in range(3)] for r in range(3)]),
+            prog.mat([[X[1][r][k] + Y[1][r][k] for k in range(3)] for r in range(3)]),
+            _sym3(prog, [[X[2][r][k] + Y[2][r][k] for k in range(3)] for r in range(3)]))
+
+
 def _aba(prog: Program, tree: _Tree, qd, tau) -> list:
     """Forward dynamics by the articulated-body algorithm (Featherstone), in body frames."""
     n = tree.n
@@ -800,22 +821,12 @@ def _aba(prog: Program, tree: _Tree, qd, tau) -> list:
         lam = b.parent
         if lam < 0:
             continue
-        Ud = (prog.vec([x / D[i] for x in Ui[0]]), prog.vec([x / D[i] for x in Ui[1]]))
-        # Ia = IA - U U^T / D, block by block.
-        Aa = _sym3(prog, [[A[r][k] - Ui[0][r] * Ud[0][k] for k in range(3)] for r in range(3)])
-        Ba = prog.mat([[B[r][k] - Ui[0][r] * Ud[1][k] for k in range(3)] for r in range(3)])
-        Ca = _sym3(prog, [[Cm[r][k] - Ui[1][r] * Ud[1][k] for k in range(3)] for r in range(3)])
+        Ud, Ia = _articulated_less(prog, IA[i], Ui, D[i])
         # pa = pA + Ia c + U u / D
-        c = (CW[i], CV[i])
-        Iac_n = [a + bb for a, bb in zip(mv(Aa, c[0]), mv(Ba, c[1]))]
-        Iac_f = [a + bb for a, bb in zip(mtv(Ba, c[0]), mv(Ca, c[1]))]
+        Iac_n, Iac_f = _apply6(Ia, CW[i], CV[i])
         pa_n = prog.vec([pn[k] + Iac_n[k] + Ud[0][k] * u[i] for k in range(3)])
         pa_f = prog.vec([pf[k] + Iac_f[k] + Ud[1][k] * u[i] for k in range(3)])
-        An, Bn, Cn = _articulated_to_parent(prog, b, Aa, Ba, Ca)
-        Ap, Bp, Cp = IA[lam]
-        IA[lam] = (_sym3(prog, [[Ap[r][k] + An[r][k] for k in range(3)] for r in range(3)]),
-                   prog.mat([[Bp[r][k] + Bn[r][k] for k in range(3)] for r in range(3)]),
-                   _sym3(prog, [[Cp[r][k] + Cn[r][k] for k in range(3)] for r in range(3)]))
+        IA[lam] = _add_articulated(prog, IA[lam], _articulated_to_parent(prog, b, *Ia))
         Ef, En = prog.vec(mv(b.E, pa_f)), mv(b.E, pa_n)
         pxf = cross(b.p, Ef)
         qn, qf = PA[lam]
@@ -871,29 +882,18 @@ def _aba_world(prog: Program, tree: _Tree, world: _World, bodyI, qd, tau) -> lis
         IA[i] = (Ib, H, [[m if r == k else ZERO for k in range(3)] for r in range(3)])
     U, D, u = [None] * n, [None] * n, [None] * n
     for i in reversed(range(n)):
-        A, B, Cm = IA[i]
         a, l = world.S[i]
-        # U = I S = (A a + B l, B^T a + Cm l)
-        U[i] = (prog.vec([x + y for x, y in zip(mv(A, a), mv(B, l))]),
-                prog.vec([x + y for x, y in zip(mtv(B, a), mv(Cm, l))]))
+        Un, Uf = _apply6(IA[i], a, l)  # U = I S
+        U[i] = (prog.vec(Un), prog.vec(Uf))
         D[i] = prog.let(dot(a, U[i][0]) + dot(l, U[i][1]))
         pn, pf = PA[i]
         u[i] = prog.let(tau[i] - dot(a, pn) - dot(l, pf))
         lam = tree.parent[i]
         if lam < 0:
             continue
-        Un, Uf = U[i]
-        Ud = (prog.vec([x / D[i] for x in Un]), prog.vec([x / D[i] for x in Uf]))
-        Aa = _sym3(prog, [[A[r][k] - Un[r] * Ud[0][k] for k in range(3)] for r in range(3)])
-        Ba = prog.mat([[B[r][k] - Un[r] * Ud[1][k] for k in range(3)] for r in range(3)])
-        Ca = _sym3(prog, [[Cm[r][k] - Uf[r] * Ud[1][k] for k in range(3)] for r in range(3)])
-        cn, cf = Cw[i], Cv[i]
-        In = [x + y for x, y in zip(mv(Aa, cn), mv(Ba, cf))]
-        If = [x + y for x, y in zip(mtv(Ba, cn), mv(Ca, cf))]
-        Ap, Bp, Cp = IA[lam]
-        IA[lam] = (_sym3(prog, [[Ap[r][k] + Aa[r][k] for k in range(3)] for r in range(3)]),
-                   prog.mat([[Bp[r][k] + Ba[r][k] for k in range(3)] for r in range(3)]),
-                   _sym3(prog, [[Cp[r][k] + Ca[r][k] for k in range(3)] for r in range(3)]))
+        Ud, Ia = _articulated_less(prog, IA[i], U[i], D[i])
+        In, If = _apply6(Ia, Cw[i], Cv[i])
+        IA[lam] = _add_articulated(prog, IA[lam], Ia)
         qn, qf = PA[lam]
         PA[lam] = (prog.vec([qn[k] + pn[k] + In[k] + Ud[0][k] * u[i] for k in range(3)]),
                    prog.vec([qf[k] + pf[k] + If[k] + Ud[1][k] * u[i] for k in range(3)]))
