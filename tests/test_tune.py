@@ -12,6 +12,7 @@ that K2 follows from minimising the Lyapunov integral over K1.
 from __future__ import annotations
 
 import dataclasses
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -174,24 +175,97 @@ def test_tune_options_are_checked():
         TuneOptions(weights=(0.0, 0.0, 0.0)).check()
 
 
-def test_mmgen_tune_reproduces_the_shipped_gains_from_their_seed(mm_robot):
-    """The gains the `tuned` rule ships for the paper scenario are what `mmgen tune` gives with the file's options."""
+def _shipped_setup(robot):
+    """The shipped tuned file, the paper scenario's prepared run and the file's tuning conditions."""
+    from mmgen.study.compare import prepare
     from mmgen.study.rules import builtin_tuned
-    from mmgen.study.tune import FREE, tune
+    from mmgen.study.tune import start_gains, tuning_conditions
     shipped = load_tuned(builtin_tuned("paper"), PAPER)
-    t = shipped["tune"]
-    opts = TuneOptions(cost=t["cost"], weights=tuple(t["weights"]), aggregate=t["aggregate"],
-                       conditions=t["conditions"], budget=t["budget"], method=t["method"], seed=t["seed"],
-                       span=t["span"])
-    rep = tune(PAPER, mm_robot, options=opts)
-    assert rep.chattering_budget == pytest.approx(t["chattering_budget"], rel=1e-9)
-    n = mm_robot.n
+    P = prepare(PAPER, robot)
+    conds = tuning_conditions(PAPER, robot, P, shipped["tune"]["conditions"], shipped["tune"]["seed"])
+    return shipped, P, start_gains(PAPER, robot, P), conds
+
+
+#: Relative tolerance of what a tuned file states about single rollouts (start cost, cost and margins of its gains).
+#: Measured between the Intel Xeon that wrote mmgen/study/tuned/paper.toml and an AMD EPYC: at most 2.9e-14.
+ROLLOUT_RTOL = 1e-9
+
+
+def test_the_shipped_tuned_file_states_what_its_gains_do_on_its_own_conditions(mm_robot):
+    """The tuned file's records (chattering budget, start cost, cost and constraint margins of the shipped gains,
+    feasibility) come back from its seed: single rollouts reproduce to round-off on any CPU.
+
+    The search that found the gains does not (a derivative-free search over a flat cost amplifies round-off: the
+    same options end at gains up to 50 % apart on another CPU or BLAS kernel), so the gains themselves are checked
+    by what they do, not against a rerun of the search.
+    """
+    from mmgen.study.compare import DESIGNED
+    from mmgen.study.metrics import chattering
+    from mmgen.study.tune import FREE, GAIN_TYPES, Objective
+    shipped, P, starts, conds = _shipped_setup(mm_robot)
+    t, n = shipped["tune"], mm_robot.n
+    designed = starts["ntsmc"].to_vector(n)
+    chats = [chattering(P.sim.run("ntsmc", x0=c.x0, ref=c.R, noise=c.noise, payload=c.payload, p_true=c.p_true,
+                                  p_nom=mm_robot.params, gains=designed, env=c.env, limits=c.limits,
+                                  label=DESIGNED).tau) for c in conds]
+    assert max(chats) == pytest.approx(t["chattering_budget"], rel=ROLLOUT_RTOL)
+    opts = TuneOptions(cost=t["cost"], weights=tuple(t["weights"]), aggregate=t["aggregate"], budget=10)
     for c in FREE:
-        np.testing.assert_allclose(rep.results[c].gains.to_vector(n), shipped[c].to_vector(n), rtol=1e-6,
-                                   err_msg=f"{c}: rerun `mmgen tune --out mmgen/study/tuned/paper.toml --force`")
-        assert rep.results[c].feasible and shipped["result"][c]["feasible"]
-        # Tuning must have improved on the start (the eq. 21 design / equal-bandwidth gains).
-        assert rep.results[c].cost < 0.9
+        v0 = starts[c].to_vector(n)
+        names = GAIN_TYPES[c].unpack(np.arange(len(v0)), n)
+        free = [int(i) for name in FREE[c] for i in np.asarray(getattr(names, name))]
+        obj = Objective(mm_robot, P.sim, c, v0, free, conds, opts, t["chattering_budget"])
+        assert not obj.evaluate(np.log(v0[free])).diverged
+        rec = shipped["result"][c]
+        assert obj.scale == pytest.approx(rec["start_cost"], rel=ROLLOUT_RTOL), c
+        vs = shipped[c].to_vector(n)
+        ev = obj.evaluate(np.log(vs[free]))
+        assert ev.cost == pytest.approx(rec["cost"], rel=ROLLOUT_RTOL), c
+        margins = [rec["torque_margin"], rec["chattering_margin"], rec["limit_margin"]]
+        np.testing.assert_allclose(ev.cons, margins, rtol=ROLLOUT_RTOL, atol=1e-12, err_msg=c)
+        # What the file claims of its gains holds: feasible, and well below the start's cost.
+        assert rec["feasible"] and np.all(ev.cons >= -FEASIBILITY_TOL), c
+        assert ev.cost < 0.9, c
+        # The gains left the start: the search moved every controller (not a file of start gains).
+        assert np.abs(np.log(vs[free]) - np.log(v0[free])).max() > 0.1, c
+
+
+def _short_tune_digest(seed: int) -> str:
+    """Every number a short tuning of all three controllers produces (gains, costs, margins, iteration history),
+    as exact float reprs: equal digests mean bitwise-equal tunings."""
+    import json
+
+    from mmgen.robot import load_robot as load
+    from mmgen.study.tune import FREE, tune
+    robot = load("mobile_manipulator")
+    sc = dataclasses.replace(PAPER, duration=1.5)
+    rep = tune(sc, robot, options=TuneOptions(budget=18, conditions=2, seed=seed))
+    out = {"budget": repr(rep.chattering_budget)}
+    for c, r in rep.results.items():
+        out[c] = {"gains": [repr(float(x)) for x in r.gains.to_vector(robot.n)], "cost": repr(r.cost),
+                  "cons": {k: repr(v) for k, v in r.constraints.items()}, "evaluations": r.evaluations,
+                  "history": [[h["evaluations"], repr(h["cost"]), repr(h["violation"])] for h in r.history]}
+    assert set(out) == {"budget", *FREE}
+    return json.dumps(out, sort_keys=True)
+
+
+def test_tuning_is_deterministic_given_its_seed_in_one_process_and_across_processes():
+    """Same seed and options: the same tuning, bitwise, whatever ran before in the process and in a fresh process
+    with another hash seed and one BLAS thread (on one machine; across CPUs see the test above)."""
+    import os
+    import subprocess
+    import sys
+    first = _short_tune_digest(0)
+    other = _short_tune_digest(1)  # another tuning in between must leave no state behind
+    assert other != first  # the seed is used: the conditions differ
+    assert _short_tune_digest(0) == first
+    env = dict(os.environ, PYTHONHASHSEED="12345", OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1")
+    code = ("import sys; sys.path.insert(0, sys.argv[1]); import test_tune; "
+            "sys.stdout.write(test_tune._short_tune_digest(0))")
+    out = subprocess.run([sys.executable, "-c", code, str(Path(__file__).parent)], capture_output=True, text=True,
+                         env=env, timeout=600)
+    assert out.returncode == 0, out.stderr[-2000:]
+    assert out.stdout == first
 
 
 def test_cost_and_constraint_gradients_match_finite_differences_with_limits_on(mm_robot):

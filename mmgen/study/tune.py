@@ -685,8 +685,10 @@ def tuned_text(report: TuneReport) -> str:
     o = report.options
     lines = [f"# Gains tuned by `mmgen tune` (mmgen {__version__}) for scenario {report.scenario.name!r}.",
              "# The [ntsmc], [ctc], [pid] tables are those of a scenario file; `mmgen compare --tuned FILE` reads",
-             "# them for the `tuned` rule. [tune] records how they were found; rerunning with the same options",
-             "# reproduces them.", "",
+             "# them for the `tuned` rule. [tune] records how they were found and [result.*] what the gains do on",
+             "# the conditions of its seed; single rollouts reproduce those records to round-off on any CPU. Rerunning",
+             "# the search with the same options gives the same gains on the same machine; on another CPU or BLAS",
+             "# kernel it may end elsewhere on a flat cost (round-off is amplified over hundreds of evaluations).", "",
              f"format = {_toml_value(TUNED_FORMAT)}", f"scenario = {_toml_value(report.scenario.name)}", "",
              "[tune]",
              f"cost = {_toml_value(o.cost)}", f"weights = {_toml_value([float(w) for w in o.weights])}",
