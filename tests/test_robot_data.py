@@ -136,7 +136,7 @@ def test_robot_with_mimic_joints_agrees_with_pinocchios_mimic_model(name):
     _compare(robot.dynamics(backend="casadi"), ref, robot.n, np.random.default_rng(8))
 
 
-@pytest.mark.parametrize("name", ["kinova", "xarm7", "so101", "ur5"])
+@pytest.mark.parametrize("name", ["kinova", "xarm7", "so100", "so101", "ur5"])
 def test_snapped_arm_agrees_with_its_export_and_stays_near_the_file(name, tmp_path):
     rel, options, frame = ARMS[name]
     path = ROBOTS / rel
@@ -146,8 +146,9 @@ def test_snapped_arm_agrees_with_its_export_and_stays_near_the_file(name, tmp_pa
     dyn = robot.dynamics(backend="casadi")
     # Exactly the model mmgen wrote out ...
     _compare(dyn, PinRef(robot), robot.n, np.random.default_rng(8))
-    # ... and within the snapped amounts of the file as shipped.
-    loose = max(1.0, 100 * largest / 1e-9)
+    # ... and near the file as shipped: every quantity within 5 times the largest snapped angle of its scale
+    # (README; measured at most 2.8 times, xarm7's fk).
+    loose = max(1.0, 5 * largest / 1e-9)
     _compare(dyn, _pinocchio(robot, path, frame), robot.n, np.random.default_rng(9), tol_scale=loose)
 
 

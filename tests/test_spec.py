@@ -124,9 +124,34 @@ BRANCH = ARM.replace("</robot>", """
 </robot>""")
 
 
+MASSIVE_BRANCH = BRANCH.replace('<link name="extra"/>', """<link name="extra"><inertial><mass value="0.3"/>
+      <inertia ixx="0.001" iyy="0.001" izz="0.001"/></inertial></link>""")
+
+
 def test_urdf_tree_needs_its_end_effector_named():
-    with pytest.raises(SpecError, match=r"branch.urdf: <end effector>: .*tree with 2 tips \(hand, extra\).*ee="):
-        parse_urdf(BRANCH, "branch.urdf")
+    with pytest.raises(SpecError, match=r"branch.urdf: <end effector>: .*tree with 2 tips \(hand, extra\): .*ee="):
+        parse_urdf(MASSIVE_BRANCH, "branch.urdf")
+
+
+@pytest.mark.parametrize("ee", [None, "tool", "hand"])
+def test_a_urdf_tree_breaking_a_rule_says_so_whether_or_not_its_end_effector_is_named(ee):
+    """The file's own rules come before the end-effector option: the same error with or without ee=."""
+    with pytest.raises(SpecError, match=r"link\[@name='extra'\]/mass.*end of a branch must have mass"):
+        parse_urdf(BRANCH, "branch.urdf", ee=ee)
+    bad_name = MASSIVE_BRANCH.replace('name="side"', 'name="si de"')
+    with pytest.raises(SpecError, match=r"si de") as info:
+        parse_urdf(bad_name, "branch.urdf", ee=ee)
+    assert "end effector" not in str(info.value)
+
+
+def test_a_tree_with_many_tips_lists_eight_and_says_there_are_more():
+    extra = "".join(f"""<link name="t{k}"><inertial><mass value="0.1"/><inertia ixx="0.001" iyy="0.001" izz="0.001"/>
+      </inertial></link><joint name="j{k}" type="revolute"><parent link="slider"/><child link="t{k}"/>
+      <axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>""" for k in range(9))
+    with pytest.raises(SpecError, match=r"tree with 11 tips \(hand, extra, t0, t1, t2, t3, t4, t5, \.\.\.\)"):
+        parse_urdf(MASSIVE_BRANCH.replace("</robot>", extra + "</robot>"), "branch.urdf")
+    with pytest.raises(SpecError, match=r"tree with 2 tips \(hand, extra\):"):  # no "..." when all are listed
+        parse_urdf(MASSIVE_BRANCH, "branch.urdf")
 
 
 def test_urdf_tree_branch_without_mass_refused():
@@ -135,8 +160,7 @@ def test_urdf_tree_branch_without_mass_refused():
 
 
 def test_urdf_tree_loads_with_parents_and_a_named_end_effector():
-    text = BRANCH.replace('<link name="extra"/>', """<link name="extra"><inertial><mass value="0.3"/>
-      <inertia ixx="0.001" iyy="0.001" izz="0.001"/></inertial></link>""")
+    text = MASSIVE_BRANCH
     spec = parse_urdf(text, "branch.urdf", ee="tool")
     names = [j.name for j in spec.joints]
     assert set(names) == {"lift", "shoulder", "elbow", "extend", "roll", "pitch", "side"}

@@ -1,6 +1,6 @@
 """Robot description files in TOML (stdlib :mod:`tomllib`).
 
-Format (every number in SI units; see ``mmgen/robots/mobile_manipulator.toml``
+Format (every number in SI units; see ``mmgen/model/robots/mobile_manipulator.toml``
 for a commented example)::
 
     name = "my_robot"              # C identifier, prefixes generated symbols

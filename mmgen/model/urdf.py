@@ -439,7 +439,8 @@ def _default_ee(source: str, robot: str, joints: list[Joint], fixed_children: di
     if not chain:
         leaves = [j.link.name for j in joints if j.link.name not in parents]
         raise SpecError(source, "<end effector>",
-                        f"the moving joints form a tree with {len(leaves)} tips ({', '.join(leaves[:8])}): "
+                        f"the moving joints form a tree with {len(leaves)} tips ({', '.join(leaves[:8])}"
+                        f"{', ...' if len(leaves) > 8 else ''}): "
                         "name the end-effector link or frame with ee=..., or a sub-chain with tip=...")
     cur = joints[-1].link.name
     while True:
@@ -549,16 +550,24 @@ def parse_urdf(text: str, source: str = "<string>", *, ee: str | None = None, ro
     if not joints:
         raise SpecError(source, "<tree>", "no revolute, continuous or prismatic joint: nothing moves")
     robot = _name(source, xml.get("name", "robot"))
-    ee_link = ee if ee is not None else (tip if tip is not None else _default_ee(source, robot, joints,
-                                                                                   fixed_children))
+    # The end effector is checked after the file's own rules (validate below): a file that breaks a rule
+    # says so whether or not it also needs ee=, and naming the end effector never uncovers a second error.
+    ee_error = None
+    try:
+        ee_link = ee if ee is not None else (tip if tip is not None else _default_ee(source, robot, joints,
+                                                                                       fixed_children))
+    except SpecError as exc:
+        ee_error, ee_link = exc, joints[-1].link.name
     moving = {j.link.name for j in joints}
-    if ee_link in moving:
+    end = EndEffector(link=joints[-1].link.name, frame=joints[-1].link.name)  # provisional, until checked
+    if ee_error is None and ee_link in moving:
         end = EndEffector(link=ee_link, frame=ee_link)
-    else:
+    elif ee_error is None:
         f = next((f for f in frames if f.name == ee_link), None)
         if f is None or f.link not in moving:
-            raise SpecError(source, "<ee>", f"{ee_link!r} is not fixed to a moving link below {base!r}")
-        end = EndEffector(xyz=f.xyz, rpy=f.rpy, link=f.link, frame=f.name)
+            ee_error = SpecError(source, "<ee>", f"{ee_link!r} is not fixed to a moving link below {base!r}")
+        else:
+            end = EndEffector(xyz=f.xyz, rpy=f.rpy, link=f.link, frame=f.name)
     damped = [j.name for j in joints if j.name in follows and j.friction != Friction()]
     if damped:
         log.warning("%s: the <dynamics> of mimic joints are not modelled (their leader's friction applies): %s",
@@ -598,7 +607,10 @@ def parse_urdf(text: str, source: str = "<string>", *, ee: str | None = None, ro
         where, d = max(snapper.changes, key=lambda c: c[1])
         log.info("%s: snapped %d rounded constants to exact values (largest change %.3g at %s)",
                  source, len(snapper.changes), d, where)
-    return validate(spec, path_of, mimic_path_of)
+    spec = validate(spec, path_of, mimic_path_of)
+    if ee_error is not None:
+        raise ee_error
+    return spec
 
 
 def load_urdf(path: str | Path, **options) -> RobotSpec:
