@@ -217,7 +217,7 @@ def write_heatmaps(plan: SweepPlan, rows: list[dict], out: Path) -> list[Path]:
                 im = ax.imshow(best.T, origin="lower", aspect="auto", cmap=ListedColormap(colors),
                                norm=BoundaryNorm(np.arange(len(labels) + 1) - 0.5, len(labels)))
                 cb = fig.colorbar(im, ax=ax, ticks=range(len(labels)))
-                cb.ax.set_yticklabels(labels, fontsize=7)
+                cb.ax.set_yticklabels(labels, fontsize=8)
                 ax.set_title(f"lowest worst-case {index} ({rule} rule)", fontsize=9)
                 ratio = c["worst"][ntsmc] / np.min(np.stack([c["worst"][lb] for lb in base]), axis=0)
                 ax2 = axes[k, 1]
@@ -225,15 +225,22 @@ def write_heatmaps(plan: SweepPlan, rows: list[dict], out: Path) -> list[Path]:
                 span = max(float(np.max(np.abs(np.log10(finite)))) if finite.size else 1.0, 0.1)
                 im2 = ax2.imshow(ratio.T, origin="lower", aspect="auto", cmap="RdBu_r",
                                  norm=LogNorm(10 ** -span, 10 ** span))
-                fig.colorbar(im2, ax=ax2, label=f"{ntsmc} / best baseline")
+                # Plain ratios on the bar (0.8, 1, 1.25), not log-axis powers like 9x10^-1.
+                lo_r, hi_r = 10 ** -span, 10 ** span
+                nice = [v for v in (0.1, 0.2, 0.5, 0.67, 0.8, 0.9, 1.0, 1.1, 1.25, 1.5, 2.0, 5.0, 10.0)
+                        if lo_r <= v <= hi_r]
+                cb2 = fig.colorbar(im2, ax=ax2, ticks=nice)
+                cb2.ax.minorticks_off()
+                cb2.ax.set_yticklabels([f"{v:g}" for v in nice], fontsize=8)
+                cb2.set_label(f"{ntsmc} / best baseline (below 1: NTSMC better)", fontsize=8)
                 for (i, j), v in np.ndenumerate(ratio):
                     dark = np.isfinite(v) and v > 0 and abs(np.log10(v)) > span / 2
                     ax2.text(i, j, "div" if not np.isfinite(v) else f"{v:.2g}", ha="center", va="center",
-                             fontsize=7, color="white" if dark else "black")
+                             fontsize=8, color="white" if dark else "black")
                 ax2.set_title("NTSMC / best baseline (worst case over the other axes)", fontsize=9)
                 for axx in (ax, ax2):
-                    axx.set_xticks(range(len(c["a"])), [f"{v:g}" for v in c["a"]], fontsize=7)
-                    axx.set_yticks(range(len(c["b"])), [f"{v:g}" for v in c["b"]], fontsize=7)
+                    axx.set_xticks(range(len(c["a"])), [f"{v:g}" for v in c["a"]], fontsize=8)
+                    axx.set_yticks(range(len(c["b"])), [f"{v:g}" for v in c["b"]], fontsize=8)
                     axx.set_xlabel(_axis_label(a))
                     axx.set_ylabel(_axis_label(b))
             fig.suptitle(f"sweep '{plan.spec.name}', {rule} rule: {what}")
