@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from ctools import evaluate, parse_harness, run, write_tree
+from ctools import parse_harness, run, write_tree
 
 from mmgen import codegen
 from mmgen.codegen import render
@@ -120,7 +120,10 @@ def test_library_imports_no_malloc_or_stdio(tree, tmp_path):
 
 
 def test_sanitizer_harness_runs_clean_and_matches_the_vm(mm_robot, tmp_path):
-    """Every function on 20 random inputs under ASan+UBSan; outputs equal the VM's to 1e-12."""
+    """Every C function on 20 random inputs under ASan+UBSan; outputs equal the VM's to 1e-12.
+
+    The VM's side is :func:`mmgen.codegen.evaluate_c_api`: the registry's functions, with NTSMC's
+    q/p appended to the C gains and fd_with_friction as fd of tau minus friction."""
     for params in ("inputs", "baked"):
         reg = mm_robot.registry(params, controllers=True)
         tree = codegen.emit(mm_robot.info, reg, params, "double")
@@ -133,11 +136,10 @@ def test_sanitizer_harness_runs_clean_and_matches_the_vm(mm_robot, tmp_path):
         out = run([str(exe)])
         assert out.stderr == "", out.stderr[-3000:]
         calls = parse_harness(out.stdout)
-        assert len(calls) == 20 * len(reg)
+        assert [h["name"] for h in tree.context["helpers"]] == ["fd_with_friction"]
+        assert len(calls) == 20 * (len(reg) + 1)
         for call in calls:
-            f = reg[call["fn"]].function
-            ins = {k: v for k, v in call["in"].items() if k in f.name_in()}
-            want = evaluate(f, ins)
+            want = codegen.evaluate_c_api(reg, call["fn"], call["in"])
             for k, v in call["out"].items():
                 scale = max(1.0, float(np.max(np.abs(want[k])))) if want[k].size else 1.0
                 np.testing.assert_allclose(v, want[k], rtol=0, atol=1e-12 * scale,

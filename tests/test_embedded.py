@@ -3,11 +3,14 @@ the host, a Cortex-M4F under qemu-system-arm and ARM Linux under qemu-arm."""
 
 from __future__ import annotations
 
+import shutil
+import subprocess
+
 import numpy as np
 import pytest
 from ctools import evaluate, need, parse_outputs, run
 
-from mmgen.codegen import TARGETS, example_inputs, export
+from mmgen.codegen import TARGETS, evaluate_c_api, example_inputs, export
 
 ALLOWED_FLOAT_LIBM = {"sinf", "cosf", "sincosf", "expf", "tanhf", "sqrtf", "fabsf", "fmaxf", "fminf",
                       "tanf", "atan2f", "logf", "powf"}  # single precision only
@@ -24,6 +27,9 @@ def _expected(robot, params):
         ins = example_inputs(entry, defaults)
         for k, v in evaluate(entry.function, ins).items():
             out[(name, k)] = v
+    # The example calls fd_with_friction on fd's inputs.
+    qdd = evaluate_c_api(reg, "fd_with_friction", example_inputs(reg["fd"], defaults))["qdd"]
+    out[("fd_with_friction", "qdd")] = qdd
     return out
 
 
@@ -86,3 +92,64 @@ def test_cmake_builds_the_host_export(mm_robot, tmp_path):
     run(["cmake", "--build", str(folder / "build")])
     out = run([str(folder / "build" / "example")])
     _compare(parse_outputs(out.stdout), _expected(mm_robot, "baked"), "double")
+
+
+@pytest.fixture(scope="module")
+def exported(mm_robot, tmp_path_factory):
+    """Every target exported once (baked, dynamics only: the build files do not depend on the functions)."""
+    reg = mm_robot.registry("baked")
+    root = tmp_path_factory.mktemp("targets")
+    for target in TARGETS:
+        export(mm_robot.info, reg, target, root / target, "double", "baked")
+    return root
+
+
+def _make_fails_in_one_line(folder, *args):
+    out = subprocess.run(["make", "-C", str(folder), "--no-print-directory", *args], capture_output=True,
+                         text=True, timeout=120)
+    assert out.returncode != 0
+    lines = [ln for ln in out.stderr.splitlines() if ln.strip()]
+    assert len(lines) == 1, out.stderr
+    assert not list(folder.glob("*.o")), "built something before stopping"
+    return lines[0]
+
+
+@pytest.mark.parametrize("target, packages", [
+    ("cortex-m4", "sudo apt-get install gcc-arm-none-eabi libnewlib-arm-none-eabi"),
+    ("arm-linux", "sudo apt-get install gcc-arm-linux-gnueabihf"),
+    ("host", "sudo apt-get install gcc")])
+def test_make_without_the_compiler_names_the_packages(exported, target, packages):
+    """No cross compiler: one line naming the packages and a non-zero exit, before anything is built."""
+    line = _make_fails_in_one_line(exported / target, "CC=mmgen-test-no-such-gcc")
+    assert "mmgen-test-no-such-gcc not found" in line and packages in line, line
+
+
+def test_make_without_newlib_or_the_emulator_names_the_packages(exported):
+    # The host's gcc has no newlib for the Cortex-M4 (rdimon.specs).
+    line = _make_fails_in_one_line(exported / "cortex-m4", "CC=gcc")
+    assert "finds no newlib (rdimon.specs)" in line and "libnewlib-arm-none-eabi" in line, line
+    line = _make_fails_in_one_line(exported / "arm-linux", "CC=gcc", "RUNNER=mmgen-test-no-such-qemu", "run")
+    assert "mmgen-test-no-such-qemu not found, needed by make run" in line and "apt-get install qemu-user" in line
+    assert "RUNNER = qemu-system-arm" in (exported / "cortex-m4" / "Makefile").read_text()
+
+
+def test_cmake_without_the_cross_compiler_names_the_packages(exported):
+    need("cmake")
+    folder = exported / "cortex-m4"
+    # The toolchain file is CMakeLists.txt's default; an empty PATH hides any installed cross compiler.
+    out = subprocess.run([shutil.which("cmake"), "-S", str(folder), "-B", str(folder / "build")], capture_output=True,
+                         text=True, timeout=120, env={"PATH": str(folder)})
+    assert out.returncode != 0
+    text = " ".join(out.stderr.split())
+    assert "arm-none-eabi-gcc not found: install it (Debian/Ubuntu: sudo apt-get install gcc-arm-none-eabi " \
+           "libnewlib-arm-none-eabi)" in text, out.stderr
+
+
+def test_export_warns_of_missing_tools(mm_robot, tmp_path, caplog, monkeypatch):
+    import logging
+    monkeypatch.setenv("PATH", str(tmp_path))
+    with caplog.at_level(logging.WARNING, logger="mmgen.codegen.export"):
+        export(mm_robot.info, mm_robot.registry("baked"), "cortex-m4", tmp_path / "m4", "float", "baked")
+    assert "arm-none-eabi-gcc not found: install it (Debian/Ubuntu: sudo apt-get install gcc-arm-none-eabi " \
+           "libnewlib-arm-none-eabi)" in caplog.text
+    assert "qemu-system-arm not found, needed by `make run`" in caplog.text

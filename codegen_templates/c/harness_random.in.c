@@ -25,7 +25,7 @@ int main(void) {
   static const {{ robot }}_real p_default[{{ ROBOT }}_NP] = {{ ROBOT }}_DEFAULT_PARAMS;
 {% endif %}
   for (trial = 0; trial < {{ trials }}; ++trial) {
-{% for f in functions %}
+{% for f in functions + helpers %}
     {
 {% for p in f.inputs %}
       {{ robot }}_real {{ p.name }}[{{ p.size if p.size > 0 else 1 }}];

@@ -6,7 +6,7 @@
  * stdio is used here only, never in the library files. */
 #include <stdio.h>
 #include "{{ robot }}.h"
-{% for f in functions %}
+{% for f in functions + helpers %}
 {% for p in f.inputs %}
 {% if p.size > 0 %}
 static const {{ robot }}_real in_{{ f.name }}_{{ p.name }}[{{ p.size }}] = { {{ f.example[p.name] }} };
@@ -23,7 +23,7 @@ static void print_values(const char *fn, const char *out, const {{ robot }}_real
 
 int main(void) {
   int status = 0;
-{% for f in functions %}
+{% for f in functions + helpers %}
   {
 {% for p in f.outputs %}
     {{ robot }}_real out_{{ p.name }}[{{ p.size }}];

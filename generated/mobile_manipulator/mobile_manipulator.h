@@ -14,6 +14,25 @@
  * Every function NAME has one C function mobile_manipulator_NAME(inputs..., outputs...)
  * with work arrays on the stack, and CasADi's entry point mobile_manipulator_NAME_casadi
  * (arg/res pointer arrays, caller-provided work) for callers that manage memory.
+ *
+ * Sizes: in the shapes below, NQ stands for MOBILE_MANIPULATOR_NQ (joints: q, qd, qdd
+ * and tau have NQ entries), NP for MOBILE_MANIPULATOR_NP (entries of p)
+ * and CTRL_NGAIN for MOBILE_MANIPULATOR_CTRL_NGAIN (entries of a controller's gain vector,
+ * laid out by the MOBILE_MANIPULATOR_CTRL_GAIN_* offsets).
+ *
+ * Memory, for every function NAME (the byte counts are sizeof expressions: usable
+ * in array sizes and static assertions, not in #if):
+ *   MOBILE_MANIPULATOR_NAME_STACK_BYTES  stack one call of mobile_manipulator_NAME needs at most: its
+ *     own arrays, every intermediate of the generated code held in memory, and
+ *     MOBILE_MANIPULATOR_STACK_SLACK_BYTES for frames and saved registers (libm's own
+ *     frames, for sin, cos, exp and tanh, not included). Compilers keep most
+ *     intermediates in registers, so the real use is lower; mmgen's tests check
+ *     the bound with gcc -fstack-usage from -O0 to -Os.
+ *   MOBILE_MANIPULATOR_NAME_SZ_ARG, _SZ_RES, _SZ_IW, _SZ_W  what a caller of
+ *     mobile_manipulator_NAME_casadi provides: pointers in arg and res, ints in iw and
+ *     reals in w (as the generated file's own NAME_casadi_work() reports; its
+ *     intermediates are local variables, so it needs no w), and
+ *     MOBILE_MANIPULATOR_NAME_WORK_BYTES the same in bytes (NAME_casadi_work_bytes()).
  */
 #ifndef MOBILE_MANIPULATOR_H
 #define MOBILE_MANIPULATOR_H
@@ -27,6 +46,10 @@ typedef double mobile_manipulator_real;
 /* Number of joints and of runtime parameters. */
 #define MOBILE_MANIPULATOR_NQ 7
 #define MOBILE_MANIPULATOR_NP 85
+
+/* Added to every _STACK_BYTES bound: return addresses, saved registers, spill slots
+ * (gcc -O0 on x86-64 uses less than half of it; the rest is a margin). */
+#define MOBILE_MANIPULATOR_STACK_SLACK_BYTES 512
 
 /* Joints, in the order of q (index, name, unit):
  *   0  x  [m]
@@ -216,221 +239,426 @@ typedef double mobile_manipulator_real;
 
 /* ------------------------------------------------------------------------
  * M: Joint-space mass matrix M(q) by CRBA in body frames (269 operations, against world frame 482).
- *   in  q      7x1  joint positions [[m, m, rad, m, rad, rad, rad]]
- *   in  p      85x1  runtime parameter vector [see the parameter table]
- *   out M      7x7  mass matrix, symmetric positive definite [kg, kg m, kg m^2]
+ *   in  q      7x1 (NQ)      joint positions [m, m, rad, m, rad, rad, rad]
+ *   in  p      85x1 (NP)     runtime parameter vector [see the parameter table]
+ *   out M      7x7 (NQ x NQ) mass matrix, symmetric positive definite [kg, kg m, kg m^2]
  */
 #define MOBILE_MANIPULATOR_M_SZ_ARG 2
 #define MOBILE_MANIPULATOR_M_SZ_RES 1
 #define MOBILE_MANIPULATOR_M_SZ_IW 0
-#define MOBILE_MANIPULATOR_M_SZ_W 66
+#define MOBILE_MANIPULATOR_M_SZ_W 0
+/* Work of mobile_manipulator_M_casadi: 24 bytes with 8-byte pointers, 12 with 4-byte ones. */
+#define MOBILE_MANIPULATOR_M_WORK_BYTES \
+  (MOBILE_MANIPULATOR_M_SZ_ARG * sizeof(const mobile_manipulator_real *) + MOBILE_MANIPULATOR_M_SZ_RES * sizeof(mobile_manipulator_real *) \
+   + MOBILE_MANIPULATOR_M_SZ_IW * sizeof(int) + MOBILE_MANIPULATOR_M_SZ_W * sizeof(mobile_manipulator_real))
+/* Stack of mobile_manipulator_M (arg, res, iw, w and 66 intermediates):
+ * at most 1076 bytes with 8-byte pointers, 1064 with 4-byte ones. */
+#define MOBILE_MANIPULATOR_M_STACK_BYTES \
+  (3 * sizeof(mobile_manipulator_real *) + 1 * sizeof(int) + 67 * sizeof(mobile_manipulator_real) \
+   + MOBILE_MANIPULATOR_STACK_SLACK_BYTES)
 int mobile_manipulator_M_casadi(const mobile_manipulator_real** arg, mobile_manipulator_real** res, int* iw, mobile_manipulator_real* w, int mem);
 int mobile_manipulator_M(const mobile_manipulator_real *q, const mobile_manipulator_real *p, mobile_manipulator_real *M);
 
 /* ------------------------------------------------------------------------
  * C: Coriolis/centrifugal matrix C(q, qd) with Mdot - 2C skew-symmetric.
- *   in  q      7x1  joint positions [[m, m, rad, m, rad, rad, rad]]
- *   in  qd     7x1  joint velocities [m/s or rad/s per joint]
- *   in  p      85x1  runtime parameter vector [see the parameter table]
- *   out C      7x7  Coriolis matrix from Christoffel symbols [kg/s, kg m/s, kg m^2/s]
+ *   in  q      7x1 (NQ)      joint positions [m, m, rad, m, rad, rad, rad]
+ *   in  qd     7x1 (NQ)      joint velocities [m/s or rad/s per joint]
+ *   in  p      85x1 (NP)     runtime parameter vector [see the parameter table]
+ *   out C      7x7 (NQ x NQ) Coriolis matrix from Christoffel symbols [kg/s, kg m/s, kg m^2/s]
  */
 #define MOBILE_MANIPULATOR_C_SZ_ARG 3
 #define MOBILE_MANIPULATOR_C_SZ_RES 1
 #define MOBILE_MANIPULATOR_C_SZ_IW 0
-#define MOBILE_MANIPULATOR_C_SZ_W 113
+#define MOBILE_MANIPULATOR_C_SZ_W 0
+/* Work of mobile_manipulator_C_casadi: 32 bytes with 8-byte pointers, 16 with 4-byte ones. */
+#define MOBILE_MANIPULATOR_C_WORK_BYTES \
+  (MOBILE_MANIPULATOR_C_SZ_ARG * sizeof(const mobile_manipulator_real *) + MOBILE_MANIPULATOR_C_SZ_RES * sizeof(mobile_manipulator_real *) \
+   + MOBILE_MANIPULATOR_C_SZ_IW * sizeof(int) + MOBILE_MANIPULATOR_C_SZ_W * sizeof(mobile_manipulator_real))
+/* Stack of mobile_manipulator_C (arg, res, iw, w and 113 intermediates):
+ * at most 1460 bytes with 8-byte pointers, 1444 with 4-byte ones. */
+#define MOBILE_MANIPULATOR_C_STACK_BYTES \
+  (4 * sizeof(mobile_manipulator_real *) + 1 * sizeof(int) + 114 * sizeof(mobile_manipulator_real) \
+   + MOBILE_MANIPULATOR_STACK_SLACK_BYTES)
 int mobile_manipulator_C_casadi(const mobile_manipulator_real** arg, mobile_manipulator_real** res, int* iw, mobile_manipulator_real* w, int mem);
 int mobile_manipulator_C(const mobile_manipulator_real *q, const mobile_manipulator_real *qd, const mobile_manipulator_real *p, mobile_manipulator_real *C);
 
 /* ------------------------------------------------------------------------
  * Cqd: Coriolis and centrifugal forces C(q, qd) qd (Newton-Euler).
- *   in  q      7x1  joint positions [[m, m, rad, m, rad, rad, rad]]
- *   in  qd     7x1  joint velocities [m/s or rad/s per joint]
- *   in  p      85x1  runtime parameter vector [see the parameter table]
- *   out Cqd    7x1  velocity terms C(q, qd) qd [N or N m]
+ *   in  q      7x1 (NQ)      joint positions [m, m, rad, m, rad, rad, rad]
+ *   in  qd     7x1 (NQ)      joint velocities [m/s or rad/s per joint]
+ *   in  p      85x1 (NP)     runtime parameter vector [see the parameter table]
+ *   out Cqd    7x1 (NQ)      velocity terms C(q, qd) qd [N or N m]
  */
 #define MOBILE_MANIPULATOR_CQD_SZ_ARG 3
 #define MOBILE_MANIPULATOR_CQD_SZ_RES 1
 #define MOBILE_MANIPULATOR_CQD_SZ_IW 0
-#define MOBILE_MANIPULATOR_CQD_SZ_W 90
+#define MOBILE_MANIPULATOR_CQD_SZ_W 0
+/* Work of mobile_manipulator_Cqd_casadi: 32 bytes with 8-byte pointers, 16 with 4-byte ones. */
+#define MOBILE_MANIPULATOR_CQD_WORK_BYTES \
+  (MOBILE_MANIPULATOR_CQD_SZ_ARG * sizeof(const mobile_manipulator_real *) + MOBILE_MANIPULATOR_CQD_SZ_RES * sizeof(mobile_manipulator_real *) \
+   + MOBILE_MANIPULATOR_CQD_SZ_IW * sizeof(int) + MOBILE_MANIPULATOR_CQD_SZ_W * sizeof(mobile_manipulator_real))
+/* Stack of mobile_manipulator_Cqd (arg, res, iw, w and 90 intermediates):
+ * at most 1276 bytes with 8-byte pointers, 1260 with 4-byte ones. */
+#define MOBILE_MANIPULATOR_CQD_STACK_BYTES \
+  (4 * sizeof(mobile_manipulator_real *) + 1 * sizeof(int) + 91 * sizeof(mobile_manipulator_real) \
+   + MOBILE_MANIPULATOR_STACK_SLACK_BYTES)
 int mobile_manipulator_Cqd_casadi(const mobile_manipulator_real** arg, mobile_manipulator_real** res, int* iw, mobile_manipulator_real* w, int mem);
 int mobile_manipulator_Cqd(const mobile_manipulator_real *q, const mobile_manipulator_real *qd, const mobile_manipulator_real *p, mobile_manipulator_real *Cqd);
 
 /* ------------------------------------------------------------------------
  * g: Gravity forces g(q).
- *   in  q      7x1  joint positions [[m, m, rad, m, rad, rad, rad]]
- *   in  p      85x1  runtime parameter vector [see the parameter table]
- *   out g      7x1  gravity forces [N or N m]
+ *   in  q      7x1 (NQ)      joint positions [m, m, rad, m, rad, rad, rad]
+ *   in  p      85x1 (NP)     runtime parameter vector [see the parameter table]
+ *   out g      7x1 (NQ)      gravity forces [N or N m]
  */
 #define MOBILE_MANIPULATOR_G_SZ_ARG 2
 #define MOBILE_MANIPULATOR_G_SZ_RES 1
 #define MOBILE_MANIPULATOR_G_SZ_IW 0
-#define MOBILE_MANIPULATOR_G_SZ_W 34
+#define MOBILE_MANIPULATOR_G_SZ_W 0
+/* Work of mobile_manipulator_g_casadi: 24 bytes with 8-byte pointers, 12 with 4-byte ones. */
+#define MOBILE_MANIPULATOR_G_WORK_BYTES \
+  (MOBILE_MANIPULATOR_G_SZ_ARG * sizeof(const mobile_manipulator_real *) + MOBILE_MANIPULATOR_G_SZ_RES * sizeof(mobile_manipulator_real *) \
+   + MOBILE_MANIPULATOR_G_SZ_IW * sizeof(int) + MOBILE_MANIPULATOR_G_SZ_W * sizeof(mobile_manipulator_real))
+/* Stack of mobile_manipulator_g (arg, res, iw, w and 34 intermediates):
+ * at most 820 bytes with 8-byte pointers, 808 with 4-byte ones. */
+#define MOBILE_MANIPULATOR_G_STACK_BYTES \
+  (3 * sizeof(mobile_manipulator_real *) + 1 * sizeof(int) + 35 * sizeof(mobile_manipulator_real) \
+   + MOBILE_MANIPULATOR_STACK_SLACK_BYTES)
 int mobile_manipulator_g_casadi(const mobile_manipulator_real** arg, mobile_manipulator_real** res, int* iw, mobile_manipulator_real* w, int mem);
 int mobile_manipulator_g(const mobile_manipulator_real *q, const mobile_manipulator_real *p, mobile_manipulator_real *g);
 
 /* ------------------------------------------------------------------------
  * rnea: Inverse dynamics tau = M qdd + C qd + g (recursive Newton-Euler).
- *   in  q      7x1  joint positions [[m, m, rad, m, rad, rad, rad]]
- *   in  qd     7x1  joint velocities [m/s or rad/s per joint]
- *   in  qdd    7x1  joint accelerations [m/s^2 or rad/s^2 per joint]
- *   in  p      85x1  runtime parameter vector [see the parameter table]
- *   out tau    7x1  joint forces [N or N m]
+ *   in  q      7x1 (NQ)      joint positions [m, m, rad, m, rad, rad, rad]
+ *   in  qd     7x1 (NQ)      joint velocities [m/s or rad/s per joint]
+ *   in  qdd    7x1 (NQ)      joint accelerations [m/s^2 or rad/s^2 per joint]
+ *   in  p      85x1 (NP)     runtime parameter vector [see the parameter table]
+ *   out tau    7x1 (NQ)      joint forces [N or N m]
  */
 #define MOBILE_MANIPULATOR_RNEA_SZ_ARG 4
 #define MOBILE_MANIPULATOR_RNEA_SZ_RES 1
 #define MOBILE_MANIPULATOR_RNEA_SZ_IW 0
-#define MOBILE_MANIPULATOR_RNEA_SZ_W 96
+#define MOBILE_MANIPULATOR_RNEA_SZ_W 0
+/* Work of mobile_manipulator_rnea_casadi: 40 bytes with 8-byte pointers, 20 with 4-byte ones. */
+#define MOBILE_MANIPULATOR_RNEA_WORK_BYTES \
+  (MOBILE_MANIPULATOR_RNEA_SZ_ARG * sizeof(const mobile_manipulator_real *) + MOBILE_MANIPULATOR_RNEA_SZ_RES * sizeof(mobile_manipulator_real *) \
+   + MOBILE_MANIPULATOR_RNEA_SZ_IW * sizeof(int) + MOBILE_MANIPULATOR_RNEA_SZ_W * sizeof(mobile_manipulator_real))
+/* Stack of mobile_manipulator_rnea (arg, res, iw, w and 96 intermediates):
+ * at most 1332 bytes with 8-byte pointers, 1312 with 4-byte ones. */
+#define MOBILE_MANIPULATOR_RNEA_STACK_BYTES \
+  (5 * sizeof(mobile_manipulator_real *) + 1 * sizeof(int) + 97 * sizeof(mobile_manipulator_real) \
+   + MOBILE_MANIPULATOR_STACK_SLACK_BYTES)
 int mobile_manipulator_rnea_casadi(const mobile_manipulator_real** arg, mobile_manipulator_real** res, int* iw, mobile_manipulator_real* w, int mem);
 int mobile_manipulator_rnea(const mobile_manipulator_real *q, const mobile_manipulator_real *qd, const mobile_manipulator_real *qdd, const mobile_manipulator_real *p, mobile_manipulator_real *tau);
 
 /* ------------------------------------------------------------------------
  * fd: Forward dynamics qdd = M^-1 (tau - C qd - g) by the articulated-body algorithm (body frames) (no friction; 885 operations, against crba-ltdl 976, crba-world-ltdl 1193, aba-world 1246).
- *   in  q      7x1  joint positions [[m, m, rad, m, rad, rad, rad]]
- *   in  qd     7x1  joint velocities [m/s or rad/s per joint]
- *   in  tau    7x1  joint forces and torques [N or N m per joint]
- *   in  p      85x1  runtime parameter vector [see the parameter table]
- *   out qdd    7x1  joint accelerations [m/s^2 or rad/s^2]
+ *   in  q      7x1 (NQ)      joint positions [m, m, rad, m, rad, rad, rad]
+ *   in  qd     7x1 (NQ)      joint velocities [m/s or rad/s per joint]
+ *   in  tau    7x1 (NQ)      joint forces and torques [N or N m per joint]
+ *   in  p      85x1 (NP)     runtime parameter vector [see the parameter table]
+ *   out qdd    7x1 (NQ)      joint accelerations [m/s^2 or rad/s^2]
  */
 #define MOBILE_MANIPULATOR_FD_SZ_ARG 4
 #define MOBILE_MANIPULATOR_FD_SZ_RES 1
 #define MOBILE_MANIPULATOR_FD_SZ_IW 0
-#define MOBILE_MANIPULATOR_FD_SZ_W 112
+#define MOBILE_MANIPULATOR_FD_SZ_W 0
+/* Work of mobile_manipulator_fd_casadi: 40 bytes with 8-byte pointers, 20 with 4-byte ones. */
+#define MOBILE_MANIPULATOR_FD_WORK_BYTES \
+  (MOBILE_MANIPULATOR_FD_SZ_ARG * sizeof(const mobile_manipulator_real *) + MOBILE_MANIPULATOR_FD_SZ_RES * sizeof(mobile_manipulator_real *) \
+   + MOBILE_MANIPULATOR_FD_SZ_IW * sizeof(int) + MOBILE_MANIPULATOR_FD_SZ_W * sizeof(mobile_manipulator_real))
+/* Stack of mobile_manipulator_fd (arg, res, iw, w and 112 intermediates):
+ * at most 1460 bytes with 8-byte pointers, 1440 with 4-byte ones. */
+#define MOBILE_MANIPULATOR_FD_STACK_BYTES \
+  (5 * sizeof(mobile_manipulator_real *) + 1 * sizeof(int) + 113 * sizeof(mobile_manipulator_real) \
+   + MOBILE_MANIPULATOR_STACK_SLACK_BYTES)
 int mobile_manipulator_fd_casadi(const mobile_manipulator_real** arg, mobile_manipulator_real** res, int* iw, mobile_manipulator_real* w, int mem);
 int mobile_manipulator_fd(const mobile_manipulator_real *q, const mobile_manipulator_real *qd, const mobile_manipulator_real *tau, const mobile_manipulator_real *p, mobile_manipulator_real *qdd);
 
 /* ------------------------------------------------------------------------
  * fk: End-effector position.
- *   in  q      7x1  joint positions [[m, m, rad, m, rad, rad, rad]]
- *   in  p      85x1  runtime parameter vector [see the parameter table]
- *   out pos    3x1  end-effector position, world frame [m]
+ *   in  q      7x1 (NQ)      joint positions [m, m, rad, m, rad, rad, rad]
+ *   in  p      85x1 (NP)     runtime parameter vector [see the parameter table]
+ *   out pos    3x1           end-effector position, world frame [m]
  */
 #define MOBILE_MANIPULATOR_FK_SZ_ARG 2
 #define MOBILE_MANIPULATOR_FK_SZ_RES 1
 #define MOBILE_MANIPULATOR_FK_SZ_IW 0
-#define MOBILE_MANIPULATOR_FK_SZ_W 14
+#define MOBILE_MANIPULATOR_FK_SZ_W 0
+/* Work of mobile_manipulator_fk_casadi: 24 bytes with 8-byte pointers, 12 with 4-byte ones. */
+#define MOBILE_MANIPULATOR_FK_WORK_BYTES \
+  (MOBILE_MANIPULATOR_FK_SZ_ARG * sizeof(const mobile_manipulator_real *) + MOBILE_MANIPULATOR_FK_SZ_RES * sizeof(mobile_manipulator_real *) \
+   + MOBILE_MANIPULATOR_FK_SZ_IW * sizeof(int) + MOBILE_MANIPULATOR_FK_SZ_W * sizeof(mobile_manipulator_real))
+/* Stack of mobile_manipulator_fk (arg, res, iw, w and 14 intermediates):
+ * at most 660 bytes with 8-byte pointers, 648 with 4-byte ones. */
+#define MOBILE_MANIPULATOR_FK_STACK_BYTES \
+  (3 * sizeof(mobile_manipulator_real *) + 1 * sizeof(int) + 15 * sizeof(mobile_manipulator_real) \
+   + MOBILE_MANIPULATOR_STACK_SLACK_BYTES)
 int mobile_manipulator_fk_casadi(const mobile_manipulator_real** arg, mobile_manipulator_real** res, int* iw, mobile_manipulator_real* w, int mem);
 int mobile_manipulator_fk(const mobile_manipulator_real *q, const mobile_manipulator_real *p, mobile_manipulator_real *pos);
 
 /* ------------------------------------------------------------------------
  * jacobian: End-effector position Jacobian.
- *   in  q      7x1  joint positions [[m, m, rad, m, rad, rad, rad]]
- *   in  p      85x1  runtime parameter vector [see the parameter table]
- *   out J      3x7  position Jacobian d pos / d q (column-major) [m/rad or 1]
+ *   in  q      7x1 (NQ)      joint positions [m, m, rad, m, rad, rad, rad]
+ *   in  p      85x1 (NP)     runtime parameter vector [see the parameter table]
+ *   out J      3x7 (3 x NQ)  position Jacobian d pos / d q (column-major) [m/rad or 1]
  */
 #define MOBILE_MANIPULATOR_JACOBIAN_SZ_ARG 2
 #define MOBILE_MANIPULATOR_JACOBIAN_SZ_RES 1
 #define MOBILE_MANIPULATOR_JACOBIAN_SZ_IW 0
-#define MOBILE_MANIPULATOR_JACOBIAN_SZ_W 19
+#define MOBILE_MANIPULATOR_JACOBIAN_SZ_W 0
+/* Work of mobile_manipulator_jacobian_casadi: 24 bytes with 8-byte pointers, 12 with 4-byte ones. */
+#define MOBILE_MANIPULATOR_JACOBIAN_WORK_BYTES \
+  (MOBILE_MANIPULATOR_JACOBIAN_SZ_ARG * sizeof(const mobile_manipulator_real *) + MOBILE_MANIPULATOR_JACOBIAN_SZ_RES * sizeof(mobile_manipulator_real *) \
+   + MOBILE_MANIPULATOR_JACOBIAN_SZ_IW * sizeof(int) + MOBILE_MANIPULATOR_JACOBIAN_SZ_W * sizeof(mobile_manipulator_real))
+/* Stack of mobile_manipulator_jacobian (arg, res, iw, w and 19 intermediates):
+ * at most 700 bytes with 8-byte pointers, 688 with 4-byte ones. */
+#define MOBILE_MANIPULATOR_JACOBIAN_STACK_BYTES \
+  (3 * sizeof(mobile_manipulator_real *) + 1 * sizeof(int) + 20 * sizeof(mobile_manipulator_real) \
+   + MOBILE_MANIPULATOR_STACK_SLACK_BYTES)
 int mobile_manipulator_jacobian_casadi(const mobile_manipulator_real** arg, mobile_manipulator_real** res, int* iw, mobile_manipulator_real* w, int mem);
 int mobile_manipulator_jacobian(const mobile_manipulator_real *q, const mobile_manipulator_real *p, mobile_manipulator_real *J);
 
 /* ------------------------------------------------------------------------
  * frame_pose: End-effector frame pose: rotation and position in the world frame.
- *   in  q      7x1  joint positions [[m, m, rad, m, rad, rad, rad]]
- *   in  p      85x1  runtime parameter vector [see the parameter table]
- *   out R      3x3  end-effector frame orientation, world axes [1]
- *   out pos    3x1  end-effector frame origin, world frame [m]
+ *   in  q      7x1 (NQ)      joint positions [m, m, rad, m, rad, rad, rad]
+ *   in  p      85x1 (NP)     runtime parameter vector [see the parameter table]
+ *   out R      3x3           end-effector frame orientation, world axes [1]
+ *   out pos    3x1           end-effector frame origin, world frame [m]
  */
 #define MOBILE_MANIPULATOR_FRAME_POSE_SZ_ARG 2
 #define MOBILE_MANIPULATOR_FRAME_POSE_SZ_RES 2
 #define MOBILE_MANIPULATOR_FRAME_POSE_SZ_IW 0
-#define MOBILE_MANIPULATOR_FRAME_POSE_SZ_W 16
+#define MOBILE_MANIPULATOR_FRAME_POSE_SZ_W 0
+/* Work of mobile_manipulator_frame_pose_casadi: 32 bytes with 8-byte pointers, 16 with 4-byte ones. */
+#define MOBILE_MANIPULATOR_FRAME_POSE_WORK_BYTES \
+  (MOBILE_MANIPULATOR_FRAME_POSE_SZ_ARG * sizeof(const mobile_manipulator_real *) + MOBILE_MANIPULATOR_FRAME_POSE_SZ_RES * sizeof(mobile_manipulator_real *) \
+   + MOBILE_MANIPULATOR_FRAME_POSE_SZ_IW * sizeof(int) + MOBILE_MANIPULATOR_FRAME_POSE_SZ_W * sizeof(mobile_manipulator_real))
+/* Stack of mobile_manipulator_frame_pose (arg, res, iw, w and 16 intermediates):
+ * at most 684 bytes with 8-byte pointers, 668 with 4-byte ones. */
+#define MOBILE_MANIPULATOR_FRAME_POSE_STACK_BYTES \
+  (4 * sizeof(mobile_manipulator_real *) + 1 * sizeof(int) + 17 * sizeof(mobile_manipulator_real) \
+   + MOBILE_MANIPULATOR_STACK_SLACK_BYTES)
 int mobile_manipulator_frame_pose_casadi(const mobile_manipulator_real** arg, mobile_manipulator_real** res, int* iw, mobile_manipulator_real* w, int mem);
 int mobile_manipulator_frame_pose(const mobile_manipulator_real *q, const mobile_manipulator_real *p, mobile_manipulator_real *R, mobile_manipulator_real *pos);
 
 /* ------------------------------------------------------------------------
  * frame_jacobian: End-effector frame Jacobian (6 x n, linear then angular, world axes at the frame origin).
- *   in  q      7x1  joint positions [[m, m, rad, m, rad, rad, rad]]
- *   in  p      85x1  runtime parameter vector [see the parameter table]
- *   out J6     6x7  geometric Jacobian, LOCAL_WORLD_ALIGNED: linear rows 0-2, angular rows 3-5 [m/rad or 1 (rows 0-2), 1 or 0 (rows 3-5)]
+ *   in  q      7x1 (NQ)      joint positions [m, m, rad, m, rad, rad, rad]
+ *   in  p      85x1 (NP)     runtime parameter vector [see the parameter table]
+ *   out J6     6x7 (6 x NQ)  geometric Jacobian, LOCAL_WORLD_ALIGNED: linear rows 0-2, angular rows 3-5 [m/rad or 1 (rows 0-2), 1 or 0 (rows 3-5)]
  */
 #define MOBILE_MANIPULATOR_FRAME_JACOBIAN_SZ_ARG 2
 #define MOBILE_MANIPULATOR_FRAME_JACOBIAN_SZ_RES 1
 #define MOBILE_MANIPULATOR_FRAME_JACOBIAN_SZ_IW 0
-#define MOBILE_MANIPULATOR_FRAME_JACOBIAN_SZ_W 19
+#define MOBILE_MANIPULATOR_FRAME_JACOBIAN_SZ_W 0
+/* Work of mobile_manipulator_frame_jacobian_casadi: 24 bytes with 8-byte pointers, 12 with 4-byte ones. */
+#define MOBILE_MANIPULATOR_FRAME_JACOBIAN_WORK_BYTES \
+  (MOBILE_MANIPULATOR_FRAME_JACOBIAN_SZ_ARG * sizeof(const mobile_manipulator_real *) + MOBILE_MANIPULATOR_FRAME_JACOBIAN_SZ_RES * sizeof(mobile_manipulator_real *) \
+   + MOBILE_MANIPULATOR_FRAME_JACOBIAN_SZ_IW * sizeof(int) + MOBILE_MANIPULATOR_FRAME_JACOBIAN_SZ_W * sizeof(mobile_manipulator_real))
+/* Stack of mobile_manipulator_frame_jacobian (arg, res, iw, w and 19 intermediates):
+ * at most 700 bytes with 8-byte pointers, 688 with 4-byte ones. */
+#define MOBILE_MANIPULATOR_FRAME_JACOBIAN_STACK_BYTES \
+  (3 * sizeof(mobile_manipulator_real *) + 1 * sizeof(int) + 20 * sizeof(mobile_manipulator_real) \
+   + MOBILE_MANIPULATOR_STACK_SLACK_BYTES)
 int mobile_manipulator_frame_jacobian_casadi(const mobile_manipulator_real** arg, mobile_manipulator_real** res, int* iw, mobile_manipulator_real* w, int mem);
 int mobile_manipulator_frame_jacobian(const mobile_manipulator_real *q, const mobile_manipulator_real *p, mobile_manipulator_real *J6);
 
 /* ------------------------------------------------------------------------
  * energy: Kinetic and potential energy.
- *   in  q      7x1  joint positions [[m, m, rad, m, rad, rad, rad]]
- *   in  qd     7x1  joint velocities [m/s or rad/s per joint]
- *   in  p      85x1  runtime parameter vector [see the parameter table]
- *   out T      1x1  kinetic energy [J]
- *   out V      1x1  potential energy, zero at the world origin [J]
+ *   in  q      7x1 (NQ)      joint positions [m, m, rad, m, rad, rad, rad]
+ *   in  qd     7x1 (NQ)      joint velocities [m/s or rad/s per joint]
+ *   in  p      85x1 (NP)     runtime parameter vector [see the parameter table]
+ *   out T      1x1           kinetic energy [J]
+ *   out V      1x1           potential energy, zero at the world origin [J]
  */
 #define MOBILE_MANIPULATOR_ENERGY_SZ_ARG 3
 #define MOBILE_MANIPULATOR_ENERGY_SZ_RES 2
 #define MOBILE_MANIPULATOR_ENERGY_SZ_IW 0
-#define MOBILE_MANIPULATOR_ENERGY_SZ_W 54
+#define MOBILE_MANIPULATOR_ENERGY_SZ_W 0
+/* Work of mobile_manipulator_energy_casadi: 40 bytes with 8-byte pointers, 20 with 4-byte ones. */
+#define MOBILE_MANIPULATOR_ENERGY_WORK_BYTES \
+  (MOBILE_MANIPULATOR_ENERGY_SZ_ARG * sizeof(const mobile_manipulator_real *) + MOBILE_MANIPULATOR_ENERGY_SZ_RES * sizeof(mobile_manipulator_real *) \
+   + MOBILE_MANIPULATOR_ENERGY_SZ_IW * sizeof(int) + MOBILE_MANIPULATOR_ENERGY_SZ_W * sizeof(mobile_manipulator_real))
+/* Stack of mobile_manipulator_energy (arg, res, iw, w and 54 intermediates):
+ * at most 996 bytes with 8-byte pointers, 976 with 4-byte ones. */
+#define MOBILE_MANIPULATOR_ENERGY_STACK_BYTES \
+  (5 * sizeof(mobile_manipulator_real *) + 1 * sizeof(int) + 55 * sizeof(mobile_manipulator_real) \
+   + MOBILE_MANIPULATOR_STACK_SLACK_BYTES)
 int mobile_manipulator_energy_casadi(const mobile_manipulator_real** arg, mobile_manipulator_real** res, int* iw, mobile_manipulator_real* w, int mem);
 int mobile_manipulator_energy(const mobile_manipulator_real *q, const mobile_manipulator_real *qd, const mobile_manipulator_real *p, mobile_manipulator_real *T, mobile_manipulator_real *V);
 
 /* ------------------------------------------------------------------------
  * friction: Smooth joint friction (viscous, Coulomb, Stribeck).
- *   in  qd     7x1  joint velocities [m/s or rad/s per joint]
- *   in  p      85x1  runtime parameter vector [see the parameter table]
- *   out tau_f  7x1  joint friction, opposing motion [N or N m]
+ *   in  qd     7x1 (NQ)      joint velocities [m/s or rad/s per joint]
+ *   in  p      85x1 (NP)     runtime parameter vector [see the parameter table]
+ *   out tau_f  7x1 (NQ)      joint friction, opposing motion [N or N m]
  */
 #define MOBILE_MANIPULATOR_FRICTION_SZ_ARG 2
 #define MOBILE_MANIPULATOR_FRICTION_SZ_RES 1
 #define MOBILE_MANIPULATOR_FRICTION_SZ_IW 0
-#define MOBILE_MANIPULATOR_FRICTION_SZ_W 7
+#define MOBILE_MANIPULATOR_FRICTION_SZ_W 0
+/* Work of mobile_manipulator_friction_casadi: 24 bytes with 8-byte pointers, 12 with 4-byte ones. */
+#define MOBILE_MANIPULATOR_FRICTION_WORK_BYTES \
+  (MOBILE_MANIPULATOR_FRICTION_SZ_ARG * sizeof(const mobile_manipulator_real *) + MOBILE_MANIPULATOR_FRICTION_SZ_RES * sizeof(mobile_manipulator_real *) \
+   + MOBILE_MANIPULATOR_FRICTION_SZ_IW * sizeof(int) + MOBILE_MANIPULATOR_FRICTION_SZ_W * sizeof(mobile_manipulator_real))
+/* Stack of mobile_manipulator_friction (arg, res, iw, w and 7 intermediates):
+ * at most 604 bytes with 8-byte pointers, 592 with 4-byte ones. */
+#define MOBILE_MANIPULATOR_FRICTION_STACK_BYTES \
+  (3 * sizeof(mobile_manipulator_real *) + 1 * sizeof(int) + 8 * sizeof(mobile_manipulator_real) \
+   + MOBILE_MANIPULATOR_STACK_SLACK_BYTES)
 int mobile_manipulator_friction_casadi(const mobile_manipulator_real** arg, mobile_manipulator_real** res, int* iw, mobile_manipulator_real* w, int mem);
 int mobile_manipulator_friction(const mobile_manipulator_real *qd, const mobile_manipulator_real *p, mobile_manipulator_real *tau_f);
 
 /* ------------------------------------------------------------------------
- * ntsmc: NTSMC law (paper eqs. 7, 12, 13, standard boundary layer).
- *   in  q      7x1  measured joint positions [m or rad]
- *   in  qd     7x1  measured joint velocities [m/s or rad/s per joint]
- *   in  q_d    7x1  reference positions [m or rad]
- *   in  qd_d   7x1  reference velocities [m/s or rad/s]
- *   in  qdd_d  7x1  reference accelerations [m/s^2 or rad/s^2]
- *   in  p      85x1  nominal parameter vector [see the parameter table]
- *   in  gains  23x1  beta (n), zeta (n), phi (n), p/q, q/p [see doc]
- *   out tau    7x1  commanded joint forces [N or N m]
- *   out s      7x1  sliding variables [m or rad]
+ * fd_with_friction: Forward dynamics with the joint friction of mmgen's simulated plant,
+ * qdd = M^-1 (tau - C qd - g - tau_f(qd)), tau_f as mobile_manipulator_friction computes it
+ * (mobile_manipulator_fd leaves friction out, for callers that model it themselves).
+ * A helper over mobile_manipulator_friction and mobile_manipulator_fd: no _casadi entry point, no work.
+ *   in  q      7x1 (NQ)      joint positions [m, m, rad, m, rad, rad, rad]
+ *   in  qd     7x1 (NQ)      joint velocities [m/s or rad/s per joint]
+ *   in  tau    7x1 (NQ)      joint forces and torques [N or N m per joint]
+ *   in  p      85x1 (NP)     runtime parameter vector [see the parameter table]
+ *   out qdd    7x1 (NQ)      joint accelerations [m/s^2 or rad/s^2]
  */
+/* Stack of mobile_manipulator_fd_with_friction: tau - tau_f (MOBILE_MANIPULATOR_NQ reals), then the larger of the two calls. */
+#define MOBILE_MANIPULATOR_FD_WITH_FRICTION_STACK_BYTES \
+  (MOBILE_MANIPULATOR_NQ * sizeof(mobile_manipulator_real) + MOBILE_MANIPULATOR_STACK_SLACK_BYTES \
+   + (MOBILE_MANIPULATOR_FD_STACK_BYTES > MOBILE_MANIPULATOR_FRICTION_STACK_BYTES \
+      ? MOBILE_MANIPULATOR_FD_STACK_BYTES : MOBILE_MANIPULATOR_FRICTION_STACK_BYTES))
+int mobile_manipulator_fd_with_friction(const mobile_manipulator_real *q, const mobile_manipulator_real *qd, const mobile_manipulator_real *tau, const mobile_manipulator_real *p, mobile_manipulator_real *qdd);
+
+/* ------------------------------------------------------------------------
+ * ntsmc: NTSMC law (paper eqs. 7, 12, 13, standard boundary layer).
+ *   in  q      7x1 (NQ)      measured joint positions [m or rad]
+ *   in  qd     7x1 (NQ)      measured joint velocities [m/s or rad/s per joint]
+ *   in  q_d    7x1 (NQ)      reference positions [m or rad]
+ *   in  qd_d   7x1 (NQ)      reference velocities [m/s or rad/s]
+ *   in  qdd_d  7x1 (NQ)      reference accelerations [m/s^2 or rad/s^2]
+ *   in  p      85x1 (NP)     nominal parameter vector [see the parameter table]
+ *   in  gains  22x1 (NTSMC_NGAIN) beta (NQ), zeta (NQ), phi (NQ), p/q (1) [layout NTSMC_GAIN_* below]
+ *   out tau    7x1 (NQ)      commanded joint forces [N or N m]
+ *   out s      7x1 (NQ)      sliding variables [m or rad]
+ *
+ * Gains: MOBILE_MANIPULATOR_NTSMC_NGAIN reals; MOBILE_MANIPULATOR_NTSMC_GAIN_X is the offset of part X, and
+ * joint i's entry of a per-joint part X is gains[MOBILE_MANIPULATOR_NTSMC_GAIN_X + i].
+ * MOBILE_MANIPULATOR_NTSMC_DEFAULT_GAINS initialises an array with the paper's gains (mmgen's
+ * scenario "paper": beta 8.0 (every joint), zeta 15.0 (every joint), phi 0.009 (every joint), p/q 5/3):
+ *   static const mobile_manipulator_real gains[MOBILE_MANIPULATOR_NTSMC_NGAIN] = MOBILE_MANIPULATOR_NTSMC_DEFAULT_GAINS;
+ * The law also uses q/p = 1 / (p/q): mobile_manipulator_ntsmc computes it from the gains,
+ * and mobile_manipulator_ntsmc_casadi takes the MOBILE_MANIPULATOR_NTSMC_CASADI_NGAIN reals of mmgen's
+ * registry, these gains followed by it at the MOBILE_MANIPULATOR_NTSMC_CASADI_GAIN_* offsets.
+ */
+#define MOBILE_MANIPULATOR_NTSMC_NGAIN 22
+#define MOBILE_MANIPULATOR_NTSMC_GAIN_BETA 0  /* 7 entries: sliding-surface gain beta, > 0 [(m or rad)^(1 - p/q) s^(p/q)] */
+#define MOBILE_MANIPULATOR_NTSMC_GAIN_ZETA 7  /* 7 entries: switching gain zeta, >= 0 [m/s^2 or rad/s^2] */
+#define MOBILE_MANIPULATOR_NTSMC_GAIN_PHI 14  /* 7 entries: boundary-layer thickness phi of s, > 0 [m or rad] */
+#define MOBILE_MANIPULATOR_NTSMC_GAIN_RATIO 21  /* 1 entry: exponent p/q, 1 < p/q < 2 (p, q odd positive integers) [1] */
+#define MOBILE_MANIPULATOR_NTSMC_DEFAULT_GAINS { \
+  /* beta */ 8.0, 8.0, 8.0, 8.0, 8.0, 8.0, 8.0, \
+  /* zeta */ 15.0, 15.0, 15.0, 15.0, 15.0, 15.0, 15.0, \
+  /* phi */ 0.009, 0.009, 0.009, 0.009, 0.009, 0.009, 0.009, \
+  /* p/q */ 1.6666666666666667 \
+}
+#define MOBILE_MANIPULATOR_NTSMC_CASADI_NGAIN 23
+#define MOBILE_MANIPULATOR_NTSMC_CASADI_GAIN_INV_RATIO 22  /* q/p = 1 / (p/q), computed by mobile_manipulator_ntsmc [1] */
 #define MOBILE_MANIPULATOR_NTSMC_SZ_ARG 7
 #define MOBILE_MANIPULATOR_NTSMC_SZ_RES 2
 #define MOBILE_MANIPULATOR_NTSMC_SZ_IW 0
-#define MOBILE_MANIPULATOR_NTSMC_SZ_W 188
+#define MOBILE_MANIPULATOR_NTSMC_SZ_W 0
+/* Work of mobile_manipulator_ntsmc_casadi: 72 bytes with 8-byte pointers, 36 with 4-byte ones. */
+#define MOBILE_MANIPULATOR_NTSMC_WORK_BYTES \
+  (MOBILE_MANIPULATOR_NTSMC_SZ_ARG * sizeof(const mobile_manipulator_real *) + MOBILE_MANIPULATOR_NTSMC_SZ_RES * sizeof(mobile_manipulator_real *) \
+   + MOBILE_MANIPULATOR_NTSMC_SZ_IW * sizeof(int) + MOBILE_MANIPULATOR_NTSMC_SZ_W * sizeof(mobile_manipulator_real))
+/* Stack of mobile_manipulator_ntsmc (arg, res, iw, w, 23 gains for mobile_manipulator_ntsmc_casadi and 188 intermediates):
+ * at most 2284 bytes with 8-byte pointers, 2248 with 4-byte ones. */
+#define MOBILE_MANIPULATOR_NTSMC_STACK_BYTES \
+  (9 * sizeof(mobile_manipulator_real *) + 1 * sizeof(int) + 212 * sizeof(mobile_manipulator_real) \
+   + MOBILE_MANIPULATOR_STACK_SLACK_BYTES)
 int mobile_manipulator_ntsmc_casadi(const mobile_manipulator_real** arg, mobile_manipulator_real** res, int* iw, mobile_manipulator_real* w, int mem);
 int mobile_manipulator_ntsmc(const mobile_manipulator_real *q, const mobile_manipulator_real *qd, const mobile_manipulator_real *q_d, const mobile_manipulator_real *qd_d, const mobile_manipulator_real *qdd_d, const mobile_manipulator_real *p, const mobile_manipulator_real *gains, mobile_manipulator_real *tau, mobile_manipulator_real *s);
 
 /* ------------------------------------------------------------------------
  * ctc: Computed-torque law.
- *   in  q      7x1  measured joint positions [m or rad]
- *   in  qd     7x1  measured joint velocities [m/s or rad/s per joint]
- *   in  q_d    7x1  reference positions [m or rad]
- *   in  qd_d   7x1  reference velocities [m/s or rad/s]
- *   in  qdd_d  7x1  reference accelerations [m/s^2 or rad/s^2]
- *   in  p      85x1  nominal parameter vector [see the parameter table]
- *   in  gains  14x1  K1 (n), K2 (n) [1/s, 1/s^2]
- *   out tau    7x1  commanded joint forces [N or N m]
+ *   in  q      7x1 (NQ)      measured joint positions [m or rad]
+ *   in  qd     7x1 (NQ)      measured joint velocities [m/s or rad/s per joint]
+ *   in  q_d    7x1 (NQ)      reference positions [m or rad]
+ *   in  qd_d   7x1 (NQ)      reference velocities [m/s or rad/s]
+ *   in  qdd_d  7x1 (NQ)      reference accelerations [m/s^2 or rad/s^2]
+ *   in  p      85x1 (NP)     nominal parameter vector [see the parameter table]
+ *   in  gains  14x1 (CTC_NGAIN) k1 (NQ), k2 (NQ) [layout CTC_GAIN_* below]
+ *   out tau    7x1 (NQ)      commanded joint forces [N or N m]
+ *
+ * Gains: MOBILE_MANIPULATOR_CTC_NGAIN reals; MOBILE_MANIPULATOR_CTC_GAIN_X is the offset of part X, and
+ * joint i's entry of a per-joint part X is gains[MOBILE_MANIPULATOR_CTC_GAIN_X + i].
+ * MOBILE_MANIPULATOR_CTC_DEFAULT_GAINS initialises an array with the paper's gains (mmgen's
+ * scenario "paper": k1 4.56 (every joint), k2 6.32 (every joint)):
+ *   static const mobile_manipulator_real gains[MOBILE_MANIPULATOR_CTC_NGAIN] = MOBILE_MANIPULATOR_CTC_DEFAULT_GAINS;
  */
+#define MOBILE_MANIPULATOR_CTC_NGAIN 14
+#define MOBILE_MANIPULATOR_CTC_GAIN_K1 0  /* 7 entries: velocity-error gain K1, > 0 [1/s] */
+#define MOBILE_MANIPULATOR_CTC_GAIN_K2 7  /* 7 entries: position-error gain K2, > 0 [1/s^2] */
+#define MOBILE_MANIPULATOR_CTC_DEFAULT_GAINS { \
+  /* k1 */ 4.56, 4.56, 4.56, 4.56, 4.56, 4.56, 4.56, \
+  /* k2 */ 6.32, 6.32, 6.32, 6.32, 6.32, 6.32, 6.32 \
+}
 #define MOBILE_MANIPULATOR_CTC_SZ_ARG 7
 #define MOBILE_MANIPULATOR_CTC_SZ_RES 1
 #define MOBILE_MANIPULATOR_CTC_SZ_IW 0
-#define MOBILE_MANIPULATOR_CTC_SZ_W 175
+#define MOBILE_MANIPULATOR_CTC_SZ_W 0
+/* Work of mobile_manipulator_ctc_casadi: 64 bytes with 8-byte pointers, 32 with 4-byte ones. */
+#define MOBILE_MANIPULATOR_CTC_WORK_BYTES \
+  (MOBILE_MANIPULATOR_CTC_SZ_ARG * sizeof(const mobile_manipulator_real *) + MOBILE_MANIPULATOR_CTC_SZ_RES * sizeof(mobile_manipulator_real *) \
+   + MOBILE_MANIPULATOR_CTC_SZ_IW * sizeof(int) + MOBILE_MANIPULATOR_CTC_SZ_W * sizeof(mobile_manipulator_real))
+/* Stack of mobile_manipulator_ctc (arg, res, iw, w and 175 intermediates):
+ * at most 1988 bytes with 8-byte pointers, 1956 with 4-byte ones. */
+#define MOBILE_MANIPULATOR_CTC_STACK_BYTES \
+  (8 * sizeof(mobile_manipulator_real *) + 1 * sizeof(int) + 176 * sizeof(mobile_manipulator_real) \
+   + MOBILE_MANIPULATOR_STACK_SLACK_BYTES)
 int mobile_manipulator_ctc_casadi(const mobile_manipulator_real** arg, mobile_manipulator_real** res, int* iw, mobile_manipulator_real* w, int mem);
 int mobile_manipulator_ctc(const mobile_manipulator_real *q, const mobile_manipulator_real *qd, const mobile_manipulator_real *q_d, const mobile_manipulator_real *qd_d, const mobile_manipulator_real *qdd_d, const mobile_manipulator_real *p, const mobile_manipulator_real *gains, mobile_manipulator_real *tau);
 
 /* ------------------------------------------------------------------------
  * pid: PID law, literal (scaled = 0) or inertia-scaled with gravity compensation (scaled = 1).
- *   in  q      7x1  measured joint positions [m or rad]
- *   in  qd     7x1  measured joint velocities [m/s or rad/s per joint]
- *   in  q_d    7x1  reference positions [m or rad]
- *   in  qd_d   7x1  reference velocities [m/s or rad/s]
- *   in  z      7x1  PID integral of e [m s or rad s]
- *   in  p      85x1  nominal parameter vector [see the parameter table]
- *   in  gains  22x1  Kp (n), Ki (n), Kd (n), scaled (0 or 1) [see doc]
- *   out tau    7x1  commanded joint forces [N or N m]
+ *   in  q      7x1 (NQ)      measured joint positions [m or rad]
+ *   in  qd     7x1 (NQ)      measured joint velocities [m/s or rad/s per joint]
+ *   in  q_d    7x1 (NQ)      reference positions [m or rad]
+ *   in  qd_d   7x1 (NQ)      reference velocities [m/s or rad/s]
+ *   in  z      7x1 (NQ)      PID integral of e [m s or rad s]
+ *   in  p      85x1 (NP)     nominal parameter vector [see the parameter table]
+ *   in  gains  22x1 (PID_NGAIN) kp (NQ), ki (NQ), kd (NQ), scaled (1) [layout PID_GAIN_* below]
+ *   out tau    7x1 (NQ)      commanded joint forces [N or N m]
+ *
+ * Gains: MOBILE_MANIPULATOR_PID_NGAIN reals; MOBILE_MANIPULATOR_PID_GAIN_X is the offset of part X, and
+ * joint i's entry of a per-joint part X is gains[MOBILE_MANIPULATOR_PID_GAIN_X + i].
+ * MOBILE_MANIPULATOR_PID_DEFAULT_GAINS initialises an array with the paper's gains (mmgen's
+ * scenario "paper": kp 6.5 (every joint), ki 3.5 (every joint), kd 1.25 (every joint), scaled 1.0):
+ *   static const mobile_manipulator_real gains[MOBILE_MANIPULATOR_PID_NGAIN] = MOBILE_MANIPULATOR_PID_DEFAULT_GAINS;
  */
+#define MOBILE_MANIPULATOR_PID_NGAIN 22
+#define MOBILE_MANIPULATOR_PID_GAIN_KP 0  /* 7 entries: proportional gain Kp, > 0 [1/s^2 (scaled) or N/m, N m/rad (literal)] */
+#define MOBILE_MANIPULATOR_PID_GAIN_KI 7  /* 7 entries: integral gain Ki, >= 0 [1/s^3 (scaled) or N/(m s), N m/(rad s) (literal)] */
+#define MOBILE_MANIPULATOR_PID_GAIN_KD 14  /* 7 entries: derivative gain Kd, >= 0 [1/s (scaled) or N s/m, N m s/rad (literal)] */
+#define MOBILE_MANIPULATOR_PID_GAIN_SCALED 21  /* 1 entry: 1: inertia-scaled with gravity compensation, 0: literal [1] */
+#define MOBILE_MANIPULATOR_PID_DEFAULT_GAINS { \
+  /* kp */ 6.5, 6.5, 6.5, 6.5, 6.5, 6.5, 6.5, \
+  /* ki */ 3.5, 3.5, 3.5, 3.5, 3.5, 3.5, 3.5, \
+  /* kd */ 1.25, 1.25, 1.25, 1.25, 1.25, 1.25, 1.25, \
+  /* scaled */ 1.0 \
+}
 #define MOBILE_MANIPULATOR_PID_SZ_ARG 7
 #define MOBILE_MANIPULATOR_PID_SZ_RES 1
 #define MOBILE_MANIPULATOR_PID_SZ_IW 0
-#define MOBILE_MANIPULATOR_PID_SZ_W 87
+#define MOBILE_MANIPULATOR_PID_SZ_W 0
+/* Work of mobile_manipulator_pid_casadi: 64 bytes with 8-byte pointers, 32 with 4-byte ones. */
+#define MOBILE_MANIPULATOR_PID_WORK_BYTES \
+  (MOBILE_MANIPULATOR_PID_SZ_ARG * sizeof(const mobile_manipulator_real *) + MOBILE_MANIPULATOR_PID_SZ_RES * sizeof(mobile_manipulator_real *) \
+   + MOBILE_MANIPULATOR_PID_SZ_IW * sizeof(int) + MOBILE_MANIPULATOR_PID_SZ_W * sizeof(mobile_manipulator_real))
+/* Stack of mobile_manipulator_pid (arg, res, iw, w and 87 intermediates):
+ * at most 1284 bytes with 8-byte pointers, 1252 with 4-byte ones. */
+#define MOBILE_MANIPULATOR_PID_STACK_BYTES \
+  (8 * sizeof(mobile_manipulator_real *) + 1 * sizeof(int) + 88 * sizeof(mobile_manipulator_real) \
+   + MOBILE_MANIPULATOR_STACK_SLACK_BYTES)
 int mobile_manipulator_pid_casadi(const mobile_manipulator_real** arg, mobile_manipulator_real** res, int* iw, mobile_manipulator_real* w, int mem);
 int mobile_manipulator_pid(const mobile_manipulator_real *q, const mobile_manipulator_real *qd, const mobile_manipulator_real *q_d, const mobile_manipulator_real *qd_d, const mobile_manipulator_real *z, const mobile_manipulator_real *p, const mobile_manipulator_real *gains, mobile_manipulator_real *tau);
 

@@ -102,11 +102,23 @@ int mobile_manipulator_friction(const mobile_manipulator_real *qd, const mobile_
   return mobile_manipulator_friction_casadi(arg, res, iw, w, 0);
 }
 
+int mobile_manipulator_fd_with_friction(const mobile_manipulator_real *q, const mobile_manipulator_real *qd, const mobile_manipulator_real *tau, const mobile_manipulator_real *p, mobile_manipulator_real *qdd) {
+  mobile_manipulator_real tau_net[MOBILE_MANIPULATOR_NQ];  /* tau_f first, then tau - tau_f */
+  int i, status = mobile_manipulator_friction(qd, p, tau_net);
+  if (status != 0) return status;
+  for (i = 0; i < MOBILE_MANIPULATOR_NQ; ++i) tau_net[i] = tau[i] - tau_net[i];
+  return mobile_manipulator_fd(q, qd, tau_net, p, qdd);
+}
+
 int mobile_manipulator_ntsmc(const mobile_manipulator_real *q, const mobile_manipulator_real *qd, const mobile_manipulator_real *q_d, const mobile_manipulator_real *qd_d, const mobile_manipulator_real *qdd_d, const mobile_manipulator_real *p, const mobile_manipulator_real *gains, mobile_manipulator_real *tau, mobile_manipulator_real *s) {
-  const mobile_manipulator_real *arg[MOBILE_MANIPULATOR_MAX1(MOBILE_MANIPULATOR_NTSMC_SZ_ARG)] = { q, qd, q_d, qd_d, qdd_d, p, gains };
+  mobile_manipulator_real gains_casadi[MOBILE_MANIPULATOR_NTSMC_CASADI_NGAIN];
+  const mobile_manipulator_real *arg[MOBILE_MANIPULATOR_MAX1(MOBILE_MANIPULATOR_NTSMC_SZ_ARG)] = { q, qd, q_d, qd_d, qdd_d, p, gains_casadi };
   mobile_manipulator_real *res[MOBILE_MANIPULATOR_MAX1(MOBILE_MANIPULATOR_NTSMC_SZ_RES)] = { tau, s };
   int iw[MOBILE_MANIPULATOR_MAX1(MOBILE_MANIPULATOR_NTSMC_SZ_IW)];
   mobile_manipulator_real w[MOBILE_MANIPULATOR_MAX1(MOBILE_MANIPULATOR_NTSMC_SZ_W)];
+  int i;
+  for (i = 0; i < MOBILE_MANIPULATOR_NTSMC_NGAIN; ++i) gains_casadi[i] = gains[i];
+  gains_casadi[MOBILE_MANIPULATOR_NTSMC_CASADI_GAIN_INV_RATIO] = (mobile_manipulator_real)1 / gains[MOBILE_MANIPULATOR_NTSMC_GAIN_RATIO];
   return mobile_manipulator_ntsmc_casadi(arg, res, iw, w, 0);
 }
 

@@ -6,6 +6,10 @@ Leaves: a deterministic tree of C files with header, wrappers and manifest
 (:func:`emit`; only :func:`write` and :func:`check` touch the disk),
 self-contained target folders (:func:`export`), and compiled shared
 libraries from a content-addressed cache (:func:`compiled_functions`).
+What the C API adds to CasADi's functions (gain layouts and defaults, work
+and stack sizes, the ``fd_with_friction`` helper) is described by
+:mod:`mmgen.codegen.capi`, whose :func:`evaluate_c_api` computes the C
+functions' results in Python for checking them.
 Templates in ``codegen_templates/`` are glue only; the math is CasADi's.
 """
 
@@ -20,6 +24,7 @@ from .build import (
                     compiled_source,
                     find_compiler,
 )
+from .capi import HELPERS, GainLayout, GainPart, evaluate_c_api, gain_layout
 from .emit import (
                     PRECISIONS,
                     CheckResult,
@@ -41,4 +46,5 @@ __all__ = ["ownership", "emit", "write", "check", "explain", "read_manifest", "T
            "PRECISIONS", "export", "export_tree", "example_inputs", "TARGETS", "compiled_functions",
            "compiled_source", "compiled_library", "build_shared_library", "cache_dir", "code_fingerprint",
            "check_toolchain",
-           "find_compiler", "CFLAGS", "render", "template_dir", "function_context"]
+           "find_compiler", "CFLAGS", "render", "template_dir", "function_context", "gain_layout", "GainLayout",
+           "GainPart", "evaluate_c_api", "HELPERS"]

@@ -5,13 +5,21 @@ and :func:`check` are the thin edge that touches the disk. The tree for a
 robot ``R``:
 
 ``R.h``
-    The C API: every function's inputs, outputs, shapes and units, the
-    parameter layout, work-array sizes as compile-time constants, and
-    convenience wrappers (``R_mass_matrix(q, p, M)``) that hide CasADi's
-    arg/res/iw/w convention.
+    The C API: every function's inputs, outputs, shapes (in the size
+    macros ``R_NQ``, ``R_NP``, ``R_<CTRL>_NGAIN``) and units, the parameter
+    layout and defaults, each controller's gain layout (offset macros
+    ``R_NTSMC_GAIN_BETA`` ...) and the paper's gains
+    (``R_NTSMC_DEFAULT_GAINS`` ...), work sizes as counts (``R_M_SZ_W``, as
+    the generated code's own ``_work`` function states them) and in bytes
+    (``R_M_WORK_BYTES``), a bound on each call's stack
+    (``R_M_STACK_BYTES``), and the wrappers (``R_M(q, p, M)``) that hide
+    CasADi's arg/res/iw/w convention.
 ``R_api.c``
     The wrappers: work arrays on the caller's stack, no malloc, no stdio,
-    no global mutable state, so every function is reentrant.
+    no global mutable state, so every function is reentrant. ``R_ntsmc``
+    takes the exponent once, as ``p/q``, and computes the ``q/p`` that
+    CasADi's entry point also takes; ``R_fd_with_friction`` is ``R_fd``
+    of ``tau`` minus ``R_friction`` (the simulated plant's model).
 ``R_<fn>.c``
     One CasADi-generated file per registered function, so that an edit in
     ``baked`` mode recompiles only the functions whose code changed.
@@ -46,6 +54,7 @@ from ..errors import OutputError
 from ..fsutil import umask_mode
 from ..functions import Registry, c_name, casadi_name
 from ..model.info import ModelInfo
+from .capi import STACK_SLACK_BYTES, code_work
 from .templates import function_context, render
 
 __all__ = ["Tree", "emit", "write", "check", "explain", "read_manifest", "ownership", "CheckResult",
@@ -217,6 +226,16 @@ def _c_ident(s: str) -> str:
     return re.sub(r"\W", "_", s).upper()
 
 
+def _has_fd_with_friction(registry: Registry, n: int) -> bool:
+    """Whether the C helper ``fd_with_friction`` (fd of tau minus friction) can be emitted."""
+    if "fd" not in registry or "friction" not in registry:
+        return False
+    fd, fr = registry["fd"], registry["friction"]
+    return ([p.name for p in fd.inputs] == ["q", "qd", "tau", "p"] and [p.name for p in fr.inputs] == ["qd", "p"]
+            and [p.name for p in fd.outputs] == ["qdd"] and len(fr.outputs) == 1
+            and fr.outputs[0].shape == fd.inputs[2].shape == (n, 1))
+
+
 def emit(model: ModelInfo, registry: Registry, mode: str = "inputs", precision: Precision = "double") -> Tree:
     """Generate the C tree of every function in ``registry``.
 
@@ -244,10 +263,18 @@ def emit(model: ModelInfo, registry: Registry, mode: str = "inputs", precision: 
     files: dict[str, str] = {}
     funcs = []
     for name, entry in registry.items():
-        code, g = function_source(casadi_name(prefix, name), entry.function, precision, first)
+        cname = casadi_name(prefix, name)
+        code, g = function_source(cname, entry.function, precision, first)
         fname = f"{prefix}_{name}.c"
         files[fname] = code
-        funcs.append(function_context(prefix, entry, g, file=fname))
+        funcs.append(function_context(prefix, entry, g, file=fname, **code_work(code, cname, g)))
+    helpers = []
+    if _has_fd_with_friction(registry, model.n):
+        fd = next(f for f in funcs if f["name"] == "fd")
+        helpers.append(dict(fd, name="fd_with_friction", wrapper=f"{prefix}_fd_with_friction", cname=None,
+                            aliases=[], file=f"{prefix}_api.c", gains=None,
+                            doc="Forward dynamics with the plant's joint friction, "
+                                "qdd = M^-1 (tau - C qd - g - tau_f(qd))."))
     lay = model.layout
     pnames = list(lay.names) if mode == "inputs" else []
     ctx = {
@@ -258,6 +285,8 @@ def emit(model: ModelInfo, registry: Registry, mode: str = "inputs", precision: 
                         "default": repr(float(v))} for i, (nm, v) in enumerate(zip(lay.names, lay.values))
                        if mode == "inputs"],
         "np": len(pnames), "versions": tool_versions(), "spec_hash": model.spec_hash,
+        "helpers": helpers, "fd_with_friction": bool(helpers), "stack_slack": STACK_SLACK_BYTES,
+        "real_bytes": 4 if precision == "float" else 8,
     }
     files[f"{prefix}.h"] = render("c/robot.in.h", ctx)
     files[f"{prefix}_api.c"] = render("c/robot_api.in.c", ctx)

@@ -14,7 +14,8 @@ from pathlib import Path
 
 import jinja2
 
-from ..functions import c_name, casadi_name
+from ..functions import Port, c_name, casadi_name
+from .capi import gain_layout
 
 __all__ = ["template_dir", "render", "function_context"]
 
@@ -57,6 +58,19 @@ def render(name: str, context: dict) -> str:
     return _env().get_template(name).render(**context)
 
 
+def _dims(port: Port, n: int | None, gains_macro: str) -> str:
+    """A port's shape in the header's size macros (``NQ x NQ``, ``NP``, ``NTSMC_NGAIN``), or ``""``."""
+    if port.name == "p":
+        return "NP"
+    if port.name == "gains" and gains_macro:
+        return gains_macro
+    rows, cols = port.shape
+    sym = ["NQ" if (d == n and n is not None) else str(d) for d in (rows, cols)]
+    if "NQ" not in sym:
+        return ""
+    return sym[0] if cols == 1 else f"{sym[0]} x {sym[1]}"
+
+
 def function_context(prefix: str, entry, function=None, **extra) -> dict:
     """What every template needs to know of one registered function.
 
@@ -68,18 +82,40 @@ def function_context(prefix: str, entry, function=None, **extra) -> dict:
     function : casadi.Function or None
         The function as emitted (for its work sizes); default ``entry.function``.
     **extra
-        Added to the context (``file``, ``example`` values, ...).
+        Added to the context (``file``, ``example`` values, ...); a key
+        given here replaces the computed one.
 
     Returns
     -------
     dict
         ``name``, ``wrapper`` (the C function users call), ``cname``
         (CasADi's entry point), ``aliases`` (deprecated C names), ``doc``,
-        ``inputs``, ``outputs`` and the work sizes ``sz_arg``, ``sz_res``,
-        ``sz_iw``, ``sz_w``.
+        ``inputs`` (the C function's: for a controller whose law derives a
+        gain, ``gains`` is shorter than the registry's),
+        ``casadi_inputs`` (the registry's, which the entry point takes),
+        ``outputs``, ``gains`` (the :class:`~mmgen.codegen.capi.GainLayout`
+        of a controller, else None), ``dims`` (port name -> its shape in
+        the header's size macros, or ``""``), the work sizes ``sz_arg``,
+        ``sz_res``, ``sz_iw``, ``sz_w`` (the function's own; :func:`mmgen.codegen.emit`
+        replaces them with the generated code's) and ``locals`` (its
+        intermediates, one real each).
     """
     g = entry.function if function is None else function
+    n = next((p.shape[0] for p in entry.inputs if p.name in ("q", "qd")), None)
+    gports = [p for p in entry.inputs if p.name == "gains"]
+    layout = gain_layout(entry.name, n, gports[0].size) if (n is not None and gports) else None
+    inputs = entry.inputs
+    gains_macro = ""
+    if layout is not None:
+        gains_macro = f"{entry.name.upper()}_NGAIN"
+        doc = ", ".join(f"{'p/q' if p.name == 'ratio' else p.name} ({'NQ' if p.per_joint else 1})"
+                        for p in layout.parts)
+        inputs = tuple(Port("gains", (layout.size, 1), f"layout {gains_macro.replace('_NGAIN', '_GAIN_*')} below",
+                            doc, tuple(float(x) for x in layout.defaults)) if p.name == "gains" else p
+                       for p in entry.inputs)
+    dims = {p.name: _dims(p, n, gains_macro) for p in (*inputs, *entry.outputs)}
     return {"name": entry.name, "wrapper": c_name(prefix, entry.name), "cname": casadi_name(prefix, entry.name),
             "aliases": [c_name(prefix, a) for a in entry.deprecated_aliases], "doc": entry.doc,
-            "inputs": entry.inputs, "outputs": entry.outputs, "sz_arg": g.sz_arg(), "sz_res": g.sz_res(),
-            "sz_iw": g.sz_iw(), "sz_w": g.sz_w(), **extra}
+            "inputs": inputs, "casadi_inputs": entry.inputs, "outputs": entry.outputs, "gains": layout,
+            "dims": dims, "sz_arg": g.sz_arg(), "sz_res": g.sz_res(), "sz_iw": g.sz_iw(), "sz_w": g.sz_w(),
+            "locals": g.sz_w(), **extra}
