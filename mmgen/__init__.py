@@ -15,7 +15,22 @@ from the stages before it: ``model`` -> ``symbolic`` -> ``functions`` ->
 
 from ._version import __version__
 from .errors import MmgenError, SpecError
-from .model import RobotSpec
-from .robot import Robot, builtin_robots, load_robot
 
 __all__ = ["MmgenError", "SpecError", "Robot", "RobotSpec", "load_robot", "builtin_robots", "__version__"]
+
+#: Public names imported on first use (PEP 562): `mmgen --version` and `--help` import this package, and
+#: numpy, sympy and casadi together take over a second to import.
+_LAZY = {"Robot": "robot", "load_robot": "robot", "builtin_robots": "robot", "RobotSpec": "model"}
+
+
+def __getattr__(name: str):
+    if name in _LAZY:
+        import importlib
+        value = getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'mmgen' has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(set(globals()) | set(__all__))

@@ -2,10 +2,13 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
 from mmgen import SpecError, load_robot
+from mmgen.controllers import CTCGains, NTSMCGains, PIDGains
 from mmgen.study import DESIGNED, compare, write_outputs
 from mmgen.study.scenario import NOMINAL, PAPER, load_scenario
 
@@ -97,6 +100,17 @@ BAD_SCENARIOS = [
     ("[disturbance]\nfrequency_range = [2.0, 1.0]", "disturbance.frequency_range", "low <= high"),
     ("colour = \"red\"", "colour", "unknown key"),
     ("[design]\nmargin = 0.5", "design.margin", ">= 1"),
+    # Gains: the signs of mmgen.controllers.gains.GAIN_RULES, finite, one number or one per joint.
+    ("[ctc]\nk1 = -4.56", "ctc.k1", "must be > 0"),
+    ("[ctc]\nk2 = 0.0", "ctc.k2", "must be > 0"),
+    ("[pid]\nkp = -6.5", "pid.kp", "must be > 0"),
+    ("[pid]\nki = -3.5", "pid.ki", "must be >= 0"),
+    ("[pid]\nkd = [1.25, -1.25]", "pid.kd", "at index 1"),
+    ("[pid]\nkp = inf", "pid.kp", "finite"),
+    ("[ntsmc]\nbeta = 0.0", "ntsmc.beta", "must be > 0"),
+    ("[ntsmc]\nzeta = [15.0, -1.0, 15.0]", "ntsmc.zeta", "must be >= 0"),
+    ("[ntsmc]\nphi = -0.009", "ntsmc.phi", "must be > 0"),
+    ("[ctc]\nk1 = []", "ctc.k1", "empty"),
 ]
 
 
@@ -108,6 +122,54 @@ def test_bad_scenario_files(tmp_path, text, field, rule):
         load_scenario(path)
     msg = str(exc.value)
     assert msg.startswith(str(path)) and field in msg and rule in msg, msg
+
+
+def test_zero_gains_are_accepted_where_the_law_keeps_its_meaning(tmp_path):
+    """ki = 0 is a PD controller, kd = 0 drops the derivative term, zeta = 0 leaves NTSMC's equivalent control."""
+    path = tmp_path / "zeros.toml"
+    path.write_text("[pid]\nki = 0.0\nkd = [0.0, 1, 1, 1, 1, 1, 1]\n[ntsmc]\nzeta = 0.0\n")
+    sc = load_scenario(path)
+    assert sc.pid.ki == 0.0 and sc.pid.kd[0] == 0.0 and sc.ntsmc.zeta == 0.0
+    assert sc.pid.to_vector(7)[7:14].tolist() == [0.0] * 7
+
+
+@pytest.mark.parametrize("make,match", [
+    (lambda: CTCGains(k1=-4.56), r"CTCGains\.k1: must be > 0 .*got -4\.56"),
+    (lambda: CTCGains(k2=(1.0, 2.0, float("nan"))), r"CTCGains\.k2: must be finite, got nan at index 2"),
+    (lambda: PIDGains(kp=0.0), r"PIDGains\.kp: must be > 0"),
+    (lambda: PIDGains(kd=np.array([1.0, -1.25])), r"PIDGains\.kd: must be >= 0 .*at index 1"),
+    (lambda: PIDGains(ki="fast"), r"PIDGains\.ki: must be a number"),
+    (lambda: NTSMCGains(phi=0.0), r"NTSMCGains\.phi: must be > 0"),
+    (lambda: NTSMCGains(beta=np.ones((2, 7))), r"NTSMCGains\.beta: .*flat sequence"),
+    (lambda: replace(PIDGains(), ki=-1.0), r"PIDGains\.ki: must be >= 0"),
+    (lambda: replace(CTCGains(), k1=()), r"CTCGains\.k1: .*empty"),
+], ids=["ctc-k1-negative", "ctc-k2-nan", "pid-kp-zero", "pid-kd-entry", "pid-ki-text", "ntsmc-phi-zero",
+        "ntsmc-beta-2d", "replace-pid-ki", "replace-ctc-empty"])
+def test_gain_sets_refuse_bad_values_in_the_python_api(make, match):
+    with pytest.raises(ValueError, match=match):
+        make()
+
+
+def test_gain_sets_accept_their_limits_and_lengths_are_checked_against_n():
+    assert PIDGains(ki=0.0, kd=0.0).to_vector(2).tolist() == [6.5, 6.5, 0.0, 0.0, 0.0, 0.0, 1.0]
+    assert NTSMCGains(zeta=0.0).to_vector(1)[1] == 0.0
+    with pytest.raises(ValueError, match="k1 must be a scalar or have 7 entries"):
+        CTCGains(k1=(1.0, 2.0)).to_vector(7)
+
+
+@pytest.mark.parametrize("table,field,rule", [
+    ("[ctc]\nk1 = -4.56\nk2 = 6.32\n", "ctc.k1", "must be > 0"),
+    ("[ntsmc]\nbeta = 8.0\nzeta = 15.0\nphi = 0.0\n", "ntsmc.phi", "must be > 0"),
+    ("[pid]\nkp = [6.5, 6.5, -6.5, 6.5, 6.5, 6.5, 6.5]\nki = 3.5\nkd = 1.25\n", "pid.kp", "at index 2"),
+], ids=["ctc-k1", "ntsmc-phi", "pid-kp-entry"])
+def test_a_tuned_file_with_a_bad_gain_is_refused_naming_file_and_field(tmp_path, table, field, rule):
+    from mmgen.study.tune import load_tuned
+    path = tmp_path / "tuned.toml"
+    path.write_text('format = "mmgen-tuned/1"\nscenario = "paper"\n' + table)
+    with pytest.raises(SpecError) as exc:
+        load_tuned(path, PAPER)
+    msg = str(exc.value)
+    assert msg.startswith(f"{path}: {field}: ") and rule in msg, msg
 
 
 def test_scenario_vector_lengths_checked_against_the_robot(tmp_path):

@@ -398,10 +398,10 @@ name = "diverging"
 duration = 0.5
 [limits]
 effort = false   # saturation would keep this PID's torques, and the run, bounded
-[pid]
-kp = -50000.0
+[pid]                # valid gains (kp > 0, ki, kd >= 0) whose derivative term is unstable at 1 kHz
+kp = 1.0
 ki = 0.0
-kd = -10.0
+kd = 1e6
 form = "literal"
 [design]
 zeta = false

@@ -2,10 +2,13 @@
 
 A commanded force beyond a joint's effort limit never reaches the plant,
 and a joint pushed into its position limit is held there within the
-overshoot the end-stop model documents (mmgen.model.environment).
+overshoot the end-stop model documents (mmgen.model.environment); a reference
+that leaves the position limits is refused before any rollout.
 """
 
 from __future__ import annotations
+
+import re
 
 import numpy as np
 import pytest
@@ -158,3 +161,99 @@ def test_reference_for_limits_tests_stays_on_the_robot(mm_robot):
         lim = jt.limits
         if lim.lower is not None:
             assert lim.lower <= ref.q[:, i].min() and ref.q[:, i].max() <= lim.upper, jt.name
+
+
+# -- the reference must respect the joint limits -----------------------------------------------------------------
+
+def _synthetic_reference(q):
+    from mmgen.sim import Reference
+    k = len(q)
+    t = np.arange(k) * 0.1
+    z = np.zeros((k, 3))
+    return Reference(t=t, q=np.asarray(q, dtype=float), qd=np.zeros_like(q), qdd=np.zeros_like(q), p=z, pd=z, pdd=z,
+                     fk_error=0.0)
+
+
+def _path_check_message(mm_robot, edit) -> str | None:
+    from mmgen import SpecError
+    from mmgen.study.compare import check_reference
+    from mmgen.study.scenario import PAPER
+    q = np.tile(np.asarray(PathSpec().q_rest, dtype=float), (11, 1))
+    edit(q)
+    try:
+        check_reference(PAPER, mm_robot, _synthetic_reference(q))
+    except SpecError as exc:
+        return str(exc)
+    return None
+
+
+def _set(q, rows, j, values):
+    q[rows, j] = values
+
+
+@pytest.mark.parametrize("edit,expect", [
+    (lambda q: _set(q, slice(3, 8), 3, [0.45, 0.6, 0.7, 0.6, 0.45]),
+     r"<builtin>: path: q_d of joint d1 reaches 0\.7 m at t = 0\.5 s, beyond its upper limit 0\.4 m \(robot .*"
+     r"mobile_manipulator\.toml\) from t = 0\.3 s on"),
+    (lambda q: _set(q, slice(8, 10), 5, [-2.2, -2.3]),
+     r"path: q_d of joint theta3 reaches -2\.3 rad at t = 0\.9 s, beyond its lower limit -2 rad .* from t = 0\.8 s on"),
+    (lambda q: _set(q, slice(0, 11), 6, 2.6),
+     r"path\.q_rest: q_d of joint theta4 reaches 2\.6 rad .*upper limit 2\.5 rad.*it starts beyond it, at "
+     r"path\.q_rest = 2\.6 rad: .*move path\.q_rest"),
+    (lambda q: (_set(q, slice(2, 4), 0, 25.0), _set(q, slice(5, 6), 3, -0.1)),
+     r"joint x reaches 25 m at t = 0\.2 s, beyond its upper limit 20 m .*; d1 also leave"),
+], ids=["upper-d1", "lower-theta3", "at-the-start", "two-joints"])
+def test_a_reference_beyond_a_joint_limit_is_refused_naming_joint_limit_value_and_time(mm_robot, edit, expect):
+    msg = _path_check_message(mm_robot, edit)
+    assert msg is not None and re.search(expect, msg), msg
+
+
+@pytest.mark.parametrize("edit", [
+    lambda q: _set(q, slice(0, 11), 2, 100.0),            # psi is continuous: no position limits
+    lambda q: _set(q, slice(4, 5), 3, 0.4 + 1e-12),       # on the limit, to round-off
+    lambda q: _set(q, slice(4, 5), 5, -2.0),
+], ids=["unlimited-psi", "round-off", "exactly-on-the-limit"])
+def test_a_reference_within_the_limits_passes(mm_robot, edit):
+    assert _path_check_message(mm_robot, edit) is None
+
+
+@pytest.mark.parametrize("text,field,joint,side", [
+    ("[path]\namplitude = [0.8, 0.4, 10.0]\n", "path", "d1", "upper"),   # the issue's case: 8.93 m on 0.4 m
+    ("[path]\namplitude = [0.8, 0.4, 0.5]\n", "path", "d1", "upper"),
+    ("[path]\namplitude = [3.0, 0.4, 0.1]\n", "path", "d1", "lower"),    # a wider base sweep lowers the lift
+    ("[path]\nq_rest = [0, 0, 0, 0.5, 0, 0.6, 0.9]\n", "path.q_rest", "d1", "upper"),
+    ("[path]\nq_rest = [0, 0, 0, 0.2, 0, 2.1, 0.9]\n", "path.q_rest", "theta3", "upper"),
+], ids=["amplitude-z-10", "amplitude-z-0.5", "amplitude-x-3", "q_rest-d1", "q_rest-theta3"])
+def test_scenarios_whose_path_leaves_the_joint_limits_are_refused_before_any_rollout(mm_robot, tmp_path, text, field,
+                                                                                      joint, side):
+    from mmgen import SpecError
+    from mmgen.study import prepare
+    from mmgen.study.scenario import load_scenario
+    f = tmp_path / "far.toml"
+    f.write_text(text)
+    with pytest.raises(SpecError) as exc:
+        prepare(load_scenario(f), mm_robot, backend="casadi")
+    msg = str(exc.value)
+    assert msg.startswith(f"{f}: {field}: q_d of joint {joint} reaches ") and f"beyond its {side} limit" in msg, msg
+    assert " at t = " in msg, msg
+
+
+def test_the_cli_refuses_the_issues_path_with_one_line_and_exit_3(tmp_path, capsys):
+    from mmgen.cli import main
+    f = tmp_path / "tall.toml"
+    f.write_text("[path]\namplitude = [0.8, 0.4, 10.0]\n")
+    code = main(["compare", "--scenario", str(f), "--out", str(tmp_path / "out"), "--backend", "casadi"])
+    err = capsys.readouterr().err
+    errors = [ln for ln in err.splitlines() if ln.startswith("mmgen: error:")]
+    assert code == 3 and len(errors) == 1 and "Traceback" not in err, err
+    assert "path: q_d of joint d1 reaches 8.9" in errors[0] and "upper limit 0.4 m" in errors[0], errors[0]
+    assert "mmgen: running" not in err and not (tmp_path / "out").exists()
+
+
+def test_the_paper_and_nominal_references_stay_within_the_limits(mm_robot):
+    from mmgen.study.compare import check_reference
+    from mmgen.study.scenario import NOMINAL, PAPER
+    ref = resolve(mm_robot.registry(), mm_robot.params, PAPER.path, PAPER.dt)
+    for sc in (PAPER, NOMINAL):  # the same path; nominal changes the plant only
+        assert sc.path == PAPER.path
+        check_reference(sc, mm_robot, ref)

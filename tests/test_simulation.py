@@ -104,7 +104,11 @@ def test_rk4_is_fourth_order(mm_robot, reference):
 def test_divergence_names_controller_step_and_time(mm_robot, reference):
     steps = 3000
     sim, R, noise, payload, x0 = _setup(mm_robot, reference, steps, 1)
-    bad = PIDGains(kp=-5e4, ki=0.0, kd=-10.0, form="literal").to_vector(mm_robot.n)
+    # The gain classes refuse negative gains; an unstable loop is built as a raw vector, which the simulator
+    # takes as given (kp, ki, kd per joint, then the form flag: 0 is literal).
+    n = mm_robot.n
+    bad = np.concatenate([np.full(n, -5e4), np.zeros(n), np.full(n, -10.0), [0.0]])
+    assert bad.size == PIDGains(kp=1.0, ki=0.0, kd=1.0, form="literal").to_vector(n).size
     p = mm_robot.params
     with pytest.raises(SimulationDiverged, match=r"PID-test diverged at step \d+ \(t = \d+\.\d+ s\)"):
         sim.run("pid", x0=x0, ref=R, noise=noise, payload=payload, p_true=p, p_nom=p, gains=bad, env=ENV,
@@ -160,7 +164,7 @@ def test_a_batched_call_gives_each_run_as_its_own_call_does(mm_robot, reference)
     runs = [dict(x0=x0, ref=R, noise=rng.normal(0, 1e-4, (steps, 2 * n)), payload=payload * f, p_true=p * f,
                  p_nom=p, gains=CTCGains(k1=k, k2=k * k / 4).to_vector(n), env=ENV, label=f"run {i}")
             for i, (f, k) in enumerate([(1.0, 10.0), (0.8, 30.0), (1.2, 20.0)])]
-    runs.append(dict(runs[0], gains=CTCGains(k1=-50.0, k2=-500.0).to_vector(n), label="unstable"))
+    runs.append(dict(runs[0], gains=-CTCGains(k1=50.0, k2=500.0).to_vector(n), label="unstable"))
     batch = sim.run_batch("ctc", runs)
     for r, b in zip(runs[:3], batch[:3]):
         one = sim.run("ctc", **r)

@@ -1,12 +1,12 @@
-"""``mmgen bench``."""
+"""``mmgen bench`` (the benchmark stage is imported when the command runs)."""
 
 from __future__ import annotations
 
 import sys
 from pathlib import Path
 
-from ..bench import format_report, plot_steps, run_suite, write_markdown
 from .common import add_json, add_robot, check_output_file, emit_json
+from .main import COMMANDS
 
 __all__ = ["add_commands"]
 
@@ -14,6 +14,7 @@ REPORT_COMMAND = "mmgen bench --json bench.json --plot docs/figures/bench_steps.
 
 
 def cmd_bench(args) -> int:
+    from ..bench import format_report, plot_steps, run_suite, write_markdown
     for path, what in ((args.json, "--json"), (args.plot, "--plot"), (args.markdown, "--markdown")):
         if path and path != "-":
             check_output_file(path, what)
@@ -46,7 +47,7 @@ def add_commands(sub, epilog: str) -> None:
     epilog : str
         Text shown after each subcommand's help (the exit codes).
     """
-    p = sub.add_parser("bench", help="mmgen beside Pinocchio, CasADi, sympy, numpy and python-control",
+    p = sub.add_parser("bench", help=COMMANDS["bench"][1],
                        epilog=epilog, description="Check that mmgen and the tools users would pick instead agree, "
                                                   "then time them in the same run.")
     add_robot(p)

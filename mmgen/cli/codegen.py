@@ -1,4 +1,4 @@
-"""``mmgen generate`` and ``mmgen export``."""
+"""``mmgen generate`` and ``mmgen export`` (the code generator is imported when they run)."""
 
 from __future__ import annotations
 
@@ -7,9 +7,9 @@ import sys
 import time
 from pathlib import Path
 
-from .. import codegen
 from ..errors import OutputError
 from .common import add_robot, check_output_dir, robot_from
+from .main import COMMANDS
 
 __all__ = ["add_commands"]
 
@@ -26,12 +26,14 @@ def _registry(robot, mode: str, controllers: bool):
 
 def _check_owner(out: Path, robot: str, force: bool) -> None:
     """Refuse a foreign non-empty folder before minutes of derivation, not after."""
+    from .. import codegen
     if codegen.ownership(out, robot) == "foreign" and not force:
         raise OutputError(f"{out}: refusing to write into a non-empty folder mmgen did not create (no mmgen "
                           f"manifest.json of robot {robot!r}); choose a new or empty folder, or pass --force")
 
 
 def cmd_generate(args) -> int:
+    from .. import codegen
     robot = robot_from(args)
     out = Path(args.out or Path("generated") / robot.name)
     if not args.check:
@@ -64,6 +66,7 @@ def cmd_generate(args) -> int:
 
 
 def cmd_export(args) -> int:
+    from .. import codegen
     robot = robot_from(args)
     check_output_dir(args.out)
     _check_owner(Path(args.out), robot.name, args.force)
@@ -98,7 +101,7 @@ def add_commands(sub, epilog: str) -> None:
     epilog : str
         Text shown after each subcommand's help (the exit codes).
     """
-    p = sub.add_parser("generate", help="write the C sources, header and manifest of a robot", epilog=epilog,
+    p = sub.add_parser("generate", help=COMMANDS["generate"][1], epilog=epilog,
                        description="Write one C file per function, the header, the wrappers and manifest.json "
                                    "(byte-identical between runs; only changed files are rewritten).")
     _common(p, "inputs")
@@ -109,7 +112,7 @@ def add_commands(sub, epilog: str) -> None:
                    help="write nothing; exit 1, naming files and reasons, if DIR differs from a fresh generation")
     p.set_defaults(func=cmd_generate)
 
-    p = sub.add_parser("export", help="a self-contained folder that builds for a target", epilog=epilog,
+    p = sub.add_parser("export", help=COMMANDS["export"][1], epilog=epilog,
                        description="Write the generated library with an example main.c, a Makefile and a "
                                    "CMakeLists.txt (and start-up code for bare-metal targets).")
     _common(p, "baked")

@@ -1,15 +1,17 @@
-"""``mmgen info`` and ``mmgen urdf``."""
+"""``mmgen info`` and ``mmgen urdf``.
+
+numpy and the derivation stages are imported inside the commands, so that
+registering them (``mmgen --help``) stays light.
+"""
 
 from __future__ import annotations
 
 import sys
 import time
 
-import numpy as np
-
 from ..fsutil import atomic_write
-from ..functions import op_count
 from .common import add_json, add_robot, check_output_file, emit_json, robot_from
+from .main import COMMANDS
 
 __all__ = ["add_commands"]
 
@@ -80,6 +82,9 @@ def _params_lines(robot, all_params: bool) -> list[str]:
 
 
 def cmd_info(args) -> int:
+    import numpy as np
+
+    from ..functions import op_count
     robot = robot_from(args)
     spec = robot.spec
     if args.json and args.json != "-":
@@ -133,6 +138,7 @@ def _info_dict(robot, mode: str, derive_seconds: float, ops: dict) -> dict:
 
 
 def _info_json(args, robot) -> int:
+    from ..functions import op_count
     sym = robot.symbolic(args.mode)
     ops = {name: op_count(e.function) for name, e in robot.registry(args.mode, controllers=True).items()}
     emit_json("-", _info_dict(robot, args.mode, sym.derive_seconds, ops))
@@ -160,7 +166,7 @@ def add_commands(sub, epilog: str) -> None:
     epilog : str
         Text shown after each subcommand's help (the exit codes).
     """
-    p = sub.add_parser("info", help="joints, parameters, derivation time, operation counts, M(q)",
+    p = sub.add_parser("info", help=COMMANDS["info"][1],
                        description="Describe a robot: joints, parameter vector, derivation time, the operation "
                                    "count of every function and M(q) at a sample configuration.", epilog=epilog)
     add_robot(p)
@@ -171,7 +177,7 @@ def add_commands(sub, epilog: str) -> None:
     add_json(p, "the description, parameters and operation counts")
     p.set_defaults(func=cmd_info)
 
-    p = sub.add_parser("urdf", help="write an equivalent URDF", epilog=epilog,
+    p = sub.add_parser("urdf", help=COMMANDS["urdf"][1], epilog=epilog,
                        description="Write a URDF equivalent to the robot description (Pinocchio and RViz load it).")
     add_robot(p)
     p.add_argument("-o", "--output", metavar="FILE", help="file to write (default, or '-': standard output)")

@@ -1,15 +1,40 @@
-"""The ``mmgen`` command: parser, logging, and the exit-code table."""
+"""The ``mmgen`` command: parser, logging, signals, and the exit-code table.
+
+Start-up is kept light: this module imports only the standard library,
+:mod:`mmgen.errors` and :mod:`mmgen._version`, and a subcommand's module
+(which brings numpy, CasADi or sympy) is imported only when that command
+runs or its help is asked for. ``mmgen --version`` and ``mmgen --help``
+therefore import none of them (:data:`COMMANDS` holds the one-line help of
+every command for the overview).
+
+Every way out of :func:`main` is an exit code of :data:`EXIT_CODES`: the
+library's errors map to 2-6, SIGINT and SIGTERM stop the command through
+its ``finally`` blocks (locks released, finished results kept) and exit
+130, and a standard output closed early (``mmgen info | head -1``) exits
+141 without a traceback.
+"""
 
 from __future__ import annotations
 
 import argparse
+import importlib
 import logging
+import os
+import signal
 import sys
+import threading
 
 from .._version import __version__
 from ..errors import CacheError, CompileError, CompilerNotFound, OutputError, SimulationDiverged, SpecError
 
-__all__ = ["main", "build_parser", "EXIT_CODES", "OutputError", "RunsDiverged", "UsageError"]
+__all__ = ["main", "build_parser", "EXIT_CODES", "COMMANDS", "OutputError", "RunsDiverged", "UsageError",
+           "Interrupted", "INTERRUPTED", "BROKEN_PIPE", "sweep_interrupted"]
+
+#: Exit code of a command stopped by SIGINT (Ctrl-C) or SIGTERM.
+INTERRUPTED = 130
+#: Exit code when standard output is closed before the command has written it all (128 + SIGPIPE, as a shell
+#: reports a process that SIGPIPE ended).
+BROKEN_PIPE = 141
 
 #: Exit codes of every command (README, "Exit codes", shows the same table).
 EXIT_CODES = {
@@ -20,6 +45,22 @@ EXIT_CODES = {
     4: "C compiler or compiled-cache fault (no compiler, compile error, unusable cache folder)",
     5: "a simulation diverged (the other runs' results are still written)",
     6: "an output path cannot be written",
+    INTERRUPTED: "interrupted (SIGINT or SIGTERM); finished results are kept",
+    BROKEN_PIPE: "standard output was closed early (e.g. piped into head); the rest of the output is dropped",
+}
+
+#: Every command: name -> (module of mmgen.cli that registers it, one-line help). The module is imported only
+#: when the command is parsed; the overview (``mmgen --help``) shows these lines.
+COMMANDS = {
+    "info": ("info", "joints, parameters, derivation time, operation counts, M(q)"),
+    "urdf": ("info", "write an equivalent URDF"),
+    "generate": ("codegen", "write the C sources, header and manifest of a robot"),
+    "export": ("codegen", "a self-contained folder that builds for a target"),
+    "compare": ("study", "the paper's study: NTSMC vs CTC vs PID on one scenario"),
+    "analyze": ("study", "closed-loop poles of CTC and PID on the linearised plant (python-control)"),
+    "tune": ("tune", "tune every controller's gains by one optimiser, budget and cost"),
+    "sweep": ("sweep", "robustness campaign: the controllers over ranges of conditions"),
+    "bench": ("bench", "mmgen beside Pinocchio, CasADi, sympy, numpy and python-control"),
 }
 
 DESCRIPTION = """Robot description -> symbolic dynamics -> CasADi -> verified, fast C, and the
@@ -34,26 +75,138 @@ class RunsDiverged(Exception):
     """Some runs of a study diverged (exit code 5); their results are written."""
 
 
+class Interrupted(KeyboardInterrupt):
+    """SIGINT or SIGTERM stopped the command (exit code 130).
+
+    A ``KeyboardInterrupt``, so every ``finally`` block and ``with`` runs
+    on the way out as it does for Ctrl-C; a command that knows what it kept
+    re-raises it with the line to print.
+
+    Parameters
+    ----------
+    message : str
+        What was kept and how to continue; empty: a generic line.
+    signal_name : str
+        ``"SIGINT"`` or ``"SIGTERM"``.
+    """
+
+    def __init__(self, message: str = "", signal_name: str = "SIGINT"):
+        self.message = message
+        self.signal_name = signal_name
+        super().__init__(message or signal_name)
+
+
+def sweep_interrupted(args, out, exc: BaseException) -> Interrupted:
+    """The :class:`Interrupted` of a stopped ``mmgen sweep``: the runs saved and the command that continues it.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The sweep's arguments (the command is rebuilt from them).
+    out : str or Path
+        The sweep folder.
+    exc : BaseException
+        The interruption (its ``signal_name``, when it has one, is kept).
+
+    Returns
+    -------
+    Interrupted
+    """
+    import json
+    import shlex
+    from pathlib import Path
+
+    from ..study.sweep import read_rows
+    out = Path(out)
+    table = out / "runs.csv"
+    try:
+        saved = len(read_rows(table)) if table.is_file() else 0
+    except (OSError, ValueError):
+        saved = 0
+    try:
+        meta = json.loads((out / "sweep.json").read_text(encoding="utf-8"))
+        total = f" of {int(meta['points']) * len(meta['runs'])}"
+    except (OSError, ValueError, KeyError, TypeError):
+        total = ""
+    cmd = ["mmgen"] + (["-q"] if getattr(args, "quiet", False) else ["-v"] if getattr(args, "verbose", False) else [])
+    cmd += ["sweep", str(args.spec), "--out", str(out)]
+    for opt in ("workers", "scheduler", "markdown", "figures", "json"):
+        if getattr(args, opt, None) is not None:
+            cmd += [f"--{opt}", str(getattr(args, opt))]
+    if getattr(args, "backend", "c") != "c":
+        cmd += ["--backend", args.backend]
+    if getattr(args, "force", False):
+        cmd.append("--force")
+    cmd.append("--resume")
+    return Interrupted(f"{saved}{total} runs are saved in {table}; continue with: {shlex.join(cmd)}",
+                       getattr(exc, "signal_name", "SIGINT"))
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse's parser, except that a closed standard output is reported, not ignored.
+
+    argparse drops ``OSError`` when it prints help, a version or a usage
+    message, so ``mmgen --help`` into a closed pipe would exit 0 as if the
+    text had been read; :func:`main` turns the ``BrokenPipeError`` into
+    its exit code instead. Subparsers are made of this class too.
+    """
+
+    def _print_message(self, message, file=None):
+        if message:
+            (file or sys.stderr).write(message)
+
+
 def _epilog() -> str:
     return "exit codes:\n" + "\n".join(f"  {k}  {v}" for k, v in EXIT_CODES.items())
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """The argument parser of every subcommand."""
-    from . import bench, codegen, info, study, sweep, tune
-    ap = argparse.ArgumentParser(prog="mmgen", description=DESCRIPTION, epilog=_epilog(),
-                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+def build_parser(commands=None) -> argparse.ArgumentParser:
+    """The argument parser of every subcommand.
+
+    Parameters
+    ----------
+    commands : iterable of str or None
+        The commands whose full parsers are built (their modules are
+        imported); the others get only their one-line entry of
+        :data:`COMMANDS`, enough for the overview. None: every command.
+
+    Returns
+    -------
+    argparse.ArgumentParser
+    """
+    full = set(COMMANDS) if commands is None else set(commands)
+    ap = _Parser(prog="mmgen", description=DESCRIPTION, epilog=_epilog(),
+                 formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--version", action="version", version=f"mmgen {__version__}")
     verbosity = ap.add_mutually_exclusive_group()
     verbosity.add_argument("-v", "--verbose", action="store_true", help="also print debugging messages")
     verbosity.add_argument("-q", "--quiet", action="store_true", help="print only warnings, errors and results")
     sub = ap.add_subparsers(dest="command", required=True, metavar="COMMAND",
                             help="what to do; `mmgen COMMAND --help` lists its options")
-    for mod in (info, codegen, study, tune, sweep, bench):
-        mod.add_commands(sub, _epilog())
+    for module in dict.fromkeys(m for m, _ in COMMANDS.values()):
+        names = [c for c, (m, _) in COMMANDS.items() if m == module]
+        if full.intersection(names):
+            importlib.import_module(f"{__package__}.{module}").add_commands(sub, _epilog())
+        else:  # an entry of the overview only: this command is not the one being parsed
+            for c in names:
+                sub.add_parser(c, help=COMMANDS[c][1], description=COMMANDS[c][1], epilog=_epilog())
     for p in sub.choices.values():  # keep the exit-code table's lines
         p.formatter_class = argparse.RawDescriptionHelpFormatter
     return ap
+
+
+def _command_of(argv: list[str]) -> str | None:
+    """The subcommand named in ``argv``, or None (the top-level options take no values).
+
+    None too when ``--help`` or ``--version`` comes first: argparse answers
+    those before it reaches the subcommand, so its module is not needed.
+    """
+    for a in argv:
+        if a in ("-h", "--help", "--version"):
+            return None
+        if not a.startswith("-"):
+            return a if a in COMMANDS else None
+    return None
 
 
 class _Handler(logging.StreamHandler):
@@ -79,6 +232,54 @@ def _fail(code: int, msg: str) -> int:
     return code
 
 
+def _install_signals():
+    """SIGINT and SIGTERM raise :class:`Interrupted` in this process; returns the function that restores them.
+
+    A forked worker (a sweep's local process) inherits the handler and
+    ignores the signal, which Ctrl-C sends to it too: its parent decides,
+    stops collecting, cancels the queued points and waits only for the ones
+    in progress, so the pool shuts down cleanly and every row written stays.
+    A second signal while the first one's clean-up runs stops the command
+    at once.
+    """
+    if threading.current_thread() is not threading.main_thread():  # signal.signal works in the main thread only
+        return lambda: None
+    owner = os.getpid()
+    seen = []
+
+    def handler(signum, frame):
+        if os.getpid() != owner:
+            return
+        name = signal.Signals(signum).name
+        if seen:
+            os.write(2, f"mmgen: interrupted ({name}) again: stopped at once\n".encode())
+            os._exit(INTERRUPTED)
+        seen.append(name)
+        raise Interrupted(signal_name=name)
+
+    old = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
+    for s in old:
+        signal.signal(s, handler)
+
+    def restore():
+        for s, h in old.items():
+            signal.signal(s, h)
+
+    return restore
+
+
+def _drop_stdout() -> None:
+    """Point standard output at the null device, so that the flush at exit cannot fail again.
+
+    The recipe of the Python documentation (signal module, "Note on SIGPIPE").
+    """
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError, AttributeError):  # not a real file (a test's capture): nothing to redirect
+        pass
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the command line; returns the exit code (see :data:`EXIT_CODES`).
 
@@ -86,10 +287,44 @@ def main(argv: list[str] | None = None) -> int:
     ----------
     argv : list of str or None
         Arguments without the program name; None: ``sys.argv[1:]``.
+
+    Returns
+    -------
+    int
+        The exit code. ``--help``, ``--version`` and argument errors raise
+        ``SystemExit`` (codes 0 and 2) as argparse does.
     """
-    ap = build_parser()
-    args = ap.parse_args(argv)
-    handler = _install_logging(args)
+    argv = sys.argv[1:] if argv is None else [str(a) for a in argv]
+    restore = _install_signals()
+    handler = None
+    try:
+        command = _command_of(argv)
+        ap = build_parser(() if command is None else (command,))
+        try:
+            args = ap.parse_args(argv)
+        except SystemExit:
+            sys.stdout.flush()  # the help text is still buffered: a closed pipe shows here, not at exit
+            raise
+        handler = _install_logging(args)
+        code = _run(args)
+        sys.stdout.flush()
+        return code
+    except BrokenPipeError:
+        _drop_stdout()
+        return BROKEN_PIPE
+    except KeyboardInterrupt as exc:
+        name = getattr(exc, "signal_name", "SIGINT")
+        msg = getattr(exc, "message", "") or "stopped; files written before the signal are kept"
+        print(f"mmgen: interrupted ({name}): {msg}", file=sys.stderr)
+        return INTERRUPTED
+    finally:
+        if handler is not None:
+            logging.getLogger("mmgen").removeHandler(handler)
+        restore()
+
+
+def _run(args) -> int:
+    """The command's exit code, the library's errors mapped to theirs."""
     try:
         return int(args.func(args) or 0)
     except SpecError as exc:
@@ -108,5 +343,3 @@ def main(argv: list[str] | None = None) -> int:
         return _fail(2, f"{args.command}: {exc}")
     except OutputError as exc:
         return _fail(6, str(exc))
-    finally:
-        logging.getLogger("mmgen").removeHandler(handler)

@@ -1,4 +1,9 @@
-"""``mmgen compare`` (the main job) and ``mmgen analyze``."""
+"""``mmgen compare`` (the main job) and ``mmgen analyze``.
+
+The study stage (numpy, CasADi, the compiled rollouts) is imported inside
+the commands, so that registering them stays light; :data:`RULES` repeats
+:data:`mmgen.study.rules.RULES` for the parser (a test keeps them equal).
+"""
 
 from __future__ import annotations
 
@@ -6,23 +11,14 @@ import math
 import sys
 from pathlib import Path
 
-import numpy as np
-
-from ..codegen import check_toolchain
-from ..controllers import analyze
 from ..errors import OutputError
-from ..fsutil import atomic_write
-from ..robot import load_robot
-from ..study import compare, format_table, load_scenario, result_dict, write_outputs
-from ..study.figures import FIGURE_NAMES, written_by_mmgen
-from ..study.report import check_results_folder, markdown_tables, region_prefix, update_markdown
-from ..study.rules import RULES, builtin_tuned
-from ..study.scenario import check_against_robot
-from ..study.tune import load_tuned
 from .common import add_json, check_output_dir, check_output_file, emit_json
-from .main import RunsDiverged, UsageError
+from .main import COMMANDS, Interrupted, RunsDiverged, UsageError
 
-__all__ = ["add_commands"]
+__all__ = ["add_commands", "RULES"]
+
+#: The tuning rules ``--rule`` accepts: :data:`mmgen.study.rules.RULES`, here without importing the study.
+RULES = ("paper", "equal-bandwidth", "equal-nominal", "tuned")
 
 
 def _eq21_lines(res, w: int) -> list[str]:
@@ -54,6 +50,7 @@ def _boundary_lines(r) -> list[str]:
 
 
 def _print_result(res, sc) -> None:
+    from ..study import format_table
     w = max(8, *(len(nm) + 2 for nm in res.joint_names))
     print(f"\nscenario '{sc.name}': {sc.duration:g} s at {sc.control_rate:g} Hz, payload {sc.payload_mass:g} kg "
           f"released at t = {res.t_release:.2f} s, uncertainty factor {res.uncertainty_factor}, "
@@ -84,6 +81,15 @@ def _print_result(res, sc) -> None:
 
 
 def cmd_compare(args) -> int:
+    from ..codegen import check_toolchain
+    from ..fsutil import atomic_write
+    from ..robot import load_robot
+    from ..study import compare, result_dict, write_outputs
+    from ..study.figures import FIGURE_NAMES, written_by_mmgen
+    from ..study.report import check_results_folder, markdown_tables, region_prefix, update_markdown
+    from ..study.rules import builtin_tuned
+    from ..study.scenario import check_against_robot
+    from ..study.tune import load_tuned
     sc = _scenario(args.scenario)
     tuned_file = args.tuned or builtin_tuned(args.scenario)
     if args.rule:
@@ -124,8 +130,13 @@ def cmd_compare(args) -> int:
     check_against_robot(sc, robot.n, len(robot.params), runs=4 * len(rules))
     if args.backend == "c":
         check_toolchain()  # before minutes of work, not after
-    res = compare(sc, robot, backend=args.backend, design_zeta=True if args.design_zeta else None, rules=rules,
-                  tuned=tuned)
+    try:
+        res = compare(sc, robot, backend=args.backend, design_zeta=True if args.design_zeta else None, rules=rules,
+                      tuned=tuned)
+    except KeyboardInterrupt as exc:
+        raise Interrupted(f"compare writes its results when every run is done, so nothing of this run was written "
+                          f"to {out}; run the same command again (the compiled rollouts stay cached)",
+                          getattr(exc, "signal_name", "SIGINT")) from None
     written = write_outputs(res, out, force=args.force)
     if args.markdown:
         written.append(update_markdown(Path(args.markdown), markdown_tables(res)))
@@ -147,7 +158,7 @@ def cmd_compare(args) -> int:
 
 def _scenario(what: str):
     """The scenario of ``--scenario``: a built-in name or a .toml file (anything else is a usage error)."""
-    from ..study.scenario import BUILTIN_SCENARIOS
+    from ..study.scenario import BUILTIN_SCENARIOS, load_scenario
     if what not in BUILTIN_SCENARIOS and not what.lower().endswith(".toml"):
         raise UsageError(f"--scenario {what!r}: neither a built-in scenario ({', '.join(BUILTIN_SCENARIOS)}) "
                          "nor a .toml file")
@@ -155,6 +166,11 @@ def _scenario(what: str):
 
 
 def cmd_analyze(args) -> int:
+    import numpy as np
+
+    from ..controllers import analyze
+    from ..robot import load_robot
+    from ..study.scenario import check_against_robot
     sc = _scenario(args.scenario)
     robot = load_robot(sc.robot)
     check_against_robot(sc, robot.n)
@@ -182,7 +198,7 @@ def add_commands(sub, epilog: str) -> None:
     epilog : str
         Text shown after each subcommand's help (the exit codes).
     """
-    p = sub.add_parser("compare", help="the paper's study: NTSMC vs CTC vs PID on one scenario", epilog=epilog,
+    p = sub.add_parser("compare", help=COMMANDS["compare"][1], epilog=epilog,
                        description="Run NTSMC, computed torque and PID on identical conditions and print Table 1 "
                                    "of the paper in two conventions, the eq. 21 margins and the boundary-layer "
                                    "behaviour; write results.json, table.csv and PNG figures.")
@@ -209,9 +225,9 @@ def add_commands(sub, epilog: str) -> None:
                    help="write into a non-empty --out folder, or over PNGs in --figures, that mmgen did not write")
     p.set_defaults(func=cmd_compare)
 
-    p = sub.add_parser("analyze", help="closed-loop poles of CTC and PID on the linearised plant (python-control)",
-                       epilog=epilog, description="Linearise the nominal plant at rest, close the loop with the "
-                                                  "linearised CTC and PID laws, print poles and damping.")
+    p = sub.add_parser("analyze", help=COMMANDS["analyze"][1], epilog=epilog,
+                       description="Linearise the nominal plant at rest, close the loop with the linearised CTC and "
+                                   "PID laws, print poles and damping.")
     p.add_argument("--scenario", default="nominal", metavar="S", help="scenario whose gains are analysed "
                    "(default: nominal)")
     p.add_argument("--q", type=float, nargs="+", metavar="Q",

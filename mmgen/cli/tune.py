@@ -1,28 +1,47 @@
-"""``mmgen tune``: gains by one optimiser, budget and cost for every controller."""
+"""``mmgen tune``: gains by one optimiser, budget and cost for every controller.
+
+The tuner (scipy, the compiled rollouts) is imported when the command runs;
+the parser's choices and defaults repeat those of :mod:`mmgen.study.tune`
+here (:data:`COSTS`, :data:`AGGREGATES`, :data:`METHODS`, :data:`FREE`,
+:data:`DEFAULTS`; a test keeps them equal), so that registering the
+command stays light.
+"""
 
 from __future__ import annotations
 
 import sys
 from pathlib import Path
+from types import SimpleNamespace
 
-import numpy as np
-
-from ..codegen import check_toolchain
-from ..robot import load_robot
-from ..study.scenario import check_against_robot
-from ..study.tune import AGGREGATES, COSTS, FREE, METHODS, TuneOptions, check_tuned_target, tune, write_tuned
 from .common import add_json, check_output_file, emit_json
-from .main import UsageError
+from .main import COMMANDS, Interrupted, UsageError
 
-__all__ = ["add_commands"]
+__all__ = ["add_commands", "COSTS", "AGGREGATES", "METHODS", "FREE", "DEFAULTS"]
+
+#: :data:`mmgen.study.tune.COSTS`, :data:`~mmgen.study.tune.AGGREGATES` and :data:`~mmgen.study.tune.METHODS`.
+COSTS = ("itae", "rms")
+AGGREGATES = ("mean", "worst")
+METHODS = ("derivative-free", "gradient", "auto")
+#: The gains tuned per controller (:data:`mmgen.study.tune.FREE`).
+FREE = {"ntsmc": ("beta", "zeta", "phi"), "ctc": ("k1", "k2"), "pid": ("kp", "ki", "kd")}
+#: The defaults of :class:`mmgen.study.tune.TuneOptions` that the options show.
+DEFAULTS = {"cost": "itae", "weights": (1.0, 1.0, 1.0), "aggregate": "mean", "conditions": 3, "budget": 400,
+            "method": "derivative-free", "seed": 0, "span": 100.0}
 
 
 def _gain_text(gains, ctrl: str) -> str:
+    import numpy as np
     return "; ".join(f"{name} " + ", ".join(f"{v:.4g}" for v in np.atleast_1d(getattr(gains, name)))
                      for name in FREE[ctrl])
 
 
 def cmd_tune(args) -> int:
+    import numpy as np
+
+    from ..codegen import check_toolchain
+    from ..robot import load_robot
+    from ..study.scenario import check_against_robot
+    from ..study.tune import TuneOptions, check_tuned_target, tune, write_tuned
     from .study import _scenario
     sc = _scenario(args.scenario)
     out = Path(args.out or f"tuned-{sc.name}.toml")
@@ -50,7 +69,11 @@ def cmd_tune(args) -> int:
                   f"violation {e['violation']:.3g}  gains " + " ".join(f"{g:.3g}" for g in e["gains"]),
                   file=sys.stderr, flush=True)
 
-    rep = tune(sc, robot, controllers=controllers, options=opts, backend=args.backend, progress=progress)
+    try:
+        rep = tune(sc, robot, controllers=controllers, options=opts, backend=args.backend, progress=progress)
+    except KeyboardInterrupt as exc:
+        raise Interrupted(f"tune writes {out} when every controller is tuned, so it was not written; run the same "
+                          "command again", getattr(exc, "signal_name", "SIGINT")) from None
     path = write_tuned(rep, out, force=args.force)
     data = {"scenario": sc.name, "file": str(path), "chattering_budget": rep.chattering_budget,
             "conditions": rep.conditions, "seconds": rep.seconds,
@@ -79,8 +102,10 @@ def cmd_tune(args) -> int:
         print(f"(start cost in {unit}; constraints: peak |tau| <= effort, chattering <= budget, no end-stop contact)")
         for c, r in rep.results.items():
             print(f"  {c}: {_gain_text(r.gains, c)}")
+        untuned = [c for c in FREE if c not in rep.results]
         print(f"\nwrote {path}  ({rep.seconds:.1f} s in all); compare with: mmgen compare --scenario {args.scenario} "
-              f"--tuned {path}")
+              f"--tuned {path}" + (f"  ({', '.join(untuned)}: not in the file, so the tuned rule runs "
+                                   f"{'it' if len(untuned) == 1 else 'them'} with the paper gains)" if untuned else ""))
     return 0
 
 
@@ -94,8 +119,8 @@ def add_commands(sub, epilog: str) -> None:
     epilog : str
         Text shown after the subcommand's help (the exit codes).
     """
-    d = TuneOptions()
-    p = sub.add_parser("tune", help="tune every controller's gains by one optimiser, budget and cost",
+    d = SimpleNamespace(**DEFAULTS)
+    p = sub.add_parser("tune", help=COMMANDS["tune"][1],
                        epilog=epilog,
                        description="Choose each controller's gains by minimising a task-space cost over conditions "
                                    "sampled from the scenario's envelope, under the same constraints for all "

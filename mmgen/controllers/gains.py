@@ -5,6 +5,18 @@ dataclasses here are the only place that layout is written:
 ``to_vector`` packs, ``from_vector`` reads a numeric vector back, and
 ``unpack`` slices a vector (numpy or CasADi symbol alike) into named parts
 for the laws. Per-joint gains may be scalars or sequences of n numbers.
+
+Every gain set checks its values when it is made (finite, and the sign
+rule of :data:`GAIN_RULES`), and ``to_vector`` checks the lengths against
+the robot's n; a gain that breaks a rule raises ``ValueError`` naming the
+class, the gain and the rule. Zero is allowed only where the law keeps its
+meaning without that term: NTSMC ``zeta = 0`` (the equivalent control
+alone), PID ``ki = 0`` (a PD controller) and ``kd = 0`` (no derivative
+term). Scenario and tuned-gains files apply the same table
+(:mod:`mmgen.study.scenario`), so a file is refused with a ``SpecError``
+naming the file and field instead. Gain vectors handed to the laws or the
+simulator directly are not checked: that is the way to study deliberately
+unstable gains.
 """
 
 from __future__ import annotations
@@ -15,9 +27,76 @@ from typing import NamedTuple
 
 import numpy as np
 
-__all__ = ["NTSMCGains", "CTCGains", "PIDGains", "per_joint", "PID_FORMS"]
+__all__ = ["NTSMCGains", "CTCGains", "PIDGains", "per_joint", "PID_FORMS", "GAIN_RULES", "gain_rule_violation"]
 
 PID_FORMS = ("scaled", "literal")
+
+#: The sign rule of every gain, controller -> gain -> (relation to 0, why). ``>``: strictly positive;
+#: ``>=``: zero allowed, the law then works without that term.
+GAIN_RULES: dict[str, dict[str, tuple[str, str]]] = {
+    "ntsmc": {
+        "beta": (">", "the sliding surface s = e + sig(edot)^(p/q) / beta needs it"),
+        "zeta": (">=", "the switching gain; 0 leaves the equivalent control alone, a negative one pushes s away"),
+        "phi": (">", "the boundary-layer thickness; sat(s / phi) divides by it"),
+    },
+    "ctc": {
+        "k1": (">", "the error obeys e'' + K1 e' + K2 e = 0, asymptotically stable only with K1 > 0 and K2 > 0"),
+        "k2": (">", "the error obeys e'' + K1 e' + K2 e = 0, asymptotically stable only with K1 > 0 and K2 > 0"),
+    },
+    "pid": {
+        "kp": (">", "the proportional term is what pulls the error back"),
+        "ki": (">=", "0 gives a PD controller; a negative integral gain drives the error away"),
+        "kd": (">=", "0 leaves out the derivative term; a negative one removes damping"),
+    },
+}
+
+
+def gain_rule_violation(controller: str, name: str, value) -> str | None:
+    """Why ``value`` breaks the rule of a gain (finite, a scalar or a flat sequence, the sign of :data:`GAIN_RULES`).
+
+    Parameters
+    ----------
+    controller : {"ntsmc", "ctc", "pid"}
+    name : str
+        The gain, a key of ``GAIN_RULES[controller]``.
+    value : float or sequence of float
+        One value for every joint or one per joint, in the gain's unit.
+
+    Returns
+    -------
+    str or None
+        The broken rule in plain words (for ``ValueError`` or ``SpecError`` messages), None if it holds.
+        Lengths are not checked here: they need the robot's n (:func:`per_joint`).
+    """
+    rel, why = GAIN_RULES[controller][name]
+    try:
+        a = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        return f"must be a number or a sequence of numbers (one per joint), got {value!r}"
+    if a.ndim > 1:
+        return f"must be a number or a flat sequence of numbers (one per joint), got an array of shape {a.shape}"
+    if a.size == 0:
+        return "must be a number or a sequence of numbers (one per joint), got an empty sequence"
+    flat = a.ravel()
+
+    def at(i: int) -> str:
+        return f" at index {i} (counting from 0)" if a.ndim else ""
+
+    bad = np.flatnonzero(~np.isfinite(flat))
+    if bad.size:
+        return f"must be finite, got {float(flat[bad[0]])!r}{at(int(bad[0]))}"
+    bad = np.flatnonzero(flat <= 0 if rel == ">" else flat < 0)
+    if bad.size:
+        return f"must be {rel} 0 ({why}), got {flat[bad[0]]:g}{at(int(bad[0]))}"
+    return None
+
+
+def _check_gains(gains, controller: str) -> None:
+    """Raise ValueError naming the class and gain when a gain of ``gains`` breaks its rule."""
+    for name in GAIN_RULES[controller]:
+        msg = gain_rule_violation(controller, name, getattr(gains, name))
+        if msg:
+            raise ValueError(f"{type(gains).__name__}.{name}: {msg}")
 
 
 def per_joint(v, n: int, name: str) -> np.ndarray:
@@ -92,9 +171,14 @@ class NTSMCGains:
     beta : float or (n,)
         > 0, units (m or rad)^(1 - p/q) s^(p/q) per joint.
     zeta : float or (n,)
-        Switching gain, m/s^2 or rad/s^2, >= 0.
+        Switching gain, m/s^2 or rad/s^2, >= 0 (0: the equivalent control alone).
     phi : float or (n,)
         Boundary-layer thickness of s, m or rad, > 0.
+
+    Raises
+    ------
+    ValueError
+        When made with p, q or a gain that breaks its rule (:data:`GAIN_RULES`), naming it.
     """
 
     p: int = 5
@@ -102,6 +186,12 @@ class NTSMCGains:
     beta: object = 8.0
     zeta: object = 15.0
     phi: object = 0.009
+
+    def __post_init__(self):
+        if not (self.p > self.q > 0 and self.p % 2 == 1 and self.q % 2 == 1 and self.p < 2 * self.q):
+            raise ValueError(f"NTSMCGains.p, q: must be odd positive integers with 1 < p/q < 2, got p={self.p}, "
+                             f"q={self.q}")
+        _check_gains(self, "ntsmc")
 
     @staticmethod
     def size(n: int) -> int:
@@ -128,14 +218,9 @@ class NTSMCGains:
         Raises
         ------
         ValueError
-            If p, q are not odd positive integers with 1 < p/q < 2, or beta <= 0, zeta < 0 or phi <= 0,
-            or a per-joint gain has the wrong length.
+            If a per-joint gain has the wrong length (the values were checked when the gains were made).
         """
-        if not (self.p > self.q > 0 and self.p % 2 == 1 and self.q % 2 == 1 and self.p < 2 * self.q):
-            raise ValueError(f"NTSMC needs odd positive integers p > q with p/q < 2, got p={self.p}, q={self.q}")
         beta, zeta, phi = (per_joint(getattr(self, k), n, k) for k in ("beta", "zeta", "phi"))
-        if np.any(beta <= 0) or np.any(zeta < 0) or np.any(phi <= 0):
-            raise ValueError("NTSMC needs beta > 0, zeta >= 0 and phi > 0")
         return np.concatenate([beta, zeta, phi, [self.p / self.q, self.q / self.p]])
 
     @classmethod
@@ -169,16 +254,28 @@ class NTSMCGains:
 class CTCGains:
     """Computed-torque gains (paper defaults): K1 in 1/s and K2 in 1/s^2 per joint.
 
+    With the exact model the error obeys ``e'' + K1 e' + K2 e = 0`` on
+    every joint, asymptotically stable only when both gains are positive,
+    so both must be > 0.
+
     Parameters
     ----------
     k1 : float or (n,)
-        K1, velocity-error gain, 1/s.
+        K1, velocity-error gain, 1/s, > 0.
     k2 : float or (n,)
-        K2, position-error gain, 1/s^2.
+        K2, position-error gain, 1/s^2, > 0.
+
+    Raises
+    ------
+    ValueError
+        When made with a gain that is not finite or not positive, naming it.
     """
 
     k1: object = 4.56
     k2: object = 6.32
+
+    def __post_init__(self):
+        _check_gains(self, "ctc")
 
     @staticmethod
     def size(n: int) -> int:
@@ -205,7 +302,7 @@ class CTCGains:
         Raises
         ------
         ValueError
-            If a gain has the wrong length or a non-finite entry.
+            If a gain has the wrong length (the values were checked when the gains were made).
         """
         return np.concatenate([per_joint(self.k1, n, "k1"), per_joint(self.k2, n, "k2")])
 
@@ -239,18 +336,34 @@ class CTCGains:
 class PIDGains:
     """PID gains (paper defaults) and the reading of their units.
 
+    Signs: ``kp > 0``, ``ki >= 0`` (0 is a PD controller) and ``kd >= 0``
+    (0 leaves out the derivative term). These are necessary, not
+    sufficient: on one decoupled joint of the scaled form the closed loop
+    ``s^3 + kd s^2 + kp s + ki`` is stable only when also ``kd kp > ki``,
+    which is not enforced, since the joints' coupling changes it.
+
     Parameters
     ----------
     kp, ki, kd : float or (n,)
         ``form = "scaled"``: acceleration gains, 1/s^2, 1/s^3, 1/s;
         ``form = "literal"``: force gains, N/m (N m/rad), N/(m s), N s/m.
     form : {"scaled", "literal"}
+
+    Raises
+    ------
+    ValueError
+        When made with an unknown form or a gain that is not finite or breaks its sign rule, naming it.
     """
 
     kp: object = 6.5
     ki: object = 3.5
     kd: object = 1.25
     form: str = "scaled"
+
+    def __post_init__(self):
+        if self.form not in PID_FORMS:
+            raise ValueError(f"PID form must be 'scaled' or 'literal', got {self.form!r}")
+        _check_gains(self, "pid")
 
     @staticmethod
     def size(n: int) -> int:
@@ -278,10 +391,8 @@ class PIDGains:
         Raises
         ------
         ValueError
-            If ``form`` is unknown, or a gain has the wrong length or a non-finite entry.
+            If a gain has the wrong length (the values were checked when the gains were made).
         """
-        if self.form not in PID_FORMS:
-            raise ValueError(f"PID form must be 'scaled' or 'literal', got {self.form!r}")
         return np.concatenate([per_joint(self.kp, n, "kp"), per_joint(self.ki, n, "ki"),
                                per_joint(self.kd, n, "kd"), [1.0 if self.form == "scaled" else 0.0]])
 

@@ -30,7 +30,10 @@ import numpy as np
 
 from .rk4 import rk4
 
-__all__ = ["PathSpec", "Reference", "path_position", "resolve"]
+__all__ = ["PathSpec", "Reference", "path_position", "resolve", "BREAKDOWN_SPEED"]
+
+#: A reference joint speed beyond this (m/s or rad/s) means the resolution ran away at a singularity.
+BREAKDOWN_SPEED = 1e3
 
 
 @dataclass(frozen=True)
@@ -63,7 +66,12 @@ class Reference:
     p, pd, pdd : (N + 1, 3) arrays
         The task-space path and its derivatives, m, m/s, m/s^2.
     fk_error : float
-        max |fk(q_d(t)) - p(t)| over the samples, m.
+        max |fk(q_d(t)) - p(t)| over the samples, m (NaN when the resolution broke down).
+    breakdown : dict or None
+        Where the resolution broke down (a state went NaN or Inf, or a joint's speed beyond
+        :data:`BREAKDOWN_SPEED`), else None: ``t`` (s, the first bad sample), ``joint`` (index of the
+        joint that ran away: the fastest one just before), ``sigma_min`` (the smallest singular value
+        of the 3 x n Jacobian over the good samples, m per unit of q) and ``t_sigma_min`` (s, where).
     """
 
     t: np.ndarray
@@ -74,6 +82,7 @@ class Reference:
     pd: np.ndarray
     pdd: np.ndarray
     fk_error: float
+    breakdown: dict | None = None
 
     def time_at_fraction(self, fraction: float, duration: float) -> float:
         """Time, s, at which the path parameter s(t) reaches ``fraction`` (0..1) of the path.
@@ -204,4 +213,21 @@ def resolve(registry, params: np.ndarray, spec: PathSpec, dt: float, substeps: i
     pp, ppd, ppdd = (np.array(v).T for v in path_position(times, spec, p0))
     fk_vals = np.array(fk_f.map(N + 1)(qs.T, params)).T
     err = float(np.max(np.linalg.norm(fk_vals - pp, axis=1)))
-    return Reference(t=times, q=qs, qd=qds, qdd=qdds.T, p=pp, pd=ppd, pdd=ppdd, fk_error=err)
+    bad = ~np.isfinite(states).all(axis=0) | (np.abs(np.nan_to_num(qds, nan=np.inf)) > BREAKDOWN_SPEED).any(axis=1)
+    breakdown = None
+    if bad.any():
+        # The damped pseudo-inverse keeps qdd finite through a singularity only for a while: name where the
+        # Jacobian lost rank and which joint ran away, instead of a NaN distance.
+        k = int(np.argmax(bad))
+        good = max(k, 1)
+        speeds = np.abs(qds[good - 1])
+        joint = int(np.nanargmax(np.where(np.isfinite(speeds), speeds, -1.0)))
+        stride = max(1, good // 2000)  # a few thousand samples are enough to locate the rank loss
+        sample = np.arange(0, good, stride)
+        Js = np.array(J_f.map(len(sample))(qs[sample].T, params)).reshape(3, len(sample), n)
+        sig = np.array([np.linalg.svd(Js[:, j, :], compute_uv=False)[-1] for j in range(len(sample))])
+        m = int(np.argmin(sig))
+        breakdown = {"t": float(times[k]), "joint": joint, "sigma_min": float(sig[m]),
+                     "t_sigma_min": float(times[sample[m]])}
+        err = float("nan")
+    return Reference(t=times, q=qs, qd=qds, qdd=qdds.T, p=pp, pd=ppd, pdd=ppdd, fk_error=err, breakdown=breakdown)

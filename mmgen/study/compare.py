@@ -14,7 +14,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from ..controllers import NTSMCGains, UncertaintyFactor, bound, observed_ratio, scaled_params
+from ..controllers import CONTROLLERS, NTSMCGains, UncertaintyFactor, bound, observed_ratio, scaled_params
 from ..errors import SpecError
 from ..model.environment import Environment, PlantLimits
 from ..robot import Robot
@@ -22,11 +22,16 @@ from ..sim import Reference, Rollout, SimulationDiverged, Simulator, resolve
 from .metrics import chattering, effort, limit_indices, task_indices
 from .scenario import PATH_TOLERANCE, Scenario, check_against_robot, uncertainty_factor_of
 
-__all__ = ["compare", "prepare", "Result", "Run", "Prepared", "DESIGNED"]
+__all__ = ["compare", "prepare", "check_reference", "tuned_controllers", "Result", "Run", "Prepared", "DESIGNED",
+           "UNTUNED"]
 
 log = logging.getLogger(__name__)
 
 DESIGNED = "NTSMC, zeta by eq. 21"
+#: Label suffix of a tuned-rule run whose controller the tuned-gains file does not hold (it keeps the paper gains).
+UNTUNED = "[not tuned: paper gains]"
+#: q_d may pass a joint's position limit by this much (m or rad, round-off) before the scenario is refused.
+LIMIT_TOLERANCE = 1e-9
 
 
 @dataclass
@@ -195,9 +200,7 @@ def prepare(sc: Scenario, robot: Robot, backend: str = "c") -> Prepared:
     N, dt = sc.steps, sc.dt
     log.info("reference: %g s figure-eight, redundancy resolved at %g Hz", sc.duration, sc.control_rate)
     ref = resolve(robot.registry("inputs"), robot.params, sc.path, dt)
-    if not ref.fk_error <= PATH_TOLERANCE:
-        raise SpecError(sc.source, "path.amplitude", f"the arm cannot follow this path: fk(q_d) leaves it by "
-                                                     f"{ref.fk_error:.3g} m (at most {PATH_TOLERANCE:g} m is accepted)")
+    check_reference(sc, robot, ref)  # before any rollout: a reference beyond the robot gives no result to report
     R = np.hstack([ref.q[:N], ref.qd[:N], ref.qdd[:N]])
     rng = np.random.default_rng(sc.seed)
     noise = np.hstack([rng.normal(0, sc.noise_q_std, (N, n)), rng.normal(0, sc.noise_qd_std, (N, n))])
@@ -219,6 +222,68 @@ def prepare(sc: Scenario, robot: Robot, backend: str = "c") -> Prepared:
     x0 = np.concatenate([ref.q[0] + np.asarray(sc.initial_offset), np.zeros(n)])
     return Prepared(robot, sim, ref, R, noise, payload, p_true, factor, sc.environment,
                     plant_limits(sc, robot, ref.q[0], p_true), x0, t_release, eq21)
+
+
+def check_reference(sc: Scenario, robot: Robot, ref: Reference) -> None:
+    """Refuse a reference the robot cannot follow: off the path, or beyond a joint's position limits.
+
+    A run on such a reference would be reported as an ordinary result
+    (the end stops hold the plant back, the error is the path's, not the
+    controller's), so the scenario is refused instead.
+
+    Parameters
+    ----------
+    sc : Scenario
+        Its source names the file in the message.
+    robot : Robot
+        The position limits (``lower``, ``upper``, m or rad; None: unlimited) of its description.
+    ref : Reference
+        The resolved reference, every sample checked.
+
+    Raises
+    ------
+    SpecError
+        ``path`` when the resolution broke down (``ref.breakdown``: a singularity on the path);
+        ``path.amplitude`` when fk(q_d) leaves the path by more than :data:`PATH_TOLERANCE`; ``path``
+        (``path.q_rest`` when it is the start posture) when q_d passes a joint's limit by more than
+        :data:`LIMIT_TOLERANCE`, naming the joint, the limit, the value reached and when.
+    """
+    bd = getattr(ref, "breakdown", None)
+    if bd:
+        raise SpecError(sc.source, "path", f"the redundancy resolution breaks down at t = {bd['t']:.3g} s: joint "
+                                           f"{robot.joint_names[bd['joint']]} runs away (the Jacobian's smallest "
+                                           f"singular value falls to {bd['sigma_min']:.2g} at t = "
+                                           f"{bd['t_sigma_min']:.3g} s, a singularity on the path); shrink "
+                                           "path.amplitude or move path.q_rest")
+    if not ref.fk_error <= PATH_TOLERANCE:
+        raise SpecError(sc.source, "path.amplitude", f"the arm cannot follow this path: fk(q_d) leaves it by "
+                                                     f"{ref.fk_error:.3g} m (at most {PATH_TOLERANCE:g} m is accepted)")
+    q = np.asarray(ref.q)
+    found = []  # (first sample beyond, joint, side, limit, sample of the extreme)
+    for i, jt in enumerate(robot.spec.joints):
+        lim = jt.limits
+        for side, limit in (("upper", lim.upper), ("lower", lim.lower)):
+            if limit is None:
+                continue
+            past = q[:, i] > limit + LIMIT_TOLERANCE if side == "upper" else q[:, i] < limit - LIMIT_TOLERANCE
+            out = np.flatnonzero(past)
+            if out.size:
+                extreme = int(np.argmax(q[:, i]) if side == "upper" else np.argmin(q[:, i]))
+                found.append((int(out[0]), i, side, limit, extreme))
+    if not found:
+        return
+    first, i, side, limit, k = min(found)
+    name, unit = robot.joint_names[i], robot.joint_units[i]
+    others = sorted({robot.joint_names[f[1]] for f in found} - {name})
+    also = f"; {', '.join(others)} also leave their limits" if others else ""
+    at_start = first == 0
+    raise SpecError(sc.source, "path.q_rest" if at_start else "path",
+                    f"q_d of joint {name} reaches {q[k, i]:.4g} {unit} at t = {ref.t[k]:.3g} s, beyond its {side} "
+                    f"limit {limit:g} {unit} (robot {robot.spec.source})"
+                    + (f"; it starts beyond it, at path.q_rest = {q[0, i]:.4g} {unit}" if at_start
+                       else f" from t = {ref.t[first]:.3g} s on") + also
+                    + ": the reference must stay within the joint limits ("
+                    + ("move path.q_rest inside them)" if at_start else "shrink path.amplitude or move path.q_rest)"))
 
 
 def plant_limits(sc: Scenario, robot: Robot, q_rest, p_true) -> PlantLimits:
@@ -321,29 +386,72 @@ def _designed(sc: Scenario, eq21: dict) -> NTSMCGains:
     return replace(sc.ntsmc, zeta=tuple(eq21["zeta_designed"]))
 
 
+def tuned_controllers(tuned: dict) -> tuple[list[str], list[str]]:
+    """The controllers a tuned-gains file holds, and those it does not (which keep the paper gains).
+
+    Parameters
+    ----------
+    tuned : dict
+        :func:`mmgen.study.tune.load_tuned`'s result.
+
+    Returns
+    -------
+    present, missing : list of str
+        Of ``ntsmc``, ``ctc``, ``pid``, in that order.
+    """
+    present = [c for c in CONTROLLERS if c in tuned]
+    return present, [c for c in CONTROLLERS if c not in present]
+
+
+def _tuned_runs(sc: Scenario, n: int, tuned: dict | None, pid_label: str) -> list[Run]:
+    """The runs of the ``tuned`` rule: the file's gains, and the paper gains for a controller it lacks.
+
+    A file may tune some controllers only (``mmgen tune --controller ctc``);
+    the others then run under the tuned rule with the scenario's own
+    (paper-rule) gains, labelled :data:`UNTUNED` so that no table passes
+    them off as tuned.
+    """
+    if tuned is None:
+        raise ValueError("the tuned rule needs tuned gains (mmgen tune writes them; pass tuned=load_tuned(...))")
+    src = tuned.get("source", "<tuned gains>")
+    present, missing = tuned_controllers(tuned)
+    if not present:
+        raise SpecError(src, "<file>", "holds no tuned gains (no [ntsmc], [ctc] or [pid] table); mmgen tune "
+                                       "writes them")
+    if missing:
+        log.warning("%s has no tuned gains for %s: under the tuned rule %s with the paper gains, labelled %s",
+                    src, ", ".join(missing), "it runs" if len(missing) == 1 else "they run", UNTUNED)
+    runs = []
+    for label, ctrl in (("NTSMC", "ntsmc"), ("CTC", "ctc"), (pid_label, "pid")):
+        if ctrl in missing:
+            # No "feasible" key: the tables then show no tuning cost and no constraint flag for this row.
+            runs.append(Run(f"{label} {UNTUNED}", ctrl, getattr(sc, ctrl).to_vector(n).tolist(), rule="tuned",
+                            calibration={"tuned_cost": None, "source": src, "tuned": False}))
+            continue
+        try:
+            vec = tuned[ctrl].to_vector(n)
+        except ValueError as exc:
+            raise SpecError(src, ctrl, f"{exc} (the robot has {n} joints)") from None
+        info = tuned.get("result", {}).get(ctrl, {})
+        runs.append(Run(f"{label} [tuned]", ctrl, vec.tolist(), rule="tuned",
+                        calibration={"tuned_cost": info.get("cost"), "feasible": info.get("feasible"),
+                                     "source": src, "tuned": True}))
+    return runs
+
+
 def _rule_runs(rule: str, sc: Scenario, robot: Robot, P: Prepared, backend: str, tuned: dict | None) -> list[Run]:
     """The runs of a tuning rule other than ``paper`` (gains in :mod:`mmgen.study.rules`)."""
     from .rules import equal_bandwidth_gains, match_nominal, nominal_version, rms_norm, scaled_baseline
     n = robot.n
     pid_label = f"PID ({sc.pid.form})"
     if rule == "tuned":
-        if tuned is None:
-            raise ValueError("the tuned rule needs tuned gains (mmgen tune writes them; pass tuned=load_tuned(...))")
-        from .tune import tuned_vectors
-        vec = tuned_vectors(tuned, n)
-        runs = []
-        for label, ctrl in (("NTSMC", "ntsmc"), ("CTC", "ctc"), (pid_label, "pid")):
-            info = tuned.get("result", {}).get(ctrl, {})
-            runs.append(Run(f"{label} [{rule}]", ctrl, vec[ctrl].tolist(), rule=rule,
-                            calibration={"tuned_cost": info.get("cost"), "feasible": info.get("feasible"),
-                                         "source": tuned.get("source")}))
-        return runs
+        return _tuned_runs(sc, n, tuned, pid_label)
     designed = _designed(sc, P.eq21)
     if rule == "equal-bandwidth":
         if sc.pid.form != "scaled":
             raise SpecError(sc.source, "pid.form", "the equal-bandwidth rule sets acceleration gains: it needs "
                                                    "form = 'scaled'")
-        ctc, pid = equal_bandwidth_gains(designed, n, sc.pid.form)
+        ctc, pid = equal_bandwidth_gains(designed, n, sc.pid.form, robot.joint_names, sc.source)
         return [Run(f"CTC [{rule}]", "ctc", ctc.to_vector(n).tolist(), rule=rule),
                 Run(f"{pid_label} [{rule}]", "pid", pid.to_vector(n).tolist(), rule=rule)]
     if rule != "equal-nominal":
@@ -396,7 +504,9 @@ def compare(sc: Scenario, robot: Robot, *, backend: str = "c", design_zeta: bool
     rules : tuple of str
         Tuning rules (:data:`mmgen.study.rules.RULES`); each adds its
         runs. Any rule besides ``paper`` adds NTSMC with zeta by eq. 21,
-        against which it tunes; ``tuned`` runs all three controllers.
+        against which it tunes; ``tuned`` runs all three controllers, a
+        controller the tuned-gains file lacks with the scenario's (paper)
+        gains, labelled :data:`UNTUNED`.
     tuned : dict or None
         Gains of the ``tuned`` rule (:func:`mmgen.study.tune.load_tuned`).
 

@@ -13,6 +13,8 @@ that produced them:
     ``K1_i = 2 sqrt(K2_i)`` (critically damped); PID (scaled) its three
     closed-loop poles at ``-omega_i`` with ``omega_i = sqrt(zeta_i / phi_i)``:
     ``Kp = 3 omega^2``, ``Ki = omega^3``, ``Kd = 3 omega``.
+    A scenario whose eq. 21 bound is 0 on a joint (no disturbance in its
+    envelope, as ``nominal``) has no stiffness to match there and is refused.
 ``equal-nominal``
     The paper's calibration statement: each baseline's printed gains are
     scaled by one number ``c`` (its closed-loop frequencies by ``c``:
@@ -31,7 +33,9 @@ that produced them:
     information, on conditions sampled from the scenario's envelope that
     exclude the scenario's own run. ``mmgen tune`` writes them to a file;
     the built-in ``paper`` scenario ships the file mmgen's own run wrote
-    (:func:`builtin_tuned`).
+    (:func:`builtin_tuned`). A file that tunes some controllers only
+    (``mmgen tune --controller ctc``) leaves the others their paper gains
+    under this rule, labelled ``[not tuned: paper gains]``.
 """
 
 from __future__ import annotations
@@ -44,6 +48,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 from ..controllers import CTCGains, NTSMCGains, PIDGains
+from ..errors import SpecError
 from ..sim import SimulationDiverged
 
 __all__ = ["RULES", "builtin_tuned", "TUNED_DIR", "equal_bandwidth_gains", "scaled_baseline", "nominal_version",
@@ -85,7 +90,8 @@ def rms_norm(indices: dict) -> float:
     return float(np.sqrt(sum(indices[a]["continuous"]["RMS"] ** 2 for a in "xyz")))
 
 
-def equal_bandwidth_gains(designed: NTSMCGains, n: int, pid_form: str = "scaled") -> tuple[CTCGains, PIDGains]:
+def equal_bandwidth_gains(designed: NTSMCGains, n: int, pid_form: str = "scaled", joint_names=None,
+                          source: str = "<scenario>") -> tuple[CTCGains, PIDGains]:
     """CTC and PID gains of the stiffness the designed NTSMC has inside its boundary layer.
 
     Parameters
@@ -97,12 +103,29 @@ def equal_bandwidth_gains(designed: NTSMCGains, n: int, pid_form: str = "scaled"
     pid_form : {"scaled", "literal"}
         The PID reading; the rule's gains are acceleration gains, so only
         ``scaled`` gives the stated frequencies.
+    joint_names : sequence of str or None
+        For the message when a joint has no stiffness to match.
+    source : str
+        The scenario's file, for that message.
 
     Returns
     -------
     CTCGains, PIDGains
+
+    Raises
+    ------
+    SpecError
+        When zeta by eq. 21 is 0 on a joint (a scenario whose envelope holds no disturbance, such as
+        ``nominal``): the rule would give CTC and PID no feedback there, K1 = K2 = 0.
     """
     parts = NTSMCGains.unpack(designed.to_vector(n), n)
+    zero = np.flatnonzero(np.asarray(parts.zeta) <= 0)
+    if zero.size:
+        names = [joint_names[i] if joint_names is not None else str(i) for i in zero]
+        raise SpecError(source, "rules", f"the equal-bandwidth rule matches the stiffness zeta_i / phi_i of NTSMC "
+                                         f"with zeta by eq. 21, which is 0 on joint(s) {', '.join(names)} (the "
+                                         "scenario's envelope holds no disturbance there), so CTC and PID would get "
+                                         "no feedback; use a scenario with a disturbance envelope, or another rule")
     k2 = np.asarray(parts.zeta) / np.asarray(parts.phi)
     w = np.sqrt(k2)
     ctc = CTCGains(k1=tuple(2 * w), k2=tuple(k2))

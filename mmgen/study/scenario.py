@@ -65,8 +65,16 @@ scenario's)::
     zeta = true                      # add the row "NTSMC, zeta by eq. 21"
     margin = 1.5                     # zeta_i = margin * bound_i
 
+Gains are finite, one number or one per joint, with the signs of
+:data:`mmgen.controllers.gains.GAIN_RULES`: ``beta > 0``, ``zeta >= 0``,
+``phi > 0``; ``k1 > 0``, ``k2 > 0``; ``kp > 0``, ``ki >= 0`` (0: a PD
+controller), ``kd >= 0``. Tuned-gains files (:func:`mmgen.study.tune.load_tuned`)
+are read by the same rules.
+
 Bad files raise :class:`mmgen.SpecError` naming the file, field and rule.
-The rules are one table, :data:`FIELDS`.
+The rules are one table, :data:`FIELDS`; the rules that need the robot
+(lengths, memory) are :func:`check_against_robot`, and the reference's joint
+limits are checked when it is computed (:func:`mmgen.study.compare.check_reference`).
 """
 
 from __future__ import annotations
@@ -80,7 +88,7 @@ from pathlib import Path
 from typing import Callable
 
 from ..controllers import CTCGains, NTSMCGains, PIDGains, RandomPerLink, Uniform
-from ..controllers.gains import PID_FORMS
+from ..controllers.gains import PID_FORMS, gain_rule_violation
 from ..errors import SpecError
 from ..model.environment import Environment
 from ..model.toml_reader import Table, read_source, toml_data
@@ -246,6 +254,11 @@ def _one_of(what, choices):
     return lambda v: None if v in choices else f"unknown {what} {v!r}; expected one of {', '.join(choices)}"
 
 
+def _gain(controller: str, name: str):
+    """The rule of a gain key: the gains dataclasses' own table (a file and the Python API agree)."""
+    return lambda v: gain_rule_violation(controller, name, v)
+
+
 @dataclass(frozen=True)
 class Field:
     """One key of a scenario file.
@@ -310,14 +323,14 @@ FIELDS: tuple[Field, ...] = (
     Field("noise", "qd_std", "noise_qd_std", "number", _nonneg),
     Field("ntsmc", "p", "ntsmc.p", "int", _odd),
     Field("ntsmc", "q", "ntsmc.q", "int", _odd),
-    Field("ntsmc", "beta", "ntsmc.beta", "gain"),
-    Field("ntsmc", "zeta", "ntsmc.zeta", "gain"),
-    Field("ntsmc", "phi", "ntsmc.phi", "gain"),
-    Field("ctc", "k1", "ctc.k1", "gain"),
-    Field("ctc", "k2", "ctc.k2", "gain"),
-    Field("pid", "kp", "pid.kp", "gain"),
-    Field("pid", "ki", "pid.ki", "gain"),
-    Field("pid", "kd", "pid.kd", "gain"),
+    Field("ntsmc", "beta", "ntsmc.beta", "gain", _gain("ntsmc", "beta")),
+    Field("ntsmc", "zeta", "ntsmc.zeta", "gain", _gain("ntsmc", "zeta")),
+    Field("ntsmc", "phi", "ntsmc.phi", "gain", _gain("ntsmc", "phi")),
+    Field("ctc", "k1", "ctc.k1", "gain", _gain("ctc", "k1")),
+    Field("ctc", "k2", "ctc.k2", "gain", _gain("ctc", "k2")),
+    Field("pid", "kp", "pid.kp", "gain", _gain("pid", "kp")),
+    Field("pid", "ki", "pid.ki", "gain", _gain("pid", "ki")),
+    Field("pid", "kd", "pid.kd", "gain", _gain("pid", "kd")),
     Field("pid", "form", "pid.form", "string", _one_of("form", PID_FORMS)),
     Field("design", "zeta", "design_zeta", "bool"),
     Field("design", "margin", "design_margin", "number",
@@ -408,12 +421,14 @@ def scenario_from_dict(data, source: str = "<string>") -> Scenario:
     if robot.endswith((".toml", ".urdf")) and source not in ("<string>", "<builtin>") and not Path(robot).is_absolute():
         kw["robot"] = str((Path(source).parent / robot).resolve())
     kw["path"] = dataclasses.replace(d.path, duration=kw.get("duration", d.duration), **groups["path"])
-    ntsmc = dataclasses.replace(d.ntsmc, **groups["ntsmc"])
-    if not ntsmc.q < ntsmc.p < 2 * ntsmc.q:
-        raise SpecError(source, "ntsmc.p", f"needs q < p < 2 q (1 < p/q < 2), got p={ntsmc.p}, q={ntsmc.q}")
-    kw["ntsmc"] = ntsmc
-    kw["ctc"] = dataclasses.replace(d.ctc, **groups["ctc"])
-    kw["pid"] = dataclasses.replace(d.pid, **groups["pid"])
+    p, q = groups["ntsmc"].get("p", d.ntsmc.p), groups["ntsmc"].get("q", d.ntsmc.q)
+    if not q < p < 2 * q:
+        raise SpecError(source, "ntsmc.p", f"needs q < p < 2 q (1 < p/q < 2), got p={p}, q={q}")
+    for ctrl in ("ntsmc", "ctc", "pid"):
+        try:
+            kw[ctrl] = dataclasses.replace(getattr(d, ctrl), **groups[ctrl])
+        except ValueError as exc:  # FIELDS has every rule the gains check; this keeps any other one a SpecError
+            raise SpecError(source, ctrl, str(exc)) from None
     if "payload_design_mass" not in kw and "payload_mass" in kw:
         kw["payload_design_mass"] = max(d.payload_design_mass, kw["payload_mass"])
     ticks = kw.get("duration", d.duration) * kw.get("control_rate", d.control_rate)
@@ -507,15 +522,13 @@ def check_against_robot(sc: Scenario, n: int, npar: int | None = None, runs: int
     for fld, v in (("initial.offset", sc.initial_offset), ("path.q_rest", sc.path.q_rest)):
         if len(v) != n:
             raise SpecError(src, fld, f"must have {n} entries (one per joint), got {len(v)}")
+    # Signs and finiteness were checked when the gains were made (GAIN_RULES); lengths need n.
     for table, g in (("ntsmc", sc.ntsmc), ("ctc", sc.ctc), ("pid", sc.pid)):
         for f in dataclasses.fields(g):
             v = getattr(g, f.name)
-            if isinstance(v, tuple) and len(v) != n:
-                raise SpecError(src, f"{table}.{f.name}", f"must be a number or {n} numbers, got {len(v)}")
-            if f.name in ("beta", "phi") and min(v if isinstance(v, tuple) else (v,)) <= 0:
-                raise SpecError(src, f"{table}.{f.name}", "must be positive")
-            if f.name == "zeta" and min(v if isinstance(v, tuple) else (v,)) < 0:
-                raise SpecError(src, f"{table}.{f.name}", "must be >= 0")
+            if not isinstance(v, str) and hasattr(v, "__len__") and len(v) != n:
+                raise SpecError(src, f"{table}.{f.name}", f"must be a number or {n} numbers (one per joint), "
+                                                          f"got {len(v)}")
 
 
 def load_scenario(what: str | Path) -> Scenario:

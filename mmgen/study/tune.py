@@ -607,7 +607,7 @@ def start_gains(sc: Scenario, robot: Robot, P: Prepared) -> dict:
         raise SpecError(sc.source, "pid.form", "tuning starts from the equal-bandwidth rule, which sets "
                                                "acceleration gains: it needs form = 'scaled'")
     designed = dataclasses.replace(sc.ntsmc, zeta=tuple(P.eq21["zeta_designed"]))
-    ctc, pid = equal_bandwidth_gains(designed, robot.n, sc.pid.form)
+    ctc, pid = equal_bandwidth_gains(designed, robot.n, sc.pid.form, robot.joint_names, sc.source)
     return {"ntsmc": designed, "ctc": ctc, "pid": pid}
 
 

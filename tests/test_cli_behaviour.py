@@ -1,0 +1,360 @@
+"""The command line as a process: exit codes, signals, pipes, start-up cost, partial inputs.
+
+Every test runs ``python -m mmgen`` (or :func:`mmgen.cli.main`) the way a
+user or a script does and checks the exit code of :data:`EXIT_CODES` and
+the one line the command prints, never a traceback.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import shlex
+import signal
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+import pytest
+
+from mmgen.cli import EXIT_CODES
+from mmgen.cli.main import BROKEN_PIPE, COMMANDS, INTERRUPTED, build_parser
+
+PACKAGE = Path(__file__).resolve().parents[1] / "mmgen"
+HEAVY = ("numpy", "casadi", "sympy", "scipy")
+
+
+def cli(*args, cwd=None, timeout=600) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "mmgen", *map(str, args)], capture_output=True, text=True,
+                          cwd=cwd, timeout=timeout)
+
+
+def _one_line(stderr: str) -> str:
+    lines = [ln for ln in stderr.splitlines() if ln.strip()]
+    assert len(lines) == 1 and "Traceback" not in stderr, stderr
+    return lines[0]
+
+
+# -- the exit-code table ----------------------------------------------------------------------------------------
+
+def test_every_exit_code_is_documented_once_and_shown_by_help():
+    assert {0, 1, 2, 3, 4, 5, 6, INTERRUPTED, BROKEN_PIPE} == set(EXIT_CODES)
+    assert INTERRUPTED == 130 and "SIGTERM" in EXIT_CODES[130] and "kept" in EXIT_CODES[130]
+    assert BROKEN_PIPE == 141
+    out = cli("--help").stdout
+    for code, meaning in EXIT_CODES.items():
+        assert f"{code}  {meaning}" in out
+
+
+# -- start-up: --version and --help import no numerical library -------------------------------------------------
+
+# The CLI's own import chain, with the package's __init__ (which the CLI does not control) replaced by a bare
+# package: what `mmgen --version` costs once mmgen/__init__.py imports its stages lazily.
+_LIGHT = """
+import sys, types
+pkg = types.ModuleType("mmgen"); pkg.__path__ = [{path!r}]; sys.modules["mmgen"] = pkg
+from mmgen.cli.main import main
+try:
+    main({argv!r})
+except SystemExit as exc:
+    code = exc.code
+print("HEAVY", sorted(m for m in {heavy!r} if m in sys.modules), file=sys.stderr)
+"""
+
+
+@pytest.mark.parametrize("argv", [["--version"], ["--help"], ["-q", "--help"], ["--version", "compare"]],
+                         ids=["version", "help", "quiet-help", "version-before-command"])
+def test_version_and_help_import_no_numerical_library(argv):
+    r = subprocess.run([sys.executable, "-c", _LIGHT.format(path=str(PACKAGE), argv=argv, heavy=HEAVY)],
+                       capture_output=True, text=True, timeout=120)
+    assert "HEAVY []" in r.stderr, r.stderr
+    assert "mmgen 0." in r.stdout or "exit codes:" in r.stdout, r.stdout
+
+
+@pytest.mark.parametrize("argv", [["--version"], ["--help"]], ids=["version", "help"])
+def test_the_entry_point_itself_starts_without_numerical_libraries(argv):
+    """``python -m mmgen`` imports the package first; this holds once mmgen/__init__.py is lazy too."""
+    probe = ("import sys, runpy\nsys.argv = ['mmgen'] + {argv!r}\ntry:\n    runpy.run_module('mmgen', "
+             "run_name='__main__')\nexcept SystemExit:\n    pass\nprint('HEAVY', sorted(m for m in {heavy!r} "
+             "if m in sys.modules), file=sys.stderr)").format(argv=argv, heavy=HEAVY)
+    r = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, timeout=120)
+    if "HEAVY []" not in r.stderr:
+        package = subprocess.run([sys.executable, "-c", "import sys, mmgen; print(sorted(m for m in "
+                                  f"{HEAVY!r} if m in sys.modules))"], capture_output=True, text=True)
+        if package.stdout.strip() != "[]":
+            pytest.xfail(f"`import mmgen` alone imports {package.stdout.strip()}: mmgen/__init__.py imports its "
+                         "stages eagerly (the CLI's own chain is light, see the test above)")
+    assert "HEAVY []" in r.stderr, r.stderr
+
+
+def test_the_overview_lists_every_command_with_the_help_its_module_registers():
+    """The light table of commands (COMMANDS) and the modules' own parsers say the same."""
+    full = build_parser()
+    sub = next(a for a in full._actions if a.dest == "command")
+    assert list(sub.choices) == list(COMMANDS)
+    shown = {a.dest: a.help for a in sub._choices_actions}
+    assert shown == {c: h for c, (_, h) in COMMANDS.items()}
+    light = build_parser(())
+    assert list(next(a for a in light._actions if a.dest == "command").choices) == list(COMMANDS)
+
+
+def test_the_parsers_light_constants_are_the_studys():
+    import importlib
+    cli_study, cli_tune = (importlib.import_module(f"mmgen.cli.{m}") for m in ("study", "tune"))
+    rules, tune = (importlib.import_module(f"mmgen.study.{m}") for m in ("rules", "tune"))  # the modules, not
+    # the functions of the same names that mmgen.study exports
+    assert cli_study.RULES == rules.RULES
+    assert (cli_tune.COSTS, cli_tune.AGGREGATES, cli_tune.METHODS) == (tune.COSTS, tune.AGGREGATES, tune.METHODS)
+    assert cli_tune.FREE == tune.FREE
+    d = tune.TuneOptions()
+    assert cli_tune.DEFAULTS == {k: getattr(d, k) for k in cli_tune.DEFAULTS}
+
+
+# -- a closed standard output -----------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("argv", [["--help"], ["--version"], ["compare", "--help"], ["info"], ["info", "--json", "-"],
+                                  ["urdf"]], ids=["help", "version", "compare-help", "info", "info-json", "urdf"])
+def test_a_closed_pipe_exits_141_without_a_traceback(argv):
+    """As `mmgen info | head -1` when head has exited: the reader is gone before mmgen writes."""
+    p = subprocess.Popen([sys.executable, "-m", "mmgen", *argv], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                         text=True)
+    p.stdout.close()
+    err = p.stderr.read()
+    assert p.wait(timeout=300) == BROKEN_PIPE, err
+    assert "Traceback" not in err and "Exception ignored" not in err and "BrokenPipe" not in err, err
+
+
+def test_a_pipe_read_to_the_end_is_not_affected(tmp_path):
+    r = subprocess.run(f"{shlex.quote(sys.executable)} -m mmgen --help | head -1", shell=True, capture_output=True,
+                       text=True, timeout=120)
+    assert r.stdout.startswith("usage: mmgen") and r.stderr == "", r.stderr
+
+
+# -- SIGINT and SIGTERM -----------------------------------------------------------------------------------------
+
+def _start(argv, cwd, new_group=False) -> subprocess.Popen:
+    return subprocess.Popen([sys.executable, "-m", "mmgen", *map(str, argv)], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, cwd=cwd, start_new_session=new_group)
+
+
+def _watchdog(p: subprocess.Popen, seconds: float) -> threading.Timer:
+    t = threading.Timer(seconds, p.kill)  # a hung child must fail the test, not hang it
+    t.daemon = True
+    t.start()
+    return t
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
+def test_an_interrupted_compare_exits_130_with_one_line(tmp_path, sig):
+    p = _start(["compare", "--scenario", "nominal", "--out", tmp_path / "out", "--backend", "casadi"], tmp_path)
+    dog = _watchdog(p, 300)
+    before = []
+    for line in p.stderr:  # the handler is installed once the command prints its first step
+        before.append(line)
+        if line.startswith("mmgen: reference:"):
+            break
+    p.send_signal(sig)
+    after = p.stderr.read()
+    code = p.wait()
+    dog.cancel()
+    assert code == INTERRUPTED, "".join(before) + after
+    line = _one_line(after)
+    assert line.startswith(f"mmgen: interrupted ({sig.name}): ") and "run the same command again" in line, line
+    assert not (tmp_path / "out" / "results.json").exists()
+
+
+SWEEP_BASE = """
+name = "base"
+duration = 5.0
+[design]
+zeta = false
+"""
+
+SWEEP = """
+name = "tiny"
+scenario = "base.toml"
+rules = ["paper"]
+[axes.payload_mass]
+values = [0.0, 0.5, 1.0, 1.5, 2.0, 2.5]
+[axes.uncertainty_factor]
+values = [0.6, 1.4]
+"""
+
+
+@pytest.mark.parametrize("how", ["SIGTERM to mmgen", "SIGINT to the group"])
+def test_an_interrupted_sweep_keeps_its_rows_and_prints_the_command_that_resumes_it(tmp_path, how):
+    """Two local workers; Ctrl-C reaches them too (the process group), SIGTERM only the parent."""
+    (tmp_path / "base.toml").write_text(SWEEP_BASE)
+    (tmp_path / "sw.toml").write_text(SWEEP)
+    table = tmp_path / "out" / "runs.csv"
+    p = _start(["-q", "sweep", "sw.toml", "--out", "out", "--workers", "2", "--backend", "casadi"], tmp_path,
+               new_group=how.endswith("group"))
+    dog = _watchdog(p, 300)
+    t0 = time.perf_counter()
+    while not (table.is_file() and len(table.read_text().splitlines()) > 4):  # a point or more written
+        assert p.poll() is None and time.perf_counter() - t0 < 240, p.stderr.read()
+        time.sleep(0.2)
+    if how.endswith("group"):
+        os.killpg(p.pid, signal.SIGINT)
+    else:
+        p.send_signal(signal.SIGTERM)
+    err = p.stderr.read()
+    code = p.wait()
+    dog.cancel()
+    assert code == INTERRUPTED, err
+    line = _one_line(err)
+    m = re.fullmatch(r"mmgen: interrupted \((SIGINT|SIGTERM)\): (\d+) of 48 runs are saved in (\S+); "
+                     r"continue with: (mmgen .*--resume)", line)
+    assert m, line
+    from mmgen.study.sweep import read_rows
+    saved = int(m.group(2))
+    assert saved >= 4 and saved == len(read_rows(table)), line
+    assert not (tmp_path / "out" / ".sweep.lock").exists()  # released on the way out
+    if how.endswith("group"):
+        return
+    again = shlex.split(m.group(4))
+    assert again[:2] == ["mmgen", "-q"] and "--resume" in again
+    r = subprocess.run([sys.executable, "-m", *again], capture_output=True, text=True, cwd=tmp_path, timeout=600)
+    assert r.returncode == 0, r.stderr
+    assert len(read_rows(table)) == 48 and f"({saved // 4} already there)" in r.stdout, r.stdout
+
+
+# -- a sweep with diverged runs ---------------------------------------------------------------------------------
+
+DIVERGING_BASE = """
+name = "diverging"
+duration = 0.5
+[limits]
+effort = false   # saturation would keep this PID's torques, and the run, bounded
+[pid]
+kp = 1.0
+ki = 0.0
+kd = 1e6         # N s/m on every joint: the 1 ms hold makes the loop unstable
+form = "literal"
+"""
+
+
+@pytest.mark.parametrize("payloads,frequencies", [([0.0, 1.0], [0.0, 1.0]), ([0.0, 0.5, 1.0], None)],
+                         ids=["2x2-grid", "3-points"])
+def test_a_sweep_with_diverged_runs_exits_5_after_writing_everything(tmp_path, payloads, frequencies):
+    (tmp_path / "base.toml").write_text(DIVERGING_BASE)
+    axes = f"[axes.payload_mass]\nvalues = {payloads}\n"
+    if frequencies:
+        axes += f"[axes.disturbance_frequency]\nvalues = {frequencies}\n"
+    (tmp_path / "sw.toml").write_text(f'name = "div"\nscenario = "base.toml"\nrules = ["paper"]\n{axes}')
+    r = cli("-q", "sweep", "sw.toml", "--out", "out", "--workers", "1", "--backend", "casadi",
+            "--json", "summary.json", cwd=tmp_path)
+    assert r.returncode == 5, r.stderr
+    points = len(payloads) * len(frequencies or [0])
+    runs = 4 * points
+    line = r.stderr.strip().splitlines()[-1]
+    assert line.startswith(f"mmgen: error: {points} of {runs} runs diverged"), line
+    assert "Traceback" not in r.stderr
+    from mmgen.study.sweep import read_rows
+    rows = read_rows(tmp_path / "out" / "runs.csv")
+    assert len(rows) == runs and sum(row["diverged"] == "1" for row in rows) == points
+    assert {row["label"] for row in rows if row["diverged"] == "1"} == {"PID (literal)"}
+    assert (tmp_path / "summary.json").is_file() and "runs; computed" in r.stdout  # written before the exit code
+    if frequencies:  # a heatmap needs a pair of axes
+        assert list((tmp_path / "out").glob("heatmap-*.png"))
+
+
+# -- partial tuned files ----------------------------------------------------------------------------------------
+
+SHORT = 'name = "short"\nduration = 1.0\n'
+
+
+def test_tune_of_one_controller_then_compare_as_it_suggests(tmp_path):
+    """The issue's sequence: `mmgen tune --controller ctc` prints a compare command, which must then work."""
+    (tmp_path / "short.toml").write_text(SHORT)
+    r = cli("-q", "tune", "--scenario", "short.toml", "--controller", "ctc", "--budget", "2", "--conditions", "1",
+            "--out", "tune_ctc.toml", "--backend", "casadi", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    m = re.search(r"compare with: (mmgen compare [^\n(]*?)\s+\((ntsmc, pid): not in the file", r.stdout)
+    assert m, r.stdout
+    r = subprocess.run([sys.executable, "-m", *shlex.split(m.group(1)), "--out", "out", "--backend", "casadi"],
+                       capture_output=True, text=True, cwd=tmp_path, timeout=600)
+    assert r.returncode == 0, r.stderr
+    warning = _one_line("\n".join(ln for ln in r.stderr.splitlines() if ln.startswith("mmgen: warning:")))
+    assert "tune_ctc.toml has no tuned gains for ntsmc, pid" in warning and "paper gains" in warning, warning
+    runs = json.loads((tmp_path / "out" / "results.json").read_text())["runs"]
+    tuned = {run["label"]: run for run in runs if run["rule"] == "tuned"}
+    assert list(tuned) == ["NTSMC [not tuned: paper gains]", "CTC [tuned]", "PID (scaled) [not tuned: paper gains]"]
+    paper = {run["label"]: run["gains"] for run in runs if run["rule"] == "paper"}
+    assert tuned["NTSMC [not tuned: paper gains]"]["gains"] == paper["NTSMC"]
+    assert tuned["PID (scaled) [not tuned: paper gains]"]["gains"] == paper["PID (scaled)"]
+    assert tuned["CTC [tuned]"]["gains"] != paper["CTC"]
+    assert "CTC [tuned]" in r.stdout and "NTSMC [not tuned: paper gains]" in r.stdout
+
+
+TUNED_HEAD = 'format = "mmgen-tuned/1"\nscenario = "short"\n'
+TABLES = {"ntsmc": "[ntsmc]\nbeta = 8.0\nzeta = 20.0\nphi = 0.01\n",
+          "ctc": "[ctc]\nk1 = 20.0\nk2 = 100.0\n",
+          "pid": "[pid]\nkp = 100.0\nki = 50.0\nkd = 20.0\n"}
+
+
+@pytest.mark.parametrize("present", [("ctc",), ("ntsmc", "pid"), ("pid",)], ids=["ctc", "ntsmc+pid", "pid"])
+def test_a_partial_tuned_file_tunes_what_it_holds_and_labels_the_rest(tmp_path, present, capsys):
+    from mmgen.cli import main
+    (tmp_path / "short.toml").write_text(SHORT)
+    (tmp_path / "t.toml").write_text(TUNED_HEAD + "".join(TABLES[c] for c in present))
+    code = main(["compare", "--scenario", str(tmp_path / "short.toml"), "--tuned", str(tmp_path / "t.toml"),
+                 "--rule", "tuned", "--out", str(tmp_path / "out"), "--backend", "casadi", "--json", "-"])
+    cap = capsys.readouterr()
+    assert code == 0, cap.err
+    runs = {r["controller"]: r for r in json.loads(cap.out)["runs"] if r["rule"] == "tuned"}
+    assert set(runs) == {"ntsmc", "ctc", "pid"}
+    for ctrl, run in runs.items():
+        assert run["label"].endswith("[tuned]" if ctrl in present else "[not tuned: paper gains]"), run["label"]
+        assert run["calibration"]["tuned"] is (ctrl in present)
+    missing = [c for c in ("ntsmc", "ctc", "pid") if c not in present]
+    assert f"has no tuned gains for {', '.join(missing)}" in cap.err
+
+
+def test_a_tuned_file_without_any_controller_is_refused(tmp_path, capsys):
+    from mmgen.cli import main
+    (tmp_path / "t.toml").write_text(TUNED_HEAD)
+    (tmp_path / "short.toml").write_text(SHORT)
+    code = main(["compare", "--scenario", str(tmp_path / "short.toml"), "--tuned", str(tmp_path / "t.toml"),
+                 "--out", str(tmp_path / "out"), "--backend", "casadi"])
+    err = capsys.readouterr().err
+    line = _one_line("\n".join(ln for ln in err.splitlines() if ln.startswith("mmgen: error:")))
+    assert code == 3 and "t.toml" in line and "holds no tuned gains" in line, line
+    assert "mmgen: running" not in err  # refused before any rollout
+
+
+# -- gains that break their rule, on the command line -----------------------------------------------------------
+
+@pytest.mark.parametrize("where,text,field,rule", [
+    ("scenario", "[ctc]\nk1 = -4.56\n", "ctc.k1", "must be > 0"),
+    ("scenario", "[pid]\nkp = -6.5\n", "pid.kp", "must be > 0"),
+    ("scenario", "[pid]\nkd = [1, 1, 1, -1, 1, 1, 1]\n", "pid.kd", "at index 3"),
+    ("tuned", "[ctc]\nk1 = -4.56\nk2 = 6.32\n", "ctc.k1", "must be > 0"),
+    ("tuned", "[ntsmc]\nbeta = 8.0\nzeta = -1.0\nphi = 0.01\n", "ntsmc.zeta", "must be >= 0"),
+    ("tuned", "[pid]\nkp = 6.5\nki = -3.5\nkd = 1.25\n", "pid.ki", "must be >= 0"),
+], ids=["scenario-ctc-k1", "scenario-pid-kp", "scenario-pid-kd-entry", "tuned-ctc-k1", "tuned-ntsmc-zeta",
+        "tuned-pid-ki"])
+def test_bad_gains_in_a_file_exit_3_naming_file_and_field_before_any_work(tmp_path, capsys, where, text, field,
+                                                                          rule):
+    from mmgen.cli import main
+    sc, tuned = tmp_path / "s.toml", tmp_path / "t.toml"
+    sc.write_text(SHORT + (text if where == "scenario" else ""))
+    tuned.write_text(TUNED_HEAD + (text if where == "tuned" else TABLES["ctc"]))
+    code = main(["compare", "--scenario", str(sc), "--tuned", str(tuned), "--out", str(tmp_path / "o"),
+                 "--backend", "casadi"])
+    line = _one_line(capsys.readouterr().err)
+    assert code == 3, line
+    src = sc if where == "scenario" else tuned
+    assert line.startswith(f"mmgen: error: {src}: {field}: ") and rule in line, line
+
+
+def test_equal_bandwidth_on_a_scenario_without_disturbance_is_refused(tmp_path, capsys):
+    """nominal: zeta by eq. 21 is 0 everywhere, so the rule would give CTC and PID no feedback at all."""
+    from mmgen.cli import main
+    code = main(["-q", "compare", "--scenario", "nominal", "--rule", "equal-bandwidth", "--out",
+                 str(tmp_path / "o"), "--backend", "casadi"])
+    line = _one_line(capsys.readouterr().err)
+    assert code == 3 and "rules: the equal-bandwidth rule" in line and "no feedback" in line, line
