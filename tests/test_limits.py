@@ -9,6 +9,7 @@ that leaves the position limits is refused before any rollout.
 from __future__ import annotations
 
 import re
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -257,3 +258,37 @@ def test_the_paper_and_nominal_references_stay_within_the_limits(mm_robot):
     for sc in (PAPER, NOMINAL):  # the same path; nominal changes the plant only
         assert sc.path == PAPER.path
         check_reference(sc, mm_robot, ref)
+
+
+@pytest.mark.parametrize("amplitude", [(0.05, 0.05, 0.02), (0.3, 0.2, 0.1), (0.8, 0.4, 0.1)])
+def test_a_path_beyond_the_arms_reach_is_refused_naming_the_singularity(amplitude):
+    """A 3-joint arm of 0.4 m reach (two 0.2 m links from a shoulder at z = 0.1 m) on paths that leave its
+    reach: the elbow straightens, the Jacobian loses rank and the resolution runs away. Geometry says when the
+    path first leaves the reach; the breakdown is reported there (not as a NaN distance), naming the elbow."""
+    import types
+
+    from mmgen import SpecError, load_robot
+    from mmgen.sim.trajectory import path_position
+    from mmgen.study.compare import check_reference
+    robot = load_robot(Path(__file__).parent / "data" / "arm3.toml")
+    spec = PathSpec(duration=20.0, amplitude=amplitude, q_rest=(0.0, 0.5, 0.8))
+    ref = resolve(robot.registry("inputs"), robot.params, spec, DT)
+    t = np.arange(0, 20.0, 1e-3)
+    p0 = np.asarray(robot.dynamics(backend="casadi").fk(np.asarray(spec.q_rest))).ravel()
+    p = path_position(t, spec, p0)[0].T
+    reach = np.linalg.norm(p - [0.0, 0.0, 0.1], axis=1)
+    t_out = t[np.argmax(reach > 0.4)]  # first time the path is beyond the arm's reach
+    assert reach.max() > 0.4
+    bd = ref.breakdown
+    assert bd is not None and robot.joint_names[bd["joint"]] == "elbow"
+    assert t_out - 0.05 <= bd["t"] <= t_out + 0.5, (t_out, bd)
+    assert bd["sigma_min"] < 0.01  # m/rad: rank lost (it is about 0.2 at the start posture)
+    with pytest.raises(SpecError, match=r"s\.toml: path: .*breaks down at t = [\d.]+ s: joint elbow runs away"):
+        check_reference(types.SimpleNamespace(source="s.toml"), robot, ref)
+
+
+def test_a_reachable_path_of_the_same_arm_has_no_breakdown():
+    from mmgen import load_robot
+    robot = load_robot(Path(__file__).parent / "data" / "arm3.toml")
+    ref = resolve(robot.registry("inputs"), robot.params, PathSpec(20.0, (0.02, 0.02, 0.01), (0.0, 0.5, 0.8)), DT)
+    assert ref.breakdown is None and ref.fk_error < 1e-6
