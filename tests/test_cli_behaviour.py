@@ -358,3 +358,51 @@ def test_equal_bandwidth_on_a_scenario_without_disturbance_is_refused(tmp_path, 
                  str(tmp_path / "o"), "--backend", "casadi"])
     line = _one_line(capsys.readouterr().err)
     assert code == 3 and "rules: the equal-bandwidth rule" in line and "no feedback" in line, line
+
+
+# -- compare's outputs: folders named by what they hold, optional figures and series, the true total ------------
+
+def test_compare_output_folders_are_named_by_their_rules_and_never_replaced_by_another_comparison(tmp_path,
+                                                                                                monkeypatch):
+    from mmgen.cli.main import main
+    monkeypatch.chdir(tmp_path)  # the default folders are under ./results
+    (tmp_path / "short.toml").write_text('name = "short"\nduration = 0.3\n')
+    sc = tmp_path / "short.toml"
+    # Default rules (no tuned gains for this scenario: paper only) and two others: three folders, none replaced.
+    for rules, folder in (((), "short"), (("paper", "equal-bandwidth"), "short-rules-paper-equal-bandwidth"),
+                          (("equal-bandwidth",), "short-rules-equal-bandwidth")):
+        argv = ["-q", "compare", "--scenario", str(sc), "--no-figures", "--no-series"]
+        for r in rules:
+            argv += ["--rule", r]
+        assert main(argv) == 0
+        data = json.loads((tmp_path / "results" / folder / "results.json").read_text())
+        assert data["rules"] == list(rules or ("paper",))
+        assert set(rules) <= {r["rule"] for r in data["runs"]}
+        assert main(argv) == 0  # the same comparison again replaces its own results
+    # Another comparison into a folder holding one: refused before any work, the folder as it was.
+    before = (tmp_path / "results" / "short" / "results.json").read_bytes()
+    r = cli("-q", "compare", "--scenario", sc, "--rule", "equal-bandwidth", "--out", tmp_path / "results" / "short",
+            cwd=tmp_path)
+    assert r.returncode == 6 and "holds the results of scenario 'short' under the rules paper" in _one_line(r.stderr)
+    assert (tmp_path / "results" / "short" / "results.json").read_bytes() == before
+
+
+def test_compare_without_figures_or_series_writes_neither_and_states_its_true_total(tmp_path):
+    sc = tmp_path / "short.toml"
+    sc.write_text('name = "short"\nduration = 0.3\n')
+    t0 = time.perf_counter()
+    r = cli("compare", "--scenario", sc, "--out", tmp_path / "a", "--no-figures", "--no-series")
+    wall = time.perf_counter() - t0
+    assert r.returncode == 0, r.stderr
+    names = {p.name for p in (tmp_path / "a").iterdir()}
+    assert names == {"results.json", "table.csv", "runs.csv"}
+    m = re.search(r"\(study ([\d.]+) s, outputs ([\d.]+) s; ([\d.]+) s in all", r.stdout)
+    assert m, r.stdout[-500:]
+    study, outputs, total = map(float, m.groups())
+    assert study + outputs <= total + 0.1 and total <= wall  # the total includes loading and checks, not more
+    r = cli("compare", "--scenario", sc, "--out", tmp_path / "b", "--no-series")
+    assert r.returncode == 0, r.stderr
+    names = {p.name for p in (tmp_path / "b").iterdir()}
+    assert {"torques.png", "path3d.png"} <= names and not any(n.endswith(".npz") for n in names)
+    r = cli("-q", "compare", "--scenario", sc, "--out", tmp_path / "c", "--no-figures", "--figures", tmp_path / "f")
+    assert r.returncode == 2 and "choose one" in _one_line(r.stderr)

@@ -95,6 +95,39 @@ def _toolchain() -> tuple[str, list[str], list[str]]:
     return cxx, incs, links
 
 
+#: What the one-time anchor build takes on 2 cores (said before it starts; measured 2.5-3 minutes).
+ANCHOR_BUILD_MINUTES = "about 3 minutes"
+
+
+def _anchor_build():
+    """(source, compiler, include flags, link flags, Pinocchio version, cached binary path) of the anchor."""
+    cxx, incs, links = _toolchain()
+    src = (template_dir() / "cpp" / "cpin_anchor.cpp").read_text()
+    try:
+        import pinocchio
+        pin_version = pinocchio.__version__
+    except ImportError:  # pragma: no cover - the headers come with the wheel
+        pin_version = "?"
+    key = hashlib.sha256("\0".join([src, cxx, *incs, *links, *DEFINES, *CXXFLAGS, pin_version,
+                                    ca.__version__]).encode()).hexdigest()[:24]
+    return src, cxx, incs, links, pin_version, cache_dir() / "cpin" / key / "cpin_anchor"
+
+
+def anchor_is_built() -> bool | None:
+    """Whether the anchor program is in the cache already.
+
+    Returns
+    -------
+    bool or None
+        None where it cannot be built (no C++ compiler or headers), which the suite reports when it skips
+        the anchor's rows.
+    """
+    try:
+        return _anchor_build()[-1].is_file()
+    except AnchorUnavailable:
+        return None
+
+
 def anchor_binary() -> Path:
     """The compiled anchor program, built into the cache on first use.
 
@@ -107,16 +140,7 @@ def anchor_binary() -> Path:
     AnchorUnavailable
         When the compiler, the headers or the build fail (the message says which).
     """
-    cxx, incs, links = _toolchain()
-    src = (template_dir() / "cpp" / "cpin_anchor.cpp").read_text()
-    try:
-        import pinocchio
-        pin_version = pinocchio.__version__
-    except ImportError:  # pragma: no cover - the headers come with the wheel
-        pin_version = "?"
-    key = hashlib.sha256("\0".join([src, cxx, *incs, *links, *DEFINES, *CXXFLAGS, pin_version,
-                                    ca.__version__]).encode()).hexdigest()[:24]
-    dest = cache_dir() / "cpin" / key / "cpin_anchor"
+    src, cxx, incs, links, pin_version, dest = _anchor_build()
     if dest.is_file():
         return dest
     dest.parent.mkdir(parents=True, exist_ok=True)
@@ -124,7 +148,8 @@ def anchor_binary() -> Path:
         cpp = Path(tmp) / "cpin_anchor.cpp"
         cpp.write_text(src)
         out = Path(tmp) / "cpin_anchor"
-        log.warning("building the cpin anchor (Pinocchio %s on CasADi SX), once: about 3 minutes", pin_version)
+        log.warning("building the cpin anchor (Pinocchio %s on CasADi SX), once: %s", pin_version,
+                    ANCHOR_BUILD_MINUTES)
         r = subprocess.run([cxx, *CXXFLAGS, *DEFINES, *incs, str(cpp), "-o", str(out), *links],
                            capture_output=True, text=True)
         if r.returncode != 0:

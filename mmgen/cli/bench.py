@@ -18,6 +18,11 @@ def cmd_bench(args) -> int:
     for path, what in ((args.json, "--json"), (args.plot, "--plot"), (args.markdown, "--markdown")):
         if path and path != "-":
             check_output_file(path, what)
+    from ..bench.cpin import ANCHOR_BUILD_MINUTES, anchor_is_built
+    if anchor_is_built() is False and not args.quiet:
+        # Said before the work: the first run on a machine is dominated by this one build.
+        print(f"mmgen: note: this first run builds the cpin anchor (Pinocchio's algorithms on CasADi SX, C++) into "
+              f"the cache once, {ANCHOR_BUILD_MINUTES} on 2 cores; later runs reuse it", file=sys.stderr)
     try:
         rep = run_suite(args.robot, quick=args.quick)
     except AssertionError as exc:

@@ -80,7 +80,47 @@ def _print_result(res, sc) -> None:
             print("\n".join(_boundary_lines(r)))
 
 
+def results_folder_name(scenario: str, rules: tuple, default_rules: tuple) -> str:
+    """The default folder under ``results/``: the scenario's name, plus the rules when they are not the default.
+
+    Parameters
+    ----------
+    scenario : str
+        The scenario's name (a plain file name).
+    rules : tuple of str
+        The rules compared, in order.
+    default_rules : tuple of str
+        What ``mmgen compare`` compares without ``--rule`` for this scenario.
+
+    Returns
+    -------
+    str
+        ``paper`` for the default comparison, ``paper-rules-paper-equal-bandwidth`` for another.
+    """
+    if tuple(rules) == tuple(default_rules):
+        return scenario
+    return f"{scenario}-rules-{'-'.join(rules)}"
+
+
+def _check_same_comparison(out: Path, old: dict | None, sc, rules: tuple, force: bool) -> None:
+    """Refuse to replace an mmgen results folder holding another scenario's or another set of rules' results."""
+    if old is None or force:
+        return
+    # The rules asked for (results.json records them; older files only the runs' rules, a superset).
+    old_rules = old.get("rules")
+    if not isinstance(old_rules, list):
+        old_rules = list(dict.fromkeys(str(r.get("rule")) for r in old.get("runs", []) if isinstance(r, dict)))
+    old_name = (old.get("scenario") or {}).get("name") if isinstance(old.get("scenario"), dict) else None
+    if old_name != sc.name or sorted(old_rules) != sorted(rules):
+        raise OutputError(f"{out}: holds the results of scenario {old_name!r} under the rules "
+                          f"{', '.join(old_rules) or 'none'}; this run compares {sc.name!r} under "
+                          f"{', '.join(rules)}. Choose another --out (the default names the rules), or pass --force "
+                          "to replace them")
+
+
 def cmd_compare(args) -> int:
+    import time
+    t_start = time.perf_counter()
     from ..codegen import check_toolchain
     from ..fsutil import atomic_write
     from ..robot import load_robot
@@ -108,9 +148,10 @@ def cmd_compare(args) -> int:
         print(f"mmgen: note: --tuned {args.tuned} is not used: the rules compared are {', '.join(rules)}",
               file=sys.stderr)
     tuned = load_tuned(tuned_file, sc) if "tuned" in rules else None
-    out = Path(args.out or Path("results") / sc.name)
+    default_rules = ("paper", "tuned") if tuned_file is not None else ("paper",)
+    out = Path(args.out or Path("results") / results_folder_name(sc.name, rules, default_rules))
     check_output_dir(out)
-    check_results_folder(out, args.force)
+    _check_same_comparison(out, check_results_folder(out, args.force), sc, rules, args.force)
     if args.json and args.json != "-":
         check_output_file(args.json, "--json")
     if args.markdown:
@@ -119,6 +160,8 @@ def cmd_compare(args) -> int:
         if not Path(args.markdown).is_file() or marker not in Path(args.markdown).read_text(encoding="utf-8",
                                                                                            errors="replace"):
             raise OutputError(f"--markdown {args.markdown}: no such file, or it has no region {marker}... to update")
+    if args.figures and args.no_figures:
+        raise UsageError("--figures DIR copies the figures, --no-figures writes none: choose one")
     if args.figures:
         check_output_dir(args.figures, "--figures")
         for name in FIGURE_NAMES:
@@ -137,7 +180,8 @@ def cmd_compare(args) -> int:
         raise Interrupted(f"compare writes its results when every run is done, so nothing of this run was written "
                           f"to {out}; run the same command again (the compiled rollouts stay cached)",
                           getattr(exc, "signal_name", "SIGINT")) from None
-    written = write_outputs(res, out, force=args.force)
+    t_outputs = time.perf_counter()
+    written = write_outputs(res, out, force=args.force, figures=not args.no_figures, series=not args.no_series)
     if args.markdown:
         written.append(update_markdown(Path(args.markdown), markdown_tables(res)))
     if args.figures:
@@ -148,7 +192,9 @@ def cmd_compare(args) -> int:
         emit_json(args.json, result_dict(res))
     if args.json != "-":
         _print_result(res, sc)
-        print(f"\nwrote {', '.join(str(p) for p in written)}  ({res.seconds:.1f} s in all)")
+        now = time.perf_counter()
+        print(f"\nwrote {', '.join(str(p) for p in written)}  (study {res.seconds:.1f} s, outputs "
+              f"{now - t_outputs:.1f} s; {now - t_start:.1f} s in all, with loading the robot and the checks)")
     diverged = [r.label for r in res.runs if r.diverged]
     if diverged:
         raise RunsDiverged(f"{len(diverged)} of {len(res.runs)} runs diverged: {', '.join(diverged)} "
@@ -204,7 +250,8 @@ def add_commands(sub, epilog: str) -> None:
                                    "behaviour; write results.json, table.csv and PNG figures.")
     p.add_argument("--scenario", default="paper", metavar="S",
                    help="paper | nominal | FILE.toml (default: paper)")
-    p.add_argument("--out", metavar="DIR", help="output folder (default: results/SCENARIO)")
+    p.add_argument("--out", metavar="DIR", help="output folder (default: results/SCENARIO for the default rules, "
+                                                "results/SCENARIO-rules-RULE-... for others)")
     add_json(p, "the results (what DIR/results.json holds; with '-' the tables are not printed)")
     p.add_argument("--design-zeta", action="store_true",
                    help="add the row 'NTSMC, zeta by eq. 21' (on by default in the paper scenario)")
@@ -221,8 +268,11 @@ def add_commands(sub, epilog: str) -> None:
                    help="rewrite the result tables of this scenario in FILE (regions <!-- mmgen:SCENARIO:CONVENTION "
                         "--> of README.md)")
     p.add_argument("--figures", metavar="DIR", help="also copy the figures into DIR (docs/figures for the README)")
+    p.add_argument("--no-figures", action="store_true", help="write no PNG figures (they take most of the output time)")
+    p.add_argument("--no-series", action="store_true", help="write no run-<label>.npz time series")
     p.add_argument("--force", action="store_true",
-                   help="write into a non-empty --out folder, or over PNGs in --figures, that mmgen did not write")
+                   help="write into a non-empty --out folder, or over PNGs in --figures, that mmgen did not write, or "
+                        "replace an mmgen results folder of another scenario or other rules")
     p.set_defaults(func=cmd_compare)
 
     p = sub.add_parser("analyze", help=COMMANDS["analyze"][1], epilog=epilog,

@@ -12,16 +12,17 @@ import io
 import json
 import logging
 import math
+import re
 from pathlib import Path
 
 import numpy as np
 
 from ..controllers import CTCGains, NTSMCGains, PIDGains, RandomPerLink, Uniform
-from ..fsutil import atomic_write
+from ..fsutil import atomic_write, describe, output_target
 from .compare import Result
 
 __all__ = ["format_table", "result_dict", "write_outputs", "strict_json", "markdown_tables", "update_markdown",
-           "AXES", "KINDS", "CONVENTIONS"]
+           "check_markdown", "AXES", "KINDS", "CONVENTIONS"]
 
 AXES, KINDS, CONVENTIONS = "xyz", ("RMS", "IAE", "ITAE"), ("continuous", "paper")
 
@@ -104,6 +105,7 @@ def result_dict(res: Result) -> dict:
         "format": RESULTS_FORMAT,
         "scenario": json.loads(json.dumps(_finite(dataclasses.asdict(sc)))),
         "joint_names": res.joint_names,
+        "rules": list(res.rules),
         "uncertainty_factor": factor_dict(res.uncertainty_factor),
         "payload_release_time": res.t_release,
         "reference_fk_error": res.reference_fk_error,
@@ -213,7 +215,8 @@ def check_results_folder(out: Path, force: bool = False) -> dict | None:
     return None
 
 
-def write_outputs(res: Result, out: Path, *, force: bool = False) -> list[Path]:
+def write_outputs(res: Result, out: Path, *, force: bool = False, figures: bool = True,
+                  series: bool = True) -> list[Path]:
     """Write results.json, table.csv, runs.csv, one npz per run and the figures (:mod:`mmgen.study.figures`).
 
     Only into a new or empty folder, or one holding earlier mmgen results
@@ -227,6 +230,9 @@ def write_outputs(res: Result, out: Path, *, force: bool = False) -> list[Path]:
         The folder (created if missing).
     force : bool
         Write into a non-empty folder that holds no mmgen results (nothing there is deleted).
+    figures, series : bool
+        Write the PNG figures, and the per-run ``.npz`` time series (an earlier run's files of a kind not
+        written now are removed with the rest of its stale files).
 
     Returns
     -------
@@ -241,8 +247,10 @@ def write_outputs(res: Result, out: Path, *, force: bool = False) -> list[Path]:
     old = check_results_folder(out, force)
     out.mkdir(parents=True, exist_ok=True)
     written = [atomic_write(out / "table.csv", table_csv(res)), atomic_write(out / "runs.csv", runs_csv(res))]
-    written += write_rollouts(res, out)
-    written += write_figures(res, out)
+    if series:
+        written += write_rollouts(res, out)
+    if figures:
+        written += write_figures(res, out)
     names = sorted(p.name for p in written)
     for stale in (old or {}).get("files", []):
         p = out / str(stale)
@@ -463,8 +471,120 @@ def _summary_markdown(res: Result, designed) -> str:
     return "\n".join(lines)
 
 
+#: A region marker: alone on its line (spaces around it allowed), ``<!-- mmgen:KEY -->`` or ``<!-- /mmgen:KEY -->``.
+_MARKER = re.compile(r"[ \t]*<!-- (/?)mmgen:(\S+) -->[ \t]*")
+_BOM = b"\xef\xbb\xbf"
+
+
+def _markdown_lines(path: Path) -> tuple[Path, bytes, list[str]]:
+    """The file a Markdown path names (through links), its BOM (or ``b""``) and its lines with their endings."""
+    from ..errors import OutputError
+    try:
+        target = output_target(path)
+    except OSError as exc:
+        raise OutputError(f"{path}: {describe(exc)}") from None
+    if target.kind != "file" or not target.exists:
+        raise OutputError(f"{path}: no such file, or not a regular file (a region of an existing Markdown file "
+                          "is rewritten)")
+    try:
+        raw = target.path.read_bytes()
+        bom = _BOM if raw.startswith(_BOM) else b""
+        text = raw[len(bom):].decode("utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise OutputError(f"{path}: cannot be read as UTF-8 text ({exc})") from None
+    # Split at "\n" only, keeping every line's own ending ("\r\n" or "\n"): the bytes outside the
+    # regions are written back as they were read.
+    return target.path, bom, re.findall(r"[^\n]*\n|[^\n]+\Z", text)
+
+
+def _markdown_regions(path: Path, lines: list[str]) -> dict[str, tuple[int, int]]:
+    """KEY -> (line of the opening marker, line of the closing marker), 0-based; OutputError if malformed.
+
+    Every ``mmgen:`` marker of the file counts, whatever its key: a region is
+    rewritten only when the markers pair up one by one (open KEY, close KEY),
+    so that no text of the user can be taken for a region's.
+    """
+    from ..errors import OutputError
+    regions: dict[str, tuple[int, int]] = {}
+    current: tuple[str, int] | None = None
+
+    def bad(closing: bool, key: str, i: int, rule: str) -> OutputError:
+        marker = f"<!-- {'/' if closing else ''}mmgen:{key} -->"
+        return OutputError(f"{path}: line {i + 1}: {marker}: {rule}; the file is left as it was")
+
+    for i, line in enumerate(lines):
+        m = _MARKER.fullmatch(line.rstrip("\r\n"))
+        if m is None:
+            continue
+        closing, key = m.group(1) == "/", m.group(2)
+        if not closing:
+            if current is not None:
+                ck, ci = current
+                raise bad(False, key, i, f"a second opening marker before the closing one (the first is at line "
+                                         f"{ci + 1})" if ck == key else
+                          f"opens inside region {ck} (opened at line {ci + 1}): regions cannot nest or interleave")
+            if key in regions:
+                a, b = regions[key]
+                raise bad(False, key, i, f"the region appears twice (first at lines {a + 1}-{b + 1})")
+            current = (key, i)
+        elif current is None:
+            raise bad(True, key, i, f"a second closing marker (the region closed at line {regions[key][1] + 1})"
+                      if key in regions else "a closing marker before its opening marker")
+        elif current[0] != key:
+            raise bad(True, key, i, f"closes inside region {current[0]} (opened at line {current[1] + 1}): regions "
+                                    "cannot nest or interleave")
+        else:
+            regions[key] = (current[1], i)
+            current = None
+    if current is not None:
+        raise bad(False, current[0], current[1], f"an opening marker without its closing marker "
+                                                 f"<!-- /mmgen:{current[0]} -->")
+    return regions
+
+
+def check_markdown(path: Path, keys) -> list[str]:
+    """Refuse, before any work, a Markdown file :func:`update_markdown` would refuse after it.
+
+    Parameters
+    ----------
+    path : Path
+    keys : iterable of str
+        The regions the run will write.
+
+    Returns
+    -------
+    list of str
+        The keys the file has a region for (at least one).
+
+    Raises
+    ------
+    OutputError
+        The file cannot be read as UTF-8, is not a regular file, has malformed regions, or has no region for
+        any of ``keys``.
+    """
+    from ..errors import OutputError
+    path = Path(path)
+    _, _, lines = _markdown_lines(path)
+    regions = _markdown_regions(path, lines)
+    keys = list(keys)
+    have = [k for k in keys if k in regions]
+    if not have:
+        raise OutputError(f"{path}: no region <!-- mmgen:KEY --> ... <!-- /mmgen:KEY --> for any of "
+                          f"{', '.join(keys)}")
+    return have
+
+
 def update_markdown(path: Path, blocks: dict[str, str]) -> Path:
-    """Replace the text between ``<!-- mmgen:KEY -->`` and ``<!-- /mmgen:KEY -->`` for each block.
+    """Replace the lines between ``<!-- mmgen:KEY -->`` and ``<!-- /mmgen:KEY -->`` for each block.
+
+    Only the bytes of those regions change: every other byte of the file
+    (line endings, a UTF-8 byte-order mark) is written back as read, and the
+    new lines of a region take the line ending of its opening marker. Each
+    marker stands alone on its line; the file is refused, untouched, unless
+    every ``mmgen:`` marker pairs with its closing one (no duplicated, nested
+    or interleaved markers, no closing before its opening, no opening left
+    open). A link is written through to its file, by a rename in that file's
+    folder (:func:`mmgen.fsutil.atomic_write`), keeping its mode.
 
     Parameters
     ----------
@@ -480,27 +600,32 @@ def update_markdown(path: Path, blocks: dict[str, str]) -> Path:
     Raises
     ------
     OutputError
-        None of the blocks has its marker pair in the file (blocks whose
-        region the file does not have are skipped: the file chooses what it
-        shows).
+        Malformed regions (naming the file, the line, the marker and the rule), a file that is not UTF-8 text
+        or not a regular file, a failed write (the file is unchanged), or none of the blocks has its region in
+        the file (blocks whose region the file does not have are skipped: the file chooses what it shows).
     """
-    import re
-
     from ..errors import OutputError
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise OutputError(f"{path}: cannot be read as UTF-8 text ({exc})") from None
-    done = []
-    for key, body in blocks.items():
-        pat = re.compile(rf"(<!-- mmgen:{re.escape(key)} -->\n)(?:.*?\n)?(<!-- /mmgen:{re.escape(key)} -->)", re.S)
-        if pat.search(text):
-            text = pat.sub(lambda m, body=body: m.group(1) + body.rstrip("\n") + "\n" + m.group(2), text)
-            done.append(key)
+    _, bom, lines = _markdown_lines(path)
+    regions = _markdown_regions(path, lines)
+    done = [k for k in blocks if k in regions]
     if not done:
         raise OutputError(f"{path}: no region <!-- mmgen:KEY --> ... <!-- /mmgen:KEY --> for any of "
                           f"{', '.join(blocks)}")
+    out: list[str] = []
+    pos = 0
+    for key in sorted(done, key=lambda k: regions[k][0]):
+        first, last = regions[key]
+        opening = lines[first]
+        eol = opening[len(opening.rstrip("\r\n")):]  # never empty: the closing marker follows
+        body = blocks[key].replace("\r\n", "\n").rstrip("\n")
+        out += lines[pos:first + 1]
+        out += [ln + eol for ln in body.split("\n")]
+        pos = last
+    out += lines[pos:]
     log.info("%s: updated %s; not shown there: %s", path, ", ".join(done),
              ", ".join(k for k in blocks if k not in done) or "nothing")
-    return atomic_write(path, text)
+    try:
+        return atomic_write(path, bom + "".join(out).encode("utf-8"))
+    except OSError as exc:
+        raise OutputError(f"{path}: cannot be written ({describe(exc)}); it is left as it was") from None
