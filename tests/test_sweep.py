@@ -11,8 +11,10 @@ import csv
 import os
 import signal
 import socket
+import struct
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -299,3 +301,281 @@ def test_equal_bandwidth_alone_is_compared_with_the_eq21_design(tmp_path):
     pl = plan(load_sweep(path))
     labels, ntsmc, base = rule_rows(pl, "equal-bandwidth")
     assert ntsmc in [r.label for r in pl.runs] and len(base) == 2
+
+
+# -- issue 18, section 3: refuse before work, never exhaust the machine -----------------------------------------
+
+def _one_line(exc_info) -> str:
+    msg = str(exc_info.value)
+    assert "\n" not in msg, msg
+    return msg
+
+
+@pytest.mark.parametrize("axes, field, count", [
+    ("[axes.payload_mass]\nstart = 0.0\nstop = 2.0\nnum = 2000000000\n", r"axes\.payload_mass\.num", None),
+    ("[axes.payload_mass]\nstart = 0.0\nstop = 2.0\nnum = 9223372036854775807\n", r"axes\.payload_mass\.num", None),
+    ("".join(f"[axes.{a}]\nstart = 0.5\nstop = 1.0\nnum = 65536\n" for a in
+             ("payload_mass", "disturbance_frequency", "noise_scale", "offset_scale")), "axes", 2 ** 64),
+    ("".join(f"[axes.{a}]\nstart = 0.5\nstop = 1.0\nnum = 65536\n" for a in
+             ("payload_mass", "disturbance_frequency", "noise_scale", "offset_scale", "disturbance_amplitude",
+              "uncertainty_factor")), "axes", 2 ** 96),
+    ("".join(f"[axes.{a}]\nstart = 0.1\nstop = 1.0\nnum = 7\n" for a in
+             ("payload_mass", "disturbance_frequency", "noise_scale", "offset_scale", "disturbance_amplitude",
+              "uncertainty_factor")), "axes", 7 ** 6),
+    ("[axes.payload_mass]\nvalues = [" + ", ".join(str(i) for i in range(100_001)) + "]\n",
+     r"axes\.payload_mass\.values", None),
+    ("[axes.payload_mass]\nstart = 0.0\nstop = 2.0\nnum = 400\n[axes.noise_scale]\nstart = 0.0\nstop = 2.0\n"
+     "num = 400\n", "axes", 160_000),
+])
+def test_huge_grids_are_refused_in_exact_integers_before_any_allocation(tmp_path, axes, field, count):
+    import tracemalloc
+    path = _files(tmp_path)
+    path.write_text(path.read_text().split("[axes.payload_mass]")[0] + axes)
+    tracemalloc.start()
+    t0 = time.perf_counter()
+    try:
+        with pytest.raises(SpecError, match=field) as exc:
+            load_sweep(path)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    msg = _one_line(exc)
+    assert msg.startswith(f"{path}: ")
+    if count is not None:
+        assert f"the grid has {count} points; at most 100000" in msg  # not wrapped to 0 or a negative count
+    assert peak < 200 * 2 ** 20 and time.perf_counter() - t0 < 30
+
+
+@pytest.mark.parametrize("samples", [100_001, 10 ** 12, 2 ** 63 - 1, 0, -5])
+def test_lhs_samples_beyond_the_limit_are_refused(tmp_path, samples):
+    path = _files(tmp_path)
+    text = path.read_text().replace("values = [0.0, 2.0]", "start = 0.0\nstop = 2.0").replace("num = 2\n", "")
+    path.write_text(f'sampling = "lhs"\nsamples = {samples}\n' + text)
+    with pytest.raises(SpecError, match=r"samples: must be an integer in \[1, 100000\]"):
+        load_sweep(path)
+
+
+def test_plan_refuses_a_huge_spec_built_in_code_before_loading_anything(tmp_path, monkeypatch):
+    import dataclasses
+
+    from mmgen.study import sweep
+    from mmgen.study.sweep import Axis
+    spec = load_sweep(_files(tmp_path))
+
+    def no(*a, **k):
+        raise AssertionError("planning went on past the point count")
+
+    monkeypatch.setattr(sweep, "load_scenario", no)
+    big = tuple(float(i) for i in range(65536))
+    huge = dataclasses.replace(spec, axes=tuple(Axis(a, big) for a in ("payload_mass", "noise_scale",
+                                                                       "offset_scale", "disturbance_frequency")))
+    with pytest.raises(SpecError, match=f"axes: the grid has {2 ** 64} points"):
+        plan(huge)
+    with pytest.raises(SpecError, match="samples"):
+        plan(dataclasses.replace(spec, sampling="lhs", samples=10 ** 15,
+                                 axes=(Axis("payload_mass", (0.0, 1.0)),)))
+
+
+class _Server:
+    """A TCP server on localhost that is not a Dask scheduler: each connection gets ``reply`` (or nothing)."""
+
+    def __init__(self, reply: bytes | None, close: bool = True):
+        self.sock = socket.socket()
+        self.sock.bind(("127.0.0.1", 0))
+        self.sock.listen(8)
+        self.address = f"tcp://127.0.0.1:{self.sock.getsockname()[1]}"
+        self.reply, self.close_after = reply, close
+        self.held = []
+        self.thread = threading.Thread(target=self._serve, daemon=True)
+        self.thread.start()
+
+    def _serve(self):
+        while True:
+            try:
+                conn, _ = self.sock.accept()
+            except OSError:
+                return
+            if self.reply is not None:
+                conn.sendall(self.reply)
+            if self.close_after:
+                conn.close()
+            else:
+                self.held.append(conn)  # say nothing, keep the connection open
+
+    def stop(self):
+        self.sock.close()
+        for c in self.held:
+            c.close()
+
+
+SERVERS = {
+    "http": (b"HTTP/1.1 400 Bad Request\r\nContent-Length: 0\r\n\r\n", True, "does not speak Dask's protocol"),
+    "ssh": (b"SSH-2.0-OpenSSH_9.6\r\n", False, "does not speak Dask's protocol"),
+    "silent": (None, False, "no Dask handshake within 0.5 s"),
+    "closes": (b"", True, "closed the connection without a Dask handshake"),
+    "length-then-garbage": (struct.pack("<Q", 16) + b"\xff" * 16, True, "does not speak Dask's protocol"),
+    "short": (struct.pack("<Q", 1000) + b"abc", True, "closed the connection without a Dask handshake"),
+}
+
+
+@pytest.mark.parametrize("kind", list(SERVERS))
+def test_a_scheduler_address_that_is_not_dask_fails_fast_before_planning(tmp_path, monkeypatch, kind):
+    from mmgen.study import sweep
+    reply, close, why = SERVERS[kind]
+    monkeypatch.setattr(sweep, "SCHEDULER_TIMEOUT", 0.5)
+    spec = load_sweep(_files(tmp_path))
+
+    def no(*a, **k):
+        raise AssertionError("planned before the scheduler was reached")
+
+    monkeypatch.setattr(sweep, "plan", no)
+    server = _Server(reply, close)
+    t0 = time.perf_counter()
+    try:
+        with pytest.raises(sweep.SchedulerError) as exc:
+            run_sweep(spec, tmp_path / "out", scheduler=server.address)
+    finally:
+        server.stop()
+    msg = _one_line(exc)
+    assert msg.startswith(f"--scheduler {server.address}: ") and why in msg, msg
+    assert time.perf_counter() - t0 < 10
+    assert not (tmp_path / "out").exists()
+
+
+@pytest.mark.parametrize("address", ["tcp://127.0.0.1:{port}", "127.0.0.1:{port}", "tcp://localhost:{port}"])
+def test_a_closed_scheduler_port_fails_at_once_and_leaves_nothing(tmp_path, monkeypatch, address):
+    from mmgen.study import sweep
+    spec = load_sweep(_files(tmp_path))
+    monkeypatch.setattr(sweep, "plan", lambda *a, **k: pytest.fail("planned before the scheduler was reached"))
+    t0 = time.perf_counter()
+    addr = address.format(port=_free_port())
+    with pytest.raises(sweep.SchedulerError, match="cannot connect.*refused.*dask scheduler") as exc:
+        run_sweep(spec, tmp_path / "out", scheduler=addr)
+    assert _one_line(exc).startswith(f"--scheduler {addr}: ")
+    assert time.perf_counter() - t0 < 5 and not (tmp_path / "out").exists()
+
+
+def test_cli_bad_scheduler_is_a_usage_error_in_one_line(tmp_path):
+    spec = _files(tmp_path)
+    server = _Server(b"HTTP/1.1 400 Bad Request\r\n\r\n")
+    try:
+        for addr in (server.address, f"tcp://127.0.0.1:{_free_port()}"):
+            t0 = time.perf_counter()
+            r = _cli("sweep", spec, "--out", tmp_path / "out", "--scheduler", addr, timeout=120)
+            assert r.returncode == 2, r.stderr
+            lines = [ln for ln in r.stderr.splitlines() if ln.startswith("mmgen: error:")]
+            assert len(lines) == 1 and f"--scheduler {addr}" in lines[0] and "Traceback" not in r.stderr, r.stderr
+            assert time.perf_counter() - t0 < 60 and not (tmp_path / "out").exists()
+    finally:
+        server.stop()
+
+
+def _copy(local, name, tmp_path) -> Path:
+    import shutil
+    folder, spec, res = local
+    out = tmp_path / name
+    shutil.copytree(folder / "one", out)
+    return out
+
+
+def _lines(out: Path) -> list[str]:
+    return (out / "runs.csv").read_text(encoding="utf-8", errors="replace").splitlines()
+
+
+def test_resume_of_an_emptied_table_starts_it_again_and_never_duplicates(local, tmp_path, caplog):
+    folder, spec, res = local
+    for content in (b"", b"key,point,lab"):  # emptied; the header's write cut short
+        out = _copy(local, f"empty{len(content)}", tmp_path)
+        (out / "runs.csv").write_bytes(content)
+        with caplog.at_level("WARNING", logger="mmgen"):
+            again = run_sweep(spec, out, workers=1, resume=True)
+        assert "no complete header" in caplog.text
+        assert again["computed"] == 4 and _table(out) == _table(folder / "one")
+        for _ in range(2):  # further resumes write nothing again
+            again = run_sweep(spec, out, workers=1, resume=True)
+            assert again["computed"] == 0 and len(_lines(out)) == 1 + 16
+
+
+def test_resume_repairs_a_damaged_table_from_what_it_can_read(local, tmp_path, caplog):
+    folder, spec, res = local
+    out = _copy(local, "damaged", tmp_path)
+    raw = (out / "runs.csv").read_bytes().split(b"\n")
+    header, rows = raw[0], raw[1:-1]
+    broken = [header, rows[0], rows[0], b"\xff\xfe not utf-8 " + rows[1][12:], rows[2], b"", b"a,b,c",
+              rows[3].replace(b",", b";"), *rows[4:12], rows[12], rows[12], rows[13], rows[14], rows[15][:30]]
+    (out / "runs.csv").write_bytes(b"\n".join(broken))
+    with caplog.at_level("WARNING", logger="mmgen"):
+        again = run_sweep(spec, out, workers=1, resume=True)
+    assert "dropped 4 damaged line(s)" in caplog.text and "2 duplicate row(s)" in caplog.text, caplog.text
+    assert again["computed"] == 2  # the points of rows 1, 3 and 15: points 0 and 3
+    assert _table(out) == _table(folder / "one") and len(_lines(out)) == 17
+
+
+def test_resume_never_appends_what_is_there_already(local, tmp_path):
+    folder, spec, res = local
+    out = _copy(local, "twice", tmp_path)
+    lines = _lines(out)
+    (out / "runs.csv").write_text("\n".join(lines[:1] + lines[1:6] + lines[1:6]) + "\n")  # 5 rows, each twice
+    for _ in range(3):
+        run_sweep(spec, out, workers=1, resume=True)
+        rows = read_rows(out / "runs.csv")
+        assert len(_lines(out)) == 17 and len({r["key"] for r in rows}) == 16
+
+
+@pytest.mark.parametrize("header", [
+    ",".join(f"c{i}" for i in range(len(COLUMNS))),  # a foreign header with the right column count
+    ",".join(COLUMNS).upper(),
+    ",".join(reversed(COLUMNS)),
+    "\ufeff" + ",".join(COLUMNS),
+])
+def test_a_table_with_a_foreign_header_is_refused_and_untouched(local, tmp_path, header):
+    from mmgen.errors import OutputError
+    folder, spec, res = local
+    out = _copy(local, "foreign", tmp_path)
+    lines = _lines(out)
+    raw = ("\n".join([header] + lines[1:9]) + "\n").encode()
+    (out / "runs.csv").write_bytes(raw)
+    meta = (out / "sweep.json").read_bytes()
+    with pytest.raises(OutputError, match="first line is not the header mmgen writes") as exc:
+        run_sweep(spec, out, workers=1, resume=True)
+    assert _one_line(exc)
+    assert (out / "runs.csv").read_bytes() == raw and (out / "sweep.json").read_bytes() == meta
+    with pytest.raises(OutputError, match="not the header of an mmgen sweep table"):
+        read_rows(out / "runs.csv")
+
+
+@pytest.mark.parametrize("damage, why", [
+    (lambda b: b[: len(b) // 2], "sweep.json is damaged: "),
+    (lambda b: b"", "sweep.json is damaged: the file is empty"),
+    (lambda b: b"\xff" + b[1:], "sweep.json is damaged: "),
+    (lambda b: b'{"format": "mmgen-sweep/1", "name": "small"}', "sweep.json is damaged: it has no fingerprint"),
+    (lambda b: b'{"a": 1}', "was not written by mmgen sweep"),
+    (lambda b: b"[1, 2]", "was not written by mmgen sweep"),
+])
+def test_a_damaged_sweep_json_is_called_damaged_and_kept(local, tmp_path, damage, why):
+    from mmgen.errors import OutputError
+    folder, spec, res = local
+    out = _copy(local, "meta", tmp_path)
+    raw = damage((out / "sweep.json").read_bytes())
+    (out / "sweep.json").write_bytes(raw)
+    table = (out / "runs.csv").read_bytes()
+    for resume in (True, False):
+        with pytest.raises(OutputError, match=why) as exc:
+            run_sweep(spec, out, workers=1, resume=resume)
+        assert _one_line(exc)
+    assert (out / "sweep.json").read_bytes() == raw and (out / "runs.csv").read_bytes() == table
+
+
+def test_a_folder_named_sweep_json_in_a_force_folder_is_refused_without_a_stray_lock(local, tmp_path):
+    from mmgen.errors import OutputError
+    from mmgen.study.sweep import _folder_lock
+    folder, spec, res = local
+    out = tmp_path / "mine"
+    (out / "sweep.json").mkdir(parents=True)
+    (out / "sweep.json" / "notes").write_text("mine\n")
+    for resume in (False, True):
+        with pytest.raises(OutputError, match="sweep.json is not a regular file") as exc:
+            run_sweep(spec, out, workers=1, force=True, resume=resume)
+        assert _one_line(exc)
+    assert sorted(p.name for p in out.rglob("*")) == ["notes", "sweep.json"]
+    _folder_lock(out).release()  # free: the refused sweeps released their lock

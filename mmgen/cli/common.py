@@ -7,10 +7,10 @@ import sys
 from pathlib import Path
 
 from ..errors import OutputError
-from ..fsutil import atomic_write
+from ..fsutil import atomic_write, describe, output_target
 from ..study.report import strict_json
 
-__all__ = ["add_robot", "add_json", "emit_json", "check_output_file", "check_output_dir"]
+__all__ = ["add_robot", "add_json", "emit_json", "write_output", "check_output_file", "check_output_dir"]
 
 
 def add_robot(p) -> None:
@@ -67,21 +67,70 @@ def add_json(p, what: str) -> None:
     p.add_argument("--json", metavar="PATH", help=f"write strict JSON to PATH ('-': standard output): {what}")
 
 
-def emit_json(path: str, obj) -> None:
+def emit_json(path: str, obj, what: str = "--json") -> None:
     """Write ``obj`` as strict JSON to ``path`` (``-``: standard output).
+
+    A file is replaced by a rename; a FIFO, device or ``/dev/stdout`` is written in place; a link is written
+    through (:func:`mmgen.fsutil.atomic_write`).
 
     Parameters
     ----------
     path : str
     obj : JSON-able object
         Non-finite floats become null.
+    what : str
+        How a failure message names the path (the option).
+
+    Raises
+    ------
+    OutputError
+        The write failed (a full disk, a read-only file system, ...): one line naming the path and the cause;
+        no partial file is left.
     """
     text = strict_json(obj) + "\n"
     if path == "-":
         sys.stdout.write(text)
-    else:
-        atomic_write(path, text)
-        print(f"wrote {path}", file=sys.stderr)
+        return
+    write_output(path, text, what)
+    print(f"wrote {path}", file=sys.stderr)
+
+
+def write_output(path: str | Path, data: str | bytes, what: str = "output file") -> Path:
+    """:func:`mmgen.fsutil.atomic_write`, its failures as OutputError.
+
+    Parameters
+    ----------
+    path : str or Path
+    data : str or bytes
+        Text is written as UTF-8.
+    what : str
+        How the message names the path (the option).
+
+    Returns
+    -------
+    Path
+        ``path``.
+
+    Raises
+    ------
+    OutputError
+        ``<what> <path>: cannot be written (<cause>)``; nothing partial is left.
+    BrokenPipeError
+        ``path`` is this process's own standard output (``/dev/stdout``) and its reader has gone, as
+        ``--json -`` would raise.
+    """
+    try:
+        return atomic_write(path, data)
+    except BrokenPipeError as exc:
+        try:
+            own = output_target(path).descriptor is not None
+        except OSError:
+            own = False
+        if own:  # /dev/stdout closed early: what `--json -` gives (main's exit code for it)
+            raise
+        raise OutputError(f"{what} {path}: cannot be written ({describe(exc)})") from None
+    except OSError as exc:
+        raise OutputError(f"{what} {path}: cannot be written ({describe(exc)})") from None
 
 
 def _first_existing(path: Path) -> Path:
@@ -117,7 +166,11 @@ def check_output_dir(path: str | Path, what: str = "--out") -> Path:
 
 
 def check_output_file(path: str | Path, what: str = "output file") -> Path:
-    """Raise OutputError unless ``path`` can be written as a file.
+    """Raise OutputError unless ``path`` can be written as a file, before any work.
+
+    The rules are :func:`mmgen.fsutil.output_target`'s (what the write will do): a link is checked at its
+    target, a FIFO, character device or ``/dev/stdout`` must be writable, a folder, block device or socket is
+    refused.
 
     Parameters
     ----------
@@ -126,9 +179,19 @@ def check_output_file(path: str | Path, what: str = "output file") -> Path:
         How the message names the path (the option).
     """
     path = Path(path)
-    if path.is_dir():
-        raise OutputError(f"{what} {path}: is a folder, not a file")
-    check_output_dir(path.parent, what=f"{what} {path}: folder")
-    if path.exists() and not os.access(path, os.W_OK):
+    try:
+        target = output_target(path)
+    except OSError as exc:
+        raise OutputError(f"{what} {path}: {describe(exc)}") from None
+    if target.kind == "stream":
+        if not os.access(target.path, os.W_OK):
+            raise OutputError(f"{what} {path}: is not writable")
+        return path
+    if target.linked:  # the target's folder takes the temporary file and the rename
+        if not os.access(target.path.parent, os.W_OK | os.X_OK):
+            raise OutputError(f"{what} {path}: links to {target.path}, whose folder is not writable")
+    else:
+        check_output_dir(path.parent, what=f"{what} {path}: folder")
+    if target.exists and not os.access(target.path, os.W_OK):
         raise OutputError(f"{what} {path}: is not writable")
     return path

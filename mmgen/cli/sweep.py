@@ -7,13 +7,13 @@ from pathlib import Path
 
 from ..codegen import check_toolchain
 from ..errors import OutputError
-from ..fsutil import atomic_write
+from ..fsutil import describe
 from ..study.figures import written_by_mmgen
-from ..study.report import update_markdown
-from ..study.sweep import BUILTIN_SWEEPS, load_sweep, run_sweep
+from ..study.report import check_markdown, update_markdown
+from ..study.sweep import BUILTIN_SWEEPS, SCHEDULER_TIMEOUT, SchedulerError, load_sweep, run_sweep
 from ..study.sweep_report import summary, summary_markdown, summary_text, write_heatmaps
-from .common import add_json, check_output_dir, check_output_file, emit_json
-from .main import UsageError
+from .common import add_json, check_output_dir, check_output_file, emit_json, write_output
+from .main import RunsDiverged, UsageError, sweep_interrupted
 
 __all__ = ["add_commands"]
 
@@ -27,18 +27,19 @@ def cmd_sweep(args) -> int:
     check_output_dir(out)
     if args.json and args.json != "-":
         check_output_file(args.json, "--json")
-    marker = f"<!-- mmgen:sweep:{spec.name} -->"
-    if args.markdown:
+    if args.markdown:  # the region's markers too: a malformed file is refused now, not after the work
         check_output_file(args.markdown, "--markdown")
-        p = Path(args.markdown)
-        if not p.is_file() or marker not in p.read_text(encoding="utf-8", errors="replace"):
-            raise OutputError(f"--markdown {args.markdown}: no such file, or it has no region {marker} to update")
+        try:
+            check_markdown(Path(args.markdown), [f"sweep:{spec.name}"])
+        except OutputError as exc:
+            raise OutputError(f"--markdown {exc}") from None
     if args.figures:
         check_output_dir(args.figures, "--figures")
         from ..study.sweep_report import INDICES
         for rule in spec.rules:  # every name the copy will use, before the work
             for index in INDICES:
                 dest = Path(args.figures) / f"sweep-{spec.name}-heatmap-{rule}-{index}.png"
+                check_output_file(dest, "--figures")  # not a folder, device or dangling link
                 if dest.exists() and not written_by_mmgen(dest) and not args.force:
                     raise OutputError(f"--figures {args.figures}: {dest.name} exists and was not written by mmgen; "
                                       "move it away or pass --force")
@@ -58,16 +59,26 @@ def cmd_sweep(args) -> int:
             bar = tqdm(total=total, unit="point", desc=f"sweep {spec.name}", file=sys.stderr, dynamic_ncols=True)
         bar.update(1)
 
-    res = run_sweep(spec, out, workers=args.workers, scheduler=args.scheduler, resume=args.resume,
-                    force=args.force, backend=args.backend, progress=progress)
+    try:
+        res = run_sweep(spec, out, workers=args.workers, scheduler=args.scheduler, resume=args.resume,
+                        force=args.force, backend=args.backend, progress=progress)
+    except SchedulerError as exc:  # a bad argument value: nothing Dask answers at that address
+        raise UsageError(str(exc)) from None
+    except KeyboardInterrupt as exc:  # SIGINT or SIGTERM: the rows written so far stay; say how to go on
+        if bar is not None:
+            bar.close()
+        raise sweep_interrupted(args, out, exc) from None
     if bar is not None:
         bar.close()
     pl, rows = res["plan"], res["rows"]
-    figs = write_heatmaps(pl, rows, out)
+    try:
+        figs = write_heatmaps(pl, rows, out)
+    except OSError as exc:
+        raise OutputError(f"{out}: the heatmaps cannot be written ({describe(exc)}); runs.csv is complete") from None
     if args.figures:
-        Path(args.figures).mkdir(parents=True, exist_ok=True)
         for f in list(figs):  # their names were checked before the work
-            figs.append(atomic_write(Path(args.figures) / f"sweep-{spec.name}-{f.name}", f.read_bytes()))
+            figs.append(write_output(Path(args.figures) / f"sweep-{spec.name}-{f.name}", f.read_bytes(),
+                                     "--figures"))
     if args.markdown:
         update_markdown(Path(args.markdown), {f"sweep:{spec.name}": summary_markdown(pl, rows)})
     if args.json:
@@ -87,6 +98,10 @@ def cmd_sweep(args) -> int:
     missing = sum(1 for ks in pl.keys for _ in ks) - len(rows)
     if missing:
         raise OutputError(f"{missing} runs are missing from {out / 'runs.csv'}; run again with --resume")
+    diverged = sum(1 for r in rows if str(r.get("diverged")) == "1")
+    if diverged:  # exit code 5, as compare's, after everything is written
+        raise RunsDiverged(f"{diverged} of {len(rows)} runs diverged (diverged = 1 in {out / 'runs.csv'}; the "
+                           "summary counts them per controller)")
     return 0
 
 
@@ -111,7 +126,8 @@ def add_commands(sub, epilog: str) -> None:
     p.add_argument("--workers", type=int, metavar="N",
                    help="local worker processes (default: every core this process may use)")
     p.add_argument("--scheduler", metavar="ADDRESS",
-                   help="run on a Dask cluster (tcp://host:8786) instead of local processes")
+                   help="run on a Dask cluster (tcp://host:8786) instead of local processes; connected before any "
+                        f"work, within {SCHEDULER_TIMEOUT:g} s (exit code 2 if no Dask scheduler answers)")
     p.add_argument("--resume", action="store_true", help="complete an interrupted sweep in DIR (skips runs done)")
     p.add_argument("--force", action="store_true", help="use a non-empty DIR that is not a sweep folder")
     p.add_argument("--markdown", metavar="FILE",

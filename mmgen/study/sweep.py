@@ -40,7 +40,21 @@ noise's); results are identical for any number of workers.
 
 Each run (point x controller x rule) is one row of ``DIR/runs.csv``,
 appended as its point finishes and keyed by a hash of everything that
-determines it; ``resume`` skips the keys already there.
+determines it; ``resume`` skips the keys already there and writes only the
+missing ones. A table damaged by hand or by a crash is repaired from what
+can be read when it is resumed (a warning says how many lines were
+dropped: not UTF-8, a wrong number of fields, a key already seen); a table
+whose header is not mmgen's, or a ``sweep.json`` that cannot be parsed
+("damaged"), is refused and left as it was.
+
+Limits are checked in exact integers before anything is allocated: at most
+:data:`MAX_POINTS` points (an axis's ``num``, the product of the grid's
+axes, an lhs sweep's ``samples``). A sweep folder is locked while a sweep
+writes into it, by a lock file in the compiled-artifact cache's ``locks``
+folder named after the folder's resolved path (nothing is created in the
+folder for it). A ``--scheduler`` address is connected before planning, each
+step within :data:`SCHEDULER_TIMEOUT` s, and its first message is checked
+to be a Dask handshake before Dask's own client talks to it.
 """
 
 from __future__ import annotations
@@ -52,7 +66,11 @@ import io
 import itertools
 import json
 import logging
+import math
 import os
+import re
+import socket
+import struct
 import threading
 import time
 from dataclasses import dataclass, field
@@ -64,15 +82,16 @@ from scipy.stats import qmc
 
 from .._version import __version__
 from ..controllers import RandomPerLink, Uniform, scaled_params
-from ..errors import OutputError, SimulationDiverged, SpecError
-from ..fsutil import atomic_write
+from ..errors import MmgenError, OutputError, SimulationDiverged, SpecError
+from ..fsutil import atomic_write, describe
 from ..model.toml_reader import Table, read_source, toml_data
 from .metrics import chattering, effort, limit_indices, task_indices
 from .rules import rms_norm
 from .scenario import BUILTIN_SCENARIOS, Scenario, load_scenario
 
 __all__ = ["SweepSpec", "Axis", "AXES", "SWEEP_RULES", "BUILTIN_SWEEPS", "load_sweep", "plan", "run_point",
-           "run_sweep", "SweepPlan", "SWEEP_FORMAT", "COLUMNS", "read_rows"]
+           "run_sweep", "SweepPlan", "SWEEP_FORMAT", "COLUMNS", "HEADER", "read_rows", "SchedulerError",
+           "SCHEDULER_TIMEOUT"]
 
 log = logging.getLogger(__name__)
 
@@ -165,6 +184,8 @@ def _axis(t: Table, name: str, sampling: str) -> Axis:
         if any(t.has(k) for k in ("start", "stop", "num")):
             raise t.error("values", "give either values or start/stop/num, not both")
         vals = tuple(float(v) for v in t.vector("values", size=None))
+        if len(vals) > MAX_POINTS:
+            raise t.error("values", f"has {len(vals)} values; a sweep has at most {MAX_POINTS} points")
         if sampling == "lhs":
             raise t.error("values", "an lhs sweep draws from a range: give start and stop")
     else:
@@ -177,6 +198,8 @@ def _axis(t: Table, name: str, sampling: str) -> Axis:
             num = t.raw("num")
             if isinstance(num, bool) or not isinstance(num, int) or num < 1:
                 raise t.error("num", f"must be an integer >= 1, got {num!r}")
+            if num > MAX_POINTS:  # before linspace allocates num values
+                raise t.error("num", f"must be at most {MAX_POINTS} (the most points a sweep may have), got {num}")
             if num > 1 and not start < stop:
                 raise t.error("stop", f"must be above start, got [{start}, {stop}]")
             vals = tuple(np.linspace(start, stop, num).round(12)) if num > 1 else (start,)
@@ -251,10 +274,27 @@ def load_sweep(what: str | Path) -> SweepSpec:
     names = {a.name for a in axes}
     if {"random_seed", "uncertainty_factor"} <= names:
         raise at.error("random_seed", "random per-link factors and a uniform factor are exclusive axes")
+    _check_count(s, sampling, [len(a.values) for a in axes], samples)
     at.finish()
     top.finish()
     return SweepSpec(name, scenario, tuple(dict.fromkeys(rules)), tuned, sampling, samples, seed, tuple(axes),
                      budget, s)
+
+
+def _check_count(src: str, sampling: str, sizes: list[int], samples: int) -> int:
+    """The number of points, counted in exact integers; SpecError beyond :data:`MAX_POINTS`.
+
+    Python integers do not wrap: four axes of 65536 values are 2**64 points, not 0 (numpy's product would be).
+    """
+    if sampling == "grid":
+        count = math.prod(int(n) for n in sizes)
+        if count > MAX_POINTS:
+            raise SpecError(src, "axes", f"the grid has {count} points; at most {MAX_POINTS} are accepted")
+    else:
+        count = int(samples)
+        if not 1 <= count <= MAX_POINTS:
+            raise SpecError(src, "samples", f"must be an integer in [1, {MAX_POINTS}], got {count}")
+    return count
 
 
 @dataclass
@@ -362,9 +402,7 @@ def plan(spec: SweepSpec) -> SweepPlan:
     from .scenario import check_against_robot
     from .tune import load_tuned, tuned_vectors
     src = spec.source
-    count = int(np.prod([len(a.values) for a in spec.axes])) if spec.sampling == "grid" else spec.samples
-    if count > MAX_POINTS:
-        raise SpecError(src, "axes", f"the grid has {count} points; at most {MAX_POINTS} are accepted")
+    count = _check_count(src, spec.sampling, [len(a.values) for a in spec.axes], spec.samples)
     base = load_scenario(spec.scenario)
     robot = load_robot(base.robot)
     check_against_robot(base, robot.n, len(robot.params), runs=1)
@@ -553,20 +591,160 @@ def _row_text(row: dict) -> str:
     return buf.getvalue()
 
 
+#: The first line of every sweep table.
+HEADER = ",".join(COLUMNS)
+#: A row's key: :func:`_hash`'s 20 hex digits.
+_KEY = re.compile(r"[0-9a-f]{20}")
+
+
+@dataclass
+class _TableScan:
+    """What :func:`_scan_table` found in a sweep table."""
+
+    rows: list  # the complete rows, the first of each key, in file order
+    header: str  # "ok"; "missing" (no complete line: empty, or the header cut short); "foreign"
+    damaged: int  # lines dropped: not UTF-8, a wrong number of fields, no key or no wall time
+    duplicates: int  # rows dropped: their key came earlier
+    partial: bool  # the last line has no newline (a write cut short)
+
+
+def _scan_table(path: Path) -> _TableScan:
+    """Read a sweep table line by line, keeping what can be read (OSError if the file cannot be read)."""
+    lines = path.read_bytes().split(b"\n")
+    tail = lines.pop()  # b"" when the file ends with a newline
+    if not lines:
+        return _TableScan([], "missing" if HEADER.encode().startswith(tail) else "foreign", 0, 0, bool(tail))
+    if lines[0].rstrip(b"\r") != HEADER.encode():
+        return _TableScan([], "foreign", 0, 0, bool(tail))
+    rows, seen, damaged, duplicates = [], set(), 0, 0
+    for line in lines[1:]:
+        try:
+            fields = next(csv.reader([line.rstrip(b"\r").decode("utf-8")]), [])
+        except (UnicodeDecodeError, csv.Error):
+            damaged += 1
+            continue
+        if len(fields) != len(COLUMNS) or not _KEY.fullmatch(fields[0]) or not fields[-1]:
+            damaged += 1
+            continue
+        if fields[0] in seen:
+            duplicates += 1
+            continue
+        seen.add(fields[0])
+        rows.append(dict(zip(COLUMNS, fields)))
+    return _TableScan(rows, "ok", damaged, duplicates, bool(tail))
+
+
 def read_rows(path: Path) -> list[dict]:
-    """The complete rows of a sweep table (a partial last line, from an interrupted write, is left out).
+    """The complete rows of a sweep table, each key once, in file order.
+
+    A partial last line (an interrupted write) and damaged lines (not UTF-8,
+    a wrong number of fields, no key or no wall time) are left out; a row
+    whose key came earlier is left out too.
 
     Parameters
     ----------
     path : Path
         ``runs.csv``.
+
+    Returns
+    -------
+    list of dict
+        Column name -> text, columns :data:`COLUMNS`; empty for an empty file.
+
+    Raises
+    ------
+    OutputError
+        The file cannot be read, or its first line is not a sweep table's header.
     """
-    text = path.read_text(encoding="utf-8")
-    lines = text.splitlines(keepends=True)
-    if lines and not lines[-1].endswith("\n"):
-        lines = lines[:-1]
-    rows = list(csv.DictReader(io.StringIO("".join(lines))))
-    return [r for r in rows if None not in r and len(r) == len(COLUMNS) and r.get("wall_seconds")]
+    path = Path(path)
+    try:
+        scan = _scan_table(path)
+    except OSError as exc:
+        raise OutputError(f"{path}: cannot be read ({describe(exc)})") from None
+    if scan.header == "foreign":
+        raise OutputError(f"{path}: its first line is not the header of an mmgen sweep table")
+    return scan.rows
+
+
+def _write(path: Path, data: str) -> None:
+    """:func:`atomic_write`, its failures as OutputError (the earlier file, if any, stays as it was)."""
+    try:
+        atomic_write(path, data)
+    except OSError as exc:
+        raise OutputError(f"{path}: cannot be written ({describe(exc)}); the earlier file, if any, is unchanged") \
+            from None
+
+
+def _append(table: Path, text: str) -> None:
+    """Append rows to the table and flush them to disk; a failed append is cut off again (OutputError)."""
+    try:
+        fd = os.open(table, os.O_WRONLY | os.O_APPEND)
+    except OSError as exc:
+        raise OutputError(f"{table}: cannot be appended to ({describe(exc)})") from None
+    try:
+        size = os.fstat(fd).st_size
+        try:
+            view = memoryview(text.encode("utf-8"))
+            while view:
+                view = view[os.write(fd, view):]
+            os.fsync(fd)  # a full disk may say so only here
+        except OSError as exc:
+            try:
+                os.ftruncate(fd, size)  # no partial row: the table keeps its complete rows only
+            except OSError:
+                pass
+            raise OutputError(f"{table}: cannot append the rows of a point ({describe(exc)}); the rows written "
+                              "before stay: make room and run again with --resume") from None
+    finally:
+        os.close(fd)
+
+
+def _folder_lock(out: Path) -> FileLock:
+    """Hold the lock of a sweep folder (OutputError if another sweep holds it).
+
+    The lock file is mmgen's own, in the cache's ``locks`` folder, named by a
+    hash of the folder's resolved path: nothing is created in the user's
+    folder for it, and no file of the user can be taken for it. It is left
+    in place when released (removing a lock file that another process has
+    opened would let a third one lock a new file beside it).
+    """
+    from ..codegen.build import cache_dir
+    folder = cache_dir() / "locks"
+    path = folder / f"sweep-{hashlib.sha256(os.fsencode(out.resolve())).hexdigest()[:20]}.lock"
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        lock = FileLock(str(path))
+        lock.acquire(timeout=0)
+    except Timeout:
+        raise OutputError(f"{out}: another mmgen sweep is writing into this folder") from None
+    except OSError as exc:
+        raise OutputError(f"{out}: cannot take the sweep lock {path} ({describe(exc)}); set MMGEN_CACHE_DIR to a "
+                          "writable folder") from None
+    return lock
+
+
+def _read_marker(out: Path, meta: Path, marker: dict) -> dict:
+    """The earlier ``sweep.json`` of a folder; OutputError if it is not a file, is damaged or is not mmgen's."""
+    if meta.is_symlink() or not meta.is_file():
+        raise OutputError(f"{out}: sweep.json is not a regular file (mmgen writes one there); choose another folder "
+                          "(nothing is deleted)")
+    try:
+        raw = meta.read_bytes()
+    except OSError as exc:
+        raise OutputError(f"{meta}: cannot be read ({describe(exc)})") from None
+    try:
+        old = json.loads(raw.decode("utf-8"))
+    except (UnicodeDecodeError, ValueError) as exc:
+        cause = "the file is empty" if not raw.strip() else str(exc)
+        raise OutputError(f"{out}: sweep.json is damaged: {cause}; it no longer says which sweep the folder holds: "
+                          "choose another folder (nothing is deleted)") from None
+    if not isinstance(old, dict) or old.get("format") != SWEEP_FORMAT:
+        raise OutputError(f"{out}: its sweep.json was not written by mmgen sweep; choose another folder")
+    lost = [k for k in marker if k not in old]
+    if lost:
+        raise OutputError(f"{out}: sweep.json is damaged: it has no {', '.join(lost)}; it no longer says which sweep "
+                          "the folder holds: choose another folder (nothing is deleted)")
+    return old
 
 
 def _open_folder(out: Path, pl: SweepPlan, resume: bool, force: bool) -> tuple[set, FileLock]:
@@ -574,11 +752,10 @@ def _open_folder(out: Path, pl: SweepPlan, resume: bool, force: bool) -> tuple[s
 
     A folder is mmgen's when its ``sweep.json`` says so. ``force`` lets a
     sweep into a non-empty folder that is not, but never over a ``runs.csv``,
-    ``sweep.json`` or heatmap that mmgen did not write there.
+    ``sweep.json`` or heatmap that mmgen did not write there (whatever they
+    are: files, folders, links). Every check is made before anything is
+    written; the lock is released again if one fails.
     """
-    from .figures import written_by_mmgen
-    meta = out / "sweep.json"
-    table = out / "runs.csv"
     marker = {"format": SWEEP_FORMAT, "name": pl.spec.name, "fingerprint": pl.fingerprint,
               "axes": {a.name: list(a.values) for a in pl.spec.axes}, "sampling": pl.spec.sampling,
               "samples": pl.spec.samples, "seed": pl.spec.seed, "points": len(pl.points),
@@ -586,13 +763,19 @@ def _open_folder(out: Path, pl: SweepPlan, resume: bool, force: bool) -> tuple[s
     marker = json.loads(json.dumps(marker))  # as it reads back
     if out.exists() and not out.is_dir():
         raise OutputError(f"{out}: not a folder")
-    if meta.is_file():
-        try:
-            old = json.loads(meta.read_text(encoding="utf-8"))
-        except (OSError, ValueError):
-            old = {}
-        if not isinstance(old, dict) or old.get("format") != SWEEP_FORMAT:
-            raise OutputError(f"{out}: its sweep.json was not written by mmgen sweep; choose another folder")
+    lock = _folder_lock(out)
+    try:
+        return _prepare_folder(out, marker, resume, force), lock
+    except BaseException:
+        lock.release()
+        raise
+
+
+def _prepare_folder(out: Path, marker: dict, resume: bool, force: bool) -> set:
+    from .figures import written_by_mmgen
+    meta, table = out / "sweep.json", out / "runs.csv"
+    if os.path.lexists(meta):
+        old = _read_marker(out, meta, marker)
         if not resume:
             raise OutputError(f"{out}: holds an earlier sweep; pass --resume to complete it, or choose another "
                               "folder (nothing is deleted)")
@@ -603,26 +786,130 @@ def _open_folder(out: Path, pl: SweepPlan, resume: bool, force: bool) -> tuple[s
         if not force:
             raise OutputError(f"{out}: not empty and not an mmgen sweep folder; choose a new or empty folder, or "
                               "pass --force (nothing there is deleted)")
-        foreign = [p.name for p in [table, *out.glob("heatmap-*.png")] if p.exists()
-                   and not (p.suffix == ".png" and written_by_mmgen(p))]
+        foreign = [p.name for p in [table, *out.glob("heatmap-*.png")] if os.path.lexists(p)
+                   and not (p.suffix == ".png" and not p.is_symlink() and p.is_file() and written_by_mmgen(p))]
         if foreign:
             raise OutputError(f"{out}: {', '.join(sorted(foreign))} would be overwritten and mmgen did not write "
                               "it; choose another folder")
-    out.mkdir(parents=True, exist_ok=True)
-    lock = FileLock(str(out / ".sweep.lock"))
+    scan = None
+    if os.path.lexists(table):  # the table of the sweep being resumed: readable, or repairable, or refused
+        if table.is_symlink() or not table.is_file():
+            raise OutputError(f"{out}: runs.csv is not a regular file (mmgen writes one there); choose another "
+                              "folder")
+        try:
+            scan = _scan_table(table)
+        except OSError as exc:
+            raise OutputError(f"{table}: cannot be read ({describe(exc)})") from None
+        if scan.header == "foreign":
+            raise OutputError(f"{table}: its first line is not the header mmgen writes, so its rows cannot be "
+                              "trusted; it is left as it was: move it away to start the table again")
     try:
-        lock.acquire(timeout=0)
-    except Timeout:
-        raise OutputError(f"{out}: another mmgen sweep is writing into this folder") from None
-    atomic_write(meta, json.dumps(marker, indent=1) + "\n")
-    if not table.is_file():
-        atomic_write(table, ",".join(COLUMNS) + "\n")
-        return set(), lock
-    rows = read_rows(table)
-    text = table.read_text(encoding="utf-8")
-    if not text.endswith("\n"):  # a write cut short: keep the complete rows only
-        atomic_write(table, text[:text.rfind("\n") + 1])
-    return {r["key"] for r in rows}, lock
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise OutputError(f"{out}: cannot be created ({describe(exc)})") from None
+    _write(meta, json.dumps(marker, indent=1) + "\n")
+    if scan is None or scan.header == "missing":
+        if scan is not None:
+            log.warning("%s: no complete header (the file is empty, or its first write was cut short); the table "
+                        "is started again", table)
+        _write(table, HEADER + "\n")
+        return set()
+    if scan.damaged or scan.duplicates:
+        log.warning("%s: dropped %d damaged line(s) (not UTF-8, a wrong number of fields, no key or no wall time) "
+                    "and %d duplicate row(s) (a key that came earlier); the damaged lines' runs are computed again",
+                    table, scan.damaged, scan.duplicates)
+    if scan.damaged or scan.duplicates or scan.partial:  # keep the complete rows only, each once
+        _write(table, HEADER + "\n" + "".join(_row_text(r) for r in scan.rows))
+    return {r["key"] for r in scan.rows}
+
+
+#: Seconds to wait for a Dask scheduler, for each of: the TCP connection, its handshake, the client's connection.
+SCHEDULER_TIMEOUT = 10.0
+#: Largest first message accepted from a scheduler, bytes (its handshake is about 60).
+HANDSHAKE_MAX = 1 << 16
+
+
+class SchedulerError(MmgenError, ConnectionError):
+    """No Dask scheduler answers at the address given: nothing listens, or something else does."""
+
+
+def _recv(sock: socket.socket, n: int, deadline: float) -> bytes:
+    buf = b""
+    while len(buf) < n:
+        sock.settimeout(max(deadline - time.monotonic(), 0.001))
+        chunk = sock.recv(n - len(buf))
+        if not chunk:
+            raise SchedulerError("closed the connection without a Dask handshake")
+        buf += chunk
+    return buf
+
+
+def _probe_scheduler(address: str, timeout: float | None = None) -> None:
+    """SchedulerError unless a Dask scheduler's handshake comes from ``address`` within ``timeout`` s.
+
+    ``timeout`` defaults to :data:`SCHEDULER_TIMEOUT`.
+
+    A plain socket reads the scheduler's first message (it sends its
+    handshake as soon as a connection opens: 8 bytes of length, then about
+    60 bytes). Dask's own client would take the first 8 bytes of any other
+    server (an HTTP reply, say) as the length to allocate, exabytes; here a
+    length above :data:`HANDSHAKE_MAX` is refused, and nothing is unpickled.
+    Only ``tcp://`` addresses are probed (TLS needs its own handshake first).
+    """
+    from distributed.comm.addressing import parse_address, parse_host_port
+    try:
+        scheme, loc = parse_address(address)
+        if scheme != "tcp":
+            return
+        host, port = parse_host_port(loc, default_port=8786)
+    except (ValueError, TypeError) as exc:
+        raise SchedulerError(f"not a scheduler address ({exc})") from None
+    timeout = SCHEDULER_TIMEOUT if timeout is None else timeout
+    deadline = time.monotonic() + timeout
+    try:
+        with socket.create_connection((host, port), timeout=timeout) as sock:
+            (n,) = struct.unpack("<Q", _recv(sock, 8, deadline))
+            if not 0 < n <= HANDSHAKE_MAX:
+                raise SchedulerError("the server there does not speak Dask's protocol (its first message is not a "
+                                     "Dask handshake)")
+            body = _recv(sock, n, deadline)
+    except SchedulerError:
+        raise
+    except TimeoutError:
+        raise SchedulerError(f"no Dask handshake within {timeout:g} s (a server that is not a Dask scheduler, or "
+                             "one that does not answer)") from None
+    except OSError as exc:
+        raise SchedulerError(f"cannot connect ({describe(exc)}); is `dask scheduler` running there?") from None
+    info = None
+    # Dask's frames: their count, each one's length (8-byte little-endian integers), then the frames;
+    # the first one is the message, in msgpack. Read with bounds here, not by Dask's own reader.
+    if n >= 16:
+        nframes = struct.unpack_from("<Q", body)[0]
+        if 1 <= nframes <= 16 and 8 * (nframes + 1) <= n:
+            first = struct.unpack_from("<Q", body, 8)[0]
+            start = 8 * (nframes + 1)
+            if start + first <= n:
+                try:
+                    import msgpack
+                    info = msgpack.unpackb(body[start:start + first], raw=False, strict_map_key=False)
+                except Exception:  # any parse failure means the same: not a Dask handshake
+                    info = None
+    if not isinstance(info, dict) or "compression" not in info:
+        raise SchedulerError("the server there does not speak Dask's protocol (its first message is not a Dask "
+                             "handshake)")
+
+
+def _connect(address: str):
+    """A Dask client of the scheduler at ``address``, after :func:`_probe_scheduler`; SchedulerError if none."""
+    try:
+        _probe_scheduler(address)
+        from distributed import Client
+        try:
+            return Client(address, timeout=SCHEDULER_TIMEOUT)
+        except (OSError, TimeoutError, ValueError) as exc:
+            raise SchedulerError(f"cannot connect a Dask client ({exc})") from None
+    except SchedulerError as exc:
+        raise SchedulerError(f"--scheduler {address}: {exc}") from None
 
 
 def _cores() -> int:
@@ -646,9 +933,11 @@ def run_sweep(spec: SweepSpec, out: Path, *, workers: int | None = None, schedul
     workers : int or None
         Local processes (default: the cores this process may use); 1 runs in this process.
     scheduler : str or None
-        A Dask scheduler address (``tcp://host:8786``): the points go to its workers instead.
+        A Dask scheduler address (``tcp://host:8786``): the points go to its workers instead. It is connected
+        before planning, each step within :data:`SCHEDULER_TIMEOUT` s; nothing is written if that fails.
     resume : bool
-        Skip the runs already in the table.
+        Skip the runs already in the table (a damaged table is repaired first: its unreadable lines and
+        repeated keys are dropped, with a warning saying how many).
     force : bool
         Use a non-empty folder that is not a sweep folder (nothing is deleted).
     backend : {"c", "casadi"}
@@ -662,19 +951,34 @@ def run_sweep(spec: SweepSpec, out: Path, *, workers: int | None = None, schedul
     dict
         ``plan``, ``rows`` (all rows of the table), ``computed`` (points run now), ``skipped``, ``seconds``
         (in all) and ``run_seconds`` (the points alone, without planning and the eq. 21 design).
+
+    Raises
+    ------
+    SpecError
+        From :func:`plan`, before any work.
+    SchedulerError
+        No Dask scheduler answers at ``scheduler`` (nothing listens, or another kind of server does).
+    OutputError
+        The folder is not this sweep's or cannot be written: refused before any work; a write that fails later
+        (a full disk) leaves the rows written before it in the table.
     """
     t0 = time.perf_counter()
-    pl = plan_ or plan(spec)
     out = Path(out)
-    done_keys, lock = _open_folder(out, pl, resume, force)
+    # The scheduler first: an address with no scheduler fails in seconds, before planning, and leaves no folder.
+    client = _connect(scheduler) if scheduler else None
     try:
-        return _run(pl, out, t0, done_keys, workers, scheduler, backend, progress)
+        pl = plan_ or plan(spec)
+        done_keys, lock = _open_folder(out, pl, resume, force)
+        try:
+            return _run(pl, out, t0, done_keys, workers, client, backend, progress)
+        finally:
+            lock.release()
     finally:
-        lock.release()
-        Path(lock.lock_file).unlink(missing_ok=True)
+        if client is not None:
+            client.close()
 
 
-def _run(pl: SweepPlan, out: Path, t0: float, done_keys: set, workers, scheduler, backend, progress) -> dict:
+def _run(pl: SweepPlan, out: Path, t0: float, done_keys: set, workers, client, backend, progress) -> dict:
     todo = [i for i, ks in enumerate(pl.keys) if not all(k in done_keys for k in ks)]
     skipped = len(pl.points) - len(todo)
     if skipped:
@@ -685,29 +989,30 @@ def _run(pl: SweepPlan, out: Path, t0: float, done_keys: set, workers, scheduler
 
     def write(rows):
         nonlocal count
-        with open(table, "a", encoding="utf-8") as fh:
-            fh.write("".join(_row_text(r) for r in rows if r["key"] not in done_keys))
-            fh.flush()
-            os.fsync(fh.fileno())
-        done_keys.update(r["key"] for r in rows)
+        new = [r for r in rows if r["key"] not in done_keys]  # a rescheduled point may come back twice
+        if new:
+            _append(table, "".join(_row_text(r) for r in new))
+        done_keys.update(r["key"] for r in new)
         count += 1
         if progress is not None:
             progress(count, total)
 
+    def collect(futures, completed):
+        try:
+            for fut in completed(futures):
+                write(fut.result())
+        except BaseException:
+            for fut in futures:  # a failed write or point ends the sweep now, not after the queued points
+                fut.cancel()
+            raise
+
     args = [(pl.base, pl.robot_spec, pl.points[i], pl.runs, pl.keys[i], i, backend, __version__) for i in todo]
     t_run = time.perf_counter()
-    if scheduler:
-        from distributed import Client, as_completed
-        log.info("sweep: %d points on the Dask cluster at %s", total, scheduler)
-        try:
-            client = Client(scheduler, timeout=30)
-        except (OSError, TimeoutError, ValueError) as exc:
-            raise OutputError(f"--scheduler {scheduler}: cannot reach a Dask scheduler there ({exc})") from None
-        with client:
-            futures = [client.submit(run_point, *a, key=f"mmgen-sweep-{pl.keys[a[5]][0]}", pure=False,
-                                     retries=3) for a in args]
-            for fut in as_completed(futures):
-                write(fut.result())
+    if client is not None:
+        from distributed import as_completed
+        log.info("sweep: %d points on the Dask cluster at %s", total, client.scheduler.address)
+        collect([client.submit(run_point, *a, key=f"mmgen-sweep-{pl.keys[a[5]][0]}", pure=False, retries=3)
+                 for a in args], as_completed)
     else:
         n_workers = workers or _cores()
         if n_workers <= 1 or total <= 1:
@@ -726,14 +1031,13 @@ def _run(pl: SweepPlan, out: Path, t0: float, done_keys: set, workers, scheduler
             else:
                 ctx = multiprocessing.get_context("spawn")
             with ProcessPoolExecutor(max_workers=min(n_workers, total), mp_context=ctx) as ex:
-                for fut in as_completed([ex.submit(run_point, *a) for a in args]):
-                    write(fut.result())
+                collect([ex.submit(run_point, *a) for a in args], as_completed)
     run_seconds = time.perf_counter() - t_run
     rows = read_rows(table)
     order = {k: (i, j) for i, ks in enumerate(pl.keys) for j, k in enumerate(ks)}
     rows = sorted((r for r in rows if r["key"] in order), key=lambda r: order[r["key"]])
     if len(rows) == sum(len(ks) for ks in pl.keys):
         # Complete: rows in point and run order, whatever order the workers finished in.
-        atomic_write(table, ",".join(COLUMNS) + "\n" + "".join(_row_text(r) for r in rows))
+        _write(table, HEADER + "\n" + "".join(_row_text(r) for r in rows))
     return {"plan": pl, "rows": rows, "computed": total, "skipped": skipped, "seconds": time.perf_counter() - t0,
             "run_seconds": run_seconds}
