@@ -74,19 +74,14 @@ def test_version_and_help_import_no_numerical_library(argv):
     assert "mmgen 0." in r.stdout or "exit codes:" in r.stdout, r.stdout
 
 
-@pytest.mark.parametrize("argv", [["--version"], ["--help"]], ids=["version", "help"])
+@pytest.mark.parametrize("argv", [["--version"], ["--help"], *([c, "--help"] for c in COMMANDS)],
+                         ids=["version", "help", *(f"{c}-help" for c in COMMANDS)])
 def test_the_entry_point_itself_starts_without_numerical_libraries(argv):
-    """``python -m mmgen`` imports the package first; this holds once mmgen/__init__.py is lazy too."""
+    """``python -m mmgen`` as installed (the package's lazy __init__ included): no numerical library for help."""
     probe = ("import sys, runpy\nsys.argv = ['mmgen'] + {argv!r}\ntry:\n    runpy.run_module('mmgen', "
              "run_name='__main__')\nexcept SystemExit:\n    pass\nprint('HEAVY', sorted(m for m in {heavy!r} "
              "if m in sys.modules), file=sys.stderr)").format(argv=argv, heavy=HEAVY)
     r = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, timeout=120)
-    if "HEAVY []" not in r.stderr:
-        package = subprocess.run([sys.executable, "-c", "import sys, mmgen; print(sorted(m for m in "
-                                  f"{HEAVY!r} if m in sys.modules))"], capture_output=True, text=True)
-        if package.stdout.strip() != "[]":
-            pytest.xfail(f"`import mmgen` alone imports {package.stdout.strip()}: mmgen/__init__.py imports its "
-                         "stages eagerly (the CLI's own chain is light, see the test above)")
     assert "HEAVY []" in r.stderr, r.stderr
 
 
@@ -111,6 +106,9 @@ def test_the_parsers_light_constants_are_the_studys():
     assert cli_tune.FREE == tune.FREE
     d = tune.TuneOptions()
     assert cli_tune.DEFAULTS == {k: getattr(d, k) for k in cli_tune.DEFAULTS}
+    cli_sweep, sweep = importlib.import_module("mmgen.cli.sweep"), importlib.import_module("mmgen.study.sweep")
+    assert cli_sweep.BUILTIN_SWEEPS == tuple(sweep.BUILTIN_SWEEPS)
+    assert cli_sweep.SCHEDULER_TIMEOUT == sweep.SCHEDULER_TIMEOUT
 
 
 # -- a closed standard output -----------------------------------------------------------------------------------

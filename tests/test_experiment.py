@@ -69,7 +69,16 @@ def test_outputs_are_written(paper, tmp_path):
     with open(tmp_path / "runs.csv") as fh:
         rows = list(csv.DictReader(fh))
     assert [r["label"] for r in rows] == [r.label for r in paper.runs]
-    assert float(rows[0]["x_RMS_continuous"]) == pytest.approx(paper.runs[0].indices["x"]["continuous"]["RMS"])
+    assert float(rows[0]["x_RMS"]) == pytest.approx(paper.runs[0].indices["x"]["continuous"]["RMS"])
+    assert float(rows[0]["x_RMS_paper"]) == pytest.approx(paper.runs[0].indices["x"]["paper"]["RMS"])
+    # The shared schema (a sweep's table has the same columns, in the same order, between key/point and wall time).
+    from mmgen.study.runs_table import RUN_COLUMNS
+    from mmgen.study.sweep import COLUMNS
+    assert list(rows[0])[:len(RUN_COLUMNS)] == RUN_COLUMNS == COLUMNS[2:-1]
+    assert {r["diverged"] for r in rows} == {"0"}
+    assert float(rows[0]["payload_mass"]) == paper.scenario.payload_mass
+    rms = [paper.runs[0].indices[a]["continuous"]["RMS"] for a in "xyz"]
+    assert float(rows[0]["rms_norm"]) == pytest.approx(float(np.sqrt(np.sum(np.square(rms)))))
     assert (tmp_path / "error_norm.png").stat().st_size > 10_000
 
 

@@ -21,7 +21,7 @@ from pathlib import Path
 import pytest
 
 from mmgen import SpecError
-from mmgen.study.sweep import BUILTIN_SWEEPS, COLUMNS, load_sweep, plan, read_rows, run_sweep
+from mmgen.study.sweep import AXES, BUILTIN_SWEEPS, COLUMNS, load_sweep, plan, read_rows, run_sweep
 
 SCENARIO = """name = "short"
 duration = {duration}
@@ -69,7 +69,7 @@ def _close(a, b, rtol=1e-9):
             except ValueError:
                 assert ra[k] == rb[k], k
                 continue
-            if k == "key" or k.startswith("axis_") or k in ("point", "diverged", "limit_contacts"):
+            if k in ("key", "point", "diverged", "limit_contacts", *AXES):
                 assert ra[k] == rb[k], k
             else:
                 assert x == pytest.approx(y, rel=rtol, abs=1e-12), k
@@ -132,7 +132,7 @@ def test_one_row_per_run_with_every_column(local):
     with open(folder / "one" / "runs.csv") as fh:
         assert next(csv.reader(fh)) == COLUMNS
     assert all(r["diverged"] == "0" and float(r["rms_norm"]) > 0 for r in rows)
-    assert {r["axis_payload_mass"] for r in rows} == {"0.0", "2.0"}
+    assert {r["payload_mass"] for r in rows} == {"0.0", "2.0"}
 
 
 def test_two_workers_give_the_same_table(local):
@@ -579,3 +579,9 @@ def test_a_folder_named_sweep_json_in_a_force_folder_is_refused_without_a_stray_
         assert _one_line(exc)
     assert sorted(p.name for p in out.rglob("*")) == ["notes", "sweep.json"]
     _folder_lock(out).release()  # free: the refused sweeps released their lock
+
+
+def test_the_sweeps_axes_are_the_shared_schemas_condition_columns():
+    from mmgen.study.runs_table import CONDITION_COLUMNS, RUN_COLUMNS
+    assert list(AXES) == CONDITION_COLUMNS
+    assert COLUMNS == ["key", "point", *RUN_COLUMNS, "wall_seconds"]

@@ -8,7 +8,6 @@ from pathlib import Path
 
 from ..errors import OutputError
 from ..fsutil import atomic_write, describe, output_target
-from ..study.report import strict_json
 
 __all__ = ["add_robot", "add_json", "emit_json", "write_output", "check_output_file", "check_output_dir"]
 
@@ -87,6 +86,7 @@ def emit_json(path: str, obj, what: str = "--json") -> None:
         The write failed (a full disk, a read-only file system, ...): one line naming the path and the cause;
         no partial file is left.
     """
+    from ..study.report import strict_json  # the study stage is heavy: imported when JSON is written
     text = strict_json(obj) + "\n"
     if path == "-":
         sys.stdout.write(text)

@@ -17,6 +17,7 @@ its ``finally`` blocks (locks released, finished results kept) and exit
 from __future__ import annotations
 
 import argparse
+import errno
 import importlib
 import logging
 import os
@@ -323,6 +324,12 @@ def main(argv: list[str] | None = None) -> int:
         restore()
 
 
+#: errno values of an output path that cannot take the write (exit 6 wherever they surface).
+_OUTPUT_ERRNOS = {getattr(errno, name) for name in ("ENOSPC", "EDQUOT", "EROFS", "EACCES", "EPERM", "EFBIG", "EIO",
+                                                     "ENOTDIR", "EISDIR", "ENAMETOOLONG", "ELOOP", "EEXIST")
+                  if hasattr(errno, name)}
+
+
 def _run(args) -> int:
     """The command's exit code, the library's errors mapped to theirs."""
     try:
@@ -343,3 +350,12 @@ def _run(args) -> int:
         return _fail(2, f"{args.command}: {exc}")
     except OutputError as exc:
         return _fail(6, str(exc))
+    except BrokenPipeError:
+        raise  # a closed standard output: main() exits 141
+    except OSError as exc:
+        # A write the command did not wrap (a full disk, a read-only file system while writing figures, say):
+        # still exit 6 in one line. Other OS errors are faults of mmgen, not of the output path: a traceback.
+        if exc.errno not in _OUTPUT_ERRNOS:
+            raise
+        where = f"{exc.filename}: " if exc.filename else ""
+        return _fail(6, f"{where}cannot be written ({exc.strerror or exc})")

@@ -5,20 +5,27 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from ..codegen import check_toolchain
 from ..errors import OutputError
 from ..fsutil import describe
-from ..study.figures import written_by_mmgen
-from ..study.report import check_markdown, update_markdown
-from ..study.sweep import BUILTIN_SWEEPS, SCHEDULER_TIMEOUT, SchedulerError, load_sweep, run_sweep
-from ..study.sweep_report import summary, summary_markdown, summary_text, write_heatmaps
 from .common import add_json, check_output_dir, check_output_file, emit_json, write_output
 from .main import RunsDiverged, UsageError, sweep_interrupted
 
-__all__ = ["add_commands"]
+__all__ = ["add_commands", "BUILTIN_SWEEPS", "SCHEDULER_TIMEOUT"]
+
+# The parser's constants, here without importing the study stage (numpy, CasADi): registering the command stays
+# light. tests/test_cli_behaviour.py keeps them equal to mmgen.study.sweep's.
+#: The built-in sweeps (:data:`mmgen.study.sweep.BUILTIN_SWEEPS`).
+BUILTIN_SWEEPS = ("paper-ranges",)
+#: Seconds each step of connecting to a scheduler may take (:data:`mmgen.study.sweep.SCHEDULER_TIMEOUT`).
+SCHEDULER_TIMEOUT = 10.0
 
 
 def cmd_sweep(args) -> int:
+    from ..codegen import check_toolchain
+    from ..study.figures import written_by_mmgen
+    from ..study.report import check_markdown, update_markdown
+    from ..study.sweep import SchedulerError, load_sweep, run_sweep
+    from ..study.sweep_report import summary, summary_markdown, summary_text, write_heatmaps
     what = args.spec
     if what not in BUILTIN_SWEEPS and not what.lower().endswith(".toml"):
         raise UsageError(f"{what!r}: neither a built-in sweep ({', '.join(BUILTIN_SWEEPS)}) nor a .toml file")

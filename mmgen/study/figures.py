@@ -12,15 +12,14 @@ offset does not flatten the rest (the caption says so; the spike is clipped).
 
 from __future__ import annotations
 
-import os
-import tempfile
+import io
 from pathlib import Path
 
 import numpy as np
 
 from .._version import __version__
 from ..controllers import NTSMCGains
-from ..fsutil import umask_mode
+from ..fsutil import atomic_write
 from .compare import Result
 
 __all__ = ["write_figures", "written_by_mmgen", "save_figure", "PNG_METADATA"]
@@ -41,30 +40,30 @@ def _pyplot():
 
 
 def save_figure(fig, path: Path) -> Path:
-    """Write a matplotlib figure as PNG through a temporary file and a rename.
+    """Write a matplotlib figure as PNG the way every mmgen output is written (:func:`mmgen.fsutil.atomic_write`).
 
-    The file gets the umask's mode and the ``Software`` tag of
-    :data:`PNG_METADATA`; the figure is closed.
+    The PNG is rendered in memory, then written by a temporary file and a
+    rename (a link is written through to its file), with the umask's mode and
+    the ``Software`` tag of :data:`PNG_METADATA`; the figure is closed.
 
     Parameters
     ----------
     fig : matplotlib.figure.Figure
     path : Path
         Where, in an existing folder.
+
+    Raises
+    ------
+    OSError
+        The write failed (no partial file is left).
     """
     plt = _pyplot()
-    path = Path(path)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp.png")
-    os.close(fd)
+    buf = io.BytesIO()
     try:
-        fig.savefig(tmp, dpi=120, bbox_inches="tight", metadata=PNG_METADATA)
-        os.chmod(tmp, umask_mode())
-        os.replace(tmp, path)
+        fig.savefig(buf, format="png", dpi=120, bbox_inches="tight", metadata=PNG_METADATA)
     finally:
         plt.close(fig)
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-    return path
+    return atomic_write(Path(path), buf.getvalue())
 
 
 def _save(fig, out: Path, name: str) -> Path:

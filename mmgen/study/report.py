@@ -20,6 +20,8 @@ import numpy as np
 from ..controllers import CTCGains, NTSMCGains, PIDGains, RandomPerLink, Uniform
 from ..fsutil import atomic_write, describe, output_target
 from .compare import Result
+from .rules import rms_norm
+from .runs_table import RUN_COLUMNS, RUNS_FORMAT
 
 __all__ = ["format_table", "result_dict", "write_outputs", "strict_json", "markdown_tables", "update_markdown",
            "check_markdown", "AXES", "KINDS", "CONVENTIONS"]
@@ -106,6 +108,7 @@ def result_dict(res: Result) -> dict:
         "scenario": json.loads(json.dumps(_finite(dataclasses.asdict(sc)))),
         "joint_names": res.joint_names,
         "rules": list(res.rules),
+        "runs_format": RUNS_FORMAT,
         "uncertainty_factor": factor_dict(res.uncertainty_factor),
         "payload_release_time": res.t_release,
         "reference_fk_error": res.reference_fk_error,
@@ -149,29 +152,48 @@ def table_csv(res: Result) -> str:
     return buf.getvalue()
 
 
+def _conditions(res: Result) -> dict:
+    """The run's condition in the schema's condition columns (:mod:`mmgen.study.runs_table`)."""
+    sc, f = res.scenario, res.uncertainty_factor
+    factor = getattr(f, "value", None)  # Uniform(value); random per-link factors have no one number
+    return {"payload_mass": sc.payload_mass, "uncertainty_factor": factor, "random_seed": None,
+            "disturbance_frequency": sc.disturbance_frequency, "disturbance_amplitude": sc.disturbance_amplitude,
+            "noise_scale": 1.0, "offset_scale": 1.0}
+
+
 def runs_csv(res: Result) -> str:
-    """A tidy table: one row per run (controller x rule) with every index of both conventions.
+    """A tidy table: one row per run (controller x rule), the columns of :mod:`mmgen.study.runs_table`.
+
+    The shared columns (a sweep's too) come first, then the paper convention's indices (``x_RMS_paper``,
+    ...) and the calibration of each run's rule.
 
     Parameters
     ----------
     res : Result
     """
-    idx = [f"{a}_{k}_{c}" for c in CONVENTIONS for a in AXES for k in KINDS]
-    cols = (["label", "controller", "rule", "diverged"] + idx
-            + ["effort_N2s", "chattering_N", "peak_tau_over_limit", "saturated_percent_max", "limit_contacts",
-               "frequency_scale", "nominal_rms_m", "target_nominal_rms_m", "calibration_matched", "tuning_cost",
-               "tuning_feasible"])
+    paper = [f"{a}_{k}_paper" for a in AXES for k in KINDS]
+    extra = ["frequency_scale", "nominal_rms_m", "target_nominal_rms_m", "calibration_matched", "tuning_cost",
+             "tuning_feasible"]
     buf = io.StringIO()
-    w = csv.writer(buf)
-    w.writerow(cols)
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(RUN_COLUMNS + paper + extra)
+    cond = _conditions(res)
     for r in res.runs:
         lim, cal = r.limits or {}, r.calibration or {}
-        vals = [r.indices[a][c][k] for c in CONVENTIONS for a in AXES for k in KINDS] if r.indices else [""] * len(idx)
-        row = [r.label, r.controller, r.rule, r.diverged or ""] + vals + [
-            r.effort, r.chattering, lim.get("max_peak_tau_over_limit"), lim.get("max_saturated_percent"),
-            lim.get("total_limit_contacts"), cal.get("frequency_scale"), cal.get("nominal_rms"),
-            cal.get("target_nominal_rms"), cal.get("matched"), cal.get("tuned_cost"), cal.get("feasible")]
-        w.writerow(["" if v is None else v for v in row])
+        row = {"label": r.label, "controller": r.controller, "rule": r.rule, **cond,
+               "diverged": 1 if r.diverged else 0}
+        if r.indices:
+            row["rms_norm"] = rms_norm(r.indices)
+            row.update({f"{a}_{k}": r.indices[a]["continuous"][k] for a in AXES for k in KINDS})
+            row.update({f"{a}_{k}_paper": r.indices[a]["paper"][k] for a in AXES for k in KINDS})
+            row.update({"effort_N2s": r.effort, "chattering_N": r.chattering,
+                        "peak_tau_over_limit": lim.get("max_peak_tau_over_limit"),
+                        "saturated_percent_max": lim.get("max_saturated_percent"),
+                        "limit_contacts": lim.get("total_limit_contacts")})
+        row.update({"frequency_scale": cal.get("frequency_scale"), "nominal_rms_m": cal.get("nominal_rms"),
+                    "target_nominal_rms_m": cal.get("target_nominal_rms"), "calibration_matched": cal.get("matched"),
+                    "tuning_cost": cal.get("tuned_cost"), "tuning_feasible": cal.get("feasible")})
+        w.writerow(["" if row.get(c) is None else row[c] for c in RUN_COLUMNS + paper + extra])
     return buf.getvalue()
 
 

@@ -38,7 +38,8 @@ from their file. Every point uses the base scenario's noise seed (common
 random numbers: differences between cells are the conditions', not the
 noise's); results are identical for any number of workers.
 
-Each run (point x controller x rule) is one row of ``DIR/runs.csv``,
+Each run (point x controller x rule) is one row of ``DIR/runs.csv`` (the
+columns of :mod:`mmgen.study.runs_table`, shared with ``mmgen compare``),
 appended as its point finishes and keyed by a hash of everything that
 determines it; ``resume`` skips the keys already there and writes only the
 missing ones. A table damaged by hand or by a crash is repaired from what
@@ -87,6 +88,7 @@ from ..fsutil import atomic_write, describe
 from ..model.toml_reader import Table, read_source, toml_data
 from .metrics import chattering, effort, limit_indices, task_indices
 from .rules import rms_norm
+from .runs_table import RUN_COLUMNS, RUNS_FORMAT
 from .scenario import BUILTIN_SCENARIOS, Scenario, load_scenario
 
 __all__ = ["SweepSpec", "Axis", "AXES", "SWEEP_RULES", "BUILTIN_SWEEPS", "load_sweep", "plan", "run_point",
@@ -112,11 +114,9 @@ SAMPLINGS = ("grid", "lhs")
 TICK_SECONDS = 8e-6
 #: Most points a sweep may have.
 MAX_POINTS = 100_000
-INDEX_COLUMNS = [f"{a}_{k}" for a in "xyz" for k in ("RMS", "IAE", "ITAE")]
-COLUMNS = (["key", "point", "label", "controller", "rule"] + [f"axis_{a}" for a in AXES]
-           + ["diverged", "rms_norm"] + INDEX_COLUMNS
-           + ["effort_N2s", "chattering_N", "peak_tau_over_limit", "saturated_percent_max", "limit_contacts",
-              "wall_seconds"])
+#: The table's columns: the shared schema of :mod:`mmgen.study.runs_table`, with ``key`` and ``point`` first and
+#: ``wall_seconds`` last.
+COLUMNS = ["key", "point", *RUN_COLUMNS, "wall_seconds"]
 
 
 @dataclass(frozen=True)
@@ -397,10 +397,10 @@ def plan(spec: SweepSpec) -> SweepPlan:
         value the robot or scenario cannot take, or tuned gains missing.
     """
     from ..robot import load_robot
-    from .compare import DESIGNED, _eq21
+    from .compare import DESIGNED, _eq21, _tuned_runs, check_reference
     from .rules import builtin_tuned, equal_bandwidth_gains
     from .scenario import check_against_robot
-    from .tune import load_tuned, tuned_vectors
+    from .tune import load_tuned
     src = spec.source
     count = _check_count(src, spec.sampling, [len(a.values) for a in spec.axes], spec.samples)
     base = load_scenario(spec.scenario)
@@ -420,6 +420,7 @@ def plan(spec: SweepSpec) -> SweepPlan:
                                       "(mmgen tune writes them)")
     from ..sim import resolve
     ref = resolve(robot.registry("inputs"), robot.params, base.path, base.dt)
+    check_reference(base, robot, ref)  # joint limits and singularities, as compare refuses them
     eq21, bound = _eq21(base, robot, ref)
     designed = dataclasses.replace(base.ntsmc, zeta=tuple(eq21["zeta_designed"]))
     if base.uncertainty_mode == "worst":
@@ -439,15 +440,15 @@ def plan(spec: SweepSpec) -> SweepPlan:
             if base.pid.form != "scaled":
                 raise SpecError(src, "rules", "the equal-bandwidth rule sets acceleration gains: the base "
                                               "scenario's PID needs form = 'scaled'")
-            ctc, pid = equal_bandwidth_gains(designed, n, base.pid.form)
+            ctc, pid = equal_bandwidth_gains(designed, n, base.pid.form, robot.joint_names, base.source)
             if "paper" not in spec.rules:  # the NTSMC this rule is compared against
                 runs.append(RunDef(DESIGNED, "ntsmc", rule, designed.to_vector(n).tolist()))
             runs += [RunDef(f"CTC [{rule}]", "ctc", rule, ctc.to_vector(n).tolist()),
                      RunDef(f"{pid_label} [{rule}]", "pid", rule, pid.to_vector(n).tolist())]
         else:
-            vec = tuned_vectors(load_tuned(tuned_file, base), n)
-            runs += [RunDef(f"{lb} [{rule}]", c, rule, vec[c].tolist())
-                     for lb, c in (("NTSMC", "ntsmc"), ("CTC", "ctc"), (pid_label, "pid"))]
+            # compare's runs of the tuned rule: a controller the file lacks runs with its paper gains, labelled so.
+            runs += [RunDef(r.label, r.controller, rule, list(r.gains))
+                     for r in _tuned_runs(base, n, load_tuned(tuned_file, base), pid_label)]
     points = _points(spec)
     for p in points:
         if "random_seed" in p and base.uncertainty_range == 0:
@@ -563,7 +564,7 @@ def run_point(base: Scenario, robot_spec, point: dict, runs: list, keys: list, i
     # (Simulator.run_batch) measured within -4 % to +10 % of this per rollout.
     for run, key in zip(runs, keys):
         row = {"key": key, "point": index, "label": run.label, "controller": run.controller, "rule": run.rule}
-        row.update({f"axis_{a}": point.get(a) for a in AXES})
+        row.update({a: point.get(a) for a in AXES})
         t0 = time.perf_counter()
         try:
             roll = sim.run(run.controller, x0=x0, ref=R, noise=noise, payload=payload, p_true=p_true,
@@ -759,7 +760,8 @@ def _open_folder(out: Path, pl: SweepPlan, resume: bool, force: bool) -> tuple[s
     marker = {"format": SWEEP_FORMAT, "name": pl.spec.name, "fingerprint": pl.fingerprint,
               "axes": {a.name: list(a.values) for a in pl.spec.axes}, "sampling": pl.spec.sampling,
               "samples": pl.spec.samples, "seed": pl.spec.seed, "points": len(pl.points),
-              "runs": [r.label for r in pl.runs], "columns": COLUMNS, "mmgen": __version__}
+              "runs": [r.label for r in pl.runs], "columns": COLUMNS, "runs_format": RUNS_FORMAT,
+              "mmgen": __version__}
     marker = json.loads(json.dumps(marker))  # as it reads back
     if out.exists() and not out.is_dir():
         raise OutputError(f"{out}: not a folder")
