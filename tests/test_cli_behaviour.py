@@ -404,3 +404,53 @@ def test_compare_without_figures_or_series_writes_neither_and_states_its_true_to
     assert {"torques.png", "path3d.png"} <= names and not any(n.endswith(".npz") for n in names)
     r = cli("-q", "compare", "--scenario", sc, "--out", tmp_path / "c", "--no-figures", "--figures", tmp_path / "f")
     assert r.returncode == 2 and "choose one" in _one_line(r.stderr)
+
+
+# -- the exit-code table against every command's behaviour on a failing run --------------------------------------
+
+BAD_ROBOT = 'name = "bad"\n[[joints]]\nname = "j"\ntype = "revolute"\naxis = [0.0, 0.0, 1.0]\n' \
+            '[joints.link]\nname = "l"\nmass = -1.0\n'
+BAD_SCENARIO = 'name = "bad"\nduration = -1.0\n'
+BAD_SWEEP = 'name = "bad"\n[axes.payload_mass]\nvalues = [-1.0]\n'
+#: command -> (argv with ROBOT/SCENARIO/SPEC placeholders for exit 3, argv with OUT for exit 6, or None)
+FAILING = {
+    "info": (["info", "{robot}"], ["info", "--json", "{out}"]),
+    "urdf": (["urdf", "{robot}"], ["urdf", "-o", "{out}"]),
+    "generate": (["generate", "{robot}"], ["generate", "--out", "{out}"]),
+    "export": (["export", "{robot}", "--out", "{ok}"], ["export", "--out", "{out}"]),
+    "compare": (["compare", "--scenario", "{scenario}"], ["compare", "--out", "{out}"]),
+    "analyze": (["analyze", "--scenario", "{scenario}"], None),
+    "tune": (["tune", "--scenario", "{scenario}"], ["tune", "--out", "{out}.toml"]),
+    "sweep": (["sweep", "{sweep}"], ["sweep", "paper-ranges", "--out", "{out}"]),
+    "bench": (["bench", "{robot}"], ["bench", "--json", "{out}"]),
+}
+
+
+def test_the_exit_code_table_holds_for_every_command_on_a_failing_run(tmp_path):
+    """Every command: a bad option exits 2, a file that breaks a rule 3, an output path that cannot be written
+    6 (a path inside a regular file: refused for root too), each with one `mmgen: error:` line and before any
+    work. The codes are the README's table (EXIT_CODES)."""
+    assert set(FAILING) == set(COMMANDS)
+    files = {"robot": tmp_path / "bad.toml", "scenario": tmp_path / "bad_scenario.toml",
+             "sweep": tmp_path / "bad_sweep.toml"}
+    files["robot"].write_text(BAD_ROBOT)
+    files["scenario"].write_text(BAD_SCENARIO)
+    files["sweep"].write_text(BAD_SWEEP)
+    blocker = tmp_path / "a_file"
+    blocker.write_text("not a folder\n")
+    subs = {k: str(v) for k, v in files.items()} | {"out": str(blocker / "out"), "ok": str(tmp_path / "exported")}
+    for command, (bad_input, bad_output) in FAILING.items():
+        r = cli(command, "--no-such-option", cwd=tmp_path, timeout=120)
+        assert r.returncode == 2 and EXIT_CODES[2].startswith("usage error"), (command, r.stderr)
+        r = cli("-q", *(a.format(**subs) for a in bad_input), cwd=tmp_path, timeout=300)
+        assert r.returncode == 3, (command, r.returncode, r.stderr[-2000:])
+        line = _one_line(r.stderr)
+        assert line.startswith("mmgen: error: ") and "bad" in line, (command, line)
+        if bad_output is not None:
+            t0 = time.perf_counter()
+            r = cli("-q", *(a.format(**subs) for a in bad_output), cwd=tmp_path, timeout=300)
+            assert r.returncode == 6, (command, r.returncode, r.stderr[-2000:])
+            line = _one_line(r.stderr)
+            assert line.startswith("mmgen: error: ") and "a_file" in line, (command, line)
+            assert time.perf_counter() - t0 < 60, command  # refused before the work (a sweep takes minutes)
+    assert not (tmp_path / "results").exists() and not (tmp_path / "exported").exists()  # nothing was written
