@@ -8,6 +8,7 @@ the commands, so that registering them stays light; :data:`RULES` repeats
 from __future__ import annotations
 
 import math
+import shlex
 import sys
 from pathlib import Path
 
@@ -15,10 +16,119 @@ from ..errors import OutputError
 from .common import add_json, check_output_dir, check_output_file, emit_json
 from .main import COMMANDS, Interrupted, RunsDiverged, UsageError
 
-__all__ = ["add_commands", "RULES"]
+__all__ = ["add_commands", "add_study_robot", "study_inputs", "robot_arguments", "urdf_options", "RULES",
+           "URDF_OPTIONS"]
 
 #: The tuning rules ``--rule`` accepts: :data:`mmgen.study.rules.RULES`, here without importing the study.
 RULES = ("paper", "equal-bandwidth", "equal-nominal", "tuned")
+#: The URDF options of :func:`add_study_robot` that name a value (``--no-snap`` is the switch besides them).
+URDF_OPTIONS = ("ee", "root", "tip", "mimic", "frames")
+
+
+def add_study_robot(p) -> None:
+    """Add the optional positional ROBOT of the study commands, with the URDF options of ``mmgen info``.
+
+    Unlike :func:`mmgen.cli.common.add_robot` it has no default robot: without ROBOT the scenario's own runs.
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+    """
+    p.add_argument("robot", nargs="?", default=None, metavar="ROBOT",
+                   help="built-in robot name or a .toml/.urdf file to run the scenario on (default: the scenario's "
+                        "robot, mobile_manipulator for the built-in scenarios); on another robot than the "
+                        "mobile_manipulator, the paper's numbers the scenario file does not set (path, start "
+                        "posture and offset, payload, disturbance, name) are sized for it and printed first")
+    g = p.add_argument_group("URDF options")
+    g.add_argument("--ee", metavar="NAME", help="end-effector link or frame (default: the tip of the chain)")
+    g.add_argument("--root", metavar="LINK", help="keep the sub-tree below LINK (it becomes the fixed base)")
+    g.add_argument("--tip", metavar="LINK", help="keep the chain from the root to LINK; lock the other joints at 0")
+    g.add_argument("--mimic", choices=("couple", "lock", "error"), default=None,
+                   help="mimic joints: coupled coordinates q = a q_leader + b (couple, the default), locked at "
+                        "their offset (lock), or refused (error)")
+    g.add_argument("--frames", metavar="NAME", nargs="+",
+                   help="links or frames whose poses and Jacobians are generated too (frames_pose, frames_jacobian)")
+    g.add_argument("--no-snap", action="store_true",
+                   help="keep rounded constants as written (default: snap angles within 1e-5 rad of k pi/2 "
+                        "and axis components to exact values)")
+
+
+def urdf_options(args) -> dict:
+    """The keyword arguments of :func:`mmgen.load_robot` that the URDF options of :func:`add_study_robot` give.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+
+    Returns
+    -------
+    dict
+        ``ee``, ``root``, ``tip``, ``mimic``, ``frames`` as given, and ``snap=None`` for ``--no-snap``.
+    """
+    opts = {k: getattr(args, k, None) for k in URDF_OPTIONS}
+    opts = {k: v for k, v in opts.items() if v is not None}
+    if getattr(args, "no_snap", False):
+        opts["snap"] = None
+    return opts
+
+
+def robot_arguments(args) -> list[str]:
+    """ROBOT and the URDF options as given, for a command line printed as a hint.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        Of a command with :func:`add_study_robot`.
+
+    Returns
+    -------
+    list of str
+        Empty when no ROBOT was given.
+    """
+    out = [] if getattr(args, "robot", None) is None else [str(args.robot)]
+    for k in URDF_OPTIONS:
+        v = getattr(args, k, None)
+        if v is not None:
+            out += [f"--{k}", *(map(str, v) if isinstance(v, list) else [str(v)])]
+    if getattr(args, "no_snap", False):
+        out.append("--no-snap")
+    return out
+
+
+def study_inputs(args):
+    """The scenario of ``--scenario`` on the robot of ROBOT (or its own), adapted to it.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        ``scenario`` and the arguments of :func:`add_study_robot`.
+
+    Returns
+    -------
+    scenario : Scenario
+        The scenario, its robot replaced by ROBOT when given and, on another robot than the built-in
+        mobile manipulator, the paper's numbers it does not set sized for that robot
+        (:func:`mmgen.study.adapt.adapt_scenario`).
+    robot : Robot
+    notes : list of str
+        What the adaptation chose and why (empty when the scenario runs as it is).
+    """
+    import dataclasses
+
+    from ..robot import load_robot
+    from ..study.adapt import adapt_scenario
+    sc, explicit = _scenario(args.scenario)
+    robot = load_robot(args.robot if args.robot is not None else sc.robot, **urdf_options(args))
+    if args.robot is not None:
+        sc = dataclasses.replace(sc, robot=str(args.robot))
+    sc, notes = adapt_scenario(sc, robot, explicit)
+    return sc, robot, notes
+
+
+def _print_notes(notes: list[str], args) -> None:
+    """The adaptation, before the run: on standard output, unless it carries the JSON."""
+    if notes:
+        print("\n".join(notes), file=sys.stderr if getattr(args, "json", None) == "-" else sys.stdout, flush=True)
 
 
 def _eq21_lines(res, w: int) -> list[str]:
@@ -123,31 +233,38 @@ def cmd_compare(args) -> int:
     t_start = time.perf_counter()
     from ..codegen import check_toolchain
     from ..fsutil import atomic_write
-    from ..robot import load_robot
     from ..study import compare, result_dict, write_outputs
     from ..study.figures import FIGURE_NAMES, written_by_mmgen
     from ..study.report import check_results_folder, markdown_tables, region_prefix, update_markdown
     from ..study.rules import builtin_tuned
     from ..study.scenario import check_against_robot
-    from ..study.tune import load_tuned
-    sc = _scenario(args.scenario)
-    tuned_file = args.tuned or builtin_tuned(args.scenario)
+    from ..study.tune import check_tuned_fit, load_tuned
+    sc, robot, notes = study_inputs(args)
+    _print_notes(notes, args)
+    shipped = builtin_tuned(args.scenario)
+    # A shipped tuned file holds gains for the mobile manipulator only: an adapted scenario compares without it.
+    tuned_file = args.tuned or (shipped if not notes else None)
+    hint = " ".join(shlex.quote(a) for a in ["mmgen", "tune", *robot_arguments(args), "--scenario", args.scenario])
     if args.rule:
         rules = tuple(dict.fromkeys(args.rule))
         if "tuned" in rules and tuned_file is None:
-            raise UsageError(f"--rule tuned: no tuned gains for scenario {sc.name!r}; write them with `mmgen tune "
-                             f"--scenario {args.scenario} --out FILE` and pass --tuned FILE")
+            raise UsageError(f"--rule tuned: no tuned gains for scenario {sc.name!r}; write them with `{hint} "
+                             "--out FILE` and pass --tuned FILE")
     elif tuned_file is not None:
         rules = ("paper", "tuned")
     else:
         rules = ("paper",)
         if not args.quiet:
-            print(f"mmgen: note: no tuned gains for scenario {sc.name!r}, so the comparison runs the paper rule "
-                  "only (`mmgen tune` writes them; --tuned FILE reads them)", file=sys.stderr)
+            why = (f"the tuned gains shipped for scenario {args.scenario!r} are for the mobile_manipulator, not robot "
+                   f"{robot.name!r}" if shipped is not None and notes else f"no tuned gains for scenario {sc.name!r}")
+            print(f"mmgen: note: {why}, so the comparison runs the paper rule only (`{hint}` writes them; "
+                  "--tuned FILE reads them)", file=sys.stderr)
     if args.tuned and "tuned" not in rules:
         print(f"mmgen: note: --tuned {args.tuned} is not used: the rules compared are {', '.join(rules)}",
               file=sys.stderr)
     tuned = load_tuned(tuned_file, sc) if "tuned" in rules else None
+    if tuned is not None:
+        check_tuned_fit(tuned, robot.n, f"robot {robot.name!r}")  # before minutes of work, not after
     default_rules = ("paper", "tuned") if tuned_file is not None else ("paper",)
     out = Path(args.out or Path("results") / results_folder_name(sc.name, rules, default_rules))
     check_output_dir(out)
@@ -169,7 +286,6 @@ def cmd_compare(args) -> int:
             if dest.exists() and not written_by_mmgen(dest) and not args.force:
                 raise OutputError(f"--figures {args.figures}: {name} exists and was not written by mmgen; move it "
                                   "away or pass --force")
-    robot = load_robot(sc.robot)
     check_against_robot(sc, robot.n, len(robot.params), runs=4 * len(rules))
     if args.backend == "c":
         check_toolchain()  # before minutes of work, not after
@@ -203,22 +319,21 @@ def cmd_compare(args) -> int:
 
 
 def _scenario(what: str):
-    """The scenario of ``--scenario``: a built-in name or a .toml file (anything else is a usage error)."""
-    from ..study.scenario import BUILTIN_SCENARIOS, load_scenario
+    """The scenario of ``--scenario`` and the fields its file sets (anything but a built-in or .toml: usage error)."""
+    from ..study.scenario import BUILTIN_SCENARIOS, load_scenario_fields
     if what not in BUILTIN_SCENARIOS and not what.lower().endswith(".toml"):
         raise UsageError(f"--scenario {what!r}: neither a built-in scenario ({', '.join(BUILTIN_SCENARIOS)}) "
                          "nor a .toml file")
-    return load_scenario(what)
+    return load_scenario_fields(what)
 
 
 def cmd_analyze(args) -> int:
     import numpy as np
 
     from ..controllers import analyze
-    from ..robot import load_robot
     from ..study.scenario import check_against_robot
-    sc = _scenario(args.scenario)
-    robot = load_robot(sc.robot)
+    sc, robot, notes = study_inputs(args)
+    _print_notes(notes, args)
     check_against_robot(sc, robot.n)
     if args.q is None:
         q = np.asarray(sc.path.q_rest, dtype=float)
@@ -248,6 +363,7 @@ def add_commands(sub, epilog: str) -> None:
                        description="Run NTSMC, computed torque and PID on identical conditions and print Table 1 "
                                    "of the paper in two conventions, the eq. 21 margins and the boundary-layer "
                                    "behaviour; write results.json, table.csv and PNG figures.")
+    add_study_robot(p)
     p.add_argument("--scenario", default="paper", metavar="S",
                    help="paper | nominal | FILE.toml (default: paper)")
     p.add_argument("--out", metavar="DIR", help="output folder (default: results/SCENARIO for the default rules, "
@@ -278,6 +394,7 @@ def add_commands(sub, epilog: str) -> None:
     p = sub.add_parser("analyze", help=COMMANDS["analyze"][1], epilog=epilog,
                        description="Linearise the nominal plant at rest, close the loop with the linearised CTC and "
                                    "PID laws, print poles and damping.")
+    add_study_robot(p)
     p.add_argument("--scenario", default="nominal", metavar="S", help="scenario whose gains are analysed "
                    "(default: nominal)")
     p.add_argument("--q", type=float, nargs="+", metavar="Q",

@@ -9,12 +9,14 @@ command stays light.
 
 from __future__ import annotations
 
+import shlex
 import sys
 from pathlib import Path
 from types import SimpleNamespace
 
 from .common import add_json, check_output_file, emit_json
 from .main import COMMANDS, Interrupted, UsageError
+from .study import add_study_robot
 
 __all__ = ["add_commands", "COSTS", "AGGREGATES", "METHODS", "FREE", "DEFAULTS"]
 
@@ -39,11 +41,11 @@ def cmd_tune(args) -> int:
     import numpy as np
 
     from ..codegen import check_toolchain
-    from ..robot import load_robot
     from ..study.scenario import check_against_robot
     from ..study.tune import TuneOptions, check_tuned_target, tune, write_tuned
-    from .study import _scenario
-    sc = _scenario(args.scenario)
+    from .study import _print_notes, robot_arguments, study_inputs
+    sc, robot, notes = study_inputs(args)
+    _print_notes(notes, args)
     out = Path(args.out or f"tuned-{sc.name}.toml")
     check_output_file(out, "--out")
     check_tuned_target(out, args.force)
@@ -56,7 +58,6 @@ def cmd_tune(args) -> int:
         opts.check()
     except ValueError as exc:
         raise UsageError(str(exc)) from None
-    robot = load_robot(sc.robot)
     check_against_robot(sc, robot.n, len(robot.params))
     if args.backend == "c":
         check_toolchain()
@@ -103,9 +104,11 @@ def cmd_tune(args) -> int:
         for c, r in rep.results.items():
             print(f"  {c}: {_gain_text(r.gains, c)}")
         untuned = [c for c in FREE if c not in rep.results]
-        print(f"\nwrote {path}  ({rep.seconds:.1f} s in all); compare with: mmgen compare --scenario {args.scenario} "
-              f"--tuned {path}" + (f"  ({', '.join(untuned)}: not in the file, so the tuned rule runs "
-                                   f"{'it' if len(untuned) == 1 else 'them'} with the paper gains)" if untuned else ""))
+        again = shlex.join(["mmgen", "compare", *robot_arguments(args), "--scenario", args.scenario, "--tuned",
+                            str(path)])
+        print(f"\nwrote {path}  ({rep.seconds:.1f} s in all); compare with: {again}"
+              + (f"  ({', '.join(untuned)}: not in the file, so the tuned rule runs "
+                 f"{'it' if len(untuned) == 1 else 'them'} with the paper gains)" if untuned else ""))
     return 0
 
 
@@ -127,8 +130,11 @@ def add_commands(sub, epilog: str) -> None:
                                    "(peak |tau| <= effort limits, chattering <= a budget, no end-stop contact), "
                                    "and write them as a scenario-style TOML that `mmgen compare --tuned` reads "
                                    "(mmgen/study/tune.py documents the method).")
+    add_study_robot(p)
     p.add_argument("--scenario", default="paper", metavar="S", help="paper | nominal | FILE.toml (default: paper)")
-    p.add_argument("--out", metavar="FILE", help="tuned-gains file to write (default: tuned-SCENARIO.toml)")
+    p.add_argument("--out", metavar="FILE",
+                   help="tuned-gains file to write (default: tuned-SCENARIO.toml, SCENARIO being the adapted "
+                        "scenario's name on another ROBOT, e.g. paper-arm3)")
     p.add_argument("--controller", action="append", choices=tuple(FREE), metavar="C",
                    help="controller to tune, repeatable: ntsmc, ctc, pid (default: all three)")
     p.add_argument("--cost", choices=COSTS, default=d.cost, help=f"task-space ITAE or RMS (default: {d.cost})")

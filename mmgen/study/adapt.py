@@ -4,8 +4,8 @@ The paper's numbers (a 2 kg payload, 2.5 kg in the eq. 21 design, a 5 N
 disturbance, a 0.8 x 0.4 x 0.1 m figure-eight from a posture of 7 joints)
 were made for the built-in 7-joint mobile manipulator. On another robot
 :func:`adapt_scenario` replaces every one of them that the scenario file
-did not set by the value of a rule that gives the paper's number on the
-paper's robot:
+does not set by a rule that gives the paper's number on the paper's robot
+(a built-in scenario sets none of them):
 
 ``path.q_rest``
     The most manipulable posture, largest ``sqrt(det(J J^T))`` of the
@@ -22,21 +22,25 @@ paper's robot:
     resolved and checked as ``mmgen compare`` checks it
     (:func:`mmgen.study.compare.check_reference`: joint limits,
     singularities, fk error); a refused path is halved, at most
-    :data:`HALVINGS` times.
+    :data:`HALVINGS` times, before the robot is refused.
 ``initial.offset``
-    The paper's offsets (1-2 cm or 0.01-0.02 rad) repeated over the n
-    joints, each turned to the side that stays within the joint's limits.
+    The scenario's offsets (the paper's 1-2 cm or 0.01-0.02 rad) repeated
+    over the n joints, each turned to the side within the joint's limits.
 ``payload.mass``, ``payload.design_mass``, ``disturbance.amplitude``
-    Shares of what the effort limits leave at ``q_rest``
-    (:func:`holding_capacity`): the heaviest payload the actuators can
-    hold there, ``min_i (effort_i - |g_i|) / |dg_i/dm|``, and the largest
-    end-effector force, ``min_i (effort_i - |g_i|) / |J_i|``, over the
-    joints with an effort limit. The shares :data:`PAYLOAD_SHARE` and
-    :data:`DISTURBANCE_SHARE` are those the paper's 2 kg and 5 N take on
-    its robot, and the design payload is :data:`DESIGN_RATIO` times the
-    payload (2.5 kg / 2 kg). A robot without effort limits gets the paper's
-    shares of its moving mass instead (:data:`MASS_SHARE_PAYLOAD`,
-    :data:`MASS_SHARE_DISTURBANCE`).
+    The scenario's values scaled by what the effort limits leave at
+    ``q_rest`` (:func:`holding_capacity`) against what they leave on the
+    mobile manipulator at the paper's q_rest: the heaviest payload the
+    actuators hold, ``min_i (effort_i - |g_i|) / |dg_i/dm|`` (kg, against
+    :data:`PAPER_HOLD_MASS`), for the two masses, and the largest
+    end-effector force, ``min_i (effort_i - |g_i|) / |J_i|`` (N, against
+    :data:`PAPER_HOLD_FORCE`), for the disturbance. The paper's robot thus
+    gets its 2 kg, 2.5 kg and 5 N back, 0.126, 0.158 and 0.067 of what it
+    holds; a scenario without payload or disturbance (``nominal``) keeps
+    none. A robot without effort limits scales them by its moving mass
+    against :data:`PAPER_MOVING_MASS` instead. A file that sets only
+    ``payload.mass`` gets ``max(scaled 2.5 kg, mass)`` as its design
+    payload, as :func:`mmgen.study.scenario.scenario_from_dict` gives it
+    ``max(2.5 kg, mass)`` on the paper's robot.
 ``name``
     ``<scenario>-<robot>``, so the results of each robot get a folder of
     their own.
@@ -61,10 +65,9 @@ from ..robot import Robot
 from ..sim import resolve
 from .scenario import NAME_RE, PAPER, Scenario
 
-__all__ = ["adapt_scenario", "is_paper_robot", "holding_capacity", "most_manipulable", "reach", "Capacity",
-           "PAPER_ROBOT", "PAPER_HOLD_MASS", "PAPER_HOLD_FORCE", "PAPER_MOVING_MASS",
-           "POSTURES", "POSTURE_SEED", "CENTRAL", "AMPLITUDE_FRACTION", "PAPER_SHAPE",
-           "HALVINGS"]
+__all__ = ["adapt_scenario", "is_paper_robot", "holding_capacity", "load_scales", "most_manipulable", "reach",
+           "Capacity", "PAPER_ROBOT", "PAPER_HOLD_MASS", "PAPER_HOLD_FORCE", "PAPER_MOVING_MASS", "POSTURES",
+           "POSTURE_SEED", "CENTRAL", "AMPLITUDE_FRACTION", "PAPER_SHAPE", "HALVINGS"]
 
 log = logging.getLogger(__name__)
 
@@ -193,6 +196,31 @@ def holding_capacity(robot: Robot, q) -> Capacity:
     return Capacity(out["mass"][0], out["force"][0], out["mass"][1], out["force"][1], "effort", overloaded)
 
 
+def load_scales(robot: Robot, q) -> tuple[float, float]:
+    """How much more payload and force ``robot`` holds at ``q`` than the mobile manipulator at the paper's q_rest.
+
+    The factors that turn the paper's payload masses (kg) and disturbance amplitudes (N) into this robot's:
+    :func:`holding_capacity` against :data:`PAPER_HOLD_MASS` and :data:`PAPER_HOLD_FORCE`, or, for a robot
+    without effort limits, its moving mass and weight against the mobile manipulator's. 1 and 1 on the paper's
+    robot at its q_rest. A sweep over payloads or disturbance amplitudes scales its values by them.
+
+    Parameters
+    ----------
+    robot : Robot
+    q : (n,) array
+        Posture, m or rad.
+
+    Returns
+    -------
+    mass_scale, force_scale : float
+    """
+    cap = holding_capacity(robot, q)
+    if cap.rule == "effort":
+        return cap.mass / PAPER_HOLD_MASS, cap.force / PAPER_HOLD_FORCE
+    # Weight against weight: the same share of the mass wherever gravity points or how strong it is.
+    return cap.mass / PAPER_MOVING_MASS, cap.force / (PAPER_MOVING_MASS * 9.81)
+
+
 def most_manipulable(robot: Robot, count: int = POSTURES, seed: int = POSTURE_SEED) -> tuple[np.ndarray, int]:
     """The most manipulable of ``count`` seeded postures and the midpoint of the joint ranges.
 
@@ -256,9 +284,8 @@ def reach(robot: Robot, q) -> float:
     return float(np.min((hi - lo) / 2))
 
 
-def _offset(robot: Robot, q_rest: np.ndarray) -> tuple:
-    """The paper's initial offset repeated over the joints, each on the side within the joint's limits."""
-    base = PAPER.initial_offset
+def _offset(robot: Robot, q_rest: np.ndarray, base: tuple) -> tuple:
+    """The scenario's initial offsets repeated over the joints, each on the side within the joint's limits."""
     out = []
     for i, j in enumerate(robot.spec.joints):
         v = base[i % len(base)]
@@ -323,8 +350,10 @@ def adapt_scenario(sc: Scenario, robot: Robot, explicit=frozenset()) -> tuple[Sc
     Raises
     ------
     SpecError
-        When no path of the scenario's shape passes the reference checks on this robot (naming the robot and
-        the check).
+        ``end_effector`` when no posture moves the end effector in 3 directions (the path is 3-D); the field of
+        :func:`mmgen.study.compare.check_reference` when no path of the scenario's shape passes its checks on
+        this robot, halved :data:`HALVINGS` times, or the start posture is beyond a joint's limits (naming the
+        robot and the check).
     """
     if is_paper_robot(robot):
         return sc, []
@@ -339,6 +368,16 @@ def adapt_scenario(sc: Scenario, robot: Robot, explicit=frozenset()) -> tuple[Sc
     q_rest = np.asarray(sc.path.q_rest, dtype=float)
     if "path.q_rest" not in explicit:
         q_rest, considered = most_manipulable(robot)
+        J = np.array(robot.registry("inputs")["jacobian"].function(q_rest, robot.params))
+        sv = np.linalg.svd(J, compute_uv=False)
+        if not sv[-1] > _TINY * max(sv[0], 1.0):
+            # No posture moves the end effector in 3 directions (a frame on a joint's axis, or fewer than 3
+            # joints before it): no figure-eight fits, whatever its size.
+            raise SpecError(robot.spec.source, "end_effector",
+                            f"robot {robot.name!r}: its end effector moves in fewer than 3 directions in every one of "
+                            f"the {considered} postures tried (the position Jacobian has rank "
+                            f"{int(np.sum(sv > _TINY * max(sv[0], 1.0)))}), so it cannot follow the 3-D path of "
+                            f"scenario {sc.name!r}; choose an end effector that more joints move (--ee)")
         lines.append(f"  path.q_rest {_fmt(q_rest)} m or rad: the most manipulable of {considered} seeded postures "
                      "(largest sqrt(det(J J^T)))")
     elif len(q_rest) != n:
@@ -357,17 +396,16 @@ def adapt_scenario(sc: Scenario, robot: Robot, explicit=frozenset()) -> tuple[Sc
         lines += [f"    refused: {r}" for r in refused]
     kw["path"] = path
     if "initial.offset" not in explicit:
-        kw["initial_offset"] = _offset(robot, q_rest)
-        lines.append(f"  initial.offset {_fmt(kw['initial_offset'])} m or rad: the paper's, over {n} joints")
+        kw["initial_offset"] = _offset(robot, q_rest, tuple(sc.initial_offset) or (0.0,))
+        lines.append(f"  initial.offset {_fmt(kw['initial_offset'])} m or rad: the scenario's "
+                     f"{_fmt(sc.initial_offset)} repeated over {n} joints, each to the side within its limits")
     cap = holding_capacity(robot, q_rest)
+    s_mass, s_force = load_scales(robot, q_rest)
     if cap.rule == "effort":
-        s_mass, s_force = cap.mass / PAPER_HOLD_MASS, cap.force / PAPER_HOLD_FORCE
         why = (f"scaled by what the effort limits leave at q_rest: {cap.mass:.3g} kg (joint {cap.mass_joint}) and "
                f"{cap.force:.3g} N (joint {cap.force_joint}), against {PAPER_HOLD_MASS:.3g} kg and "
                f"{PAPER_HOLD_FORCE:.3g} N on the {PAPER_ROBOT} at the paper's q_rest")
     else:
-        # Weight against weight: the same share of the mass wherever gravity points or how strong it is.
-        s_mass, s_force = cap.mass / PAPER_MOVING_MASS, cap.force / (PAPER_MOVING_MASS * 9.81)
         why = (f"scaled by the moving mass {cap.mass:.3g} kg against the {PAPER_ROBOT}'s {PAPER_MOVING_MASS:g} kg "
                "(the robot gives no effort limits to size them by)")
     if cap.overloaded:

@@ -71,6 +71,15 @@ Gains are finite, one number or one per joint, with the signs of
 controller), ``kd >= 0``. Tuned-gains files (:func:`mmgen.study.tune.load_tuned`)
 are read by the same rules.
 
+A key a file leaves out takes the value above, which is the paper's, made
+for the built-in mobile manipulator. On another robot (the file's
+``robot``, or the ROBOT of ``mmgen compare``, ``analyze`` and ``tune``),
+the keys the file leaves out among ``name``, ``path.q_rest``,
+``path.amplitude``, ``initial.offset``, ``payload.mass``,
+``payload.design_mass`` and ``disturbance.amplitude`` are sized for that
+robot instead (:func:`mmgen.study.adapt.adapt_scenario`; the keys a file
+sets are :func:`scenario_fields`).
+
 Bad files raise :class:`mmgen.SpecError` naming the file, field and rule.
 The rules are one table, :data:`FIELDS`; the rules that need the robot
 (lengths, memory) are :func:`check_against_robot`, and the reference's joint
@@ -94,8 +103,8 @@ from ..model.environment import Environment
 from ..model.toml_reader import Table, read_source, toml_data
 from ..sim import PathSpec
 
-__all__ = ["Scenario", "load_scenario", "builtin_scenario", "BUILTIN_SCENARIOS", "FIELDS", "Field",
-           "scenario_from_dict", "check_against_robot", "UNCERTAINTY_MODES"]
+__all__ = ["Scenario", "load_scenario", "load_scenario_fields", "scenario_fields", "builtin_scenario",
+           "BUILTIN_SCENARIOS", "FIELDS", "Field", "scenario_from_dict", "check_against_robot", "UNCERTAINTY_MODES"]
 
 UNCERTAINTY_MODES = ("none", "factor", "random", "worst")
 #: RK4 substeps per control period are unrolled into the compiled step: its code grows with them.
@@ -531,6 +540,71 @@ def check_against_robot(sc: Scenario, n: int, npar: int | None = None, runs: int
                                                           f"got {len(v)}")
 
 
+def field_path(f: Field) -> str:
+    """How a field is named in messages and in :func:`scenario_fields`: ``payload.mass``, ``duration``.
+
+    Parameters
+    ----------
+    f : Field
+    """
+    return f"{f.table}.{f.key}" if f.table else f.key
+
+
+def scenario_fields(data) -> frozenset:
+    """The fields a scenario file sets itself, as ``table.key`` (``"payload.mass"``, ``"duration"``).
+
+    What a file leaves out takes the ``paper`` scenario's value; on another
+    robot than the paper's, :func:`mmgen.study.adapt.adapt_scenario` sizes
+    those for the robot and keeps these. A deprecated key counts as its
+    new name (``payload.release_s`` as ``payload.release_fraction``).
+
+    Parameters
+    ----------
+    data : dict
+        Parsed TOML of a scenario file (checked by :func:`scenario_from_dict`).
+
+    Returns
+    -------
+    frozenset of str
+    """
+    out = set()
+    for f in FIELDS:
+        t = data.get(f.table, {}) if f.table else data
+        if isinstance(t, dict) and f.key in t:
+            out.add(field_path(f))
+    for (table, old), new in DEPRECATED_KEYS.items():
+        if isinstance(data.get(table), dict) and old in data[table]:
+            out.add(f"{table}.{new}")
+    return frozenset(out)
+
+
+def load_scenario_fields(what: str | Path) -> tuple[Scenario, frozenset]:
+    """:func:`load_scenario`, and the fields the file sets itself (:func:`scenario_fields`).
+
+    Parameters
+    ----------
+    what : str or Path
+        A built-in scenario's name (which sets no field: the result is empty) or a TOML file.
+
+    Returns
+    -------
+    scenario : Scenario
+    fields : frozenset of str
+
+    Raises
+    ------
+    SpecError
+    """
+    s = str(what)
+    if s in BUILTIN_SCENARIOS:
+        return BUILTIN_SCENARIOS[s], frozenset()
+    if Path(s).suffix.lower() != ".toml":
+        raise SpecError(s, "<file>", f"not a built-in scenario ({', '.join(BUILTIN_SCENARIOS)}) nor a .toml file")
+    data = toml_data(read_source(s), s)
+    # Kept apart from Scenario: its fields are what a run is (results.json, sweep keys), not where they came from.
+    return scenario_from_dict(data, s), scenario_fields(data)
+
+
 def load_scenario(what: str | Path) -> Scenario:
     """A built-in scenario (``paper``, ``nominal``) or a TOML file.
 
@@ -546,9 +620,4 @@ def load_scenario(what: str | Path) -> Scenario:
     ------
     SpecError
     """
-    s = str(what)
-    if s in BUILTIN_SCENARIOS:
-        return BUILTIN_SCENARIOS[s]
-    if Path(s).suffix.lower() != ".toml":
-        raise SpecError(s, "<file>", f"not a built-in scenario ({', '.join(BUILTIN_SCENARIOS)}) nor a .toml file")
-    return scenario_from_dict(toml_data(read_source(s), s), s)
+    return load_scenario_fields(what)[0]

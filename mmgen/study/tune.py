@@ -80,8 +80,8 @@ from .metrics import chattering
 from .scenario import Scenario
 
 __all__ = ["TuneOptions", "Condition", "ControllerTuning", "TuneReport", "tune", "tune_controller",
-           "tuning_conditions", "write_tuned", "load_tuned", "tuned_vectors", "check_tuned_target", "COSTS",
-           "AGGREGATES", "METHODS", "FREE", "TUNED_FORMAT", "DIVERGED_COST", "FEASIBILITY_TOL"]
+           "tuning_conditions", "write_tuned", "load_tuned", "tuned_vectors", "check_tuned_fit", "check_tuned_target",
+           "COSTS", "AGGREGATES", "METHODS", "FREE", "TUNED_FORMAT", "DIVERGED_COST", "FEASIBILITY_TOL"]
 
 log = logging.getLogger(__name__)
 
@@ -791,6 +791,34 @@ def tuned_vectors(tuned: dict, n: int) -> dict:
         except ValueError as exc:
             raise SpecError(src, ctrl, f"{exc} (the robot has {n} joints)") from None
     return out
+
+
+def check_tuned_fit(tuned: dict, n: int, robot: str = "the robot") -> None:
+    """Refuse tuned gains whose per-joint lists do not fit an n-joint robot, before any run.
+
+    Parameters
+    ----------
+    tuned : dict
+        :func:`load_tuned`'s result (the controllers it holds are checked).
+    n : int
+        Joints of the robot the gains are to be used on.
+    robot : str
+        Its name, for the message.
+
+    Raises
+    ------
+    SpecError
+        Naming the file, the gain, its length, the robot's joints and the scenario the gains were tuned for.
+    """
+    src = tuned.get("source", "<tuned gains>")
+    for ctrl in FREE:
+        g = tuned.get(ctrl)
+        for name in FREE[ctrl] if g is not None else ():
+            v = getattr(g, name)
+            if np.ndim(v) and len(v) != n:
+                raise SpecError(src, f"{ctrl}.{name}", f"has {len(v)} entries, one per joint of the robot it was "
+                                                       f"tuned on (scenario {tuned.get('scenario')!r}); {robot} has "
+                                                       f"{n} joints: tune gains for it with mmgen tune")
 
 
 def load_tuned(path: str | Path, sc: Scenario) -> dict:
