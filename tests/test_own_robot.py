@@ -316,3 +316,38 @@ def test_tune_on_arm3_then_compare_as_it_suggests(tmp_path):
     assert r.returncode == 0, r.stderr
     runs = json.loads((tmp_path / "out" / "results.json").read_text())["runs"]
     assert "CTC [tuned]" in {run["label"] for run in runs}
+
+
+# -- sweeps on the user's robot -----------------------------------------------------------------------------------
+
+def test_the_builtin_sweep_on_another_robot_scales_its_payload_axis_and_leaves_out_the_tuned_rule():
+    """paper-ranges on arm3: the payload axis (0-2.5 kg on the mobile manipulator) scaled by the same factor as the
+    scenario's payload, so that the adapted payload (2 kg's share) is the axis value that 2 kg was; the tuned rule
+    (the shipped gains are the mobile manipulator's) left out, and the plan says so."""
+    from mmgen.study.sweep import BUILTIN_SWEEPS, plan
+    robot = mmgen.load_robot(DATA / "arm3.toml")
+    spec = BUILTIN_SWEEPS["paper-ranges"]
+    pl = plan(spec, robot)
+    mass_scale, _ = adapt.load_scales(robot, np.asarray(pl.base.path.q_rest, float))
+    (payload,) = [a for a in pl.spec.axes if a.name == "payload_mass"]
+    (orig,) = [a for a in spec.axes if a.name == "payload_mass"]
+    np.testing.assert_allclose(payload.values, np.asarray(orig.values) * mass_scale, rtol=1e-12)
+    assert pl.base.payload_mass == pytest.approx(2.0 * mass_scale, rel=1e-9)  # the same rule as the scenario's
+    assert payload.values[-1] < 0.5  # a 0.4 m arm with 3-5 N m joints: well under the 2.5 kg of the original
+    assert pl.spec.rules == ("paper",) and {r.rule for r in pl.runs} == {"paper"}
+    assert any("tuned rule is left out" in n for n in pl.notes) and any("payload_mass" in n for n in pl.notes)
+    assert pl.base.name == "paper-arm3"
+
+
+def test_mmgen_sweep_on_a_robot_keeps_a_sweep_files_own_values_and_names_its_folder(tmp_path):
+    (tmp_path / "short.toml").write_text('name = "short"\nduration = 0.3\n')
+    (tmp_path / "tiny.toml").write_text('name = "tiny"\nscenario = "short.toml"\nrules = ["paper"]\n'
+                                        '[axes.payload_mass]\nvalues = [0.0, 0.05]\n')
+    r = cli("sweep", tmp_path / "tiny.toml", DATA / "arm3.toml", "--workers", "1", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr[-3000:]
+    assert "adapted to robot 'arm3'" in r.stderr
+    import csv
+    with open(tmp_path / "results" / "sweep-tiny-arm3" / "runs.csv") as fh:
+        rows = list(csv.DictReader(fh))
+    assert {row["payload_mass"] for row in rows} == {"0.0", "0.05"}  # a sweep file's own axis values stay
+    assert {row["diverged"] for row in rows} == {"0"}

@@ -9,7 +9,8 @@ from pathlib import Path
 from ..errors import OutputError
 from ..fsutil import atomic_write, describe, output_target
 
-__all__ = ["add_robot", "add_json", "emit_json", "write_output", "check_output_file", "check_output_dir"]
+__all__ = ["add_robot", "add_study_robot", "urdf_options", "robot_arguments", "URDF_OPTIONS", "add_json", "emit_json",
+           "write_output", "check_output_file", "check_output_dir"]
 
 
 def add_robot(p) -> None:
@@ -21,6 +22,15 @@ def add_robot(p) -> None:
     """
     p.add_argument("robot", nargs="?", default="mobile_manipulator", metavar="ROBOT",
                    help="built-in robot name or a .toml/.urdf file (default: mobile_manipulator)")
+    _add_urdf_options(p)
+
+
+#: The load_robot options the URDF option group sets (``--no-snap`` sets ``snap=None``).
+URDF_OPTIONS = ("ee", "root", "tip", "mimic", "frames")
+
+
+def _add_urdf_options(p) -> None:
+    """The URDF option group (what is read from a URDF file), the same in every command that takes ROBOT."""
     g = p.add_argument_group("URDF options")
     g.add_argument("--ee", metavar="NAME", help="end-effector link or frame (default: the tip of the chain)")
     g.add_argument("--root", metavar="LINK", help="keep the sub-tree below LINK (it becomes the fixed base)")
@@ -35,6 +45,65 @@ def add_robot(p) -> None:
                         "and axis components to exact values)")
 
 
+def add_study_robot(p) -> None:
+    """Add the optional positional ROBOT of the study commands, with the URDF options of ``mmgen info``.
+
+    Unlike :func:`mmgen.cli.common.add_robot` it has no default robot: without ROBOT the scenario's own runs.
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+    """
+    p.add_argument("robot", nargs="?", default=None, metavar="ROBOT",
+                   help="built-in robot name or a .toml/.urdf file to run the scenario on (default: the scenario's "
+                        "robot, mobile_manipulator for the built-in scenarios); on another robot than the "
+                        "mobile_manipulator, the paper's numbers the scenario file does not set (path, start "
+                        "posture and offset, payload, disturbance, name) are sized for it and printed first")
+    _add_urdf_options(p)
+
+
+def urdf_options(args) -> dict:
+    """The keyword arguments of :func:`mmgen.load_robot` that the URDF options of :func:`add_study_robot` give.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+
+    Returns
+    -------
+    dict
+        ``ee``, ``root``, ``tip``, ``mimic``, ``frames`` as given, and ``snap=None`` for ``--no-snap``.
+    """
+    opts = {k: getattr(args, k, None) for k in URDF_OPTIONS}
+    opts = {k: v for k, v in opts.items() if v is not None}
+    if getattr(args, "no_snap", False):
+        opts["snap"] = None
+    return opts
+
+
+def robot_arguments(args) -> list[str]:
+    """ROBOT and the URDF options as given, for a command line printed as a hint.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        Of a command with :func:`add_study_robot`.
+
+    Returns
+    -------
+    list of str
+        Empty when no ROBOT was given.
+    """
+    out = [] if getattr(args, "robot", None) is None else [str(args.robot)]
+    for k in URDF_OPTIONS:
+        v = getattr(args, k, None)
+        if v is not None:
+            out += [f"--{k}", *(map(str, v) if isinstance(v, list) else [str(v)])]
+    if getattr(args, "no_snap", False):
+        out.append("--no-snap")
+    return out
+
+
 def robot_from(args):
     """The robot named by :func:`add_robot`'s arguments.
 
@@ -47,11 +116,7 @@ def robot_from(args):
     mmgen.Robot
     """
     from ..robot import load_robot
-    opts = {k: getattr(args, k, None) for k in ("ee", "root", "tip", "mimic", "frames")}
-    opts = {k: v for k, v in opts.items() if v is not None}
-    if getattr(args, "no_snap", False):
-        opts["snap"] = None
-    return load_robot(args.robot, **opts)
+    return load_robot(args.robot, **urdf_options(args))
 
 
 def add_json(p, what: str) -> None:

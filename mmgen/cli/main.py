@@ -130,7 +130,9 @@ def sweep_interrupted(args, out, exc: BaseException) -> Interrupted:
     except (OSError, ValueError, KeyError, TypeError):
         total = ""
     cmd = ["mmgen"] + (["-q"] if getattr(args, "quiet", False) else ["-v"] if getattr(args, "verbose", False) else [])
-    cmd += ["sweep", str(args.spec), "--out", str(out)]
+    cmd += ["sweep", str(args.spec)]
+    from .common import robot_arguments
+    cmd += robot_arguments(args) + ["--out", str(out)]
     for opt in ("workers", "scheduler", "markdown", "figures", "json"):
         if getattr(args, opt, None) is not None:
             cmd += [f"--{opt}", str(getattr(args, opt))]

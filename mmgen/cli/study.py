@@ -13,7 +13,16 @@ import sys
 from pathlib import Path
 
 from ..errors import OutputError
-from .common import add_json, check_output_dir, check_output_file, emit_json
+from .common import (
+    URDF_OPTIONS,
+    add_json,
+    add_study_robot,
+    check_output_dir,
+    check_output_file,
+    emit_json,
+    robot_arguments,
+    urdf_options,
+)
 from .main import COMMANDS, Interrupted, RunsDiverged, UsageError
 
 __all__ = ["add_commands", "add_study_robot", "study_inputs", "robot_arguments", "urdf_options", "RULES",
@@ -22,77 +31,6 @@ __all__ = ["add_commands", "add_study_robot", "study_inputs", "robot_arguments",
 #: The tuning rules ``--rule`` accepts: :data:`mmgen.study.rules.RULES`, here without importing the study.
 RULES = ("paper", "equal-bandwidth", "equal-nominal", "tuned")
 #: The URDF options of :func:`add_study_robot` that name a value (``--no-snap`` is the switch besides them).
-URDF_OPTIONS = ("ee", "root", "tip", "mimic", "frames")
-
-
-def add_study_robot(p) -> None:
-    """Add the optional positional ROBOT of the study commands, with the URDF options of ``mmgen info``.
-
-    Unlike :func:`mmgen.cli.common.add_robot` it has no default robot: without ROBOT the scenario's own runs.
-
-    Parameters
-    ----------
-    p : argparse.ArgumentParser
-    """
-    p.add_argument("robot", nargs="?", default=None, metavar="ROBOT",
-                   help="built-in robot name or a .toml/.urdf file to run the scenario on (default: the scenario's "
-                        "robot, mobile_manipulator for the built-in scenarios); on another robot than the "
-                        "mobile_manipulator, the paper's numbers the scenario file does not set (path, start "
-                        "posture and offset, payload, disturbance, name) are sized for it and printed first")
-    g = p.add_argument_group("URDF options")
-    g.add_argument("--ee", metavar="NAME", help="end-effector link or frame (default: the tip of the chain)")
-    g.add_argument("--root", metavar="LINK", help="keep the sub-tree below LINK (it becomes the fixed base)")
-    g.add_argument("--tip", metavar="LINK", help="keep the chain from the root to LINK; lock the other joints at 0")
-    g.add_argument("--mimic", choices=("couple", "lock", "error"), default=None,
-                   help="mimic joints: coupled coordinates q = a q_leader + b (couple, the default), locked at "
-                        "their offset (lock), or refused (error)")
-    g.add_argument("--frames", metavar="NAME", nargs="+",
-                   help="links or frames whose poses and Jacobians are generated too (frames_pose, frames_jacobian)")
-    g.add_argument("--no-snap", action="store_true",
-                   help="keep rounded constants as written (default: snap angles within 1e-5 rad of k pi/2 "
-                        "and axis components to exact values)")
-
-
-def urdf_options(args) -> dict:
-    """The keyword arguments of :func:`mmgen.load_robot` that the URDF options of :func:`add_study_robot` give.
-
-    Parameters
-    ----------
-    args : argparse.Namespace
-
-    Returns
-    -------
-    dict
-        ``ee``, ``root``, ``tip``, ``mimic``, ``frames`` as given, and ``snap=None`` for ``--no-snap``.
-    """
-    opts = {k: getattr(args, k, None) for k in URDF_OPTIONS}
-    opts = {k: v for k, v in opts.items() if v is not None}
-    if getattr(args, "no_snap", False):
-        opts["snap"] = None
-    return opts
-
-
-def robot_arguments(args) -> list[str]:
-    """ROBOT and the URDF options as given, for a command line printed as a hint.
-
-    Parameters
-    ----------
-    args : argparse.Namespace
-        Of a command with :func:`add_study_robot`.
-
-    Returns
-    -------
-    list of str
-        Empty when no ROBOT was given.
-    """
-    out = [] if getattr(args, "robot", None) is None else [str(args.robot)]
-    for k in URDF_OPTIONS:
-        v = getattr(args, k, None)
-        if v is not None:
-            out += [f"--{k}", *(map(str, v) if isinstance(v, list) else [str(v)])]
-    if getattr(args, "no_snap", False):
-        out.append("--no-snap")
-    return out
 
 
 def study_inputs(args):

@@ -7,7 +7,15 @@ from pathlib import Path
 
 from ..errors import OutputError
 from ..fsutil import describe
-from .common import add_json, check_output_dir, check_output_file, emit_json, write_output
+from .common import (
+    add_json,
+    add_study_robot,
+    check_output_dir,
+    check_output_file,
+    emit_json,
+    urdf_options,
+    write_output,
+)
 from .main import RunsDiverged, UsageError, sweep_interrupted
 
 __all__ = ["add_commands", "BUILTIN_SWEEPS", "SCHEDULER_TIMEOUT"]
@@ -30,7 +38,15 @@ def cmd_sweep(args) -> int:
     if what not in BUILTIN_SWEEPS and not what.lower().endswith(".toml"):
         raise UsageError(f"{what!r}: neither a built-in sweep ({', '.join(BUILTIN_SWEEPS)}) nor a .toml file")
     spec = load_sweep(what)
-    out = Path(args.out or Path("results") / f"sweep-{spec.name}")
+    robot = None
+    if args.robot is not None:
+        from ..robot import load_robot
+        from ..study.adapt import is_paper_robot
+        robot = load_robot(args.robot, **urdf_options(args))
+        if is_paper_robot(robot):
+            robot = None  # the scenario's own robot: nothing to size
+    name = spec.name if robot is None else f"{spec.name}-{robot.name}"
+    out = Path(args.out or Path("results") / f"sweep-{name}")
     check_output_dir(out)
     if args.json and args.json != "-":
         check_output_file(args.json, "--json")
@@ -68,7 +84,9 @@ def cmd_sweep(args) -> int:
 
     try:
         res = run_sweep(spec, out, workers=args.workers, scheduler=args.scheduler, resume=args.resume,
-                        force=args.force, backend=args.backend, progress=progress)
+                        force=args.force, backend=args.backend, progress=progress, robot=robot,
+                        announce=lambda pl: [print(f"mmgen: {n}", file=sys.stderr) for n in pl.notes
+                                             if not args.quiet])
     except SchedulerError as exc:  # a bad argument value: nothing Dask answers at that address
         raise UsageError(str(exc)) from None
     except KeyboardInterrupt as exc:  # SIGINT or SIGTERM: the rows written so far stay; say how to go on
@@ -129,6 +147,7 @@ def add_commands(sub, epilog: str) -> None:
                                    "row per run to DIR/runs.csv as points finish; write heatmaps and print a "
                                    "robustness summary (mmgen/study/sweep.py documents the file format).")
     p.add_argument("spec", metavar="SPEC", help=f"{' | '.join(BUILTIN_SWEEPS)} | FILE.toml")
+    add_study_robot(p)
     p.add_argument("--out", metavar="DIR", help="sweep folder (default: results/sweep-NAME)")
     p.add_argument("--workers", type=int, metavar="N",
                    help="local worker processes (default: every core this process may use)")

@@ -89,7 +89,7 @@ from ..model.toml_reader import Table, read_source, toml_data
 from .metrics import chattering, effort, limit_indices, task_indices
 from .rules import rms_norm
 from .runs_table import RUN_COLUMNS, RUNS_FORMAT
-from .scenario import BUILTIN_SCENARIOS, Scenario, load_scenario
+from .scenario import BUILTIN_SCENARIOS, Scenario
 
 __all__ = ["SweepSpec", "Axis", "AXES", "SWEEP_RULES", "BUILTIN_SWEEPS", "load_sweep", "plan", "run_point",
            "run_sweep", "SweepPlan", "SWEEP_FORMAT", "COLUMNS", "HEADER", "read_rows", "SchedulerError",
@@ -333,6 +333,12 @@ class SweepPlan:
     points: list
     fingerprint: str
     keys: list = field(default_factory=list)
+    #: What sizing the scenario (and a built-in sweep's axes) for another robot chose, for the CLI to print.
+    notes: list = field(default_factory=list)
+
+
+def _fmt_values(values) -> str:
+    return "[" + ", ".join(f"{v:.3g}" for v in values) + "]"
 
 
 def _points(spec: SweepSpec) -> list[dict]:
@@ -379,12 +385,18 @@ def _hash(obj) -> str:
     return hashlib.sha256(json.dumps(_canon(obj), sort_keys=True, default=str).encode()).hexdigest()[:20]
 
 
-def plan(spec: SweepSpec) -> SweepPlan:
+def plan(spec: SweepSpec, robot=None) -> SweepPlan:
     """The points, the runs and their gains; every rule checked before any work.
 
     Parameters
     ----------
     spec : SweepSpec
+    robot : Robot or None
+        Run the sweep on this robot instead of the base scenario's. On another robot than the built-in
+        mobile manipulator, the base scenario's unset fields are sized for it
+        (:func:`mmgen.study.adapt.adapt_scenario`), a built-in sweep's payload (kg) and disturbance (N)
+        axes are scaled by :func:`mmgen.study.adapt.load_scales`, and its tuned rule, whose shipped gains
+        are the mobile manipulator's, is left out (a sweep file's ``tuned = FILE`` must fit the robot).
 
     Returns
     -------
@@ -397,14 +409,34 @@ def plan(spec: SweepSpec) -> SweepPlan:
         value the robot or scenario cannot take, or tuned gains missing.
     """
     from ..robot import load_robot
+    from .adapt import adapt_scenario, load_scales
     from .compare import DESIGNED, _eq21, _tuned_runs, check_reference
     from .rules import builtin_tuned, equal_bandwidth_gains
-    from .scenario import check_against_robot
-    from .tune import load_tuned
+    from .scenario import check_against_robot, load_scenario_fields
+    from .tune import check_tuned_fit, load_tuned
     src = spec.source
     count = _check_count(src, spec.sampling, [len(a.values) for a in spec.axes], spec.samples)
-    base = load_scenario(spec.scenario)
-    robot = load_robot(base.robot)
+    base, fields = load_scenario_fields(spec.scenario)
+    if robot is None:
+        robot = load_robot(base.robot)
+    else:
+        base = dataclasses.replace(base, robot=str(robot.spec.source or robot.name))
+    base, notes = adapt_scenario(base, robot, fields)
+    adapted = bool(notes)
+    if adapted and src == "<builtin>":
+        mass_scale, force_scale = load_scales(robot, np.asarray(base.path.q_rest, float))
+        scale = {"payload_mass": mass_scale, "disturbance_amplitude": force_scale}
+        axes = tuple(Axis(a.name, tuple(float(v) * scale[a.name] for v in a.values)) if a.name in scale else a
+                     for a in spec.axes)
+        if axes != spec.axes:
+            notes.append("sweep axes scaled alike: " + "; ".join(
+                f"{a.name} {_fmt_values(a.values)}" for a in axes if a.name in scale))
+        rules = spec.rules
+        if "tuned" in rules and spec.tuned is None:
+            rules = tuple(r for r in rules if r != "tuned")
+            notes.append(f"the tuned rule is left out: the shipped tuned gains are the mobile manipulator's "
+                         f"(`mmgen tune ROBOT` writes them for {robot.name!r}; a sweep file's tuned = FILE uses them)")
+        spec = dataclasses.replace(spec, axes=axes, rules=rules)
     check_against_robot(base, robot.n, len(robot.params), runs=1)
     n = robot.n
     runs_per_point = sum({"paper": 4, "equal-bandwidth": 2, "tuned": 3}[r] for r in spec.rules) \
@@ -414,7 +446,8 @@ def plan(spec: SweepSpec) -> SweepPlan:
         raise SpecError(src, "budget_seconds", f"{count} points x {runs_per_point} runs x {base.steps} ticks are "
                                                f"estimated at {est:.3g} s on one core, above the budget of "
                                                f"{spec.budget_seconds:g} s (raise it or shrink the axes)")
-    tuned_file = spec.tuned or (builtin_tuned(spec.scenario) if spec.scenario in BUILTIN_SCENARIOS else None)
+    tuned_file = spec.tuned or (builtin_tuned(spec.scenario) if spec.scenario in BUILTIN_SCENARIOS and not adapted
+                                else None)
     if "tuned" in spec.rules and tuned_file is None:
         raise SpecError(src, "tuned", f"the tuned rule needs tuned gains for scenario {base.name!r} "
                                       "(mmgen tune writes them)")
@@ -447,15 +480,16 @@ def plan(spec: SweepSpec) -> SweepPlan:
                      RunDef(f"{pid_label} [{rule}]", "pid", rule, pid.to_vector(n).tolist())]
         else:
             # compare's runs of the tuned rule: a controller the file lacks runs with its paper gains, labelled so.
-            runs += [RunDef(r.label, r.controller, rule, list(r.gains))
-                     for r in _tuned_runs(base, n, load_tuned(tuned_file, base), pid_label)]
+            tuned = load_tuned(tuned_file, base)
+            check_tuned_fit(tuned, n, robot)
+            runs += [RunDef(r.label, r.controller, rule, list(r.gains)) for r in _tuned_runs(base, n, tuned, pid_label)]
     points = _points(spec)
     for p in points:
         if "random_seed" in p and base.uncertainty_range == 0:
             raise SpecError(src, "axes.random_seed", "random factors need the base scenario's uncertainty.range > 0")
     fp = _hash({"scenario": dataclasses.asdict(base), "robot": robot.spec,
                 "runs": [dataclasses.asdict(r) for r in runs], "version": __version__})
-    pl = SweepPlan(spec, base, robot.spec, runs, points, fp)
+    pl = SweepPlan(spec, base, robot.spec, runs, points, fp, notes=notes)
     pl.keys = [[_hash({"fp": fp, "index": i, "point": p, "run": r.label}) for r in runs]
                for i, p in enumerate(points)]
     return pl
@@ -924,7 +958,7 @@ def _cores() -> int:
 
 def run_sweep(spec: SweepSpec, out: Path, *, workers: int | None = None, scheduler: str | None = None,
               resume: bool = False, force: bool = False, backend: str = "c", progress=None,
-              plan_: SweepPlan | None = None) -> dict:
+              plan_: SweepPlan | None = None, robot=None, announce=None) -> dict:
     """Run a sweep, appending one row per run to ``out/runs.csv`` as points finish.
 
     Parameters
@@ -947,6 +981,10 @@ def run_sweep(spec: SweepSpec, out: Path, *, workers: int | None = None, schedul
         ``progress(done, total)`` after each point, counting points.
     plan_ : SweepPlan or None
         The sweep's plan, when the caller made it already (:func:`plan`).
+    robot : Robot or None
+        Run on this robot instead of the base scenario's (see :func:`plan`).
+    announce : callable or None
+        Called with the plan once it is made, before any run (the CLI prints its ``notes``).
 
     Returns
     -------
@@ -969,7 +1007,9 @@ def run_sweep(spec: SweepSpec, out: Path, *, workers: int | None = None, schedul
     # The scheduler first: an address with no scheduler fails in seconds, before planning, and leaves no folder.
     client = _connect(scheduler) if scheduler else None
     try:
-        pl = plan_ or plan(spec)
+        pl = plan_ or plan(spec, robot)
+        if announce is not None:
+            announce(pl)
         done_keys, lock = _open_folder(out, pl, resume, force)
         try:
             return _run(pl, out, t0, done_keys, workers, client, backend, progress)
