@@ -164,6 +164,28 @@ def test_an_interrupted_compare_exits_130_with_one_line(tmp_path, sig):
     assert not (tmp_path / "out" / "results.json").exists()
 
 
+def test_an_interrupted_compare_keeps_the_runs_that_finished(tmp_path):
+    """SIGINT while the second run is under way: the first run's results are written, marked interrupted."""
+    p = _start(["compare", "--scenario", "nominal", "--out", tmp_path / "out", "--backend", "casadi"], tmp_path)
+    dog = _watchdog(p, 600)
+    before = []
+    for line in p.stderr:
+        before.append(line)
+        if line.startswith("mmgen: running CTC"):  # NTSMC, the first run, has finished
+            break
+    p.send_signal(signal.SIGINT)
+    after = p.stderr.read()
+    code = p.wait()
+    dog.cancel()
+    assert code == INTERRUPTED, "".join(before) + after
+    line = _one_line(after)
+    assert "runs that had finished are in" in line, line
+    data = json.loads((tmp_path / "out" / "results.json").read_text())
+    assert data["interrupted"] is True and [r["label"] for r in data["runs"]][:1] == ["NTSMC"]
+    assert all(r["indices"] is not None for r in data["runs"])  # only finished runs, each with its indices
+    assert not any(f.suffix == ".png" for f in (tmp_path / "out").iterdir())
+
+
 SWEEP_BASE = """
 name = "base"
 duration = 5.0
@@ -454,3 +476,19 @@ def test_the_exit_code_table_holds_for_every_command_on_a_failing_run(tmp_path):
             assert line.startswith("mmgen: error: ") and "a_file" in line, (command, line)
             assert time.perf_counter() - t0 < 60, command  # refused before the work (a sweep takes minutes)
     assert not (tmp_path / "results").exists() and not (tmp_path / "exported").exists()  # nothing was written
+
+
+@pytest.mark.parametrize("text", [
+    "<!-- mmgen:short:continuous -->\nmine\n<!-- mmgen:short:continuous -->\nx\n<!-- /mmgen:short:continuous -->\n",
+    "<!-- mmgen:short:continuous -->\nno end\n",
+    "<!-- /mmgen:short:paper -->\n<!-- mmgen:short:paper -->\n",
+], ids=["opened-twice", "unclosed", "closed-before-opened"])
+def test_compare_refuses_a_malformed_markdown_file_before_any_work(tmp_path, text):
+    (tmp_path / "short.toml").write_text('name = "short"\nduration = 0.3\n')
+    md = tmp_path / "README.md"
+    md.write_bytes(text.encode())
+    t0 = time.perf_counter()
+    r = cli("-q", "compare", "--scenario", tmp_path / "short.toml", "--out", tmp_path / "out", "--markdown", md)
+    assert r.returncode == 6 and "--markdown" in _one_line(r.stderr), r.stderr
+    assert md.read_bytes() == text.encode() and not (tmp_path / "out").exists()
+    assert time.perf_counter() - t0 < 30  # before the study (which compiles and runs seven rollouts)

@@ -173,7 +173,7 @@ def cmd_compare(args) -> int:
     from ..fsutil import atomic_write
     from ..study import compare, result_dict, write_outputs
     from ..study.figures import FIGURE_NAMES, written_by_mmgen
-    from ..study.report import check_results_folder, markdown_tables, region_prefix, update_markdown
+    from ..study.report import check_markdown, check_results_folder, markdown_tables, region_prefix, update_markdown
     from ..study.rules import builtin_tuned
     from ..study.scenario import check_against_robot
     from ..study.tune import check_tuned_fit, load_tuned
@@ -211,10 +211,12 @@ def cmd_compare(args) -> int:
         check_output_file(args.json, "--json")
     if args.markdown:
         check_output_file(args.markdown, "--markdown")
-        marker = f"<!-- mmgen:{region_prefix(sc.name, rules)}:"
-        if not Path(args.markdown).is_file() or marker not in Path(args.markdown).read_text(encoding="utf-8",
-                                                                                           errors="replace"):
-            raise OutputError(f"--markdown {args.markdown}: no such file, or it has no region {marker}... to update")
+        prefix = region_prefix(sc.name, rules)
+        try:  # malformed regions too: refused now, not after minutes of work
+            check_markdown(Path(args.markdown), [f"{prefix}:{k}" for k in ("continuous", "paper", "limits", "gains",
+                                                                            "eq21", "summary")])
+        except OutputError as exc:
+            raise OutputError(f"--markdown {exc}") from None
     if args.figures and args.no_figures:
         raise UsageError("--figures DIR copies the figures, --no-figures writes none: choose one")
     if args.figures:
@@ -231,9 +233,7 @@ def cmd_compare(args) -> int:
         res = compare(sc, robot, backend=args.backend, design_zeta=True if args.design_zeta else None, rules=rules,
                       tuned=tuned)
     except KeyboardInterrupt as exc:
-        raise Interrupted(f"compare writes its results when every run is done, so nothing of this run was written "
-                          f"to {out}; run the same command again (the compiled rollouts stay cached)",
-                          getattr(exc, "signal_name", "SIGINT")) from None
+        raise _interrupted_compare(exc, out, args) from None
     t_outputs = time.perf_counter()
     written = write_outputs(res, out, force=args.force, figures=not args.no_figures, series=not args.no_series)
     if args.markdown:
@@ -254,6 +254,24 @@ def cmd_compare(args) -> int:
         raise RunsDiverged(f"{len(diverged)} of {len(res.runs)} runs diverged: {', '.join(diverged)} "
                            f"(results of the others are in {out})")
     return 0
+
+
+def _interrupted_compare(exc: KeyboardInterrupt, out: Path, args) -> Interrupted:
+    """Write the runs that finished before the signal (tables only: no figures, to stop fast) and say so."""
+    from ..study import write_outputs
+    partial = getattr(exc, "partial", None)
+    name = getattr(exc, "signal_name", "SIGINT")
+    if partial is None or not partial.runs:
+        return Interrupted(f"no run had finished, so nothing was written to {out}; run the same command again "
+                           "(the compiled rollouts stay cached)", name)
+    try:
+        write_outputs(partial, out, force=args.force, figures=False, series=False)
+    except (OSError, KeyboardInterrupt) as why:
+        return Interrupted(f"the {len(partial.runs)} runs that had finished could not be written to {out} ({why})",
+                           name)
+    return Interrupted(f"the {len(partial.runs)} runs that had finished are in {out} (results.json, table.csv, "
+                       "runs.csv; results.json says interrupted = true; no figures or series); run the same command "
+                       "again for all of them", name)
 
 
 def _scenario(what: str):

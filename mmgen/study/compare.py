@@ -101,6 +101,8 @@ class Result:
         Payload release time, s.
     seconds : float
         Wall time of the comparison.
+    interrupted : bool
+        The comparison was stopped (SIGINT or SIGTERM): ``runs`` holds the runs that finished before.
     """
 
     scenario: Scenario
@@ -113,6 +115,7 @@ class Result:
     t_release: float
     seconds: float
     rules: tuple = ("paper",)
+    interrupted: bool = False
 
 
 @dataclass
@@ -526,11 +529,19 @@ def compare(sc: Scenario, robot: Robot, *, backend: str = "c", design_zeta: bool
         [Run(DESIGNED, "ntsmc", _designed(sc, P.eq21).to_vector(n).tolist())]
     for rule in others:
         runs += _rule_runs(rule, sc, robot, P, backend, tuned)
-    for run in runs:
-        _execute(run, P, sc, robot)
-    return Result(scenario=sc, runs=runs, joint_names=robot.joint_names, joint_units=robot.joint_units,
-                  uncertainty_factor=P.factor, eq21=P.eq21,
-                  reference_fk_error=P.ref.fk_error, t_release=P.t_release, seconds=time.perf_counter() - t0,
-                  rules=tuple(rules))
+    def result(done: list, interrupted: bool = False) -> Result:
+        return Result(scenario=sc, runs=done, joint_names=robot.joint_names, joint_units=robot.joint_units,
+                      uncertainty_factor=P.factor, eq21=P.eq21, reference_fk_error=P.ref.fk_error,
+                      t_release=P.t_release, seconds=time.perf_counter() - t0, rules=tuple(rules),
+                      interrupted=interrupted)
+
+    for k, run in enumerate(runs):
+        try:
+            _execute(run, P, sc, robot)
+        except KeyboardInterrupt as exc:
+            # Keep what finished: the caller may write it (``exc.partial``, a Result marked interrupted).
+            exc.partial = result(runs[:k], interrupted=True)
+            raise
+    return result(runs)
 
 
