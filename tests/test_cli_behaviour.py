@@ -27,9 +27,9 @@ PACKAGE = Path(__file__).resolve().parents[1] / "mmgen"
 HEAVY = ("numpy", "casadi", "sympy", "scipy")
 
 
-def cli(*args, cwd=None, timeout=600) -> subprocess.CompletedProcess:
+def cli(*args, cwd=None, timeout=600, env=None) -> subprocess.CompletedProcess:
     return subprocess.run([sys.executable, "-m", "mmgen", *map(str, args)], capture_output=True, text=True,
-                          cwd=cwd, timeout=timeout)
+                          cwd=cwd, timeout=timeout, env=None if env is None else {**os.environ, **env})
 
 
 def _one_line(stderr: str) -> str:
@@ -469,12 +469,12 @@ def test_the_exit_code_table_holds_for_every_command_on_a_failing_run(tmp_path):
         line = _one_line(r.stderr)
         assert line.startswith("mmgen: error: ") and "bad" in line, (command, line)
         if bad_output is not None:
-            t0 = time.perf_counter()
-            r = cli("-q", *(a.format(**subs) for a in bad_output), cwd=tmp_path, timeout=300)
+            # Refused before the work: with the compiled-artifact cache unusable, any work would exit 4 first.
+            r = cli("-q", *(a.format(**subs) for a in bad_output), cwd=tmp_path, timeout=300,
+                    env={"MMGEN_CACHE_DIR": str(blocker)})
             assert r.returncode == 6, (command, r.returncode, r.stderr[-2000:])
             line = _one_line(r.stderr)
             assert line.startswith("mmgen: error: ") and "a_file" in line, (command, line)
-            assert time.perf_counter() - t0 < 60, command  # refused before the work (a sweep takes minutes)
     assert not (tmp_path / "results").exists() and not (tmp_path / "exported").exists()  # nothing was written
 
 
@@ -487,8 +487,10 @@ def test_compare_refuses_a_malformed_markdown_file_before_any_work(tmp_path, tex
     (tmp_path / "short.toml").write_text('name = "short"\nduration = 0.3\n')
     md = tmp_path / "README.md"
     md.write_bytes(text.encode())
-    t0 = time.perf_counter()
-    r = cli("-q", "compare", "--scenario", tmp_path / "short.toml", "--out", tmp_path / "out", "--markdown", md)
+    blocker = tmp_path / "not_a_folder"
+    blocker.write_text("x")
+    # Before the study: with the compiled-artifact cache unusable, the study would exit 4 first.
+    r = cli("-q", "compare", "--scenario", tmp_path / "short.toml", "--out", tmp_path / "out", "--markdown", md,
+            env={"MMGEN_CACHE_DIR": str(blocker)})
     assert r.returncode == 6 and "--markdown" in _one_line(r.stderr), r.stderr
     assert md.read_bytes() == text.encode() and not (tmp_path / "out").exists()
-    assert time.perf_counter() - t0 < 30  # before the study (which compiles and runs seven rollouts)
