@@ -14,6 +14,10 @@ from mmgen.codegen import TARGETS, evaluate_c_api, example_inputs, export
 
 ALLOWED_FLOAT_LIBM = {"sinf", "cosf", "sincosf", "expf", "tanhf", "sqrtf", "fabsf", "fmaxf", "fminf",
                       "tanf", "atan2f", "logf", "powf"}  # single precision only
+#: What GCC may call in any freestanding build (a plain copy loop becomes memcpy at -O2): it requires them of
+#: every environment, bare metal included ("GCC requires the freestanding environment provide memcpy, memmove,
+#: memset and memcmp"; newlib has them). No other libc function, no stdio, no malloc.
+FREESTANDING = {"memcpy", "memmove", "memset", "memcmp"}
 #: Agreement with the Python (double, CasADi VM) evaluation.
 TOL_DOUBLE_ABS = 1e-12
 TOL_FLOAT_REL = 1e-4  # relative to the largest entry of each output
@@ -80,7 +84,9 @@ def test_float_build_calls_only_single_precision_math(mm_robot, tmp_path):
         undefined |= {ln.split()[-1] for ln in out.splitlines() if ln.strip()}
     external = {s for s in undefined if not s.startswith(mm_robot.name + "_")}
     assert external, "expected some libm imports"
-    assert external <= ALLOWED_FLOAT_LIBM, f"double-precision or other imports: {sorted(external - ALLOWED_FLOAT_LIBM)}"
+    allowed = ALLOWED_FLOAT_LIBM | FREESTANDING
+    assert external <= allowed, f"double-precision or other imports: {sorted(external - allowed)}"
+    assert external & ALLOWED_FLOAT_LIBM, "expected single-precision libm imports"
     assert not any(s.startswith("__aeabi_d") for s in undefined)
 
 
