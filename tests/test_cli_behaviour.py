@@ -186,6 +186,30 @@ def test_an_interrupted_compare_keeps_the_runs_that_finished(tmp_path):
     assert not any(f.suffix == ".png" for f in (tmp_path / "out").iterdir())
 
 
+def test_an_interrupted_tune_writes_the_controllers_it_finished_as_a_partial_tuned_file(tmp_path):
+    """SIGINT while CTC is being tuned: NTSMC's tuned gains are written (a partial file compare can read)."""
+    (tmp_path / "short.toml").write_text('name = "short"\nduration = 1.0\n')
+    p = _start(["tune", "--scenario", "short.toml", "--out", "g.toml", "--budget", "300", "--conditions", "1"],
+               tmp_path)
+    dog = _watchdog(p, 600)
+    before = []
+    for line in p.stderr:
+        before.append(line)
+        if line.lstrip().startswith("ctc it"):  # NTSMC's tuning has finished
+            break
+    p.send_signal(signal.SIGINT)
+    after = p.stderr.read()
+    code = p.wait()
+    dog.cancel()
+    assert code == INTERRUPTED, "".join(before[-5:]) + after
+    lines = [ln for ln in after.splitlines() if ln.startswith("mmgen: interrupted")]
+    assert len(lines) == 1 and "tuned gains of ntsmc are in g.toml" in lines[0] and "Traceback" not in after, after
+    from mmgen.study.scenario import load_scenario
+    from mmgen.study.tune import load_tuned
+    tuned = load_tuned(tmp_path / "g.toml", load_scenario(tmp_path / "short.toml"))
+    assert "ntsmc" in tuned and "ctc" not in tuned and "pid" not in tuned
+
+
 SWEEP_BASE = """
 name = "base"
 duration = 5.0

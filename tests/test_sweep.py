@@ -358,14 +358,14 @@ def test_lhs_samples_beyond_the_limit_are_refused(tmp_path, samples):
 def test_plan_refuses_a_huge_spec_built_in_code_before_loading_anything(tmp_path, monkeypatch):
     import dataclasses
 
-    from mmgen.study import sweep
     from mmgen.study.sweep import Axis
     spec = load_sweep(_files(tmp_path))
 
     def no(*a, **k):
         raise AssertionError("planning went on past the point count")
 
-    monkeypatch.setattr(sweep, "load_scenario", no)
+    from mmgen.study import scenario
+    monkeypatch.setattr(scenario, "load_scenario_fields", no)  # plan() imports it when it runs
     big = tuple(float(i) for i in range(65536))
     huge = dataclasses.replace(spec, axes=tuple(Axis(a, big) for a in ("payload_mass", "noise_scale",
                                                                        "offset_scale", "disturbance_frequency")))

@@ -73,8 +73,7 @@ def cmd_tune(args) -> int:
     try:
         rep = tune(sc, robot, controllers=controllers, options=opts, backend=args.backend, progress=progress)
     except KeyboardInterrupt as exc:
-        raise Interrupted(f"tune writes {out} when every controller is tuned, so it was not written; run the same "
-                          "command again", getattr(exc, "signal_name", "SIGINT")) from None
+        raise _interrupted_tune(exc, out, args) from None
     path = write_tuned(rep, out, force=args.force)
     data = {"scenario": sc.name, "file": str(path), "chattering_budget": rep.chattering_budget,
             "conditions": rep.conditions, "seconds": rep.seconds,
@@ -110,6 +109,23 @@ def cmd_tune(args) -> int:
               + (f"  ({', '.join(untuned)}: not in the file, so the tuned rule runs "
                  f"{'it' if len(untuned) == 1 else 'them'} with the paper gains)" if untuned else ""))
     return 0
+
+
+def _interrupted_tune(exc: KeyboardInterrupt, out: Path, args) -> Interrupted:
+    """Write the controllers tuned before the signal as a partial tuned file, and say which are missing."""
+    from ..study.tune import write_tuned
+    partial = getattr(exc, "partial", None)
+    name = getattr(exc, "signal_name", "SIGINT")
+    if partial is None:
+        return Interrupted(f"no controller had finished tuning, so {out} was not written; run the same command "
+                           "again", name)
+    done = list(partial.results)
+    try:
+        write_tuned(partial, out, force=args.force)
+    except (OSError, KeyboardInterrupt) as why:
+        return Interrupted(f"the tuned gains of {', '.join(done)} could not be written to {out} ({why})", name)
+    return Interrupted(f"the tuned gains of {', '.join(done)} are in {out} (a partial tuned file: compare runs the "
+                       f"others with their paper gains); tune the rest with --controller", name)
 
 
 def add_commands(sub, epilog: str) -> None:

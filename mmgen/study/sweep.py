@@ -324,6 +324,8 @@ class SweepPlan:
         Hash of the base scenario, the robot, the runs and mmgen's version (part of every key).
     keys : list of list of str
         Per point, per run: the row's key.
+    notes : list of str
+        What sizing the scenario (and a built-in sweep's axes) for another robot chose (:func:`plan`).
     """
 
     spec: SweepSpec
@@ -333,7 +335,6 @@ class SweepPlan:
     points: list
     fingerprint: str
     keys: list = field(default_factory=list)
-    #: What sizing the scenario (and a built-in sweep's axes) for another robot chose, for the CLI to print.
     notes: list = field(default_factory=list)
 
 

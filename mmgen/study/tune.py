@@ -655,7 +655,14 @@ def tune(sc: Scenario, robot: Robot, *, controllers: tuple = ("ntsmc", "ctc", "p
             raise ValueError(f"unknown controller {ctrl!r}; expected some of {', '.join(FREE)}")
         log.info("tuning %s (%s, budget %d evaluations x %d conditions)", ctrl, options.method, options.budget,
                  len(conds))
-        results[ctrl] = tune_controller(robot, P.sim, ctrl, starts[ctrl], conds, options, budget, progress)
+        try:
+            results[ctrl] = tune_controller(robot, P.sim, ctrl, starts[ctrl], conds, options, budget, progress)
+        except KeyboardInterrupt as exc:
+            # The controllers tuned before the signal are a partial tuned file's worth (compare runs the others
+            # with their paper gains): the caller may write them (``exc.partial``).
+            exc.partial = TuneReport(sc, options, budget, [c.description for c in conds], dict(results),
+                                     time.perf_counter() - t0) if results else None
+            raise
     return TuneReport(sc, options, budget, [c.description for c in conds], results, time.perf_counter() - t0)
 
 
