@@ -158,7 +158,8 @@ def _check_same_comparison(out: Path, old: dict | None, sc, rules: tuple, force:
     old_rules = old.get("rules")
     if not isinstance(old_rules, list):
         old_rules = list(dict.fromkeys(str(r.get("rule")) for r in old.get("runs", []) if isinstance(r, dict)))
-    old_name = (old.get("scenario") or {}).get("name") if isinstance(old.get("scenario"), dict) else None
+    scenario = old.get("scenario")
+    old_name = scenario.get("name") if isinstance(scenario, dict) else None
     if old_name != sc.name or sorted(old_rules) != sorted(rules):
         raise OutputError(f"{out}: holds the results of scenario {old_name!r} under the rules "
                           f"{', '.join(old_rules) or 'none'}; this run compares {sc.name!r} under "

@@ -251,7 +251,7 @@ def check_reference(sc: Scenario, robot: Robot, ref: Reference) -> None:
         (``path.q_rest`` when it is the start posture) when q_d passes a joint's limit by more than
         :data:`LIMIT_TOLERANCE`, naming the joint, the limit, the value reached and when.
     """
-    bd = getattr(ref, "breakdown", None)
+    bd = ref.breakdown
     if bd:
         raise SpecError(sc.source, "path", f"the redundancy resolution breaks down at t = {bd['t']:.3g} s: joint "
                                            f"{robot.joint_names[bd['joint']]} runs away (the Jacobian's smallest "

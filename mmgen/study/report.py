@@ -108,7 +108,7 @@ def result_dict(res: Result) -> dict:
         "scenario": json.loads(json.dumps(_finite(dataclasses.asdict(sc)))),
         "joint_names": res.joint_names,
         "rules": list(res.rules),
-        "interrupted": bool(getattr(res, "interrupted", False)),
+        "interrupted": res.interrupted,
         "runs_format": RUNS_FORMAT,
         "uncertainty_factor": factor_dict(res.uncertainty_factor),
         "payload_release_time": res.t_release,
