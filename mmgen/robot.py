@@ -19,6 +19,7 @@ from .controllers import build_controllers
 from .errors import CacheError, CompileError, CompilerNotFound
 from .functions import DYNAMICS, Dynamics, Registry, build_dynamics
 from .model import ModelInfo, ParamLayout, RobotSpec, builtin_robots, load_spec, to_urdf
+from .model.joints import joint_model
 from .sim import Simulator
 from .symbolic import PARAM_MODES, ParamMode, SymbolicModel, derive
 
@@ -81,8 +82,57 @@ class Robot:
 
     @property
     def n(self) -> int:
-        """Number of joints."""
+        """Number of joints (mimic joints not counted)."""
         return self.spec.n
+
+    @property
+    def nq(self) -> int:
+        """Size of q (Pinocchio's ``model.nq``): n, plus 3 per quaternion and 1 per planar joint."""
+        return self.spec.nq
+
+    @property
+    def nv(self) -> int:
+        """Size of qd, qdd and tau (Pinocchio's ``model.nv``); M is nv x nv."""
+        return self.spec.nv
+
+    def neutral(self) -> np.ndarray:
+        """The neutral configuration (Pinocchio's ``pin.neutral``), shape (nq,)."""
+        return np.array([x for j in self.spec.joints for x in joint_model(j.type).neutral()])
+
+    def random_configuration(self, rng: np.random.Generator) -> np.ndarray:
+        """A random valid configuration, shape (nq,): within the position limits, unit quaternions.
+
+        Parameters
+        ----------
+        rng : numpy.random.Generator
+        """
+        return np.array([x for j in self.spec.joints
+                         for x in joint_model(j.type).random(rng, j.limits.lower, j.limits.upper)])
+
+    def integrate(self, q, v) -> np.ndarray:
+        """``q (+) v`` joint by joint (Pinocchio's ``pin.integrate``), shape (nq,).
+
+        Parameters
+        ----------
+        q : (nq,) array
+        v : (nv,) array, velocity times time (m, rad)
+        """
+        q, v = np.asarray(q, float), np.asarray(v, float)
+        qo, vo = self.spec.q_offsets, self.spec.v_offsets
+        return np.array([x for k, j in enumerate(self.spec.joints)
+                         for x in joint_model(j.type).integrate(q[qo[k]:qo[k + 1]], v[vo[k]:vo[k + 1]])])
+
+    def difference(self, q0, q1) -> np.ndarray:
+        """``q1 (-) q0`` joint by joint (Pinocchio's ``pin.difference``), shape (nv,).
+
+        Parameters
+        ----------
+        q0, q1 : (nq,) arrays
+        """
+        q0, q1 = np.asarray(q0, float), np.asarray(q1, float)
+        qo = self.spec.q_offsets
+        return np.array([x for k, j in enumerate(self.spec.joints)
+                         for x in joint_model(j.type).difference(q0[qo[k]:qo[k + 1]], q1[qo[k]:qo[k + 1]])])
 
     @property
     def joint_names(self) -> list[str]:
@@ -91,7 +141,7 @@ class Robot:
 
     @property
     def joint_units(self) -> list[str]:
-        """``"m"`` for prismatic and ``"rad"`` for revolute joints."""
+        """``"m"`` or ``"rad"`` per entry of qd: prismatic ``"m"``, revolute ``"rad"``, per component otherwise."""
         return list(self.info.joint_units)
 
     @property
@@ -240,8 +290,10 @@ def load_robot(robot: str | Path, **urdf_options) -> Robot:
         ``"mobile_manipulator"`` (see :func:`builtin_robots`) or a path.
     **urdf_options
         For a URDF file: ``ee`` (end-effector link or frame), ``root`` and
-        ``tip`` (a sub-chain), ``mimic`` (``"couple"``, ``"lock"`` or ``"error"``) and ``snap`` (tolerance,
-        rad; None turns it off); see :func:`mmgen.model.urdf.parse_urdf`.
+        ``tip`` (a sub-chain), ``mimic`` (``"couple"``, ``"lock"`` or ``"error"``), ``snap`` (tolerance,
+        rad; None turns it off), ``frames`` and ``root_joint`` (``"fixed"``, the default and Pinocchio's;
+        ``"free-flyer"`` or ``"planar"`` for a floating base, as ``pin.buildModelFromUrdf(path,
+        pin.JointModelFreeFlyer())``); see :func:`mmgen.model.urdf.parse_urdf`.
 
     Returns
     -------

@@ -70,7 +70,7 @@ BAD = [
      "joints[0].link.inertia", "triangle inequality"),
     ("zero axis", ("axis = [0.0, 0.0, 1.0]", "axis = [0.0, 0.0, 0.0]"), "joints[0].axis", "zero vector"),
     ("non-unit axis", ("axis = [0.0, 0.0, 1.0]", "axis = [0.0, 0.0, 2.0]"), "joints[0].axis", "unit vector"),
-    ("unknown joint type", ('type = "prismatic"', 'type = "spherical"'), "joints[1].type", "unknown joint type"),
+    ("unknown joint type", ('type = "prismatic"', 'type = "helical"'), "joints[1].type", "unknown joint type"),
     ("NaN", ("com = [0.1, 0.0, 0.0]", "com = [nan, 0.0, 0.0]"), "joints[0].link.com[0]", "finite"),
     ("infinity", ("xyz = [0.2, 0.0, 0.0]", "xyz = [inf, 0.0, 0.0]"), "joints[1].xyz[0]", "finite"),
     ("missing key", ('name = "l2"\nmass = 0.5', 'name = "l2"'), "joints[1].link.mass", "missing"),
@@ -201,10 +201,26 @@ def test_urdf_rounded_angles_snap_and_are_reported():
     assert raw.adjustments == ()
 
 
-@pytest.mark.parametrize("jtype", ["floating", "planar"])
-def test_urdf_unsupported_joint_types_refused(jtype):
-    text = ARM.replace('name="roll" type="continuous"', f'name="roll" type="{jtype}"')
-    with pytest.raises(SpecError, match=rf"joint\[@name='roll'\]@type.*{jtype}"):
+def _roll_as(jtype: str, axis: str) -> str:
+    """The arm with its joint ``roll`` of type ``jtype`` and axis element ``axis``."""
+    head, tail = ARM.split('<joint name="roll" type="continuous">')
+    block, rest = tail.split("</joint>", 1)
+    block = block.replace('<axis xyz="1 0 0"/>', axis)
+    return f'{head}<joint name="roll" type="{jtype}">{block}</joint>{rest}'
+
+
+@pytest.mark.parametrize("jtype, model, nq, nv", [("floating", "free-flyer", 7, 6), ("planar", "planar", 4, 3)])
+def test_urdf_floating_and_planar_joints_load_as_joint_models(jtype, model, nq, nv):
+    text = _roll_as(jtype, '<axis xyz="0 0 1"/>' if jtype == "planar" else '<axis xyz="1 0 0"/>')
+    spec = parse_urdf(text, "f.urdf")
+    roll = next(j for j in spec.joints if j.name == "roll")
+    assert roll.type == model and roll.limits.lower is None
+    assert (spec.nq, spec.nv) == (spec.n - 1 + nq, spec.n - 1 + nv)
+
+
+def test_urdf_planar_joint_moves_in_the_xy_plane_of_its_frame():
+    text = _roll_as("planar", '<axis xyz="1 0 0"/>')
+    with pytest.raises(SpecError, match=r"joint\[@name='roll'\]/axis@xyz.*xy plane.*0 0 1"):
         parse_urdf(text, "f.urdf")
 
 

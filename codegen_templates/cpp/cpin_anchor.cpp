@@ -10,6 +10,14 @@
 // computeGeneralizedGravity and computeCoriolisMatrix on symbols, and saves
 // each as a serialized casadi::Function that Python loads.
 //
+// Joint models: the 1-DOF ones (RX..PU), and the multi-DOF FF (free-flyer,
+// q = x y z qx qy qz qw, v = linear angular in the joint frame), SPH
+// (spherical, q = qx qy qz qw) and PLANAR (q = x y cos sin), whose q is always
+// Pinocchio's. A 1-DOF unbounded joint takes its angle in q (as mmgen computes
+// (cos, sin)) unless the model has the line "configuration pinocchio", where
+// q is Pinocchio's own configuration vector (nq entries) for every joint.
+// The "payload" line is optional: without it `p` has no payload entries.
+//
 // With a third argument "baked", inertias, gravity and payload stay the
 // model's numbers (mmgen's `baked` mode) and `p` is empty.
 //
@@ -62,7 +70,8 @@ int main(int argc, char** argv) {
   const std::string out = argv[2];
   pin::Model model;
   std::string line;
-  int payload_joint = -1;
+  int payload_joint = -1;  // none unless a "payload" line names one
+  bool native_q = false;
   double payload[4] = {0.0, 0.0, 0.0, 0.0};
   Eigen::Vector3d gravity(0.0, 0.0, -9.81);
   // Each line: parent kind ax ay az  R(9, row-major) p(3)  m cx cy cz ixx ixy iyy ixz iyz izz
@@ -72,6 +81,10 @@ int main(int argc, char** argv) {
     if (line.rfind("payload ", 0) == 0) {  // "payload <joint index> m cx cy cz": the joint that carries it
       std::string word;
       s >> word >> payload_joint >> payload[0] >> payload[1] >> payload[2] >> payload[3];
+      continue;
+    }
+    if (line == "configuration pinocchio") {
+      native_q = true;
       continue;
     }
     if (line.rfind("gravity ", 0) == 0) {
@@ -110,6 +123,9 @@ int main(int argc, char** argv) {
     else if (kind == "PY") id = model.addJoint(parent, pin::JointModelPY(), placement, name);
     else if (kind == "PZ") id = model.addJoint(parent, pin::JointModelPZ(), placement, name);
     else if (kind == "PU") id = model.addJoint(parent, pin::JointModelPrismaticUnaligned(axis), placement, name);
+    else if (kind == "FF") id = model.addJoint(parent, pin::JointModelFreeFlyer(), placement, name);
+    else if (kind == "SPH") id = model.addJoint(parent, pin::JointModelSpherical(), placement, name);
+    else if (kind == "PLANAR") id = model.addJoint(parent, pin::JointModelPlanar(), placement, name);
     else {
       std::cerr << "unknown joint model " << kind << "\n";
       return 2;
@@ -121,17 +137,23 @@ int main(int argc, char** argv) {
   ModelSX ms = model.cast<SX>();
   const int nv = model.nv;
   const int nb = model.njoints - 1;
-  SX q = SX::sym("q", nv), v = SX::sym("qd", nv), a = SX::sym("a", nv), tau = SX::sym("tau", nv);
-  if (payload_joint < 1 || payload_joint > nb) {
-    std::cerr << "the model needs a line 'payload <joint index>'\n";
+  // Entries of q: Pinocchio's nq, less one per 1-DOF unbounded joint that takes its angle.
+  int nq_in = 0;
+  for (int k = 1; k <= nb; ++k) nq_in += (!native_q && model.nqs[k] == 2 && model.nvs[k] == 1) ? 1 : model.nqs[k];
+  SX q = SX::sym("q", nq_in), v = SX::sym("qd", nv), a = SX::sym("a", nv), tau = SX::sym("tau", nv);
+  const bool has_payload = payload_joint != -1;
+  if (has_payload && (payload_joint < 1 || payload_joint > nb)) {
+    std::cerr << "payload joint " << payload_joint << " is not a joint of the model (1.." << nb << ")\n";
     return 2;
   }
-  // p: 10 per body, gravity (3), payload mass and position in its joint's frame (4); empty when baked.
-  SX pi = SX::sym("p", baked ? 0 : 10 * nb + 7);
+  // p: 10 per body, gravity (3), payload mass and position in its joint's frame (4, where the model has one);
+  // empty when baked.
+  SX pi = SX::sym("p", baked ? 0 : 10 * nb + 3 + (has_payload ? 4 : 0));
   if (baked) {
     model.gravity.linear() = gravity;
-    model.inertias[payload_joint] += pin::Inertia(payload[0], Eigen::Vector3d(payload[1], payload[2], payload[3]),
-                                                   Eigen::Matrix3d::Zero());
+    if (has_payload)
+      model.inertias[payload_joint] += pin::Inertia(payload[0], Eigen::Vector3d(payload[1], payload[2], payload[3]),
+                                                     Eigen::Matrix3d::Zero());
     ms = model.cast<SX>();
   } else {
     // Inertias and gravity as inputs: mass, com (3), inertia about the com (xx xy yy xz yz zz).
@@ -143,20 +165,24 @@ int main(int argc, char** argv) {
       ms.inertias[k + 1] = pin::InertiaTpl<SX>(pi(10 * k), c, I);
     }
     ms.gravity.linear() << pi(10 * nb), pi(10 * nb + 1), pi(10 * nb + 2);
-    // The payload as a Pinocchio user adds one: a point inertia added to its joint's body.
-    Eigen::Matrix<SX, 3, 1> cp(pi(10 * nb + 4), pi(10 * nb + 5), pi(10 * nb + 6));
-    Eigen::Matrix<SX, 3, 3> zero3 = Eigen::Matrix<SX, 3, 3>::Zero();
-    ms.inertias[payload_joint] = ms.inertias[payload_joint] + pin::InertiaTpl<SX>(pi(10 * nb + 3), cp, zero3);
+    if (has_payload) {
+      // The payload as a Pinocchio user adds one: a point inertia added to its joint's body.
+      Eigen::Matrix<SX, 3, 1> cp(pi(10 * nb + 4), pi(10 * nb + 5), pi(10 * nb + 6));
+      Eigen::Matrix<SX, 3, 3> zero3 = Eigen::Matrix<SX, 3, 3>::Zero();
+      ms.inertias[payload_joint] = ms.inertias[payload_joint] + pin::InertiaTpl<SX>(pi(10 * nb + 3), cp, zero3);
+    }
   }
-  // Configuration from joint angles: unbounded joints take (cos, sin), like mmgen computes them.
+  // Pinocchio's configuration from q: 1-DOF unbounded joints take (cos, sin) of an angle, like mmgen computes
+  // them, unless q is Pinocchio's own; multi-DOF joints (free-flyer, spherical, planar) copy their nq entries.
   VecSX qc(model.nq), vv(nv), av(nv), tv(nv);
-  for (int k = 1; k <= nb; ++k) {
-    const int iq = model.idx_qs[k], iv = model.idx_vs[k];
-    if (model.nqs[k] == 2) {
-      qc(iq) = SX::cos(q(iv));
-      qc(iq + 1) = SX::sin(q(iv));
+  for (int k = 1, j = 0; k <= nb; ++k) {
+    const int iq = model.idx_qs[k];
+    if (!native_q && model.nqs[k] == 2 && model.nvs[k] == 1) {
+      qc(iq) = SX::cos(q(j));
+      qc(iq + 1) = SX::sin(q(j));
+      ++j;
     } else {
-      qc(iq) = q(iv);
+      for (int i = 0; i < model.nqs[k]; ++i) qc(iq + i) = q(j++);
     }
   }
   for (int k = 0; k < nv; ++k) {
@@ -186,6 +212,6 @@ int main(int argc, char** argv) {
   save("nle", {q, v, pi}, {"q", "qd", "p"}, to_sx(VecSX(pin::nonLinearEffects(ms, d, qc, vv))));
   save("g", {q, pi}, {"q", "p"}, to_sx(VecSX(pin::computeGeneralizedGravity(ms, d, qc))));
   save("coriolis", {q, v, pi}, {"q", "qd", "p"}, to_sx(MatSX(pin::computeCoriolisMatrix(ms, d, qc, vv))));
-  std::cout << "cpin: " << nv << " velocities, 8 functions in " << out << "\n";
+  std::cout << "cpin: " << nq_in << " configurations, " << nv << " velocities, 8 functions in " << out << "\n";
   return 0;
 }

@@ -16,6 +16,13 @@ mmgen's ``inputs`` mode; ``crba`` and ``aba`` are kept in whichever of
 Pinocchio's LOCAL or WORLD conventions needs fewer operations. Their
 outputs pass through ``casadi.cse`` like mmgen's.
 
+:func:`cpin_functions_for_model` does the same for a plain Pinocchio
+``Model`` (say ``pin.buildModelFromUrdf(path, pin.JointModelFreeFlyer())``),
+with its inertias as given and no payload; there ``q`` is Pinocchio's own
+configuration vector (``nq`` entries: a free-flyer's ``x y z qx qy qz qw``)
+and ``qd``, ``qdd``, ``tau`` have ``nv``. Besides the 1-DOF joint models the
+anchor rebuilds Pinocchio's free-flyer, spherical and planar joints.
+
 Where a piece is missing (no C++ compiler, no Eigen headers, no Pinocchio
 headers), :class:`AnchorUnavailable` says which, once, and the benchmarks
 skip the anchor.
@@ -43,7 +50,8 @@ from ..model.geometry import rpy_to_matrix
 
 log = logging.getLogger(__name__)
 
-__all__ = ["AnchorUnavailable", "CpinModel", "anchor_binary", "cpin_functions", "cpin_registry", "model_text"]
+__all__ = ["AnchorUnavailable", "CpinModel", "anchor_binary", "cpin_functions", "cpin_functions_for_model",
+           "cpin_registry", "model_text", "model_text_from_pinocchio"]
 
 #: Compile definitions of Pinocchio's CMake target (boost.variant of 25 joint types,
 #: and the explicit template instantiations of the ``pin`` wheel's library).
@@ -52,10 +60,14 @@ DEFINES = ("-DBOOST_MPL_LIMIT_LIST_SIZE=30", "-DBOOST_MPL_LIMIT_VECTOR_SIZE=30",
            "-DPINOCCHIO_ENABLE_TEMPLATE_INSTANTIATION")
 CXXFLAGS = ("-std=c++17", "-O1")
 
-#: Pinocchio joint models the anchor rebuilds (``JointModel<kind>``).
+#: Pinocchio joint models the anchor rebuilds (``JointModel<kind>``): the 1-DOF ones, and the free-flyer
+#: (q = x y z qx qy qz qw, v = linear and angular velocity in the joint frame), spherical (q a unit
+#: quaternion qx qy qz qw, v the angular velocity) and planar (q = x y cos sin, v = vx vy wz) joints.
 KINDS = ("RX", "RY", "RZ", "RUBX", "RUBY", "RUBZ", "RevoluteUnaligned", "RevoluteUnboundedUnaligned",
-         "PX", "PY", "PZ", "PrismaticUnaligned")
-_SHORT = {"RevoluteUnaligned": "RU", "RevoluteUnboundedUnaligned": "RUBU", "PrismaticUnaligned": "PU"}
+         "PX", "PY", "PZ", "PrismaticUnaligned", "FreeFlyer", "Spherical", "Planar")
+_SHORT = {"RevoluteUnaligned": "RU", "RevoluteUnboundedUnaligned": "RUBU", "PrismaticUnaligned": "PU",
+          "FreeFlyer": "FF", "Spherical": "SPH", "Planar": "PLANAR"}
+_HEADER = "# parent kind axis(3) R(9, row-major) p(3) mass com(3) I_com(xx xy yy xz yz zz)"
 
 
 class AnchorUnavailable(RuntimeError):
@@ -158,6 +170,26 @@ def anchor_binary() -> Path:
     return dest
 
 
+def _joint_lines(m, axis_of) -> list[str]:
+    """One anchor line per joint of Pinocchio model ``m``; ``axis_of(jid)`` gives an unaligned joint's axis."""
+    lines = []
+    for jid in range(1, m.njoints):
+        kind = m.joints[jid].shortname().removeprefix("JointModel")
+        if kind not in KINDS:
+            raise ValueError(f"joint {m.names[jid]!r}: Pinocchio joint model {kind} is not rebuilt by the anchor")
+        axis = np.zeros(3)
+        if kind.endswith("Unaligned"):
+            axis = np.asarray(axis_of(jid), float)
+            axis /= np.linalg.norm(axis)
+        pl = m.jointPlacements[jid]
+        I = m.inertias[jid]
+        J = I.inertia
+        vals = [*axis, *pl.rotation.ravel(), *pl.translation, I.mass, *I.lever,
+                J[0, 0], J[0, 1], J[1, 1], J[0, 2], J[1, 2], J[2, 2]]
+        lines.append(f"{m.parents[jid]} {_SHORT.get(kind, kind)} " + " ".join(repr(float(v)) for v in vals))
+    return lines
+
+
 def model_text(ref) -> str:
     """The anchor's model description of a Pinocchio model: one line per joint.
 
@@ -181,25 +213,55 @@ def model_text(ref) -> str:
                          f"({', '.join(m.joint.name for m in spec.mimics)})")
     d = robot.layout.decode(robot.params)
     cp = np.array(spec.end_effector.xyz) + rpy_to_matrix(spec.end_effector.rpy) @ d.payload_offset
-    lines = ["# parent kind axis(3) R(9, row-major) p(3) mass com(3) I_com(xx xy yy xz yz zz)",
+    lines = [_HEADER,
              f"payload {ref.jid[spec.ee_index]} " + " ".join(repr(float(v)) for v in (d.payload_mass, *cp)),
              "gravity " + " ".join(repr(float(v)) for v in d.gravity)]
-    for jid in range(1, m.njoints):
-        kind = m.joints[jid].shortname().removeprefix("JointModel")
-        if kind not in KINDS:
-            raise ValueError(f"joint {m.names[jid]!r}: Pinocchio joint model {kind} is not rebuilt by the anchor")
-        axis = np.zeros(3)
-        if kind.endswith("Unaligned"):
-            # The robot's own axis, by name (Pinocchio's generic joint model hides it in Python).
-            axis = np.asarray(ref.robot.spec.joints[ref.robot.joint_names.index(m.names[jid])].axis, float)
-            axis /= np.linalg.norm(axis)
-        pl = m.jointPlacements[jid]
-        I = m.inertias[jid]
-        J = I.inertia
-        vals = [*axis, *pl.rotation.ravel(), *pl.translation, I.mass, *I.lever,
-                J[0, 0], J[0, 1], J[1, 1], J[0, 2], J[1, 2], J[2, 2]]
-        lines.append(f"{m.parents[jid]} {_SHORT.get(kind, kind)} " + " ".join(repr(float(v)) for v in vals))
-    return "\n".join(lines) + "\n"
+
+    def axis_of(jid):
+        # The robot's own axis, by name (Pinocchio's generic joint model hides it in Python).
+        return robot.spec.joints[robot.joint_names.index(m.names[jid])].axis
+
+    return "\n".join(lines + _joint_lines(m, axis_of)) + "\n"
+
+
+def _pin_axis(m, jid) -> np.ndarray:
+    """The axis of an unaligned 1-DOF joint of a plain Pinocchio model."""
+    joint = m.joints[jid].extract()
+    axis = getattr(joint, "axis", None)
+    if axis is not None:
+        return np.asarray(axis, float)
+    # Python bindings without the axis (the unbounded unaligned joint): read it off the motion subspace.
+    import pinocchio as pin
+    jd = m.joints[jid].createData()
+    m.joints[jid].calc(jd, pin.neutral(m))
+    S = np.asarray(jd.S).ravel()
+    return S[3:] if np.abs(S[3:]).max() > 0 else S[:3]
+
+
+def model_text_from_pinocchio(model, gravity=None) -> str:
+    """The anchor's model description of a plain Pinocchio model, with its inertias as given.
+
+    Parameters
+    ----------
+    model : pinocchio.Model
+        E.g. ``pin.buildModelFromUrdf(path, pin.JointModelFreeFlyer())``; joint models among :data:`KINDS`.
+    gravity : (3,) array_like or None
+        m/s^2 in world axes; default the model's (Pinocchio's default is (0, 0, -9.81)).
+
+    Returns
+    -------
+    str
+        ``configuration pinocchio`` (q is Pinocchio's own configuration vector), ``gravity gx gy gz``, then
+        one line per joint; no payload line.
+
+    Raises
+    ------
+    ValueError
+        For a joint model the anchor does not rebuild (mimic joints among them).
+    """
+    g = np.asarray(model.gravity.linear if gravity is None else gravity, float).reshape(3)
+    lines = [_HEADER, "configuration pinocchio", "gravity " + " ".join(repr(float(v)) for v in g)]
+    return "\n".join(lines + _joint_lines(model, lambda jid: _pin_axis(model, jid))) + "\n"
 
 
 @dataclass(frozen=True)
@@ -212,12 +274,15 @@ class CpinModel:
         ``M`` (crba), ``rnea``, ``fd`` (aba), ``nle``, ``g``, ``C``
         (computeCoriolisMatrix), ``Cqd`` (nle - g); inputs named like mmgen's
         (``q``, ``qd``, ``qdd``/``tau``, ``p``), in Pinocchio's joint order.
-    params : (10 nb + 7,) array
+    params : (10 nb + 7,) or (10 nb + 3,) array
         The anchor's ``p``: the robot's link inertias (mass, com, inertia
         about the com: xx xy yy xz yz zz per body), gravity, and the payload
-        (mass, position in the frame of the joint that carries it).
+        (mass, position in the frame of the joint that carries it) where the
+        model has one (not the models of :func:`cpin_functions_for_model`).
+        Empty in ``baked`` mode.
     order : (n,) array of int
-        Pinocchio's velocity index of each mmgen joint.
+        Pinocchio's velocity index of each mmgen joint (for a plain
+        Pinocchio model, ``arange(nv)``).
     conventions : dict of str -> str
         ``"LOCAL"`` or ``"WORLD"`` for ``M`` and ``fd``: the cheaper one.
     """
@@ -235,6 +300,55 @@ class CpinModel:
 def _cse(f: ca.Function, name: str) -> ca.Function:
     ins = f.sx_in()
     return ca.Function(name, ins, ca.cse(f.call(ins)), f.name_in(), f.name_out())
+
+
+def _run_anchor(text: str, mode: str, label: str) -> dict:
+    """The anchor's functions of one model description, through ``casadi.cse``."""
+    exe = anchor_binary()
+    with tempfile.TemporaryDirectory() as tmp:
+        (Path(tmp) / "model.txt").write_text(text)
+        argv = [str(exe), str(Path(tmp) / "model.txt"), tmp] + (["baked"] if mode == "baked" else [])
+        r = subprocess.run(argv, capture_output=True, text=True)
+        if r.returncode != 0:
+            raise AnchorUnavailable(f"the cpin anchor failed on {label}: {r.stderr.strip()[-2000:]}")
+        raw = {p.stem: ca.Function.load(str(p)) for p in Path(tmp).glob("*.casadi")}
+    return {k: _cse(f, k) for k, f in raw.items()}
+
+
+def _assemble(fs: dict, nb: int, mode: str) -> tuple[dict, dict]:
+    """(functions, conventions): the anchor's functions under mmgen's names, and ``Cqd``."""
+    conv = {}
+    out = {}
+    for mine, theirs in (("M", "crba"), ("fd", "aba")):
+        loc, wor = fs[f"{theirs}_local"], fs[f"{theirs}_world"]
+        pick = "LOCAL" if op_count(loc) <= op_count(wor) else "WORLD"
+        conv[mine] = pick
+        chosen = loc if pick == "LOCAL" else wor  # already through cse: only the name changes
+        out[mine] = ca.Function(mine, chosen.sx_in(), chosen.call(chosen.sx_in()), chosen.name_in(),
+                                chosen.name_out())
+    out["rnea"], out["g"], out["C"], out["nle"] = fs["rnea"], fs["g"], fs["coriolis"], fs["nle"]
+    nle = out["nle"]
+    # q has nq entries where the model has multi-DOF joints (or Pinocchio's own configuration), qd nv.
+    q, qd, p = (ca.SX.sym(k, nle.numel_in(i)) for i, k in enumerate(("q", "qd", "p")))
+    if mode == "inputs":
+        # C(q, qd) qd as a Pinocchio user gets it without paying for gravity twice: nonLinearEffects
+        # with the gravity inputs at 0 (CasADi drops the zero terms).
+        p0 = ca.vertcat(p[:10 * nb], ca.SX.zeros(3), p[10 * nb + 3:])
+        cqd = nle(q, qd, p0)
+    else:  # gravity is a number here: subtract it
+        cqd = nle(q, qd, p) - out["g"](q, p)
+    out["Cqd"] = ca.Function("Cqd", [q, qd, p], ca.cse([cqd]), ["q", "qd", "p"], ["out"])
+    return out, conv
+
+
+def _inertia_params(m) -> list[float]:
+    """The anchor's 10 inertia inputs of every joint's body of Pinocchio model ``m``."""
+    params = []
+    for jid in range(1, m.njoints):
+        I = m.inertias[jid]
+        J = I.inertia
+        params += [I.mass, *I.lever, J[0, 0], J[0, 1], J[1, 1], J[0, 2], J[1, 2], J[2, 2]]
+    return params
 
 
 def cpin_functions(robot, mode: str = "inputs") -> CpinModel:
@@ -257,52 +371,58 @@ def cpin_functions(robot, mode: str = "inputs") -> CpinModel:
     """
     from .pinocchio import PinRef
 
+    if mode not in ("inputs", "baked"):
+        raise ValueError(f"mode must be 'inputs' or 'baked', got {mode!r}")
     ref = PinRef(robot)
     # The link inertias without the payload: the anchor adds the payload itself, as an input.
     ref.set_params(robot.layout.with_payload(robot.params, 0.0))
-    exe = anchor_binary()
-    with tempfile.TemporaryDirectory() as tmp:
-        (Path(tmp) / "model.txt").write_text(model_text(ref))
-        if mode not in ("inputs", "baked"):
-            raise ValueError(f"mode must be 'inputs' or 'baked', got {mode!r}")
-        argv = [str(exe), str(Path(tmp) / "model.txt"), tmp] + (["baked"] if mode == "baked" else [])
-        r = subprocess.run(argv, capture_output=True, text=True)
-        if r.returncode != 0:
-            raise AnchorUnavailable(f"the cpin anchor failed on {robot.name}: {r.stderr.strip()[-2000:]}")
-        raw = {p.stem: ca.Function.load(str(p)) for p in Path(tmp).glob("*.casadi")}
-    fs = {k: _cse(f, k) for k, f in raw.items()}
-    conv = {}
-    out = {}
-    for mine, theirs in (("M", "crba"), ("fd", "aba")):
-        loc, wor = fs[f"{theirs}_local"], fs[f"{theirs}_world"]
-        pick = "LOCAL" if op_count(loc) <= op_count(wor) else "WORLD"
-        conv[mine] = pick
-        chosen = loc if pick == "LOCAL" else wor  # already through cse: only the name changes
-        out[mine] = ca.Function(mine, chosen.sx_in(), chosen.call(chosen.sx_in()), chosen.name_in(),
-                                chosen.name_out())
-    out["rnea"], out["g"], out["C"], out["nle"] = fs["rnea"], fs["g"], fs["coriolis"], fs["nle"]
-    q, qd, p = (ca.SX.sym(k, robot.n if k != "p" else out["g"].numel_in(1)) for k in ("q", "qd", "p"))
-    if mode == "inputs":
-        # C(q, qd) qd as a Pinocchio user gets it without paying for gravity twice: nonLinearEffects
-        # with the gravity inputs at 0 (CasADi drops the zero terms).
-        nb = (p.numel() - 7) // 10
-        p0 = ca.vertcat(p[:10 * nb], ca.SX.zeros(3), p[10 * nb + 3:])
-        cqd = out["nle"](q, qd, p0)
-    else:  # gravity is a number here: subtract it
-        cqd = out["nle"](q, qd, p) - out["g"](q, p)
-    out["Cqd"] = ca.Function("Cqd", [q, qd, p], ca.cse([cqd]), ["q", "qd", "p"], ["out"])
     m = ref.model
-    params = []
-    for jid in range(1, m.njoints):
-        I = m.inertias[jid]
-        J = I.inertia
-        params += [I.mass, *I.lever, J[0, 0], J[0, 1], J[1, 1], J[0, 2], J[1, 2], J[2, 2]]
+    out, conv = _assemble(_run_anchor(model_text(ref), mode, robot.name), m.njoints - 1, mode)
+    params = _inertia_params(m)
     spec = robot.spec
     d = robot.layout.decode(robot.params)
     params += list(d.gravity)
     R_ee = rpy_to_matrix(spec.end_effector.rpy)
     params += [d.payload_mass, *(np.array(spec.end_effector.xyz) + R_ee @ d.payload_offset)]
     return CpinModel(out, np.array(params) if mode == "inputs" else np.zeros(0), ref.iv.copy(), conv)
+
+
+def cpin_functions_for_model(model, mode: str = "inputs", gravity=None) -> CpinModel:
+    """Build (once) and run the anchor on a plain Pinocchio model, e.g. a floating-base robot.
+
+    Parameters
+    ----------
+    model : pinocchio.Model
+        E.g. ``pin.buildModelFromUrdf(path, pin.JointModelFreeFlyer())``: its joints (free-flyer,
+        spherical, planar and the 1-DOF models of :data:`KINDS`), placements and inertias as given.
+    mode : {"inputs", "baked"}
+        ``inputs``: every body's inertia and gravity are the input ``p`` (:attr:`CpinModel.params` holds the
+        model's values); ``baked``: they are numbers and ``p`` is empty.
+    gravity : (3,) array_like or None
+        m/s^2 in world axes; default the model's.
+
+    Returns
+    -------
+    CpinModel
+        Functions of Pinocchio's configuration ``q`` (``model.nq``: a free-flyer's position in m and unit
+        quaternion qx qy qz qw first) and of ``qd``, ``qdd``, ``tau`` (``model.nv``: a free-flyer's
+        linear and angular velocity in its own frame first), in Pinocchio's joint order; ``order`` is
+        ``arange(nv)``. Outputs as Pinocchio's: ``M`` (nv, nv), ``C`` (nv, nv), the vectors (nv,).
+
+    Raises
+    ------
+    AnchorUnavailable
+        Where the anchor cannot be built or run.
+    ValueError
+        For a joint model the anchor does not rebuild.
+    """
+    if mode not in ("inputs", "baked"):
+        raise ValueError(f"mode must be 'inputs' or 'baked', got {mode!r}")
+    g = np.asarray(model.gravity.linear if gravity is None else gravity, float).reshape(3)
+    text = model_text_from_pinocchio(model, g)
+    out, conv = _assemble(_run_anchor(text, mode, model.name or "a Pinocchio model"), model.njoints - 1, mode)
+    params = np.array(_inertia_params(model) + list(g)) if mode == "inputs" else np.zeros(0)
+    return CpinModel(out, params, np.arange(model.nv), conv)
 
 
 def _param_map(robot, ref_model) -> ca.Function:

@@ -3,24 +3,28 @@
 :data:`DYNAMICS` lists every function once: its name (the registry key,
 the :class:`~mmgen.functions.numeric.Dynamics` method and the C function
 ``<robot>_<name>``), inputs, outputs, units and description. For a robot
-with n joints and np parameters:
+with np parameters, ``q`` of nq entries and ``qd``, ``qdd``, ``tau`` of nv
+(Pinocchio's ``v``, ``a``, ``tau``; nq = nv = n for robots whose joints have
+one coordinate each, see :mod:`mmgen.model.joints`):
 
 ================  =============================  ==================================
 name              inputs                         outputs
 ================  =============================  ==================================
-M                 q, p                           M (n, n)
-C                 q, qd, p                       C (n, n), Christoffel form
-Cqd               q, qd, p                       Cqd (n,) = C qd (Newton–Euler)
-g                 q, p                           g (n,)
-rnea              q, qd, qdd, p                  tau (n,)
-fd                q, qd, tau, p                  qdd (n,)
+M                 q, p                           M (nv, nv)
+C                 q, qd, p                       C (nv, nv), Christoffel form
+Cqd               q, qd, p                       Cqd (nv,) = C qd (Newton–Euler)
+g                 q, p                           g (nv,)
+rnea              q, qd, qdd, p                  tau (nv,)
+fd                q, qd, tau, p                  qdd (nv,)
 fk                q, p                           pos (3,)
-jacobian          q, p                           J (3, n)
+jacobian          q, p                           J (3, nv)
 frame_pose        q, p                           R (3, 3), pos (3,)
-frame_jacobian    q, p                           J6 (6, n), LOCAL_WORLD_ALIGNED
+frame_jacobian    q, p                           J6 (6, nv), LOCAL_WORLD_ALIGNED
 energy            q, qd, p                       T, V (scalars)
-friction          qd, p                          tau_f (n,)
+friction          qd, p                          tau_f (nv,)
 ================  =============================  ==================================
+
+``jacobian`` maps qd to the end-effector velocity (``d pos / d q`` where nq = nv).
 
 The Jacobian is ``jacobian``, not ``jac``: CasADi reserves ``jac`` as a
 function name.
@@ -50,7 +54,7 @@ class FunctionDef:
     inputs : tuple of str
         Port names, from :func:`state_ports`.
     outputs : tuple of (name, rows, cols, unit, doc)
-        ``rows``/``cols`` are ``"n"``, ``"np"`` or an int.
+        ``rows``/``cols`` are ``"n"`` (nv, the velocity size), ``"np"``, ``"4k"``, ``"6k"`` or an int.
     doc : str
     deprecated_alias : str or None
         The C function's name before 0.2 (without the robot prefix).
@@ -110,25 +114,33 @@ FRAME_FUNCTIONS: tuple[FunctionDef, ...] = (
 )
 
 
-def state_ports(n: int, npar: int, joint_units=None, measured: bool = False) -> dict[str, Port]:
+def state_ports(n: int, npar: int, joint_units=None, measured: bool = False, nq: int | None = None) -> dict[str, Port]:
     """The documented joint-space ports shared by dynamics and controllers.
 
     Parameters
     ----------
     n, npar : int
-        Joints and parameters.
+        Velocities (nv) and parameters.
     joint_units : sequence of str or None
-        ``"m"``/``"rad"`` per joint, for the ``q`` documentation.
+        ``"m"``/``"rad"`` per velocity, for the ``q`` documentation where nq = nv.
     measured : bool
         Document q and qd as measured (controllers) rather than as states.
+    nq : int or None
+        Configuration size where it differs from ``n`` (joints with a quaternion or a complex number).
     """
-    units = "[" + ", ".join(joint_units) + "]" if joint_units else "m or rad"
+    nq = n if nq is None else nq
+    if nq == n:
+        units = "[" + ", ".join(joint_units) + "]" if joint_units else "m or rad"
+    else:
+        units = "m, 1 (quaternion, complex number) or rad per entry"
     what = "measured " if measured else ""
+    qdoc = f"{what}joint positions" + ("" if nq == n else f" ({nq} entries, Pinocchio's q; velocities have {n})")
+    per = "joint" if nq == n else "entry"
     return {
-        "q": Port("q", (n, 1), units, f"{what}joint positions"),
-        "qd": Port("qd", (n, 1), "m/s or rad/s per joint", f"{what}joint velocities"),
-        "qdd": Port("qdd", (n, 1), "m/s^2 or rad/s^2 per joint", "joint accelerations"),
-        "tau": Port("tau", (n, 1), "N or N m per joint", "joint forces and torques"),
+        "q": Port("q", (nq, 1), units, qdoc),
+        "qd": Port("qd", (n, 1), f"m/s or rad/s per {per}", f"{what}joint velocities"),
+        "qdd": Port("qdd", (n, 1), f"m/s^2 or rad/s^2 per {per}", "joint accelerations"),
+        "tau": Port("tau", (n, 1), f"N or N m per {per}", "joint forces and torques"),
         "p": Port("p", (npar, 1), "see the parameter table", "runtime parameter vector"
                   + ("" if npar else " (empty: parameters are baked in)")),
     }
@@ -217,19 +229,21 @@ def build_dynamics(model: SymbolicModel, joint_units) -> Registry:
     ----------
     model : SymbolicModel
     joint_units : sequence of str
-        ``"m"`` or ``"rad"`` per joint, for the documentation.
+        ``"m"`` or ``"rad"`` per velocity, for the documentation.
 
     Returns
     -------
     Registry
     """
-    n = model.q.shape[0]
+    nq, n = model.q.shape[0], model.qd.shape[0]
     npar = len(model.param_symbols)
-    ins = {nm: ca.SX.sym(nm, n) for nm in ("q", "qd", "qdd", "tau")}
+    ins = {nm: ca.SX.sym(nm, n) for nm in ("qd", "qdd", "tau")}
+    ins["q"] = ca.SX.sym("q", nq)
     ins["p"] = ca.SX.sym("p", npar)
     symbols: dict[sp.Symbol, ca.SX] = {}
-    for i in range(n):
+    for i in range(nq):
         symbols[model.q[i]] = ins["q"][i]
+    for i in range(n):
         symbols[model.qd[i]] = ins["qd"][i]
         symbols[model.qdd[i]] = ins["qdd"][i]
         symbols[model.tau_in[i]] = ins["tau"][i]
@@ -254,7 +268,7 @@ def build_dynamics(model: SymbolicModel, joint_units) -> Registry:
     k = len(model.frames)
     if k:
         out["poses"], out["J6s"] = (ca.densify(x) for x in rest[len(cands) + len(mcands):])
-    ports = state_ports(n, npar, joint_units)
+    ports = state_ports(n, npar, joint_units, nq=nq)
     reg = Registry()
     for d in DYNAMICS + (FRAME_FUNCTIONS if k else ()):
         outs = tuple(Port(o[0], (_dim(o[1], n, npar, k), _dim(o[2], n, npar, k)), o[3], o[4]) for o in d.outputs)

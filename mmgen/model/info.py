@@ -88,7 +88,10 @@ class ModelInfo:
         C identifier prefixing every generated symbol.
     joint_names : tuple of str
     joint_units : tuple of str
-        ``"m"`` (prismatic) or ``"rad"`` (revolute) per joint.
+        ``"m"`` or ``"rad"`` per velocity (per joint where every joint has one coordinate): the
+        position unit that entry of qd is the rate of.
+    nq, nv : int
+        Sizes of q and of qd (equal, and equal to the number of joints, for one-coordinate joints).
     layout : ParamLayout
     spec_data : dict
         :func:`spec_dict` of the description (recorded in manifests).
@@ -99,6 +102,8 @@ class ModelInfo:
     joint_units: tuple[str, ...]
     layout: ParamLayout
     spec_data: dict
+    nq: int = 0
+    nv: int = 0
 
     @classmethod
     def from_spec(cls, spec: RobotSpec) -> "ModelInfo":
@@ -109,8 +114,8 @@ class ModelInfo:
         spec : RobotSpec
         """
         return cls(name=spec.name, joint_names=tuple(j.name for j in spec.joints),
-                   joint_units=tuple("m" if j.type == "prismatic" else "rad" for j in spec.joints),
-                   layout=layout(spec), spec_data=spec_dict(spec))
+                   joint_units=tuple(spec.v_units()), layout=layout(spec), spec_data=spec_dict(spec),
+                   nq=spec.nq, nv=spec.nv)
 
     @property
     def n(self) -> int:

@@ -11,7 +11,7 @@ perturbing any of them needs no new derivation. Layout, in order:
   ``link.<link>.ixx|iyy|izz|ixy|ixz|iyz`` (kg m^2, about the COM);
 * ``payload.mass`` (kg), ``payload.offset_x|y|z`` (m, end-effector frame);
 * ``gravity.x|y|z`` (m/s^2, world frame);
-* for each joint: ``joint.<joint>.viscous``, ``.coulomb``, ``.static``,
+* for each joint of one coordinate: ``joint.<joint>.viscous``, ``.coulomb``, ``.static``,
   ``.stribeck_velocity`` (see :class:`mmgen.model.spec.Friction`).
 
 The namespaces (``link.``, ``joint.``, ``payload.``, ``gravity.``) make the
@@ -32,6 +32,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .joints import joint_model
 from .spec import FRICTION_KEYS, Friction, Inertia, Link, Payload, RobotSpec, validate
 
 __all__ = ["ParamLayout", "layout", "Decoded", "Body", "INERTIA_KEYS", "LINK_KEYS", "link_param", "joint_param",
@@ -315,7 +316,8 @@ class ParamLayout:
             b = d.links[lk.name]
             return Link(name=lk.name, mass=b.mass, com=tuple(b.com.tolist()), inertia=Inertia.from_matrix(b.inertia))
 
-        joints = tuple(dataclasses.replace(j, link=link(j.link), friction=d.friction[j.name]) for j in spec.joints)
+        joints = tuple(dataclasses.replace(j, link=link(j.link), friction=d.friction.get(j.name, j.friction))
+                       for j in spec.joints)
         mimics = tuple(dataclasses.replace(m, joint=dataclasses.replace(m.joint, link=link(m.joint.link)))
                        for m in spec.mimics)
         new = dataclasses.replace(spec, joints=joints, mimics=mimics,
@@ -362,7 +364,8 @@ def layout(spec: RobotSpec) -> ParamLayout:
         add(payload_param(f"offset_{a}"), c, "payload")
     for a, c in zip("xyz", spec.gravity):
         add(gravity_param(a), c, "gravity")
-    for j in spec.joints:
+    rubbing = [j for j in spec.joints if joint_model(j.type).one_dof]  # friction is modelled for these only
+    for j in rubbing:
         for k in FRICTION_KEYS:
             add(joint_param(j.name, k), getattr(j.friction, k), "friction")
     if len(set(names)) != len(names):  # cannot happen with valid names; never merge silently
@@ -371,4 +374,4 @@ def layout(spec: RobotSpec) -> ParamLayout:
     g = {k: tuple(v) for k, v in groups.items()}
     g["inertial"] = tuple(sorted(g["mass"] + g["com"] + g["inertia"]))
     return ParamLayout(names=tuple(names), values=np.array(values), groups=g, links=tuple(links),
-                       joints=tuple(j.name for j in spec.joints))
+                       joints=tuple(j.name for j in rubbing))

@@ -44,6 +44,7 @@ from typing import Callable, Literal
 import numpy as np
 
 from ..errors import SpecError
+from .joints import JOINT_MODELS, joint_model
 
 __all__ = [
     "Friction",
@@ -69,8 +70,9 @@ __all__ = [
     "name_key",
 ]
 
-JOINT_TYPES = ("revolute", "prismatic")
-JointType = Literal["revolute", "prismatic"]
+#: The built-in joint types (:mod:`mmgen.model.joints`); :func:`mmgen.model.joints.register_joint_model` adds more.
+JOINT_TYPES = ("revolute", "continuous", "prismatic", "translation", "planar", "spherical", "free-flyer")
+JointType = Literal["revolute", "continuous", "prismatic", "translation", "planar", "spherical", "free-flyer"]
 
 #: Tolerance on the norm of a joint axis (URDF files print axes to a few digits).
 AXIS_UNIT_TOL = 1e-6
@@ -225,14 +227,19 @@ class Link:
 
 @dataclass(frozen=True)
 class Joint:
-    """A one-degree-of-freedom joint and the link it carries.
+    """A joint and the link it carries.
 
     Parameters
     ----------
     name : str
-    type : {"revolute", "prismatic"}
+    type : str
+        A joint type of :mod:`mmgen.model.joints`: ``"revolute"``,
+        ``"continuous"``, ``"prismatic"`` (one coordinate along or about
+        ``axis``), ``"translation"``, ``"planar"``, ``"spherical"`` or
+        ``"free-flyer"`` (several coordinates, Pinocchio's conventions), or a
+        registered one.
     axis : (3,) tuple of float
-        Unit vector in the joint frame.
+        Unit vector in the joint frame (read by one-coordinate types only).
     xyz, rpy : (3,) tuple of float
         Origin of the joint frame in the parent link frame, m and rad.
     link : Link
@@ -420,8 +427,55 @@ class RobotSpec:
 
     @property
     def n(self) -> int:
-        """Number of joints (coordinates; mimic joints are not counted)."""
+        """Number of joints (mimic joints are not counted); equals nq and nv when every joint has one coordinate."""
         return len(self.joints)
+
+    @functools.cached_property
+    def q_offsets(self) -> tuple[int, ...]:
+        """Where each joint's coordinates start in ``q`` (Pinocchio's ``idx_q``), then nq."""
+        out = [0]
+        for j in self.joints:
+            out.append(out[-1] + joint_model(j.type).nq)
+        return tuple(out)
+
+    @functools.cached_property
+    def v_offsets(self) -> tuple[int, ...]:
+        """Where each joint's velocities start in ``v`` (Pinocchio's ``idx_v``), then nv."""
+        out = [0]
+        for j in self.joints:
+            out.append(out[-1] + joint_model(j.type).nv)
+        return tuple(out)
+
+    @property
+    def nq(self) -> int:
+        """Size of the configuration vector ``q``."""
+        return self.q_offsets[-1]
+
+    @property
+    def nv(self) -> int:
+        """Size of the velocity vector ``v`` (and of ``qdd``, ``tau``; M is nv x nv)."""
+        return self.v_offsets[-1]
+
+    @property
+    def one_dof(self) -> bool:
+        """Whether every joint has one coordinate (nq = nv = n)."""
+        return all(joint_model(j.type).one_dof for j in self.joints)
+
+    def q_names(self) -> list[str]:
+        """A name per entry of ``q``: the joint's name, or ``<joint>[k]`` for a joint of several coordinates."""
+        return _entry_names(self, "nq")
+
+    def v_names(self) -> list[str]:
+        """A name per entry of ``v``: the joint's name, or ``<joint>[k]`` for a joint of several velocities."""
+        return _entry_names(self, "nv")
+
+    def v_units(self) -> list[str]:
+        """``"m"`` or ``"rad"`` per entry of ``v`` (the position unit it is the rate of)."""
+        out = []
+        for j in self.joints:
+            jm = joint_model(j.type)
+            out += list(jm.v_units) if not jm.one_dof else ["m" if j.type == "prismatic" else "rad"]
+        return out
 
     def parent_link(self, i: int) -> str:
         """Name of the parent link of ``joints[i]`` (the base for the first joint without a parent).
@@ -524,6 +578,14 @@ class RobotSpec:
     def is_chain(self) -> bool:
         """Whether every moving body (mimic joints included) hangs from the previous one."""
         return all(b.parent == i - 1 for i, b in enumerate(self.tree))
+
+
+def _entry_names(spec: RobotSpec, size: str) -> list[str]:
+    out = []
+    for j in spec.joints:
+        k = getattr(joint_model(j.type), size)
+        out += [j.name] if k == 1 else [f"{j.name}[{i}]" for i in range(k)]
+    return out
 
 
 # --------------------------------------------------------------------------
@@ -687,15 +749,26 @@ def _check_vec3(src: str, where: str, v) -> None:
 
 def _check_joint(src: str, j: Joint, at: Callable[[str], str]) -> None:
     """Rules of one joint and its link; ``at(field)`` formats the field path."""
-    if j.type not in JOINT_TYPES:
-        raise SpecError(src, at("type"), f"unknown joint type {j.type!r}; expected one of {', '.join(JOINT_TYPES)}")
+    if j.type not in JOINT_MODELS:
+        raise SpecError(src, at("type"),
+                        f"unknown joint type {j.type!r}; expected one of {', '.join(JOINT_MODELS)}")
     for fld in ("axis", "xyz", "rpy"):
         _check_vec3(src, at(fld), getattr(j, fld))
+    jm = joint_model(j.type)
     na = math.sqrt(sum(x * x for x in j.axis))
-    if na == 0.0:
-        raise SpecError(src, at("axis"), "axis must not be the zero vector")
-    if abs(na - 1.0) > AXIS_UNIT_TOL:
-        raise SpecError(src, at("axis"), f"axis must be a unit vector, its norm is {na:.9g}")
+    if jm.one_dof:
+        if na == 0.0:
+            raise SpecError(src, at("axis"), "axis must not be the zero vector")
+        if abs(na - 1.0) > AXIS_UNIT_TOL:
+            raise SpecError(src, at("axis"), f"axis must be a unit vector, its norm is {na:.9g}")
+    else:
+        # Position limits, friction and an axis belong to one-coordinate joints; refuse rather than ignore them.
+        lim = j.limits
+        if lim.lower is not None or lim.upper is not None:
+            raise SpecError(src, at("limits"), f"a {j.type} joint has no position limits (it has {jm.nq} coordinates)")
+        if j.friction != Friction():
+            raise SpecError(src, at("friction"), f"joint friction is modelled for one-coordinate joints only, "
+                                                 f"not for a {j.type} joint")
     lk = j.link
     if not _finite(lk.mass):
         raise SpecError(src, at("link.mass"), f"must be a finite number, got {lk.mass!r}")
@@ -737,6 +810,13 @@ def _check_mimics(spec: RobotSpec, mimic_path_of: PathOf) -> None:
     names = {j.name for j in spec.joints}
     mimic_names = {m.joint.name for m in spec.mimics}
     for k, m in enumerate(spec.mimics):
+        if m.joint.type in JOINT_MODELS and not joint_model(m.joint.type).one_dof:
+            raise SpecError(spec.source, mimic_path_of(k, "joint.type"),
+                            f"a mimic joint has one coordinate; {m.joint.type!r} has several")
+        lead = next((j for j in spec.joints if j.name == m.leader), None)
+        if lead is not None and lead.type in JOINT_MODELS and not joint_model(lead.type).one_dof:
+            raise SpecError(spec.source, mimic_path_of(k, "leader"),
+                            f"{m.leader!r} is a {lead.type} joint: a mimic joint follows a one-coordinate joint")
         if m.leader not in names:
             what = "another mimic joint: name the joint that one follows" if m.leader in mimic_names \
                 else "not a joint of the robot"

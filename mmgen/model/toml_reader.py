@@ -10,8 +10,10 @@ for a commented example)::
 
     [[joints]]                     # one table per joint, world outwards
     name = "shoulder"
-    type = "revolute"              # or "prismatic"
-    axis = [0.0, 0.0, 1.0]         # unit vector, joint frame
+    type = "revolute"              # or "continuous", "prismatic" (one coordinate about or along axis),
+                                   # "translation", "planar", "spherical", "free-flyer" (several
+                                   # coordinates, Pinocchio's conventions: mmgen.model.joints)
+    axis = [0.0, 0.0, 1.0]         # unit vector, joint frame (one-coordinate types only)
     parent = "torso"               # parent link (optional; default: the previous joint's link,
                                    # the base for the first joint); naming one makes a tree
     xyz = [0.0, 0.0, 0.1]          # joint origin in parent link, m (optional)
@@ -48,6 +50,7 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import SpecError
+from .joints import JOINT_MODELS
 from .spec import EndEffector, Friction, Inertia, Joint, Limits, Link, Mimic, Payload, RobotSpec, validate
 
 __all__ = ["load_toml", "parse_toml", "spec_from_dict", "Table", "read_source", "toml_data"]
@@ -346,7 +349,10 @@ def _joint(t: Table) -> tuple[Joint, tuple | None]:
     name = t.string("name")
     jtype = t.string("type")
     parent = t.string("parent", required=False, default=None)
-    axis = t.vector("axis")
+    several = jtype in JOINT_MODELS and not JOINT_MODELS[jtype].one_dof
+    if several and t.has("axis"):
+        raise t.error("axis", f"a {jtype} joint has no axis (it moves along or about all of its frame's)")
+    axis = (0.0, 0.0, 1.0) if several else t.vector("axis")
     xyz = t.vector("xyz", required=False, default=(0.0, 0.0, 0.0))
     rpy = t.vector("rpy", required=False, default=(0.0, 0.0, 0.0))
     lt = t.table("limits", required=False)

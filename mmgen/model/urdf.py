@@ -63,12 +63,20 @@ __all__ = ["load_urdf", "parse_urdf", "to_urdf", "ee_link_name", "snap_angle", "
 #: What the loader does with ``<mimic>`` joints (see :func:`parse_urdf`).
 MIMIC_MODES = ("couple", "lock", "error")
 
-_ACCEPTED = {"revolute", "continuous", "prismatic", "fixed"}
+_ACCEPTED = {"revolute", "continuous", "prismatic", "fixed", "floating", "planar"}
 _REFUSED = {
-    "floating": "a floating base has 6 degrees of freedom and a quaternion; mmgen models fixed-base robots",
-    "planar": "model a planar base as three joints (prismatic x, prismatic y, revolute yaw)",
-    "spherical": "model it as three revolute joints with intersecting axes",
+    "spherical": "URDF has no spherical joint type; write it in a TOML description (type = \"spherical\")",
 }
+#: URDF joint type -> mmgen joint type (:mod:`mmgen.model.joints`), as Pinocchio reads them.
+_KINDS = {"revolute": "revolute", "continuous": "revolute", "prismatic": "prismatic",
+          "floating": "free-flyer", "planar": "planar"}
+
+#: The joint that ``root_joint=`` adds above the file's root link, and the world it hangs from
+#: (Pinocchio's names for both).
+ROOT_JOINT_NAME = "root_joint"
+WORLD_NAME = "universe"
+#: What ``root_joint=`` accepts: the URDF as written, or a free-flyer or planar joint above its root.
+ROOT_JOINTS = ("fixed", "free-flyer", "planar")
 
 #: Default snapping tolerance, rad (and for axis components): files print pi/2
 #: as 1.5708 (3.7e-6 from it) or 1.57079632679.
@@ -320,24 +328,32 @@ def _path_to(parent_joint: dict, root: str, tip: str) -> set[str]:
     return out
 
 
-def _walk_tree(source: str, links: dict, joints_by_parent: dict, root: str, keep, lock_value, snap: _Snapper):
+def _walk_tree(source: str, links: dict, joints_by_parent: dict, root: str, keep, lock_value, snap: _Snapper,
+               root_joint: str = "fixed"):
     """The moving joints in depth-first order, children in file order (Pinocchio's numbering).
 
     Fixed and locked joints are folded in. ``keep(el)`` tells whether a
-    revolute/prismatic joint stays a moving joint; the others are folded at
-    ``lock_value(name)``. Returns the joints, the frames (one per folded link,
-    in its moving ancestor's frame), the names of the locked joints, and the
-    fixed child links of every link.
+    moving joint stays a moving joint; the others are folded at
+    ``lock_value(name)``. With a ``root_joint`` other than ``"fixed"``, the
+    root link moves on that joint (:data:`ROOT_JOINT_NAME`, first). Returns
+    the joints, the frames (one per folded link, in its moving ancestor's
+    frame), the names of the locked joints, and the fixed child links of
+    every link.
     """
     joints: list[Joint] = []
     frames: list[Frame] = []
     locked: list[str] = []
     fixed_children: dict[str, list[str]] = {}
     bodies: dict[str, list] = {}  # moving link -> bodies (m, com, I) fixed to it, in its frame
+    anchor0 = None
+    if root_joint != "fixed":
+        joints.append(Joint(name=ROOT_JOINT_NAME, type=root_joint, axis=(0.0, 0.0, 1.0), link=Link(root, 0.0)))
+        bodies[root] = [_inertial(source, links[root])]
+        anchor0 = root
     # Stack of joints still to visit: (joint element, parent link, its moving ancestor link or
     # None for the world, transform ancestor -> parent link). Children go on in reverse file
     # order, so that they come off in file order.
-    stack = [(el, root, None, np.eye(4)) for el in reversed(joints_by_parent.get(root, []))]
+    stack = [(el, root, anchor0, np.eye(4)) for el in reversed(joints_by_parent.get(root, []))]
     while stack:
         el, link, anchor, T_al = stack.pop()
         nm = el.get("name", "")
@@ -353,12 +369,21 @@ def _walk_tree(source: str, links: dict, joints_by_parent: dict, root: str, keep
             if np.linalg.norm(axis) == 0.0:
                 raise SpecError(source, f"{where}/axis@xyz", "axis must not be the zero vector")
             axis = snap.axis(f"{where}/axis@xyz", axis / np.linalg.norm(axis))
-            kind = "prismatic" if jt == "prismatic" else "revolute"
+            kind = _KINDS[jt]
+            lim, fric = _limits(source, where, el), _friction(source, where, el)
+            if kind == "planar":
+                if axis_el is not None and not np.allclose(axis, (0.0, 0.0, 1.0)):
+                    # Pinocchio's planar joint moves in the xy plane of its frame.
+                    raise SpecError(source, f"{where}/axis@xyz",
+                                    "a planar joint moves in the xy plane of its frame: its axis (the plane's "
+                                    f"normal) must be 0 0 1, got {axis_el.get('xyz')!r}; rotate the joint origin")
+            if kind in ("planar", "free-flyer"):
+                # Limits and damping of several coordinates have no one meaning; Pinocchio drops them too.
+                lim, fric, axis = Limits(), Friction(), np.array([0.0, 0.0, 1.0])
             joints.append(Joint(name=nm, type=kind, axis=tuple(float(a) for a in axis),
                                 link=Link(child, 0.0), xyz=tuple(float(x) for x in T[:3, 3]),
                                 rpy=snap.rpy(f"{where}/origin@rpy", T[:3, :3]),
-                                limits=_limits(source, where, el), friction=_friction(source, where, el),
-                                parent=anchor))
+                                limits=lim, friction=fric, parent=anchor))
             bodies[child] = [(cm, cc, cI)]
             child_anchor, T_child = child, np.eye(4)
         else:
@@ -412,7 +437,9 @@ def _mimics(source: str, xml: ET.Element) -> dict[str, tuple[str, float, float]]
 
 
 def _joint_motion(source: str, where: str, el: ET.Element, value: float) -> np.ndarray:
-    """4x4 transform of a revolute or prismatic joint at position ``value``."""
+    """4x4 transform of a revolute or prismatic joint at position ``value`` (a floating or planar one: neutral)."""
+    if el.get("type") in ("floating", "planar"):
+        return np.eye(4)
     axis_el = el.find("axis")
     axis = _floats(source, f"{where}/axis@xyz", axis_el.get("xyz") if axis_el is not None else None, (1.0, 0.0, 0.0))
     axis = axis / np.linalg.norm(axis)
@@ -454,7 +481,7 @@ def _default_ee(source: str, robot: str, joints: list[Joint], fixed_children: di
 
 def parse_urdf(text: str, source: str = "<string>", *, ee: str | None = None, root: str | None = None,
                tip: str | None = None, mimic: str = "couple", snap: float | None = SNAP_TOL,
-               frames=()) -> RobotSpec:
+               frames=(), root_joint: str = "fixed") -> RobotSpec:
     """Build a validated :class:`RobotSpec` from URDF text (see the module docstring).
 
     Parameters
@@ -479,8 +506,14 @@ def parse_urdf(text: str, source: str = "<string>", *, ee: str | None = None, ro
         multiples of pi/2 and axis components to 0 or +-1; None or 0 turns snapping off. The
         changes are recorded in ``RobotSpec.adjustments``.
     frames : sequence of str
-        Links or frames whose poses and 6 x n Jacobians are generated besides the end
+        Links or frames whose poses and 6 x nv Jacobians are generated besides the end
         effector's (``frames_pose``, ``frames_jacobian``).
+    root_joint : {"fixed", "free-flyer", "planar"}
+        ``fixed`` (the default, Pinocchio's too): the root link is the fixed base, as the file writes
+        it. ``free-flyer`` or ``planar``: the root link moves on a joint of that type named
+        ``root_joint`` from the world ``universe`` (``pin.buildModelFromUrdf(path,
+        pin.JointModelFreeFlyer())``); its coordinates come first in q. A tree with a moving root
+        has its end effector on the root link unless ``ee`` or ``tip`` names another.
 
     Returns
     -------
@@ -494,6 +527,8 @@ def parse_urdf(text: str, source: str = "<string>", *, ee: str | None = None, ro
     """
     if mimic not in MIMIC_MODES:
         raise ValueError(f"mimic must be one of {', '.join(MIMIC_MODES)}, got {mimic!r}")
+    if root_joint not in ROOT_JOINTS:
+        raise ValueError(f"root_joint must be one of {', '.join(ROOT_JOINTS)}, got {root_joint!r}")
     if isinstance(frames, str):
         raise TypeError("frames must be a sequence of names, not one string")
     requested = tuple(str(f) for f in frames)
@@ -544,11 +579,22 @@ def parse_urdf(text: str, source: str = "<string>", *, ee: str | None = None, ro
     def lock_value(nm: str) -> float:
         return follows[nm][2] if nm in follows else 0.0
 
+    if root_joint != "fixed":
+        for el in xml.findall("joint"):
+            if el.get("name") == ROOT_JOINT_NAME:
+                raise SpecError(source, f"joint[@name='{ROOT_JOINT_NAME}']",
+                                f"root_joint={root_joint!r} adds a joint named {ROOT_JOINT_NAME!r}, which the "
+                                "file has already")
+        if WORLD_NAME in links:
+            raise SpecError(source, f"link[@name='{WORLD_NAME}']",
+                            f"root_joint={root_joint!r} hangs the robot from a world named {WORLD_NAME!r}, "
+                            "which the file uses as a link name")
     snapper = _Snapper(snap)
     joints, frames, locked, fixed_children = _walk_tree(source, links, joints_by_parent, base, keep, lock_value,
-                                                        snapper)
+                                                        snapper, root_joint)
     if not joints:
-        raise SpecError(source, "<tree>", "no revolute, continuous or prismatic joint: nothing moves")
+        raise SpecError(source, "<tree>", "no revolute, continuous, prismatic, floating or planar joint: "
+                                          "nothing moves (a root_joint='free-flyer' makes the whole file move)")
     robot = _name(source, xml.get("name", "robot"))
     # The end effector is checked after the file's own rules (validate below): a file that breaks a rule
     # says so whether or not it also needs ee=, and naming the end effector never uncovers a second error.
@@ -557,7 +603,11 @@ def parse_urdf(text: str, source: str = "<string>", *, ee: str | None = None, ro
         ee_link = ee if ee is not None else (tip if tip is not None else _default_ee(source, robot, joints,
                                                                                        fixed_children))
     except SpecError as exc:
-        ee_error, ee_link = exc, joints[-1].link.name
+        if root_joint != "fixed":
+            # A floating tree (a legged robot, a humanoid): the base itself, whose pose is the root joint's.
+            ee_link = base
+        else:
+            ee_error, ee_link = exc, joints[-1].link.name
     moving = {j.link.name for j in joints}
     end = EndEffector(link=joints[-1].link.name, frame=joints[-1].link.name)  # provisional, until checked
     if ee_error is None and ee_link in moving:
@@ -583,7 +633,8 @@ def parse_urdf(text: str, source: str = "<string>", *, ee: str | None = None, ro
         prev = out[-1].link.name if out else None
         out.append(dataclasses.replace(j, parent=None if j.parent == prev else (j.parent or base)))
     spec = RobotSpec(name=robot, joints=tuple(out), end_effector=end,
-                     payload=Payload(), base=base, source=source, frames=tuple(frames),
+                     payload=Payload(), base=base if root_joint == "fixed" else WORLD_NAME, source=source,
+                     frames=tuple(frames),
                      adjustments=tuple(snapper.changes), locked=tuple(locked),
                      requested_frames=requested, mimics=tuple(mimics))
     names = [j.name for j in out]
@@ -674,7 +725,11 @@ def to_urdf(spec: RobotSpec) -> str:
                                                 for k in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")})
         lim = j.limits
         unlimited = lim.lower is None or lim.upper is None
-        jtype = "continuous" if (j.type == "revolute" and unlimited) else j.type
+        jtype = "continuous" if (j.type in ("revolute", "continuous") and unlimited) else j.type
+        jtype = {"free-flyer": "floating", "continuous": "revolute"}.get(jtype, jtype)
+        if jtype not in _ACCEPTED:
+            raise ValueError(f"joint {j.name!r}: URDF has no {j.type} joint type; this robot cannot be written as "
+                             "URDF")
         jel = ET.SubElement(root, "joint", name=j.name, type=jtype)
         ET.SubElement(jel, "parent", link=parent)
         ET.SubElement(jel, "child", link=lk.name)

@@ -60,6 +60,7 @@ import numpy as np
 import sympy as sp
 
 from ..model.geometry import rpy_to_matrix
+from ..model.joints import joint_model
 from ..model.params import ParamLayout, gravity_param, joint_param, layout, link_param, payload_param
 from ..model.spec import FRICTION_KEYS, FRICTION_SMOOTHING, RobotSpec
 from .program import ONE, ZERO, Program, cross, dot, mm, mtv, mv, skew_mul
@@ -238,9 +239,7 @@ class _Body:
     """One body with its joint, in sympy (see the module docstring for the conventions)."""
 
     name: str
-    type: str
     parent: int
-    axis: list      # unit 3-vector, exact numbers
     E: list         # (3, 3) parent -> body rotation
     p: list         # (3,) body origin in the parent frame, m
     m: sp.Expr      # kg
@@ -250,7 +249,12 @@ class _Body:
     # payload. Newton-Euler applies them as they are (Pinocchio's form, no conversion to
     # (m, h, Ib), which only the composite algorithms need).
     parts: list = field(default_factory=list)
-    axis_parent: list | None = None  # (3,) the axis in the parent frame, R0 axis: constant (Rot(axis, q) keeps it)
+    # The motion subspace: one (angular, linear) column per velocity, body frame, from the joint model.
+    S: list = field(default_factory=list)
+    # Per column: the column in the parent frame (R0 s) where the joint's own motion keeps it (Rot(axis, q)
+    # keeps its axis), else None; such a column is cheaper to carry to the world from the parent.
+    S_parent: list = field(default_factory=list)
+    dofs: list = field(default_factory=list)   # the body-level velocity index of each column
 
 
 def _inertia_about_origin(prog: Program, m, c, Ic) -> tuple[list, list]:
@@ -282,36 +286,47 @@ def _add_point_mass(prog: Program, b: _Body, mp, cp) -> None:
     b.h = newh
 
 
+def _nonzero(v) -> bool:
+    return any(x != 0 for x in v)
+
+
 class _Tree:
-    """The robot as sympy bodies with joints, its parameters as symbols or numbers."""
+    """The robot as sympy bodies with joints, its parameters as symbols or numbers.
+
+    Velocities live at two levels: the robot's ``v`` (``spec.nv`` entries) and
+    the bodies' (``nd``: every body's joint velocities, mimic joints included,
+    in tree order). Without mimic joints the two are the same vector.
+    """
 
     def __init__(self, spec: RobotSpec, prog: Program, q, value):
         bodies = spec.tree
         self.n = len(bodies)          # bodies (mimic joints included)
-        self.nc = spec.n              # coordinates
+        self.nc = spec.nv             # velocity coordinates
         self.parent = [b.parent for b in bodies]
-        self.coord = [b.coord for b in bodies]
-        self.mult = [_num(b.multiplier) for b in bodies]
         self.coupled = any(b.mimic for b in bodies)
+        qoff, voff = spec.q_offsets, spec.v_offsets
         self.bodies: list[_Body] = []
+        self.dof_coord: list[int] = []    # per body-level velocity: the coordinate velocity it follows
+        self.dof_mult: list = []          # ... times this multiplier
         for i, tb in enumerate(bodies):
             j = tb.joint
+            jm = joint_model(j.type)
             axis = _const_vec(j.axis)
             R0 = _const_mat(rpy_to_matrix(j.rpy))
             p0 = _const_vec(j.xyz)
-            qi = q[tb.coord] if not tb.mimic else prog.let(self.mult[i] * q[tb.coord] + _num(tb.offset))
-            if j.type == "revolute":
-                c, s = prog.let(sp.cos(qi)), prog.let(sp.sin(qi))
-                K = [[ZERO, -axis[2], axis[1]], [axis[2], ZERO, -axis[0]], [-axis[1], axis[0], ZERO]]
-                K2 = mm(K, K)
-                Rj = [[(ONE if r == k else ZERO) + s * K[r][k] + (1 - c) * K2[r][k] for k in range(3)]
-                      for r in range(3)]
-                E = prog.mat(mm(R0, Rj))
-                p = p0
+            mult = _num(tb.multiplier)
+            if tb.mimic:
+                qj = [prog.let(mult * q[qoff[tb.coord]] + _num(tb.offset))]
             else:
-                E = R0
-                d = mv(R0, axis)
-                p = prog.vec([p0[a] + d[a] * qi for a in range(3)])
+                qj = q[qoff[tb.coord]:qoff[tb.coord + 1]]
+            E, p = jm.placement(prog, R0, p0, axis, qj)
+            S, S_parent, dofs = [], [], []
+            for k, (sw, sv, invariant) in enumerate(jm.subspace(axis)):
+                S.append((sw, sv))
+                S_parent.append((mv(R0, sw), mv(R0, sv)) if invariant else None)
+                dofs.append(len(self.dof_coord))
+                self.dof_coord.append(voff[tb.coord] + k)
+                self.dof_mult.append(mult)
             lk = j.link
             parts = []
             if lk.massless:
@@ -324,7 +339,18 @@ class _Tree:
                 Ic = [[value(link_param(nm, keys[(min(r, k), max(r, k))])) for k in range(3)] for r in range(3)]
                 h, Ib = _inertia_about_origin(prog, m, com, Ic)
                 parts.append((m, com, Ic))
-            self.bodies.append(_Body(j.name, j.type, self.parent[i], axis, E, p, m, h, Ib, parts, mv(R0, axis)))
+            self.bodies.append(_Body(j.name, self.parent[i], E, p, m, h, Ib, parts, S, S_parent, dofs))
+        self.nd = len(self.dof_coord)
+        # The parent of each body-level velocity in the tree of velocities: the previous column of its
+        # body, else the last column of the nearest ancestor body (Featherstone's expanded tree).
+        self.dof_parent = []
+        for b in self.bodies:
+            for k in range(len(b.dofs)):
+                if k > 0:
+                    self.dof_parent.append(b.dofs[k - 1])
+                else:
+                    lam = b.parent
+                    self.dof_parent.append(self.bodies[lam].dofs[-1] if lam >= 0 else -1)
         # End effector and payload: a frame and a point mass on its body.
         self.ee_body = spec.ee_index
         self.ee_R = _const_mat(rpy_to_matrix(spec.end_effector.rpy))
@@ -336,7 +362,14 @@ class _Tree:
         _add_point_mass(prog, self.bodies[self.ee_body], mp, cp)
         self.bodies[self.ee_body].parts.append((mp, cp, None))
         self.gravity = [value(gravity_param(a)) for a in "xyz"]
-        self.friction = [[value(joint_param(j.name, k)) for k in FRICTION_KEYS] for j in spec.joints]
+        # Friction per velocity coordinate: one-coordinate joints have it, the others none.
+        self.friction = []
+        for j in spec.joints:
+            jm = joint_model(j.type)
+            if jm.one_dof:
+                self.friction.append([value(joint_param(j.name, k)) for k in FRICTION_KEYS])
+            else:
+                self.friction += [None] * jm.nv
 
     def ancestors(self, i: int) -> list[int]:
         """i, its parent, ... up to a root."""
@@ -346,39 +379,54 @@ class _Tree:
             i = self.parent[i]
         return out
 
+    def columns(self, i: int) -> list[tuple[int, tuple]]:
+        """(body-level velocity index, (angular, linear) column) of body i's joint, body frame."""
+        b = self.bodies[i]
+        return list(zip(b.dofs, b.S))
+
+    def joint_velocity(self, i: int, x) -> tuple[list, list]:
+        """``S_i x_i``: body i's joint motion (angular, linear) for body-level velocities ``x``."""
+        b = self.bodies[i]
+        jw, jv = [ZERO] * 3, [ZERO] * 3
+        for d, (sw, sv) in zip(b.dofs, b.S):
+            jw = [jw[k] + sw[k] * x[d] for k in range(3)]
+            jv = [jv[k] + sv[k] * x[d] for k in range(3)]
+        return jw, jv
+
     def spread(self, prog: Program, x):
-        """Coordinate values (velocities, accelerations; None: zero) -> one per body: ``multiplier * x[coord]``."""
+        """Coordinate values (velocities, accelerations; None: zero) -> body level: ``multiplier * x[coord]``."""
         if x is None or not self.coupled:
             return x
-        return [x[c] if a == ONE else prog.let(a * x[c]) for c, a in zip(self.coord, self.mult)]
+        return [x[c] if a == ONE else prog.let(a * x[c]) for c, a in zip(self.dof_coord, self.dof_mult)]
 
     def reduce(self, prog: Program, v) -> list:
-        """Body forces (a list of n) -> coordinate forces: ``out[c] = sum of multiplier * v[i]`` over c's bodies."""
+        """Body-level forces (nd) -> coordinate forces: ``out[c] = sum of multiplier * v[d]`` over c's velocities."""
         if not self.coupled:
             return v
         out = [ZERO] * self.nc
-        for i, x in enumerate(v):
-            out[self.coord[i]] = out[self.coord[i]] + self.mult[i] * x
+        for d, x in enumerate(v):
+            out[self.dof_coord[d]] = out[self.dof_coord[d]] + self.dof_mult[d] * x
         return [prog.let(x) for x in out]
 
     def reduce_matrix(self, prog: Program, M, symmetric: bool) -> list:
-        """``A^T M A`` for the body-level matrix ``M`` (n x n), ``A`` mapping coordinate to body velocities."""
+        """``A^T M A`` for the body-level matrix ``M`` (nd x nd), ``A`` mapping coordinate to body velocities."""
         if not self.coupled:
             return M
-        AtM = [self.reduce(prog, [M[i][k] for i in range(self.n)]) for k in range(self.n)]  # AtM[k][c]
+        AtM = [self.reduce(prog, [M[i][k] for i in range(self.nd)]) for k in range(self.nd)]  # AtM[k][c]
         out = [[None] * self.nc for _ in range(self.nc)]
         for c in range(self.nc):
             for d in range(c if symmetric else 0, self.nc):  # (A^T M A)[c][d], the upper triangle if symmetric
-                out[c][d] = prog.let(sp.Add(*[a * AtM[k][c] for k, a in enumerate(self.mult) if self.coord[k] == d]))
+                out[c][d] = prog.let(sp.Add(*[a * AtM[k][c] for k, a in enumerate(self.dof_mult)
+                                              if self.dof_coord[k] == d]))
                 if symmetric:
                     out[d][c] = out[c][d]
         return out
 
     def reduce_columns(self, prog: Program, cols) -> list:
-        """Body-level Jacobian columns (n of 3-vectors) -> coordinate-level ones (``J A``)."""
+        """Body-level Jacobian columns (nd of 3-vectors) -> coordinate-level ones (``J A``)."""
         if not self.coupled:
             return cols
-        per = [self.reduce(prog, [cols[i][r] for i in range(self.n)]) for r in range(3)]
+        per = [self.reduce(prog, [cols[i][r] for i in range(self.nd)]) for r in range(3)]
         return [[per[r][c] for r in range(3)] for c in range(self.nc)]
 
 
@@ -408,9 +456,9 @@ def _apply_part(prog: Program, m, c, Ic, w, a) -> tuple[list, list]:
 
 
 def _rnea(prog: Program, tree: _Tree, qd, qdd, gravity: bool) -> list:
-    """Recursive Newton-Euler in body frames; ``qd``/``qdd`` None mean zero.
+    """Recursive Newton-Euler in body frames; ``qd``/``qdd`` (body level, nd) None mean zero.
 
-    Returns the joint forces, a list of n sympy expressions.
+    Returns the joint forces at body level, a list of nd sympy expressions.
     """
     n = tree.n
     zero3 = [ZERO] * 3
@@ -420,32 +468,23 @@ def _rnea(prog: Program, tree: _Tree, qd, qdd, gravity: bool) -> list:
         lam = b.parent
         w0, v0 = (W[lam], V[lam]) if lam >= 0 else (zero3, zero3)
         aw0, av0 = (AW[lam], AV[lam]) if lam >= 0 else (zero3, base_a)
-        z = b.axis
         # Motion transform parent -> body: rotate by E^T after moving the point to the new origin.
         w = mtv(b.E, w0)
         v = mtv(b.E, prog.vec([v0[k] + x for k, x in enumerate(cross(w0, b.p))]))
         aw = mtv(b.E, aw0)
         av = mtv(b.E, prog.vec([av0[k] + x for k, x in enumerate(cross(aw0, b.p))]))
         if qd is not None:
-            if b.type == "revolute":
-                w = [w[k] + z[k] * qd[i] for k in range(3)]
-                w = prog.vec(w)
-                v = prog.vec(v)
-                sq = [z[k] * qd[i] for k in range(3)]
-                wxs, vxs = cross(w, sq), cross(v, sq)
-                aw = [aw[k] + wxs[k] for k in range(3)]
-                av = [av[k] + vxs[k] for k in range(3)]
-            else:
-                v = [v[k] + z[k] * qd[i] for k in range(3)]
-                w = prog.vec(w)
-                v = prog.vec(v)
-                wxs = cross(w, [z[k] * qd[i] for k in range(3)])
-                av = [av[k] + wxs[k] for k in range(3)]
+            jw, jv = tree.joint_velocity(i, qd)
+            w = prog.vec([w[k] + jw[k] for k in range(3)])
+            v = prog.vec([v[k] + jv[k] for k in range(3)])
+            # The velocity product v x (S qd) = (w x jw, v x jw + w x jv).
+            wxw, vxw, wxv = cross(w, jw), cross(v, jw), cross(w, jv)
+            aw = [aw[k] + wxw[k] for k in range(3)]
+            av = [av[k] + vxw[k] + wxv[k] for k in range(3)]
         if qdd is not None:
-            if b.type == "revolute":
-                aw = [aw[k] + z[k] * qdd[i] for k in range(3)]
-            else:
-                av = [av[k] + z[k] * qdd[i] for k in range(3)]
+            aj, lj = tree.joint_velocity(i, qdd)
+            aw = [aw[k] + aj[k] for k in range(3)]
+            av = [av[k] + lj[k] for k in range(3)]
         aw, av = prog.vec(aw), prog.vec(av)
         W[i], V[i], AW[i], AV[i] = w, v, aw, av
         nn, ff, LL, PP = zero3, zero3, zero3, zero3
@@ -464,10 +503,11 @@ def _rnea(prog: Program, tree: _Tree, qd, qdd, gravity: bool) -> list:
             nn = [nn[k] + wxL[k] + vxP[k] for k in range(3)]
             ff = [ff[k] + wxP[k] for k in range(3)]
         N[i], F[i] = prog.vec(nn), prog.vec(ff)
-    tau = [ZERO] * n
+    tau = [ZERO] * tree.nd
     for i in reversed(range(n)):
         b = tree.bodies[i]
-        tau[i] = prog.let(dot(b.axis, N[i] if b.type == "revolute" else F[i]))
+        for d, S in tree.columns(i):
+            tau[d] = prog.let(_sdot(S, (N[i], F[i])))
         lam = b.parent
         if lam >= 0:
             Ef = prog.vec(mv(b.E, F[i]))  # a symbol each: a numeric p would distribute over the sums
@@ -484,11 +524,11 @@ class _World:
 
     R: list       # (n,) of (3, 3) body rotations
     p: list       # (n,) of (3,) body origins, m
-    S: list       # (n,) of ((3,), (3,)) joint motion subspace (angular, linear)
+    S: list       # (nd,) of ((3,), (3,)) motion subspace columns (angular, linear), by body-level velocity
 
 
 def _world(prog: Program, tree: _Tree) -> _World:
-    R, p, S = [None] * tree.n, [None] * tree.n, [None] * tree.n
+    R, p, S = [None] * tree.n, [None] * tree.n, [None] * tree.nd
     for i, b in enumerate(tree.bodies):
         lam = b.parent
         if lam < 0:
@@ -496,22 +536,33 @@ def _world(prog: Program, tree: _Tree) -> _World:
         else:
             R[i] = prog.mat(mm(R[lam], b.E))
             p[i] = prog.vec([p[lam][k] + x for k, x in enumerate(mv(R[lam], b.p))])
-        # The axis is the same in the joint and the body frame (the motion is about/along it), and
-        # constant in the parent frame: R_i axis = R_parent R0 axis.
-        a = prog.vec(b.axis_parent if lam < 0 else mv(R[lam], b.axis_parent))
-        S[i] = (a, prog.vec(cross(p[i], a))) if b.type == "revolute" else ([ZERO] * 3, a)
+        for d, (sw, sv), sp0 in zip(b.dofs, b.S, b.S_parent):
+            if sp0 is not None:
+                # Kept by the joint's own motion: R_i s = R_parent R0 s.
+                a = prog.vec(sp0[0] if lam < 0 else mv(R[lam], sp0[0]))
+                ls = sp0[1] if lam < 0 else mv(R[lam], sp0[1])
+            else:
+                a = prog.vec(mv(R[i], sw))
+                ls = mv(R[i], sv)
+            # The linear part is the velocity of the body point at the world origin: p x a + R s_lin.
+            if _nonzero(a):
+                pxa = cross(p[i], a)
+                S[d] = (a, prog.vec([pxa[k] + ls[k] for k in range(3)]))
+            else:
+                S[d] = (a, prog.vec(ls))
     return _World(R, p, S)
 
 
-def _world_inertia(prog: Program, b: _Body, R, p) -> tuple:
-    """A body's spatial inertia carried by the placement (R, p): (m, h, Ib) about the new origin.
+def _world_inertia(prog: Program, I, R, p) -> tuple:
+    """A spatial inertia ``I = (m, h, Ib)`` carried by the placement (R, p): (m, h, Ib) about the new origin.
 
     With ``u = R h`` and ``w = u + m p`` (the new ``h``), the parallel-axis
     shift of ``R Ib R^T`` is ``-m [p]^2 - [p][u] - [u][p] = (p . (w + u)) 1 - w p^T - p u^T``.
     """
-    u = prog.vec(mv(R, b.h))
-    w = prog.vec([u[k] + b.m * p[k] for k in range(3)])
-    A = prog.mat(mm(R, b.Ib))
+    m, h, Ib0 = I
+    u = prog.vec(mv(R, h))
+    w = prog.vec([u[k] + m * p[k] for k in range(3)])
+    A = prog.mat(mm(R, Ib0))
     d = prog.let(dot(p, [w[k] + u[k] for k in range(3)]))
     Ib = [[None] * 3 for _ in range(3)]
     for r in range(3):
@@ -520,7 +571,7 @@ def _world_inertia(prog: Program, b: _Body, R, p) -> tuple:
             if r == k:
                 e = e + d
             Ib[r][k] = Ib[k][r] = prog.let(e)
-    return b.m, w, Ib
+    return m, w, Ib
 
 
 def _world_body_inertia(prog: Program, b: _Body, R, p) -> tuple:
@@ -570,17 +621,18 @@ def _composites(prog: Program, tree: _Tree, world: _World) -> tuple[list, list]:
 
 
 def _world_forces(prog: Program, tree: _Tree, world: _World, Ic) -> list:
-    """The forces ``Ic_j S_j`` of the world-frame composites (the Coriolis recursion needs them)."""
-    out = []
-    for j in range(tree.n):
+    """The forces ``Ic_j S_j`` of the world-frame composites, per body-level velocity (for the Coriolis recursion)."""
+    out = [None] * tree.nd
+    for j, b in enumerate(tree.bodies):
         m, h, Ib = Ic[j]
-        F = _apply_inertia(m, h, Ib, *world.S[j])
-        out.append((prog.vec(F[0]), prog.vec(F[1])))
+        for d in b.dofs:
+            F = _apply_inertia(m, h, Ib, *world.S[d])
+            out[d] = (prog.vec(F[0]), prog.vec(F[1]))
     return out
 
 
 def _crba(prog: Program, tree: _Tree) -> list:
-    """Mass matrix by composite rigid bodies in body frames.
+    """Mass matrix by composite rigid bodies in body frames (body level, nd x nd).
 
     Composites are carried to the parent frame by the rigid-body transform
     of an inertia; each column's force ``Ic_j S_j`` (a column of ``Ic_j``
@@ -594,50 +646,50 @@ def _crba(prog: Program, tree: _Tree) -> list:
         lam = tree.parent[i]
         if lam >= 0:
             b = tree.bodies[i]
-            Ic[lam] = _add_inertia(prog, Ic[lam], _world_inertia(prog, _Body(
-                b.name, b.type, b.parent, b.axis, b.E, b.p, *Ic[i]), b.E, b.p))
-    projections: dict[int, tuple[list, list]] = {}
+            Ic[lam] = _add_inertia(prog, Ic[lam], _world_inertia(prog, Ic[i], b.E, b.p))
+    projections: dict[tuple[int, int], tuple[list, list]] = {}
 
-    def proj(i: int) -> tuple[list, list]:
-        """(s_n, s_f) with S_parent . X*_i F = s_n . F_n + s_f . F_f for a force F in body i's frame.
+    def proj(i: int, k: int) -> tuple[list, list]:
+        """(s_n, s_f) with S_parent[k] . X*_i F = s_n . F_n + s_f . F_f for a force F in body i's frame.
 
         ``X*_i F = (E F_n + p x E F_f, E F_f)``, so ``s_n = E^T z_n`` and
-        ``s_f = E^T (z_n x p + z_f)`` for the parent's motion ``(z_n, z_f)``.
+        ``s_f = E^T (z_n x p + z_f)`` for the parent's motion column ``(z_n, z_f)``.
         """
-        if i not in projections:
+        if (i, k) not in projections:
             bi, bp = tree.bodies[i], tree.bodies[tree.parent[i]]
-            zn, zf = (bp.axis, [ZERO] * 3) if bp.type == "revolute" else ([ZERO] * 3, bp.axis)
-            u = prog.vec([x + zf[k] for k, x in enumerate(cross(zn, bi.p))])
-            projections[i] = (prog.vec(mtv(bi.E, zn)), prog.vec(mtv(bi.E, u)))
-        return projections[i]
+            zn, zf = bp.S[k]
+            u = prog.vec([x + zf[a] for a, x in enumerate(cross(zn, bi.p))])
+            projections[(i, k)] = (prog.vec(mtv(bi.E, zn)), prog.vec(mtv(bi.E, u)))
+        return projections[(i, k)]
 
-    M = [[ZERO] * n for _ in range(n)]
+    M = [[ZERO] * tree.nd for _ in range(tree.nd)]
     for j in range(n):
         b = tree.bodies[j]
         m, h, Ib = Ic[j]
-        z = b.axis
-        S = (z, [ZERO] * 3) if b.type == "revolute" else ([ZERO] * 3, z)
-        Fn, Ff = _apply_inertia(m, h, Ib, *S)
-        Fn, Ff = prog.vec(Fn), prog.vec(Ff)
-        M[j][j] = prog.let(_sdot(S, (Fn, Ff)))
-        i = j
-        while tree.parent[i] >= 0:
-            bi = tree.bodies[i]
-            if tree.parent[tree.parent[i]] < 0:
-                # The last step, into a root: the root's joint seen from body i instead of the force
-                # carried over (11 operations per column instead of about 47).
-                sn, sf = proj(i)
-                M[bi.parent][j] = M[j][bi.parent] = prog.let(dot(sn, Fn) + dot(sf, Ff))
-                break
-            Ef = prog.vec(mv(bi.E, Ff))  # a symbol each: a numeric p would distribute over the sums
-            En = mv(bi.E, Fn)
-            pxf = cross(bi.p, Ef)
-            Ff = prog.vec(Ef)
-            Fn = prog.vec([En[k] + pxf[k] for k in range(3)])
-            i = tree.parent[i]
-            bp = tree.bodies[i]
-            Sp = (bp.axis, [ZERO] * 3) if bp.type == "revolute" else ([ZERO] * 3, bp.axis)
-            M[i][j] = M[j][i] = prog.let(_sdot(Sp, (Fn, Ff)))
+        for dj, S in tree.columns(j):
+            Fn, Ff = _apply_inertia(m, h, Ib, *S)
+            Fn, Ff = prog.vec(Fn), prog.vec(Ff)
+            for dk, Sk in tree.columns(j):
+                if dk <= dj:
+                    M[dk][dj] = M[dj][dk] = prog.let(_sdot(Sk, (Fn, Ff)))
+            i = j
+            while tree.parent[i] >= 0:
+                bi = tree.bodies[i]
+                if tree.parent[tree.parent[i]] < 0:
+                    # The last step, into a root: the root's joint seen from body i instead of the force
+                    # carried over (11 operations per column instead of about 47).
+                    for k, dp in enumerate(tree.bodies[bi.parent].dofs):
+                        sn, sf = proj(i, k)
+                        M[dp][dj] = M[dj][dp] = prog.let(dot(sn, Fn) + dot(sf, Ff))
+                    break
+                Ef = prog.vec(mv(bi.E, Ff))  # a symbol each: a numeric p would distribute over the sums
+                En = mv(bi.E, Fn)
+                pxf = cross(bi.p, Ef)
+                Ff = prog.vec(Ef)
+                Fn = prog.vec([En[k] + pxf[k] for k in range(3)])
+                i = tree.parent[i]
+                for dp, Sp in tree.columns(i):
+                    M[dp][dj] = M[dj][dp] = prog.let(_sdot(Sp, (Fn, Ff)))
     return M
 
 
@@ -671,19 +723,26 @@ def _body_coriolis(prog: Program, Iw, w, v) -> tuple[list, list]:
 
 
 def _coriolis(prog: Program, tree: _Tree, world: _World, bodyI, Ic, Fs, qd) -> list:
-    """Christoffel-consistent Coriolis matrix, O(n^2) (Echeandia & Wensing 2021, Algorithm 1)."""
+    """Christoffel-consistent Coriolis matrix, O(n^2) (Echeandia & Wensing 2021, Algorithm 1), body level."""
     n = tree.n
     vw, vv = [None] * n, [None] * n
-    Sd = [None] * n
+    Sd = [None] * tree.nd
     Bc = [None] * n
     for i, b in enumerate(tree.bodies):
         lam = b.parent
         w0, v0 = (vw[lam], vv[lam]) if lam >= 0 else ([ZERO] * 3, [ZERO] * 3)
-        a, l = world.S[i]
-        vw[i] = prog.vec([w0[k] + a[k] * qd[i] for k in range(3)])
-        vv[i] = prog.vec([v0[k] + l[k] * qd[i] for k in range(3)])
-        wa, wl, va = cross(vw[i], a), cross(vw[i], l), cross(vv[i], a)
-        Sd[i] = (prog.vec(wa), prog.vec([wl[k] + va[k] for k in range(3)]))
+        wj, vj = [ZERO] * 3, [ZERO] * 3
+        for d in b.dofs:
+            a, l = world.S[d]
+            wj = [wj[k] + a[k] * qd[d] for k in range(3)]
+            vj = [vj[k] + l[k] * qd[d] for k in range(3)]
+        vw[i] = prog.vec([w0[k] + wj[k] for k in range(3)])
+        vv[i] = prog.vec([v0[k] + vj[k] for k in range(3)])
+        for d in b.dofs:
+            # Sdot = v x S: the columns are fixed in the body.
+            a, l = world.S[d]
+            wa, wl, va = cross(vw[i], a), cross(vw[i], l), cross(vv[i], a)
+            Sd[d] = (prog.vec(wa), prog.vec([wl[k] + va[k] for k in range(3)]))
         Bc[i] = _body_coriolis(prog, bodyI[i], vw[i], vv[i])
     for i in reversed(range(n)):
         lam = tree.parent[i]
@@ -692,21 +751,24 @@ def _coriolis(prog: Program, tree: _Tree, world: _World, bodyI, Ic, Fs, qd) -> l
             Bi, Pi = Bc[i]
             Bc[lam] = ([[prog.let(Bp[r][k] + Bi[r][k]) for k in range(3)] for r in range(3)],
                        prog.vec([Pp[k] + Pi[k] for k in range(3)]))
-    C = [[ZERO] * n for _ in range(n)]
-    for j in range(n):
+    C = [[ZERO] * tree.nd for _ in range(tree.nd)]
+    for j, b in enumerate(tree.bodies):
         m, h, Ib = Ic[j]
         Baa, P = Bc[j]
-        a, l = world.S[j]
-        IS = _apply_inertia(m, h, Ib, *Sd[j])
-        Ba, Pa = mv(Baa, a), cross(P, a)
-        f1 = (prog.vec([IS[0][k] + Ba[k] for k in range(3)]), prog.vec([IS[1][k] - Pa[k] for k in range(3)]))
-        f2 = Fs[j]
-        Bta, Pl = mtv(Baa, a), cross(P, l)
-        f3 = prog.vec([Bta[k] + Pl[k] for k in range(3)])
-        C[j][j] = prog.let(_sdot(world.S[j], f1))
-        for i in tree.ancestors(j)[1:]:
-            C[i][j] = prog.let(_sdot(world.S[i], f1))
-            C[j][i] = prog.let(_sdot(Sd[i], f2) + dot(world.S[i][0], f3))
+        for dj in b.dofs:
+            a, l = world.S[dj]
+            IS = _apply_inertia(m, h, Ib, *Sd[dj])
+            Ba, Pa = mv(Baa, a), cross(P, a)
+            f1 = (prog.vec([IS[0][k] + Ba[k] for k in range(3)]), prog.vec([IS[1][k] - Pa[k] for k in range(3)]))
+            f2 = Fs[dj]
+            Bta, Pl = mtv(Baa, a), cross(P, l)
+            f3 = prog.vec([Bta[k] + Pl[k] for k in range(3)])
+            for dk in b.dofs:
+                C[dk][dj] = prog.let(_sdot(world.S[dk], f1))
+            for i in tree.ancestors(j)[1:]:
+                for di in tree.bodies[i].dofs:
+                    C[di][dj] = prog.let(_sdot(world.S[di], f1))
+                    C[dj][di] = prog.let(_sdot(Sd[di], f2) + dot(world.S[di][0], f3))
     return C
 
 
@@ -755,14 +817,48 @@ def _articulated_to_parent(prog: Program, b: _Body, A, B, Cm) -> tuple:
     return An, Bn, Cr
 
 
-def _articulated_less(prog: Program, IA, U, D) -> tuple:
-    """``(U / D, IA - U U^T / D)`` block by block, for IA = [[A, B], [B^T, Cm]] and U = (U_n, U_f)."""
+def _small_inverse(prog: Program, D) -> list:
+    """The inverse of a small symmetric positive definite matrix (a joint's ``S^T IA S``), nested lists.
+
+    One velocity: ``1/D`` unassigned, so that ``x / D`` stays one division where it is used.
+    Several: ``L D L^T`` without pivoting (positive definite), then ``L^-T D^-1 L^-1`` column by column.
+    """
+    k = len(D)
+    if k == 1:
+        return [[1 / D[0][0]]]
+    L = [[ZERO] * k for _ in range(k)]
+    d = [None] * k
+    for j in range(k):
+        d[j] = prog.let(D[j][j] - sp.Add(*[L[j][a] * L[j][a] * d[a] for a in range(j)]))
+        for i in range(j + 1, k):
+            L[i][j] = prog.let((D[i][j] - sp.Add(*[L[i][a] * L[j][a] * d[a] for a in range(j)])) / d[j])
+    dinv = [prog.let(1 / x) for x in d]
+    inv = [[None] * k for _ in range(k)]
+    for c in range(k):
+        y = [ZERO] * k
+        for i in range(k):  # L y = e_c
+            y[i] = prog.let((ONE if i == c else ZERO) - sp.Add(*[L[i][a] * y[a] for a in range(i)]))
+        x = [ZERO] * k
+        for i in reversed(range(k)):  # D L^T x = y
+            x[i] = prog.let(y[i] * dinv[i] - sp.Add(*[L[a][i] * x[a] for a in range(i + 1, k)]))
+        for i in range(k):
+            inv[i][c] = x[i]
+    return inv
+
+
+def _articulated_less(prog: Program, IA, U, Dinv) -> tuple:
+    """``(U D^-1, IA - U D^-1 U^T)`` block by block, for IA = [[A, B], [B^T, Cm]] and U a list of (U_n, U_f) columns."""
     A, B, Cm = IA
-    Un, Uf = U
-    Ud = (prog.vec([x / D for x in Un]), prog.vec([x / D for x in Uf]))
-    return Ud, (_sym3(prog, [[A[r][k] - Un[r] * Ud[0][k] for k in range(3)] for r in range(3)]),
-                prog.mat([[B[r][k] - Un[r] * Ud[1][k] for k in range(3)] for r in range(3)]),
-                _sym3(prog, [[Cm[r][k] - Uf[r] * Ud[1][k] for k in range(3)] for r in range(3)]))
+    k = len(U)
+    Ud = []
+    for c in range(k):
+        Ud.append((prog.vec([sp.Add(*[U[a][0][r] * Dinv[a][c] for a in range(k)]) for r in range(3)]),
+                   prog.vec([sp.Add(*[U[a][1][r] * Dinv[a][c] for a in range(k)]) for r in range(3)])))
+
+    def less(X, s, t):
+        return [[X[r][q] - sp.Add(*[U[c][s][r] * Ud[c][t][q] for c in range(k)]) for q in range(3)] for r in range(3)]
+
+    return Ud, (_sym3(prog, less(A, 0, 0)), prog.mat(less(B, 0, 1)), _sym3(prog, less(Cm, 1, 1)))
 
 
 def _apply6(IA, n, f) -> tuple[list, list]:
@@ -777,6 +873,34 @@ def _add_articulated(prog: Program, X, Y) -> tuple:
             _sym3(prog, [[X[2][r][k] + Y[2][r][k] for k in range(3)] for r in range(3)]))
 
 
+def _aba_joint(prog: Program, IA, PA, S, tau) -> tuple:
+    """A joint's part of the articulated-body backward pass.
+
+    ``U = IA S`` (one (n, f) pair per column), ``D = S^T U``, ``u = tau - S^T pA``
+    and ``D^-1``, for the columns ``S`` (in the frame of IA).
+    """
+    U = []
+    for sw, sv in S:
+        Un, Uf = _apply6(IA, sw, sv)
+        U.append((prog.vec(Un), prog.vec(Uf)))
+    k = len(S)
+    D = [[None] * k for _ in range(k)]
+    for a in range(k):
+        for c in range(a, k):
+            D[a][c] = D[c][a] = prog.let(_sdot(S[a], U[c]))
+    u = [prog.let(t - _sdot(s, PA)) for t, s in zip(tau, S)]
+    return U, D, u, _small_inverse(prog, D)
+
+
+def _aba_accel(prog: Program, U, Dinv, u, aw, av) -> list:
+    """``qdd = D^-1 (u - U^T a)`` for a joint, given the body's acceleration before the joint's own."""
+    e = [u[a] - dot(U[a][0], aw) - dot(U[a][1], av) for a in range(len(u))]
+    if len(e) == 1:
+        return [prog.let(e[0] * Dinv[0][0])]
+    e = [prog.let(x) for x in e]
+    return [prog.let(sp.Add(*[Dinv[r][c] * e[c] for c in range(len(e))])) for r in range(len(e))]
+
+
 def _aba(prog: Program, tree: _Tree, qd, tau) -> list:
     """Forward dynamics by the articulated-body algorithm (Featherstone), in body frames."""
     n = tree.n
@@ -786,18 +910,14 @@ def _aba(prog: Program, tree: _Tree, qd, tau) -> list:
     for i, b in enumerate(tree.bodies):
         lam = b.parent
         w0, v0 = (W[lam], V[lam]) if lam >= 0 else (zero3, zero3)
-        z = b.axis
         w = mtv(b.E, w0)
         v = mtv(b.E, prog.vec([v0[k] + x for k, x in enumerate(cross(w0, b.p))]))
-        sq = [z[k] * qd[i] for k in range(3)]
-        if b.type == "revolute":
-            w = prog.vec([w[k] + sq[k] for k in range(3)])
-            v = prog.vec(v)
-            CW[i], CV[i] = prog.vec(cross(w, sq)), prog.vec(cross(v, sq))
-        else:
-            w = prog.vec(w)
-            v = prog.vec([v[k] + sq[k] for k in range(3)])
-            CW[i], CV[i] = zero3, prog.vec(cross(w, sq))
+        jw, jv = tree.joint_velocity(i, qd)
+        w = prog.vec([w[k] + jw[k] for k in range(3)])
+        v = prog.vec([v[k] + jv[k] for k in range(3)])
+        # c = v x (S qd) = (w x jw, v x jw + w x jv)
+        vxw, wxv = cross(v, jw), cross(w, jv)
+        CW[i], CV[i] = prog.vec(cross(w, jw)), prog.vec([vxw[k] + wxv[k] for k in range(3)])
         W[i], V[i] = w, v
         L, P = _apply_inertia(b.m, b.h, b.Ib, w, v)
         L, P = prog.vec(L), prog.vec(P)
@@ -805,33 +925,25 @@ def _aba(prog: Program, tree: _Tree, qd, tau) -> list:
         PA[i] = (prog.vec([wxL[k] + vxP[k] for k in range(3)]), prog.vec(wxP))
         H = [[ZERO, -b.h[2], b.h[1]], [b.h[2], ZERO, -b.h[0]], [-b.h[1], b.h[0], ZERO]]
         IA[i] = (b.Ib, H, [[b.m if r == k else ZERO for k in range(3)] for r in range(3)])
-    U, D, u = [None] * n, [None] * n, [None] * n
+    U, Dinv, u = [None] * n, [None] * n, [None] * n
     for i in reversed(range(n)):
         b = tree.bodies[i]
-        A, B, Cm = IA[i]
-        z = b.axis
-        if b.type == "revolute":   # S = (z, 0): U = I S = (A z, B^T z)
-            Ui = (prog.vec(mv(A, z)), prog.vec(mtv(B, z)))
-        else:                      # S = (0, z): U = (B z, Cm z)
-            Ui = (prog.vec(mv(B, z)), prog.vec(mv(Cm, z)))
-        U[i] = Ui
-        D[i] = prog.let(dot(z, Ui[0] if b.type == "revolute" else Ui[1]))
-        pn, pf = PA[i]
-        u[i] = prog.let(tau[i] - dot(z, pn if b.type == "revolute" else pf))
+        U[i], _, u[i], Dinv[i] = _aba_joint(prog, IA[i], PA[i], b.S, [tau[d] for d in b.dofs])
         lam = b.parent
         if lam < 0:
             continue
-        Ud, Ia = _articulated_less(prog, IA[i], Ui, D[i])
-        # pa = pA + Ia c + U u / D
+        Ud, Ia = _articulated_less(prog, IA[i], U[i], Dinv[i])
+        # pa = pA + Ia c + U D^-1 u
+        pn, pf = PA[i]
         Iac_n, Iac_f = _apply6(Ia, CW[i], CV[i])
-        pa_n = prog.vec([pn[k] + Iac_n[k] + Ud[0][k] * u[i] for k in range(3)])
-        pa_f = prog.vec([pf[k] + Iac_f[k] + Ud[1][k] * u[i] for k in range(3)])
+        pa_n = prog.vec([pn[k] + Iac_n[k] + sp.Add(*[Ud[a][0][k] * u[i][a] for a in range(len(Ud))]) for k in range(3)])
+        pa_f = prog.vec([pf[k] + Iac_f[k] + sp.Add(*[Ud[a][1][k] * u[i][a] for a in range(len(Ud))]) for k in range(3)])
         IA[lam] = _add_articulated(prog, IA[lam], _articulated_to_parent(prog, b, *Ia))
         Ef, En = prog.vec(mv(b.E, pa_f)), mv(b.E, pa_n)
         pxf = cross(b.p, Ef)
         qn, qf = PA[lam]
         PA[lam] = (prog.vec([qn[k] + En[k] + pxf[k] for k in range(3)]), prog.vec([qf[k] + Ef[k] for k in range(3)]))
-    qdd = [None] * n
+    qdd = [None] * tree.nd
     AW, AV = [None] * n, [None] * n
     base_a = [-x for x in tree.gravity]
     for i, b in enumerate(tree.bodies):
@@ -841,13 +953,10 @@ def _aba(prog: Program, tree: _Tree, qd, tau) -> list:
         av = mtv(b.E, prog.vec([av0[k] + x for k, x in enumerate(cross(aw0, b.p))]))
         aw = prog.vec([aw[k] + CW[i][k] for k in range(3)])
         av = prog.vec([av[k] + CV[i][k] for k in range(3)])
-        qdd[i] = prog.let((u[i] - dot(U[i][0], aw) - dot(U[i][1], av)) / D[i])
-        z = b.axis
-        if b.type == "revolute":
-            aw = prog.vec([aw[k] + z[k] * qdd[i] for k in range(3)])
-        else:
-            av = prog.vec([av[k] + z[k] * qdd[i] for k in range(3)])
-        AW[i], AV[i] = aw, av
+        for d, x in zip(b.dofs, _aba_accel(prog, U[i], Dinv[i], u[i], aw, av)):
+            qdd[d] = x
+        aj, lj = tree.joint_velocity(i, qdd)
+        AW[i], AV[i] = prog.vec([aw[k] + aj[k] for k in range(3)]), prog.vec([av[k] + lj[k] for k in range(3)])
     return qdd
 
 
@@ -867,8 +976,11 @@ def _aba_world(prog: Program, tree: _Tree, world: _World, bodyI, qd, tau) -> lis
     for i, b in enumerate(tree.bodies):
         lam = b.parent
         w0, v0 = (W[lam], V[lam]) if lam >= 0 else (zero3, zero3)
-        a, l = world.S[i]
-        sa, sl = [x * qd[i] for x in a], [x * qd[i] for x in l]
+        sa, sl = [ZERO] * 3, [ZERO] * 3
+        for d in b.dofs:
+            a, l = world.S[d]
+            sa = [sa[k] + a[k] * qd[d] for k in range(3)]
+            sl = [sl[k] + l[k] * qd[d] for k in range(3)]
         W[i] = prog.vec([w0[k] + sa[k] for k in range(3)])
         V[i] = prog.vec([v0[k] + sl[k] for k in range(3)])
         wl, va = cross(W[i], sl), cross(V[i], sa)
@@ -880,24 +992,24 @@ def _aba_world(prog: Program, tree: _Tree, world: _World, bodyI, qd, tau) -> lis
         PA[i] = (prog.vec([wL[k] + vP[k] for k in range(3)]), prog.vec(wP))
         H = [[ZERO, -h[2], h[1]], [h[2], ZERO, -h[0]], [-h[1], h[0], ZERO]]
         IA[i] = (Ib, H, [[m if r == k else ZERO for k in range(3)] for r in range(3)])
-    U, D, u = [None] * n, [None] * n, [None] * n
+    U, Dinv, u = [None] * n, [None] * n, [None] * n
     for i in reversed(range(n)):
-        a, l = world.S[i]
-        Un, Uf = _apply6(IA[i], a, l)  # U = I S
-        U[i] = (prog.vec(Un), prog.vec(Uf))
-        D[i] = prog.let(dot(a, U[i][0]) + dot(l, U[i][1]))
+        b = tree.bodies[i]
         pn, pf = PA[i]
-        u[i] = prog.let(tau[i] - dot(a, pn) - dot(l, pf))
+        U[i], _, u[i], Dinv[i] = _aba_joint(prog, IA[i], PA[i], [world.S[d] for d in b.dofs],
+                                            [tau[d] for d in b.dofs])
         lam = tree.parent[i]
         if lam < 0:
             continue
-        Ud, Ia = _articulated_less(prog, IA[i], U[i], D[i])
+        Ud, Ia = _articulated_less(prog, IA[i], U[i], Dinv[i])
         In, If = _apply6(Ia, Cw[i], Cv[i])
         IA[lam] = _add_articulated(prog, IA[lam], Ia)
         qn, qf = PA[lam]
-        PA[lam] = (prog.vec([qn[k] + pn[k] + In[k] + Ud[0][k] * u[i] for k in range(3)]),
-                   prog.vec([qf[k] + pf[k] + If[k] + Ud[1][k] * u[i] for k in range(3)]))
-    qdd = [None] * n
+        PA[lam] = (prog.vec([qn[k] + pn[k] + In[k] + sp.Add(*[Ud[a][0][k] * u[i][a] for a in range(len(Ud))])
+                             for k in range(3)]),
+                   prog.vec([qf[k] + pf[k] + If[k] + sp.Add(*[Ud[a][1][k] * u[i][a] for a in range(len(Ud))])
+                             for k in range(3)]))
+    qdd = [None] * tree.nd
     AW, AV = [None] * n, [None] * n
     base_a = [-x for x in tree.gravity]
     for i, b in enumerate(tree.bodies):
@@ -905,10 +1017,13 @@ def _aba_world(prog: Program, tree: _Tree, world: _World, bodyI, qd, tau) -> lis
         aw0, av0 = (AW[lam], AV[lam]) if lam >= 0 else (zero3, base_a)
         aw = prog.vec([aw0[k] + Cw[i][k] for k in range(3)])
         av = prog.vec([av0[k] + Cv[i][k] for k in range(3)])
-        qdd[i] = prog.let((u[i] - dot(U[i][0], aw) - dot(U[i][1], av)) / D[i])
-        a, l = world.S[i]
-        AW[i] = prog.vec([aw[k] + a[k] * qdd[i] for k in range(3)])
-        AV[i] = prog.vec([av[k] + l[k] * qdd[i] for k in range(3)])
+        for d, x in zip(b.dofs, _aba_accel(prog, U[i], Dinv[i], u[i], aw, av)):
+            qdd[d] = x
+        for d in b.dofs:
+            a, l = world.S[d]
+            aw = [aw[k] + a[k] * qdd[d] for k in range(3)]
+            av = [av[k] + l[k] * qdd[d] for k in range(3)]
+        AW[i], AV[i] = prog.vec(aw), prog.vec(av)
     return qdd
 
 
@@ -972,25 +1087,26 @@ def _frame(prog: Program, tree: _Tree, world: _World, body: int, R_off, p_off) -
     """A frame fixed to ``body`` (-1: the base) at (R_off, p_off).
 
     Returns its position (3,), rotation (3, 3), and the linear and angular
-    Jacobian columns (n of 3).
+    Jacobian columns (nd of 3, body level).
 
     The Jacobian is Pinocchio's LOCAL_WORLD_ALIGNED one: the velocity of the
     frame origin and the angular velocity, both in world axes.
     """
-    lin = [[ZERO] * 3 for _ in range(tree.n)]
-    ang = [[ZERO] * 3 for _ in range(tree.n)]
+    lin = [[ZERO] * 3 for _ in range(tree.nd)]
+    ang = [[ZERO] * 3 for _ in range(tree.nd)]
     if body < 0:
         return list(p_off), [list(r) for r in R_off], lin, ang
     pe = prog.vec([world.p[body][k] + x for k, x in enumerate(mv(world.R[body], p_off))])
     Re = prog.mat(mm(world.R[body], R_off))
     for i in tree.ancestors(body):
-        a, l = world.S[i]
-        if tree.bodies[i].type == "revolute":
-            axp = cross(a, pe)
-            lin[i] = prog.vec([l[k] + axp[k] for k in range(3)])  # linear velocity of the point pe
-            ang[i] = a
-        else:
-            lin[i] = l
+        for d in tree.bodies[i].dofs:
+            a, l = world.S[d]
+            if _nonzero(a):
+                axp = cross(a, pe)
+                lin[d] = prog.vec([l[k] + axp[k] for k in range(3)])  # linear velocity of the point pe
+                ang[d] = a
+            else:
+                lin[d] = l
     return pe, Re, lin, ang
 
 
@@ -1009,11 +1125,8 @@ def _energies(prog: Program, tree: _Tree, world: _World, qd) -> tuple:
         w0, v0 = (vw[lam], vv[lam]) if lam >= 0 else ([ZERO] * 3, [ZERO] * 3)
         w = mtv(b.E, w0)
         v = mtv(b.E, prog.vec([v0[k] + x for k, x in enumerate(cross(w0, b.p))]))
-        if b.type == "revolute":
-            w = [w[k] + b.axis[k] * qd[i] for k in range(3)]
-        else:
-            v = [v[k] + b.axis[k] * qd[i] for k in range(3)]
-        vw[i], vv[i] = prog.vec(w), prog.vec(v)
+        jw, jv = tree.joint_velocity(i, qd)
+        vw[i], vv[i] = prog.vec([w[k] + jw[k] for k in range(3)]), prog.vec([v[k] + jv[k] for k in range(3)])
         L, P = _apply_inertia(b.m, b.h, b.Ib, vw[i], vv[i])
         T = T + sp.Rational(1, 2) * prog.let(dot(vw[i], L) + dot(vv[i], P))
         mc = prog.vec([b.m * world.p[i][k] + x for k, x in enumerate(mv(world.R[i], b.h))])
@@ -1024,6 +1137,9 @@ def _energies(prog: Program, tree: _Tree, world: _World, qd) -> tuple:
 def _friction(tree: _Tree, qd) -> list:
     fric = []
     for i in range(tree.nc):
+        if tree.friction[i] is None:
+            fric.append(ZERO)
+            continue
         visc, coul, stat, vs = tree.friction[i]
         fric.append(visc * qd[i] + (coul + (stat - coul) * sp.exp(-(qd[i] / vs) ** 2))
                     * sp.tanh(qd[i] / FRICTION_SMOOTHING))
@@ -1049,14 +1165,13 @@ def derive(spec: RobotSpec, mode: ParamMode = "inputs") -> SymbolicModel:
         raise ValueError(f"parameter mode must be 'inputs' or 'baked', got {mode!r}")
     t0 = time.perf_counter()
     lay = layout(spec)
-    n = spec.n
-    names = [j.name for j in spec.joints]
+    nv = spec.nv
     # sp.Symbol, not sp.symbols: the latter parses its string (commas, spaces
     # and colons would split or expand a name).
-    q = [sp.Symbol(f"q_{m}", real=True) for m in names]
-    qd = [sp.Symbol(f"qd_{m}", real=True) for m in names]
-    qdd = [sp.Symbol(f"qdd_{m}", real=True) for m in names]
-    tau_in = [sp.Symbol(f"tau_{m}", real=True) for m in names]
+    q = [sp.Symbol(f"q_{m}", real=True) for m in spec.q_names()]
+    qd = [sp.Symbol(f"qd_{m}", real=True) for m in spec.v_names()]
+    qdd = [sp.Symbol(f"qdd_{m}", real=True) for m in spec.v_names()]
+    tau_in = [sp.Symbol(f"tau_{m}", real=True) for m in spec.v_names()]
     if mode == "inputs":
         params = [sp.Symbol(nm, real=True) for nm in lay.names]
         table = dict(zip(lay.names, params))
@@ -1077,17 +1192,20 @@ def derive(spec: RobotSpec, mode: ParamMode = "inputs") -> SymbolicModel:
     bodyI, Ic = _composites(prog, tree, world)
     Fw = _world_forces(prog, tree, world, Ic)
     M_local = tree.reduce_matrix(prog, _crba(prog, tree), symmetric=True)
-    M_world = [[ZERO] * tree.n for _ in range(tree.n)]
+    M_world = [[ZERO] * tree.nd for _ in range(tree.nd)]
     for j in range(tree.n):
-        for i in tree.ancestors(j):
-            M_world[i][j] = M_world[j][i] = prog.let(_sdot(world.S[i], Fw[j]))
+        for dj in tree.bodies[j].dofs:
+            for i in tree.ancestors(j):
+                for di in tree.bodies[i].dofs:
+                    if i != j or di <= dj:
+                        M_world[di][dj] = M_world[dj][di] = prog.let(_sdot(world.S[di], Fw[dj]))
     M_world = tree.reduce_matrix(prog, M_world, symmetric=True)
     C = tree.reduce_matrix(prog, _coriolis(prog, tree, world, bodyI, Ic, Fw, qd_b), symmetric=False)
     nle = tree.reduce(prog, _rnea(prog, tree, qd_b, None, gravity=True))
-    bias = [tau_in[i] - nle[i] for i in range(n)]
-    par = _elimination_tree(M_local) if tree.coupled else tree.parent
+    bias = [tau_in[i] - nle[i] for i in range(nv)]
+    par = _elimination_tree(M_local) if tree.coupled else tree.dof_parent
     fd_local = _ltdl_solve(prog, par, M_local, bias)
-    fd_world = _ltdl_solve(prog, _elimination_tree(M_world) if tree.coupled else tree.parent, M_world, bias)
+    fd_world = _ltdl_solve(prog, _elimination_tree(M_world) if tree.coupled else tree.dof_parent, M_world, bias)
     fd_candidates = {"crba-ltdl": sp.Matrix(fd_local), "crba-world-ltdl": sp.Matrix(fd_world)}
     if not tree.coupled:
         # The articulated-body recursion has no coupled coordinates (Pinocchio's aba refuses mimic joints too).
@@ -1101,10 +1219,10 @@ def derive(spec: RobotSpec, mode: ParamMode = "inputs") -> SymbolicModel:
         fp, fR, fl, fa = _frame(prog, tree, world, body, _const_mat(rpy_to_matrix(rpy)), _const_vec(xyz))
         fl, fa = tree.reduce_columns(prog, fl), tree.reduce_columns(prog, fa)
         frames.append((name, sp.Matrix(fR), sp.Matrix(fp),
-                       sp.Matrix(6, n, lambda r, c, fl=fl, fa=fa: fl[c][r] if r < 3 else fa[c][r - 3])))
+                       sp.Matrix(6, nv, lambda r, c, fl=fl, fa=fa: fl[c][r] if r < 3 else fa[c][r - 3])))
     T, V = _energies(prog, tree, world, qd_b)
-    J = sp.Matrix(3, n, lambda r, c: Jcols[c][r])
-    J6 = sp.Matrix(6, n, lambda r, c: Jcols[c][r] if r < 3 else Wcols[c][r - 3])
+    J = sp.Matrix(3, nv, lambda r, c: Jcols[c][r])
+    J6 = sp.Matrix(6, nv, lambda r, c: Jcols[c][r] if r < 3 else Wcols[c][r - 3])
     if not tree.coupled:
         # Last, so that the program before it is that of the candidates above alone.
         fd_candidates["aba-world"] = sp.Matrix(_aba_world(prog, tree, world, bodyI, qd, tau_in))
