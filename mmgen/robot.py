@@ -20,7 +20,7 @@ from .errors import CacheError, CompileError, CompilerNotFound
 from .functions import DYNAMICS, Dynamics, Registry, build_dynamics
 from .model import ModelInfo, ParamLayout, RobotSpec, builtin_robots, load_spec, to_urdf
 from .model.joints import joint_model
-from .sim import Simulator
+from .sim import PlantRollout, Simulator
 from .symbolic import PARAM_MODES, ParamMode, SymbolicModel, derive
 
 __all__ = ["Robot", "load_robot", "builtin_robots", "BACKENDS"]
@@ -191,6 +191,11 @@ class Robot:
         dyn = self._dynamics[mode]
         if not controllers:
             return dyn
+        if not self.spec.one_dof:
+            several = [j.name for j in self.spec.joints if joint_model(j.type).nq > 1]
+            raise ValueError(f"{self.name}: the generated controllers (NTSMC, CTC, PID) act on joints of one "
+                             f"coordinate, and {', '.join(several)} has several; use controllers=False (the "
+                             "dynamics) and a controller of your own, or Simulator with a torque input")
         if mode not in self._controllers:
             self._controllers[mode] = dyn.merged(build_controllers(dyn, self.n))
         return self._controllers[mode]
@@ -251,6 +256,29 @@ class Robot:
         return Simulator(self.registry("inputs", controllers=True), name=self.name,
                          payload_index=self.layout.payload_index, dt=dt, substeps=substeps, steps=steps,
                          backend=backend)
+
+    def plant(self, *, dt: float, substeps: int = 1, backend: str = "c", friction: bool = True) -> PlantRollout:
+        """The plant alone, torques in and states out (:class:`~mmgen.sim.PlantRollout`), any joint types.
+
+        RK4 on the joint models' manifold (quaternions stay unit), the torque held over each period.
+
+        Parameters
+        ----------
+        dt : float
+            Period of the torque samples, s.
+        substeps : int
+            RK4 steps per period.
+        backend : {"c", "casadi"}
+            ``c``: the step compiled (cached); ``casadi``: CasADi's virtual machine.
+        friction : bool
+            Whether the joints' friction (from the parameter vector) acts.
+
+        Examples
+        --------
+        >>> plant = robot.plant(dt=1e-3)                         # doctest: +SKIP
+        >>> run = plant.run(robot.neutral(), np.zeros(robot.nv), np.zeros((1000, robot.nv)))  # doctest: +SKIP
+        """
+        return PlantRollout(self, dt, substeps, backend, friction)
 
     def with_params(self, p) -> "Robot":
         """A new robot whose description carries parameter vector ``p``.

@@ -21,8 +21,15 @@
  * with work arrays on the stack, and CasADi's entry point {{ robot }}_NAME_casadi
  * (arg/res pointer arrays, caller-provided work) for callers that manage memory.
  *
+{% if nq == nv %}
  * Sizes: in the shapes below, NQ stands for {{ ROBOT }}_NQ (joints: q, qd, qdd
  * and tau have NQ entries), NP for {{ ROBOT }}_NP (entries of p{{ "; 0 in baked mode" if params_mode == "baked" }})
+{% else %}
+ * Sizes: in the shapes below, NQ stands for {{ ROBOT }}_NQ (entries of the
+ * configuration q: a quaternion has 4, a planar joint's angle 2 as cos, sin),
+ * NV for {{ ROBOT }}_NV (entries of the velocity qd, of qdd and tau: M is NV x NV,
+ * Jacobians 6 x NV), NP for {{ ROBOT }}_NP (entries of p{{ "; 0 in baked mode" if params_mode == "baked" }})
+{% endif %}
  * and CTRL_NGAIN for {{ ROBOT }}_CTRL_NGAIN (entries of a controller's gain vector,
  * laid out by the {{ ROBOT }}_CTRL_GAIN_* offsets).
  *
@@ -49,19 +56,40 @@ extern "C" {
 
 typedef {{ real }} {{ robot }}_real;
 
+{% if nq == nv %}
 /* Number of joints and of runtime parameters. */
 #define {{ ROBOT }}_NQ {{ n }}
+{% else %}
+/* Sizes of q (configuration, Pinocchio's nq) and of qd, qdd, tau (velocity, Pinocchio's nv),
+ * and the number of runtime parameters. */
+#define {{ ROBOT }}_NQ {{ nq }}
+#define {{ ROBOT }}_NV {{ nv }}
+{% endif %}
 #define {{ ROBOT }}_NP {{ np }}
 
 /* Added to every _STACK_BYTES bound: return addresses, saved registers, spill slots
  * (gcc -O0 on x86-64 uses less than half of it; the rest is a margin). */
 #define {{ ROBOT }}_STACK_SLACK_BYTES {{ stack_slack }}
 
+{% if nq == nv %}
 /* Joints, in the order of q (index, name, unit):
 {% for name, u in joints %}
  *   {{ loop.index0 }}  {{ name }}  [{{ u }}]
 {% endfor %}
  */
+{% else %}
+/* Entries of q (index, name: joint[k] for a joint of several coordinates, Pinocchio's layout:
+ * a free-flyer is x, y, z, qx, qy, qz, qw; a spherical joint qx, qy, qz, qw; a planar one x, y, cos, sin):
+{% for name in q_names %}
+ *   {{ loop.index0 }}  {{ name }}
+{% endfor %}
+ * Entries of qd, qdd and tau (index, name, unit of the position they are the rate of; a free-flyer's
+ * velocity is linear then angular, in its own frame):
+{% for name, u in v_entries %}
+ *   {{ loop.index0 }}  {{ name }}  [{{ u }}]
+{% endfor %}
+ */
+{% endif %}
 {% if params_mode == "inputs" %}
 
 /* Layout of the parameter vector p: index macros (unit in the comment).
@@ -153,9 +181,9 @@ int {{ f.wrapper }}({% for p in f.inputs %}const {{ robot }}_real *{{ p.name }},
 {{ port_line("out", p, fd) -}}
 {% endfor %}
  */
-/* Stack of {{ robot }}_fd_with_friction: tau - tau_f ({{ ROBOT }}_NQ reals), then the larger of the two calls. */
+/* Stack of {{ robot }}_fd_with_friction: tau - tau_f ({{ ROBOT }}_{{ NVEC }} reals), then the larger of the two calls. */
 #define {{ ROBOT }}_FD_WITH_FRICTION_STACK_BYTES \
-  ({{ ROBOT }}_NQ * sizeof({{ robot }}_real) + {{ ROBOT }}_STACK_SLACK_BYTES \
+  ({{ ROBOT }}_{{ NVEC }} * sizeof({{ robot }}_real) + {{ ROBOT }}_STACK_SLACK_BYTES \
    + ({{ ROBOT }}_FD_STACK_BYTES > {{ ROBOT }}_FRICTION_STACK_BYTES \
       ? {{ ROBOT }}_FD_STACK_BYTES : {{ ROBOT }}_FRICTION_STACK_BYTES))
 int {{ robot }}_fd_with_friction({% for p in fd.inputs %}const {{ robot }}_real *{{ p.name }}, {% endfor %}{% for p in fd.outputs %}{{ robot }}_real *{{ p.name }}{{ ", " if not loop.last }}{% endfor %});

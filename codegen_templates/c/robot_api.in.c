@@ -29,10 +29,10 @@ int {{ f.wrapper }}({% for p in f.inputs %}const {{ robot }}_real *{{ p.name }},
 {% if f.name == "friction" and fd_with_friction %}
 
 int {{ robot }}_fd_with_friction(const {{ robot }}_real *q, const {{ robot }}_real *qd, const {{ robot }}_real *tau, const {{ robot }}_real *p, {{ robot }}_real *qdd) {
-  {{ robot }}_real tau_net[{{ ROBOT }}_NQ];  /* tau_f first, then tau - tau_f */
+  {{ robot }}_real tau_net[{{ ROBOT }}_{{ NVEC }}];  /* tau_f first, then tau - tau_f */
   int i, status = {{ robot }}_friction(qd, p, tau_net);
   if (status != 0) return status;
-  for (i = 0; i < {{ ROBOT }}_NQ; ++i) tau_net[i] = tau[i] - tau_net[i];
+  for (i = 0; i < {{ ROBOT }}_{{ NVEC }}; ++i) tau_net[i] = tau[i] - tau_net[i];
   return {{ robot }}_fd(q, qd, tau_net, p, qdd);
 }
 {% endif %}

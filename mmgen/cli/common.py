@@ -26,7 +26,7 @@ def add_robot(p) -> None:
 
 
 #: The load_robot options the URDF option group sets (``--no-snap`` sets ``snap=None``).
-URDF_OPTIONS = ("ee", "root", "tip", "mimic", "frames")
+URDF_OPTIONS = ("ee", "root", "tip", "mimic", "frames", "root_joint")
 
 
 def _add_urdf_options(p) -> None:
@@ -40,6 +40,9 @@ def _add_urdf_options(p) -> None:
                         "their offset (lock), or refused (error)")
     g.add_argument("--frames", metavar="NAME", nargs="+",
                    help="links or frames whose poses and Jacobians are generated too (frames_pose, frames_jacobian)")
+    g.add_argument("--root-joint", choices=("fixed", "free-flyer", "planar"), default=None,
+                   help="the joint above the root link: fixed (the default: the file as written, as Pinocchio "
+                        "reads it), free-flyer (a floating base: q = x, y, z, qx, qy, qz, qw first) or planar")
     g.add_argument("--no-snap", action="store_true",
                    help="keep rounded constants as written (default: snap angles within 1e-5 rad of k pi/2 "
                         "and axis components to exact values)")
@@ -98,7 +101,7 @@ def robot_arguments(args) -> list[str]:
     for k in URDF_OPTIONS:
         v = getattr(args, k, None)
         if v is not None:
-            out += [f"--{k}", *(map(str, v) if isinstance(v, list) else [str(v)])]
+            out += [f"--{k.replace('_', '-')}", *(map(str, v) if isinstance(v, list) else [str(v)])]
     if getattr(args, "no_snap", False):
         out.append("--no-snap")
     return out

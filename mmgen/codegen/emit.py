@@ -54,6 +54,7 @@ from ..errors import OutputError
 from ..fsutil import umask_mode
 from ..functions import Registry, c_name, casadi_name
 from ..model.info import ModelInfo
+from ..model.names import c_macro
 from .capi import STACK_SLACK_BYTES, code_work
 from .templates import function_context, render
 
@@ -223,7 +224,7 @@ def _silence_unused(code: str) -> str:
 
 
 def _c_ident(s: str) -> str:
-    return re.sub(r"\W", "_", s).upper()
+    return c_macro(s)  # the model's one mapping of names to C (validate keeps the results unique)
 
 
 def _has_fd_with_friction(registry: Registry, n: int) -> bool:
@@ -262,14 +263,15 @@ def emit(model: ModelInfo, registry: Registry, mode: str = "inputs", precision: 
     first = banner(prefix, model.structure_hash("inputs"))
     files: dict[str, str] = {}
     funcs = []
+    nq, nv = model.nq or model.n, model.nv or model.n
     for name, entry in registry.items():
         cname = casadi_name(prefix, name)
         code, g = function_source(cname, entry.function, precision, first)
         fname = f"{prefix}_{name}.c"
         files[fname] = code
-        funcs.append(function_context(prefix, entry, g, file=fname, **code_work(code, cname, g)))
+        funcs.append(function_context(prefix, entry, g, nv=nv, file=fname, **code_work(code, cname, g)))
     helpers = []
-    if _has_fd_with_friction(registry, model.n):
+    if _has_fd_with_friction(registry, nv):
         fd = next(f for f in funcs if f["name"] == "fd")
         helpers.append(dict(fd, name="fd_with_friction", wrapper=f"{prefix}_fd_with_friction", cname=None,
                             aliases=[], file=f"{prefix}_api.c", gains=None,
@@ -279,6 +281,8 @@ def emit(model: ModelInfo, registry: Registry, mode: str = "inputs", precision: 
     pnames = list(lay.names) if mode == "inputs" else []
     ctx = {
         "banner": first, "robot": prefix, "ROBOT": _c_ident(prefix), "n": model.n, "params_mode": mode,
+        "nq": nq, "nv": nv, "NVEC": "NQ" if nq == nv else "NV",
+        "q_names": list(model.q_names), "v_entries": list(zip(model.v_names, model.joint_units)),
         "precision": precision, "real": "float" if precision == "float" else "double",
         "functions": funcs, "joints": list(zip(model.joint_names, model.joint_units)),
         "param_rows": [{"index": i, "name": nm, "macro": _c_ident(nm), "unit": lay.unit(nm),

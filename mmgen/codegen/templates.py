@@ -58,20 +58,26 @@ def render(name: str, context: dict) -> str:
     return _env().get_template(name).render(**context)
 
 
-def _dims(port: Port, n: int | None, gains_macro: str) -> str:
-    """A port's shape in the header's size macros (``NQ x NQ``, ``NP``, ``NTSMC_NGAIN``), or ``""``."""
+def _dims(port: Port, n: int | None, gains_macro: str, nq: int | None = None) -> str:
+    """A port's shape in the header's size macros (``NQ x NQ``, ``NV``, ``NP``, ``NTSMC_NGAIN``), or ``""``.
+
+    ``n`` is the velocity size; ``nq``, where it differs, the configuration size (``NQ``, and ``n`` is ``NV``).
+    """
     if port.name == "p":
         return "NP"
     if port.name == "gains" and gains_macro:
         return gains_macro
     rows, cols = port.shape
-    sym = ["NQ" if (d == n and n is not None) else str(d) for d in (rows, cols)]
-    if "NQ" not in sym:
+    if nq is None or nq == n:
+        sym = ["NQ" if (d == n and n is not None) else str(d) for d in (rows, cols)]
+    else:
+        sym = ["NV" if d == n else "NQ" if (d == nq and port.name == "q") else str(d) for d in (rows, cols)]
+    if "NQ" not in sym and "NV" not in sym:
         return ""
     return sym[0] if cols == 1 else f"{sym[0]} x {sym[1]}"
 
 
-def function_context(prefix: str, entry, function=None, **extra) -> dict:
+def function_context(prefix: str, entry, function=None, *, nv: int | None = None, **extra) -> dict:
     """What every template needs to know of one registered function.
 
     Parameters
@@ -81,6 +87,9 @@ def function_context(prefix: str, entry, function=None, **extra) -> dict:
     entry : mmgen.functions.Entry
     function : casadi.Function or None
         The function as emitted (for its work sizes); default ``entry.function``.
+    nv : int or None
+        The robot's velocity size, where it differs from the size of q (for the shapes of
+        functions of q alone, such as M); default: taken from the entry's ports.
     **extra
         Added to the context (``file``, ``example`` values, ...); a key
         given here replaces the computed one.
@@ -101,7 +110,11 @@ def function_context(prefix: str, entry, function=None, **extra) -> dict:
         intermediates, one real each).
     """
     g = entry.function if function is None else function
-    n = next((p.shape[0] for p in entry.inputs if p.name in ("q", "qd")), None)
+    n = next((p.shape[0] for p in entry.inputs if p.name in ("qd", "tau")),
+             next((p.shape[0] for p in entry.inputs if p.name == "q"), None))
+    nq = next((p.shape[0] for p in entry.inputs if p.name == "q"), None)
+    if nv is not None and nq is not None:
+        n = nv
     gports = [p for p in entry.inputs if p.name == "gains"]
     layout = gain_layout(entry.name, n, gports[0].size) if (n is not None and gports) else None
     inputs = entry.inputs
@@ -113,7 +126,7 @@ def function_context(prefix: str, entry, function=None, **extra) -> dict:
         inputs = tuple(Port("gains", (layout.size, 1), f"layout {gains_macro.replace('_NGAIN', '_GAIN_*')} below",
                             doc, tuple(float(x) for x in layout.defaults)) if p.name == "gains" else p
                        for p in entry.inputs)
-    dims = {p.name: _dims(p, n, gains_macro) for p in (*inputs, *entry.outputs)}
+    dims = {p.name: _dims(p, n, gains_macro, nq) for p in (*inputs, *entry.outputs)}
     return {"name": entry.name, "wrapper": c_name(prefix, entry.name), "cname": casadi_name(prefix, entry.name),
             "aliases": [c_name(prefix, a) for a in entry.deprecated_aliases], "doc": entry.doc,
             "inputs": inputs, "casadi_inputs": entry.inputs, "outputs": entry.outputs, "gains": layout,

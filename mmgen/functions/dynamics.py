@@ -41,7 +41,7 @@ from ..symbolic import SymbolicModel
 from .bridge import matrix_to_casadi
 from .registry import Entry, Port, Registry, op_count
 
-__all__ = ["DYNAMICS", "FRAME_FUNCTIONS", "FunctionDef", "build_dynamics", "ldl_solve", "state_ports"]
+__all__ = ["DYNAMICS", "FRAME_FUNCTIONS", "FLOATING_FUNCTIONS", "FunctionDef", "build_dynamics", "ldl_solve", "state_ports"]
 
 
 @dataclass(frozen=True)
@@ -111,6 +111,28 @@ FRAME_FUNCTIONS: tuple[FunctionDef, ...] = (
                 (("J6s", "6k", "n", "m/rad or 1 (linear rows), 1 or 0 (angular rows)",
                   "6 x n Jacobians of the requested frames stacked, LOCAL_WORLD_ALIGNED, linear rows first"),),
                 "Geometric Jacobians of the requested frames, 6 x n blocks stacked in the requested order."),
+    FunctionDef("frames_velocity", ("q", "qd", "p"),
+                (("v6s", "6k", 1, "m/s (linear rows), rad/s (angular rows)",
+                  "velocity of each requested frame's origin and its angular velocity, world axes, linear first"),),
+                "Velocities of the requested frames (J6s qd), 6 rows each, LOCAL_WORLD_ALIGNED."),
+    FunctionDef("frames_acceleration", ("q", "qd", "qdd", "p"),
+                (("a6s", "6k", 1, "m/s^2 (linear rows), rad/s^2 (angular rows)",
+                  "classical acceleration of each requested frame's origin and its angular acceleration, "
+                  "world axes, linear first"),),
+                "Classical accelerations of the requested frames (J6s qdd + dJ6s/dt qd), 6 rows each, "
+                "LOCAL_WORLD_ALIGNED (Pinocchio's getFrameClassicalAcceleration)."),
+)
+
+#: Functions of a floating base (a robot with a joint of several coordinates), registered only for such robots.
+FLOATING_FUNCTIONS: tuple[FunctionDef, ...] = (
+    FunctionDef("com", ("q", "p"), (("c", 3, 1, "m", "centre of mass, world frame (payload included)"),),
+                "Centre of mass of the whole robot."),
+    FunctionDef("com_jacobian", ("q", "p"), (("Jc", 3, "n", "m/rad or 1", "centre-of-mass velocity per qd"),),
+                "Jacobian of the centre of mass (3 x nv, world axes)."),
+    FunctionDef("centroidal", ("q", "p"),
+                (("Ag", 6, "n", "kg, kg m, kg m^2", "centroidal momentum matrix: linear rows 0-2, angular rows 3-5"),),
+                "Centroidal momentum matrix A_g(q) (Pinocchio's ccrba): h_G = A_g qd, about the centre of mass, "
+                "world axes."),
 )
 
 
@@ -214,12 +236,16 @@ def _dim(v, n: int, npar: int, k: int = 0) -> int:
 
 
 def _frame_blocks(model: SymbolicModel) -> list:
-    """The requested frames' poses (3, 4k) and Jacobians (6k, n), or nothing when none is requested."""
+    """The requested frames' poses (3, 4k), Jacobians (6k, nv) and accelerations (6k, 1), or nothing."""
     if not model.frames:
         return []
     poses = sp.Matrix.hstack(*[sp.Matrix.hstack(R, p) for _, R, p, _ in model.frames])
     jacs = sp.Matrix.vstack(*[J for _, _, _, J in model.frames])
-    return [poses, jacs]
+    return [poses, jacs, sp.Matrix.vstack(*model.frame_accelerations)]
+
+
+#: The keys of ``SymbolicModel.extras`` behind :data:`FLOATING_FUNCTIONS`, in its order.
+_FLOATING_KEYS = ("com", "com_jacobian", "centroidal")
 
 
 def build_dynamics(model: SymbolicModel, joint_units) -> Registry:
@@ -249,12 +275,13 @@ def build_dynamics(model: SymbolicModel, joint_units) -> Registry:
         symbols[model.tau_in[i]] = ins["tau"][i]
     for i, s in enumerate(model.param_symbols):
         symbols[s] = ins["p"][i]
+    floating = [model.extras[k] for k in _FLOATING_KEYS] if "com" in model.extras else []
     cands = model.fd_candidates or {model.fd_method: model.qdd_fd}
     mcands = model.M_candidates or {"body frames": model.M}
     C, g, Cqd, rnea, fk, J, Ree, J6, T, V, fr, *rest = (ca.densify(x) for x in matrix_to_casadi(
         [model.C, model.g, model.Cqd, model.tau, model.fk, model.J, model.R_ee, model.J6,
          sp.Matrix([model.T]), sp.Matrix([model.V]), model.friction, *cands.values(), *mcands.values(),
-         *_frame_blocks(model)], symbols,
+         *_frame_blocks(model), *floating], symbols,
         assignments=model.assignments))
     fds, Ms = rest[:len(cands)], rest[len(cands):len(cands) + len(mcands)]
     fd, fd_count, fd_others = _cheapest(dict(zip(cands, fds)), [ins[k] for k in ("q", "qd", "tau", "p")])
@@ -266,11 +293,16 @@ def build_dynamics(model: SymbolicModel, joint_units) -> Registry:
     out = {"M": M, "C": C, "Cqd": Cqd, "g": g, "tau": rnea, "qdd": fd,
            "pos": fk, "J": J, "R": Ree, "J6": J6, "T": T, "V": V, "tau_f": fr}
     k = len(model.frames)
+    tail = rest[len(cands) + len(mcands):]
     if k:
-        out["poses"], out["J6s"] = (ca.densify(x) for x in rest[len(cands) + len(mcands):])
+        out["poses"], out["J6s"], out["a6s"] = (ca.densify(x) for x in tail[:3])
+        out["v6s"] = ca.mtimes(out["J6s"], ins["qd"])
+        tail = tail[3:]
+    if floating:
+        out["c"], out["Jc"], out["Ag"] = (ca.densify(x) for x in tail)
     ports = state_ports(n, npar, joint_units, nq=nq)
     reg = Registry()
-    for d in DYNAMICS + (FRAME_FUNCTIONS if k else ()):
+    for d in DYNAMICS + (FRAME_FUNCTIONS if k else ()) + (FLOATING_FUNCTIONS if floating else ()):
         outs = tuple(Port(o[0], (_dim(o[1], n, npar, k), _dim(o[2], n, npar, k)), o[3], o[4]) for o in d.outputs)
         f = ca.Function(d.name, [ins[k] for k in d.inputs], [out[o.name] for o in outs],
                         list(d.inputs), [o.name for o in outs])

@@ -32,7 +32,7 @@ from typing import Mapping
 import casadi as ca
 import numpy as np
 
-from .dynamics import DYNAMICS, FRAME_FUNCTIONS, FunctionDef
+from .dynamics import DYNAMICS, FLOATING_FUNCTIONS, FRAME_FUNCTIONS, FunctionDef
 
 __all__ = ["FastFunction", "Dynamics"]
 
@@ -93,7 +93,8 @@ def _checked_call(d: FunctionDef, n: int, defaults: np.ndarray, fast: "FastFunct
         *args, p = args
     if len(args) != len(state):
         raise TypeError(f"{d.name}() takes {', '.join(state)} and optionally p, got {len(args)} arguments")
-    vals = [_vec(a, n, k) for a, k in zip(args, state)]
+    # Each state input's own size: nq for q, nv for the velocities and forces.
+    vals = [_vec(a, fast.in_sizes[i], k) for i, (a, k) in enumerate(zip(args, state))]
     res = fast(*vals, defaults if p is None else _vec(p, defaults.size, "p"))
     return res[0] if len(d.outputs) == 1 else tuple(res)
 
@@ -154,7 +155,7 @@ class Dynamics:
         self._local = threading.local()
         self._thread_buffers()
         owner = threading.get_ident()
-        for d in DYNAMICS + FRAME_FUNCTIONS:
+        for d in DYNAMICS + FRAME_FUNCTIONS + FLOATING_FUNCTIONS:
             if d.name in self.functions:
                 # Instance attributes shadow the (documented, checked) class methods.
                 setattr(self, d.name, _fast_method(self, d, owner))
@@ -189,9 +190,10 @@ class Dynamics:
             raise TypeError(f"batch({name!r}) takes {', '.join(kinds[:-1])} (and p), got {len(states)} arrays")
         arrs = [np.ascontiguousarray(a, dtype=float) for a in states]
         N = arrs[0].shape[0] if arrs and arrs[0].ndim == 2 else -1
-        for a, k in zip(arrs, kinds):
-            if a.ndim != 2 or a.shape != (N, self.n):
-                raise ValueError(f"{k} must have shape (N, {self.n}) with the same N for every input, got {a.shape}")
+        for i, (a, k) in enumerate(zip(arrs, kinds)):
+            size = f.numel_in(i)  # nq for q, nv for the velocities
+            if a.ndim != 2 or a.shape != (N, size):
+                raise ValueError(f"{k} must have shape (N, {size}) with the same N for every input, got {a.shape}")
         pp = self.params if p is None else np.asarray(p, dtype=float)
         if pp.shape not in ((self.params.size,), (N, self.params.size)):
             raise ValueError(f"p must have shape ({self.params.size},) or ({N}, {self.params.size}), got {pp.shape}")
@@ -250,7 +252,7 @@ class Dynamics:
         return self.fd(q, qd, tau, p)
 
 
-for _d in DYNAMICS + FRAME_FUNCTIONS:
+for _d in DYNAMICS + FRAME_FUNCTIONS + FLOATING_FUNCTIONS:
     setattr(Dynamics, _d.name, _method(_d))
 del _d
 

@@ -92,6 +92,8 @@ class ModelInfo:
         position unit that entry of qd is the rate of.
     nq, nv : int
         Sizes of q and of qd (equal, and equal to the number of joints, for one-coordinate joints).
+    q_names, v_names : tuple of str
+        A name per entry of q and of qd (``joint[k]`` for a joint of several coordinates).
     layout : ParamLayout
     spec_data : dict
         :func:`spec_dict` of the description (recorded in manifests).
@@ -104,6 +106,8 @@ class ModelInfo:
     spec_data: dict
     nq: int = 0
     nv: int = 0
+    q_names: tuple[str, ...] = ()
+    v_names: tuple[str, ...] = ()
 
     @classmethod
     def from_spec(cls, spec: RobotSpec) -> "ModelInfo":
@@ -115,7 +119,7 @@ class ModelInfo:
         """
         return cls(name=spec.name, joint_names=tuple(j.name for j in spec.joints),
                    joint_units=tuple(spec.v_units()), layout=layout(spec), spec_data=spec_dict(spec),
-                   nq=spec.nq, nv=spec.nv)
+                   nq=spec.nq, nv=spec.nv, q_names=tuple(spec.q_names()), v_names=tuple(spec.v_names()))
 
     @property
     def n(self) -> int:

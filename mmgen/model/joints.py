@@ -198,6 +198,9 @@ class JointModel:
     v_units : tuple of str
         ``"m"`` or ``"rad"`` per velocity: the position unit each entry of v is the rate of
         (one-coordinate types: taken from the joint type by :meth:`RobotSpec.v_units`).
+    q_labels, v_labels : tuple of str
+        A short name per entry of q and of v (``"qw"``, ``"wz"``), for ``<joint>[<label>]`` names
+        in documentation and headers (several-coordinate types only).
     """
 
     name: str = ""
@@ -207,6 +210,8 @@ class JointModel:
     abelian: bool = True
     bounded: bool = False
     v_units: tuple = ()
+    q_labels: tuple = ()
+    v_labels: tuple = ()
 
     # -- symbolic (sympy, through a Program-like ``prog`` with let/vec/mat) -----
 
@@ -341,6 +346,10 @@ def register_joint_model(model: JointModel) -> JointModel:
         raise ValueError(f"joint type {model.name!r}: need nq >= nv >= 1, got nq {model.nq}, nv {model.nv}")
     if not model.one_dof and len(model.v_units) != model.nv:
         raise ValueError(f"joint type {model.name!r}: v_units needs one unit per velocity ({model.nv})")
+    for what, size in (("q_labels", model.nq), ("v_labels", model.nv)):
+        labels = getattr(model, what)
+        if labels and len(labels) != size:
+            raise ValueError(f"joint type {model.name!r}: {what} needs {size} entries, got {len(labels)}")
     JOINT_MODELS[model.name] = model
     return model
 
@@ -426,6 +435,7 @@ class Translation(JointModel):
     """Free translation in the joint frame (Pinocchio's ``JointModelTranslation``): q = (x, y, z), m."""
 
     name, nq, nv, v_units = "translation", 3, 3, ("m", "m", "m")
+    q_labels, v_labels = ("x", "y", "z"), ("vx", "vy", "vz")
 
     def placement(self, prog, R0, p0, axis, q):
         d = _mv(R0, list(q))
@@ -445,6 +455,7 @@ class Planar(JointModel):
     """
 
     name, nq, nv, abelian, v_units = "planar", 4, 3, False, ("m", "m", "rad")
+    q_labels, v_labels = ("x", "y", "cos", "sin"), ("vx", "vy", "wz")
 
     def placement(self, prog, R0, p0, axis, q):
         import sympy as sp
@@ -506,6 +517,7 @@ class Spherical(JointModel):
     """A ball joint (Pinocchio's ``JointModelSpherical``): q a unit quaternion (x, y, z, w), v local, rad/s."""
 
     name, nq, nv, abelian, v_units = "spherical", 4, 3, False, ("rad", "rad", "rad")
+    q_labels, v_labels = ("qx", "qy", "qz", "qw"), ("wx", "wy", "wz")
 
     def placement(self, prog, R0, p0, axis, q):
         return prog.mat(_mm(R0, [prog.vec(r) for r in quat_to_matrix(*q)])), p0
@@ -557,6 +569,7 @@ class FreeFlyer(JointModel):
     """
 
     name, nq, nv, abelian, v_units = "free-flyer", 7, 6, False, ("m", "m", "m", "rad", "rad", "rad")
+    q_labels, v_labels = ("x", "y", "z", "qx", "qy", "qz", "qw"), ("vx", "vy", "vz", "wx", "wy", "wz")
 
     def placement(self, prog, R0, p0, axis, q):
         R = [prog.vec(r) for r in quat_to_matrix(*q[3:])]

@@ -159,7 +159,13 @@ class SymbolicModel:
     derive_seconds : float
         Wall-clock time of the derivation, s.
     extras : dict
-        Further named data; :func:`derive` leaves it empty.
+        Further named data. For a robot with a joint of several coordinates (a floating base)
+        :func:`derive` puts here ``"com"`` (3, 1: the centre of mass, m, world frame),
+        ``"com_jacobian"`` (3, nv) and ``"centroidal"`` (6, nv: the centroidal momentum matrix,
+        Pinocchio's ``ccrba``, linear rows first, about the centre of mass, world axes).
+    frame_accelerations : list of sympy.Matrix (6, 1)
+        Per requested frame: the classical acceleration of its origin (rows 0-2, m/s^2) and its
+        angular acceleration (rows 3-5, rad/s^2), world axes, as functions of q, qd and qdd.
     """
 
     q: sp.Matrix
@@ -189,6 +195,7 @@ class SymbolicModel:
     fd_method: str = "crba-ltdl"
     derive_seconds: float = 0.0
     extras: dict = field(default_factory=dict)
+    frame_accelerations: list = field(default_factory=list)
 
     @property
     def inputs(self) -> list:
@@ -1146,6 +1153,67 @@ def _friction(tree: _Tree, qd) -> list:
     return fric
 
 
+def _motion(prog: Program, tree: _Tree, qd, qdd) -> tuple[list, list, list, list]:
+    """Body-frame spatial velocities and accelerations (W, V, AW, AV) of every body, the base at rest, no gravity."""
+    n = tree.n
+    zero3 = [ZERO] * 3
+    W, V, AW, AV = [None] * n, [None] * n, [None] * n, [None] * n
+    for i, b in enumerate(tree.bodies):
+        lam = b.parent
+        w0, v0, aw0, av0 = (W[lam], V[lam], AW[lam], AV[lam]) if lam >= 0 else (zero3,) * 4
+        w = mtv(b.E, w0)
+        v = mtv(b.E, prog.vec([v0[k] + x for k, x in enumerate(cross(w0, b.p))]))
+        aw = mtv(b.E, aw0)
+        av = mtv(b.E, prog.vec([av0[k] + x for k, x in enumerate(cross(aw0, b.p))]))
+        jw, jv = tree.joint_velocity(i, qd)
+        w = prog.vec([w[k] + jw[k] for k in range(3)])
+        v = prog.vec([v[k] + jv[k] for k in range(3)])
+        wxw, vxw, wxv = cross(w, jw), cross(v, jw), cross(w, jv)
+        aj, lj = tree.joint_velocity(i, qdd)
+        W[i], V[i] = w, v
+        AW[i] = prog.vec([aw[k] + wxw[k] + aj[k] for k in range(3)])
+        AV[i] = prog.vec([av[k] + vxw[k] + wxv[k] + lj[k] for k in range(3)])
+    return W, V, AW, AV
+
+
+def _frame_acceleration(prog: Program, world: _World, motion, body: int, p_off) -> list:
+    """Classical acceleration of a frame origin and the angular acceleration, world axes (6,: linear first).
+
+    Pinocchio's ``getFrameClassicalAcceleration`` in LOCAL_WORLD_ALIGNED: the spatial acceleration at
+    the frame origin plus ``w x v`` (the origin's own velocity turning), rotated to world axes.
+    """
+    if body < 0:
+        return [ZERO] * 6
+    W, V, AW, AV = (x[body] for x in motion)
+    v = prog.vec([V[k] + x for k, x in enumerate(cross(W, p_off))])
+    a = [AV[k] + x for k, x in enumerate(cross(AW, p_off))]
+    wxv = cross(W, v)
+    lin = prog.vec(mv(world.R[body], [a[k] + wxv[k] for k in range(3)]))
+    return lin + prog.vec(mv(world.R[body], AW))
+
+
+def _centroidal(prog: Program, tree: _Tree, Ic, Fw) -> tuple[list, list, list]:
+    """Centre of mass (3,), its Jacobian (nd of 3-vector columns) and the centroidal momentum matrix (nd of 6).
+
+    With the world-frame composites: the subtree of body j moving along column d has the momentum
+    ``Ic_j S_d = (n, f)`` about the world origin, so ``J_com[:, d] = f / m`` and
+    ``A_g[:, d] = (f, n - c x f)`` (Pinocchio's ``ccrba``: linear rows first, about the centre of mass,
+    world axes).
+    """
+    roots = [i for i in range(tree.n) if tree.parent[i] < 0]
+    m = prog.let(sp.Add(*[Ic[i][0] for i in roots]))
+    inv = prog.let(1 / m)
+    h = [sp.Add(*[Ic[i][1][k] for i in roots]) for k in range(3)]
+    c = prog.vec([x * inv for x in h])
+    J, A = [None] * tree.nd, [None] * tree.nd
+    for d in range(tree.nd):
+        n_, f = Fw[d]
+        J[d] = prog.vec([x * inv for x in f])
+        cxf = cross(c, f)
+        A[d] = list(f) + prog.vec([n_[k] - cxf[k] for k in range(3)])
+    return c, J, A
+
+
 def derive(spec: RobotSpec, mode: ParamMode = "inputs") -> SymbolicModel:
     """Derive the symbolic dynamics of a robot by the recursive algorithms.
 
@@ -1213,13 +1281,25 @@ def derive(spec: RobotSpec, mode: ParamMode = "inputs") -> SymbolicModel:
     M, qdd_fd = M_local, fd_local
     fk, Re, Jcols, Wcols = _ee(prog, tree, world)
     Jcols, Wcols = tree.reduce_columns(prog, Jcols), tree.reduce_columns(prog, Wcols)
-    frames = []
+    frames, accels = [], []
+    motion = _motion(prog, tree, qd_b, qdd_b) if spec.requested_frames else None
     for name in spec.requested_frames:
         body, xyz, rpy = spec.frame_placement(name)
         fp, fR, fl, fa = _frame(prog, tree, world, body, _const_mat(rpy_to_matrix(rpy)), _const_vec(xyz))
         fl, fa = tree.reduce_columns(prog, fl), tree.reduce_columns(prog, fa)
         frames.append((name, sp.Matrix(fR), sp.Matrix(fp),
                        sp.Matrix(6, nv, lambda r, c, fl=fl, fa=fa: fl[c][r] if r < 3 else fa[c][r - 3])))
+        accels.append(sp.Matrix(_frame_acceleration(prog, world, motion, body, _const_vec(xyz))))
+    extras = {}
+    if not spec.one_dof:
+        # A floating base: the centroidal quantities that locomotion and contact planning use.
+        c, Jc, Ag = _centroidal(prog, tree, Ic, Fw)
+        Jc = tree.reduce_columns(prog, Jc)
+        Ag_top = tree.reduce_columns(prog, [a[:3] for a in Ag])
+        Ag_bottom = tree.reduce_columns(prog, [a[3:] for a in Ag])
+        extras["com"] = sp.Matrix(c)
+        extras["com_jacobian"] = sp.Matrix(3, nv, lambda r, k: Jc[k][r])
+        extras["centroidal"] = sp.Matrix(6, nv, lambda r, k: Ag_top[k][r] if r < 3 else Ag_bottom[k][r - 3])
     T, V = _energies(prog, tree, world, qd_b)
     J = sp.Matrix(3, nv, lambda r, c: Jcols[c][r])
     J6 = sp.Matrix(6, nv, lambda r, c: Jcols[c][r] if r < 3 else Wcols[c][r - 3])
@@ -1233,4 +1313,4 @@ def derive(spec: RobotSpec, mode: ParamMode = "inputs") -> SymbolicModel:
         qdd_fd=col(qdd_fd), M_candidates={"body frames": sp.Matrix(M_local), "world frame": sp.Matrix(M_world)},
         fd_candidates=fd_candidates,
         fk=col(fk), J=J, R_ee=sp.Matrix(Re), J6=J6, frames=frames, T=T, V=V, friction=col(_friction(tree, qd)),
-        mode=mode, layout=lay, derive_seconds=time.perf_counter() - t0)
+        mode=mode, layout=lay, derive_seconds=time.perf_counter() - t0, frame_accelerations=accels, extras=extras)
