@@ -219,6 +219,10 @@ def _topology(source: str, root: ET.Element, mimic: str) -> tuple[dict, dict, di
     roots = [nm for nm in links if nm not in parent_joint]
     if len(roots) != 1:
         raise SpecError(source, "<tree>", f"expected exactly one root link, found {roots or 'none (a loop)'}")
+    # Pinocchio visits a link's child joints in the order urdfdom stores them: sorted by name (a
+    # std::map, bytewise), not in file order. The same order numbers the joints the same way.
+    for kids in joints_by_parent.values():
+        kids.sort(key=lambda el: el.get("name", "").encode())
     return links, joints_by_parent, parent_joint, roots[0]
 
 
@@ -330,7 +334,7 @@ def _path_to(parent_joint: dict, root: str, tip: str) -> set[str]:
 
 def _walk_tree(source: str, links: dict, joints_by_parent: dict, root: str, keep, lock_value, snap: _Snapper,
                root_joint: str = "fixed"):
-    """The moving joints in depth-first order, children in file order (Pinocchio's numbering).
+    """The moving joints in depth-first order, children sorted by joint name (Pinocchio's numbering).
 
     Fixed and locked joints are folded in. ``keep(el)`` tells whether a
     moving joint stays a moving joint; the others are folded at
@@ -351,8 +355,8 @@ def _walk_tree(source: str, links: dict, joints_by_parent: dict, root: str, keep
         bodies[root] = [_inertial(source, links[root])]
         anchor0 = root
     # Stack of joints still to visit: (joint element, parent link, its moving ancestor link or
-    # None for the world, transform ancestor -> parent link). Children go on in reverse file
-    # order, so that they come off in file order.
+    # None for the world, transform ancestor -> parent link). Children go on in reverse
+    # order, so that they come off in that order.
     stack = [(el, root, anchor0, np.eye(4)) for el in reversed(joints_by_parent.get(root, []))]
     while stack:
         el, link, anchor, T_al = stack.pop()

@@ -1,0 +1,465 @@
+"""Joints of several coordinates and floating bases, against Pinocchio, scipy and physics.
+
+* The joint models' ``integrate`` and ``difference`` are Pinocchio's
+  (``pin.integrate``/``pin.difference`` on one-joint models).
+* Floating-base robots of ``example-robot-data`` loaded with
+  ``root_joint="free-flyer"`` agree with ``pin.buildModelFromUrdf(path,
+  pin.JointModelFreeFlyer())`` on the same file (snapping off): M, C,
+  C qd, g, rnea, fd, the feet's poses, Jacobians, velocities and classical
+  accelerations, the centre of mass, its Jacobian and the centroidal
+  momentum matrix, at seeded random configurations (unit quaternions).
+* Seeded random trees with planar, spherical, translation and free-flyer
+  joints agree with the same trees built in Pinocchio joint by joint.
+* The built-in robot's base written as one planar joint has the same
+  dynamics as its paper model (x, y, psi as three joints), in the planar
+  joint's local velocities.
+* Physics that can fail: a free-floating robot in zero gravity under zero
+  torque keeps its momentum and energy along an RK4 run, the error falling
+  16-fold when the step halves (fourth order on the manifold), with unit
+  quaternions; dropped under gravity its centre of mass falls as
+  ``c0 + vc0 t + g t^2 / 2``; the plant rollout matches scipy's solve_ivp on
+  the quaternion ODE.
+* A joint type added from outside mmgen (a helical joint, registered in this
+  file) works through every algorithm and agrees with Pinocchio's
+  ``JointModelHelicalUnaligned``; the recursions name no joint type.
+"""
+
+from __future__ import annotations
+
+import re
+import sysconfig
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import mmgen
+from mmgen.model.joints import JOINT_MODELS, JointModel, Revolute, joint_model, register_joint_model
+from mmgen.model.toml_reader import spec_from_dict
+from mmgen.robot import Robot
+
+pin = pytest.importorskip("pinocchio", reason="Pinocchio (pip install pin, or '.[test]') is the reference here")
+
+ROBOTS = Path(sysconfig.get_paths()["purelib"]) / "cmeel.prefix" / "share" / "example-robot-data" / "robots"
+RTOL = 1e-9
+
+
+def close(a, b, what, tol=RTOL):
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    assert a.shape == b.shape, f"{what}: shape {a.shape} against {b.shape}"
+    scale = max(float(np.max(np.abs(b))), 1.0)
+    err = float(np.max(np.abs(a - b)))
+    assert err <= tol * scale, f"{what}: max error {err:.3e} at scale {scale:.3e}"
+
+
+# --------------------------------------------------------------------------
+# joint models against Pinocchio's
+
+PIN_JOINTS = {"free-flyer": pin.JointModelFreeFlyer, "spherical": pin.JointModelSpherical,
+              "planar": pin.JointModelPlanar, "translation": pin.JointModelTranslation}
+
+
+@pytest.mark.parametrize("name", sorted(PIN_JOINTS))
+def test_joint_model_integrate_and_difference_are_pinocchios(name):
+    jm = JOINT_MODELS[name]
+    model = pin.Model()
+    model.addJoint(0, PIN_JOINTS[name](), pin.SE3.Identity(), "j")
+    assert (model.nq, model.nv) == (jm.nq, jm.nv)
+    close(jm.neutral(), pin.neutral(model), "neutral")
+    rng = np.random.default_rng(3)
+    for k in range(40):
+        q0, q1 = np.array(jm.random(rng)), np.array(jm.random(rng))
+        # Small steps too: the Taylor branches of exp and log.
+        v = rng.standard_normal(jm.nv) * (1e-7 if k % 4 == 0 else 2.0)
+        close(jm.integrate(q0, v), pin.integrate(model, q0, v), f"integrate {k}")
+        close(jm.difference(q0, q1), pin.difference(model, q0, q1), f"difference {k}")
+        # Back to q1 (a quaternion up to its sign: the same rotation).
+        close(jm.difference(q1, jm.integrate(q0, jm.difference(q0, q1))), np.zeros(jm.nv), f"round trip {k}")
+        qq = np.array(jm.integrate(q0, v))
+        if jm.nq > jm.nv:
+            unit = qq[-4:] if name != "planar" else qq[2:]
+            assert abs(np.linalg.norm(unit) - 1.0) < 1e-12
+
+
+# --------------------------------------------------------------------------
+# floating-base robots of example-robot-data
+
+#: file and the frames compared (feet, hands, a tool).
+FLOATING = {
+    "solo12": ("solo_description/robots/solo12.urdf", ["FL_FOOT", "FR_FOOT", "HL_FOOT", "HR_FOOT"]),
+    "anymal": ("anymal_b_simple_description/robots/anymal.urdf", ["LF_FOOT", "RF_FOOT", "LH_FOOT", "RH_FOOT"]),
+    "go2": ("go2_description/urdf/go2.urdf", ["FL_foot", "FR_foot", "RL_foot", "RR_foot"]),
+    "bolt": ("bolt_description/robots/bolt.urdf", ["FL_FOOT", "FR_FOOT"]),
+    "hyq": ("hyq_description/robots/hyq_no_sensors.urdf", ["lf_foot", "rh_foot"]),
+    "talos_reduced": ("talos_data/robots/talos_reduced.urdf", ["left_sole_link", "right_sole_link",
+                                                               "gripper_left_base_link"]),
+}
+
+pytestmark_data = pytest.mark.skipif(not ROBOTS.is_dir(), reason="example-robot-data (a test dependency) is missing")
+
+
+def _pin_q(robot, model, q):
+    """Pinocchio's q from mmgen's: a continuous joint's angle becomes (cos, sin), the rest is the same."""
+    out = pin.neutral(model)
+    qo = robot.spec.q_offsets
+    index = {j.name: k for k, j in enumerate(robot.spec.joints)}
+    for jid in range(1, model.njoints):
+        jm = model.joints[jid]
+        k = index[model.names[jid]]
+        mine = q[qo[k]:qo[k + 1]]
+        out[jm.idx_q:jm.idx_q + jm.nq] = [np.cos(mine[0]), np.sin(mine[0])] if jm.nq == 2 and len(mine) == 1 \
+            else mine
+    return out
+
+
+def _compare_floating(robot, model, frames, rng, states=4):
+    dyn = robot.dynamics(backend="casadi")
+    data = model.createData()
+    assert [model.names[j] for j in range(1, model.njoints)] == robot.joint_names, "joint order"
+    assert (model.nv, model.idx_vs[1], model.joints[1].nq) == (robot.nv, 0, 7)
+    fids = [model.getFrameId(f) for f in frames]
+    for _ in range(states):
+        q = robot.random_configuration(rng)
+        v, a, tau = rng.standard_normal(robot.nv), rng.standard_normal(robot.nv), 10 * rng.standard_normal(robot.nv)
+        qp = _pin_q(robot, model, q)
+        M = pin.crba(model, data, qp)
+        close(dyn.M(q), np.triu(M) + np.triu(M, 1).T, "M")
+        close(dyn.C(q, v), pin.computeCoriolisMatrix(model, data, qp, v), "C (computeCoriolisMatrix)")
+        close(dyn.Cqd(q, v), pin.nonLinearEffects(model, data, qp, v) - pin.computeGeneralizedGravity(model, data, qp),
+              "C qd")
+        close(dyn.g(q), pin.computeGeneralizedGravity(model, data, qp), "g")
+        close(dyn.rnea(q, v, a), pin.rnea(model, data, qp, v, a), "rnea")
+        close(dyn.fd(q, v, tau), pin.aba(model, data, qp, v, tau), "fd")
+        pin.forwardKinematics(model, data, qp, v, a)
+        pin.computeJointJacobians(model, data, qp)
+        pin.updateFramePlacements(model, data)
+        poses = dyn.frames_pose(q)
+        J6s, v6s, a6s = dyn.frames_jacobian(q), dyn.frames_velocity(q, v), dyn.frames_acceleration(q, v, a)
+        for k, (f, fid) in enumerate(zip(frames, fids)):
+            close(poses[:, 4 * k:4 * k + 3], data.oMf[fid].rotation, f"{f} rotation")
+            close(poses[:, 4 * k + 3], data.oMf[fid].translation, f"{f} position")
+            close(J6s[6 * k:6 * k + 6], pin.getFrameJacobian(model, data, fid, pin.LOCAL_WORLD_ALIGNED), f"{f} J")
+            close(v6s[6 * k:6 * k + 6], pin.getFrameVelocity(model, data, fid, pin.LOCAL_WORLD_ALIGNED).vector,
+                  f"{f} velocity")
+            acc = pin.getFrameClassicalAcceleration(model, data, fid, pin.LOCAL_WORLD_ALIGNED)
+            close(a6s[6 * k:6 * k + 6], np.r_[acc.linear, acc.angular], f"{f} classical acceleration")
+        close(dyn.com(q), pin.centerOfMass(model, data, qp), "centre of mass")
+        close(dyn.com_jacobian(q), pin.jacobianCenterOfMass(model, data, qp), "centre-of-mass Jacobian")
+        close(dyn.centroidal(q), pin.ccrba(model, data, qp, v), "centroidal momentum matrix (ccrba)")
+        q1 = robot.random_configuration(rng)
+        close(robot.integrate(q, v), pin.integrate(model, qp, v)[:7].tolist() + list(robot.integrate(q, v)[7:]),
+              "integrate (free-flyer part)")
+        close(robot.difference(q, q1)[:6], pin.difference(model, qp, _pin_q(robot, model, q1))[:6],
+              "difference (free-flyer part)")
+
+
+@pytestmark_data
+@pytest.mark.parametrize("name", sorted(FLOATING))
+def test_floating_base_robot_agrees_with_pinocchio_free_flyer(name):
+    rel, frames = FLOATING[name]
+    path = ROBOTS / rel
+    robot = mmgen.load_robot(path, snap=None, root_joint="free-flyer", frames=frames)
+    assert robot.spec.joints[0].type == "free-flyer" and robot.spec.adjustments == ()
+    model = pin.buildModelFromUrdf(str(path), pin.JointModelFreeFlyer())
+    assert robot.nq == model.nq - sum(1 for j in model.joints[1:] if j.nq == 2)  # continuous joints: one angle
+    _compare_floating(robot, model, frames, np.random.default_rng(11))
+
+
+@pytestmark_data
+def test_planar_root_joint_agrees_with_pinocchio():
+    path = ROBOTS / "solo_description/robots/solo12.urdf"
+    robot = mmgen.load_robot(path, snap=None, root_joint="planar")
+    model = pin.buildModelFromUrdf(str(path), pin.JointModelPlanar())
+    dyn, data = robot.dynamics(backend="casadi"), model.createData()
+    rng = np.random.default_rng(5)
+    for _ in range(3):
+        q, v, tau = robot.random_configuration(rng), rng.standard_normal(robot.nv), rng.standard_normal(robot.nv)
+        M = pin.crba(model, data, q)
+        close(dyn.M(q), np.triu(M) + np.triu(M, 1).T, "M")
+        close(dyn.fd(q, v, tau), pin.aba(model, data, q, v, tau), "fd")
+        close(dyn.C(q, v), pin.computeCoriolisMatrix(model, data, q, v), "C")
+
+
+# --------------------------------------------------------------------------
+# random trees of every joint type, built in Pinocchio joint by joint
+
+def _rotation(rng):
+    Q, _ = np.linalg.qr(rng.normal(size=(3, 3)))
+    return Q * np.sign(np.linalg.det(Q))
+
+
+def _random_tree(rng, types):
+    """A TOML-like dict of a random tree with the given joint types, and the same tree as a Pinocchio model."""
+    from mmgen.model.geometry import matrix_to_rpy, rpy_to_matrix
+    model = pin.Model()
+    joints, jids, names, parents = [], [], [], []
+    for k, jt in enumerate(types):
+        # Depth-first numbering (every subtree's velocities contiguous, which Pinocchio's algorithms
+        # assume): the parent is the previous joint, one of its ancestors, or the world.
+        line = [k - 1] if k else []
+        while line and line[-1] >= 0:
+            line.append(parents[line[-1]])
+        parent = int(rng.choice(line)) if line else -1
+        parents.append(parent)
+        R = _rotation(rng)
+        rpy = [float(x) for x in matrix_to_rpy(R)]
+        R = rpy_to_matrix(rpy)
+        xyz = rng.uniform(-0.3, 0.3, 3)
+        axis = rng.normal(size=3)
+        axis /= np.linalg.norm(axis)
+        m = float(rng.uniform(0.5, 3.0))
+        com = rng.uniform(-0.1, 0.1, 3)
+        a, b = rng.uniform(0.02, 0.1, 2)
+        Q = _rotation(rng)
+        Ic = Q @ np.diag([a, b, rng.uniform(abs(a - b), a + b)]) @ Q.T  # principal moments of a real body
+        Ic = (Ic + Ic.T) / 2
+        link = {"name": f"l{k}", "mass": m, "com": com.tolist(),
+                "inertia": {"ixx": Ic[0, 0], "iyy": Ic[1, 1], "izz": Ic[2, 2], "ixy": Ic[0, 1], "ixz": Ic[0, 2],
+                            "iyz": Ic[1, 2]}}
+        j = {"name": f"j{k}", "type": jt, "xyz": xyz.tolist(), "rpy": rpy, "link": link}
+        if jt in ("revolute", "prismatic"):
+            j["axis"] = axis.tolist()
+        if parent >= 0:
+            j["parent"] = f"l{parent}"
+        elif k:
+            j["parent"] = "world"
+        joints.append(j)
+        pj = {"revolute": lambda ax=axis: pin.JointModelRevoluteUnaligned(ax),
+              "prismatic": lambda ax=axis: pin.JointModelPrismaticUnaligned(ax),
+              "planar": pin.JointModelPlanar, "spherical": pin.JointModelSpherical,
+              "translation": pin.JointModelTranslation, "free-flyer": pin.JointModelFreeFlyer}[jt]()
+        jid = model.addJoint(jids[parent] if parent >= 0 else 0, pj, pin.SE3(R, xyz), f"j{k}")
+        model.appendBodyToJoint(jid, pin.Inertia(m, com, Ic), pin.SE3.Identity())
+        jids.append(jid)
+        names.append(f"l{k}")
+    model.gravity.linear = np.array([0.3, -0.2, -9.81])
+    return {"name": "tree", "gravity": [0.3, -0.2, -9.81], "joints": joints,
+            "end_effector": {"link": f"l{len(types) - 1}"}}, model
+
+
+@pytest.mark.parametrize("seed, types", [
+    (0, ["free-flyer", "revolute", "spherical", "prismatic", "revolute", "planar"]),
+    (1, ["planar", "spherical", "revolute", "translation", "spherical"]),
+    (2, ["spherical", "revolute", "revolute", "spherical", "prismatic", "translation", "revolute"]),
+])
+def test_random_tree_of_every_joint_type_agrees_with_pinocchio(seed, types):
+    rng = np.random.default_rng(seed)
+    d, model = _random_tree(rng, types)
+    robot = Robot(spec_from_dict(d, "tree.toml"))
+    assert (robot.nq, robot.nv) == (model.nq, model.nv)
+    dyn, data = robot.dynamics(backend="casadi"), model.createData()
+    for _ in range(4):
+        q = robot.random_configuration(rng)
+        v, a, tau = rng.standard_normal(robot.nv), rng.standard_normal(robot.nv), rng.standard_normal(robot.nv)
+        M = pin.crba(model, data, q)
+        close(dyn.M(q), np.triu(M) + np.triu(M, 1).T, "M")
+        close(dyn.rnea(q, v, a), pin.rnea(model, data, q, v, a), "rnea")
+        close(dyn.fd(q, v, tau), pin.aba(model, data, q, v, tau), "fd")
+        close(dyn.C(q, v), pin.computeCoriolisMatrix(model, data, q, v), "C")
+        close(dyn.g(q), pin.computeGeneralizedGravity(model, data, q), "g")
+        pin.computeJointJacobians(model, data, q)
+        jid = model.njoints - 1
+        close(dyn.frame_jacobian(q), pin.getJointJacobian(model, data, jid, pin.LOCAL_WORLD_ALIGNED), "J6")
+        close(robot.integrate(q, v), pin.integrate(model, q, v), "integrate")
+        q1 = robot.random_configuration(rng)
+        close(robot.difference(q, q1), pin.difference(model, q, q1), "difference")
+        # The energy's kinetic part is 1/2 v^T M v.
+        T, _ = dyn.energy(q, v)
+        assert T == pytest.approx(0.5 * v @ dyn.M(q) @ v, rel=1e-10)
+
+
+# --------------------------------------------------------------------------
+# the built-in robot's base as one planar joint
+
+def test_builtin_base_as_one_planar_joint_has_the_paper_models_dynamics():
+    import tomllib
+
+    from mmgen.model import builtin_robots  # noqa: F401 (the file below is the built-in one)
+    src = Path(mmgen.__file__).parent / "model" / "robots" / "mobile_manipulator.toml"
+    d = tomllib.loads(src.read_text())
+    x, y, psi, *arm = d["joints"]
+    assert (x["name"], y["name"], psi["name"]) == ("x", "y", "psi") and not any(psi.get(k) for k in ("xyz", "rpy"))
+    planar = {"name": "base", "type": "planar", "link": psi["link"]}
+    d2 = dict(d, name="planar_base", joints=[planar, *arm])
+    paper = mmgen.load_robot("mobile_manipulator")
+    flat = Robot(spec_from_dict(d2, "planar_base.toml"))
+    assert (flat.nq, flat.nv) == (paper.nq + 1, paper.nv)
+    D3, D1 = paper.dynamics(backend="casadi"), flat.dynamics(backend="casadi")
+    rng = np.random.default_rng(4)
+    n_arm = paper.n - 3
+    for _ in range(5):
+        q3 = rng.uniform(-1, 1, paper.n)
+        v1 = rng.standard_normal(flat.nv)
+        a1 = rng.standard_normal(flat.nv)
+        c, s = np.cos(q3[2]), np.sin(q3[2])
+        q1 = np.r_[q3[0], q3[1], c, s, q3[3:]]
+        # The planar joint's linear velocity is in its own (rotated) frame: qd3 = T v1.
+        T = np.eye(paper.nv)
+        T[:2, :2] = [[c, -s], [s, c]]
+        Tdot_v = np.zeros(paper.nv)
+        Tdot_v[:2] = v1[2] * np.array([[-s, -c], [c, -s]]) @ v1[:2]
+        qd3, qdd3 = T @ v1, T @ a1 + Tdot_v
+        close(D1.M(q1), T.T @ D3.M(q3) @ T, "M")
+        close(D1.g(q1), T.T @ D3.g(q3), "g")
+        close(D1.rnea(q1, v1, a1), T.T @ D3.rnea(q3, qd3, qdd3), "rnea")
+        close(D1.fk(q1), D3.fk(q3), "fk")
+        close(D1.energy(q1, v1)[0], D3.energy(q3, qd3)[0], "kinetic energy")
+        assert n_arm == flat.n - 1
+
+
+# --------------------------------------------------------------------------
+# physics
+
+def _floating_robot(gravity):
+    path = ROBOTS / "solo_description/robots/solo12.urdf"
+    robot = mmgen.load_robot(path, snap=None, root_joint="free-flyer")
+    p = robot.params
+    for k, g in zip("xyz", gravity):
+        p[robot.layout.index(f"gravity.{k}")] = g
+    return robot, p
+
+
+@pytestmark_data
+def test_free_floating_robot_keeps_momentum_and_energy_to_fourth_order():
+    robot, p = _floating_robot((0.0, 0.0, 0.0))
+    dyn = robot.dynamics(backend="casadi")
+    rng = np.random.default_rng(2)
+    q0, v0 = robot.random_configuration(rng), rng.standard_normal(robot.nv)
+
+    def invariants(q, v):
+        # Linear momentum, angular momentum about the world origin (h_G + c x P), kinetic energy.
+        h = dyn.centroidal(q, p) @ v
+        c = dyn.com(q, p)
+        return np.r_[h[:3], h[3:] + np.cross(c, h[:3])], 0.5 * v @ dyn.M(q, p) @ v
+
+    h0, E0 = invariants(q0, v0)
+    drift = []
+    for dt in (0.02, 0.01):
+        run = robot.plant(dt=dt, backend="casadi").run(q0, v0, np.zeros((int(round(0.5 / dt)), robot.nv)), p)
+        quat = run.q[:, 3:7]
+        assert np.max(np.abs(np.linalg.norm(quat, axis=1) - 1.0)) < 1e-13
+        h1, E1 = invariants(run.q[-1], run.v[-1])
+        drift.append((np.max(np.abs(h1 - h0)) / np.max(np.abs(h0)), abs(E1 - E0) / E0))
+        assert drift[-1][0] < 1e-3 and drift[-1][1] < 1e-3
+    # Fourth order: halving the step divides the drift by about 16 (at least 10 here).
+    for k in range(2):
+        assert drift[0][k] > 10 * drift[1][k], drift
+
+
+@pytestmark_data
+def test_dropped_free_flyer_robot_falls_with_g():
+    g = np.array([0.0, 0.0, -9.81])
+    robot, p = _floating_robot(g)
+    dyn = robot.dynamics(backend="casadi")
+    rng = np.random.default_rng(6)
+    q0, v0 = robot.random_configuration(rng), 0.5 * rng.standard_normal(robot.nv)
+    dt, N = 0.002, 150
+    run = robot.plant(dt=dt, backend="casadi", friction=False).run(q0, v0, np.zeros((N, robot.nv)), p)
+    c0, vc0 = dyn.com(q0, p), dyn.com_jacobian(q0, p) @ v0
+    for k in (50, 100, 150):
+        t = k * dt
+        close(dyn.com(run.q[k], p), c0 + vc0 * t + 0.5 * g * t * t, f"centre of mass at {t} s", tol=1e-9)
+
+
+@pytestmark_data
+def test_plant_rollout_matches_solve_ivp_on_the_quaternion_ode():
+    from scipy.integrate import solve_ivp
+
+    from mmgen.model.joints import quat_to_matrix
+    robot, p = _floating_robot((0.0, 0.0, -9.81))
+    dyn = robot.dynamics(backend="casadi")
+    rng = np.random.default_rng(8)
+    q0, v0 = robot.random_configuration(rng), 0.5 * rng.standard_normal(robot.nv)
+    tau = 0.05 * rng.standard_normal(robot.nv)
+    tau[:6] = 0.0  # the base is unactuated
+    T = 0.2
+
+    def rhs(_t, x):
+        q, v = x[:robot.nq], x[robot.nq:]
+        R = np.array(quat_to_matrix(*q[3:7]))
+        w = v[3:6]
+        qx, qy, qz, qw = q[3:7]
+        # dq/dt = q (x) (w/2, 0), dp/dt = R v_lin, the joints' angles at their rates.
+        dquat = 0.5 * np.array([qw * w[0] + qy * w[2] - qz * w[1], qw * w[1] + qz * w[0] - qx * w[2],
+                                qw * w[2] + qx * w[1] - qy * w[0], -qx * w[0] - qy * w[1] - qz * w[2]])
+        return np.r_[R @ v[:3], dquat, v[6:], dyn.fd(q, v, tau - dyn.friction(v, p), p)]
+
+    ref = solve_ivp(rhs, (0, T), np.r_[q0, v0], rtol=1e-12, atol=1e-13, method="DOP853")
+    qf, vf = ref.y[:robot.nq, -1].copy(), ref.y[robot.nq:, -1]
+    qf[3:7] /= np.linalg.norm(qf[3:7])
+    errors = []
+    for dt in (0.001, 0.0005):
+        run = robot.plant(dt=dt, backend="c").run(q0, v0, np.tile(tau, (int(round(T / dt)), 1)), p)
+        errors.append(np.max(np.abs(robot.difference(qf, run.q[-1]))))
+    # The legs reach about 75 rad/s: measured 4.4e-7 and 2.7e-8, fourth order (16-fold per halving).
+    assert errors[1] < 1e-7 and errors[0] > 12 * errors[1], errors
+    close(run.v[-1], vf, "final velocity", tol=1e-6)
+    # The casadi backend computes the same step.
+    again = robot.plant(dt=dt, backend="casadi").run(q0, v0, np.tile(tau, (int(round(T / dt)), 1)), p)
+    close(again.q, run.q, "casadi and c backends", tol=1e-12)
+
+
+# --------------------------------------------------------------------------
+# the seam: a joint type from outside mmgen
+
+class Helical(Revolute):
+    """Rotation about ``axis`` by q and translation along it by ``pitch * q`` (Pinocchio's helical joint)."""
+
+    name, pitch = "test-helical", 0.3
+
+    def placement(self, prog, R0, p0, axis, q):
+        E, _ = super().placement(prog, R0, p0, axis, q)
+        d = [sum(R0[r][a] * axis[a] for a in range(3)) for r in range(3)]
+        return E, prog.vec([p0[a] + d[a] * self.pitch * q[0] for a in range(3)])
+
+    def subspace(self, axis):
+        return [(axis, [self.pitch * a for a in axis], True)]
+
+
+@pytest.fixture
+def helical():
+    model = register_joint_model(Helical())
+    yield model
+    del JOINT_MODELS[model.name]
+
+
+def test_a_joint_type_from_outside_mmgen_agrees_with_pinocchios_helical_joint(helical):
+    rng = np.random.default_rng(9)
+    d, _ = _random_tree(rng, ["revolute", "revolute", "revolute", "prismatic"])
+    d["joints"][1]["type"] = helical.name
+    robot = Robot(spec_from_dict(d, "helix.toml"))
+    assert isinstance(joint_model(robot.spec.joints[1].type), JointModel)
+    model = pin.Model()
+    jids = []
+    from mmgen.model.geometry import rpy_to_matrix
+    for k, j in enumerate(d["joints"]):
+        ax = np.array(j["axis"])
+        pj = (pin.JointModelHelicalUnaligned(ax, Helical.pitch) if j["type"] == helical.name else
+              pin.JointModelRevoluteUnaligned(ax) if j["type"] == "revolute" else pin.JointModelPrismaticUnaligned(ax))
+        parent = j.get("parent")
+        pid = 0 if parent in (None, "world") and k == 0 or parent == "world" else \
+            jids[int(parent[1:])] if parent else jids[-1]
+        jid = model.addJoint(pid, pj, pin.SE3(rpy_to_matrix(j["rpy"]), np.array(j["xyz"])), j["name"])
+        lk = j["link"]
+        I = lk["inertia"]
+        Ic = np.array([[I["ixx"], I["ixy"], I["ixz"]], [I["ixy"], I["iyy"], I["iyz"]], [I["ixz"], I["iyz"], I["izz"]]])
+        model.appendBodyToJoint(jid, pin.Inertia(lk["mass"], np.array(lk["com"]), Ic), pin.SE3.Identity())
+        jids.append(jid)
+    model.gravity.linear = np.array(d["gravity"])
+    dyn, data = robot.dynamics(backend="casadi"), model.createData()
+    for _ in range(4):
+        q, v, a = rng.uniform(-2, 2, 4), rng.standard_normal(4), rng.standard_normal(4)
+        M = pin.crba(model, data, q)
+        close(dyn.M(q), np.triu(M) + np.triu(M, 1).T, "M")
+        close(dyn.rnea(q, v, a), pin.rnea(model, data, q, v, a), "rnea")
+        close(dyn.fd(q, v, a), pin.aba(model, data, q, v, a), "fd")
+        close(dyn.C(q, v), pin.computeCoriolisMatrix(model, data, q, v), "C")
+
+
+def test_the_recursions_name_no_joint_type():
+    src = (Path(mmgen.__file__).parent / "symbolic" / "recursive.py").read_text()
+    code = re.sub(r'"""(.|\n)*?"""', "", src)  # docstrings may explain the types; code may not branch on them
+    for name in JOINT_MODELS:
+        assert f'"{name}"' not in code and f"'{name}'" not in code, f"recursive.py branches on {name!r}"
+    # A joint's type only selects its model (joint_model(j.type)); nothing compares it.
+    assert not re.search(r"\.type\s*(==|!=|\bin\b|\bnot in\b)", code)
