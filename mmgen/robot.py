@@ -9,6 +9,7 @@ compiled cache, a registry to the simulator.
 from __future__ import annotations
 
 import logging
+import time
 import warnings
 from pathlib import Path
 
@@ -30,6 +31,9 @@ log = logging.getLogger(__name__)
 BACKENDS = ("casadi", "c")
 
 _fallback_warned = False
+
+#: Stages of a cold build that take longer than this (s) say so at INFO level (the CLI shows them).
+_PROGRESS_SECONDS = 2.0
 
 
 def _warn_fallback(exc: Exception) -> None:
@@ -167,7 +171,11 @@ class Robot:
         """
         mode = _mode(mode, params, "Robot.symbolic")
         if mode not in self._symbolic:
-            self._symbolic[mode] = derive(self.spec, mode)
+            sym = self._symbolic[mode] = derive(self.spec, mode)
+            # Progress of a cold build (compilation logs each function next); quick ones stay quiet.
+            (log.info if sym.derive_seconds > _PROGRESS_SECONDS else log.debug)(
+                "derived %s (%s mode): %d intermediates in %.1f s", self.name, mode, len(sym.assignments),
+                sym.derive_seconds)
         return self._symbolic[mode]
 
     def registry(self, mode: ParamMode = "inputs", *, controllers: bool = False, params=None) -> Registry:
@@ -187,7 +195,12 @@ class Robot:
         """
         mode = _mode(mode, params, "Robot.registry")
         if mode not in self._dynamics:
-            self._dynamics[mode] = build_dynamics(self.symbolic(mode), self.joint_units)
+            sym = self.symbolic(mode)
+            t0 = time.perf_counter()
+            self._dynamics[mode] = build_dynamics(sym, self.joint_units)
+            dt = time.perf_counter() - t0
+            (log.info if dt > _PROGRESS_SECONDS else log.debug)(
+                "built the CasADi functions of %s (%s mode) in %.1f s", self.name, mode, dt)
         dyn = self._dynamics[mode]
         if not controllers:
             return dyn

@@ -23,26 +23,26 @@ TOL_DOUBLE_ABS = 1e-12
 TOL_FLOAT_REL = 1e-4  # relative to the largest entry of each output
 
 
-def _expected(robot, params):
-    reg = robot.registry(params, controllers=True)
+def _expected(robot, params, controllers=True):
+    reg = robot.registry(params, controllers=controllers)
     defaults = robot.params if params == "inputs" else np.zeros(0)
     out = {}
     for name, entry in reg.items():
-        ins = example_inputs(entry, defaults)
+        ins = example_inputs(entry, defaults, robot.info.normalize_q)
         for k, v in evaluate(entry.function, ins).items():
             out[(name, k)] = v
     # The example calls fd_with_friction on fd's inputs.
-    qdd = evaluate_c_api(reg, "fd_with_friction", example_inputs(reg["fd"], defaults))["qdd"]
+    qdd = evaluate_c_api(reg, "fd_with_friction", example_inputs(reg["fd"], defaults, robot.info.normalize_q))["qdd"]
     out[("fd_with_friction", "qdd")] = qdd
     return out
 
 
-def _build_and_run(robot, tmp_path, target, precision, params="baked"):
+def _build_and_run(robot, tmp_path, target, precision, params="baked", controllers=True):
     t = TARGETS[target]
     need(t.cc)
     need(t.run.split()[0] if t.run.split()[0] != "./example.elf" else t.cc)
     folder = tmp_path / f"{target}-{precision}-{params}"
-    export(robot.info, robot.registry(params, controllers=True), target, folder, precision, params)
+    export(robot.info, robot.registry(params, controllers=controllers), target, folder, precision, params)
     run(["make", "-s", "-C", str(folder), "example.elf"])
     out = run(["bash", "-c", t.run], cwd=folder, timeout=120)
     return folder, out.stdout
@@ -65,6 +65,30 @@ def test_target_output_matches_python(mm_robot, tmp_path, target, precision):
     _, stdout = _build_and_run(mm_robot, tmp_path, target, precision)
     assert "status 0" in stdout
     _compare(parse_outputs(stdout), _expected(mm_robot, "baked"), precision)
+
+
+@pytest.fixture(scope="module")
+def floating_robot():
+    import sysconfig
+    from pathlib import Path
+
+    import mmgen
+    path = (Path(sysconfig.get_paths()["purelib"]) / "cmeel.prefix" / "share" / "example-robot-data" / "robots"
+            / "solo_description" / "robots" / "solo12.urdf")
+    if not path.is_file():
+        pytest.skip("example-robot-data (a test dependency) is missing")
+    return mmgen.load_robot(path, root_joint="free-flyer", frames=["FL_FOOT", "HR_FOOT"])
+
+
+@pytest.mark.parametrize("target, precision", [("host", "double"), ("host", "float"), ("cortex-m4", "float"),
+                                               ("arm-linux", "double")])
+def test_floating_base_export_matches_python(floating_robot, tmp_path, target, precision):
+    """nq = 19, nv = 18: the header's NQ and NV, the example at a valid configuration (unit quaternion)."""
+    folder, stdout = _build_and_run(floating_robot, tmp_path, target, precision, controllers=False)
+    header = (folder / f"{floating_robot.name}.h").read_text()
+    assert "#define SOLO_NQ 19" in header and "#define SOLO_NV 18" in header
+    assert "status 0" in stdout
+    _compare(parse_outputs(stdout), _expected(floating_robot, "baked", controllers=False), precision)
 
 
 def test_inputs_mode_export_runs_with_default_parameters(mm_robot, tmp_path):

@@ -253,9 +253,19 @@ def build_shared_library(sources: dict[str, str], dest: Path, flags: tuple[str, 
         items = sorted(sources.items())
         # One compiler process per core: the files are independent, and the compiler, not
         # Python, does the work (threads only wait on the subprocesses).
+        t0 = time.perf_counter()
         with concurrent.futures.ThreadPoolExecutor(max_workers=max(1, min(len(items), os.cpu_count() or 1))) as ex:
-            results = list(ex.map(lambda it: _object(cc, flags, it[0], it[1], root, inc if headers else None,
-                                                     header_key), items))
+            futures = {ex.submit(_object, cc, flags, name, text, root, inc if headers else None, header_key): name
+                       for name, text in items}
+            done = 0
+            for fut in concurrent.futures.as_completed(futures):
+                done += 1
+                obj, new = fut.result()
+                if new:
+                    # Progress of a cold build (the CLI shows mmgen's INFO messages).
+                    log.info("compiled %s (%d of %d, %.1f s)", futures[fut], done, len(items),
+                             time.perf_counter() - t0)
+            results = [f.result() for f in futures]
         for (name, _), (obj, new) in zip(items, results):
             objs.append(obj)
             if new:

@@ -104,7 +104,7 @@ TARGETS = {
 }
 
 
-def example_inputs(entry: Entry, defaults: np.ndarray) -> dict[str, np.ndarray]:
+def example_inputs(entry: Entry, defaults: np.ndarray, normalize=None) -> dict[str, np.ndarray]:
     """Fixed, deterministic inputs of one function for the example program.
 
     ``p`` is the default parameter vector; every other input is a smooth
@@ -116,6 +116,9 @@ def example_inputs(entry: Entry, defaults: np.ndarray) -> dict[str, np.ndarray]:
     entry : Entry
     defaults : (np,) array
         The parameter vector (empty in baked mode).
+    normalize : callable (q) -> q, or None
+        Projects ``q`` onto the configuration space (unit quaternions), so that the example
+        evaluates at a valid configuration (:meth:`mmgen.model.ModelInfo.normalize_q`).
 
     Returns
     -------
@@ -131,6 +134,8 @@ def example_inputs(entry: Entry, defaults: np.ndarray) -> dict[str, np.ndarray]:
             k = np.arange(port.size)
             phase = zlib.crc32(f"{entry.name}.{port.name}".encode()) % 1000 / 100.0
             out[port.name] = np.round(np.sin(1.3 * k + phase), 6)
+            if port.name == "q" and normalize is not None:
+                out["q"] = np.round(np.asarray(normalize(out["q"]), dtype=float), 15)
     return out
 
 
@@ -162,7 +167,7 @@ def export_tree(model: ModelInfo, registry: Registry, target: str, precision: st
     defaults = model.layout.values if mode == "inputs" else np.zeros(0)
     funcs, examples = [], {}
     for fc in tree.context["functions"]:
-        ex = example_inputs(registry[fc["name"]], defaults)
+        ex = example_inputs(registry[fc["name"]], defaults, model.normalize_q)
         if fc["gains"] is not None:  # the C function's layout: what it derives itself left out
             ex["gains"] = fc["gains"].to_c(ex["gains"])
         examples[fc["name"]] = ex = {k: _c_values(v, precision) for k, v in ex.items()}

@@ -41,7 +41,8 @@ from ..symbolic import SymbolicModel
 from .bridge import matrix_to_casadi
 from .registry import Entry, Port, Registry, op_count
 
-__all__ = ["DYNAMICS", "FRAME_FUNCTIONS", "FLOATING_FUNCTIONS", "FunctionDef", "build_dynamics", "ldl_solve", "state_ports"]
+__all__ = ["DYNAMICS", "FRAME_FUNCTIONS", "FLOATING_FUNCTIONS", "FunctionDef", "build_dynamics", "ldl_solve",
+           "state_ports"]
 
 
 @dataclass(frozen=True)

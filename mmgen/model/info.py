@@ -14,6 +14,7 @@ import hashlib
 import json
 from dataclasses import dataclass
 
+from .joints import joint_model
 from .params import ParamLayout, layout
 from .spec import RobotSpec
 
@@ -120,6 +121,24 @@ class ModelInfo:
         return cls(name=spec.name, joint_names=tuple(j.name for j in spec.joints),
                    joint_units=tuple(spec.v_units()), layout=layout(spec), spec_data=spec_dict(spec),
                    nq=spec.nq, nv=spec.nv, q_names=tuple(spec.q_names()), v_names=tuple(spec.v_names()))
+
+    def normalize_q(self, q):
+        """``q`` with every joint's coordinates projected onto its configuration space (unit quaternions).
+
+        Parameters
+        ----------
+        q : (nq,) array
+
+        Returns
+        -------
+        list of float
+        """
+        out, k = [], 0
+        for j in self.spec_data["joints"]:
+            jm = joint_model(j["type"])
+            out += jm.normalize(list(q[k:k + jm.nq]))
+            k += jm.nq
+        return out
 
     @property
     def n(self) -> int:

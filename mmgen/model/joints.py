@@ -314,7 +314,12 @@ class JointModel:
         return [0.0] * self.nv
 
     def normalize(self, q: Sequence) -> list[float]:
-        """``q`` projected back onto the configuration space (unit quaternions), nq floats."""
+        """``q`` projected back onto the configuration space (unit quaternions), nq floats.
+
+        Parameters
+        ----------
+        q : nq floats
+        """
         return [float(x) for x in q]
 
 
