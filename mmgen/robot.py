@@ -19,6 +19,7 @@ from .codegen import compiled_functions
 from .controllers import build_controllers
 from .errors import CacheError, CompileError, CompilerNotFound
 from .functions import DYNAMICS, Dynamics, Registry, build_dynamics
+from .functions.dynamics import FLOATING_FUNCTIONS, FRAME_FUNCTIONS
 from .model import ModelInfo, ParamLayout, RobotSpec, builtin_robots, load_spec, to_urdf
 from .model.joints import joint_model
 from .sim import PlantRollout, Simulator
@@ -243,7 +244,9 @@ class Robot:
             # only if the library has to be compiled.
             names = tuple(d.name for d in DYNAMICS)
             if self.spec.requested_frames:
-                names += ("frames_pose", "frames_jacobian")
+                names += tuple(d.name for d in FRAME_FUNCTIONS)
+            if not self.spec.one_dof:
+                names += tuple(d.name for d in FLOATING_FUNCTIONS)
             try:
                 funcs = compiled_functions(self.info, mode, names, lambda: self.registry(mode))
                 return Dynamics(funcs, self.n, defaults, mode, "c")

@@ -27,6 +27,7 @@ from mmgen import SpecError
 from mmgen.codegen import emit, export, write
 from mmgen.codegen.emit import MANIFEST_FORMAT
 from mmgen.errors import CacheError, CompileError, CompilerNotFound, OutputError
+from mmgen.model.spec import MAX_JOINTS
 from mmgen.model.toml_reader import parse_toml
 from mmgen.model.urdf import parse_urdf
 from mmgen.study.scenario import check_against_robot, load_scenario
@@ -253,7 +254,10 @@ def test_a_massless_link_keeps_its_rotational_inertia_in_both_readers(rng):
     assert M[1, 1] == pytest.approx(0.03)  # Pinocchio keeps the rotor's izz; mmgen 0.1 dropped it
     pinref = pytest.importorskip("pinref")
     np.testing.assert_allclose(M, pinref.PinRef(robot, MASS0_URDF, frame="rotor").M(q), rtol=1e-10, atol=1e-12)
-    toml = mmgen.Robot(parse_toml(tiny(mass2="0.0", inertia2="{ ixx = 0.02, iyy = 0.02, izz = 0.03 }"), "t.toml"))
+    # The same rotor on a revolute joint (on tiny's prismatic one, sliding it would move nothing: refused).
+    rotor = tiny(mass2="0.0", inertia2="{ ixx = 0.02, iyy = 0.02, izz = 0.03 }").replace(
+        'type = "prismatic"\naxis = [1.0, 0.0, 0.0]', 'type = "revolute"\naxis = [0.0, 0.0, 1.0]')
+    toml = mmgen.Robot(parse_toml(rotor, "t.toml"))
     assert toml.spec.joints[1].link.inertia.izz == 0.03  # the TOML reader takes the same body
 
 
@@ -312,7 +316,7 @@ def test_a_rebuilt_library_is_a_new_file_and_is_the_one_loaded(cache, rng):
 # -- 11-14: code injection and invalid C ---------------------------------------------------------------------------
 
 HOSTILE_NAMES = ["a*/ int evil(void){return 1;} /*", "has space", "comma,name", "colon:name", "new\nline",
-                 "dot.name", "x" * 5000, "", "-lead", "semi;colon", 'quote"name']
+                 "star*/name", "x" * 5000, "", "-lead", "semi;colon", 'quote"name']
 
 
 @pytest.mark.parametrize("bad", HOSTILE_NAMES, ids=range(len(HOSTILE_NAMES)))
@@ -553,7 +557,7 @@ mass = 1.0
 inertia = {{ ixx = 0.01, iyy = 0.01, izz = 0.01 }}
 """ for i in range(2000))
     t0 = time.perf_counter()
-    with pytest.raises(SpecError, match="at most 100"):
+    with pytest.raises(SpecError, match=f"at most {MAX_JOINTS}"):
         parse_toml('name = "long"\n' + joints, "long.toml")
     assert time.perf_counter() - t0 < 30
 

@@ -64,8 +64,9 @@ def test_builtin_robot_is_the_paper_s_layout():
 # (description, edit of the SMALL text, field path expected in the message, rule fragment)
 BAD = [
     ("non-positive mass", ("mass = 0.5", "mass = -0.5"), "joints[1].link.mass", "positive"),
-    ("inertia not positive definite", ("ixx = 0.01, iyy = 0.02, izz = 0.02", "ixx = 0.01, iyy = 0.02, izz = -0.02"),
-     "joints[0].link.inertia", "positive definite"),
+    ("inertia not positive semi-definite",
+     ("ixx = 0.01, iyy = 0.02, izz = 0.02", "ixx = 0.01, iyy = 0.02, izz = -0.02"),
+     "joints[0].link.inertia", "positive semi-definite (no negative principal moment)"),
     ("triangle inequality", ("ixx = 0.01, iyy = 0.02, izz = 0.02", "ixx = 0.01, iyy = 0.01, izz = 0.05"),
      "joints[0].link.inertia", "triangle inequality"),
     ("zero axis", ("axis = [0.0, 0.0, 1.0]", "axis = [0.0, 0.0, 0.0]"), "joints[0].axis", "zero vector"),
@@ -148,7 +149,8 @@ def test_a_tree_with_many_tips_lists_eight_and_says_there_are_more():
     extra = "".join(f"""<link name="t{k}"><inertial><mass value="0.1"/><inertia ixx="0.001" iyy="0.001" izz="0.001"/>
       </inertial></link><joint name="j{k}" type="revolute"><parent link="slider"/><child link="t{k}"/>
       <axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>""" for k in range(9))
-    with pytest.raises(SpecError, match=r"tree with 11 tips \(hand, extra, t0, t1, t2, t3, t4, t5, \.\.\.\)"):
+    # Tips in joint order: children sorted by joint name (j0..j8 before shoulder and side), as Pinocchio does.
+    with pytest.raises(SpecError, match=r"tree with 11 tips \(t0, t1, t2, t3, t4, t5, t6, t7, \.\.\.\)"):
         parse_urdf(MASSIVE_BRANCH.replace("</robot>", extra + "</robot>"), "branch.urdf")
     with pytest.raises(SpecError, match=r"tree with 2 tips \(hand, extra\):"):  # no "..." when all are listed
         parse_urdf(MASSIVE_BRANCH, "branch.urdf")
@@ -287,7 +289,7 @@ def test_spec_mimic_parent_must_exist_and_not_lie_below_it():
 
 def test_urdf_bad_inertia_names_link():
     text = ARM.replace('ixx="0.004"', 'ixx="-0.004"')
-    with pytest.raises(SpecError, match=r"link\[@name='upper'\]/inertia.*positive definite"):
+    with pytest.raises(SpecError, match=r"link\[@name='upper'\]/inertia.*positive semi-definite"):
         parse_urdf(text, "i.urdf")
 
 

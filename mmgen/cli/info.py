@@ -51,6 +51,10 @@ def _structure_lines(spec) -> list[str]:
         lines.append(f"frames: {len(spec.frames)} ({shown}{more})")
     if spec.requested_frames:
         lines.append(f"requested frames (frames_pose, frames_jacobian): {', '.join(spec.requested_frames)}")
+    from ..model.names import c_renames_line
+    renamed = c_renames_line(spec)
+    if renamed:
+        lines.append(renamed)
     if spec.locked:
         lines.append(f"locked joints: {len(spec.locked)} ({', '.join(spec.locked[:12])}"
                      f"{' ...' if len(spec.locked) > 12 else ''})")
@@ -92,7 +96,8 @@ def cmd_info(args) -> int:
     if args.json == "-":  # standard output holds the JSON alone
         return _info_json(args, robot)
     print(f"robot {robot.name}  ({spec.source})")
-    print(f"{robot.n} joints, gravity {list(spec.gravity)} m/s^2\n")
+    sizes = "" if spec.one_dof else f" (q has {robot.nq} entries, qd {robot.nv}: Pinocchio's nq and nv)"
+    print(f"{robot.n} joints{sizes}, gravity {list(spec.gravity)} m/s^2\n")
     print("\n".join(_joints_table(robot)))
     ee = spec.end_effector
     named = f" (frame {ee.frame})" if ee.frame else ""
@@ -103,7 +108,8 @@ def cmd_info(args) -> int:
     t0 = time.perf_counter()
     sym = robot.symbolic(args.mode)
     t1 = time.perf_counter()
-    reg = robot.registry(args.mode, controllers=True)
+    # The generated controllers are laws of one-coordinate joints (a floating base has none).
+    reg = robot.registry(args.mode, controllers=spec.one_dof)
     t2 = time.perf_counter()
     print(f"\nderivation ({args.mode} mode): recursive algorithms in sympy, {len(sym.assignments)} intermediate "
           f"variables, {sym.derive_seconds:.2f} s; sympy -> CasADi {t2 - t1:.2f} s; total {t2 - t0:.2f} s")
@@ -115,7 +121,9 @@ def cmd_info(args) -> int:
         ops[name] = op_count(e.function)
         print(f"  {name + '(' + ins + ')':<34} {ops[name]:>6}   {e.doc}")
     dyn = robot.dynamics(args.mode, backend="casadi")
-    q = np.resize(np.array(SAMPLE_CONFIGURATION), robot.n)
+    q = np.resize(np.array(SAMPLE_CONFIGURATION), robot.nq)
+    if not spec.one_dof:
+        q = np.array(robot.info.normalize_q(q))  # a valid configuration: unit quaternions
     with np.printoptions(precision=4, suppress=True, linewidth=120):
         print(f"\nM(q) at q = {q.tolist()}:")
         print(dyn.M(q))
@@ -125,6 +133,7 @@ def cmd_info(args) -> int:
 
 
 def _info_dict(robot, mode: str, derive_seconds: float, ops: dict) -> dict:
+    from ..model.names import c_renames
     spec = robot.spec
     return {"robot": robot.name, "source": spec.source, "joints": robot.joint_names,
             "parents": list(spec.parents), "end_effector": {"link": spec.tree[spec.ee_index].joint.link.name,
@@ -133,6 +142,7 @@ def _info_dict(robot, mode: str, derive_seconds: float, ops: dict) -> dict:
             "mimics": [{"joint": m.joint.name, "leader": m.leader, "multiplier": m.multiplier, "offset": m.offset}
                        for m in spec.mimics],
             "largest_snap": max((d for _, d in spec.adjustments), default=0.0),
+            "c_names": dict(c_renames(spec)),
             "parameters": dict(zip(robot.param_names, robot.params.tolist())), "mode": mode,
             "derive_seconds": derive_seconds, "operation_counts": ops}
 
@@ -140,7 +150,8 @@ def _info_dict(robot, mode: str, derive_seconds: float, ops: dict) -> dict:
 def _info_json(args, robot) -> int:
     from ..functions import op_count
     sym = robot.symbolic(args.mode)
-    ops = {name: op_count(e.function) for name, e in robot.registry(args.mode, controllers=True).items()}
+    ops = {name: op_count(e.function)
+           for name, e in robot.registry(args.mode, controllers=robot.spec.one_dof).items()}
     emit_json("-", _info_dict(robot, args.mode, sym.derive_seconds, ops))
     return 0
 

@@ -15,8 +15,15 @@ perturbing any of them needs no new derivation. Layout, in order:
   ``.stribeck_velocity`` (see :class:`mmgen.model.spec.Friction`).
 
 The namespaces (``link.``, ``joint.``, ``payload.``, ``gravity.``) make the
-names unique by construction: joint and link names cannot contain ``.``, so
-no link or joint can collide with the payload, gravity or friction entries.
+names unique by construction. Joint and link names keep their spelling,
+which may contain ``.`` (``link.joint_8.0.mass``); a name still reads back
+one way (:func:`param_parts`): the namespace is before the first ``.``, the
+key after the last one (no key contains ``.``), the link or joint is what
+lies between. So two links cannot give the same parameter name, and no
+link or joint collides with the payload, gravity or friction entries. In C
+the names become macros through :func:`mmgen.model.names.c_macro`
+(``<ROBOT>_P_LINK_JOINT_8_0_MASS``), which :func:`mmgen.model.spec.validate`
+keeps unique.
 The names of mmgen 0.1 (``forearm.mass``, ``gravity_z``, ``theta4.viscous``)
 are still accepted by :meth:`ParamLayout.index`, with a DeprecationWarning.
 
@@ -33,10 +40,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from .joints import joint_model
+from .names import c_macro
 from .spec import FRICTION_KEYS, Friction, Inertia, Link, Payload, RobotSpec, validate
 
 __all__ = ["ParamLayout", "layout", "Decoded", "Body", "INERTIA_KEYS", "LINK_KEYS", "link_param", "joint_param",
-           "payload_param", "gravity_param"]
+           "payload_param", "gravity_param", "param_parts"]
 
 INERTIA_KEYS = ("ixx", "iyy", "izz", "ixy", "ixz", "iyz")
 
@@ -86,7 +94,42 @@ def gravity_param(axis: str) -> str:
     axis : {"x", "y", "z"}
     """
     return f"gravity.{axis}"
+
+
 LINK_KEYS = ("mass", "com_x", "com_y", "com_z") + INERTIA_KEYS
+
+
+def param_parts(name: str) -> tuple[str, str | None, str]:
+    """A parameter name read back: (namespace, link or joint name or None, key).
+
+    The namespace is before the first ``.`` and the key after the last one;
+    a link or joint name, which may itself contain ``.``, is what lies
+    between: ``link.joint_8.0.mass`` -> ``("link", "joint_8.0", "mass")``,
+    ``gravity.z`` -> ``("gravity", None, "z")``.
+
+    Parameters
+    ----------
+    name : str
+        A parameter name of a layout.
+
+    Returns
+    -------
+    tuple of (str, str or None, str)
+
+    Raises
+    ------
+    ValueError
+        If ``name`` has no ``.``, or a ``link.`` or ``joint.`` name has no owner between the two.
+    """
+    head, dot, rest = name.partition(".")
+    if not dot or not rest:
+        raise ValueError(f"{name!r} is not a parameter name (namespace.key or namespace.owner.key)")
+    if head not in ("link", "joint"):
+        return head, None, rest
+    owner, dot, key = rest.rpartition(".")
+    if not dot or not owner or not key:
+        raise ValueError(f"{name!r} is not a parameter name ({head}.<name>.<key>)")
+    return head, owner, key
 
 
 @dataclass(frozen=True)
@@ -182,7 +225,7 @@ class ParamLayout:
         if old is not None:
             warnings.warn(f"parameter name {name!r} is deprecated; use {old!r}", DeprecationWarning, stacklevel=2)
             return self.names.index(old)
-        near = [n for n in self.names if name.split(".")[0] in n][:8]
+        near = [n for n in self.names if name.partition(".")[0] in n][:8]
         raise KeyError(f"no parameter {name!r}; some that exist: {near or self.names[:8]}")
 
     def _old_name(self, name: str) -> str | None:
@@ -212,7 +255,7 @@ class ParamLayout:
         -------
         str
         """
-        key = name.split(".")[-1]
+        key = name.rpartition(".")[2]  # the key follows the last "." (a link name may hold one)
         if key == "mass" or name == "payload.mass":
             return "kg"
         if key.startswith("com_") or key.startswith("offset_"):
@@ -323,7 +366,7 @@ class ParamLayout:
         new = dataclasses.replace(spec, joints=joints, mimics=mimics,
                                   payload=Payload(d.payload_mass, tuple(d.payload_offset.tolist())),
                                   gravity=tuple(d.gravity.tolist()))
-        return validate(new)
+        return validate(new, warn=False)  # the loader warned of point masses once
 
 
 def layout(spec: RobotSpec) -> ParamLayout:
@@ -371,6 +414,11 @@ def layout(spec: RobotSpec) -> ParamLayout:
     if len(set(names)) != len(names):  # cannot happen with valid names; never merge silently
         dup = sorted({n for n in names if names.count(n) > 1})
         raise ValueError(f"parameter names are not unique: {dup}")
+    macros: dict[str, str] = {}
+    for nm in names:  # nor can this (validate refuses names with the same C key); the header needs it
+        other = macros.setdefault(c_macro(nm), nm)
+        if other != nm:
+            raise ValueError(f"parameters {other!r} and {nm!r} would have the same C macro {c_macro(nm)}")
     g = {k: tuple(v) for k, v in groups.items()}
     g["inertial"] = tuple(sorted(g["mass"] + g["com"] + g["inertia"]))
     return ParamLayout(names=tuple(names), values=np.array(values), groups=g, links=tuple(links),

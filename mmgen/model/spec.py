@@ -22,20 +22,28 @@ handed to Pinocchio or RViz through :func:`mmgen.urdf.to_urdf`:
 Every rule is checked once by :func:`validate`, which both loaders call;
 a broken rule raises :class:`mmgen.SpecError` naming the file and field.
 
-Names reach C macros, sympy symbols, file names and parameter names, so
-they follow one rule (:data:`NAME_RULE`): joint and link names are 1 to
-64 ASCII letters, digits, ``_`` or ``-``, starting with a letter or digit;
-two names of the same kind may not differ only in case or in ``-``/``_``
-(their C macros would be the same); a joint may share its name with a
+Names keep their spelling in the Python API, and reach C through one
+mapping (:mod:`mmgen.model.names`): joint and link names are 1 to 64 ASCII
+letters, digits, ``_``, ``-``, ``.`` or ``/``, starting with a letter or
+digit (:data:`NAME_RULE`); in C macros every character but letters, digits
+and ``_`` becomes ``_`` (``joint_8.0`` -> ``JOINT_8_0``). Two names of the
+same kind may not map to the same macro, so they may not differ only in
+case or in ``-``, ``_``, ``.``, ``/``; a joint may share its name with a
 link, as URDF allows, because the two never meet in one namespace. The
-robot name is a C identifier
-without leading, trailing or doubled underscores, at most 48 characters.
+robot name is a C identifier without leading, trailing or doubled
+underscores, at most 48 characters.
 A robot has at most :data:`MAX_JOINTS` joints, mimic joints included.
+
+A link with mass may have a singular inertia tensor (a point mass, or a
+thin rod): it is accepted with a warning, unless it ends a branch and its
+joint moves none of its inertia in some direction (a point mass on the
+axis of a revolute joint), which would make M(q) singular everywhere.
 """
 
 from __future__ import annotations
 
 import functools
+import logging
 import math
 import re
 from dataclasses import dataclass, field
@@ -45,6 +53,9 @@ import numpy as np
 
 from ..errors import SpecError
 from .joints import JOINT_MODELS, joint_model
+from .names import NAME_RE, NAME_RULE, c_key
+
+log = logging.getLogger(__name__)
 
 __all__ = [
     "Friction",
@@ -77,16 +88,19 @@ JointType = Literal["revolute", "continuous", "prismatic", "translation", "plana
 #: Tolerance on the norm of a joint axis (URDF files print axes to a few digits).
 AXIS_UNIT_TOL = 1e-6
 
-#: Joint and link names (see the module docstring).
-NAME_RE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_-]{0,63}$")
-NAME_RULE = ("must be 1 to 64 ASCII letters, digits, '_' or '-', starting with a letter or digit "
-             "(names reach C macros, symbols and file names)")
 #: The robot name prefixes every C symbol and names the generated files.
 ROBOT_NAME_RE = re.compile(r"^[A-Za-z][A-Za-z0-9]*(_[A-Za-z0-9]+)*$")
 ROBOT_NAME_RULE = ("must be a C identifier of at most 48 characters: letters and digits in words joined by "
                    "single underscores, starting with a letter (it prefixes every generated C symbol)")
-#: Largest chain the loader accepts (derivation cost grows quickly with n).
-MAX_JOINTS = 100
+#: Most joints (mimic joints included) the loader accepts: the cold derivation (sympy recursions and
+#: CasADi translation, before any C compiler) grows faster than n. Measured on a 2-core AMD EPYC:
+#: the 101-joint tiago_dual of example-robot-data derives in 30 s (43 s on a free-flyer root,
+#: 102 joints), tiago (48) in 16 s, talos_full_v2 on a free-flyer (33 + 12 mimic) in 9 s; seeded
+#: random trees (mmgen.bench.chains: tilted axes, full inertias, harder than real files) of 200
+#: joints in 111 s and of 300 in 268 s. 200 keeps real robots twice as large as any in
+#: example-robot-data at a few minutes at most. Depth counts more than size: a random serial
+#: chain of 100 joints already takes 270 s.
+MAX_JOINTS = 200
 
 Vec3 = tuple[float, float, float]
 
@@ -462,11 +476,11 @@ class RobotSpec:
         return all(joint_model(j.type).one_dof for j in self.joints)
 
     def q_names(self) -> list[str]:
-        """A name per entry of ``q``: the joint's name, or ``<joint>[k]`` for a joint of several coordinates."""
+        """A name per entry of ``q``: the joint's name, or ``<joint>[<label>]`` (``root_joint[qw]``) for several."""
         return _entry_names(self, "nq")
 
     def v_names(self) -> list[str]:
-        """A name per entry of ``v``: the joint's name, or ``<joint>[k]`` for a joint of several velocities."""
+        """A name per entry of ``v``: the joint's name, or ``<joint>[<label>]`` (``root_joint[wz]``) for several."""
         return _entry_names(self, "nv")
 
     def v_units(self) -> list[str]:
@@ -583,8 +597,10 @@ class RobotSpec:
 def _entry_names(spec: RobotSpec, size: str) -> list[str]:
     out = []
     for j in spec.joints:
-        k = getattr(joint_model(j.type), size)
-        out += [j.name] if k == 1 else [f"{j.name}[{i}]" for i in range(k)]
+        jm = joint_model(j.type)
+        k = getattr(jm, size)
+        labels = (jm.q_labels if size == "nq" else jm.v_labels) or [str(i) for i in range(k)]
+        out += [j.name] if k == 1 else [f"{j.name}[{a}]" for a in labels]
     return out
 
 
@@ -606,13 +622,18 @@ def _finite(v: float) -> bool:
     return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
 
 
-def check_inertia(src: str, path: str, inertia: Inertia, mass: float) -> None:
+def check_inertia(src: str, path: str, inertia: Inertia, mass: float) -> bool:
     """Raise SpecError unless ``inertia`` is physically possible for ``mass``.
 
-    A body with mass has a positive definite tensor; a body of mass 0 may
-    still carry rotational inertia (a rotor, say: Pinocchio keeps it too),
-    which must then be positive semi-definite. Both obey the triangle
-    inequality of principal moments.
+    The tensor must be positive semi-definite and obey the triangle
+    inequality of principal moments. A body of mass 0 may carry rotational
+    inertia (a rotor, say: Pinocchio keeps it too). A body with mass
+    normally has a positive definite tensor, but a singular one is a real
+    model too (a point mass, tensor 0; a thin rod, one zero moment): it is
+    accepted, and the caller says so (:func:`validate` warns once per link).
+    M(q) stays positive definite as long as every direction of motion moves
+    some inertia, which :func:`validate` checks where it can fail everywhere
+    (a branch that ends in such a link).
 
     Parameters
     ----------
@@ -624,47 +645,58 @@ def check_inertia(src: str, path: str, inertia: Inertia, mass: float) -> None:
         About the centre of mass, kg m^2.
     mass : float
         kg.
+
+    Returns
+    -------
+    bool
+        Whether a body with mass has a singular tensor: a principal moment
+        within round-off of 0 (1e-12 of the largest moment, or of ``mass``
+        times 1 m^2, whichever is larger; a slightly negative one too).
     """
     m = inertia.matrix()
     if not np.all(np.isfinite(m)):
         raise SpecError(src, path, "inertia entries must be finite numbers")
-    if mass == 0.0 and not np.any(m != 0.0):
-        return  # a massless virtual link
+    if not np.any(m != 0.0):
+        return mass > 0.0  # a massless virtual link, or a point mass
     eig = np.linalg.eigvalsh(m)
-    scale = max(float(np.max(np.abs(eig))), 1e-300)
-    if mass > 0.0 and eig[0] <= 1e-12 * scale:
+    # Round-off: 1e-12 of the largest moment, or the moment of the mass at 1 um from an axis
+    # (exporters write a point mass as -5.4e-20, iCub's r_hip_2).
+    tol = 1e-12 * max(float(np.max(np.abs(eig))), mass * 1.0)
+    if eig[0] < -tol:
         raise SpecError(
             src, path,
-            f"inertia must be positive definite, eigenvalues {np.array2string(eig, precision=6)}",
-        )
-    if eig[0] < -1e-12 * scale:
-        raise SpecError(
-            src, path,
-            f"inertia of a body of mass 0 must be positive semi-definite, eigenvalues "
+            f"inertia must be positive semi-definite (no negative principal moment), eigenvalues "
             f"{np.array2string(eig, precision=6)}",
         )
     # Principal moments of a real body obey the triangle inequality
     # (I1 + I2 >= I3 for every permutation); the tolerance absorbs round-off
     # in files that give a thin rod or a flat plate exactly.
-    if eig[0] + eig[1] < eig[2] * (1.0 - 1e-9):
+    if eig[0] + eig[1] < eig[2] * (1.0 - 1e-9) - tol:
         raise SpecError(
             src, path,
             "principal moments break the triangle inequality "
             f"({eig[0]:.6g} + {eig[1]:.6g} < {eig[2]:.6g}): no rigid body has this inertia",
         )
+    return mass > 0.0 and eig[0] <= tol
 
 
 def name_key(name: str) -> str:
-    """What a name becomes in C macros: two names with the same key would collide.
+    """What a name becomes in C macros (:func:`mmgen.model.names.c_key`): two names with the same key would collide.
 
     Parameters
     ----------
     name : str
+
+    Returns
+    -------
+    str
+        ``joint_8.0`` -> ``JOINT_8_0``.
     """
-    return name.upper().replace("-", "_")
+    return c_key(name)
 
 
-def validate(spec: RobotSpec, path_of: PathOf = _toml_path, mimic_path_of: PathOf = _mimic_path) -> RobotSpec:
+def validate(spec: RobotSpec, path_of: PathOf = _toml_path, mimic_path_of: PathOf = _mimic_path, *,
+             warn: bool = True) -> RobotSpec:
     """Check every rule of a robot description.
 
     Parameters
@@ -676,6 +708,10 @@ def validate(spec: RobotSpec, path_of: PathOf = _toml_path, mimic_path_of: PathO
     mimic_path_of : callable (mimic index, field) -> str
         The same for the fields of ``spec.mimics[k]`` (``joint.`` prefixes
         the fields of its joint).
+    warn : bool
+        Log a warning for each link with mass and a singular inertia tensor
+        (a point mass or a thin rod). Loaders warn; re-checks of a
+        description already read (:meth:`mmgen.model.params.ParamLayout.apply`) do not.
 
     Returns
     -------
@@ -697,11 +733,23 @@ def validate(spec: RobotSpec, path_of: PathOf = _toml_path, mimic_path_of: PathO
     _check_names(spec, path_of, mimic_path_of)
     _check_mimics(spec, mimic_path_of)
     _check_tree(spec, path_of, mimic_path_of)
+    singular = []
     for i, j in enumerate(spec.joints):
-        _check_joint(src, j, lambda fld, i=i: path_of(i, fld))
+        if _check_joint(src, j, lambda fld, i=i: path_of(i, fld)):
+            singular.append((j.link, path_of(i, "link.inertia")))
     for k, m in enumerate(spec.mimics):
-        _check_joint(src, m.joint, lambda fld, k=k: mimic_path_of(k, f"joint.{fld}"))
+        if _check_joint(src, m.joint, lambda fld, k=k: mimic_path_of(k, f"joint.{fld}")):
+            singular.append((m.joint.link, mimic_path_of(k, "joint.link.inertia")))
     _check_masses(spec, path_of, mimic_path_of)
+    _check_leaves(spec, path_of, mimic_path_of)
+    if warn:
+        for lk, where in singular:
+            moments = np.linalg.eigvalsh(lk.inertia.matrix())
+            point = float(np.max(np.abs(moments))) <= 1e-12 * lk.mass
+            what = "a point mass" if point else "a body with a singular inertia tensor (a thin rod, say)"
+            log.warning("%s: %s: link %r of mass %g kg is %s, principal moments %s kg m^2; accepted, as "
+                        "Pinocchio does", src, where, lk.name, lk.mass, what,
+                        np.array2string(moments, precision=4))
     _check_globals(spec, path_of)
     return spec
 
@@ -737,7 +785,8 @@ def _check_unique(spec: RobotSpec, items) -> None:
         if key in keys:
             other, at = keys[key]
             what = f"duplicate name {nm!r}" if other == nm else \
-                f"name {nm!r} collides with {other!r} (names may not differ only in case or '-'/'_')"
+                (f"name {nm!r} collides with {other!r}: both are {key} in C macros (names may not differ "
+                 f"only in case or in '-', '_', '.', '/')")
             raise SpecError(spec.source, where, f"{what} (also at {at})")
         keys[key] = (nm, where)
 
@@ -747,8 +796,11 @@ def _check_vec3(src: str, where: str, v) -> None:
         raise SpecError(src, where, f"must be 3 finite numbers, got {v!r}")
 
 
-def _check_joint(src: str, j: Joint, at: Callable[[str], str]) -> None:
-    """Rules of one joint and its link; ``at(field)`` formats the field path."""
+def _check_joint(src: str, j: Joint, at: Callable[[str], str]) -> bool:
+    """Rules of one joint and its link; ``at(field)`` formats the field path.
+
+    Returns whether the link has mass and a singular inertia tensor (see :func:`check_inertia`).
+    """
     if j.type not in JOINT_MODELS:
         raise SpecError(src, at("type"),
                         f"unknown joint type {j.type!r}; expected one of {', '.join(JOINT_MODELS)}")
@@ -775,9 +827,10 @@ def _check_joint(src: str, j: Joint, at: Callable[[str], str]) -> None:
     if lk.mass < 0.0:
         raise SpecError(src, at("link.mass"), f"must be positive (or 0 for a massless link), got {lk.mass!r}")
     _check_vec3(src, at("link.com"), lk.com)
-    check_inertia(src, at("link.inertia"), lk.inertia, lk.mass)
+    singular = check_inertia(src, at("link.inertia"), lk.inertia, lk.mass)
     _check_limits(src, j.limits, at)
     _check_friction(src, j.friction, at)
+    return singular
 
 
 def _check_limits(src: str, lim: Limits, at: Callable[[str], str]) -> None:
@@ -902,6 +955,66 @@ def _check_masses(spec: RobotSpec, path_of: PathOf, mimic_path_of: PathOf) -> No
                      if b.mimic else path_of(b.coord, "link.mass"))
             raise SpecError(spec.source, where,
                             "a link at the end of a branch must have mass, or its joint moves nothing")
+
+
+def _kinetic_matrix(j: Joint) -> np.ndarray:
+    """Twice the kinetic energy of ``j``'s link per unit joint velocity: ``S^T I S``, (nv, nv).
+
+    ``S`` is the joint's motion subspace in the link frame (angular,
+    linear at the link origin) and ``I`` the link's spatial inertia there: a
+    column moves the centre of mass at ``v + w x c`` and turns the body at
+    ``w``, so its energy is ``m |v + w x c|^2 + w^T Ic w``.
+    """
+    lk = j.link
+    cols = joint_model(j.type).subspace([float(a) for a in j.axis])
+    w = np.array([[float(x) for x in col[0]] for col in cols])  # (nv, 3)
+    v = np.array([[float(x) for x in col[1]] for col in cols])
+    u = v + np.cross(w, np.asarray(lk.com, dtype=float))
+    return lk.mass * u @ u.T + w @ lk.inertia.matrix() @ w.T
+
+
+def _check_leaves(spec: RobotSpec, path_of: PathOf, mimic_path_of: PathOf) -> None:
+    """A coordinate that moves only links at the ends of branches must move inertia in every direction.
+
+    Otherwise M(q) is singular at every configuration: a point mass on the
+    axis of a revolute joint, a point mass on a spherical joint, a rotor of
+    mass 0 on a prismatic joint. Deeper in the tree, what a joint moves
+    depends on the configuration of the joints below, and a link with
+    inertia in its subtree (which :func:`_check_masses` requires) leaves M
+    singular at most where the robot is at a kinematic singularity.
+    """
+    tree = spec.tree
+    has_child = {b.parent for b in tree}
+    by_coord: dict[int, list[int]] = {}
+    for i, b in enumerate(tree):
+        by_coord.setdefault(b.coord, []).append(i)
+    for idx in by_coord.values():
+        if any(i in has_child for i in idx):
+            continue
+        links = [tree[i].joint.link for i in idx]
+        # A link with mass and a positive definite tensor moves inertia in every direction; only
+        # the others need the motion subspace (which imports sympy).
+        if any(lk.mass > 0.0 and not check_inertia(spec.source, "", lk.inertia, lk.mass) for lk in links):
+            continue
+        K = sum(tree[i].multiplier ** 2 * _kinetic_matrix(tree[i].joint) for i in idx)
+        lk = links[0]
+        scale = max(lk.mass * (1.0 + float(np.dot(lk.com, lk.com))), float(np.trace(lk.inertia.matrix())))
+        if float(np.linalg.eigvalsh(K)[0]) > 1e-12 * scale:
+            continue
+        b = tree[idx[0]]
+        j = b.joint
+        where = (mimic_path_of(next(m for m, mm in enumerate(spec.mimics) if mm.joint is j), "joint.link.inertia")
+                 if b.mimic else path_of(b.coord, "link.inertia"))
+        if j.type in ("revolute", "continuous"):
+            why = ("turning its joint moves none of its inertia (its centre of mass is on the joint axis and its "
+                   "moment about the axis is 0)")
+            fix = "move the centre of mass off the axis or give the link inertia about it"
+        else:
+            why = f"some motion of its {j.type} joint moves none of its inertia"
+            fix = "give the link mass and a positive definite inertia tensor"
+        raise SpecError(spec.source, where,
+                        f"link {lk.name!r} ends a branch and {why}, so the mass matrix would be singular at every "
+                        f"configuration; {fix}")
 
 
 def _check_globals(spec: RobotSpec, path_of: PathOf) -> None:
