@@ -34,6 +34,7 @@ import numpy as np
 import pytest
 
 import mmgen
+from mmgen.model.geometry import jacobian_in_frame
 from mmgen.model.joints import JOINT_MODELS, JointModel, Revolute, joint_model, register_joint_model
 from mmgen.model.toml_reader import spec_from_dict
 from mmgen.robot import Robot
@@ -139,6 +140,9 @@ def _compare_floating(robot, model, frames, rng, states=4):
             close(poses[:, 4 * k:4 * k + 3], data.oMf[fid].rotation, f"{f} rotation")
             close(poses[:, 4 * k + 3], data.oMf[fid].translation, f"{f} position")
             close(J6s[6 * k:6 * k + 6], pin.getFrameJacobian(model, data, fid, pin.LOCAL_WORLD_ALIGNED), f"{f} J")
+            for rf in ("LOCAL", "WORLD"):
+                close(jacobian_in_frame(J6s[6 * k:6 * k + 6], poses[:, 4 * k:4 * k + 3], poses[:, 4 * k + 3], rf),
+                      pin.getFrameJacobian(model, data, fid, getattr(pin, rf)), f"{f} J {rf}")
             close(v6s[6 * k:6 * k + 6], pin.getFrameVelocity(model, data, fid, pin.LOCAL_WORLD_ALIGNED).vector,
                   f"{f} velocity")
             acc = pin.getFrameClassicalAcceleration(model, data, fid, pin.LOCAL_WORLD_ALIGNED)
@@ -463,3 +467,30 @@ def test_the_recursions_name_no_joint_type():
         assert f'"{name}"' not in code and f"'{name}'" not in code, f"recursive.py branches on {name!r}"
     # A joint's type only selects its model (joint_model(j.type)); nothing compares it.
     assert not re.search(r"\.type\s*(==|!=|\bin\b|\bnot in\b)", code)
+
+
+@pytestmark_data
+def test_plant_under_a_controller_callback_is_the_plant_under_its_torques():
+    robot, p = _floating_robot((0.0, 0.0, -9.81))
+    q0 = robot.neutral()
+    q0[2] = 0.3
+    v0 = np.zeros(robot.nv)
+    plant = robot.plant(dt=0.002, backend="casadi")
+
+    def pd(t, q, v):
+        # Joint-space PD on the 12 leg joints towards the neutral pose; the base is unactuated.
+        tau = np.zeros(robot.nv)
+        tau[6:] = -2.0 * q[7:] - 0.1 * v[6:] + 0.05 * np.sin(10 * t)
+        return tau
+
+    run = plant.run(q0, v0, pd, p, steps=50)
+    assert run.q.shape == (51, robot.nq) and run.tau.shape == (50, robot.nv)
+    again = plant.run(q0, v0, run.tau, p)
+    close(again.q, run.q, "callback and array runs", tol=1e-12)
+    close(again.v, run.v, "callback and array runs (v)", tol=1e-12)
+    with pytest.raises(ValueError, match="steps"):
+        plant.run(q0, v0, pd, p)
+    with pytest.raises(ValueError, match=r"tau must have shape \(N, 18\)"):
+        plant.run(q0, v0, np.zeros((5, 12)), p)
+    with pytest.raises(ValueError, match=r"q0 must have shape \(19,\)"):
+        plant.run(q0[:18], v0, run.tau, p)

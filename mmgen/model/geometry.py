@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["rpy_to_matrix", "matrix_to_rpy", "combine_inertias", "point_inertia"]
+__all__ = ["rpy_to_matrix", "matrix_to_rpy", "combine_inertias", "point_inertia", "jacobian_in_frame",
+           "REFERENCE_FRAMES"]
 
 
 def rpy_to_matrix(rpy) -> np.ndarray:
@@ -87,3 +88,45 @@ def combine_inertias(bodies) -> tuple[float, np.ndarray, np.ndarray]:
     com = sum(m * c for m, c, _ in bodies) / mass
     inertia = sum(i + m * point_inertia(c - com) for m, c, i in bodies)
     return mass, com, inertia
+
+
+#: Pinocchio's reference frames of a 6 x nv frame Jacobian.
+REFERENCE_FRAMES = ("LOCAL_WORLD_ALIGNED", "LOCAL", "WORLD")
+
+
+def jacobian_in_frame(J6, R, p, frame: str = "LOCAL") -> np.ndarray:
+    """A frame's 6 x nv Jacobian from mmgen's LOCAL_WORLD_ALIGNED into Pinocchio's ``LOCAL`` or ``WORLD``.
+
+    The generated ``frame_jacobian`` and ``frames_jacobian`` are
+    LOCAL_WORLD_ALIGNED (linear rows: the velocity of the frame's origin,
+    angular rows: the angular velocity, both in world axes). ``LOCAL``
+    expresses both in the frame's own axes (``R^T`` on each block);
+    ``WORLD`` takes the linear velocity of the body point at the world
+    origin (``v - w x p``), as ``pin.getFrameJacobian(..., pin.WORLD)``.
+    The same maps convert a frame's velocity (``J6 @ qd``).
+
+    Parameters
+    ----------
+    J6 : (6, nv) array
+        LOCAL_WORLD_ALIGNED Jacobian, linear rows first.
+    R : (3, 3) array
+        The frame's rotation in the world (``frame_pose``).
+    p : (3,) array
+        The frame's origin in the world, m.
+    frame : {"LOCAL", "WORLD", "LOCAL_WORLD_ALIGNED"}
+
+    Returns
+    -------
+    (6, nv) array
+    """
+    J6, R, p = np.asarray(J6, float), np.asarray(R, float), np.asarray(p, float)
+    if frame not in REFERENCE_FRAMES:
+        raise ValueError(f"frame must be one of {', '.join(REFERENCE_FRAMES)}, got {frame!r}")
+    if J6.ndim != 2 or J6.shape[0] != 6 or R.shape != (3, 3) or p.shape != (3,):
+        raise ValueError(f"need J6 (6, nv), R (3, 3), p (3,); got {J6.shape}, {R.shape}, {p.shape}")
+    lin, ang = J6[:3], J6[3:]
+    if frame == "LOCAL":
+        return np.vstack([R.T @ lin, R.T @ ang])
+    if frame == "WORLD":
+        return np.vstack([lin + np.cross(p, ang.T).T, ang])
+    return J6.copy()
