@@ -18,7 +18,8 @@ outputs pass through ``casadi.cse`` like mmgen's.
 
 :func:`cpin_functions_for_model` does the same for a plain Pinocchio
 ``Model`` (say ``pin.buildModelFromUrdf(path, pin.JointModelFreeFlyer())``),
-with its inertias as given and no payload; there ``q`` is Pinocchio's own
+with its inertias as given and, optionally, a point-mass payload on one
+joint's body (as mmgen's); there ``q`` is Pinocchio's own
 configuration vector (``nq`` entries: a free-flyer's ``x y z qx qy qz qw``)
 and ``qd``, ``qdd``, ``tau`` have ``nv``. Besides the 1-DOF joint models the
 anchor rebuilds Pinocchio's free-flyer, spherical and planar joints.
@@ -238,7 +239,7 @@ def _pin_axis(m, jid) -> np.ndarray:
     return S[3:] if np.abs(S[3:]).max() > 0 else S[:3]
 
 
-def model_text_from_pinocchio(model, gravity=None) -> str:
+def model_text_from_pinocchio(model, gravity=None, payload=None) -> str:
     """The anchor's model description of a plain Pinocchio model, with its inertias as given.
 
     Parameters
@@ -247,12 +248,15 @@ def model_text_from_pinocchio(model, gravity=None) -> str:
         E.g. ``pin.buildModelFromUrdf(path, pin.JointModelFreeFlyer())``; joint models among :data:`KINDS`.
     gravity : (3,) array_like or None
         m/s^2 in world axes; default the model's (Pinocchio's default is (0, 0, -9.81)).
+    payload : (int, float, (3,) array_like) or None
+        ``(joint id, mass in kg, position in m in that joint's frame)``: a point mass added to that joint's
+        body (an input of ``p`` in ``inputs`` mode, as mmgen's payload); None: no payload line.
 
     Returns
     -------
     str
-        ``configuration pinocchio`` (q is Pinocchio's own configuration vector), ``gravity gx gy gz``, then
-        one line per joint; no payload line.
+        ``configuration pinocchio`` (q is Pinocchio's own configuration vector), ``gravity gx gy gz``, the
+        ``payload <joint> m cx cy cz`` line where a payload is given, then one line per joint.
 
     Raises
     ------
@@ -261,7 +265,19 @@ def model_text_from_pinocchio(model, gravity=None) -> str:
     """
     g = np.asarray(model.gravity.linear if gravity is None else gravity, float).reshape(3)
     lines = [_HEADER, "configuration pinocchio", "gravity " + " ".join(repr(float(v)) for v in g)]
+    if payload is not None:
+        jid, mass, c = _payload(model, payload)
+        lines.append(f"payload {jid} " + " ".join(repr(float(v)) for v in (mass, *c)))
     return "\n".join(lines + _joint_lines(model, lambda jid: _pin_axis(model, jid))) + "\n"
+
+
+def _payload(model, payload) -> tuple[int, float, np.ndarray]:
+    """``(joint id, mass, position)`` of a payload argument, checked against the model."""
+    jid, mass, c = payload
+    jid, c = int(jid), np.asarray(c, float).reshape(3)
+    if not 1 <= jid < model.njoints:
+        raise ValueError(f"payload joint {jid} is not a joint of the model (1..{model.njoints - 1})")
+    return jid, float(mass), c
 
 
 @dataclass(frozen=True)
@@ -278,7 +294,8 @@ class CpinModel:
         The anchor's ``p``: the robot's link inertias (mass, com, inertia
         about the com: xx xy yy xz yz zz per body), gravity, and the payload
         (mass, position in the frame of the joint that carries it) where the
-        model has one (not the models of :func:`cpin_functions_for_model`).
+        model has one (for :func:`cpin_functions_for_model`, where a payload
+        is given).
         Empty in ``baked`` mode.
     order : (n,) array of int
         Pinocchio's velocity index of each mmgen joint (for a plain
@@ -387,7 +404,7 @@ def cpin_functions(robot, mode: str = "inputs") -> CpinModel:
     return CpinModel(out, np.array(params) if mode == "inputs" else np.zeros(0), ref.iv.copy(), conv)
 
 
-def cpin_functions_for_model(model, mode: str = "inputs", gravity=None) -> CpinModel:
+def cpin_functions_for_model(model, mode: str = "inputs", gravity=None, payload=None) -> CpinModel:
     """Build (once) and run the anchor on a plain Pinocchio model, e.g. a floating-base robot.
 
     Parameters
@@ -400,6 +417,11 @@ def cpin_functions_for_model(model, mode: str = "inputs", gravity=None) -> CpinM
         model's values); ``baked``: they are numbers and ``p`` is empty.
     gravity : (3,) array_like or None
         m/s^2 in world axes; default the model's.
+    payload : (int, float, (3,) array_like) or None
+        ``(joint id, mass in kg, position in m in that joint's frame)``: a point mass on that joint's body,
+        as mmgen's payload (for an mmgen robot, the end-effector body's joint and mmgen's payload
+        position there); in ``inputs`` mode its mass and position are the last four entries of ``p``.
+        None: no payload (and no payload entries in ``p``).
 
     Returns
     -------
@@ -419,9 +441,10 @@ def cpin_functions_for_model(model, mode: str = "inputs", gravity=None) -> CpinM
     if mode not in ("inputs", "baked"):
         raise ValueError(f"mode must be 'inputs' or 'baked', got {mode!r}")
     g = np.asarray(model.gravity.linear if gravity is None else gravity, float).reshape(3)
-    text = model_text_from_pinocchio(model, g)
+    text = model_text_from_pinocchio(model, g, payload)
     out, conv = _assemble(_run_anchor(text, mode, model.name or "a Pinocchio model"), model.njoints - 1, mode)
-    params = np.array(_inertia_params(model) + list(g)) if mode == "inputs" else np.zeros(0)
+    extra = [] if payload is None else [_payload(model, payload)[1], *_payload(model, payload)[2]]
+    params = np.array(_inertia_params(model) + list(g) + extra) if mode == "inputs" else np.zeros(0)
     return CpinModel(out, params, np.arange(model.nv), conv)
 
 

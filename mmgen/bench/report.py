@@ -16,7 +16,8 @@ from ..robot import load_robot
 from ..study.figures import save_figure
 from .cases import AGREE_RTOL, STATE_ATOL
 
-__all__ = ["format_report", "plot_steps", "write_markdown", "step_profile"]
+__all__ = ["format_report", "plot_steps", "write_markdown", "step_profile", "floating_markdown",
+           "update_markdown_section"]
 
 
 def _base(members: list) -> dict:
@@ -354,6 +355,254 @@ def write_markdown(rep: dict, path: Path, command: str, robot_name: str = "mobil
     Path
         ``path``.
     """
-    L = (_header(rep, command) + _table(rep) + _goals(rep) + _scaling(rep) + _campaigns(rep)
+    L = (_header(rep, command) + _table(rep) + _goals(rep) + _scaling(rep) + _floating(rep) + _campaigns(rep)
          + _profile(rep, robot_name))
     return atomic_write(path, "\n".join(L) + "\n")
+
+
+def _ratio_cell(mine: int, theirs: int | None) -> str:
+    return f"{mine} / -" if theirs is None else f"{mine} / {theirs} ({mine / theirs:.2f})"
+
+
+def _over(pairs) -> tuple[bool, float, list[str]]:
+    """(all at most, worst ratio, the misses as text) of ``(label, mine, theirs)`` triples."""
+    pairs = [(lbl, a, b) for lbl, a, b in pairs if b]
+    if not pairs:
+        return True, float("nan"), []
+    worst = max(a / b for _, a, b in pairs)
+    misses = [f"{lbl} {a} against {b} (+{a - b}, {a / b:.4f}x)" for lbl, a, b in pairs if a > b]
+    return not misses, worst, misses
+
+
+def floating_markdown(rep: dict, command: str | None = None) -> list[str]:
+    """The "Floating base against cpin and adam" section from a measured report.
+
+    Parameters
+    ----------
+    rep : dict
+        A report holding ``floating`` (from :func:`mmgen.bench.floating.floating_section`) and the machine
+        fields (``date``, ``commit``, ``cpu``, ``cores``).
+    command : str or None
+        The command that measured this section alone, quoted in it.
+
+    Returns
+    -------
+    list of str
+        Markdown lines, starting with an empty line and the section's heading.
+    """
+    from . import floating as F
+    fl = rep.get("floating")
+    if not fl:
+        return []
+    L = ["", f"## {F.SECTION_TITLE}", ""]
+    if fl.get("skipped"):
+        return L + [f"Not measured: {fl['skipped']}."]
+    cmd = command or "python -m mmgen.bench.floating --markdown BENCHMARKS.md"
+    L += [f"Measured {rep['date']} at mmgen commit `{rep['commit']}` on {rep['cpu']} ({rep['cores']} cores)"
+          + (" in a quick run (no talos_reduced, no trees beyond "
+             f"{F.TREE_DOFS[0]} DOF)" if fl.get("quick") else "")
+          + f". This section alone: `{cmd}` (it rewrites only this section); `mmgen bench --markdown "
+          "BENCHMARKS.md` writes it with the rest."
+          + (f" Load average (1 min) at the start and the end of the run: {fl['load_before'][0]:.1f}, "
+             f"{fl['load_after'][0]:.1f} (times are of a machine that was this busy)."
+             if fl.get("load_before") and fl.get("load_after") else ""), "",
+          "Floating-base robots under a free-flyer root: solo12, ANYmal B (`anymal_b_simple_description`) and "
+          "TALOS reduced (32 joints) of example-robot-data, loaded with `mmgen.load_robot(path, snap=None, "
+          "root_joint='free-flyer', frames=[foot])` beside `pin.buildModelFromUrdf(path, "
+          "pin.JointModelFreeFlyer())`, and seeded random floating trees "
+          f"(`mmgen.bench.floating.random_floating_tree(dof, {F.TREE_SEED})`: a free-flyer base carrying a "
+          "random tree of revolute joints with tilted axes, offsets and rotations on every origin and full "
+          "inertias; dof counts the free-flyer's 6; built in Pinocchio joint by joint). "
+          "cpin is Pinocchio's crba, rnea, aba, computeCoriolisMatrix and computeGeneralizedGravity on CasADi "
+          "SX (`mmgen.bench.cpin`, extended to the free-flyer), in the cheaper of its LOCAL and WORLD "
+          "conventions, given mmgen's payload (a point mass on the end-effector body, which for a free-flyer "
+          "URDF loaded without `ee=` is the base): in `inputs` mode inertias, gravity and the payload are "
+          "inputs of both, in `baked` mode numbers of both (payload 0 kg). adam is adam-robotics' "
+          "`adam.casadi.KinDynComputations` (mass matrix, bias force h = C(q, v) v + g(q), the foot's "
+          "Jacobian), whose inertias are numbers: it is set beside mmgen's `baked` counts, in adam's "
+          "default `mixed` base-velocity representation and in `body` (Pinocchio's free-flyer velocity, "
+          "the one mmgen's functions take). Every count is `casadi.Function.n_instructions` after "
+          "`casadi.cse`, arithmetic only."]
+    if fl.get("messages"):
+        L += ["", "Missing baselines: " + "; ".join(f"{k}: {m}" for k, m in fl["messages"].items()) + "."]
+    rows = fl["rows"]
+    # agreement
+    keys = list(dict.fromkeys(k for r in rows for k in r["agreement"]))
+    L += ["", f"Agreement first (every count and time below is of functions that passed it): the largest "
+          f"error relative to max(1, |Pinocchio|) over two seeded random states and M, rnea, fd, C, g and the "
+          f"foot's Jacobian (adam: M, h, J after the change of base-velocity representation), Pinocchio "
+          f"called from Python on the same model; in `inputs` mode with a {F.CHECK_PAYLOAD[0]:g} kg payload "
+          f"(added to Pinocchio's model as its user would), tolerance {AGREE_RTOL:g}.", "",
+          "| robot | nq / nv | " + " | ".join(keys) + " |", "|---|---|" + "---|" * len(keys)]
+    for r in rows:
+        L.append(f"| {r['robot']} | {r['nq']} / {r['nv']} | "
+                 + " | ".join(f"{r['agreement'][k]:.1e}" if k in r["agreement"] else "-" for k in keys) + " |")
+    # mmgen against cpin
+    L += ["", "Operations, mmgen / cpin (ratio); shape: depth (joints on the longest path below the free-flyer) "
+          "and the number of joints on the base:", "",
+          "| robot | nq / nv | shape | mode | " + " | ".join(F.FUNCTIONS) + " |",
+          "|---|---|---|---|" + "---|" * len(F.FUNCTIONS)]
+    for r in rows:
+        for mode in ("inputs", "baked"):
+            o = r["ops"][mode]
+            shape = f"depth {r['depth']}, {r['base_children']} on the base" if "depth" in r else "-"
+            L.append(f"| {r['robot']} | {r['nq']} / {r['nv']} | {shape} | {mode} | "
+                     + " | ".join(_ratio_cell(o["mmgen"][k], o["cpin"][k] if o["cpin"] else None)
+                                  for k in F.FUNCTIONS) + " |")
+    conv = {r["robot"]: r["cpin_conventions"] for r in rows if r.get("cpin_conventions")}
+    if conv:
+        L += ["", "cpin's conventions (the cheaper of LOCAL and WORLD): "
+              + ", ".join(f"{k} M {c['M']}, aba {c['fd']}" for k, c in conv.items()) + "."]
+    # mmgen against adam
+    if any(r.get("adam_ops") for r in rows):
+        reps = F.ADAM_REPRESENTATIONS
+        L += ["", "Operations, mmgen (`baked`) / adam: the mass matrix; the bias force h against mmgen's `rnea` "
+              "(which also takes qdd, so more work than h) and against mmgen's `rnea` at qdd = 0 (CasADi "
+              "folding the zeros: the same function as h); the foot's 6 x nv Jacobian against mmgen's "
+              "`frames_jacobian` of that one frame (LOCAL_WORLD_ALIGNED: rows in world axes, columns "
+              "Pinocchio's base velocity; adam's mixed J has the same rows, its body J the foot frame's "
+              "rows):", "",
+              "| robot | foot | M: mmgen / " + " / ".join(f"adam {x}" for x in reps)
+              + " | h: mmgen rnea / mmgen rnea(q, v, 0) / " + " / ".join(f"adam {x}" for x in reps)
+              + " | J: mmgen / " + " / ".join(f"adam {x}" for x in reps) + " |", "|---|---|---|---|---|"]
+        for r in rows:
+            a, m = r.get("adam_ops"), r["mmgen_vs_adam"]
+            if not a:
+                why = f"adam fails on it: {r['adam_error']}" if r.get("adam_error") else "-"
+                L.append(f"| {r['robot']} | {r['frame']} | {m['M']} / {why} | {m['rnea']} / {m['rnea_at_rest']} "
+                         f"| {m['J']} |")
+                continue
+            L.append(f"| {r['robot']} | {r['frame']} | {m['M']} / " + " / ".join(str(a[x]["M"]) for x in reps)
+                     + f" | {m['rnea']} / {m['rnea_at_rest']} / " + " / ".join(str(a[x]["h"]) for x in reps)
+                     + f" | {m['J']} / " + " / ".join(str(a[x]["J"]) for x in reps) + " |")
+    # cold builds
+    cold = fl.get("cold_builds") or {}
+    if cold:
+        L += ["", "Cold builds in a fresh process with an empty cache (`mmgen.bench.scaling.cold_build`: import, "
+              "derivation in `inputs` mode, CasADi graphs, C of every dynamics function, compilation; peak "
+              "resident memory of the Python process):", "",
+              "| robot | total s | import + derive s | graphs s | C s | peak MiB | limit |",
+              "|---|---|---|---|---|---|---|"]
+        for name, c in cold.items():
+            lim = f"{F.COLD_GOALS[name]:g} s" if name in F.COLD_GOALS else "-"
+            L.append(f"| {name} | {c['total_s']:.1f} | {c['derive_s']:.1f} | {c['graphs_s']:.1f} "
+                     f"| {c['compile_s']:.1f} | {c['maxrss_mib']:.0f} | {lim} |")
+    # per call
+    pc = fl.get("per_call") or []
+    if pc:
+        robot = pc[0]["group"].split(" per call")[0]
+        impls = list(dict.fromkeys(r["name"] for r in pc))
+        L += ["", f"Per call from Python on {robot} (free-flyer), median with min - max over rounds in which every "
+              "implementation runs a batch in turn (the same load for each), each call checked against Pinocchio "
+              "first: `dyn.M(q)`, `dyn.rnea(q, v, a)`, `dyn.fd(q, v, tau)` of "
+              "`robot.dynamics()` (compiled C; `inputs` mode with the default p, and `baked`) beside "
+              "`pin.crba(model, data, q)`, `pin.rnea`, `pin.aba` with a pre-created `Data` and the arrays made "
+              "once outside the timing (crba fills the upper triangle only and is timed so).", "",
+              "| function | " + " | ".join(impls) + " | mmgen C (inputs) / Pinocchio |",
+              "|---|" + "---|" * (len(impls) + 1)]
+        for fn in dict.fromkeys(r["group"].rsplit(": ", 1)[1] for r in pc):
+            mem = {r["name"]: r for r in pc if r["group"].endswith(f": {fn}")}
+            cells = [f"{_fmt_t(mem[i]['median_s'])} ({_fmt_t(mem[i]['min_s'])} - {_fmt_t(mem[i]['max_s'])})"
+                     if i in mem else "-" for i in impls]
+            mine, pin_ = mem.get("mmgen C (Python)"), mem.get("Pinocchio (Python)")
+            ratio = f"{mine['median_s'] / pin_['median_s']:.2f}" if mine and pin_ else "-"
+            L.append(f"| {fn} | " + " | ".join(cells) + f" | {ratio} |")
+    # goals
+    L += ["", "Goals of this section; a missed goal says by how much (exact counts where over):", "",
+          "| goal | measured | met |", "|---|---|---|"]
+
+    def goal(text, measured, ok, by=""):
+        met = "-" if ok is None else "yes" if ok else "**no**" + (", " + by if by else "")
+        L.append(f"| {text} | {measured} | {met} |")
+
+    names = ", ".join(r["robot"] for r in rows)
+    if all(r["ops"]["inputs"]["cpin"] for r in rows):
+        for mode in ("inputs", "baked"):
+            triples = [(f"{k} on {r['robot']}", r["ops"][mode]["mmgen"][k], r["ops"][mode]["cpin"][k])
+                       for r in rows for k in F.GOAL_FUNCTIONS]
+            ok, worst, misses = _over(triples)
+            per = ", ".join(f"{k} {max(r['ops'][mode]['mmgen'][k] / r['ops'][mode]['cpin'][k] for r in rows):.4f}"
+                            for k in F.GOAL_FUNCTIONS)
+            goal(f"free-flyer, `{mode}` mode: operations at most cpin's for M, rnea, fd and C ({names})",
+                 f"worst mmgen / cpin: {per}", ok, f"{worst:.3f}x at worst; over: " + "; ".join(misses))
+            g_ok, g_worst, g_miss = _over([(f"g on {r['robot']}", r["ops"][mode]["mmgen"]["g"],
+                                            r["ops"][mode]["cpin"]["g"]) for r in rows])
+            goal(f"g (shown, not among the goals): `{mode}` mode, at most cpin's", f"worst mmgen / cpin: "
+                 f"{g_worst:.3f}", g_ok, "over: " + "; ".join(g_miss))
+    with_adam = [r for r in rows if r.get("adam_ops")]
+    for rep_ in F.ADAM_REPRESENTATIONS if with_adam else ():
+        triples = []
+        for r in with_adam:
+            a, m = r["adam_ops"][rep_], r["mmgen_vs_adam"]
+            triples += [(f"M on {r['robot']}", m["M"], a["M"]), (f"h (mmgen rnea) on {r['robot']}", m["rnea"], a["h"]),
+                        (f"J on {r['robot']}", m["J"], a["J"])]
+        ok, worst, misses = _over(triples)
+        per = {k: max(x[1] / x[2] for x in triples if x[0].startswith(k)) for k in ("M", "h", "J")}
+        note = " (adam's body J has the foot frame's rows, mmgen's world-aligned ones: not the same function)" \
+            if rep_ == "body" else ""
+        goal(f"operations at most adam's ({rep_} representation) for M, h (against mmgen's full rnea) and the "
+             f"foot's J, mmgen `baked` ({', '.join(r['robot'] for r in with_adam)})",
+             "worst mmgen / adam: " + ", ".join(f"{k} {v:.3f}" for k, v in per.items()) + note, ok,
+             f"{worst:.3f}x at worst; over: " + "; ".join(misses))
+    for name, lim in F.COLD_GOALS.items():
+        c = cold.get(name)
+        text = f"cold derive + generate + compile of {name} (free-flyer) at most {lim:g} s"
+        if c is None:
+            goal(text, "not measured in this run", None)
+            continue
+        goal(text, f"{c['total_s']:.1f} s (import + derive {c['derive_s']:.1f}, graphs {c['graphs_s']:.1f}, C "
+             f"{c['compile_s']:.1f}); {c['maxrss_mib']:.0f} MiB", c["total_s"] <= lim,
+             f"{c['total_s'] / lim:.2f}x the limit")
+    if pc:
+        for fn, theirs in (("M", "pin.crba"), ("rnea", "pin.rnea"), ("fd", "pin.aba")):
+            mem = {r["name"]: r for r in pc if r["group"].endswith(f": {fn}")}
+            mine, pin_ = mem.get("mmgen C (Python)"), mem.get("Pinocchio (Python)")
+            if mine and pin_:
+                goal(f"`dyn.{fn}` of {robot} from Python at most {theirs} from Python",
+                     f"{_fmt_t(mine['median_s'])} against {_fmt_t(pin_['median_s'])}",
+                     mine["median_s"] <= pin_["median_s"], f"{mine['median_s'] / pin_['median_s']:.2f}x Pinocchio's")
+    return L
+
+
+def _floating(rep: dict) -> list[str]:
+    return floating_markdown(rep)
+
+
+def update_markdown_section(path: Path, lines: list[str], follows: tuple = ("## Tuning and sweeps",
+                                                                             "## Where the operations of a step go")
+                            ) -> Path:
+    """Replace one ``## `` section of a markdown file (or add it), leaving the rest of the file as it is.
+
+    Parameters
+    ----------
+    path : Path
+        The file (created when missing).
+    lines : list of str
+        The section, its ``## `` heading among the first lines (as :func:`floating_markdown` gives it).
+    follows : tuple of str
+        Headings before the first of which a new section goes (the order :func:`write_markdown` writes);
+        at the end of the file when none is there.
+
+    Returns
+    -------
+    Path
+    """
+    heading = next(x for x in lines if x.startswith("## "))
+    body = list(lines)
+    while body and not body[0].strip():
+        body.pop(0)
+    while body and not body[-1].strip():
+        body.pop()
+    old = Path(path).read_text().splitlines() if Path(path).is_file() else []
+    if heading in old:
+        i = old.index(heading)
+        j = next((k for k in range(i + 1, len(old)) if old[k].startswith("## ")), len(old))
+    else:
+        i = j = next((old.index(h) for h in follows if h in old), len(old))
+    before, after = old[:i], old[j:]
+    while before and not before[-1].strip():
+        before.pop()
+    while after and not after[0].strip():
+        after.pop(0)
+    new = before + ([""] if before else []) + body + ([""] + after if after else [])
+    return atomic_write(Path(path), "\n".join(new) + "\n")

@@ -39,6 +39,7 @@ from .cases import (
     temporary_folder,
     tuning_cases,
 )
+from .floating import floating_section
 from .scaling import SCALING_NS, cold_build, scaling
 
 __all__ = ["Row", "run_suite", "time_case"]
@@ -313,8 +314,10 @@ def run_suite(robot_name: str = "mobile_manipulator", quick: bool = False, seed:
     arm = _xarm7()
     if arm:
         cold["xArm7 (example-robot-data)"] = cold_build(f"mmgen.load_robot({str(arm)!r})")
+    log.info("floating base against cpin and adam")
+    floating = floating_section(quick)
     return {**_machine(), "quick": quick, "rows": [asdict(r) for r in rows], "step_ops": ops, "peak_flops": peak,
-            "peak_fraction": frac, "scaling": scal, "cold_builds": cold}
+            "peak_fraction": frac, "scaling": scal, "cold_builds": cold, "floating": floating}
 
 
 def _xarm7() -> Path | None:

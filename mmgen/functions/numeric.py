@@ -105,15 +105,18 @@ def _method(d: FunctionDef):
 
     def call(self, *args, p=None):
         if d.name not in self.functions:
-            raise AttributeError(f"{d.name}: this robot has no such function (frames_pose and frames_jacobian "
-                                 "exist when frames are requested: load_robot(..., frames=[...]))")
+            raise AttributeError(f"{d.name}: this robot has no such function (the frames_* functions exist "
+                                 "when frames are requested: load_robot(..., frames=[...]); com, com_jacobian "
+                                 "and centroidal for a floating base: load_robot(..., root_joint='free-flyer'))")
         fast = self._local.__dict__.get("fast") or self._thread_buffers()
         return _checked_call(d, self.n, self.params, fast[d.name], args, p)
 
-    outs = ", ".join(f"{o[0]} ({o[1]}, {o[2]})".replace(", 1)", ",)") for o in d.outputs)
+    # "n" in the table is the velocity size nv; q has nq entries (both n for one-coordinate joints).
+    outs = ", ".join(f"{o[0]} ({o[1]}, {o[2]})".replace(", 1)", ",)").replace("n", "nv").replace("nvp", "np")
+                     for o in d.outputs)
     call.__name__ = call.__qualname__ = d.name
     call.__doc__ = (f"{d.doc}\n\n        Parameters\n        ----------\n"
-                    + "".join(f"        {k} : (n,) array\n" for k in state)
+                    + "".join(f"        {k} : ({'nq' if k == 'q' else 'nv'},) array\n" for k in state)
                     + "        p : (np,) array or None\n            Parameter vector; None: the defaults.\n\n"
                     + f"        Returns\n        -------\n        {outs}; units: "
                     + "; ".join(o[3] for o in d.outputs) + "\n        ")

@@ -12,9 +12,20 @@ Conventions (Featherstone's spatial algebra, Pinocchio's frames):
 * A spatial motion vector is (angular, linear) = (w, v), v the velocity of
   the body point at the frame origin; a force is (moment, force) = (n, f).
 * Body i hangs from ``parent[i]`` (-1: the world) through its joint: the joint
-  frame sits at ``p_i`` (m) with rotation ``R0_i`` in the parent frame and the
-  joint moves along or about the unit ``axis_i`` of that frame; the body frame
-  is the joint frame after the motion, ``E_i = R0_i Rot(axis_i, q_i)``.
+  frame sits at ``p0`` (m) with rotation ``R0`` in the parent frame, and the
+  joint's model (:mod:`mmgen.model.joints`) places the body frame from the
+  joint's coordinates: ``E_i = R0 Rj(q_i)``, ``p_i = p0 + R0 pj(q_i)``
+  (revolute: ``Rj = Rot(axis, q)``; free-flyer: a quaternion and a
+  translation). The joint moves the body along its motion subspace: nv_i
+  columns ``S_i`` (angular, linear), constant in the body frame for every
+  joint model, so a body's velocity is ``X v_parent + S_i qd_i`` and its
+  joint's own ``Sdot`` is ``v x S``. The algorithms loop over these columns
+  and never ask for a joint's type: one-coordinate joints are the case of
+  one column, several-coordinate joints (spherical, planar, free-flyer) of
+  several, the articulated-body algorithm then inverting the small
+  ``S^T IA S`` by ``L D L^T``. Velocities are indexed at the body level
+  (every body's columns in tree order), which is the robot's ``v`` unless
+  mimic joints couple coordinates.
 * A spatial inertia about a frame origin is ``(m, h = m c, Ib)``, with ``Ib``
   the rotational inertia about the origin (not the centre of mass):
   ``I (w', a) = (Ib w' + h x a, m a - h x w')``.
@@ -42,8 +53,10 @@ Algorithms:
   factorised as ``L^T D L`` along the tree (Featherstone's LTDL: fill-in
   stays on the ancestor paths) with two triangular solves; the CasADi stage
   compiles the cheapest.
-* ``fk``, ``jacobian`` and the frame poses and 6 x n Jacobians from the
-  world placements of the same recursion.
+* ``fk``, ``jacobian`` and the frame poses and 6 x nv Jacobians from the
+  world placements of the same recursion; the requested frames' classical
+  accelerations from a forward pass; for a floating base the centre of mass,
+  its Jacobian and the centroidal momentum matrix from the world composites.
 
 One habit keeps the counts low: a sum gets its own symbol before a number
 multiplies it, since sympy distributes a numeric factor over a sum (one
@@ -104,9 +117,11 @@ class SymbolicModel:
 
     Attributes
     ----------
-    q, qd, qdd, tau_in : sympy.Matrix, (n, 1)
-        Joint positions (m or rad), velocities, accelerations, and the joint
-        forces (N or N m) that forward dynamics takes.
+    q : sympy.Matrix, (nq, 1)
+        Joint positions (m or rad; quaternions and planar joints' cos, sin as Pinocchio writes them).
+    qd, qdd, tau_in : sympy.Matrix, (nv, 1)
+        Joint velocities, accelerations, and the joint forces (N or N m) that
+        forward dynamics takes (nv = nq = n for one-coordinate joints).
     param_symbols : list of sympy.Symbol
         The runtime parameters in ``inputs`` mode, empty in ``baked`` mode.
     assignments : list of (sympy.Symbol, sympy.Expr)
