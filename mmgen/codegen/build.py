@@ -63,6 +63,13 @@ log = logging.getLogger(__name__)
 #: (``casadi.external``) reads sparsity patterns as its own 64-bit integer,
 #: so the library loaded into Python is built with that type.
 CFLAGS = ("-std=c99", "-O2", "-fPIC", "-Dcasadi_int=long long")
+#: A robot's dynamics functions longer than this (bytes of C) compile with :data:`LARGE_CFLAGS`. GCC's
+#: -O2 passes grow faster than the file on long straight-line code and buy nothing there: on solo12
+#: with a free-flyer, C (180 KB) compiled in 4.5 s at -O2 and 2.7 s at -O1, fd (94 KB) in 1.2 and
+#: 0.66 s, and -O1 ran them as fast (C 4.6 against 4.7 us, fd 2.3 against 2.4 us per call; M and rnea
+#: the same within 5 %). The built-in robot's files are all shorter (35 KB at most).
+LARGE_SOURCE_BYTES = 64 * 1024
+LARGE_CFLAGS = ("-std=c99", "-O1", "-fPIC", "-Dcasadi_int=long long")
 
 #: Temporaries in the cache older than this (s) are left-overs of killed builds.
 STALE_SECONDS = 3600.0
@@ -215,7 +222,8 @@ def _object(cc: list[str], flags: tuple[str, ...], name: str, text: str, root: P
 
 
 def build_shared_library(sources: dict[str, str], dest: Path, flags: tuple[str, ...] = CFLAGS,
-                         headers: dict[str, str] | None = None) -> list[str]:
+                         headers: dict[str, str] | None = None,
+                         large_flags: tuple[str, ...] | None = None) -> list[str]:
     """Compile ``sources`` (file name -> text) and link them into ``dest``.
 
     Objects are reused from the cache when their source (and the headers,
@@ -232,6 +240,8 @@ def build_shared_library(sources: dict[str, str], dest: Path, flags: tuple[str, 
         Compiler flags.
     headers : dict of str -> str or None
         Headers the sources include, placed in a temporary include folder.
+    large_flags : tuple of str or None
+        Flags for sources longer than :data:`LARGE_SOURCE_BYTES` (default: ``flags``).
 
     Returns
     -------
@@ -255,8 +265,11 @@ def build_shared_library(sources: dict[str, str], dest: Path, flags: tuple[str, 
         # Python, does the work (threads only wait on the subprocesses).
         t0 = time.perf_counter()
         with concurrent.futures.ThreadPoolExecutor(max_workers=max(1, min(len(items), os.cpu_count() or 1))) as ex:
-            futures = {ex.submit(_object, cc, flags, name, text, root, inc if headers else None, header_key): name
-                       for name, text in items}
+            # Longest first (compile time grows faster than the file): the last file to start is a
+            # short one, so the workers finish together.
+            futures = {ex.submit(_object, cc, large_flags if (large_flags and len(text) > LARGE_SOURCE_BYTES)
+                                 else flags, name, text, root, inc if headers else None, header_key): name
+                       for name, text in sorted(items, key=lambda it: -len(it[1]))}
             done = 0
             for fut in concurrent.futures.as_completed(futures):
                 done += 1
@@ -265,7 +278,8 @@ def build_shared_library(sources: dict[str, str], dest: Path, flags: tuple[str, 
                     # Progress of a cold build (the CLI shows mmgen's INFO messages).
                     log.info("compiled %s (%d of %d, %.1f s)", futures[fut], done, len(items),
                              time.perf_counter() - t0)
-            results = [f.result() for f in futures]
+            by_name = {futures[f]: f.result() for f in futures}
+            results = [by_name[name] for name, _ in items]
         for (name, _), (obj, new) in zip(items, results):
             objs.append(obj)
             if new:
@@ -339,11 +353,12 @@ def _load(folder: Path, meta: dict | None) -> dict[str, ca.Function] | None:
         return None
 
 
-def _build_into(folder: Path, sources: dict[str, str], functions: dict[str, str], extra: dict) -> dict:
+def _build_into(folder: Path, sources: dict[str, str], functions: dict[str, str], extra: dict,
+                large_flags: tuple[str, ...] | None = None) -> dict:
     """Link ``sources`` into a new ``folder/lib-<token>.so`` and write meta.json naming it."""
     folder.mkdir(parents=True, exist_ok=True)
     name = f"lib-{secrets.token_hex(8)}.so"
-    built = build_shared_library(sources, folder / name)
+    built = build_shared_library(sources, folder / name, large_flags=large_flags)
     log.info("compiled %s; reused %d cached objects", ", ".join(built) or "nothing", len(sources) - len(built))
     meta = {"library": name, "functions": functions, "sha256": _file_sha(folder / name), **extra}
     atomic_write(folder / "meta.json", json.dumps(meta, indent=2, sort_keys=True))
@@ -415,7 +430,7 @@ def compiled_functions(model: ModelInfo, mode: str, functions: tuple[str, ...],
         sources = {f"{model.name}_{name}.c": tree.files[f"{model.name}_{name}.c"] for name in reg}
         log.info("compiling %d functions of %s (%s mode) into %s", len(sources), model.name, mode, folder)
         return _build_into(folder, sources, {name: casadi_name(model.name, name) for name in reg},
-                           {"robot": model.name, "params": mode})
+                           {"robot": model.name, "params": mode}, LARGE_CFLAGS)
 
     return _cached(key, folder, build)
 

@@ -653,6 +653,12 @@ def _world_forces(prog: Program, tree: _Tree, world: _World, Ic) -> list:
     return out
 
 
+#: Up to this many motion columns, the CRBA reaches a root through projections of its columns (11
+#: operations each per column of M) rather than by carrying the force there (about 42, then free picks
+#: of its components for unit columns).
+_PROJECTED_ROOT_COLUMNS = 3
+
+
 def _crba(prog: Program, tree: _Tree) -> list:
     """Mass matrix by composite rigid bodies in body frames (body level, nd x nd).
 
@@ -697,9 +703,10 @@ def _crba(prog: Program, tree: _Tree) -> list:
             i = j
             while tree.parent[i] >= 0:
                 bi = tree.bodies[i]
-                if tree.parent[tree.parent[i]] < 0:
+                if tree.parent[tree.parent[i]] < 0 and len(tree.bodies[bi.parent].dofs) <= _PROJECTED_ROOT_COLUMNS:
                     # The last step, into a root: the root's joint seen from body i instead of the force
-                    # carried over (11 operations per column instead of about 47).
+                    # carried over (11 operations per column instead of about 47). A root of many columns
+                    # (a free-flyer's 6 unit columns) is cheaper reached by the force carried over.
                     for k, dp in enumerate(tree.bodies[bi.parent].dofs):
                         sn, sf = proj(i, k)
                         M[dp][dj] = M[dj][dp] = prog.let(dot(sn, Fn) + dot(sf, Ff))
