@@ -575,6 +575,16 @@ def _world(prog: Program, tree: _Tree) -> _World:
     return _World(R, p, S)
 
 
+def _world_joint_velocity(world: _World, b: _Body, qd) -> tuple[list, list]:
+    """``S_i qd_i`` of body ``b``'s joint in world Plücker coordinates (angular, linear), for body-level ``qd``."""
+    jw, jv = [ZERO] * 3, [ZERO] * 3
+    for d in b.dofs:
+        a, l = world.S[d]
+        jw = [jw[k] + a[k] * qd[d] for k in range(3)]
+        jv = [jv[k] + l[k] * qd[d] for k in range(3)]
+    return jw, jv
+
+
 def _world_inertia(prog: Program, I, R, p) -> tuple:
     """A spatial inertia ``I = (m, h, Ib)`` carried by the placement (R, p): (m, h, Ib) about the new origin.
 
@@ -760,11 +770,7 @@ def _coriolis(prog: Program, tree: _Tree, world: _World, bodyI, Ic, Fs, qd) -> l
     for i, b in enumerate(tree.bodies):
         lam = b.parent
         w0, v0 = (vw[lam], vv[lam]) if lam >= 0 else ([ZERO] * 3, [ZERO] * 3)
-        wj, vj = [ZERO] * 3, [ZERO] * 3
-        for d in b.dofs:
-            a, l = world.S[d]
-            wj = [wj[k] + a[k] * qd[d] for k in range(3)]
-            vj = [vj[k] + l[k] * qd[d] for k in range(3)]
+        wj, vj = _world_joint_velocity(world, b, qd)
         vw[i] = prog.vec([w0[k] + wj[k] for k in range(3)])
         vv[i] = prog.vec([v0[k] + vj[k] for k in range(3)])
         for d in b.dofs:
@@ -1005,11 +1011,7 @@ def _aba_world(prog: Program, tree: _Tree, world: _World, bodyI, qd, tau) -> lis
     for i, b in enumerate(tree.bodies):
         lam = b.parent
         w0, v0 = (W[lam], V[lam]) if lam >= 0 else (zero3, zero3)
-        sa, sl = [ZERO] * 3, [ZERO] * 3
-        for d in b.dofs:
-            a, l = world.S[d]
-            sa = [sa[k] + a[k] * qd[d] for k in range(3)]
-            sl = [sl[k] + l[k] * qd[d] for k in range(3)]
+        sa, sl = _world_joint_velocity(world, b, qd)
         W[i] = prog.vec([w0[k] + sa[k] for k in range(3)])
         V[i] = prog.vec([v0[k] + sl[k] for k in range(3)])
         wl, va = cross(W[i], sl), cross(V[i], sa)
