@@ -2,7 +2,7 @@
 section's markdown, and the per-call rows against Pinocchio.
 
 The counts and the section are those of :mod:`mmgen.bench.floating` (which ``mmgen bench`` and
-``python -m mmgen.bench.floating`` run); nothing here asserts a count or a time against a goal: the
+``python -m mmgen.bench.report`` run); nothing here asserts a count or a time against a goal: the
 goals are read off the report.
 """
 

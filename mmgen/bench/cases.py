@@ -17,7 +17,7 @@ import dataclasses
 import logging
 import os
 import tempfile
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable
 
@@ -75,6 +75,29 @@ class Case:
     per: float = 1
     note: str = ""
     once: bool = False
+
+
+
+@dataclass
+class Row:
+    """One measured implementation in one group.
+
+    Attributes
+    ----------
+    group, name, note : str
+    median_s, min_s, max_s : float
+        Seconds per call (per step for closed loops).
+    ratios : dict
+        Name of another row of the group -> its median / this median.
+    """
+
+    group: str
+    name: str
+    median_s: float
+    min_s: float
+    max_s: float
+    note: str = ""
+    ratios: dict = field(default_factory=dict)
 
 
 def agree(what: str, got, want, rtol: float = AGREE_RTOL, atol: float | None = None) -> None:

@@ -26,7 +26,7 @@ revolute and prismatic joints, 12 to 36 DOF counting the free-flyer's 6):
 
 :func:`floating_section` measures it all and returns a JSON-able dict; the report renders it
 as the "Floating base against cpin and adam" section of BENCHMARKS.md
-(:func:`mmgen.bench.report.floating_markdown`). ``python -m mmgen.bench.floating --markdown
+(:func:`mmgen.bench.report.floating_markdown`). ``python -m mmgen.bench.report --markdown
 BENCHMARKS.md`` measures this section alone and rewrites only its part of the file.
 
 Pinocchio (PyPI ``pin``) and example-robot-data are test dependencies, adam-robotics an
@@ -36,7 +36,6 @@ columns are, each with one message.
 
 from __future__ import annotations
 
-import argparse
 import logging
 import os
 import sysconfig
@@ -622,7 +621,7 @@ def time_interleaved(cases: list[Case], repeats: int, min_time: float = 0.01) ->
     list of mmgen.bench.suite.Row
         Median, min and max over the rounds of the seconds per call, in the order of ``cases``.
     """
-    from .suite import Row
+    from .cases import Row
     batch = []
     for c in cases:
         c.check()
@@ -706,38 +705,3 @@ def floating_section(quick: bool = False, *, robots=None, cold: bool = True, per
                 out["cold_builds"][s.name] = cold_build(s.load)
     out["load_after"] = list(os.getloadavg())
     return out
-
-
-def main(argv=None) -> int:
-    """Measure this section alone and write it (only it) into a BENCHMARKS.md; see ``--help``."""
-    from .report import floating_markdown, update_markdown_section
-    from .suite import _machine
-    ap = argparse.ArgumentParser(prog="python -m mmgen.bench.floating",
-                                 description=f"Measure the '{SECTION_TITLE}' section of BENCHMARKS.md alone.")
-    ap.add_argument("--quick", action="store_true", help="without talos_reduced and the larger trees")
-    ap.add_argument("--markdown", metavar="FILE", help="replace (or add) this section in FILE, the rest untouched")
-    ap.add_argument("--json", metavar="FILE", help="write the measurements as JSON")
-    ap.add_argument("--no-cold", action="store_true", help="skip the cold builds")
-    ap.add_argument("--from-json", metavar="FILE", help="render the measurements of an earlier --json (no measuring)")
-    args = ap.parse_args(argv)
-    logging.basicConfig(level=os.environ.get("MMGEN_LOG", "INFO"), format="%(message)s")
-    if args.from_json:
-        import json
-        rep = json.loads(Path(args.from_json).read_text())
-        args.quick = rep["floating"].get("quick", False)
-    else:
-        rep = {**_machine(), "floating": floating_section(args.quick, cold=not args.no_cold)}
-    command = "python -m mmgen.bench.floating" + (" --quick" if args.quick else "") + \
-        (f" --markdown {args.markdown}" if args.markdown else "")
-    lines = floating_markdown(rep, command)
-    print("\n".join(lines))
-    if args.json:
-        import json
-        Path(args.json).write_text(json.dumps(rep, indent=1, default=float))
-    if args.markdown:
-        print(f"wrote {update_markdown_section(Path(args.markdown), lines)}")
-    return 0
-
-
-if __name__ == "__main__":  # pragma: no cover
-    raise SystemExit(main())

@@ -6,6 +6,9 @@ Every number in BENCHMARKS.md comes from one run's measurements
 
 from __future__ import annotations
 
+import argparse
+import logging
+import os
 from pathlib import Path
 
 import numpy as np
@@ -17,7 +20,7 @@ from ..study.figures import save_figure
 from .cases import AGREE_RTOL, STATE_ATOL
 
 __all__ = ["format_report", "plot_steps", "write_markdown", "step_profile", "floating_markdown",
-           "update_markdown_section"]
+           "update_markdown_section", "floating_main"]
 
 
 def _base(members: list) -> dict:
@@ -397,7 +400,7 @@ def floating_markdown(rep: dict, command: str | None = None) -> list[str]:
     L = ["", f"## {F.SECTION_TITLE}", ""]
     if fl.get("skipped"):
         return L + [f"Not measured: {fl['skipped']}."]
-    cmd = command or "python -m mmgen.bench.floating --markdown BENCHMARKS.md"
+    cmd = command or "python -m mmgen.bench.report --markdown BENCHMARKS.md"
     L += [f"Measured {rep['date']} at mmgen commit `{rep['commit']}` on {rep['cpu']} ({rep['cores']} cores)"
           + (" in a quick run (no talos_reduced, no trees beyond "
              f"{F.TREE_DOFS[0]} DOF)" if fl.get("quick") else "")
@@ -606,3 +609,51 @@ def update_markdown_section(path: Path, lines: list[str], follows: tuple = ("## 
         after.pop(0)
     new = before + ([""] if before else []) + body + ([""] + after if after else [])
     return atomic_write(Path(path), "\n".join(new) + "\n")
+
+
+def floating_main(argv=None) -> int:
+    """Measure the floating-base section alone and write it (only it) into a BENCHMARKS.md; see ``--help``.
+
+    ``python -m mmgen.bench.report --markdown BENCHMARKS.md`` (about 10 minutes on 2 cores).
+
+    Parameters
+    ----------
+    argv : list of str or None
+        Command-line arguments (default: ``sys.argv[1:]``).
+
+    Returns
+    -------
+    int
+        The exit code, 0.
+    """
+    from .floating import SECTION_TITLE, floating_section
+    from .suite import _machine
+    ap = argparse.ArgumentParser(prog="python -m mmgen.bench.report",
+                                 description=f"Measure the '{SECTION_TITLE}' section of BENCHMARKS.md alone.")
+    ap.add_argument("--quick", action="store_true", help="without talos_reduced and the larger trees")
+    ap.add_argument("--markdown", metavar="FILE", help="replace (or add) this section in FILE, the rest untouched")
+    ap.add_argument("--json", metavar="FILE", help="write the measurements as JSON")
+    ap.add_argument("--no-cold", action="store_true", help="skip the cold builds")
+    ap.add_argument("--from-json", metavar="FILE", help="render the measurements of an earlier --json (no measuring)")
+    args = ap.parse_args(argv)
+    logging.basicConfig(level=os.environ.get("MMGEN_LOG", "INFO"), format="%(message)s")
+    if args.from_json:
+        import json
+        rep = json.loads(Path(args.from_json).read_text())
+        args.quick = rep["floating"].get("quick", False)
+    else:
+        rep = {**_machine(), "floating": floating_section(args.quick, cold=not args.no_cold)}
+    command = "python -m mmgen.bench.report" + (" --quick" if args.quick else "") + \
+        (f" --markdown {args.markdown}" if args.markdown else "")
+    lines = floating_markdown(rep, command)
+    print("\n".join(lines))
+    if args.json:
+        import json
+        Path(args.json).write_text(json.dumps(rep, indent=1, default=float))
+    if args.markdown:
+        print(f"wrote {update_markdown_section(Path(args.markdown), lines)}")
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    raise SystemExit(floating_main())

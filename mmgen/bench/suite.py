@@ -15,7 +15,7 @@ import platform
 import subprocess
 import tempfile
 import time
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict
 from pathlib import Path
 
 import numpy as np
@@ -29,6 +29,7 @@ from ..sim import build_step
 from .cases import (
     BENCH_ENV,
     Case,
+    Row,
     build_cases,
     call_path_cases,
     closed_loop_cases,
@@ -45,28 +46,6 @@ from .scaling import SCALING_NS, cold_build, scaling
 __all__ = ["Row", "run_suite", "time_case"]
 
 log = logging.getLogger(__name__)
-
-
-@dataclass
-class Row:
-    """One measured implementation in one group.
-
-    Attributes
-    ----------
-    group, name, note : str
-    median_s, min_s, max_s : float
-        Seconds per call (per step for closed loops).
-    ratios : dict
-        Name of another row of the group -> its median / this median.
-    """
-
-    group: str
-    name: str
-    median_s: float
-    min_s: float
-    max_s: float
-    note: str = ""
-    ratios: dict = field(default_factory=dict)
 
 
 def _time(fn, repeats: int, min_time: float = 0.02) -> tuple[float, float, float]:

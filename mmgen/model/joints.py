@@ -54,7 +54,7 @@ from typing import Sequence
 
 import numpy as np
 
-__all__ = ["JointModel", "JOINT_MODELS", "register_joint_model", "joint_model", "NUMPY_OPS", "CASADI_OPS",
+__all__ = ["JointModel", "JOINT_MODELS", "register_joint_model", "joint_model", "NUMERIC_OPS", "CASADI_OPS",
            "Revolute", "Continuous", "Prismatic", "Translation", "Planar", "Spherical", "FreeFlyer",
            "quat_to_matrix"]
 
@@ -85,7 +85,7 @@ class _CasOps:
         return getattr(ca, name)
 
 
-NUMPY_OPS = _NumOps()
+NUMERIC_OPS = _NumOps()
 CASADI_OPS = _CasOps()
 
 #: Below this rotation angle (rad) the exponential and logarithm use Taylor series (as Pinocchio does),
@@ -272,14 +272,14 @@ class JointModel:
         hi = math.pi if upper is None else upper
         return [float(rng.uniform(lo, hi)) for _ in range(self.nq)]
 
-    def integrate(self, q: Sequence, v: Sequence, ops=NUMPY_OPS) -> list:
+    def integrate(self, q: Sequence, v: Sequence, ops=NUMERIC_OPS) -> list:
         """``q (+) v``: move from ``q`` along the velocity ``v`` for unit time (Pinocchio's ``integrate``).
 
         Parameters
         ----------
         q : nq numbers or expressions
         v : nv numbers or expressions
-        ops : NUMPY_OPS or CASADI_OPS
+        ops : NUMERIC_OPS or CASADI_OPS
 
         Returns
         -------
@@ -480,7 +480,7 @@ class Planar(JointModel):
         th = float(rng.uniform(-math.pi, math.pi))
         return [float(rng.uniform(-1.0, 1.0)), float(rng.uniform(-1.0, 1.0)), math.cos(th), math.sin(th)]
 
-    def integrate(self, q, v, ops=NUMPY_OPS):
+    def integrate(self, q, v, ops=NUMERIC_OPS):
         x, y, c, s = q
         vx, vy, w = v
         small = w * w < _SMALL ** 2
@@ -536,7 +536,7 @@ class Spherical(JointModel):
     def random(self, rng, lower=None, upper=None):
         return _random_quat(rng)
 
-    def integrate(self, q, v, ops=NUMPY_OPS):
+    def integrate(self, q, v, ops=NUMERIC_OPS):
         return _quat_step(list(q), list(v), ops, False)
 
     def difference(self, q0, q1):
@@ -590,7 +590,7 @@ class FreeFlyer(JointModel):
     def random(self, rng, lower=None, upper=None):
         return [float(x) for x in rng.uniform(-1.0, 1.0, 3)] + _random_quat(rng)
 
-    def integrate(self, q, v, ops=NUMPY_OPS):
+    def integrate(self, q, v, ops=NUMERIC_OPS):
         lin, w = list(v[:3]), list(v[3:])
         a, b = _V3(w, ops)
         wxl = _cross(w, lin)

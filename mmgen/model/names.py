@@ -22,10 +22,6 @@ in ``.``/``/``.
 from __future__ import annotations
 
 import re
-from typing import TYPE_CHECKING
-
-if TYPE_CHECKING:  # spec imports this module
-    from .spec import RobotSpec
 
 __all__ = ["NAME_RE", "NAME_RULE", "c_name", "c_key", "c_macro", "c_renames", "c_renames_line"]
 
@@ -88,7 +84,7 @@ def c_macro(text: str) -> str:
     return c_key(text)
 
 
-def c_renames(spec: RobotSpec) -> list[tuple[str, str]]:
+def c_renames(spec) -> list[tuple[str, str]]:
     """The names of the robot that reach C and change there, with their C names.
 
     Joints (mimic joints too) and the links they carry reach C through the
@@ -96,7 +92,8 @@ def c_renames(spec: RobotSpec) -> list[tuple[str, str]]:
 
     Parameters
     ----------
-    spec : RobotSpec
+    spec : mmgen.model.spec.RobotSpec
+        (Not imported here: spec.py imports this module for its name rules.)
 
     Returns
     -------
@@ -111,12 +108,12 @@ def c_renames(spec: RobotSpec) -> list[tuple[str, str]]:
     return list(out.items())
 
 
-def c_renames_line(spec: RobotSpec, limit: int = 8) -> str | None:
+def c_renames_line(spec, limit: int = 8) -> str | None:
     """One line for ``mmgen info`` saying which names C sees differently, or None if none changes.
 
     Parameters
     ----------
-    spec : RobotSpec
+    spec : mmgen.model.spec.RobotSpec
     limit : int
         Pairs shown before "and k more".
 
