@@ -494,3 +494,6 @@ def test_plant_under_a_controller_callback_is_the_plant_under_its_torques():
         plant.run(q0, v0, np.zeros((5, 12)), p)
     with pytest.raises(ValueError, match=r"q0 must have shape \(19,\)"):
         plant.run(q0[:18], v0, run.tau, p)
+    from mmgen.errors import SimulationDiverged
+    with pytest.raises(SimulationDiverged, match="not finite from step 1"):
+        plant.run(q0, v0, np.full((3, robot.nv), np.inf), p)

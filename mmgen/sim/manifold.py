@@ -27,6 +27,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
+from ..errors import SimulationDiverged
 from ..model.joints import CASADI_OPS, joint_model
 
 __all__ = ["integrate_sx", "bracket_sx", "rk4_manifold_step", "build_plant_step", "PlantRun", "PlantRollout"]
@@ -242,6 +243,11 @@ class PlantRollout:
         Returns
         -------
         PlantRun
+
+        Raises
+        ------
+        SimulationDiverged
+            If a state stops being finite (the step named).
         """
         robot = self.robot
         nq, nv = robot.nq, robot.nv
@@ -274,4 +280,9 @@ class PlantRollout:
             Q = np.vstack([q0, X[:, :nq]])
             V = np.vstack([v0, X[:, nq:]])
         wall = time.perf_counter() - t0
+        bad = ~(np.isfinite(Q).all(axis=1) & np.isfinite(V).all(axis=1))
+        if bad.any():
+            k = int(np.argmax(bad))
+            raise SimulationDiverged(f"{robot.name}: the plant rollout is not finite from step {k} "
+                                     f"(t = {k * self.dt:g} s) on; a smaller dt or more substeps may help")
         return PlantRun(t=self.dt * np.arange(len(Q)), q=Q, v=V, tau=U, wall_seconds=wall)
