@@ -66,9 +66,11 @@ CFLAGS = ("-std=c99", "-O2", "-fPIC", "-Dcasadi_int=long long")
 #: A robot's dynamics functions longer than this (bytes of C) compile with :data:`LARGE_CFLAGS`. GCC's
 #: -O2 passes grow faster than the file on long straight-line code and buy nothing there: on solo12
 #: with a free-flyer, C (180 KB) compiled in 4.5 s at -O2 and 2.7 s at -O1, fd (94 KB) in 1.2 and
-#: 0.66 s, and -O1 ran them as fast (C 4.6 against 4.7 us, fd 2.3 against 2.4 us per call; M and rnea
-#: the same within 5 %). The built-in robot's files are all shorter (35 KB at most).
-LARGE_SOURCE_BYTES = 64 * 1024
+#: 0.66 s, and -O1 ran them as fast (called through casadi.external, inputs mode: M 0.84 against
+#: 0.83-0.87 us, rnea 1.01-1.04 against 1.01-1.11, fd 1.77-1.83 against 1.90-1.94). The cold build of
+#: solo12 went from 11.7 to 8.7 s, talos_reduced's from 30.6 to 28.3 s. The built-in robot's dynamics
+#: files are all shorter (28 KB at most), so its library is built as before.
+LARGE_SOURCE_BYTES = 32 * 1024
 LARGE_CFLAGS = ("-std=c99", "-O1", "-fPIC", "-Dcasadi_int=long long")
 
 #: Temporaries in the cache older than this (s) are left-overs of killed builds.
