@@ -278,7 +278,6 @@ def test_random_tree_of_every_joint_type_agrees_with_pinocchio(seed, types):
 def test_builtin_base_as_one_planar_joint_has_the_paper_models_dynamics():
     import tomllib
 
-    from mmgen.model import builtin_robots  # noqa: F401 (the file below is the built-in one)
     src = Path(mmgen.__file__).parent / "model" / "robots" / "mobile_manipulator.toml"
     d = tomllib.loads(src.read_text())
     x, y, psi, *arm = d["joints"]
@@ -287,10 +286,9 @@ def test_builtin_base_as_one_planar_joint_has_the_paper_models_dynamics():
     d2 = dict(d, name="planar_base", joints=[planar, *arm])
     paper = mmgen.load_robot("mobile_manipulator")
     flat = Robot(spec_from_dict(d2, "planar_base.toml"))
-    assert (flat.nq, flat.nv) == (paper.nq + 1, paper.nv)
+    assert (flat.nq, flat.nv, flat.n) == (paper.nq + 1, paper.nv, paper.n - 2)
     D3, D1 = paper.dynamics(backend="casadi"), flat.dynamics(backend="casadi")
     rng = np.random.default_rng(4)
-    n_arm = paper.n - 3
     for _ in range(5):
         q3 = rng.uniform(-1, 1, paper.n)
         v1 = rng.standard_normal(flat.nv)
@@ -308,7 +306,6 @@ def test_builtin_base_as_one_planar_joint_has_the_paper_models_dynamics():
         close(D1.rnea(q1, v1, a1), T.T @ D3.rnea(q3, qd3, qdd3), "rnea")
         close(D1.fk(q1), D3.fk(q3), "fk")
         close(D1.energy(q1, v1)[0], D3.energy(q3, qd3)[0], "kinetic energy")
-        assert n_arm == flat.n - 1
 
 
 # --------------------------------------------------------------------------

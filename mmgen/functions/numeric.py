@@ -86,7 +86,7 @@ def _vec(x, n: int, what: str) -> np.ndarray:
     return a
 
 
-def _checked_call(d: FunctionDef, n: int, defaults: np.ndarray, fast: "FastFunction", args, p):
+def _checked_call(d: FunctionDef, defaults: np.ndarray, fast: "FastFunction", args, p):
     """The checked path of one method: arguments counted, shapes validated, then ``fast`` evaluated."""
     state = [k for k in d.inputs if k != "p"]
     if len(args) == len(state) + 1 and p is None:  # p given positionally
@@ -109,11 +109,11 @@ def _method(d: FunctionDef):
                                  "when frames are requested: load_robot(..., frames=[...]); com, com_jacobian "
                                  "and centroidal for a floating base: load_robot(..., root_joint='free-flyer'))")
         fast = self._local.__dict__.get("fast") or self._thread_buffers()
-        return _checked_call(d, self.n, self.params, fast[d.name], args, p)
+        return _checked_call(d, self.params, fast[d.name], args, p)
 
     # "n" in the table is the velocity size nv; q has nq entries (both n for one-coordinate joints).
-    outs = ", ".join(f"{o[0]} ({o[1]}, {o[2]})".replace(", 1)", ",)").replace("n", "nv").replace("nvp", "np")
-                     for o in d.outputs)
+    dim = {"n": "nv"}.get
+    outs = ", ".join(f"{o[0]} ({dim(o[1], o[1])}, {dim(o[2], o[2])})".replace(", 1)", ",)") for o in d.outputs)
     call.__name__ = call.__qualname__ = d.name
     call.__doc__ = (f"{d.doc}\n\n        Parameters\n        ----------\n"
                     + "".join(f"        {k} : ({'nq' if k == 'q' else 'nv'},) array\n" for k in state)
@@ -269,13 +269,13 @@ def _fast_method(dyn: Dynamics, d: FunctionDef, owner: int):
     # The checked path owns what it needs (not dyn: the closures live in dyn's own __dict__, and
     # a reference back would make a cycle that keeps dyn and its loaded library alive until the
     # cyclic collector runs). It serves other threads from buffers of their own.
-    n, defaults, local = dyn.n, dyn.params, threading.local()
+    defaults, local = dyn.params, threading.local()
 
     def slow(*args, p=None):
         ff = local.__dict__.get("f")
         if ff is None:
             ff = local.f = FastFunction(f)
-        return _checked_call(d, n, defaults, ff, args, p)
+        return _checked_call(d, defaults, ff, args, p)
 
     slow.__doc__ = getattr(Dynamics, d.name).__doc__
     state = [k for k in d.inputs if k != "p"]
