@@ -23,6 +23,7 @@ from .functions.dynamics import FLOATING_FUNCTIONS, FRAME_FUNCTIONS
 from .model import ModelInfo, ParamLayout, RobotSpec, builtin_robots, load_spec, to_urdf
 from .model.joints import joint_model
 from .sim import PlantRollout, Simulator
+from .sim.manifold import difference_sx
 from .symbolic import PARAM_MODES, ParamMode, SymbolicModel, derive
 
 __all__ = ["Robot", "load_robot", "builtin_robots", "BACKENDS"]
@@ -187,7 +188,8 @@ class Robot:
         mode : {"inputs", "baked"}
         controllers : bool
             False (default): the dynamics of :data:`mmgen.functions.DYNAMICS`
-            only. True: followed by the NTSMC, CTC and PID laws.
+            only. True: followed by the NTSMC, CTC and PID laws (their position error
+            ``q_d (-) q``, Pinocchio's ``difference``, for joints of several coordinates).
         params : deprecated alias of ``mode``
 
         Returns
@@ -205,13 +207,10 @@ class Robot:
         dyn = self._dynamics[mode]
         if not controllers:
             return dyn
-        if not self.spec.one_dof:
-            several = [j.name for j in self.spec.joints if joint_model(j.type).nq > 1]
-            raise ValueError(f"{self.name}: the generated controllers (NTSMC, CTC, PID) act on joints of one "
-                             f"coordinate, and {', '.join(several)} has several; use controllers=False (the "
-                             "dynamics) and a controller of your own, or Simulator with a torque input")
         if mode not in self._controllers:
-            self._controllers[mode] = dyn.merged(build_controllers(dyn, self.n))
+            spec = self.spec
+            diff = None if spec.one_dof else (lambda q, q_d: difference_sx(spec, q, q_d))
+            self._controllers[mode] = dyn.merged(build_controllers(dyn, self.nv, diff))
         return self._controllers[mode]
 
     def dynamics(self, mode: ParamMode = "inputs", backend: str | None = None, *, params=None) -> Dynamics:
@@ -268,7 +267,19 @@ class Robot:
         steps : int
             Ticks per rollout.
         backend : {"c", "casadi"}
+
+        Raises
+        ------
+        ValueError
+            For a robot with a joint of several coordinates: the study's closed loop (measurement
+            noise, joint stops, the payload schedule) is written for joints of one coordinate; use
+            :meth:`plant` and :meth:`~mmgen.sim.PlantRollout.track` for such robots.
         """
+        if not self.spec.one_dof:
+            several = [j.name for j in self.spec.joints if joint_model(j.type).nq > 1]
+            raise ValueError(f"{self.name}: the study's closed loop (noise, joint stops, payload schedule) "
+                             f"acts on joints of one coordinate, and {', '.join(several)} has several; use "
+                             f"robot.plant(dt=...).track(controller, q0, v0, reference) for a closed loop")
         return Simulator(self.registry("inputs", controllers=True), name=self.name,
                          payload_index=self.layout.payload_index, dt=dt, substeps=substeps, steps=steps,
                          backend=backend)

@@ -83,12 +83,16 @@ def floating_robot():
 @pytest.mark.parametrize("target, precision", [("host", "double"), ("host", "float"), ("cortex-m4", "float"),
                                                ("arm-linux", "double")])
 def test_floating_base_export_matches_python(floating_robot, tmp_path, target, precision):
-    """nq = 19, nv = 18: the header's NQ and NV, the example at a valid configuration (unit quaternion)."""
-    folder, stdout = _build_and_run(floating_robot, tmp_path, target, precision, controllers=False)
+    """nq = 19, nv = 18: the header's NQ and NV, the example at a valid configuration (unit quaternion).
+
+    The host's double build carries the controllers too (their reference q_d has NQ entries).
+    """
+    controllers = (target, precision) == ("host", "double")
+    folder, stdout = _build_and_run(floating_robot, tmp_path, target, precision, controllers=controllers)
     header = (folder / f"{floating_robot.name}.h").read_text()
     assert "#define SOLO_NQ 19" in header and "#define SOLO_NV 18" in header
     assert "status 0" in stdout
-    _compare(parse_outputs(stdout), _expected(floating_robot, "baked", controllers=False), precision)
+    _compare(parse_outputs(stdout), _expected(floating_robot, "baked", controllers=controllers), precision)
 
 
 def test_inputs_mode_export_runs_with_default_parameters(mm_robot, tmp_path):

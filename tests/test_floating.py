@@ -494,3 +494,100 @@ def test_plant_under_a_controller_callback_is_the_plant_under_its_torques():
     from mmgen.errors import SimulationDiverged
     with pytest.raises(SimulationDiverged, match="not finite from step 1"):
         plant.run(q0, v0, np.full((3, robot.nv), np.inf), p)
+
+
+# --------------------------------------------------------------------------
+# the generated controllers on joints of several coordinates
+
+#: A tree with a free-flyer root and planar, spherical and one-coordinate joints.
+CONTROLLED_TREE = (0, ["free-flyer", "revolute", "spherical", "prismatic", "revolute", "planar"])
+
+
+def test_controllers_are_the_papers_laws_with_pinocchios_difference():
+    """tau of CTC, NTSMC (eqs. 7, 12) and PID at random states, from Pinocchio's M, nle, g and difference."""
+    from mmgen.controllers import CTCGains, NTSMCGains, PIDGains
+    seed, types = CONTROLLED_TREE
+    rng = np.random.default_rng(seed)
+    d, model = _random_tree(rng, types)
+    robot = Robot(spec_from_dict(d, "tree.toml"))
+    nv, data = robot.nv, model.createData()
+    reg = robot.registry("inputs", controllers=True)
+    assert reg["ctc"].inputs[2].shape == (robot.nq, 1) and reg["ctc"].inputs[3].shape == (nv, 1)
+    fs = {k: reg[k].function for k in ("ctc", "ntsmc", "pid")}
+
+    def f(name, *args):
+        out = fs[name].call([np.asarray(a, float) for a in args])
+        return [np.asarray(o).ravel() for o in out]
+
+    p = robot.params
+    k1, k2 = rng.uniform(2, 10, nv), rng.uniform(5, 50, nv)
+    beta, zeta, phi = rng.uniform(2, 8, nv), rng.uniform(1, 20, nv), rng.uniform(0.01, 0.5, nv)
+    kp, ki, kd = rng.uniform(2, 8, nv), rng.uniform(0, 2, nv), rng.uniform(0.5, 2, nv)
+    gains = {"ctc": CTCGains(k1=tuple(k1), k2=tuple(k2)).to_vector(nv),
+             "ntsmc": NTSMCGains(p=5, q=3, beta=tuple(beta), zeta=tuple(zeta), phi=tuple(phi)).to_vector(nv),
+             "pid": PIDGains(kp=tuple(kp), ki=tuple(ki), kd=tuple(kd), form="scaled").to_vector(nv)}
+    for _ in range(4):
+        q, q_d = robot.random_configuration(rng), robot.random_configuration(rng)
+        v, v_d, a_d, z = (rng.standard_normal(nv) for _ in range(4))
+        M = pin.crba(model, data, q)
+        M = np.triu(M) + np.triu(M, 1).T
+        nle, grav = pin.nle(model, data, q, v), pin.computeGeneralizedGravity(model, data, q)
+        e, ed = pin.difference(model, q, q_d), v_d - v
+        close(f("ctc", q, v, q_d, v_d, a_d, p, gains["ctc"])[0], M @ (a_d + k1 * ed + k2 * e) + nle, "ctc")
+        sig = lambda x, r: np.sign(x) * np.abs(x) ** r  # noqa: E731
+        s = e + sig(ed, 5 / 3) / beta
+        law = a_d + beta * 3 / 5 * sig(ed, 2 - 5 / 3) + zeta * np.clip(s / phi, -1, 1)
+        tau, s_got = f("ntsmc", q, v, q_d, v_d, a_d, p, gains["ntsmc"])
+        close(s_got, s, "ntsmc s")
+        close(tau, M @ law + nle, "ntsmc tau")
+        close(f("pid", q, v, q_d, v_d, z, p, gains["pid"])[0], np.diag(M) * (kp * e + ki * z + kd * ed) + grav, "pid")
+
+
+@pytest.mark.parametrize("controller", ["ctc", "ntsmc"])
+def test_generated_controller_tracks_a_reference_on_the_manifold(controller):
+    """Exact model: from an offset the error q_d (-) q decays on a reference moving on the group.
+
+    q_d(t) = q_a (+) t w has the constant velocity w (Pinocchio's integrate: q exp(t w)), so
+    qd_d = w and qdd_d = 0 exactly; with the error's sign or frame wrong the loop would not settle.
+    What remains is the zero-order hold's (CTC: 1.4e-4 rad from 0.61, the torque held over 1 ms
+    while the base turns) and NTSMC's boundary layer (|s| <= phi keeps |e| near phi / 30 here).
+    """
+    from mmgen.controllers import CTCGains, NTSMCGains
+    seed, types = CONTROLLED_TREE
+    rng = np.random.default_rng(seed)
+    d, _ = _random_tree(rng, types)
+    robot = Robot(spec_from_dict(d, "tree.toml"))
+    nv, dt, N = robot.nv, 1e-3, 3000
+    qa, w = robot.random_configuration(rng), 0.3 * rng.standard_normal(nv)
+    Qd = np.array([robot.integrate(qa, k * dt * w) for k in range(N)])
+    ref = (Qd, np.tile(w, (N, 1)), np.zeros((N, nv)))
+    q0 = robot.integrate(qa, 0.2 * rng.standard_normal(nv))
+    gains = (CTCGains(k1=10.0, k2=25.0) if controller == "ctc"
+             else NTSMCGains(beta=4.0, zeta=5.0, phi=0.05)).to_vector(nv)
+    run = robot.plant(dt=dt, backend="casadi", friction=False).track(controller, q0, w.copy(), ref, gains=gains)
+    assert run.q.shape == (N + 1, robot.nq) and run.e.shape == (N, nv) and run.tau.shape == (N, nv)
+    close(run.e[0], robot.difference(q0, Qd[0]), "error at t = 0", tol=1e-12)
+    e_end = np.abs(robot.difference(run.q[-1], robot.integrate(qa, N * dt * w))).max()
+    bound = 1e-3 * np.abs(run.e[0]).max() if controller == "ctc" else 0.05 / 10
+    assert e_end < bound, f"error {np.abs(run.e[0]).max():.3g} -> {e_end:.3g}"
+    qo = robot.spec.q_offsets
+    for u in (run.q[-1, 3:7], run.q[-1, qo[2]:qo[3]]):   # the free-flyer's and the spherical joint's quaternion
+        assert abs(np.linalg.norm(u) - 1) < 1e-12
+
+
+def test_floating_closed_loop_refusals_name_the_rule():
+    seed, types = CONTROLLED_TREE
+    rng = np.random.default_rng(seed)
+    d, _ = _random_tree(rng, types)
+    robot = Robot(spec_from_dict(d, "tree.toml"))
+    with pytest.raises(ValueError, match=r"j0, j2, j5 has several.*plant\(dt=\.\.\.\)\.track"):
+        robot.simulator(dt=1e-3, substeps=1, steps=10)
+    plant = robot.plant(dt=1e-3, backend="casadi")
+    q0, v0, N = robot.neutral(), np.zeros(robot.nv), 3
+    ref = (np.tile(q0, (N, 1)), np.zeros((N, robot.nv)), np.zeros((N, robot.nv)))
+    with pytest.raises(ValueError, match="unknown controller 'smc'"):
+        plant.track("smc", q0, v0, ref)
+    with pytest.raises(ValueError, match=r"reference qd_d must have shape \(N, 15\)"):
+        plant.track("ctc", q0, v0, (ref[0], ref[1][:, :3], ref[2]))
+    with pytest.raises(ValueError, match=r"ctc gains must have shape \(30,\)"):
+        plant.track("ctc", q0, v0, ref, gains=np.ones(3))

@@ -17,12 +17,6 @@ log = logging.getLogger("mmgen.cli")
 
 
 def _registry(robot, mode: str, controllers: bool):
-    if controllers and not robot.spec.one_dof:
-        # Said once, on stderr: the controllers are per-joint laws of one-coordinate joints.
-        print(f"mmgen: {robot.name} has joints of several coordinates (nq {robot.nq}, nv {robot.nv}): "
-              "writing the dynamics only (the NTSMC, CTC and PID laws need one coordinate per joint)",
-              file=sys.stderr)
-        controllers = False
     t0 = time.perf_counter()
     log.info("deriving %s (%s mode) ...", robot.name, mode)
     reg = robot.registry(mode, controllers=controllers)

@@ -134,8 +134,8 @@ def example_inputs(entry: Entry, defaults: np.ndarray, normalize=None) -> dict[s
             k = np.arange(port.size)
             phase = zlib.crc32(f"{entry.name}.{port.name}".encode()) % 1000 / 100.0
             out[port.name] = np.round(np.sin(1.3 * k + phase), 6)
-            if port.name == "q" and normalize is not None:
-                out["q"] = np.round(np.asarray(normalize(out["q"]), dtype=float), 15)
+            if port.name in ("q", "q_d") and normalize is not None:  # configurations: unit quaternions
+                out[port.name] = np.round(np.asarray(normalize(out[port.name]), dtype=float), 15)
     return out
 
 

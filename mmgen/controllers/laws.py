@@ -8,7 +8,8 @@ per controller, layout in :mod:`mmgen.controllers.gains`), so changing them
 needs no new code. Controllers see only the nominal model (parameter
 vector ``p``) and measured states.
 
-NTSMC (Gambhire et al. 2020, eqs. 7, 12, 13), with e = q_d - q::
+NTSMC (Gambhire et al. 2020, eqs. 7, 12, 13), with e = q_d - q (``q_d (-) q``,
+Pinocchio's ``difference``, for joints of several coordinates)::
 
     s   = e + beta^-1 sig(edot)^(p/q)
     tau = M(q) (qdd_d + beta (q/p) sig(edot)^(2 - p/q) + zeta sat(s / phi))
@@ -183,7 +184,7 @@ def pid_law(M_diag, grav, e, ed, z, gains, n: int):
     return (w * M_diag + (1 - w)) * (g.kp * e + g.ki * z + g.kd * ed) + w * grav
 
 
-def build_controllers(dynamics: Registry, n: int) -> Registry:
+def build_controllers(dynamics: Registry, n: int, difference=None) -> Registry:
     """``ntsmc``, ``ctc`` and ``pid`` as CasADi functions on the registry's M, Cqd, g.
 
     Parameters
@@ -191,7 +192,12 @@ def build_controllers(dynamics: Registry, n: int) -> Registry:
     dynamics : Registry
         Holds at least ``M``, ``Cqd`` and ``g`` (the nominal model, taking ``p``).
     n : int
-        Number of joints.
+        Velocity coordinates (nv; the number of joints when each has one coordinate). The gains
+        are per velocity coordinate.
+    difference : callable (q, q_d) -> e, or None
+        The position error ``q_d (-) q`` (nv,) on CasADi expressions, for joints of several
+        coordinates (:func:`mmgen.sim.manifold.difference_sx`: Pinocchio's ``difference``, in the
+        measured joint's local frame). None: ``q_d - q`` (every joint of one coordinate).
 
     Returns
     -------
@@ -200,18 +206,24 @@ def build_controllers(dynamics: Registry, n: int) -> Registry:
     """
     M_f, h_f, g_f = dynamics["M"].function, dynamics["Cqd"].function, dynamics["g"].function
     npar = M_f.size1_in(1)
-    q, qd, q_d, qd_d, qdd_d, z = (ca.SX.sym(k, n) for k in ("q", "qd", "q_d", "qd_d", "qdd_d", "z"))
+    nq = M_f.size1_in(0)
+    if difference is None and nq != n:
+        raise ValueError(f"q has {nq} entries and v {n}: the controllers need the joints' difference")
+    q, q_d = ca.SX.sym("q", nq), ca.SX.sym("q_d", nq)
+    qd, qd_d, qdd_d, z = (ca.SX.sym(k, n) for k in ("qd", "qd_d", "qdd_d", "z"))
     p = ca.SX.sym("p", npar)
     M, g = M_f(q, p), g_f(q, p)
     nle = h_f(q, qd, p) + g
-    e, ed = q_d - q, qd_d - qd
+    # Velocities of several-coordinate joints are local: edot compares the reference's frame with the
+    # measured one, exact on the reference (e = 0) and first order near it.
+    e, ed = (q_d - q) if difference is None else difference(q, q_d), qd_d - qd
 
-    P = state_ports(n, npar, measured=True)
+    P = state_ports(n, npar, measured=True, nq=nq)
     P.update({
-        "q_d": Port("q_d", (n, 1), "m or rad", "reference positions"),
+        "q_d": Port("q_d", (nq, 1), P["q"].unit, "reference positions"),
         "qd_d": Port("qd_d", (n, 1), "m/s or rad/s", "reference velocities"),
         "qdd_d": Port("qdd_d", (n, 1), "m/s^2 or rad/s^2", "reference accelerations"),
-        "z": Port("z", (n, 1), "m s or rad s", "PID integral of e"),
+        "z": Port("z", (n, 1), "m s or rad s", "PID integral of e" + ("" if nq == n else " (e = q_d (-) q)")),
         "p": Port("p", (npar, 1), "see the parameter table", "nominal parameter vector"),
     })
     tau_port = Port("tau", (n, 1), "N or N m", "commanded joint forces")

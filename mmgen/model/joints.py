@@ -139,14 +139,16 @@ def _exp3(w, ops):
     return [s * w[0], s * w[1], s * w[2], c]
 
 
-def _log3(q):
-    """Rotation vector (rad) of a unit quaternion (numeric), angle in [0, pi]."""
-    x, y, z, w = q
-    if w < 0:
-        x, y, z, w = -x, -y, -z, -w
-    nv = math.sqrt(x * x + y * y + z * z)
-    t = 2.0 * math.atan2(nv, w)
-    k = 2.0 / w * (1.0 + nv * nv / (3.0 * w * w)) if nv < _SMALL else t / nv
+def _log3(q, ops):
+    """Rotation vector (rad) of a unit quaternion, angle in [0, pi]."""
+    sgn = ops.select(q[3] < 0, -1.0, 1.0)  # q and -q are one rotation: take the one with w >= 0
+    x, y, z, w = (sgn * a for a in q)
+    n2 = x * x + y * y + z * z
+    small = n2 < _SMALL ** 2
+    nv = ops.sqrt(ops.select(small, 1.0, n2))  # guarded: sqrt is not differentiable at 0
+    # w is near 1 where small; the guard keeps 2 / w finite on the other branch at w = 0 (t = pi).
+    ws = ops.select(small, w, 1.0)
+    k = ops.select(small, 2.0 / ws * (1.0 + n2 / (3.0 * ws * ws)), 2.0 * ops.atan2(nv, w) / nv)
     return [k * x, k * y, k * z]
 
 
@@ -287,18 +289,19 @@ class JointModel:
         """
         return [a + b for a, b in zip(q, v)]
 
-    def difference(self, q0: Sequence, q1: Sequence) -> list[float]:
+    def difference(self, q0: Sequence, q1: Sequence, ops=NUMERIC_OPS) -> list:
         """``q1 (-) q0``: the velocity that :meth:`integrate` takes from q0 to q1 in unit time.
 
         Parameters
         ----------
-        q0, q1 : nq floats
+        q0, q1 : nq numbers or expressions
+        ops : NUMERIC_OPS or CASADI_OPS
 
         Returns
         -------
-        list of nv floats
+        list of nv
         """
-        return [float(b - a) for a, b in zip(q0, q1)]
+        return [b - a for a, b in zip(q0, q1)]
 
     def bracket(self, x: Sequence, y: Sequence) -> list:
         """The Lie bracket ``[x, y]`` of two velocities (zero for a vector space).
@@ -495,17 +498,17 @@ class Planar(JointModel):
         k = (3.0 - (c1 * c1 + s1 * s1)) / 2.0
         return [x + c * dx - s * dy, y + s * dx + c * dy, k * c1, k * s1]
 
-    def difference(self, q0, q1):
+    def difference(self, q0, q1, ops=NUMERIC_OPS):
         x0, y0, c0, s0 = q0
         x1, y1, c1, s1 = q1
         c, s = c0 * c1 + s0 * s1, c0 * s1 - s0 * c1
-        th = math.atan2(s, c)
+        th = ops.atan2(s, c)
         dx, dy = x1 - x0, y1 - y0
         px, py = c0 * dx + s0 * dy, -s0 * dx + c0 * dy
-        if abs(th) < _SMALL:
-            a, b = 1.0 - th * th / 6.0, th / 2.0 - th ** 3 / 24.0
-        else:
-            a, b = math.sin(th) / th, (1.0 - math.cos(th)) / th
+        small = th * th < _SMALL ** 2
+        ts = ops.select(small, 1.0, th)
+        a = ops.select(small, 1.0 - th * th / 6.0, ops.sin(th) / ts)
+        b = ops.select(small, th / 2.0 - th * th * th / 24.0, (1.0 - ops.cos(th)) / ts)
         d = a * a + b * b
         return [(a * px + b * py) / d, (-b * px + a * py) / d, th]
 
@@ -539,9 +542,9 @@ class Spherical(JointModel):
     def integrate(self, q, v, ops=NUMERIC_OPS):
         return _quat_step(list(q), list(v), ops, False)
 
-    def difference(self, q0, q1):
+    def difference(self, q0, q1, ops=NUMERIC_OPS):
         x, y, z, w = q0
-        return _log3(_quat_mul([-x, -y, -z, w], list(q1)))
+        return _log3(_quat_mul([-x, -y, -z, w], list(q1)), ops)
 
     def bracket(self, x, y):
         return _cross(x, y)
@@ -601,14 +604,17 @@ class FreeFlyer(JointModel):
         quat = _quat_step(list(q[3:]), w, ops, True)
         return [q[0] + Rd[0], q[1] + Rd[1], q[2] + Rd[2], *quat]
 
-    def difference(self, q0, q1):
+    def difference(self, q0, q1, ops=NUMERIC_OPS):
         R0 = quat_to_matrix(*q0[3:])
         dp = _rot_t(R0, [q1[k] - q0[k] for k in range(3)])
         x, y, z, w = q0[3:]
-        om = _log3(_quat_mul([-x, -y, -z, w], list(q1[3:])))
+        om = _log3(_quat_mul([-x, -y, -z, w], list(q1[3:])), ops)
         # V(om)^-1 = 1 - [om]/2 + c [om]^2, c = 1/t^2 - (1 + cos t) / (2 t sin t).
-        t = math.sqrt(sum(x * x for x in om))
-        c = 1.0 / 12.0 + t * t / 720.0 if t < _SMALL else 1.0 / (t * t) - (1.0 + math.cos(t)) / (2.0 * t * math.sin(t))
+        t2 = om[0] * om[0] + om[1] * om[1] + om[2] * om[2]
+        small = t2 < _SMALL ** 2
+        t2s = ops.select(small, 1.0, t2)
+        t = ops.sqrt(t2s)
+        c = ops.select(small, 1.0 / 12.0 + t2 / 720.0, 1.0 / t2s - (1.0 + ops.cos(t)) / (2.0 * t * ops.sin(t)))
         oxp = _cross(om, dp)
         oxoxp = _cross(om, oxp)
         return [dp[k] - 0.5 * oxp[k] + c * oxoxp[k] for k in range(3)] + om

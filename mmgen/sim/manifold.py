@@ -30,7 +30,8 @@ import numpy as np
 from ..errors import SimulationDiverged
 from ..model.joints import CASADI_OPS, joint_model
 
-__all__ = ["integrate_sx", "bracket_sx", "rk4_manifold_step", "build_plant_step", "PlantRun", "PlantRollout"]
+__all__ = ["integrate_sx", "difference_sx", "bracket_sx", "rk4_manifold_step", "build_plant_step", "PlantRun",
+           "PlantRollout"]
 
 
 def _split(spec):
@@ -58,6 +59,27 @@ def integrate_sx(spec, q, v):
         qj = [q[i] for i in range(qs.start, qs.stop)]
         vj = [v[i] for i in range(vs.start, vs.stop)]
         parts += jm.integrate(qj, vj, CASADI_OPS)
+    return ca.vertcat(*parts)
+
+
+def difference_sx(spec, q0, q1):
+    """``q1 (-) q0`` joint by joint on CasADi expressions (Pinocchio's ``difference``).
+
+    Parameters
+    ----------
+    spec : RobotSpec
+    q0, q1 : casadi.SX (nq, 1)
+
+    Returns
+    -------
+    casadi.SX (nv, 1)
+        The velocity (local frame) that takes q0 to q1 in unit time; ``q1 - q0`` for one-coordinate joints.
+    """
+    parts = []
+    for jm, qs, _ in _split(spec):
+        a = [q0[i] for i in range(qs.start, qs.stop)]
+        b = [q1[i] for i in range(qs.start, qs.stop)]
+        parts += jm.difference(a, b, CASADI_OPS)
     return ca.vertcat(*parts)
 
 
@@ -173,6 +195,8 @@ class PlantRun:
     v : (N + 1, nv)  velocities (local frame for several-coordinate joints)
     tau : (N, nv)  applied joint forces, held over each period
     wall_seconds : float  wall time of the rollout
+    e : (N, nv) or None  the controller's position error ``q_d (-) q`` at each period's start
+        (:meth:`PlantRollout.track`; m or rad, local frame for several-coordinate joints)
     """
 
     t: np.ndarray
@@ -180,6 +204,7 @@ class PlantRun:
     v: np.ndarray
     tau: np.ndarray
     wall_seconds: float
+    e: np.ndarray | None = None
 
 
 class PlantRollout:
@@ -205,7 +230,7 @@ class PlantRollout:
             raise ValueError(f"backend must be 'c' or 'casadi', got {backend!r}")
         self.robot, self.dt, self.substeps, self.backend = robot, float(dt), int(substeps), backend
         self.step = build_plant_step(robot.spec, robot.registry("inputs"), dt, int(substeps), friction)
-        self._maps: dict[int, ca.Function] = {}
+        self._maps: dict = {}
         self._step_c = None
 
     def _compiled(self, f: ca.Function) -> ca.Function:
@@ -224,6 +249,107 @@ class PlantRollout:
             # mapaccum maps p, unaccumulated, over the ticks: it rides in a repeated column.
             self._maps[N] = self._compiled(one.mapaccum(f"{self.robot.name}_plant_{N}", N))
         return self._maps[N]
+
+    def _tracker(self, controller: str, N: int) -> ca.Function:
+        key = (controller, N)
+        if key not in self._maps:
+            robot = self.robot
+            nq, nv = robot.nq, robot.nv
+            ctrl = robot.registry("inputs", controllers=True)[controller].function
+            npar, ngain = self.step.size1_in(3), ctrl.size1_in(ctrl.n_in() - 1)
+            x = ca.SX.sym("x", nq + 2 * nv)                    # q, v, z (the PID integral)
+            ref = ca.SX.sym("ref", nq + 2 * nv)                # q_d, qd_d, qdd_d
+            c = ca.SX.sym("c", 2 * npar + ngain)               # p_true, p_nom, gains
+            q, v, z = x[:nq], x[nq:nq + nv], x[nq + nv:]
+            p_true, p_nom, gains = c[:npar], c[npar:2 * npar], c[2 * npar:]
+            args = {"q": q, "qd": v, "q_d": ref[:nq], "qd_d": ref[nq:nq + nv], "qdd_d": ref[nq + nv:],
+                    "z": z, "p": p_nom, "gains": gains}
+            # The controller's inputs by name: any registered law with these ports plugs in.
+            tau = ctrl.call([args[k] for k in ctrl.name_in()])[0]
+            e = difference_sx(robot.spec, q, ref[:nq])
+            qn, vn = self.step(q, v, tau, p_true)
+            tick = ca.Function(f"{robot.name}_track_{controller}_tick", [x, ref, c],
+                               [ca.vertcat(qn, vn, z + self.dt * e), tau, e])
+            # Only x is accumulated; c, one column, is repeated over the ticks by mapaccum.
+            self._maps[key] = self._compiled(tick.mapaccum(f"{robot.name}_track_{controller}_{N}", N))
+        return self._maps[key]
+
+    def track(self, controller: str, q0, v0, reference, *, gains=None, p=None, p_nom=None) -> PlantRun:
+        """Closed loop: a generated controller (``ntsmc``, ``ctc``, ``pid``) tracking a reference.
+
+        The controller sees the exact state and the nominal parameters ``p_nom`` once per period
+        (zero-order hold), its position error is ``q_d (-) q`` (the joint models' ``difference``),
+        and the plant (parameters ``p``) advances by RK4 on the manifold, as in :meth:`run`. A free-flyer
+        root is actuated like every other joint here (six base forces): the laws are fully actuated.
+
+        Parameters
+        ----------
+        controller : str
+            A controller of ``robot.registry(controllers=True)``.
+        q0 : (nq,) array
+        v0 : (nv,) array
+        reference : tuple (q_d, qd_d, qdd_d)
+            Arrays (N, nq), (N, nv), (N, nv): the reference at each period's start (m or rad and their rates;
+            unit quaternions for free-flyer and spherical joints).
+        gains : array or None
+            The controller's gain vector (layout in :mod:`mmgen.controllers.gains`, per velocity); default
+            the registry's documented default.
+        p, p_nom : (np,) arrays or None
+            The plant's and the controller's parameter vectors; default the robot's.
+
+        Returns
+        -------
+        PlantRun
+            With the commanded torques as ``tau`` and the position error as ``e``.
+
+        Raises
+        ------
+        SimulationDiverged
+            If a state stops being finite.
+        """
+        robot = self.robot
+        nq, nv = robot.nq, robot.nv
+        reg = robot.registry("inputs", controllers=True)
+        if controller not in reg or reg[controller].inputs[-1].name != "gains":
+            raise ValueError(f"unknown controller {controller!r}")
+        q0, v0 = np.asarray(q0, float).reshape(-1), np.asarray(v0, float).reshape(-1)
+        if q0.shape != (nq,) or v0.shape != (nv,):
+            raise ValueError(f"q0 must have shape ({nq},) and v0 ({nv},), got {q0.shape} and {v0.shape}")
+        try:
+            Qd, Vd, Ad = (np.asarray(r, float) for r in reference)
+        except (TypeError, ValueError) as exc:
+            raise ValueError("reference must be a tuple (q_d, qd_d, qdd_d) of arrays") from exc
+        N = Qd.shape[0] if Qd.ndim == 2 else 0
+        for name, arr, width in (("q_d", Qd, nq), ("qd_d", Vd, nv), ("qdd_d", Ad, nv)):
+            if arr.ndim != 2 or arr.shape != (N, width) or N < 1:
+                raise ValueError(f"reference {name} must have shape (N, {width}) with N >= 1 like q_d, "
+                                 f"got {arr.shape}")
+        port = reg[controller].inputs[-1]
+        g = np.asarray(port.example if gains is None else gains, float).reshape(-1)
+        if g.shape != (port.shape[0],):
+            raise ValueError(f"{controller} gains must have shape ({port.shape[0]},), got {g.shape}")
+        p = robot.params if p is None else np.asarray(p, float).reshape(-1)
+        p_nom = robot.params if p_nom is None else np.asarray(p_nom, float).reshape(-1)
+        for name, arr in (("p", p), ("p_nom", p_nom)):
+            if arr.shape != (robot.params.size,):
+                raise ValueError(f"{name} must have shape ({robot.params.size},), got {arr.shape}")
+        f = self._tracker(controller, N)
+        t0 = time.perf_counter()
+        X, U, E = f(np.concatenate([q0, v0, np.zeros(nv)]),
+                                               np.hstack([Qd, Vd, Ad]).T, np.concatenate([p, p_nom, g]))
+        wall = time.perf_counter() - t0
+        X = np.asarray(X).T
+        Q, V = np.vstack([q0, X[:, :nq]]), np.vstack([v0, X[:, nq:nq + nv]])
+        self._check_finite(Q, V)
+        return PlantRun(t=self.dt * np.arange(N + 1), q=Q, v=V, tau=np.asarray(U).T, wall_seconds=wall,
+                        e=np.asarray(E).T)
+
+    def _check_finite(self, Q, V) -> None:
+        bad = ~(np.isfinite(Q).all(axis=1) & np.isfinite(V).all(axis=1))
+        if bad.any():
+            k = int(np.argmax(bad))
+            raise SimulationDiverged(f"{self.robot.name}: the plant rollout is not finite from step {k} "
+                                     f"(t = {k * self.dt:g} s) on; a smaller dt or more substeps may help")
 
     def run(self, q0, v0, tau, p=None, steps: int | None = None) -> PlantRun:
         """Roll the plant out from ``(q0, v0)``.
@@ -280,9 +406,5 @@ class PlantRollout:
             Q = np.vstack([q0, X[:, :nq]])
             V = np.vstack([v0, X[:, nq:]])
         wall = time.perf_counter() - t0
-        bad = ~(np.isfinite(Q).all(axis=1) & np.isfinite(V).all(axis=1))
-        if bad.any():
-            k = int(np.argmax(bad))
-            raise SimulationDiverged(f"{robot.name}: the plant rollout is not finite from step {k} "
-                                     f"(t = {k * self.dt:g} s) on; a smaller dt or more substeps may help")
+        self._check_finite(Q, V)
         return PlantRun(t=self.dt * np.arange(len(Q)), q=Q, v=V, tau=U, wall_seconds=wall)

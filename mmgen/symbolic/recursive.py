@@ -510,7 +510,17 @@ def _rnea(prog: Program, tree: _Tree, qd, qdd, gravity: bool) -> list:
         aw, av = prog.vec(aw), prog.vec(av)
         W[i], V[i], AW[i], AV[i] = w, v, aw, av
         nn, ff, LL, PP = zero3, zero3, zero3, zero3
-        for m, c, Ic in b.parts:
+        # A body of several parts (a link and the payload) is applied as one inertia (m, h, Ib) where
+        # its joint has several columns: 17 operations fewer on solo12's rnea (inputs mode). The same
+        # holds for one-column bodies (17 fewer on the built-in robot's rnea), but there it would change
+        # the built-in robot's generated/ and README tables, kept byte-identical through the joint-model
+        # rewrite; make it the rule for every body when generated/ is next regenerated.
+        merged = len(b.S) > 1 and len(b.parts) > 1
+        if merged:
+            nn, ff = _apply_inertia(b.m, b.h, b.Ib, aw, av)
+            if qd is not None:
+                LL, PP = _apply_inertia(b.m, b.h, b.Ib, w, v)
+        for m, c, Ic in () if merged else b.parts:
             pn, pf = _apply_part(prog, m, c, Ic, aw, av)
             nn = [nn[k] + pn[k] for k in range(3)]
             ff = [ff[k] + pf[k] for k in range(3)]
