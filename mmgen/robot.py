@@ -19,12 +19,13 @@ from .codegen import compiled_functions
 from .controllers import build_controllers
 from .errors import CacheError, CompileError, CompilerNotFound
 from .functions import DYNAMICS, Dynamics, Registry, build_dynamics
-from .functions.dynamics import FLOATING_FUNCTIONS, FRAME_FUNCTIONS
+from .functions.dynamics import DERIVATIVE_FUNCTIONS, FLOATING_FUNCTIONS, FRAME_FUNCTIONS, build_derivatives
 from .model import ModelInfo, ParamLayout, RobotSpec, builtin_robots, load_spec, to_urdf
 from .model.joints import joint_model
 from .sim import PlantRollout, Simulator
 from .sim.manifold import difference_sx
 from .symbolic import PARAM_MODES, ParamMode, SymbolicModel, derive
+from .symbolic.derivatives import derive_fd_derivatives, derive_rnea_derivatives
 
 __all__ = ["Robot", "load_robot", "builtin_robots", "BACKENDS"]
 
@@ -80,6 +81,8 @@ class Robot:
         self._symbolic: dict[str, SymbolicModel] = {}
         self._dynamics: dict[str, Registry] = {}
         self._controllers: dict[str, Registry] = {}
+        self._derivatives: dict[str, Registry] = {}
+        self._merged: dict[tuple, Registry] = {}
 
     @property
     def name(self) -> str:
@@ -180,7 +183,8 @@ class Robot:
                 sym.derive_seconds)
         return self._symbolic[mode]
 
-    def registry(self, mode: ParamMode = "inputs", *, controllers: bool = False, params=None) -> Registry:
+    def registry(self, mode: ParamMode = "inputs", *, controllers: bool = False, derivatives: bool = False,
+                 params=None) -> Registry:
         """The CasADi functions of this robot with their documentation.
 
         Parameters
@@ -190,6 +194,9 @@ class Robot:
             False (default): the dynamics of :data:`mmgen.functions.DYNAMICS`
             only. True: followed by the NTSMC, CTC and PID laws (their position error
             ``q_d (-) q``, Pinocchio's ``difference``, for joints of several coordinates).
+        derivatives : bool
+            True: the analytic derivatives of :data:`mmgen.functions.dynamics.DERIVATIVE_FUNCTIONS`
+            (``rnea_derivatives``, ``fd_derivatives``) follow the dynamics; derived on first use.
         params : deprecated alias of ``mode``
 
         Returns
@@ -205,15 +212,32 @@ class Robot:
             (log.info if dt > _PROGRESS_SECONDS else log.debug)(
                 "built the CasADi functions of %s (%s mode) in %.1f s", self.name, mode, dt)
         dyn = self._dynamics[mode]
-        if not controllers:
+        if not (controllers or derivatives):
             return dyn
-        if mode not in self._controllers:
-            spec = self.spec
-            diff = None if spec.one_dof else (lambda q, q_d: difference_sx(spec, q, q_d))
-            self._controllers[mode] = dyn.merged(build_controllers(dyn, self.nv, diff))
-        return self._controllers[mode]
+        key = (mode, controllers, derivatives)
+        if key not in self._merged:
+            out = dyn
+            if derivatives:
+                if mode not in self._derivatives:
+                    t0 = time.perf_counter()
+                    rd, fdd = derive_rnea_derivatives(self.spec, mode), derive_fd_derivatives(self.spec, mode)
+                    self._derivatives[mode] = build_derivatives(rd, fdd, self.joint_units)
+                    dt = time.perf_counter() - t0
+                    (log.info if dt > _PROGRESS_SECONDS else log.debug)(
+                        "derived the analytic derivatives of %s (%s mode): %d + %d intermediates, %.1f s",
+                        self.name, mode, len(rd.assignments), len(fdd.assignments), dt)
+                out = out.merged(self._derivatives[mode])
+            if controllers:
+                if mode not in self._controllers:
+                    spec = self.spec
+                    diff = None if spec.one_dof else (lambda q, q_d: difference_sx(spec, q, q_d))
+                    self._controllers[mode] = build_controllers(dyn, self.nv, diff)
+                out = out.merged(self._controllers[mode])
+            self._merged[key] = out
+        return self._merged[key]
 
-    def dynamics(self, mode: ParamMode = "inputs", backend: str | None = None, *, params=None) -> Dynamics:
+    def dynamics(self, mode: ParamMode = "inputs", backend: str | None = None, *, derivatives: bool = False,
+                 params=None) -> Dynamics:
         """Numerical dynamics with a numpy API.
 
         Parameters
@@ -228,6 +252,9 @@ class Robot:
             ``c`` when it can be built, else ``casadi`` with one warning per
             process naming the cause (no compiler, a compile error, an
             unusable cache folder).
+        derivatives : bool
+            Also ``rnea_derivatives`` and ``fd_derivatives`` (analytic dtau/dq, dtau/dqd, M and dqdd/dq,
+            dqdd/dqd, M^-1), compiled into a library of their own.
         params : deprecated alias of ``mode``
 
         Returns
@@ -246,14 +273,17 @@ class Robot:
                 names += tuple(d.name for d in FRAME_FUNCTIONS)
             if not self.spec.one_dof:
                 names += tuple(d.name for d in FLOATING_FUNCTIONS)
+            if derivatives:
+                names += tuple(d.name for d in DERIVATIVE_FUNCTIONS)
             try:
-                funcs = compiled_functions(self.info, mode, names, lambda: self.registry(mode))
+                funcs = compiled_functions(self.info, mode, names,
+                                           lambda: self.registry(mode, derivatives=derivatives))
                 return Dynamics(funcs, self.n, defaults, mode, "c")
             except (CompilerNotFound, CompileError, CacheError) as exc:
                 if backend == "c":
                     raise
                 _warn_fallback(exc)
-        return Dynamics(self.registry(mode).functions(), self.n, defaults, mode, "casadi")
+        return Dynamics(self.registry(mode, derivatives=derivatives).functions(), self.n, defaults, mode, "casadi")
 
     def simulator(self, *, dt: float, substeps: int, steps: int, backend: str = "c") -> Simulator:
         """A :class:`~mmgen.sim.Simulator` of this robot's closed loops.

@@ -183,6 +183,25 @@ class PinRef:
         """Inverse dynamics, (n,)."""
         return self._vec(pin.rnea(self.model, self.data, self.config(q), self._pin_vec(qd), self._pin_vec(qdd)))
 
+    def rnea_derivatives(self, q, qd, qdd):
+        """``pin.computeRNEADerivatives``: dtau/dq, dtau/dqd and M, (n, n) each (no mimic joints)."""
+        if self.coupled:
+            raise ValueError("Pinocchio's RNEA derivatives do not take mimic joints")
+        dq, dv, da = pin.computeRNEADerivatives(self.model, self.data, self.config(q), self._pin_vec(qd),
+                                                self._pin_vec(qdd))
+        da = np.triu(da) + np.triu(da, 1).T  # Pinocchio fills the upper triangle
+        ix = np.ix_(self.iv, self.iv)
+        return dq[ix], dv[ix], da[ix]
+
+    def fd_derivatives(self, q, qd, tau):
+        """``pin.computeABADerivatives``: dqdd/dq, dqdd/dqd and M^-1, (n, n) each (no mimic joints)."""
+        if self.coupled:
+            raise ValueError("Pinocchio's ABA derivatives do not take mimic joints")
+        pin.computeABADerivatives(self.model, self.data, self.config(q), self._pin_vec(qd), self._pin_vec(tau))
+        Minv = np.triu(self.data.Minv) + np.triu(self.data.Minv, 1).T
+        ix = np.ix_(self.iv, self.iv)
+        return self.data.ddq_dq[ix], self.data.ddq_dv[ix], Minv[ix]
+
     def fd(self, q, qd, tau):
         """Forward dynamics (ABA), (n,)."""
         return self._vec(self.fd_config(self.config(q), self._pin_vec(qd), self._pin_vec(tau)))

@@ -41,7 +41,8 @@ from ..symbolic import SymbolicModel
 from .bridge import matrix_to_casadi
 from .registry import Entry, Port, Registry, op_count
 
-__all__ = ["DYNAMICS", "FRAME_FUNCTIONS", "FLOATING_FUNCTIONS", "FunctionDef", "build_dynamics", "ldl_solve",
+__all__ = ["DYNAMICS", "FRAME_FUNCTIONS", "FLOATING_FUNCTIONS", "DERIVATIVE_FUNCTIONS", "FunctionDef", "build_dynamics",
+           "build_derivatives", "ldl_solve",
            "state_ports"]
 
 
@@ -135,6 +136,61 @@ FLOATING_FUNCTIONS: tuple[FunctionDef, ...] = (
                 "Centroidal momentum matrix A_g(q) (Pinocchio's ccrba): h_G = A_g qd, about the centre of mass, "
                 "world axes."),
 )
+
+
+#: Analytic derivatives, registered on request (``Robot.registry(derivatives=True)``, ``--derivatives``).
+DERIVATIVE_FUNCTIONS: tuple[FunctionDef, ...] = (
+    FunctionDef("rnea_derivatives", ("q", "qd", "qdd", "p"),
+                (("dtau_dq", "n", "n", "N or N m per m or rad",
+                  "d tau / d q, column k along the joints' tangent q (+) delta e_k (Pinocchio's convention)"),
+                 ("dtau_dv", "n", "n", "N s or N m s per m or rad", "d tau / d qd"),
+                 ("M", "n", "n", "kg, kg m, kg m^2", "d tau / d qdd: the mass matrix")),
+                "Analytic derivatives of inverse dynamics (Carpentier and Mansard 2018): dtau/dq, dtau/dqd "
+                "and M at (q, qd, qdd)."),
+    FunctionDef("fd_derivatives", ("q", "qd", "tau", "p"),
+                (("dqdd_dq", "n", "n", "1/s^2", "d qdd / d q along the joints' tangent (Pinocchio's convention)"),
+                 ("dqdd_dv", "n", "n", "1/s", "d qdd / d qd"),
+                 ("Minv", "n", "n", "1/kg, 1/(kg m), 1/(kg m^2)", "d qdd / d tau: the inverse mass matrix")),
+                "Analytic derivatives of forward dynamics without friction (Pinocchio's computeABADerivatives): "
+                "dqdd/dq, dqdd/dqd and M^-1 at (q, qd, tau)."),
+)
+
+
+def build_derivatives(rnea_d, fd_d, joint_units) -> Registry:
+    """Translate the analytic derivatives into the registry of :data:`DERIVATIVE_FUNCTIONS`.
+
+    Parameters
+    ----------
+    rnea_d : RneaDerivatives
+        From :func:`mmgen.symbolic.derivatives.derive_rnea_derivatives`.
+    fd_d : FdDerivatives
+        From :func:`mmgen.symbolic.derivatives.derive_fd_derivatives`.
+    joint_units : sequence of str
+        ``"m"`` or ``"rad"`` per velocity, for the documentation.
+
+    Returns
+    -------
+    Registry
+    """
+    nq, n, npar = rnea_d.q.shape[0], rnea_d.v.shape[0], len(rnea_d.param_symbols)
+    ins = {"q": ca.SX.sym("q", nq), "qd": ca.SX.sym("qd", n), "qdd": ca.SX.sym("qdd", n), "tau": ca.SX.sym("tau", n),
+           "p": ca.SX.sym("p", npar)}
+    outs = {}
+    for d, last, mats in ((rnea_d, "qdd", (rnea_d.dtau_dq, rnea_d.dtau_dv, rnea_d.M)),
+                          (fd_d, "tau", (fd_d.dqdd_dq, fd_d.dqdd_dv, fd_d.Minv))):
+        symbols = {s: ins["q"][i] for i, s in enumerate(d.q)}
+        symbols.update({s: ins["qd"][i] for i, s in enumerate(d.v)})
+        symbols.update({s: ins[last][i] for i, s in enumerate(d.a if last == "qdd" else d.tau)})
+        symbols.update({s: ins["p"][i] for i, s in enumerate(d.param_symbols)})
+        outs[last] = [ca.densify(x) for x in matrix_to_casadi(mats, symbols, assignments=d.assignments)]
+    ports = state_ports(n, npar, joint_units, nq=nq)
+    reg = Registry()
+    for d in DERIVATIVE_FUNCTIONS:
+        oports = tuple(Port(o[0], (_dim(o[1], n, npar, 0), _dim(o[2], n, npar, 0)), o[3], o[4]) for o in d.outputs)
+        f = ca.Function(d.name, [ins[k] for k in d.inputs], outs[d.inputs[2]], list(d.inputs),
+                        [o.name for o in oports])
+        reg.add(Entry(f, d.doc, tuple(ports[k] for k in d.inputs), oports))
+    return reg
 
 
 def state_ports(n: int, npar: int, joint_units=None, measured: bool = False, nq: int | None = None) -> dict[str, Port]:

@@ -32,7 +32,7 @@ from typing import Mapping
 import casadi as ca
 import numpy as np
 
-from .dynamics import DYNAMICS, FLOATING_FUNCTIONS, FRAME_FUNCTIONS, FunctionDef
+from .dynamics import DERIVATIVE_FUNCTIONS, DYNAMICS, FLOATING_FUNCTIONS, FRAME_FUNCTIONS, FunctionDef
 
 __all__ = ["FastFunction", "Dynamics"]
 
@@ -107,7 +107,8 @@ def _method(d: FunctionDef):
         if d.name not in self.functions:
             raise AttributeError(f"{d.name}: this robot has no such function (the frames_* functions exist "
                                  "when frames are requested: load_robot(..., frames=[...]); com, com_jacobian "
-                                 "and centroidal for a floating base: load_robot(..., root_joint='free-flyer'))")
+                                 "and centroidal for a floating base: load_robot(..., root_joint='free-flyer'); "
+                                 "rnea_derivatives on request: robot.dynamics(derivatives=True))")
         fast = self._local.__dict__.get("fast") or self._thread_buffers()
         return _checked_call(d, self.params, fast[d.name], args, p)
 
@@ -158,7 +159,7 @@ class Dynamics:
         self._local = threading.local()
         self._thread_buffers()
         owner = threading.get_ident()
-        for d in DYNAMICS + FRAME_FUNCTIONS + FLOATING_FUNCTIONS:
+        for d in DYNAMICS + FRAME_FUNCTIONS + FLOATING_FUNCTIONS + DERIVATIVE_FUNCTIONS:
             if d.name in self.functions:
                 # Instance attributes shadow the (documented, checked) class methods.
                 setattr(self, d.name, _fast_method(self, d, owner))
@@ -255,7 +256,7 @@ class Dynamics:
         return self.fd(q, qd, tau, p)
 
 
-for _d in DYNAMICS + FRAME_FUNCTIONS + FLOATING_FUNCTIONS:
+for _d in DYNAMICS + FRAME_FUNCTIONS + FLOATING_FUNCTIONS + DERIVATIVE_FUNCTIONS:
     setattr(Dynamics, _d.name, _method(_d))
 del _d
 

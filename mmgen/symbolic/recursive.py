@@ -1096,6 +1096,11 @@ def _ltdl_solve(prog: Program, par: list[int], M, b) -> list:
     before their children, and ``M_ij = 0`` unless one of ``i``, ``j`` is an
     ancestor of the other (see :func:`_elimination_tree`).
     """
+    return _ltdl_apply(prog, par, _ltdl_factor(prog, par, M), b)
+
+
+def _ltdl_factor(prog: Program, par: list[int], M) -> list:
+    """``M = L^T D L`` along ``par`` (see :func:`_ltdl_solve`): D on the diagonal of the result, L below it."""
     n = len(M)
     H = [row[:] for row in M]
     for k in reversed(range(n)):
@@ -1108,6 +1113,12 @@ def _ltdl_solve(prog: Program, par: list[int], M, b) -> list:
                 j = par[j]
             H[k][i] = a
             i = par[i]
+    return H
+
+
+def _ltdl_apply(prog: Program, par: list[int], H, b) -> list:
+    """``M^-1 b`` from the factor ``H`` of :func:`_ltdl_factor`; zero entries of ``b`` cost nothing."""
+    n = len(H)
     x = list(b)
     for i in reversed(range(n)):  # L^T y = b
         j = par[i]
