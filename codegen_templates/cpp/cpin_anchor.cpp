@@ -7,8 +7,9 @@
 // model with Pinocchio's own joint models, casts it to SX with every inertia
 // (mass, centre of mass, rotational inertia about it), gravity and a point-mass
 // payload as inputs (mmgen's `inputs` mode), runs crba, rnea, aba, nonLinearEffects,
-// computeGeneralizedGravity and computeCoriolisMatrix on symbols, and saves
-// each as a serialized casadi::Function that Python loads.
+// computeGeneralizedGravity, computeCoriolisMatrix, computeRNEADerivatives and
+// computeABADerivatives on symbols, and saves each as a serialized
+// casadi::Function that Python loads.
 //
 // Joint models: the 1-DOF ones (RX..PU), and the multi-DOF FF (free-flyer,
 // q = x y z qx qy qz qw, v = linear angular in the joint frame), SPH
@@ -25,8 +26,10 @@
 #include <pinocchio/autodiff/casadi.hpp>
 
 #include <pinocchio/multibody.hpp>
+#include <pinocchio/algorithm/aba-derivatives.hpp>
 #include <pinocchio/algorithm/aba.hpp>
 #include <pinocchio/algorithm/crba.hpp>
+#include <pinocchio/algorithm/rnea-derivatives.hpp>
 #include <pinocchio/algorithm/rnea.hpp>
 
 #include <casadi/casadi.hpp>
@@ -212,6 +215,26 @@ int main(int argc, char** argv) {
   save("nle", {q, v, pi}, {"q", "qd", "p"}, to_sx(VecSX(pin::nonLinearEffects(ms, d, qc, vv))));
   save("g", {q, pi}, {"q", "p"}, to_sx(VecSX(pin::computeGeneralizedGravity(ms, d, qc))));
   save("coriolis", {q, v, pi}, {"q", "qd", "p"}, to_sx(MatSX(pin::computeCoriolisMatrix(ms, d, qc, vv))));
-  std::cout << "cpin: " << nq_in << " configurations, " << nv << " velocities, 8 functions in " << out << "\n";
+  // The analytic derivatives (Carpentier and Mansard 2018); the symmetric third output is filled in its upper
+  // triangle only (copying it down costs no operation).
+  auto save3 = [&](const std::string& name, const std::vector<SX>& ins, const std::vector<std::string>& names,
+                   MatSX d1, MatSX d2, MatSX d3) {
+    d3.triangularView<Eigen::StrictlyLower>() = d3.transpose().triangularView<Eigen::StrictlyLower>();
+    casadi::Function f(name, ins, {to_sx(d1), to_sx(d2), to_sx(d3)}, names, {"d_dq", "d_dv", "d_dlast"});
+    f.save(out + "/" + name + ".casadi");
+  };
+  {
+    DataSX dr(ms);
+    MatSX dq = MatSX::Zero(nv, nv), dv = MatSX::Zero(nv, nv), da = MatSX::Zero(nv, nv);
+    pin::computeRNEADerivatives(ms, dr, qc, vv, av, dq, dv, da);
+    save3("rnea_derivatives", {q, v, a, pi}, {"q", "qd", "qdd", "p"}, dq, dv, da);
+  }
+  {
+    DataSX db(ms);
+    MatSX dq = MatSX::Zero(nv, nv), dv = MatSX::Zero(nv, nv), dt = MatSX::Zero(nv, nv);
+    pin::computeABADerivatives(ms, db, qc, vv, tv, dq, dv, dt);
+    save3("aba_derivatives", {q, v, tau, pi}, {"q", "qd", "tau", "p"}, dq, dv, dt);
+  }
+  std::cout << "cpin: " << nq_in << " configurations, " << nv << " velocities, 10 functions in " << out << "\n";
   return 0;
 }

@@ -5,7 +5,7 @@ a small C++ program (``codegen_templates/cpp/cpin_anchor.cpp``) compiled on
 demand against the headers that the wheels ship: Pinocchio's under
 ``cmeel.prefix/include`` (``pin``), Eigen's (``cmeel-eigen``, or Debian's
 ``libeigen3-dev``), and CasADi's headers and library (``casadi``). It is
-built once into mmgen's cache (about 3 minutes on 2 cores) and reused.
+built once into mmgen's cache (about 8 minutes on 2 cores) and reused.
 
 :func:`cpin_functions` hands the program a robot as Pinocchio reads it (the
 robot's URDF export, so joints, frames and inertias are Pinocchio's own
@@ -108,8 +108,9 @@ def _toolchain() -> tuple[str, list[str], list[str]]:
     return cxx, incs, links
 
 
-#: What the one-time anchor build takes on 2 cores (said before it starts; measured 2.5-3 minutes).
-ANCHOR_BUILD_MINUTES = "about 3 minutes"
+#: What the one-time anchor build takes on 2 cores (said before it starts; measured 7.5 minutes with the
+#: derivative algorithms, 2.5-3 without).
+ANCHOR_BUILD_MINUTES = "about 8 minutes"
 
 
 def _anchor_build():
@@ -344,6 +345,7 @@ def _assemble(fs: dict, nb: int, mode: str) -> tuple[dict, dict]:
         out[mine] = ca.Function(mine, chosen.sx_in(), chosen.call(chosen.sx_in()), chosen.name_in(),
                                 chosen.name_out())
     out["rnea"], out["g"], out["C"], out["nle"] = fs["rnea"], fs["g"], fs["coriolis"], fs["nle"]
+    out["rnea_derivatives"], out["fd_derivatives"] = fs["rnea_derivatives"], fs["aba_derivatives"]
     nle = out["nle"]
     # q has nq entries where the model has multi-DOF joints (or Pinocchio's own configuration), qd nv.
     q, qd, p = (ca.SX.sym(k, nle.numel_in(i)) for i, k in enumerate(("q", "qd", "p")))

@@ -187,8 +187,9 @@ class PinRef:
         """``pin.computeRNEADerivatives``: dtau/dq, dtau/dqd and M, (n, n) each (no mimic joints)."""
         if self.coupled:
             raise ValueError("Pinocchio's RNEA derivatives do not take mimic joints")
-        dq, dv, da = pin.computeRNEADerivatives(self.model, self.data, self.config(q), self._pin_vec(qd),
-                                                self._pin_vec(qdd))
+        # Copies: the returned arrays are views into self.data, which the next call overwrites.
+        dq, dv, da = (np.array(m) for m in pin.computeRNEADerivatives(self.model, self.data, self.config(q),
+                                                                     self._pin_vec(qd), self._pin_vec(qdd)))
         da = np.triu(da) + np.triu(da, 1).T  # Pinocchio fills the upper triangle
         ix = np.ix_(self.iv, self.iv)
         return dq[ix], dv[ix], da[ix]
@@ -200,7 +201,7 @@ class PinRef:
         pin.computeABADerivatives(self.model, self.data, self.config(q), self._pin_vec(qd), self._pin_vec(tau))
         Minv = np.triu(self.data.Minv) + np.triu(self.data.Minv, 1).T
         ix = np.ix_(self.iv, self.iv)
-        return self.data.ddq_dq[ix], self.data.ddq_dv[ix], Minv[ix]
+        return self.data.ddq_dq[ix], self.data.ddq_dv[ix], Minv[ix]  # fancy indexing copies
 
     def fd(self, q, qd, tau):
         """Forward dynamics (ABA), (n,)."""

@@ -358,8 +358,8 @@ def write_markdown(rep: dict, path: Path, command: str, robot_name: str = "mobil
     Path
         ``path``.
     """
-    L = (_header(rep, command) + _table(rep) + _goals(rep) + _scaling(rep) + _floating(rep) + _campaigns(rep)
-         + _profile(rep, robot_name))
+    L = (_header(rep, command) + _table(rep) + _goals(rep) + _scaling(rep) + _floating(rep) + _derivatives(rep)
+         + _campaigns(rep) + _profile(rep, robot_name))
     return atomic_write(path, "\n".join(L) + "\n")
 
 
@@ -571,6 +571,13 @@ def _floating(rep: dict) -> list[str]:
     return floating_markdown(rep)
 
 
+def _derivatives(rep: dict) -> list[str]:
+    if "derivatives" not in rep:  # a report of an mmgen without the section
+        return []
+    from .derivatives import derivatives_markdown
+    return derivatives_markdown(rep)
+
+
 def update_markdown_section(path: Path, lines: list[str], follows: tuple = ("## Tuning and sweeps",
                                                                              "## Where the operations of a step go")
                             ) -> Path:
@@ -612,9 +619,10 @@ def update_markdown_section(path: Path, lines: list[str], follows: tuple = ("## 
 
 
 def floating_main(argv=None) -> int:
-    """Measure the floating-base section alone and write it (only it) into a BENCHMARKS.md; see ``--help``.
+    """Measure one section (floating base, or derivatives) alone and write it (only it) into a BENCHMARKS.md.
 
-    ``python -m mmgen.bench.report --markdown BENCHMARKS.md`` (about 10 minutes on 2 cores).
+    ``python -m mmgen.bench.report --markdown BENCHMARKS.md`` (the floating base, about 10 minutes on 2
+    cores); ``--section derivatives`` the analytic derivatives; see ``--help``.
 
     Parameters
     ----------
@@ -626,11 +634,17 @@ def floating_main(argv=None) -> int:
     int
         The exit code, 0.
     """
+    from .derivatives import SECTION_TITLE as DERIV_TITLE
+    from .derivatives import derivatives_markdown, derivatives_section
     from .floating import SECTION_TITLE, floating_section
     from .suite import _machine
     ap = argparse.ArgumentParser(prog="python -m mmgen.bench.report",
                                  description=f"Measure the '{SECTION_TITLE}' section of BENCHMARKS.md alone.")
-    ap.add_argument("--quick", action="store_true", help="without talos_reduced and the larger trees")
+    ap.add_argument("--section", choices=("floating", "derivatives"), default="floating",
+                    help=f"the section: floating ('{SECTION_TITLE}', default) or derivatives "
+                         f"('{DERIV_TITLE}')")
+    ap.add_argument("--quick", action="store_true", help="without talos_reduced and the larger trees (floating); "
+                                                          "fewer robots and timing rounds (derivatives)")
     ap.add_argument("--markdown", metavar="FILE", help="replace (or add) this section in FILE, the rest untouched")
     ap.add_argument("--json", metavar="FILE", help="write the measurements as JSON")
     ap.add_argument("--no-cold", action="store_true", help="skip the cold builds")
@@ -640,12 +654,14 @@ def floating_main(argv=None) -> int:
     if args.from_json:
         import json
         rep = json.loads(Path(args.from_json).read_text())
-        args.quick = rep["floating"].get("quick", False)
-    else:
+        args.quick = rep[args.section].get("quick", False)
+    elif args.section == "floating":
         rep = {**_machine(), "floating": floating_section(args.quick, cold=not args.no_cold)}
-    command = "python -m mmgen.bench.report" + (" --quick" if args.quick else "") + \
-        (f" --markdown {args.markdown}" if args.markdown else "")
-    lines = floating_markdown(rep, command)
+    else:
+        rep = {**_machine(), "derivatives": derivatives_section(args.quick)}
+    command = ("python -m mmgen.bench.report" + ("" if args.section == "floating" else " --section derivatives")
+               + (" --quick" if args.quick else "") + (f" --markdown {args.markdown}" if args.markdown else ""))
+    lines = (floating_markdown if args.section == "floating" else derivatives_markdown)(rep, command)
     print("\n".join(lines))
     if args.json:
         import json

@@ -40,6 +40,7 @@ from .cases import (
     temporary_folder,
     tuning_cases,
 )
+from .derivatives import derivatives_section
 from .floating import floating_section
 from .scaling import SCALING_NS, cold_build, scaling
 
@@ -295,8 +296,11 @@ def run_suite(robot_name: str = "mobile_manipulator", quick: bool = False, seed:
         cold["xArm7 (example-robot-data)"] = cold_build(f"mmgen.load_robot({str(arm)!r})")
     log.info("floating base against cpin and adam")
     floating = floating_section(quick)
+    log.info("analytic derivatives against Pinocchio's")
+    derivs = derivatives_section(quick)
     return {**_machine(), "quick": quick, "rows": [asdict(r) for r in rows], "step_ops": ops, "peak_flops": peak,
-            "peak_fraction": frac, "scaling": scal, "cold_builds": cold, "floating": floating}
+            "peak_fraction": frac, "scaling": scal, "cold_builds": cold, "floating": floating,
+            "derivatives": derivs}
 
 
 def _xarm7() -> Path | None:
