@@ -22,6 +22,8 @@ import casadi as ca
 import numpy as np
 import pytest
 from pinref import PinRef, random_params
+from test_floating import _random_tree
+from test_floating import close as _close
 
 from mmgen.bench.chains import random_chain
 from mmgen.model.toml_reader import spec_from_dict
@@ -31,11 +33,8 @@ RTOL = 1e-10
 
 
 def close(a, b, what, tol=RTOL):
-    a, b = np.asarray(a, float), np.asarray(b, float)
-    assert a.shape == b.shape, f"{what}: shape {a.shape} against {b.shape}"
-    scale = max(float(np.max(np.abs(b))), 1.0)
-    err = float(np.max(np.abs(a - b)))
-    assert err <= tol * scale, f"{what}: max error {err:.3e} at scale {scale:.3e}"
+    """Agreement to ``tol`` relative to max(1, |b|) (test_floating's check, a tighter default)."""
+    _close(a, b, what, tol)
 
 
 @pytest.mark.parametrize("backend", ["c", "casadi"])
@@ -78,7 +77,6 @@ def test_baked_mode_rnea_derivatives_are_pinocchios(mm_robot):
 ])
 def test_random_tree_rnea_derivatives_are_pinocchios(seed, types):
     pin = pytest.importorskip("pinocchio", reason="Pinocchio (pip install pin, or '.[test]') is the reference here")
-    from test_floating import _random_tree
     rng = np.random.default_rng(seed)
     d, model = _random_tree(rng, types)
     robot = Robot(spec_from_dict(d, "tree.toml"))
@@ -147,7 +145,6 @@ def test_mimic_chain_rnea_derivatives_follow_the_chain_rule():
 
 def test_derivatives_are_central_differences_of_the_compiled_functions():
     """A floating tree in compiled C: columns of the derivatives against (f(q (+) h e_k) - f(q (-) h e_k)) / 2h."""
-    from test_floating import _random_tree
     rng = np.random.default_rng(8)
     d, _ = _random_tree(rng, ["free-flyer", "revolute", "spherical", "revolute", "prismatic"])
     robot = Robot(spec_from_dict(d, "tree.toml"))

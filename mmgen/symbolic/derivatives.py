@@ -39,7 +39,6 @@ from dataclasses import dataclass
 import sympy as sp
 
 from ..model import RobotSpec
-from ..model.params import layout
 from .program import ONE, ZERO, Program, cross, dot, mv
 from .recursive import (
     PARAM_MODES,
@@ -50,11 +49,11 @@ from .recursive import (
     _elimination_tree,
     _ltdl_apply,
     _ltdl_factor,
-    _num,
     _sdot,
     _Tree,
     _world,
     _world_joint_velocity,
+    model_inputs,
 )
 
 __all__ = ["RneaDerivatives", "FdDerivatives", "derive_rnea_derivatives", "derive_fd_derivatives"]
@@ -261,18 +260,8 @@ def _rnea_derivatives(prog: Program, tree: _Tree, qd, qdd=None, solve=None):
 def _inputs(spec: RobotSpec, mode: ParamMode, last: str):
     if mode not in PARAM_MODES:
         raise ValueError(f"parameter mode must be 'inputs' or 'baked', got {mode!r}")
-    lay = layout(spec)
-    q = [sp.Symbol(f"q_{m}", real=True) for m in spec.q_names()]
-    v = [sp.Symbol(f"qd_{m}", real=True) for m in spec.v_names()]
-    x = [sp.Symbol(f"{last}_{m}", real=True) for m in spec.v_names()]
-    if mode == "inputs":
-        params = [sp.Symbol(nm, real=True) for nm in lay.names]
-        table = dict(zip(lay.names, params))
-    else:
-        params = []
-        table = {nm: _num(val) for nm, val in zip(lay.names, lay.values)}
-    prog = Program("_v")
-    return q, v, x, params, prog, _Tree(spec, prog, q, table.__getitem__)
+    q, (v, x), params, prog, tree = model_inputs(spec, mode, ("qd", last))
+    return q, v, x, params, prog, tree
 
 
 def derive_fd_derivatives(spec: RobotSpec, mode: ParamMode = "inputs") -> FdDerivatives:

@@ -1259,6 +1259,39 @@ def _centroidal(prog: Program, tree: _Tree, Ic, Fw) -> tuple[list, list, list]:
     return c, J, A
 
 
+def model_inputs(spec: RobotSpec, mode: ParamMode, velocity_inputs: tuple[str, ...]):
+    """The input symbols of a derivation, an empty program and the robot's tree on them.
+
+    Parameters
+    ----------
+    spec : RobotSpec
+    mode : {"inputs", "baked"}
+    velocity_inputs : tuple of str
+        Prefixes of the inputs of nv entries after q (``("qd", "qdd", "tau")``).
+
+    Returns
+    -------
+    (q, vectors, params, prog, tree)
+        q (nq symbols), one list of nv symbols per prefix, the parameter symbols (empty when
+        baked), the :class:`Program` and the ``_Tree``.
+    """
+    lay = layout(spec)
+    # sp.Symbol, not sp.symbols: the latter parses its string (commas, spaces
+    # and colons would split or expand a name).
+    q = [sp.Symbol(f"q_{m}", real=True) for m in spec.q_names()]
+    vecs = tuple([sp.Symbol(f"{k}_{m}", real=True) for m in spec.v_names()] for k in velocity_inputs)
+    if mode == "inputs":
+        params = [sp.Symbol(nm, real=True) for nm in lay.names]
+        table = dict(zip(lay.names, params))
+    else:
+        params = []
+        table = {nm: _num(v) for nm, v in zip(lay.names, lay.values)}
+    # Input names all contain a letter before any digit run and none starts with "_",
+    # so the intermediate names "_v<k>" cannot collide with them.
+    prog = Program("_v")
+    return q, vecs, params, prog, _Tree(spec, prog, q, table.__getitem__)
+
+
 def derive(spec: RobotSpec, mode: ParamMode = "inputs") -> SymbolicModel:
     """Derive the symbolic dynamics of a robot by the recursive algorithms.
 
@@ -1279,22 +1312,7 @@ def derive(spec: RobotSpec, mode: ParamMode = "inputs") -> SymbolicModel:
     t0 = time.perf_counter()
     lay = layout(spec)
     nv = spec.nv
-    # sp.Symbol, not sp.symbols: the latter parses its string (commas, spaces
-    # and colons would split or expand a name).
-    q = [sp.Symbol(f"q_{m}", real=True) for m in spec.q_names()]
-    qd = [sp.Symbol(f"qd_{m}", real=True) for m in spec.v_names()]
-    qdd = [sp.Symbol(f"qdd_{m}", real=True) for m in spec.v_names()]
-    tau_in = [sp.Symbol(f"tau_{m}", real=True) for m in spec.v_names()]
-    if mode == "inputs":
-        params = [sp.Symbol(nm, real=True) for nm in lay.names]
-        table = dict(zip(lay.names, params))
-    else:
-        params = []
-        table = {nm: _num(v) for nm, v in zip(lay.names, lay.values)}
-    # Input names all contain a letter before any digit run and none starts with "_",
-    # so the intermediate names "_v<k>" cannot collide with them.
-    prog = Program("_v")
-    tree = _Tree(spec, prog, q, table.__getitem__)
+    q, (qd, qdd, tau_in), params, prog, tree = model_inputs(spec, mode, ("qd", "qdd", "tau"))
 
     # Per body: a mimic joint moves at multiplier times its leader's rate.
     qd_b, qdd_b = tree.spread(prog, qd), tree.spread(prog, qdd)
