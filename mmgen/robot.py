@@ -254,7 +254,7 @@ class Robot:
             unusable cache folder).
         derivatives : bool
             Also ``rnea_derivatives`` and ``fd_derivatives`` (analytic dtau/dq, dtau/dqd, M and dqdd/dq,
-            dqdd/dqd, M^-1), compiled into a library of their own.
+            dqdd/dqd, M^-1); with ``c`` the library holding them and the dynamics is a cache entry of its own.
         params : deprecated alias of ``mode``
 
         Returns
