@@ -43,6 +43,7 @@ from .program import ONE, ZERO, Program, cross, dot, mv
 from .recursive import (
     PARAM_MODES,
     ParamMode,
+    _add_coriolis,
     _apply_inertia,
     _body_coriolis,
     _composites,
@@ -184,10 +185,7 @@ def _rnea_derivatives(prog: Program, tree: _Tree, qd, qdd=None, solve=None):
     for i in reversed(range(n)):
         lam = tree.parent[i]
         if lam >= 0:
-            Bp, Pp = Bc[lam]
-            Bi, Pi = Bc[i]
-            Bc[lam] = ([[prog.let(Bp[r][k] + Bi[r][k]) for k in range(3)] for r in range(3)],
-                       prog.vec([Pp[k] + Pi[k] for k in range(3)]))
+            Bc[lam] = _add_coriolis(prog, Bc[lam], Bc[i])
             F[lam] = _vec6(prog, _add6(F[lam], F[i]))
     # M, and the covectors Ic_j S_d its rows are made of (the derivative rows below reuse them).
     M = [[ZERO] * nd for _ in range(nd)]

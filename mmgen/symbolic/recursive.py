@@ -771,6 +771,13 @@ def _body_coriolis(prog: Program, Iw, w, v) -> tuple[list, list]:
     return B, P
 
 
+def _add_coriolis(prog: Program, X, Y) -> tuple:
+    """The sum of two operators of :func:`_body_coriolis`, ``(B_ww, P)`` each (a composite's)."""
+    (Bx, Px), (By, Py) = X, Y
+    return ([[prog.let(Bx[r][k] + By[r][k]) for k in range(3)] for r in range(3)],
+            prog.vec([Px[k] + Py[k] for k in range(3)]))
+
+
 def _coriolis(prog: Program, tree: _Tree, world: _World, bodyI, Ic, Fs, qd) -> list:
     """Christoffel-consistent Coriolis matrix, O(n^2) (Echeandia & Wensing 2021, Algorithm 1), body level."""
     n = tree.n
@@ -792,10 +799,7 @@ def _coriolis(prog: Program, tree: _Tree, world: _World, bodyI, Ic, Fs, qd) -> l
     for i in reversed(range(n)):
         lam = tree.parent[i]
         if lam >= 0:
-            Bp, Pp = Bc[lam]
-            Bi, Pi = Bc[i]
-            Bc[lam] = ([[prog.let(Bp[r][k] + Bi[r][k]) for k in range(3)] for r in range(3)],
-                       prog.vec([Pp[k] + Pi[k] for k in range(3)]))
+            Bc[lam] = _add_coriolis(prog, Bc[lam], Bc[i])
     C = [[ZERO] * tree.nd for _ in range(tree.nd)]
     for j, b in enumerate(tree.bodies):
         m, h, Ib = Ic[j]
