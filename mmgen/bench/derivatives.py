@@ -99,7 +99,12 @@ def _cpin_derivatives(sub: dict, cm, q, v, x, which: str):
         from .floating import _pin_q
         qp = _pin_q(sub["robot"], sub["model"], q)
         return [np.asarray(o) for o in f(qp, v, x, cm.params)]
-    perm = lambda y: (lambda out: (out.__setitem__(order, y), out)[1])(np.empty_like(y))  # noqa: E731
+
+    def perm(y):  # mmgen's joint order -> Pinocchio's velocity order
+        out = np.empty_like(y)
+        out[order] = y
+        return out
+
     outs = f(perm(q), perm(v), perm(x), cm.params)
     return [np.asarray(o)[np.ix_(order, order)] for o in outs]
 

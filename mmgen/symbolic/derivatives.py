@@ -39,7 +39,7 @@ from dataclasses import dataclass
 import sympy as sp
 
 from ..model import RobotSpec
-from .program import ONE, ZERO, Program, cross, dot, mv
+from .program import ONE, ZERO, Program, cross, dot, mtv, mv
 from .recursive import (
     PARAM_MODES,
     ParamMode,
@@ -149,8 +149,7 @@ def _dI_transpose(prog: Program, Bc, s) -> list:
     """The angular part of ``dI^T s`` (its linear part is zero): ``2 (B_ww^T s_w + P x s_v)``."""
     Bww, P = Bc
     w, v = s
-    Bt = [Bww[0][c] * w[0] + Bww[1][c] * w[1] + Bww[2][c] * w[2] for c in range(3)]
-    Pv = cross(P, v)
+    Bt, Pv = mtv(Bww, w), cross(P, v)
     return prog.vec([2 * (Bt[k] + Pv[k]) for k in range(3)])
 
 
@@ -211,14 +210,12 @@ def _rnea_derivatives(prog: Program, tree: _Tree, qd, qdd=None, solve=None):
             alpha[i] = _vec6(prog, _add6(up, _world_joint_velocity(world, b, qdd)))
             A[i] = _vec6(prog, _add6(A[i], alpha[i]))
         # Composite j's force gains the sum over its subtree of I_i alpha_i, gathered bottom-up.
-        G = [None] * n
+        G = [_apply_inertia(*bodyI[i], *alpha[i]) for i in range(n)]
         for i in reversed(range(n)):
-            G[i] = _apply_inertia(*bodyI[i], *alpha[i])
-            for c, bc in enumerate(tree.bodies):
-                if bc.parent == i:
-                    G[i] = _add6(G[i], G[c])
             G[i] = _vec6(prog, G[i])
             F[i] = _vec6(prog, _add6(F[i], G[i]))
+            if tree.parent[i] >= 0:
+                G[tree.parent[i]] = _add6(G[tree.parent[i]], G[i])
     dAdq, dAdv = [None] * nd, [None] * nd
     for b in tree.bodies:
         lam = b.parent
@@ -267,9 +264,10 @@ def derive_fd_derivatives(spec: RobotSpec, mode: ParamMode = "inputs") -> FdDeri
 
     ``qdd = fd(q, v, tau)`` solves ``rnea(q, v, qdd) = tau``, so ``dqdd/dq = -M^-1 dtau/dq``,
     ``dqdd/dv = -M^-1 dtau/dv`` (both at that qdd) and ``dqdd/dtau = M^-1`` (Pinocchio's
-    ``computeABADerivatives``): the articulated-body algorithm for qdd (the mass matrix's
-    L^T D L along the tree where mimic joints couple coordinates), :func:`derive_rnea_derivatives`'
-    recursion at it, and the tree's L^T D L factors of M for every solve (a branch adds no fill-in).
+    ``computeABADerivatives``). One pass of :func:`derive_rnea_derivatives`' recursion serves all:
+    run at qdd = 0 it gives M and the bias ``C qd + g``, qdd follows from the tree's L^T D L of M
+    (a branch adds no fill-in), the pass goes on at that qdd, and the same factors serve the
+    ``3 nv`` solves for M^-1 and the two derivative matrices.
 
     Parameters
     ----------
