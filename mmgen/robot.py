@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .codegen import compiled_functions
+from .codegen import DifferentiableFunctions, compiled_functions
 from .controllers import build_controllers
 from .errors import CacheError, CompileError, CompilerNotFound
 from .functions import DYNAMICS, Dynamics, Registry, build_dynamics
@@ -276,9 +276,10 @@ class Robot:
             if derivatives:
                 names += tuple(d.name for d in DERIVATIVE_FUNCTIONS)
             try:
-                funcs = compiled_functions(self.info, mode, names,
-                                           lambda: self.registry(mode, derivatives=derivatives))
-                return Dynamics(funcs, self.n, defaults, mode, "c")
+                factory = lambda: self.registry(mode, derivatives=derivatives)  # noqa: E731
+                funcs = compiled_functions(self.info, mode, names, factory)
+                return Dynamics(funcs, self.n, defaults, mode, "c",
+                                DifferentiableFunctions(self.info, mode, names, factory))
             except (CompilerNotFound, CompileError, CacheError) as exc:
                 if backend == "c":
                     raise

@@ -14,7 +14,9 @@ scaling set, and floating trees and solo12 under a free-flyer):
 3. per call from Python: ``dyn.rnea_derivatives`` and ``dyn.fd_derivatives``
    of ``robot.dynamics(derivatives=True)`` (compiled C) beside
    ``pin.computeRNEADerivatives`` and ``pin.computeABADerivatives``, interleaved
-   (:func:`mmgen.bench.floating.time_interleaved`).
+   (:func:`mmgen.bench.floating.time_interleaved`);
+4. ipopt on the README's trajectory optimisation with the compiled functions
+   (compiled derivatives) against the SX functions (:mod:`mmgen.bench.mpc`).
 
 ``python -m mmgen.bench.report --section derivatives --markdown BENCHMARKS.md``
 measures and writes this section alone; ``mmgen bench`` measures it with the rest.
@@ -223,7 +225,7 @@ def call_cases(sub: dict, seed: int = 9) -> list[Case]:
     return cases
 
 
-def derivatives_section(quick: bool = False, per_call: bool = True, repeats: int = 15) -> dict:
+def derivatives_section(quick: bool = False, per_call: bool = True, repeats: int = 15, ipopt: bool = True) -> dict:
     """Measure the section (see the module docstring).
 
     Parameters
@@ -234,11 +236,14 @@ def derivatives_section(quick: bool = False, per_call: bool = True, repeats: int
         Time the calls from Python (else counts only).
     repeats : int
         Timing rounds.
+    ipopt : bool
+        Time ipopt on the README's trajectory optimisation (:func:`mmgen.bench.mpc.ipopt_timing`).
 
     Returns
     -------
     dict
-        ``rows`` (per robot), ``messages`` (why the anchor is missing), ``per_call`` (timing rows).
+        ``rows`` (per robot), ``messages`` (why the anchor is missing), ``per_call`` (timing rows),
+        ``ipopt`` (rows of :func:`mmgen.bench.mpc.ipopt_timing`, or empty).
     """
     from .floating import time_interleaved
     subs = _subjects(quick)
@@ -254,7 +259,12 @@ def derivatives_section(quick: bool = False, per_call: bool = True, repeats: int
         cases = [c for sub in subs if sub["name"] in ("mobile_manipulator", "chain7", "solo12", "ftree12")
                  for c in call_cases(sub)]
         timing = [dict(r.__dict__) for r in time_interleaved(cases, 5 if quick else repeats)]
-    return {"quick": quick, "rows": rows, "messages": msgs, "per_call": timing}
+    solves = []
+    if ipopt:
+        from .mpc import ipopt_timing
+        log.info("derivatives: ipopt on the README's trajectory optimisation, compiled and SX functions")
+        solves = ipopt_timing(repeats=2 if quick else 3)
+    return {"quick": quick, "rows": rows, "messages": msgs, "per_call": timing, "ipopt": solves}
 
 
 def _ratio(mine: int, theirs: int | None) -> str:
@@ -332,10 +342,39 @@ def derivatives_markdown(rep: dict, command: str | None = None) -> list[str]:
                 L.append(f"| {group} | {_t(mm['median_s'])} ({_t(mm['min_s'])} - {_t(mm['max_s'])}) | "
                          f"{_t(pp['median_s'])} ({_t(pp['min_s'])} - {_t(pp['max_s'])}) | "
                          f"{mm['median_s'] / pp['median_s']:.2f} |")
+    ipopt_over = []
+    if sec.get("ipopt"):
+        L += ["", "ipopt on the README's trajectory optimisation (the built-in robot reaches an end-effector goal "
+              "and stops, 30 shooting intervals of 2 RK4 steps, torque and velocity limits; "
+              "`mmgen.bench.mpc.reach_problem`): the same problem built on `robot.dynamics().functions` "
+              "(compiled C with compiled derivatives) and on `robot.dynamics(backend='casadi').functions` (SX, "
+              "CasADi's virtual machine), the same ipopt options; wall time per iteration of the fastest of "
+              "several solves (the first compiled one, which builds the derivative libraries, not counted), "
+              "of which ipopt's callbacks (`t_wall_nlp_*`: constraints, their Jacobian, the Lagrangian's "
+              "Hessian); the rest is ipopt's own work (linear algebra), the same for both. Iterates: largest "
+              "difference of the two after the given number of iterations and at the solution.", "",
+              "| Hessian | iterations: C, SX | per iteration: C | per iteration: SX | C / SX | "
+              "callbacks per iteration: C, SX | iterates apart (iteration) | solutions apart |",
+              "|---|---|---|---|---|---|---|---|"]
+        for r in sec["ipopt"]:
+            c, x = r["c"], r["casadi"]
+            cb = [sum(b["evaluation_seconds"].values()) / max(1, b["iterations"]) for b in (c, x)]
+            L.append(f"| {r['hessian']} | {c['iterations']}, {x['iterations']} | {c['per_iteration'] * 1e3:.1f} ms "
+                     f"| {x['per_iteration'] * 1e3:.1f} ms | {r['ratio']:.2f} | {cb[0] * 1e3:.1f}, "
+                     f"{cb[1] * 1e3:.1f} ms | {r['iterate_diff']:.1e} ({r['compare_at']}) | "
+                     f"{r['solution_diff']:.1e} |")
+            if r["ratio"] > 0.3:
+                ipopt_over.append(f"{r['hessian']} {r['ratio']:.2f}x")
+            if r["iterate_diff"] > 1e-8:
+                ipopt_over.append(f"{r['hessian']}: iterates {r['iterate_diff']:.1e} apart")
     L += ["", "| goal | met |", "|---|---|",
           "| operations of rnea_derivatives and fd_derivatives at most cpin's (Pinocchio's analytic derivatives "
           "on CasADi SX), every robot above, inputs mode | " + ("yes" if not over else "**no**: " + "; ".join(over))
           + " |",
           "| fd_derivatives at most 0.5x CasADi's AD of mmgen's fd | "
           + ("yes" if not ad_over else "**no**: " + "; ".join(ad_over)) + " |"]
+    if sec.get("ipopt"):
+        L.append("| ipopt per iteration with the compiled functions at most 0.3x that with the SX ones, exact "
+                 "Hessian and L-BFGS, iterates the same to 1e-8 | "
+                 + ("yes" if not ipopt_over else "**no**: " + "; ".join(ipopt_over)) + " |")
     return L

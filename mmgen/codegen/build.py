@@ -39,7 +39,9 @@ import shlex
 import shutil
 import subprocess
 import tempfile
+import threading
 import time
+from collections.abc import Mapping
 from pathlib import Path
 
 import casadi as ca
@@ -50,11 +52,11 @@ from ..errors import CacheError, CompileError, CompilerNotFound
 from ..fsutil import atomic_write
 from ..functions import casadi_name
 from ..model.info import ModelInfo
-from .emit import emit, tool_versions
+from .emit import AD_PREFIXES, banner, derivatives_source, emit, function_source, tool_versions
 
 __all__ = ["CompilerNotFound", "CompileError", "CacheError", "find_compiler", "cache_dir", "compiled_functions",
            "check_toolchain", "build_shared_library", "compiled_source", "compiled_library", "CFLAGS",
-           "code_fingerprint"]
+           "code_fingerprint", "differentiable_function", "DifferentiableFunctions"]
 
 log = logging.getLogger(__name__)
 
@@ -436,6 +438,96 @@ def compiled_functions(model: ModelInfo, mode: str, functions: tuple[str, ...],
 
     return _cached(key, folder, build)
 
+
+def differentiable_function(model: ModelInfo, mode: str, functions: tuple[str, ...], name: str,
+                            registry_factory) -> ca.Function:
+    """One function of a robot's compiled library, loaded from a library that also holds its derivatives.
+
+    The library holds the function ``F`` (the object file of :func:`compiled_functions`'
+    library, reused from the cache) and the derivative functions of
+    :data:`mmgen.codegen.emit.AD_PREFIXES`, all compiled C, so that CasADi differentiates the
+    loaded ``casadi.external`` (Jacobians, forward and reverse mode, exact Hessians) without a
+    Python callback. Built on first use, in a cache entry of its own.
+
+    Parameters
+    ----------
+    model : ModelInfo
+    mode : {"inputs", "baked"}
+    functions : tuple of str
+        The registry's functions (part of the key, as in :func:`compiled_functions`).
+    name : str
+        The function to load (one of ``functions``).
+    registry_factory : callable () -> Registry
+        Called only on a cache miss.
+
+    Returns
+    -------
+    casadi.Function
+
+    Raises
+    ------
+    CompilerNotFound, CompileError, CacheError
+    """
+    if name not in functions:
+        raise KeyError(name)
+    _usable_cache()
+    key = _sha(_library_key(model, mode, tuple(functions)) + "\0derivatives\0" + name)
+    folder = cache_dir() / "libs" / key
+    cname = casadi_name(model.name, name)
+
+    def build():
+        f = registry_factory()[name].function
+        first = banner(model.name, model.structure_hash("inputs"))  # as emit's: the object is shared
+        sources = {f"{model.name}_{name}.c": function_source(cname, f, "double", first)[0]}
+        sources.update({f"{model.name}_{name}_{prefix.rstrip('_')}.c": code
+                        for prefix, code in derivatives_source(cname, f, first).items()})
+        log.info("compiling %s of %s with its derivatives (%s) for CasADi, once", name, model.name,
+                 ", ".join(p + cname for p in AD_PREFIXES))
+        return _build_into(folder, sources, {name: cname}, {"robot": model.name, "params": mode,
+                                                            "derivatives": list(AD_PREFIXES)}, LARGE_CFLAGS)
+
+    return _cached(key, folder, build)[name]
+
+
+class DifferentiableFunctions(Mapping):
+    """A robot's compiled functions as CasADi can differentiate them, each built on first use.
+
+    ``functions[name]`` is a ``casadi.external`` whose library also holds its derivatives
+    (:func:`differentiable_function`): the first access of a function compiles them (seconds to a
+    minute, logged; cached afterwards), later ones load the cached library.
+
+    Parameters
+    ----------
+    model : ModelInfo
+    mode : {"inputs", "baked"}
+    functions : tuple of str
+        The names, in the registry's order.
+    registry_factory : callable () -> Registry
+        Called only on a cache miss.
+    """
+
+    def __init__(self, model: ModelInfo, mode: str, functions: tuple[str, ...], registry_factory):
+        self._args = (model, mode, tuple(functions))
+        self._factory = registry_factory
+        self._loaded: dict[str, ca.Function] = {}
+        self._lock = threading.Lock()
+
+    def __getitem__(self, name: str) -> ca.Function:
+        if name not in self._args[2]:
+            raise KeyError(name)
+        with self._lock:  # one build per name, whichever thread asks first
+            if name not in self._loaded:
+                self._loaded[name] = differentiable_function(*self._args, name, self._factory)
+            return self._loaded[name]
+
+    def __iter__(self):
+        return iter(self._args[2])
+
+    def __len__(self) -> int:
+        return len(self._args[2])
+
+    def __repr__(self) -> str:
+        return f"DifferentiableFunctions({', '.join(self._args[2])}; loaded: {', '.join(self._loaded) or 'none'})"
 
 def compiled_library(name: str, code: str) -> Path:
     """Compile one C file into the cache, keyed by its text, and return the shared library's path.

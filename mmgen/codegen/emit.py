@@ -59,7 +59,8 @@ from .capi import STACK_SLACK_BYTES, code_work
 from .templates import function_context, render
 
 __all__ = ["Tree", "emit", "write", "check", "explain", "read_manifest", "ownership", "CheckResult",
-           "function_source", "banner", "tool_versions", "Precision", "PRECISIONS", "MANIFEST_FORMAT"]
+           "function_source",
+           "derivatives_source", "AD_PREFIXES", "banner", "tool_versions", "Precision", "PRECISIONS", "MANIFEST_FORMAT"]
 
 log = logging.getLogger(__name__)
 
@@ -207,6 +208,53 @@ def function_source(cname: str, f: ca.Function, precision: Precision, first_line
         code = to_single_precision(code)
     return (first_line + "\n" if first_line else "") + code, g
 
+
+
+#: CasADi's derivative functions of a function ``F`` that a differentiable library holds beside it, by
+#: the names ``casadi.external`` looks up: a forward and a reverse directional derivative (``fwd1_F``,
+#: ``adj1_F``); the forward derivatives of both (``fwd1_fwd1_F``: what an integrator's forward
+#: sensitivities differentiate; ``fwd1_adj1_F``: Hessian-vector products, so ipopt's exact Hessian);
+#: and the full Jacobian ``jac_F``, which CasADi takes instead of many directional calls where its
+#: heuristic finds that cheaper, as it does for SX functions (so the iterates of a solver are those it
+#: makes on the SX functions).
+AD_PREFIXES = ("fwd1_", "adj1_", "fwd1_fwd1_", "fwd1_adj1_", "jac_")
+
+
+def derivatives_source(cname: str, f: ca.Function, first_line: str = "") -> dict[str, str]:
+    """C sources of the derivative functions of :data:`AD_PREFIXES` of one SX function (double precision).
+
+    Parameters
+    ----------
+    cname : str
+        The C symbol of the function itself (``F``); the derivatives are exported as
+        ``fwd1_F``, ``adj1_F``, ``fwd1_fwd1_F``, ``fwd1_adj1_F`` and ``jac_F``, CasADi's
+        external-function conventions, so that a ``casadi.external`` of ``F`` loaded from
+        a library that holds them is differentiable to second order.
+    f : casadi.Function
+        An SX function (renamed ``cname`` if needed).
+    first_line : str
+        A banner line put before CasADi's output.
+
+    Returns
+    -------
+    dict of str -> str
+        Prefix (``"fwd1_"``, ...) -> the C file of that derivative: one file each, so that
+        they compile in parallel.
+    """
+    if not f.is_a("SXFunction"):
+        raise ValueError(f"{f.name()!r}: derivatives are generated for SX functions only")
+    if f.name() != cname:
+        sx_in = f.sx_in()
+        f = ca.Function(cname, sx_in, f.call(sx_in), f.name_in(), f.name_out())
+    derivs = [f.forward(1), f.reverse(1), f.forward(1).forward(1), f.reverse(1).forward(1), f.jacobian()]
+    out = {}
+    for prefix, d in zip(AD_PREFIXES, derivs):
+        assert d.name() == prefix + cname, (d.name(), prefix + cname)
+        # CasADi's AD graphs repeat subexpressions; common ones are merged as in every function.
+        ins = d.sx_in()
+        out[prefix] = function_source(d.name(), ca.Function(d.name(), ins, ca.cse(d.call(ins)), d.name_in(),
+                                                            d.name_out()), "double", first_line)[0]
+    return out
 
 #: Recognises a manifest that mmgen wrote.
 MANIFEST_FORMAT = "mmgen-generated-tree/1"

@@ -104,7 +104,7 @@ def _method(d: FunctionDef):
     state = [k for k in d.inputs if k != "p"]
 
     def call(self, *args, p=None):
-        if d.name not in self.functions:
+        if d.name not in self._functions:
             raise AttributeError(f"{d.name}: this robot has no such function (the frames_* functions exist "
                                  "when frames are requested: load_robot(..., frames=[...]); com, com_jacobian "
                                  "and centroidal for a floating base: load_robot(..., root_joint='free-flyer'); "
@@ -133,6 +133,16 @@ class Dynamics:
     ``jacobian``, ``energy``, ``friction``) are those of
     :data:`mmgen.functions.dynamics.DYNAMICS`.
 
+    Parameters
+    ----------
+    functions : mapping of str -> casadi.Function
+        The functions the methods call.
+    n, params, mode, backend
+        As the attributes below.
+    differentiable : mapping of str -> casadi.Function or None
+        What :attr:`functions` gives users, when it is not ``functions`` itself: the same functions
+        loaded from libraries that also hold their derivatives (compiled backend).
+
     Attributes
     ----------
     n : int
@@ -141,14 +151,21 @@ class Dynamics:
         Default parameter vector (empty in ``baked`` mode).
     mode : {"inputs", "baked"}
     backend : {"casadi", "c"}
-    functions : dict of str -> casadi.Function
-        The functions behind the methods, for code generation or for use
-        inside other CasADi graphs.
+    functions : mapping of str -> casadi.Function
+        The functions behind the methods, for use inside other CasADi graphs (``casadi.Opti``,
+        ``nlpsol``, ``integrator``, ``Function.map``), which differentiates them. With
+        ``backend="casadi"`` the SX functions themselves (derivatives to any order); with ``"c"``
+        compiled ``casadi.external`` functions whose libraries hold their first and second
+        derivatives as compiled C (:class:`mmgen.codegen.build.DifferentiableFunctions`: each is
+        built on first access).
     """
 
     def __init__(self, functions: Mapping[str, ca.Function], n: int, params: np.ndarray,
-                 mode: str, backend: str):
-        self.functions = dict(functions)
+                 mode: str, backend: str, differentiable: Mapping[str, ca.Function] | None = None):
+        # The methods call ``functions``; users get ``differentiable`` where it differs (the same
+        # functions, loaded from libraries that also hold their derivatives).
+        self._functions = dict(functions)
+        self.functions = self._functions if differentiable is None else differentiable
         self.n = n
         self.params = np.asarray(params, dtype=float).copy()
         self.params.setflags(write=False)  # the fast path relies on the defaults never changing
@@ -160,12 +177,12 @@ class Dynamics:
         self._thread_buffers()
         owner = threading.get_ident()
         for d in DYNAMICS + FRAME_FUNCTIONS + FLOATING_FUNCTIONS + DERIVATIVE_FUNCTIONS:
-            if d.name in self.functions:
+            if d.name in self._functions:
                 # Instance attributes shadow the (documented, checked) class methods.
                 setattr(self, d.name, _fast_method(self, d, owner))
 
     def _thread_buffers(self) -> dict:
-        self._local.fast = {k: FastFunction(f) for k, f in self.functions.items()}
+        self._local.fast = {k: FastFunction(f) for k, f in self._functions.items()}
         return self._local.fast
 
     def batch(self, name: str, *states, p=None):
@@ -187,7 +204,7 @@ class Dynamics:
             Each output stacked over the states: (N,) for scalars, (N, rows) for vectors,
             (N, rows, cols) for matrices.
         """
-        f = self.functions[name]
+        f = self._functions[name]
         kinds = [f.name_in(i) for i in range(f.n_in())]
         nstate = len(kinds) - 1
         if len(states) != nstate:
@@ -266,7 +283,7 @@ def _fast_method(dyn: Dynamics, d: FunctionDef, owner: int):
 
     Its own FunctionBuffer (not the thread's), so the checked path stays independent.
     """
-    f = dyn.functions[d.name]
+    f = dyn._functions[d.name]
     # The checked path owns what it needs (not dyn: the closures live in dyn's own __dict__, and
     # a reference back would make a cycle that keeps dyn and its loaded library alive until the
     # cyclic collector runs). It serves other threads from buffers of their own.

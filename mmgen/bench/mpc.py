@@ -1,0 +1,170 @@
+"""The README's trajectory optimisation, as a problem to time and to test: ipopt on compiled against SX functions.
+
+:func:`reach_problem` builds the README's example (the built-in robot reaches an
+end-effector goal from rest and stops there; direct multiple shooting in
+``casadi.Opti``, RK4 substeps in each interval, torque and velocity limits from
+the robot file) on the functions of any :class:`~mmgen.functions.numeric.Dynamics`;
+:func:`ipopt_timing` solves it with the compiled functions (``backend="c"``, whose
+derivatives are compiled C) and with the SX functions (``backend="casadi"``) under
+the same ipopt options, with the exact Hessian and with ipopt's limited-memory
+(L-BFGS) approximation, and reports the time per iteration side by side and how
+far the iterates of the two are apart.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+__all__ = ["ReachProblem", "reach_problem", "ipopt_timing", "HESSIANS"]
+
+log = logging.getLogger(__name__)
+
+#: ipopt's ``hessian_approximation`` options measured.
+HESSIANS = ("exact", "limited-memory")
+
+
+@dataclass
+class ReachProblem:
+    """A reach-and-stop trajectory optimisation in ``casadi.Opti``.
+
+    Attributes
+    ----------
+    opti : casadi.Opti
+        The problem, solver not yet chosen.
+    X : casadi.MX, (2 nv, N + 1)
+        States (q, qd) at the interval boundaries, m or rad and m/s or rad/s.
+    U : casadi.MX, (nv, N)
+        Joint forces held over each interval, N or N m.
+    goal : (3,) array
+        End-effector position to reach, m.
+    dt : float
+        Interval length, s.
+    tau_max, v_max : (nv,) arrays
+        The robot file's effort (N or N m) and velocity (m/s or rad/s) limits.
+    """
+
+    opti: ca.Opti
+    X: ca.MX
+    U: ca.MX
+    goal: np.ndarray
+    dt: float
+    tau_max: np.ndarray
+    v_max: np.ndarray
+
+
+def reach_problem(robot, dyn, N: int = 30, T: float = 1.5, substeps: int = 2) -> ReachProblem:
+    """The README's example problem on the functions of ``dyn``.
+
+    Parameters
+    ----------
+    robot : mmgen.Robot
+        A robot whose joints have one coordinate each, with effort and velocity limits.
+    dyn : mmgen.functions.numeric.Dynamics
+        Its dynamics (``dyn.functions["fd"]`` and ``["fk"]`` go into the graph).
+    N : int
+        Shooting intervals.
+    T : float
+        Horizon, s.
+    substeps : int
+        RK4 steps per interval.
+
+    Returns
+    -------
+    ReachProblem
+    """
+    fd, fk, p = dyn.functions["fd"], dyn.functions["fk"], dyn.params
+    n = robot.n
+    h = T / N / substeps
+    tau_max = np.array([j.limits.effort for j in robot.spec.joints], dtype=float)
+    v_max = np.array([j.limits.velocity for j in robot.spec.joints], dtype=float)
+    goal = np.array(fk(np.full(n, 0.3), p)).ravel()
+    x, u = ca.MX.sym("x", 2 * n), ca.MX.sym("u", n)
+
+    def ode(x, u):
+        return ca.vertcat(x[n:], fd(x[:n], x[n:], u, p))
+
+    xk = x
+    for _ in range(substeps):
+        k1 = ode(xk, u)
+        k2 = ode(xk + h / 2 * k1, u)
+        k3 = ode(xk + h / 2 * k2, u)
+        k4 = ode(xk + h * k3, u)
+        xk = xk + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    step = ca.Function("step", [x, u], [xk])
+    opti = ca.Opti()
+    X, U = opti.variable(2 * n, N + 1), opti.variable(n, N)
+    opti.subject_to(X[:, 0] == 0)
+    opti.subject_to(X[:, 1:] == step.map(N)(X[:, :-1], U))
+    opti.subject_to(opti.bounded(-tau_max, U, tau_max))
+    opti.subject_to(opti.bounded(-v_max, X[n:, :], v_max))
+    opti.subject_to(fk(X[:n, N], p) == goal)
+    opti.subject_to(X[n:, N] == 0)
+    opti.minimize(T / N * ca.sumsqr(U / tau_max))
+    return ReachProblem(opti, X, U, goal, T / N, tau_max, v_max)
+
+
+def _solve(robot, dyn, hessian: str, max_iter: int) -> dict:
+    pb = reach_problem(robot, dyn)
+    opts = {"print_level": 0, "sb": "yes", "max_iter": max_iter}
+    if hessian != "exact":
+        opts["hessian_approximation"] = hessian
+    pb.opti.solver("ipopt", {"print_time": False}, opts)
+    t0 = time.perf_counter()
+    try:
+        sol = pb.opti.solve()
+        value, stats = sol.value, sol.stats()
+    except RuntimeError:  # max_iter reached: the iterate is still there
+        value, stats = pb.opti.debug.value, pb.opti.stats()
+    wall = time.perf_counter() - t0
+    return {"x": np.r_[np.ravel(value(pb.X)), np.ravel(value(pb.U))], "iterations": int(stats["iter_count"]),
+            "seconds": wall, "status": stats["return_status"],
+            "evaluation_seconds": {k[len("t_wall_"):]: float(stats[k]) for k in stats
+                                   if k.startswith("t_wall_nlp_")}}
+
+
+def ipopt_timing(repeats: int = 2, compare_at: int = 10) -> list[dict]:
+    """Time per ipopt iteration of the README's problem, compiled against SX functions.
+
+    Parameters
+    ----------
+    repeats : int
+        Solves per backend and Hessian option; the fastest is reported (the first compiled one
+        also builds the derivative libraries, so it is not counted when ``repeats`` > 1).
+    compare_at : int
+        The iterates of the two backends are compared after this many iterations (a run
+        stopped there) and at the solution.
+
+    Returns
+    -------
+    list of dict
+        One per Hessian option: ``hessian``, per backend (``c``, ``casadi``) ``iterations``,
+        ``seconds``, ``per_iteration`` (s), ``status`` and ``evaluation_seconds`` (ipopt's
+        callbacks), ``ratio`` (c / casadi per iteration), ``iterate_diff`` (max abs difference at
+        iteration ``compare_at``) and ``solution_diff``.
+    """
+    import mmgen
+    robot = mmgen.load_robot("mobile_manipulator")
+    dyns = {"c": robot.dynamics(backend="c"), "casadi": robot.dynamics(backend="casadi")}
+    rows = []
+    for hessian in HESSIANS:
+        row = {"hessian": hessian}
+        for backend, dyn in dyns.items():
+            log.info("ipopt (%s Hessian) on the %s functions", hessian, backend)
+            runs = [_solve(robot, dyn, hessian, 3000) for _ in range(max(1, repeats))]
+            best = min(runs[1:] or runs, key=lambda r: r["seconds"])
+            best["per_iteration"] = best["seconds"] / max(1, best["iterations"])
+            row[backend] = best
+        early = [_solve(robot, dyn, hessian, compare_at)["x"] for dyn in dyns.values()]
+        row["compare_at"] = compare_at
+        row["iterate_diff"] = float(np.max(np.abs(early[0] - early[1])))
+        row["solution_diff"] = float(np.max(np.abs(row["c"]["x"] - row["casadi"]["x"])))
+        row["ratio"] = row["c"]["per_iteration"] / row["casadi"]["per_iteration"]
+        for backend in dyns:
+            del row[backend]["x"]
+        rows.append(row)
+    return rows
