@@ -19,11 +19,18 @@ from .codegen import DifferentiableFunctions, compiled_functions
 from .controllers import build_controllers
 from .errors import CacheError, CompileError, CompilerNotFound
 from .functions import DYNAMICS, Dynamics, Registry, build_dynamics
-from .functions.dynamics import DERIVATIVE_FUNCTIONS, FLOATING_FUNCTIONS, FRAME_FUNCTIONS, build_derivatives
+from .functions.dynamics import (
+    DERIVATIVE_FUNCTIONS,
+    FLOATING_FUNCTIONS,
+    FRAME_FUNCTIONS,
+    STEP_FUNCTIONS,
+    build_derivatives,
+)
 from .model import ModelInfo, ParamLayout, RobotSpec, builtin_robots, load_spec, to_urdf
 from .model.joints import joint_model
 from .sim import PlantRollout, Simulator
 from .sim.manifold import difference_sx
+from .sim.step import build_steps
 from .symbolic import PARAM_MODES, ParamMode, SymbolicModel, derive
 from .symbolic.derivatives import derive_fd_derivatives, derive_rnea_derivatives
 
@@ -82,6 +89,7 @@ class Robot:
         self._dynamics: dict[str, Registry] = {}
         self._controllers: dict[str, Registry] = {}
         self._derivatives: dict[str, Registry] = {}
+        self._steps: dict[str, Registry] = {}
         self._merged: dict[tuple, Registry] = {}
 
     @property
@@ -184,7 +192,7 @@ class Robot:
         return self._symbolic[mode]
 
     def registry(self, mode: ParamMode = "inputs", *, controllers: bool = False, derivatives: bool = False,
-                 params=None) -> Registry:
+                 steps: bool = False, params=None) -> Registry:
         """The CasADi functions of this robot with their documentation.
 
         Parameters
@@ -197,6 +205,9 @@ class Robot:
         derivatives : bool
             True: the analytic derivatives of :data:`mmgen.functions.dynamics.DERIVATIVE_FUNCTIONS`
             (``rnea_derivatives``, ``fd_derivatives``) follow the dynamics; derived on first use.
+        steps : bool
+            True: the discrete-time steps of :data:`mmgen.functions.dynamics.STEP_FUNCTIONS`
+            (``step_rk4``, ``step_euler`` and their Jacobians A, B, :mod:`mmgen.sim.step`) follow.
         params : deprecated alias of ``mode``
 
         Returns
@@ -212,21 +223,25 @@ class Robot:
             (log.info if dt > _PROGRESS_SECONDS else log.debug)(
                 "built the CasADi functions of %s (%s mode) in %.1f s", self.name, mode, dt)
         dyn = self._dynamics[mode]
-        if not (controllers or derivatives):
+        if not (controllers or derivatives or steps):
             return dyn
-        key = (mode, controllers, derivatives)
+        key = (mode, controllers, derivatives, steps)
         if key not in self._merged:
             out = dyn
+            if (derivatives or steps) and mode not in self._derivatives:
+                t0 = time.perf_counter()
+                rd, fdd = derive_rnea_derivatives(self.spec, mode), derive_fd_derivatives(self.spec, mode)
+                self._derivatives[mode] = build_derivatives(rd, fdd, self.joint_units)
+                dt = time.perf_counter() - t0
+                (log.info if dt > _PROGRESS_SECONDS else log.debug)(
+                    "derived the analytic derivatives of %s (%s mode): %d + %d intermediates, %.1f s",
+                    self.name, mode, len(rd.assignments), len(fdd.assignments), dt)
             if derivatives:
-                if mode not in self._derivatives:
-                    t0 = time.perf_counter()
-                    rd, fdd = derive_rnea_derivatives(self.spec, mode), derive_fd_derivatives(self.spec, mode)
-                    self._derivatives[mode] = build_derivatives(rd, fdd, self.joint_units)
-                    dt = time.perf_counter() - t0
-                    (log.info if dt > _PROGRESS_SECONDS else log.debug)(
-                        "derived the analytic derivatives of %s (%s mode): %d + %d intermediates, %.1f s",
-                        self.name, mode, len(rd.assignments), len(fdd.assignments), dt)
                 out = out.merged(self._derivatives[mode])
+            if steps:
+                if mode not in self._steps:
+                    self._steps[mode] = build_steps(self.spec, dyn, self._derivatives[mode], self.joint_units)
+                out = out.merged(self._steps[mode])
             if controllers:
                 if mode not in self._controllers:
                     spec = self.spec
@@ -237,7 +252,7 @@ class Robot:
         return self._merged[key]
 
     def dynamics(self, mode: ParamMode = "inputs", backend: str | None = None, *, derivatives: bool = False,
-                 params=None) -> Dynamics:
+                 steps: bool = False, params=None) -> Dynamics:
         """Numerical dynamics with a numpy API.
 
         Parameters
@@ -255,6 +270,9 @@ class Robot:
         derivatives : bool
             Also ``rnea_derivatives`` and ``fd_derivatives`` (analytic dtau/dq, dtau/dqd, M and dqdd/dq,
             dqdd/dqd, M^-1); with ``c`` the library holding them and the dynamics is a cache entry of its own.
+        steps : bool
+            Also the discrete-time steps ``step_rk4``, ``step_euler`` (``x_next = step(x, tau, dt)``) and
+            their Jacobians ``step_rk4_jacobians``, ``step_euler_jacobians`` (A, B); a cache entry of its own.
         params : deprecated alias of ``mode``
 
         Returns
@@ -275,8 +293,10 @@ class Robot:
                 names += tuple(d.name for d in FLOATING_FUNCTIONS)
             if derivatives:
                 names += tuple(d.name for d in DERIVATIVE_FUNCTIONS)
+            if steps:
+                names += tuple(d.name for d in STEP_FUNCTIONS)
             try:
-                factory = lambda: self.registry(mode, derivatives=derivatives)  # noqa: E731
+                factory = lambda: self.registry(mode, derivatives=derivatives, steps=steps)  # noqa: E731
                 funcs = compiled_functions(self.info, mode, names, factory)
                 return Dynamics(funcs, self.n, defaults, mode, "c",
                                 DifferentiableFunctions(self.info, mode, names, factory))
@@ -284,7 +304,8 @@ class Robot:
                 if backend == "c":
                     raise
                 _warn_fallback(exc)
-        return Dynamics(self.registry(mode, derivatives=derivatives).functions(), self.n, defaults, mode, "casadi")
+        return Dynamics(self.registry(mode, derivatives=derivatives, steps=steps).functions(), self.n, defaults, mode,
+                        "casadi")
 
     def simulator(self, *, dt: float, substeps: int, steps: int, backend: str = "c") -> Simulator:
         """A :class:`~mmgen.sim.Simulator` of this robot's closed loops.

@@ -23,8 +23,8 @@ TOL_DOUBLE_ABS = 1e-12
 TOL_FLOAT_REL = 1e-4  # relative to the largest entry of each output
 
 
-def _expected(robot, params, controllers=True, derivatives=False):
-    reg = robot.registry(params, controllers=controllers, derivatives=derivatives)
+def _expected(robot, params, controllers=True, derivatives=False, steps=False):
+    reg = robot.registry(params, controllers=controllers, derivatives=derivatives, steps=steps)
     defaults = robot.params if params == "inputs" else np.zeros(0)
     out = {}
     for name, entry in reg.items():
@@ -37,13 +37,14 @@ def _expected(robot, params, controllers=True, derivatives=False):
     return out
 
 
-def _build_and_run(robot, tmp_path, target, precision, params="baked", controllers=True, derivatives=False):
+def _build_and_run(robot, tmp_path, target, precision, params="baked", controllers=True, derivatives=False,
+                   steps=False):
     t = TARGETS[target]
     need(t.cc)
     need(t.run.split()[0] if t.run.split()[0] != "./example.elf" else t.cc)
     folder = tmp_path / f"{target}-{precision}-{params}"
-    export(robot.info, robot.registry(params, controllers=controllers, derivatives=derivatives), target, folder,
-           precision, params)
+    export(robot.info, robot.registry(params, controllers=controllers, derivatives=derivatives, steps=steps), target,
+           folder, precision, params)
     run(["make", "-s", "-C", str(folder), "example.elf"])
     out = run(["bash", "-c", t.run], cwd=folder, timeout=120)
     return folder, out.stdout
@@ -98,10 +99,13 @@ def test_floating_base_export_matches_python(floating_robot, tmp_path, target, p
 
 @pytest.mark.parametrize("target, precision", [("host", "double"), ("cortex-m4", "float")])
 def test_export_with_derivatives_matches_python(mm_robot, tmp_path, target, precision):
-    """``mmgen export --derivatives``: rnea_derivatives in the library, run on the target."""
-    folder, stdout = _build_and_run(mm_robot, tmp_path, target, precision, controllers=False, derivatives=True)
-    assert "rnea_derivatives" in (folder / f"{mm_robot.name}.h").read_text()
-    _compare(parse_outputs(stdout), _expected(mm_robot, "baked", controllers=False, derivatives=True), precision)
+    """``mmgen export --derivatives --steps``: the derivatives and the MPC steps in the library, run on the target."""
+    folder, stdout = _build_and_run(mm_robot, tmp_path, target, precision, controllers=False, derivatives=True,
+                                    steps=True)
+    header = (folder / f"{mm_robot.name}.h").read_text()
+    assert "rnea_derivatives" in header and "step_rk4_jacobians" in header
+    _compare(parse_outputs(stdout), _expected(mm_robot, "baked", controllers=False, derivatives=True, steps=True),
+             precision)
 
 
 def test_inputs_mode_export_runs_with_default_parameters(mm_robot, tmp_path):

@@ -16,10 +16,10 @@ __all__ = ["add_commands"]
 log = logging.getLogger("mmgen.cli")
 
 
-def _registry(robot, mode: str, controllers: bool, derivatives: bool = False):
+def _registry(robot, mode: str, controllers: bool, derivatives: bool = False, steps: bool = False):
     t0 = time.perf_counter()
     log.info("deriving %s (%s mode) ...", robot.name, mode)
-    reg = robot.registry(mode, controllers=controllers, derivatives=derivatives)
+    reg = robot.registry(mode, controllers=controllers, derivatives=derivatives, steps=steps)
     log.info("derived %d functions in %.1f s", len(reg), time.perf_counter() - t0)
     return reg
 
@@ -39,7 +39,7 @@ def cmd_generate(args) -> int:
     if not args.check:
         check_output_dir(out)
         _check_owner(out, robot.name, args.force)
-    reg = _registry(robot, args.mode, not args.dynamics_only, args.derivatives)
+    reg = _registry(robot, args.mode, not args.dynamics_only, args.derivatives, args.steps)
     tree = codegen.emit(robot.info, reg, args.mode, args.precision)
     if args.check:
         res = codegen.check(tree, out)
@@ -47,7 +47,7 @@ def cmd_generate(args) -> int:
             print(f"mmgen generate --check: {out} is stale:\n{res.report()}\n"
                   f"Regenerate with: mmgen generate {args.robot} --mode {args.mode} "
                   f"--precision {args.precision}{' --dynamics-only' if args.dynamics_only else ''}"
-                  f"{' --derivatives' if args.derivatives else ''} --out {out}",
+                  f"{' --derivatives' if args.derivatives else ''}{' --steps' if args.steps else ''} --out {out}",
                   file=sys.stderr)
             return 1
         print(f"{out}: up to date ({len(tree.all_files())} files)")
@@ -72,7 +72,7 @@ def cmd_export(args) -> int:
     check_output_dir(args.out)
     _check_owner(Path(args.out), robot.name, args.force)
     precision = args.precision or ("float" if args.target == "cortex-m4" else "double")
-    reg = _registry(robot, args.mode, not args.dynamics_only, args.derivatives)
+    reg = _registry(robot, args.mode, not args.dynamics_only, args.derivatives, args.steps)
     status = codegen.export(robot.info, reg, args.target, args.out, precision, args.mode, force=args.force)
     changed = sum(v != "unchanged" for v in status.values())
     print(f"{args.out}: {len(status)} files for {args.target} ({precision}, {args.mode}), "
@@ -88,7 +88,11 @@ def _common(p, default_mode: str) -> None:
     p.add_argument("--dynamics-only", action="store_true",
                    help="emit the dynamics functions only, without the NTSMC, CTC and PID laws")
     p.add_argument("--derivatives", action="store_true",
-                   help="also emit rnea_derivatives: the analytic dtau/dq, dtau/dqd and M (for MPC)")
+                   help="also emit rnea_derivatives and fd_derivatives: the analytic dtau/dq, dtau/dqd, M and "
+                        "dqdd/dq, dqdd/dqd, M^-1 (for MPC)")
+    p.add_argument("--steps", action="store_true",
+                   help="also emit the discrete-time steps step_rk4, step_euler (x_next = step(x, tau, dt)) and "
+                        "their Jacobians A, B (step_rk4_jacobians, step_euler_jacobians), for MPC")
     p.add_argument("--force", action="store_true",
                    help="write into a non-empty folder that mmgen did not create (its files are kept; "
                         "same-named ones are overwritten)")

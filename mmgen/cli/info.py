@@ -108,7 +108,7 @@ def cmd_info(args) -> int:
     t0 = time.perf_counter()
     sym = robot.symbolic(args.mode)
     t1 = time.perf_counter()
-    reg = robot.registry(args.mode, controllers=True, derivatives=True)
+    reg = robot.registry(args.mode, controllers=True, derivatives=True, steps=True)
     t2 = time.perf_counter()
     print(f"\nderivation ({args.mode} mode): recursive algorithms in sympy, {len(sym.assignments)} intermediate "
           f"variables, {sym.derive_seconds:.2f} s; sympy -> CasADi {t2 - t1:.2f} s; total {t2 - t0:.2f} s")
@@ -150,7 +150,7 @@ def _info_json(args, robot) -> int:
     from ..functions import op_count
     sym = robot.symbolic(args.mode)
     ops = {name: op_count(e.function)
-           for name, e in robot.registry(args.mode, controllers=True, derivatives=True).items()}
+           for name, e in robot.registry(args.mode, controllers=True, derivatives=True, steps=True).items()}
     emit_json("-", _info_dict(robot, args.mode, sym.derive_seconds, ops))
     return 0
 

@@ -136,6 +136,9 @@ def example_inputs(entry: Entry, defaults: np.ndarray, normalize=None) -> dict[s
             out[port.name] = np.round(np.sin(1.3 * k + phase), 6)
             if port.name in ("q", "q_d") and normalize is not None:  # configurations: unit quaternions
                 out[port.name] = np.round(np.asarray(normalize(out[port.name]), dtype=float), 15)
+            elif port.name == "x" and normalize is not None:  # a state (q, qd): its q part likewise
+                nq = port.size - next(p.size for p in entry.inputs if p.name == "tau")
+                out["x"][:nq] = np.round(np.asarray(normalize(out["x"][:nq]), dtype=float), 15)
     return out
 
 

@@ -41,7 +41,8 @@ from ..symbolic import SymbolicModel
 from .bridge import matrix_to_casadi
 from .registry import Entry, Port, Registry, op_count
 
-__all__ = ["DYNAMICS", "FRAME_FUNCTIONS", "FLOATING_FUNCTIONS", "DERIVATIVE_FUNCTIONS", "FunctionDef", "build_dynamics",
+__all__ = ["DYNAMICS", "FRAME_FUNCTIONS", "FLOATING_FUNCTIONS", "DERIVATIVE_FUNCTIONS", "STEP_FUNCTIONS",
+           "FunctionDef", "build_dynamics",
            "build_derivatives", "ldl_solve",
            "state_ports"]
 
@@ -156,6 +157,22 @@ DERIVATIVE_FUNCTIONS: tuple[FunctionDef, ...] = (
 )
 
 
+#: Discrete-time steps for MPC, registered on request (``Robot.registry(steps=True)``, ``--steps``); built by
+#: :func:`mmgen.sim.step.build_steps` (they need the joint models' manifold). ``x`` is (q, qd): nq + nv entries.
+STEP_FUNCTIONS: tuple[FunctionDef, ...] = tuple(
+    fdef for kind, how in (("rk4", "one classical RK4 step on the joint models' manifold (Runge-Kutta-Munthe-Kaas)"),
+                           ("euler", "one semi-implicit Euler step: qd+ = qd + dt qdd, q+ = q (+) dt qd+"))
+    for fdef in (
+        FunctionDef(f"step_{kind}", ("x", "tau", "dt", "p"),
+                    (("x_next", "x", 1, "as x", "state (q, qd) after dt, tau held"),),
+                    f"Discrete-time plant without friction: {how}."),
+        FunctionDef(f"step_{kind}_jacobians", ("x", "tau", "dt", "p"),
+                    (("A", "2n", "2n", "1, s or 1/s", "d x_next / d x, q along the joints' tangent at q and at "
+                      "q_next (Pinocchio's convention; plain d/dq for one-coordinate joints)"),
+                     ("B", "2n", "n", "s^2/kg or s/kg (per unit of tau)", "d x_next / d tau")),
+                    f"Jacobians of step_{kind}: A = d x_next / d x, B = d x_next / d tau, each 2 nv rows."),
+    ))
+
 def build_derivatives(rnea_d, fd_d, joint_units) -> Registry:
     """Translate the analytic derivatives into the registry of :data:`DERIVATIVE_FUNCTIONS`.
 
@@ -222,6 +239,8 @@ def state_ports(n: int, npar: int, joint_units=None, measured: bool = False, nq:
         "tau": Port("tau", (n, 1), f"N or N m per {per}", "joint forces and torques"),
         "p": Port("p", (npar, 1), "see the parameter table", "runtime parameter vector"
                   + ("" if npar else " (empty: parameters are baked in)")),
+        "x": Port("x", (nq + n, 1), "q's units, then m/s or rad/s", f"{what}state: q ({nq}) then qd ({n})"),
+        "dt": Port("dt", (1, 1), "s", "time step", example=(0.01,)),
     }
 
 

@@ -32,7 +32,7 @@ from typing import Mapping
 import casadi as ca
 import numpy as np
 
-from .dynamics import DERIVATIVE_FUNCTIONS, DYNAMICS, FLOATING_FUNCTIONS, FRAME_FUNCTIONS, FunctionDef
+from .dynamics import DERIVATIVE_FUNCTIONS, DYNAMICS, FLOATING_FUNCTIONS, FRAME_FUNCTIONS, STEP_FUNCTIONS, FunctionDef
 
 __all__ = ["FastFunction", "Dynamics"]
 
@@ -81,6 +81,8 @@ class FastFunction:
 
 def _vec(x, n: int, what: str) -> np.ndarray:
     a = np.asarray(x, dtype=float)
+    if n == 1 and a.shape == ():  # a scalar input (dt) given as a number
+        a = a.reshape(1)
     if a.shape != (n,):
         raise ValueError(f"{what} must have shape ({n},), got {a.shape}")
     return a
@@ -99,6 +101,10 @@ def _checked_call(d: FunctionDef, defaults: np.ndarray, fast: "FastFunction", ar
     return res[0] if len(d.outputs) == 1 else tuple(res)
 
 
+#: How a method's docstring gives the inputs other than the (nv,) velocities and forces.
+_IN_DOC = {"q": "(nq,) array", "x": "(nq + nv,) array, the state (q, qd)", "dt": "float, s"}
+
+
 def _method(d: FunctionDef):
     """A Dynamics method for one table row: checks shapes, then calls the buffer."""
     state = [k for k in d.inputs if k != "p"]
@@ -108,16 +114,17 @@ def _method(d: FunctionDef):
             raise AttributeError(f"{d.name}: this robot has no such function (the frames_* functions exist "
                                  "when frames are requested: load_robot(..., frames=[...]); com, com_jacobian "
                                  "and centroidal for a floating base: load_robot(..., root_joint='free-flyer'); "
-                                 "rnea_derivatives on request: robot.dynamics(derivatives=True))")
+                                 "rnea_derivatives on request: robot.dynamics(derivatives=True); step_rk4 and "
+                                 "the other steps: robot.dynamics(steps=True))")
         fast = self._local.__dict__.get("fast") or self._thread_buffers()
         return _checked_call(d, self.params, fast[d.name], args, p)
 
     # "n" in the table is the velocity size nv; q has nq entries (both n for one-coordinate joints).
-    dim = {"n": "nv"}.get
+    dim = {"n": "nv", "2n": "2 nv", "x": "nq + nv"}.get
     outs = ", ".join(f"{o[0]} ({dim(o[1], o[1])}, {dim(o[2], o[2])})".replace(", 1)", ",)") for o in d.outputs)
     call.__name__ = call.__qualname__ = d.name
     call.__doc__ = (f"{d.doc}\n\n        Parameters\n        ----------\n"
-                    + "".join(f"        {k} : ({'nq' if k == 'q' else 'nv'},) array\n" for k in state)
+                    + "".join(f"        {k} : {_IN_DOC.get(k, '(nv,) array')}\n" for k in state)
                     + "        p : (np,) array or None\n            Parameter vector; None: the defaults.\n\n"
                     + f"        Returns\n        -------\n        {outs}; units: "
                     + "; ".join(o[3] for o in d.outputs) + "\n        ")
@@ -176,7 +183,7 @@ class Dynamics:
         self._local = threading.local()
         self._thread_buffers()
         owner = threading.get_ident()
-        for d in DYNAMICS + FRAME_FUNCTIONS + FLOATING_FUNCTIONS + DERIVATIVE_FUNCTIONS:
+        for d in DYNAMICS + FRAME_FUNCTIONS + FLOATING_FUNCTIONS + DERIVATIVE_FUNCTIONS + STEP_FUNCTIONS:
             if d.name in self._functions:
                 # Instance attributes shadow the (documented, checked) class methods.
                 setattr(self, d.name, _fast_method(self, d, owner))
@@ -273,7 +280,7 @@ class Dynamics:
         return self.fd(q, qd, tau, p)
 
 
-for _d in DYNAMICS + FRAME_FUNCTIONS + FLOATING_FUNCTIONS + DERIVATIVE_FUNCTIONS:
+for _d in DYNAMICS + FRAME_FUNCTIONS + FLOATING_FUNCTIONS + DERIVATIVE_FUNCTIONS + STEP_FUNCTIONS:
     setattr(Dynamics, _d.name, _method(_d))
 del _d
 
