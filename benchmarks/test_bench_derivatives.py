@@ -41,3 +41,19 @@ def test_section_markdown_has_every_robot_and_the_goals(measured):
         assert any(x.startswith(f"| {row['robot']} | {row['nq']} / {row['nv']} |") for x in lines)
     assert sum(x.startswith("| operations of rnea_derivatives") or x.startswith("| fd_derivatives at most")
                for x in lines) == 2
+
+
+def test_ipopt_rows_and_the_mpc_loop_render():
+    """The ipopt comparison (both backends converge, same iterates) and a short receding-horizon loop."""
+    from mmgen.bench.mpc import ipopt_timing, receding_horizon
+    rows = ipopt_timing(repeats=1)
+    for r in rows:
+        assert r["c"]["status"] == r["casadi"]["status"] == "Solve_Succeeded"
+        assert r["iterate_diff"] <= 1e-6 and r["solution_diff"] <= 1e-6
+    loop = receding_horizon(0.5)
+    assert loop["distance"][-1] < loop["distance"][0]
+    rep = {"date": "today", "commit": "abc", "cpu": "cpu", "cores": 2,
+           "derivatives": {"quick": True, "rows": [], "messages": {}, "per_call": [], "ipopt": rows, "mpc": loop}}
+    lines = D.derivatives_markdown(rep)
+    assert sum(x.startswith("| exact |") or x.startswith("| limited-memory |") for x in lines) == 2
+    assert any(x.startswith("| ipopt per iteration") for x in lines)

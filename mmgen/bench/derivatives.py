@@ -259,12 +259,14 @@ def derivatives_section(quick: bool = False, per_call: bool = True, repeats: int
         cases = [c for sub in subs if sub["name"] in ("mobile_manipulator", "chain7", "solo12", "ftree12")
                  for c in call_cases(sub)]
         timing = [dict(r.__dict__) for r in time_interleaved(cases, 5 if quick else repeats)]
-    solves = []
+    solves, loop = [], None
     if ipopt:
-        from .mpc import ipopt_timing
+        from .mpc import ipopt_timing, receding_horizon
         log.info("derivatives: ipopt on the README's trajectory optimisation, compiled and SX functions")
         solves = ipopt_timing(repeats=2 if quick else 3)
-    return {"quick": quick, "rows": rows, "messages": msgs, "per_call": timing, "ipopt": solves}
+        log.info("derivatives: receding-horizon MPC around the compiled plant")
+        loop = receding_horizon(1.0 if quick else 3.0)
+    return {"quick": quick, "rows": rows, "messages": msgs, "per_call": timing, "ipopt": solves, "mpc": loop}
 
 
 def _ratio(mine: int, theirs: int | None) -> str:
@@ -367,6 +369,21 @@ def derivatives_markdown(rep: dict, command: str | None = None) -> list[str]:
                 ipopt_over.append(f"{r['hessian']} {r['ratio']:.2f}x")
             if r["iterate_diff"] > 1e-8:
                 ipopt_over.append(f"{r['hessian']}: iterates {r['iterate_diff']:.1e} apart")
+    loop = sec.get("mpc")
+    if loop:
+        st = np.array(loop["solve_s"])
+        L += ["", f"Receding-horizon MPC around mmgen's compiled plant (`mmgen.bench.mpc.receding_horizon`): the "
+              f"built-in robot, the goal of the example above, {loop['seconds']:g} s simulated, a solve every "
+              f"{loop['period'] * 1e3:g} ms from the plant's state ({loop['horizon']} intervals of "
+              f"{loop['substeps']} RK4 steps on the compiled `fd`, exact Hessian, warm-started), its first torque "
+              f"applied; the plant {'with' if loop['friction'] else 'without'} the joint friction the model lacks.",
+              "", "| solves | solve time: median (min - max) | iterations: median (max) | distance to the goal at "
+              "the end | largest joint speed at the end | peak effort / limit |", "|---|---|---|---|---|---|",
+              f"| {st.size} | {np.median(st) * 1e3:.0f} ms ({st.min() * 1e3:.0f} - {st.max() * 1e3:.0f}) | "
+              f"{np.median(loop['iterations']):.0f} ({max(loop['iterations'])}) | {loop['final_distance']:.2g} m | "
+              f"{loop['final_speed']:.2g} | {loop['peak_effort']:.3f} |",
+              "", f"A solve takes {np.median(st) / loop['period']:.1f} control periods: the loop is simulated, "
+              "not real time, on this machine."]
     L += ["", "| goal | met |", "|---|---|",
           "| operations of rnea_derivatives and fd_derivatives at most cpin's (Pinocchio's analytic derivatives "
           "on CasADi SX), every robot above, inputs mode | " + ("yes" if not over else "**no**: " + "; ".join(over))

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-__all__ = ["ReachProblem", "reach_problem", "ipopt_timing", "HESSIANS"]
+__all__ = ["ReachProblem", "reach_problem", "ipopt_timing", "receding_horizon", "HESSIANS"]
 
 log = logging.getLogger(__name__)
 
@@ -168,3 +168,100 @@ def ipopt_timing(repeats: int = 2, compare_at: int = 10) -> list[dict]:
             del row[backend]["x"]
         rows.append(row)
     return rows
+
+
+def receding_horizon(seconds: float = 3.0, period: float = 0.05, horizon: int = 20, substeps: int = 2,
+                     friction: bool = True) -> dict:
+    """A receding-horizon MPC of the built-in robot closed around mmgen's compiled plant.
+
+    Every ``period`` the controller solves, from the plant's measured state, a
+    ``horizon``-interval problem on the compiled ``fd`` (multiple shooting, ``substeps``
+    RK4 steps per interval, the robot file's torque and velocity limits; cost: squared
+    end-effector distance to the goal of :func:`reach_problem` and velocities at every
+    interval, normalised torques), warm-started from the previous solution shifted by one
+    interval, and applies its first torque over the period. The plant is
+    ``robot.plant(dt=period, substeps=4 * substeps, friction=friction)``: with friction
+    (which the controller's model lacks) it is the mismatch a real robot would show.
+
+    Parameters
+    ----------
+    seconds : float
+        Simulated time, s.
+    period : float
+        Control period and shooting interval, s.
+    horizon : int
+        Shooting intervals.
+    substeps : int
+        RK4 steps per interval in the controller's model.
+    friction : bool
+        Whether the plant has the robot file's joint friction.
+
+    Returns
+    -------
+    dict
+        ``solve_s`` (list, wall time of each solve, s), ``iterations`` (list), ``distance`` (list,
+        end-effector distance to the goal at each period's start, m), ``final_distance`` (m),
+        ``final_speed`` (largest joint speed at the end), ``peak_effort`` (largest |tau| / limit), and
+        the settings.
+    """
+    import mmgen
+    robot = mmgen.load_robot("mobile_manipulator")
+    dyn = robot.dynamics(backend="c")
+    fd, fk, p = dyn.functions["fd"], dyn.functions["fk"], dyn.params
+    n, h = robot.n, period / substeps
+    tau_max = np.array([j.limits.effort for j in robot.spec.joints], dtype=float)
+    v_max = np.array([j.limits.velocity for j in robot.spec.joints], dtype=float)
+    goal = np.array(fk(np.full(n, 0.3), p)).ravel()
+    x, u = ca.MX.sym("x", 2 * n), ca.MX.sym("u", n)
+    xk = x
+    for _ in range(substeps):
+        k1 = ca.vertcat(xk[n:], fd(xk[:n], xk[n:], u, p))
+        x2 = xk + h / 2 * k1
+        k2 = ca.vertcat(x2[n:], fd(x2[:n], x2[n:], u, p))
+        x3 = xk + h / 2 * k2
+        k3 = ca.vertcat(x3[n:], fd(x3[:n], x3[n:], u, p))
+        x4 = xk + h * k3
+        k4 = ca.vertcat(x4[n:], fd(x4[:n], x4[n:], u, p))
+        xk = xk + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    step = ca.Function("step", [x, u], [xk])
+    opti = ca.Opti()
+    X, U, x0 = opti.variable(2 * n, horizon + 1), opti.variable(n, horizon), opti.parameter(2 * n)
+    opti.subject_to(X[:, 0] == x0)
+    opti.subject_to(X[:, 1:] == step.map(horizon)(X[:, :-1], U))
+    opti.subject_to(opti.bounded(-tau_max, U, tau_max))
+    opti.subject_to(opti.bounded(-v_max, X[n:, 1:], v_max))
+    dist = ca.vertcat(*[ca.sumsqr(fk(X[:n, k], p) - goal) for k in range(1, horizon + 1)])
+    opti.minimize(period * (100.0 * ca.sum1(dist) + 0.1 * ca.sumsqr(X[n:, 1:]) + ca.sumsqr(U / tau_max)))
+    # Warm-started solves start near the optimum: a small initial barrier parameter keeps ipopt there.
+    opti.solver("ipopt", {"print_time": False}, {"print_level": 0, "sb": "yes", "max_iter": 200,
+                                                 "mu_init": 1e-3, "warm_start_init_point": "yes"})
+    plant = robot.plant(dt=period, substeps=4 * substeps, friction=friction)
+    q, v = np.zeros(n), np.zeros(n)
+    solve_s, iters, distance, taus = [], [], [], []
+    Xg, Ug, lam = np.zeros((2 * n, horizon + 1)), np.zeros((n, horizon)), None
+    for k in range(int(round(seconds / period))):
+        opti.set_value(x0, np.r_[q, v])
+        opti.set_initial(X, Xg)
+        opti.set_initial(U, Ug)
+        if lam is not None:
+            opti.set_initial(opti.lam_g, lam)
+        t0 = time.perf_counter()
+        sol = opti.solve()
+        solve_s.append(time.perf_counter() - t0)
+        iters.append(int(sol.stats()["iter_count"]))
+        Xs, Us = np.asarray(sol.value(X)).reshape(2 * n, -1), np.asarray(sol.value(U)).reshape(n, -1)
+        lam = sol.value(opti.lam_g)
+        tau = Us[:, 0]
+        distance.append(float(np.linalg.norm(dyn.fk(q) - goal)))
+        run = plant.run(q, v, tau[None, :])
+        q, v = run.q[-1], run.v[-1]
+        taus.append(tau)
+        # Warm start: the solution shifted by one interval, its last interval repeated.
+        Xg, Ug = np.c_[Xs[:, 1:], Xs[:, -1:]], np.c_[Us[:, 1:], Us[:, -1:]]
+        if k % 10 == 0:
+            log.info("MPC t = %.2f s: %.1f ms, %d iterations, distance %.3g m", k * period, 1e3 * solve_s[-1],
+                     iters[-1], distance[-1])
+    return {"seconds": seconds, "period": period, "horizon": horizon, "substeps": substeps, "friction": friction,
+            "solve_s": solve_s, "iterations": iters, "distance": distance,
+            "final_distance": float(np.linalg.norm(dyn.fk(q) - goal)), "final_speed": float(np.max(np.abs(v))),
+            "peak_effort": float(np.max(np.abs(np.array(taus)) / tau_max))}
