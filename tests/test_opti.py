@@ -133,6 +133,7 @@ def test_compiled_fd_in_map_and_integrator(mm_robot, dyns):
 def test_the_derivative_library_is_built_once_then_loaded(mm_robot, caplog):
     dyn = mm_robot.dynamics(backend="c")
     assert set(dyn.functions) == set(mm_robot.registry("inputs"))
+    assert "fd" in dyn.functions and "nope" not in dyn.functions
     with pytest.raises(KeyError):
         dyn.functions["nope"]
     dyn.functions["g"]  # built here or earlier in this session

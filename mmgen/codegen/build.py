@@ -520,6 +520,9 @@ class DifferentiableFunctions(Mapping):
                 self._loaded[name] = differentiable_function(*self._args, name, self._factory)
             return self._loaded[name]
 
+    def __contains__(self, name) -> bool:
+        return name in self._args[2]  # without building (Mapping's default would index)
+
     def __iter__(self):
         return iter(self._args[2])
 
@@ -528,6 +531,7 @@ class DifferentiableFunctions(Mapping):
 
     def __repr__(self) -> str:
         return f"DifferentiableFunctions({', '.join(self._args[2])}; loaded: {', '.join(self._loaded) or 'none'})"
+
 
 def compiled_library(name: str, code: str) -> Path:
     """Compile one C file into the cache, keyed by its text, and return the shared library's path.

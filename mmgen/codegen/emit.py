@@ -59,8 +59,8 @@ from .capi import STACK_SLACK_BYTES, code_work
 from .templates import function_context, render
 
 __all__ = ["Tree", "emit", "write", "check", "explain", "read_manifest", "ownership", "CheckResult",
-           "function_source",
-           "derivatives_source", "AD_PREFIXES", "banner", "tool_versions", "Precision", "PRECISIONS", "MANIFEST_FORMAT"]
+           "function_source", "derivatives_source", "AD_PREFIXES", "banner", "tool_versions", "Precision",
+           "PRECISIONS", "MANIFEST_FORMAT"]
 
 log = logging.getLogger(__name__)
 
@@ -209,7 +209,6 @@ def function_source(cname: str, f: ca.Function, precision: Precision, first_line
     return (first_line + "\n" if first_line else "") + code, g
 
 
-
 #: CasADi's derivative functions of a function ``F`` that a differentiable library holds beside it, by
 #: the names ``casadi.external`` looks up: a forward and a reverse directional derivative (``fwd1_F``,
 #: ``adj1_F``); the forward derivatives of both (``fwd1_fwd1_F``: what an integrator's forward
@@ -255,6 +254,7 @@ def derivatives_source(cname: str, f: ca.Function, first_line: str = "") -> dict
         out[prefix] = function_source(d.name(), ca.Function(d.name(), ins, ca.cse(d.call(ins)), d.name_in(),
                                                             d.name_out()), "double", first_line)[0]
     return out
+
 
 #: Recognises a manifest that mmgen wrote.
 MANIFEST_FORMAT = "mmgen-generated-tree/1"
