@@ -12,13 +12,13 @@ over the step, no friction (the ``fd`` of the registry).
 * ``step_*_jacobians``: A = d x_next / d x (2 nv x 2 nv) and
   B = d x_next / d tau (2 nv x nv). Configurations are differentiated along
   the joints' tangent (Pinocchio's convention, as ``fd_derivatives``): the
-  q columns are along ``q (+) delta``, the q rows measure ``q_next' (-) q_next``.
-  Where every joint's configuration is a vector space (``integrate`` is q + v) the tangent is the coordinate itself, and
-  A, B follow the stages by the chain rule on ``fd_derivatives`` (the analytic
-  dqdd/dq, dqdd/dqd, M^-1): on the built-in robot RK4's A and B take 22 thousand
-  operations against 71 thousand for CasADi's AD of the step. With free-flyer,
-  spherical or planar joints they are CasADi's AD of the step in those tangent
-  coordinates.
+  q columns are along ``q (+) delta``, the q rows measure ``q_next' (-) q_next``
+  (plain derivatives for joints of one coordinate). They follow the step's
+  stages by the chain rule with the analytic ``fd_derivatives`` (dqdd/dq,
+  dqdd/dqd, M^-1) at each stage, CasADi's AD only for the joint models'
+  kinematics between them (:func:`_chained`): RK4's A and B take 21 271
+  operations on the built-in robot and 326 297 on solo12 with a free-flyer,
+  against 71 494 and 1 055 451 for CasADi's AD of the whole step.
 """
 
 from __future__ import annotations
@@ -27,68 +27,80 @@ import casadi as ca
 
 from ..functions import Entry, Port, Registry
 from ..functions.dynamics import STEP_FUNCTIONS, state_ports
-from ..model.joints import joint_model
 from .manifold import difference_sx, integrate_sx, rk4_manifold_step
 
 __all__ = ["build_steps"]
 
 
-def _rk4_chain(n: int, x, tau, dt, p, fd, fdd):
-    """RK4 of x' = (qd, fd) and its A, B by the chain rule through the stages (vector-space joints)."""
-    I, Z = ca.SX.eye(2 * n), ca.SX(n, n)
-
-    def stage(xs):
-        q, v = xs[:n], xs[n:]
-        Dq, Dv, Minv = fdd(q, v, tau, p)
-        return ca.vertcat(v, fd(q, v, tau, p)), Dq, Dv, Minv
-
-    def through(Dq, Dv, X):
-        # d k / d(.) for k = (qd, qdd) at a stage whose state moves by X: [X_v; Dq X_q + Dv X_v].
-        return ca.vertcat(X[n:, :], ca.mtimes(Dq, X[:n, :]) + ca.mtimes(Dv, X[n:, :]))
-
-    ks, As, Bs = [], [], []
-    xs, dX, dU = x, I, ca.SX(2 * n, n)
-    for c in (0.5, 0.5, 1.0, None):
-        k, Dq, Dv, Minv = stage(xs)
-        Ak, Bk = through(Dq, Dv, dX), through(Dq, Dv, dU) + ca.vertcat(Z, Minv)
-        ks.append(k)
-        As.append(Ak)
-        Bs.append(Bk)
-        if c is not None:
-            xs, dX, dU = x + c * dt * k, I + c * dt * Ak, c * dt * Bk
-    w = (1, 2, 2, 1)
-    x_next = x + dt / 6 * sum((wi * k for wi, k in zip(w, ks)), ca.SX(2 * n, 1))
-    A = I + dt / 6 * sum((wi * a for wi, a in zip(w, As)), ca.SX(2 * n, 2 * n))
-    B = dt / 6 * sum((wi * b for wi, b in zip(w, Bs)), ca.SX(2 * n, n))
-    return x_next, A, B
-
-
-def _euler_chain(n: int, x, tau, dt, p, fd, fdd):
-    """Semi-implicit Euler and its A, B from ``fd_derivatives`` (vector-space joints)."""
-    q, v = x[:n], x[n:]
-    Dq, Dv, Minv = fdd(q, v, tau, p)
-    v_next = v + dt * fd(q, v, tau, p)
-    I = ca.SX.eye(n)
-    dv = ca.horzcat(dt * Dq, I + dt * Dv)               # d v_next / d (q, v)
-    dq = ca.horzcat(I, ca.SX(n, n)) + dt * dv            # q_next = q + dt v_next
-    return (ca.vertcat(q + dt * v_next, v_next), ca.vertcat(dq, dv),
-            ca.vertcat(dt * dt * Minv, dt * Minv))
-
-
-def _manifold(spec, kind: str, nq: int, nv: int, x, tau, dt, p, fd):
-    """The step and its A, B by CasADi's AD in tangent coordinates (any joint types)."""
-    def step(q, v, u):
+def _stepper(spec, kind: str, dt):
+    """``(q0, v0, f) -> (q_next, v_next)`` of one step of ``kind``, f the joint accelerations at a stage."""
+    def step(q0, v0, f):
         if kind == "rk4":
-            return rk4_manifold_step(spec, lambda _t, qq, vv: fd(qq, vv, u, p), 0.0, q, v, dt)
-        v_next = v + dt * fd(q, v, u, p)
-        return integrate_sx(spec, q, dt * v_next), v_next
+            return rk4_manifold_step(spec, lambda _t, qq, vv: f(qq, vv), 0.0, q0, v0, dt)
+        v_next = v0 + dt * f(q0, v0)
+        return integrate_sx(spec, q0, dt * v_next), v_next
+    return step
 
+
+def _chained(spec, kind: str, nq: int, nv: int, x, tau, dt, p, fd, fdd):
+    """A step and its A, B by the chain rule through its stages, ``fd_derivatives`` at each (any joint types).
+
+    The step is split into its kinematics (the joint models' integrate, difference and brackets,
+    cheap to differentiate by AD) and its calls of the forward dynamics, whose derivatives are
+    ``fd_derivatives`` (dqdd/dq along the tangent, dqdd/dqd, M^-1). With z = (dq, dqd, dtau) the
+    perturbation of the step's inputs (dq along ``q (+) dq``) and y_i the accelerations of stage i,
+    each stage's configuration is measured as ``q_i' (-) q_i`` and::
+
+        dy_i/dz = [Dq_i, Dv_i] (d(e_i, v_i)/dz + sum_j<i d(e_i, v_i)/dy_j dy_j/dz) + [0, 0, M_i^-1]
+
+    and the same sum gives d(q_next (-), v_next)/dz = (A, B). The products with Dq_i, Dv_i are the only
+    dense ones: about 6 nv^3 operations per stage, against CasADi's AD of the whole step, which
+    differentiates the forward dynamics once per column of (A, B).
+    """
+    step = _stepper(spec, kind, dt)
     q, v = x[:nq], x[nq:]
-    q_next, v_next = step(q, v, tau)
-    z = ca.SX.sym("z", 3 * nv)  # (delta q, delta qd, delta tau), differentiated at zero
-    q1, v1 = step(integrate_sx(spec, q, z[:nv]), v + z[nv:2 * nv], tau + z[2 * nv:])
-    out = ca.vertcat(difference_sx(spec, q_next, q1), v1)
-    J = ca.Function("J", [x, tau, dt, p, z], [ca.jacobian(out, z)]).call([x, tau, dt, p, ca.SX.zeros(3 * nv)])[0]
+    # Nominal pass: the stage states and their accelerations.
+    stages, ys = [], []
+
+    def record(qq, vv):
+        stages.append((qq, vv))
+        ys.append(fd(qq, vv, tau, p))
+        return ys[-1]
+
+    q_next, v_next = step(q, v, record)
+    nst = len(ys)
+    # The kinematics as a function of z and of the stage accelerations (Y, moved by W), so that its
+    # Jacobian with respect to (z, W) at zero holds every partial derivative the chain rule needs.
+    Y = [ca.SX.sym(f"y{i}", nv) for i in range(nst)]
+    W = [ca.SX.sym(f"w{i}", nv) for i in range(nst)]
+    z = ca.SX.sym("z", 3 * nv)
+
+    def kinematics(q0, v0, accel):
+        seen = []
+
+        def f(qq, vv):
+            seen.append((qq, vv))
+            return accel[len(seen) - 1]
+
+        qn, vn = step(q0, v0, f)
+        return seen, qn, vn
+
+    nominal, qn0, _ = kinematics(q, v, Y)
+    moved, qn1, vn1 = kinematics(integrate_sx(spec, q, z[:nv]), v + z[nv:2 * nv], [a + b for a, b in zip(Y, W)])
+    rows = [ca.vertcat(difference_sx(spec, a[0], b[0]), b[1]) for a, b in zip(nominal, moved)]
+    rows.append(ca.vertcat(difference_sx(spec, qn0, qn1), vn1))
+    zw = ca.vertcat(z, *W)
+    K = ca.Function("K", [x, dt, z, *Y, *W], [ca.jacobian(r, zw) for r in rows])
+    Ks = K.call([x, dt, ca.SX.zeros(3 * nv), *ys, *[ca.SX.zeros(nv)] * nst])
+    dY = []
+    for i, ((qq, vv), Ki) in enumerate(zip(stages, Ks)):
+        d = Ki[:, :3 * nv] + sum((ca.mtimes(Ki[:, 3 * nv + j * nv:3 * nv + (j + 1) * nv], dY[j]) for j in range(i)),
+                                 ca.SX(2 * nv, 3 * nv))
+        Dq, Dv, Minv = fdd(qq, vv, tau, p)
+        dY.append(ca.mtimes(Dq, d[:nv, :]) + ca.mtimes(Dv, d[nv:, :]) + ca.horzcat(ca.SX(nv, 2 * nv), Minv))
+    Kn = Ks[-1]
+    J = Kn[:, :3 * nv] + sum((ca.mtimes(Kn[:, 3 * nv + j * nv:3 * nv + (j + 1) * nv], dY[j]) for j in range(nst)),
+                             ca.SX(2 * nv, 3 * nv))
     return ca.vertcat(q_next, v_next), J[:, :2 * nv], J[:, 2 * nv:]
 
 
@@ -101,7 +113,7 @@ def build_steps(spec, registry: Registry, derivatives: Registry, joint_units) ->
     registry : Registry
         The robot's dynamics (``fd``).
     derivatives : Registry
-        Its analytic derivatives (``fd_derivatives``; used where every joint has one coordinate).
+        Its analytic derivatives (``fd_derivatives``, used at every stage).
     joint_units : sequence of str
         ``"m"`` or ``"rad"`` per velocity, for the documentation.
 
@@ -114,16 +126,11 @@ def build_steps(spec, registry: Registry, derivatives: Registry, joint_units) ->
     x, tau, dt, p = ca.SX.sym("x", nq + nv), ca.SX.sym("tau", nv), ca.SX.sym("dt"), ca.SX.sym("p", npar)
     ports = state_ports(nv, npar, joint_units, nq=nq)
     ins = [ports[k] for k in ("x", "tau", "dt", "p")]
-    # Vector-space joints (integrate is q + v): the tangent is the coordinate, the chain rule applies.
-    abelian = all(joint_model(j.type).abelian for j in spec.joints)
     fdd = derivatives["fd_derivatives"].function
     reg = Registry()
     defs = {d.name: d for d in STEP_FUNCTIONS}
     for kind in ("rk4", "euler"):
-        if abelian:
-            x_next, A, B = (_rk4_chain if kind == "rk4" else _euler_chain)(nv, x, tau, dt, p, fd, fdd)
-        else:
-            x_next, A, B = _manifold(spec, kind, nq, nv, x, tau, dt, p, fd)
+        x_next, A, B = _chained(spec, kind, nq, nv, x, tau, dt, p, fd, fdd)
         for name, outs in ((f"step_{kind}", [x_next]), (f"step_{kind}_jacobians", [A, B])):
             d = defs[name]
             shape = {"x": nq + nv, "2n": 2 * nv, "n": nv}
