@@ -138,6 +138,7 @@ def test_the_derivative_library_is_built_once_then_loaded(mm_robot, caplog):
         dyn.functions["nope"]
     dyn.functions["g"]  # built here or earlier in this session
     with caplog.at_level(logging.INFO, logger="mmgen"):
+        caplog.clear()  # the first access's build message may have been captured (an earlier test's logging)
         again = mm_robot.dynamics(backend="c").functions["g"]
     assert not [r for r in caplog.records if "with its derivatives" in r.getMessage()]
     q = ca.MX.sym("q", mm_robot.n)
