@@ -382,8 +382,9 @@ def derivatives_markdown(rep: dict, command: str | None = None) -> list[str]:
               f"| {st.size} | {np.median(st) * 1e3:.0f} ms ({st.min() * 1e3:.0f} - {st.max() * 1e3:.0f}) | "
               f"{np.median(loop['iterations']):.0f} ({max(loop['iterations'])}) | {loop['final_distance']:.2g} m | "
               f"{loop['final_speed']:.2g} | {loop['peak_effort']:.3f} |",
-              "", f"A solve takes {np.median(st) / loop['period']:.1f} control periods: the loop is simulated, "
-              "not real time, on this machine."]
+              "", f"The median solve takes {np.median(st) / loop['period']:.2g} control periods: "
+              + ("the loop is simulated, not real time, on this machine." if np.median(st) > loop["period"]
+                 else "within its period on this machine.")]
     L += ["", "| goal | met |", "|---|---|",
           "| operations of rnea_derivatives and fd_derivatives at most cpin's (Pinocchio's analytic derivatives "
           "on CasADi SX), every robot above, inputs mode | " + ("yes" if not over else "**no**: " + "; ".join(over))
