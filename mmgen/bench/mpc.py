@@ -57,6 +57,23 @@ class ReachProblem:
     v_max: np.ndarray
 
 
+def _interval(fd, p, n: int, h: float, substeps: int) -> ca.Function:
+    """``x_next = step(x, u)``: ``substeps`` RK4 steps of h (s) of x = (q, qd) under fd, u held (MX, fd called)."""
+    x, u = ca.MX.sym("x", 2 * n), ca.MX.sym("u", n)
+
+    def ode(x):
+        return ca.vertcat(x[n:], fd(x[:n], x[n:], u, p))
+
+    xk = x
+    for _ in range(substeps):
+        k1 = ode(xk)
+        k2 = ode(xk + h / 2 * k1)
+        k3 = ode(xk + h / 2 * k2)
+        k4 = ode(xk + h * k3)
+        xk = xk + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    return ca.Function("step", [x, u], [xk])
+
+
 def reach_problem(robot, dyn, N: int = 30, T: float = 1.5, substeps: int = 2) -> ReachProblem:
     """The README's example problem on the functions of ``dyn``.
 
@@ -83,19 +100,7 @@ def reach_problem(robot, dyn, N: int = 30, T: float = 1.5, substeps: int = 2) ->
     tau_max = np.array([j.limits.effort for j in robot.spec.joints], dtype=float)
     v_max = np.array([j.limits.velocity for j in robot.spec.joints], dtype=float)
     goal = np.array(fk(np.full(n, 0.3), p)).ravel()
-    x, u = ca.MX.sym("x", 2 * n), ca.MX.sym("u", n)
-
-    def ode(x, u):
-        return ca.vertcat(x[n:], fd(x[:n], x[n:], u, p))
-
-    xk = x
-    for _ in range(substeps):
-        k1 = ode(xk, u)
-        k2 = ode(xk + h / 2 * k1, u)
-        k3 = ode(xk + h / 2 * k2, u)
-        k4 = ode(xk + h * k3, u)
-        xk = xk + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-    step = ca.Function("step", [x, u], [xk])
+    step = _interval(fd, p, n, h, substeps)
     opti = ca.Opti()
     X, U = opti.variable(2 * n, N + 1), opti.variable(n, N)
     opti.subject_to(X[:, 0] == 0)
@@ -212,18 +217,7 @@ def receding_horizon(seconds: float = 3.0, period: float = 0.05, horizon: int = 
     tau_max = np.array([j.limits.effort for j in robot.spec.joints], dtype=float)
     v_max = np.array([j.limits.velocity for j in robot.spec.joints], dtype=float)
     goal = np.array(fk(np.full(n, 0.3), p)).ravel()
-    x, u = ca.MX.sym("x", 2 * n), ca.MX.sym("u", n)
-    xk = x
-    for _ in range(substeps):
-        k1 = ca.vertcat(xk[n:], fd(xk[:n], xk[n:], u, p))
-        x2 = xk + h / 2 * k1
-        k2 = ca.vertcat(x2[n:], fd(x2[:n], x2[n:], u, p))
-        x3 = xk + h / 2 * k2
-        k3 = ca.vertcat(x3[n:], fd(x3[:n], x3[n:], u, p))
-        x4 = xk + h * k3
-        k4 = ca.vertcat(x4[n:], fd(x4[:n], x4[n:], u, p))
-        xk = xk + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-    step = ca.Function("step", [x, u], [xk])
+    step = _interval(fd, p, n, h, substeps)
     opti = ca.Opti()
     X, U, x0 = opti.variable(2 * n, horizon + 1), opti.variable(n, horizon), opti.parameter(2 * n)
     opti.subject_to(X[:, 0] == x0)
