@@ -26,6 +26,7 @@ from .functions.dynamics import (
     STEP_FUNCTIONS,
     build_derivatives,
 )
+from .functions.routing import RoutedFunctions
 from .model import ModelInfo, ParamLayout, RobotSpec, builtin_robots, load_spec, to_urdf
 from .model.joints import joint_model
 from .sim import PlantRollout, Simulator
@@ -304,8 +305,8 @@ class Robot:
                 if backend == "c":
                     raise
                 _warn_fallback(exc)
-        return Dynamics(self.registry(mode, derivatives=derivatives, steps=steps).functions(), self.n, defaults, mode,
-                        "casadi")
+        funcs = self.registry(mode, derivatives=derivatives, steps=steps).functions()
+        return Dynamics(funcs, self.n, defaults, mode, "casadi", RoutedFunctions(funcs))
 
     def simulator(self, *, dt: float, substeps: int, steps: int, backend: str = "c") -> Simulator:
         """A :class:`~mmgen.sim.Simulator` of this robot's closed loops.

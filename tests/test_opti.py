@@ -28,7 +28,7 @@ from mmgen.bench.mpc import reach_problem
 
 @pytest.fixture(scope="module")
 def dyns(mm_robot):
-    return mm_robot.dynamics(backend="c"), mm_robot.dynamics(backend="casadi")
+    return mm_robot.dynamics(backend="c", steps=True), mm_robot.dynamics(backend="casadi", steps=True)
 
 
 def _close(a, b, what, tol=1e-11):
@@ -144,3 +144,37 @@ def test_the_derivative_library_is_built_once_then_loaded(mm_robot, caplog):
     q = ca.MX.sym("q", mm_robot.n)
     dg = ca.Function("dg", [q], [ca.jacobian(again(q, mm_robot.params), q)])
     assert np.array(dg(np.zeros(mm_robot.n))).shape == (mm_robot.n, mm_robot.n)
+
+
+def _called(f: ca.Function) -> dict:
+    """How many times each function is called by the MX function ``f``."""
+    out: dict = {}
+    for i in range(f.n_instructions()):
+        if f.instruction_id(i) == ca.OP_CALL:
+            name = f.instruction_MX(i).which_function().name()
+            out[name] = out.get(name, 0) + 1
+    return out
+
+
+@pytest.mark.parametrize("name", ["step_rk4", "fd", "M"])
+def test_forward_directions_go_through_the_compiled_jacobian_exactly_when_it_is_cheaper(dyns, name):
+    """CasADi's own choice under mmgen's options: k forward directions of F call fwd1_F k times while
+    k is at most the operation ratio of jac_F to fwd1_F, and jac_F once beyond; a gradient stays one
+    adjoint sweep (adj1_F), so that second derivatives differentiate compiled code."""
+    f = dyns[0].functions[name]
+    sx = dyns[1].functions[name]
+    ratio = sx.jacobian().n_instructions() / sx.forward(1).n_instructions()
+    ins = [ca.MX.sym(f.name_in(i), f.sparsity_in(i)) for i in range(f.n_in())]
+    y = ca.vec(f.call(ins)[0])
+    x = ca.vertcat(*[ca.vec(a) for a in ins[:-1]])  # every input but the parameters
+    cname = f.name()
+    for k, via_jacobian in ((int(np.floor(ratio)), False), (int(np.floor(ratio)) + 1, True)):
+        seeds = ca.MX.sym("S", x.numel(), k)
+        calls = _called(ca.Function("fwd", ins + [seeds], [ca.jtimes(y, x, seeds)]))
+        if via_jacobian:
+            assert calls.get("jac_" + cname) == 1 and "fwd1_" + cname not in calls, (k, ratio, calls)
+        else:
+            assert calls.get("fwd1_" + cname) == k and "jac_" + cname not in calls, (k, ratio, calls)
+    w = ca.MX.sym("w", y.numel())
+    calls = _called(ca.Function("grad", ins + [w], [ca.gradient(ca.dot(w, y), x)]))
+    assert calls.get("adj1_" + cname) == 1 and "jac_" + cname not in calls, calls

@@ -347,35 +347,37 @@ def derivatives_markdown(rep: dict, command: str | None = None) -> list[str]:
     ipopt_over = []
     if sec.get("ipopt"):
         L += ["", "ipopt on the README's trajectory optimisation (the built-in robot reaches an end-effector goal "
-              "and stops, 30 shooting intervals of 2 RK4 steps, torque and velocity limits; "
-              "`mmgen.bench.mpc.reach_problem`): the same problem built on `robot.dynamics().functions` "
-              "(compiled C with compiled derivatives) and on `robot.dynamics(backend='casadi').functions` (SX, "
-              "CasADi's virtual machine), the same ipopt options; wall time per iteration of the fastest of "
-              "several solves (the first compiled one, which builds the derivative libraries, not counted), "
+              "and stops, 30 shooting intervals of 2 `step_rk4` steps, torque and velocity limits; "
+              "`mmgen.bench.mpc.reach_problem`): the same problem built on `robot.dynamics(steps=True).functions` "
+              "(compiled C with compiled derivatives) and on `robot.dynamics(backend='casadi', steps=True)"
+              ".functions` (SX, CasADi's virtual machine), both with mmgen's routing options "
+              "(`mmgen.functions.routing`), the same ipopt options; wall time per iteration of the fastest of "
+              "several solves (the backends taking turns; the first of each, a warm-up, not counted), "
               "of which ipopt's callbacks (`t_wall_nlp_*`: constraints, their Jacobian, the Lagrangian's "
               "Hessian); the rest is ipopt's own work (linear algebra), the same for both. Iterates: largest "
-              "difference of the two after the given number of iterations and at the solution.", "",
+              "difference of the two after the given number of iterations (absolute, and relative to the "
+              "iterate's largest entry, a torque in N m) and at the solution.", "",
               "| Hessian | iterations: C, SX | per iteration: C | per iteration: SX | C / SX | "
-              "callbacks per iteration: C, SX | iterates apart (iteration) | solutions apart |",
+              "callbacks per iteration: C, SX | iterates apart (iteration): absolute, relative | solutions apart |",
               "|---|---|---|---|---|---|---|---|"]
         for r in sec["ipopt"]:
             c, x = r["c"], r["casadi"]
             cb = [sum(b["evaluation_seconds"].values()) / max(1, b["iterations"]) for b in (c, x)]
             L.append(f"| {r['hessian']} | {c['iterations']}, {x['iterations']} | {c['per_iteration'] * 1e3:.1f} ms "
                      f"| {x['per_iteration'] * 1e3:.1f} ms | {r['ratio']:.2f} | {cb[0] * 1e3:.1f}, "
-                     f"{cb[1] * 1e3:.1f} ms | {r['iterate_diff']:.1e} ({r['compare_at']}) | "
-                     f"{r['solution_diff']:.1e} |")
+                     f"{cb[1] * 1e3:.1f} ms | ({r['compare_at']}) {r['iterate_diff']:.1e}, "
+                     f"{r['iterate_diff'] / r['iterate_scale']:.1e} | {r['solution_diff']:.1e} |")
             if r["ratio"] > 0.3:
                 ipopt_over.append(f"{r['hessian']} {r['ratio']:.2f}x")
-            if r["iterate_diff"] > 1e-8:
-                ipopt_over.append(f"{r['hessian']}: iterates {r['iterate_diff']:.1e} apart")
+            if r["iterate_diff"] > 1e-8 * r["iterate_scale"]:
+                ipopt_over.append(f"{r['hessian']}: iterates {r['iterate_diff'] / r['iterate_scale']:.1e} apart")
     loop = sec.get("mpc")
     if loop:
         st = np.array(loop["solve_s"])
         L += ["", f"Receding-horizon MPC around mmgen's compiled plant (`mmgen.bench.mpc.receding_horizon`): the "
               f"built-in robot, the goal of the example above, {loop['seconds']:g} s simulated, a solve every "
               f"{loop['period'] * 1e3:g} ms from the plant's state ({loop['horizon']} intervals of "
-              f"{loop['substeps']} RK4 steps on the compiled `fd`, exact Hessian, warm-started), its first torque "
+              f"{loop['substeps']} compiled `step_rk4` steps, exact Hessian, warm-started), its first torque "
               f"applied; the plant {'with' if loop['friction'] else 'without'} the joint friction the model lacks.",
               "", "| solves | solve time: median (min - max) | iterations: median (max) | distance to the goal at "
               "the end | largest joint speed at the end | peak effort / limit |", "|---|---|---|---|---|---|",
@@ -393,6 +395,6 @@ def derivatives_markdown(rep: dict, command: str | None = None) -> list[str]:
           + ("yes" if not ad_over else "**no**: " + "; ".join(ad_over)) + " |"]
     if sec.get("ipopt"):
         L.append("| ipopt per iteration with the compiled functions at most 0.3x that with the SX ones, exact "
-                 "Hessian and L-BFGS, iterates the same to 1e-8 | "
+                 "Hessian and L-BFGS, iterates the same to 1e-8 (relative to the largest entry) | "
                  + ("yes" if not ipopt_over else "**no**: " + "; ".join(ipopt_over)) + " |")
     return L

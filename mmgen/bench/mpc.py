@@ -2,8 +2,8 @@
 
 :func:`reach_problem` builds the README's example (the built-in robot reaches an
 end-effector goal from rest and stops there; direct multiple shooting in
-``casadi.Opti``, RK4 substeps in each interval, torque and velocity limits from
-the robot file) on the functions of any :class:`~mmgen.functions.numeric.Dynamics`;
+``casadi.Opti``, ``step_rk4`` substeps in each interval, torque and velocity limits
+from the robot file) on the functions of any :class:`~mmgen.functions.numeric.Dynamics`;
 :func:`ipopt_timing` solves it with the compiled functions (``backend="c"``, whose
 derivatives are compiled C) and with the SX functions (``backend="casadi"``) under
 the same ipopt options, with the exact Hessian and with ipopt's limited-memory
@@ -57,21 +57,19 @@ class ReachProblem:
     v_max: np.ndarray
 
 
-def _interval(fd, p, n: int, h: float, substeps: int) -> ca.Function:
-    """``x_next = step(x, u)``: ``substeps`` RK4 steps of h (s) of x = (q, qd) under fd, u held (MX, fd called)."""
-    x, u = ca.MX.sym("x", 2 * n), ca.MX.sym("u", n)
-
-    def ode(x):
-        return ca.vertcat(x[n:], fd(x[:n], x[n:], u, p))
-
+def _interval(step, p, h: float, substeps: int) -> ca.Function:
+    """``x_next = interval(x, u)``: ``substeps`` calls of ``step`` (``step_rk4``) of h (s), u held."""
+    x, u = ca.MX.sym("x", step.numel_in(0)), ca.MX.sym("u", step.numel_in(1))
     xk = x
     for _ in range(substeps):
-        k1 = ode(xk)
-        k2 = ode(xk + h / 2 * k1)
-        k3 = ode(xk + h / 2 * k2)
-        k4 = ode(xk + h * k3)
-        xk = xk + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-    return ca.Function("step", [x, u], [xk])
+        xk = step(xk, u, h, p)
+    return ca.Function("interval", [x, u], [xk])
+
+
+def _step_of(dyn):
+    if "step_rk4" not in dyn.functions:
+        raise ValueError("the MPC problems need the discrete-time steps: pass robot.dynamics(steps=True)")
+    return dyn.functions["step_rk4"]
 
 
 def reach_problem(robot, dyn, N: int = 30, T: float = 1.5, substeps: int = 2) -> ReachProblem:
@@ -82,7 +80,8 @@ def reach_problem(robot, dyn, N: int = 30, T: float = 1.5, substeps: int = 2) ->
     robot : mmgen.Robot
         A robot whose joints have one coordinate each, with effort and velocity limits.
     dyn : mmgen.functions.numeric.Dynamics
-        Its dynamics (``dyn.functions["fd"]`` and ``["fk"]`` go into the graph).
+        Its dynamics with the steps (``robot.dynamics(steps=True)``: ``dyn.functions["step_rk4"]``
+        and ``["fk"]`` go into the graph).
     N : int
         Shooting intervals.
     T : float
@@ -94,17 +93,17 @@ def reach_problem(robot, dyn, N: int = 30, T: float = 1.5, substeps: int = 2) ->
     -------
     ReachProblem
     """
-    fd, fk, p = dyn.functions["fd"], dyn.functions["fk"], dyn.params
+    step, fk, p = _step_of(dyn), dyn.functions["fk"], dyn.params
     n = robot.n
     h = T / N / substeps
     tau_max = np.array([j.limits.effort for j in robot.spec.joints], dtype=float)
     v_max = np.array([j.limits.velocity for j in robot.spec.joints], dtype=float)
     goal = np.array(fk(np.full(n, 0.3), p)).ravel()
-    step = _interval(fd, p, n, h, substeps)
+    interval = _interval(step, p, h, substeps)
     opti = ca.Opti()
     X, U = opti.variable(2 * n, N + 1), opti.variable(n, N)
     opti.subject_to(X[:, 0] == 0)
-    opti.subject_to(X[:, 1:] == step.map(N)(X[:, :-1], U))
+    opti.subject_to(X[:, 1:] == interval.map(N)(X[:, :-1], U))
     opti.subject_to(opti.bounded(-tau_max, U, tau_max))
     opti.subject_to(opti.bounded(-v_max, X[n:, :], v_max))
     opti.subject_to(fk(X[:n, N], p) == goal)
@@ -138,8 +137,8 @@ def ipopt_timing(repeats: int = 2, compare_at: int = 10) -> list[dict]:
     Parameters
     ----------
     repeats : int
-        Solves per backend and Hessian option; the fastest is reported (the first compiled one
-        also builds the derivative libraries, so it is not counted when ``repeats`` > 1).
+        Solves per backend and Hessian option, the backends taking turns; the fastest is
+        reported (the first of each warms up and is not counted when ``repeats`` > 1).
     compare_at : int
         The iterates of the two backends are compared after this many iterations (a run
         stopped there) and at the solution.
@@ -150,23 +149,29 @@ def ipopt_timing(repeats: int = 2, compare_at: int = 10) -> list[dict]:
         One per Hessian option: ``hessian``, per backend (``c``, ``casadi``) ``iterations``,
         ``seconds``, ``per_iteration`` (s), ``status`` and ``evaluation_seconds`` (ipopt's
         callbacks), ``ratio`` (c / casadi per iteration), ``iterate_diff`` (max abs difference at
-        iteration ``compare_at``) and ``solution_diff``.
+        iteration ``compare_at``), ``iterate_scale`` (the SX iterate's largest entry there) and
+        ``solution_diff``.
     """
     import mmgen
     robot = mmgen.load_robot("mobile_manipulator")
-    dyns = {"c": robot.dynamics(backend="c"), "casadi": robot.dynamics(backend="casadi")}
+    dyns = {"c": robot.dynamics(backend="c", steps=True), "casadi": robot.dynamics(backend="casadi", steps=True)}
     rows = []
     for hessian in HESSIANS:
         row = {"hessian": hessian}
-        for backend, dyn in dyns.items():
-            log.info("ipopt (%s Hessian) on the %s functions", hessian, backend)
-            runs = [_solve(robot, dyn, hessian, 3000) for _ in range(max(1, repeats))]
-            best = min(runs[1:] or runs, key=lambda r: r["seconds"])
+        runs: dict = {backend: [] for backend in dyns}
+        # The backends take turns, so that a slow spell of a shared machine falls on both.
+        for _ in range(max(1, repeats)):
+            for backend, dyn in dyns.items():
+                log.info("ipopt (%s Hessian) on the %s functions", hessian, backend)
+                runs[backend].append(_solve(robot, dyn, hessian, 3000))
+        for backend in dyns:
+            best = min(runs[backend][1:] or runs[backend], key=lambda r: r["seconds"])
             best["per_iteration"] = best["seconds"] / max(1, best["iterations"])
             row[backend] = best
         early = [_solve(robot, dyn, hessian, compare_at)["x"] for dyn in dyns.values()]
         row["compare_at"] = compare_at
         row["iterate_diff"] = float(np.max(np.abs(early[0] - early[1])))
+        row["iterate_scale"] = float(max(1e-300, np.max(np.abs(early[1]))))
         row["solution_diff"] = float(np.max(np.abs(row["c"]["x"] - row["casadi"]["x"])))
         row["ratio"] = row["c"]["per_iteration"] / row["casadi"]["per_iteration"]
         for backend in dyns:
@@ -180,7 +185,7 @@ def receding_horizon(seconds: float = 3.0, period: float = 0.05, horizon: int = 
     """A receding-horizon MPC of the built-in robot closed around mmgen's compiled plant.
 
     Every ``period`` the controller solves, from the plant's measured state, a
-    ``horizon``-interval problem on the compiled ``fd`` (multiple shooting, ``substeps``
+    ``horizon``-interval problem on the compiled ``step_rk4`` (multiple shooting, ``substeps``
     RK4 steps per interval, the robot file's torque and velocity limits; cost: squared
     end-effector distance to the goal of :func:`reach_problem` and velocities at every
     interval, normalised torques), warm-started from the previous solution shifted by one
@@ -211,17 +216,17 @@ def receding_horizon(seconds: float = 3.0, period: float = 0.05, horizon: int = 
     """
     import mmgen
     robot = mmgen.load_robot("mobile_manipulator")
-    dyn = robot.dynamics(backend="c")
-    fd, fk, p = dyn.functions["fd"], dyn.functions["fk"], dyn.params
+    dyn = robot.dynamics(backend="c", steps=True)
+    fk, p = dyn.functions["fk"], dyn.params
     n, h = robot.n, period / substeps
     tau_max = np.array([j.limits.effort for j in robot.spec.joints], dtype=float)
     v_max = np.array([j.limits.velocity for j in robot.spec.joints], dtype=float)
     goal = np.array(fk(np.full(n, 0.3), p)).ravel()
-    step = _interval(fd, p, n, h, substeps)
+    interval = _interval(_step_of(dyn), p, h, substeps)
     opti = ca.Opti()
     X, U, x0 = opti.variable(2 * n, horizon + 1), opti.variable(n, horizon), opti.parameter(2 * n)
     opti.subject_to(X[:, 0] == x0)
-    opti.subject_to(X[:, 1:] == step.map(horizon)(X[:, :-1], U))
+    opti.subject_to(X[:, 1:] == interval.map(horizon)(X[:, :-1], U))
     opti.subject_to(opti.bounded(-tau_max, U, tau_max))
     opti.subject_to(opti.bounded(-v_max, X[n:, 1:], v_max))
     dist = ca.vertcat(*[ca.sumsqr(fk(X[:n, k], p) - goal) for k in range(1, horizon + 1)])

@@ -51,6 +51,7 @@ from filelock import FileLock
 from ..errors import CacheError, CompileError, CompilerNotFound
 from ..fsutil import atomic_write
 from ..functions import casadi_name
+from ..functions.routing import routing_options
 from ..model.info import ModelInfo
 from .emit import AD_PREFIXES, banner, derivatives_source, emit, function_source, tool_versions
 
@@ -351,7 +352,9 @@ def _load(folder: Path, meta: dict | None) -> dict[str, ca.Function] | None:
         log.warning("cached library %s is corrupted (checksum mismatch); rebuilding", lib)
         return None
     try:
-        return {name: ca.external(cname, str(lib)) for name, cname in meta["functions"].items()}
+        options = meta.get("options") if isinstance(meta.get("options"), dict) else {}
+        return {name: ca.external(cname, str(lib), options.get(name) or {})
+                for name, cname in meta["functions"].items()}
     except (RuntimeError, TypeError) as exc:
         log.warning("cached library %s cannot be loaded (%s); rebuilding", lib, exc)
         return None
@@ -447,7 +450,8 @@ def differentiable_function(model: ModelInfo, mode: str, functions: tuple[str, .
     library, reused from the cache) and the derivative functions of
     :data:`mmgen.codegen.emit.AD_PREFIXES`, all compiled C, so that CasADi differentiates the
     loaded ``casadi.external`` (Jacobians, forward and reverse mode, exact Hessians) without a
-    Python callback. Built on first use, in a cache entry of its own.
+    Python callback. Built on first use, in a cache entry of its own, and loaded with the
+    options of :func:`mmgen.functions.routing.routing_options` (recorded in the entry).
 
     Parameters
     ----------
@@ -471,20 +475,24 @@ def differentiable_function(model: ModelInfo, mode: str, functions: tuple[str, .
     if name not in functions:
         raise KeyError(name)
     _usable_cache()
-    key = _sha(_library_key(model, mode, tuple(functions)) + "\0derivatives\0" + name)
+    # The entry records the routing options it is loaded with (routing_options; its jac_F is formed
+    # under them): the rule's version is part of the key, so that no entry outlives its rule.
+    key = _sha(_library_key(model, mode, tuple(functions)) + "\0derivatives\0routing 2\0" + name)
     folder = cache_dir() / "libs" / key
     cname = casadi_name(model.name, name)
 
     def build():
         f = registry_factory()[name].function
+        options = routing_options(f)
         first = banner(model.name, model.structure_hash("inputs"))  # as emit's: the object is shared
         sources = {f"{model.name}_{name}.c": function_source(cname, f, "double", first)[0]}
         sources.update({f"{model.name}_{name}_{prefix.rstrip('_')}.c": code
-                        for prefix, code in derivatives_source(cname, f, first).items()})
+                        for prefix, code in derivatives_source(cname, f, first, options).items()})
         log.info("compiling %s of %s with its derivatives (%s) for CasADi, once", name, model.name,
                  ", ".join(p + cname for p in AD_PREFIXES))
         return _build_into(folder, sources, {name: cname}, {"robot": model.name, "params": mode,
-                                                            "derivatives": list(AD_PREFIXES)}, LARGE_CFLAGS)
+                                                            "derivatives": list(AD_PREFIXES),
+                                                            "options": {name: options}}, LARGE_CFLAGS)
 
     return _cached(key, folder, build)[name]
 

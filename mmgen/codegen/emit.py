@@ -219,7 +219,7 @@ def function_source(cname: str, f: ca.Function, precision: Precision, first_line
 AD_PREFIXES = ("fwd1_", "adj1_", "fwd1_fwd1_", "fwd1_adj1_", "jac_")
 
 
-def derivatives_source(cname: str, f: ca.Function, first_line: str = "") -> dict[str, str]:
+def derivatives_source(cname: str, f: ca.Function, first_line: str = "", options: dict | None = None) -> dict[str, str]:
     """C sources of the derivative functions of :data:`AD_PREFIXES` of one SX function (double precision).
 
     Parameters
@@ -233,6 +233,10 @@ def derivatives_source(cname: str, f: ca.Function, first_line: str = "") -> dict
         An SX function (renamed ``cname`` if needed).
     first_line : str
         A banner line put before CasADi's output.
+    options : dict or None
+        CasADi options of ``F`` (:func:`mmgen.functions.routing.routing_options`): ``jac_F`` is
+        the Jacobian CasADi forms of ``F`` under them, as it does of the SX function handed out
+        with them.
 
     Returns
     -------
@@ -242,9 +246,9 @@ def derivatives_source(cname: str, f: ca.Function, first_line: str = "") -> dict
     """
     if not f.is_a("SXFunction"):
         raise ValueError(f"{f.name()!r}: derivatives are generated for SX functions only")
-    if f.name() != cname:
+    if f.name() != cname or options:
         sx_in = f.sx_in()
-        f = ca.Function(cname, sx_in, f.call(sx_in), f.name_in(), f.name_out())
+        f = ca.Function(cname, sx_in, f.call(sx_in), f.name_in(), f.name_out(), options or {})
     derivs = [f.forward(1), f.reverse(1), f.forward(1).forward(1), f.reverse(1).forward(1), f.jacobian()]
     out = {}
     for prefix, d in zip(AD_PREFIXES, derivs):

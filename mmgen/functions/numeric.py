@@ -161,10 +161,12 @@ class Dynamics:
     functions : mapping of str -> casadi.Function
         The functions behind the methods, for use inside other CasADi graphs (``casadi.Opti``,
         ``nlpsol``, ``integrator``, ``Function.map``), which differentiates them. With
-        ``backend="casadi"`` the SX functions themselves (derivatives to any order); with ``"c"``
+        ``backend="casadi"`` the SX functions (derivatives to any order); with ``"c"``
         compiled ``casadi.external`` functions whose libraries hold their first and second
         derivatives as compiled C (:class:`mmgen.codegen.build.DifferentiableFunctions`: each is
-        built on first access).
+        built on first access). Both carry the options of
+        :func:`mmgen.functions.routing.routing_options` (when CasADi takes forward directions
+        through the Jacobian).
     """
 
     def __init__(self, functions: Mapping[str, ca.Function], n: int, params: np.ndarray,
