@@ -28,7 +28,9 @@ def test_stages_import_forward_only():
         pytest.skip("not in the repository")
     out = subprocess.run([_tool("lint-imports"), "--no-cache"], cwd=REPO, capture_output=True, text=True)
     assert out.returncode == 0, out.stdout + out.stderr
-    assert "1 kept, 0 broken" in out.stdout, out.stdout
+    # The stages' layers, the command line's subcommands over its shared modules, and compare, tune and
+    # sweep independent of each other.
+    assert "3 kept, 0 broken" in out.stdout, out.stdout
 
 
 def test_ruff_is_clean():

@@ -177,7 +177,7 @@ def _synthetic_reference(q):
 
 def _path_check_message(mm_robot, edit) -> str | None:
     from mmgen import SpecError
-    from mmgen.study.compare import check_reference
+    from mmgen.study.conditions import check_reference
     from mmgen.study.scenario import PAPER
     q = np.tile(np.asarray(PathSpec().q_rest, dtype=float), (11, 1))
     edit(q)
@@ -252,7 +252,7 @@ def test_the_cli_refuses_the_issues_path_with_one_line_and_exit_3(tmp_path, caps
 
 
 def test_the_paper_and_nominal_references_stay_within_the_limits(mm_robot):
-    from mmgen.study.compare import check_reference
+    from mmgen.study.conditions import check_reference
     from mmgen.study.scenario import NOMINAL, PAPER
     ref = resolve(mm_robot.registry(), mm_robot.params, PAPER.path, PAPER.dt)
     for sc in (PAPER, NOMINAL):  # the same path; nominal changes the plant only
@@ -269,7 +269,7 @@ def test_a_path_beyond_the_arms_reach_is_refused_naming_the_singularity(amplitud
 
     from mmgen import SpecError, load_robot
     from mmgen.sim.trajectory import path_position
-    from mmgen.study.compare import check_reference
+    from mmgen.study.conditions import check_reference
     robot = load_robot(Path(__file__).parent / "data" / "arm3.toml")
     spec = PathSpec(duration=20.0, amplitude=amplitude, q_rest=(0.0, 0.5, 0.8))
     ref = resolve(robot.registry("inputs"), robot.params, spec, DT)

@@ -7,7 +7,7 @@ import pytest
 
 from mmgen.controllers import CTCGains, NTSMCGains, PIDGains, analyze
 from mmgen.study import PAPER, compare, prepare
-from mmgen.study.compare import _designed
+from mmgen.study.conditions import designed_gains
 from mmgen.study.metrics import task_indices
 from mmgen.study.rules import (
     EQUAL_NOMINAL_RTOL,
@@ -73,7 +73,7 @@ def test_equal_nominal_matches_the_designed_ntsmc_within_tolerance(mm_robot, all
                           p_nom=mm_robot.params, gains=np.asarray(gains), env=PN.env, limits=PN.limits)
         return rms_norm(task_indices(roll.t, PN.ref.p[:nom.steps] - roll.ee))
 
-    target = nominal_rms("ntsmc", _designed(sc, P.eq21).to_vector(mm_robot.n))
+    target = nominal_rms("ntsmc", designed_gains(sc, P.eq21).to_vector(mm_robot.n))
     matched = [r for r in runs if r.calibration["matched"]]
     assert matched, [r.calibration for r in runs]
     for r in matched:  # an independent rollout with the calibrated gains

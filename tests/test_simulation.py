@@ -136,7 +136,7 @@ def test_the_c_loop_and_casadis_mapaccum_give_the_same_run(mm_robot, reference, 
     from mmgen.controllers import NTSMCGains, PIDGains
     steps, n = 300, mm_robot.n
     gains = {"ntsmc": NTSMCGains(), "ctc": CTCGains(k1=20.0, k2=100.0), "pid": PIDGains()}[ctrl].to_vector(n)
-    from mmgen.study.compare import plant_limits
+    from mmgen.study.conditions import plant_limits
     from mmgen.study.scenario import PAPER
     lim = plant_limits(PAPER, mm_robot, reference.q[0], mm_robot.params)  # the robot's limits, on
     lim = dataclasses.replace(lim, effort=tuple(0.2 * e for e in lim.effort))  # low enough to saturate

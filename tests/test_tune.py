@@ -177,7 +177,7 @@ def test_tune_options_are_checked():
 
 def _shipped_setup(robot):
     """The shipped tuned file, the paper scenario's prepared run and the file's tuning conditions."""
-    from mmgen.study.compare import prepare
+    from mmgen.study.conditions import prepare
     from mmgen.study.rules import builtin_tuned
     from mmgen.study.tune import start_gains, tuning_conditions
     shipped = load_tuned(builtin_tuned("paper"), PAPER)
@@ -199,7 +199,7 @@ def test_the_shipped_tuned_file_states_what_its_gains_do_on_its_own_conditions(m
     same options end at gains up to 50 % apart on another CPU or BLAS kernel), so the gains themselves are checked
     by what they do, not against a rerun of the search.
     """
-    from mmgen.study.compare import DESIGNED
+    from mmgen.study.conditions import DESIGNED
     from mmgen.study.metrics import chattering
     from mmgen.study.tune import FREE, GAIN_TYPES, Objective
     shipped, P, starts, conds = _shipped_setup(mm_robot)
@@ -271,7 +271,7 @@ def test_tuning_is_deterministic_given_its_seed_in_one_process_and_across_proces
 def test_cost_and_constraint_gradients_match_finite_differences_with_limits_on(mm_robot):
     """Objective.evaluate(grad=True) against central differences of Objective.evaluate: PID (its integral state
     in the sensitivities), limits on, the paper scenario's payload, disturbance and noise, a 0.6 s run."""
-    from mmgen.study.compare import prepare
+    from mmgen.study.conditions import prepare
     from mmgen.study.tune import Objective, start_gains, tuning_conditions
     sc = dataclasses.replace(PAPER, duration=0.6)
     P = prepare(sc, mm_robot)

@@ -6,7 +6,7 @@ import sys
 from pathlib import Path
 
 from .common import add_json, add_robot, check_output_file, emit_json
-from .main import COMMANDS
+from .shared import COMMANDS
 
 __all__ = ["add_commands"]
 

@@ -9,7 +9,7 @@ from pathlib import Path
 
 from ..errors import OutputError
 from .common import add_robot, check_output_dir, robot_from
-from .main import COMMANDS
+from .shared import COMMANDS
 
 __all__ = ["add_commands"]
 

@@ -8,9 +8,10 @@ from pathlib import Path
 
 from ..errors import OutputError
 from ..fsutil import atomic_write, describe, output_target
+from .shared import UsageError
 
 __all__ = ["add_robot", "add_study_robot", "urdf_options", "robot_arguments", "URDF_OPTIONS", "add_json", "emit_json",
-           "write_output", "check_output_file", "check_output_dir"]
+           "write_output", "check_output_file", "check_output_dir", "study_inputs", "print_notes", "scenario_fields"]
 
 
 def add_robot(p) -> None:
@@ -263,3 +264,67 @@ def check_output_file(path: str | Path, what: str = "output file") -> Path:
     if target.exists and not os.access(target.path, os.W_OK):
         raise OutputError(f"{what} {path}: is not writable")
     return path
+
+
+def study_inputs(args):
+    """The scenario of ``--scenario`` on the robot of ROBOT (or its own), adapted to it.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        ``scenario`` and the arguments of :func:`add_study_robot`.
+
+    Returns
+    -------
+    scenario : Scenario
+        The scenario, its robot replaced by ROBOT when given and, on another robot than the built-in
+        mobile manipulator, the paper's numbers it does not set sized for that robot
+        (:func:`mmgen.study.adapt.adapt_scenario`).
+    robot : Robot
+    notes : list of str
+        What the adaptation chose and why (empty when the scenario runs as it is).
+    """
+    import dataclasses
+
+    from ..robot import load_robot
+    from ..study.adapt import adapt_scenario
+    sc, explicit = scenario_fields(args.scenario)
+    robot = load_robot(args.robot if args.robot is not None else sc.robot, **urdf_options(args))
+    if args.robot is not None:
+        sc = dataclasses.replace(sc, robot=str(args.robot))
+    sc, notes = adapt_scenario(sc, robot, explicit)
+    return sc, robot, notes
+
+
+def print_notes(notes: list[str], args) -> None:
+    """Print the adaptation's notes before the run: on standard output, unless it carries the JSON.
+
+    Parameters
+    ----------
+    notes : list of str
+        :func:`study_inputs`' notes.
+    args : argparse.Namespace
+        Its ``json`` (``"-"``: the notes go to standard error).
+    """
+    if notes:
+        print("\n".join(notes), file=sys.stderr if getattr(args, "json", None) == "-" else sys.stdout, flush=True)
+
+
+def scenario_fields(what: str):
+    """The scenario of ``--scenario`` and the fields its file sets (anything but a built-in or .toml: usage error).
+
+    Parameters
+    ----------
+    what : str
+        A built-in scenario's name or a .toml file.
+
+    Returns
+    -------
+    tuple
+        :func:`mmgen.study.scenario.load_scenario_fields`' result.
+    """
+    from ..study.scenario import BUILTIN_SCENARIOS, load_scenario_fields
+    if what not in BUILTIN_SCENARIOS and not what.lower().endswith(".toml"):
+        raise UsageError(f"--scenario {what!r}: neither a built-in scenario ({', '.join(BUILTIN_SCENARIOS)}) "
+                         "nor a .toml file")
+    return load_scenario_fields(what)

@@ -11,7 +11,7 @@ import time
 
 from ..fsutil import atomic_write
 from .common import add_json, add_robot, check_output_file, emit_json, robot_from
-from .main import COMMANDS
+from .shared import COMMANDS
 
 __all__ = ["add_commands"]
 

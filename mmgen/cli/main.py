@@ -1,7 +1,11 @@
-"""The ``mmgen`` command: parser, logging, signals, and the exit-code table.
+"""The ``mmgen`` command: parser, logging and signals.
+
+The exit-code table, the command table and the exceptions that map to exit
+codes are in :mod:`mmgen.cli.shared`, which the subcommands import (they do
+not import this module).
 
 Start-up is kept light: this module imports only the standard library,
-:mod:`mmgen.errors` and :mod:`mmgen._version`, and a subcommand's module
+:mod:`mmgen.errors`, :mod:`mmgen._version` and :mod:`mmgen.cli.shared`, and a subcommand's module
 (which brings numpy, CasADi or sympy) is imported only when that command
 runs or its help is asked for. ``mmgen --version`` and ``mmgen --help``
 therefore import none of them (:data:`COMMANDS` holds the one-line help of
@@ -27,122 +31,13 @@ import threading
 
 from .._version import __version__
 from ..errors import CacheError, CompileError, CompilerNotFound, OutputError, SimulationDiverged, SpecError
+from .shared import BROKEN_PIPE, COMMANDS, EXIT_CODES, INTERRUPTED, Interrupted, RunsDiverged, UsageError
 
 __all__ = ["main", "build_parser", "EXIT_CODES", "COMMANDS", "OutputError", "RunsDiverged", "UsageError",
-           "Interrupted", "INTERRUPTED", "BROKEN_PIPE", "sweep_interrupted"]
-
-#: Exit code of a command stopped by SIGINT (Ctrl-C) or SIGTERM.
-INTERRUPTED = 130
-#: Exit code when standard output is closed before the command has written it all (128 + SIGPIPE, as a shell
-#: reports a process that SIGPIPE ended).
-BROKEN_PIPE = 141
-
-#: Exit codes of every command (README, "Exit codes", shows the same table).
-EXIT_CODES = {
-    0: "success",
-    1: "a check failed (generate --check: the folder is stale; bench: implementations disagree)",
-    2: "usage error (unknown option, bad argument value)",
-    3: "bad input file (robot or scenario description breaks a rule)",
-    4: "C compiler or compiled-cache fault (no compiler, compile error, unusable cache folder)",
-    5: "a simulation diverged (the other runs' results are still written)",
-    6: "an output path cannot be written",
-    INTERRUPTED: "interrupted (SIGINT or SIGTERM); finished results are kept",
-    BROKEN_PIPE: "standard output was closed early (e.g. piped into head); the rest of the output is dropped",
-}
-
-#: Every command: name -> (module of mmgen.cli that registers it, one-line help). The module is imported only
-#: when the command is parsed; the overview (``mmgen --help``) shows these lines.
-COMMANDS = {
-    "info": ("info", "joints, parameters, derivation time, operation counts, M(q)"),
-    "urdf": ("info", "write an equivalent URDF"),
-    "generate": ("codegen", "write the C sources, header and manifest of a robot"),
-    "export": ("codegen", "a self-contained folder that builds for a target"),
-    "compare": ("study", "the paper's study: NTSMC vs CTC vs PID on one scenario"),
-    "analyze": ("study", "closed-loop poles of CTC and PID on the linearised plant (python-control)"),
-    "tune": ("tune", "tune every controller's gains by one optimiser, budget and cost"),
-    "sweep": ("sweep", "robustness campaign: the controllers over ranges of conditions"),
-    "bench": ("bench", "mmgen beside Pinocchio, CasADi, sympy, numpy and python-control"),
-}
+           "Interrupted", "INTERRUPTED", "BROKEN_PIPE"]
 
 DESCRIPTION = """Robot description -> symbolic dynamics -> CasADi -> verified, fast C, and the
 paper's robust-tracking study on compiled closed loops."""
-
-
-class UsageError(Exception):
-    """An argument value that argparse cannot check (exit code 2)."""
-
-
-class RunsDiverged(Exception):
-    """Some runs of a study diverged (exit code 5); their results are written."""
-
-
-class Interrupted(KeyboardInterrupt):
-    """SIGINT or SIGTERM stopped the command (exit code 130).
-
-    A ``KeyboardInterrupt``, so every ``finally`` block and ``with`` runs
-    on the way out as it does for Ctrl-C; a command that knows what it kept
-    re-raises it with the line to print.
-
-    Parameters
-    ----------
-    message : str
-        What was kept and how to continue; empty: a generic line.
-    signal_name : str
-        ``"SIGINT"`` or ``"SIGTERM"``.
-    """
-
-    def __init__(self, message: str = "", signal_name: str = "SIGINT"):
-        self.message = message
-        self.signal_name = signal_name
-        super().__init__(message or signal_name)
-
-
-def sweep_interrupted(args, out, exc: BaseException) -> Interrupted:
-    """The :class:`Interrupted` of a stopped ``mmgen sweep``: the runs saved and the command that continues it.
-
-    Parameters
-    ----------
-    args : argparse.Namespace
-        The sweep's arguments (the command is rebuilt from them).
-    out : str or Path
-        The sweep folder.
-    exc : BaseException
-        The interruption (its ``signal_name``, when it has one, is kept).
-
-    Returns
-    -------
-    Interrupted
-    """
-    import json
-    import shlex
-    from pathlib import Path
-
-    from ..study.sweep import read_rows
-    out = Path(out)
-    table = out / "runs.csv"
-    try:
-        saved = len(read_rows(table)) if table.is_file() else 0
-    except (OSError, ValueError):
-        saved = 0
-    try:
-        meta = json.loads((out / "sweep.json").read_text(encoding="utf-8"))
-        total = f" of {int(meta['points']) * len(meta['runs'])}"
-    except (OSError, ValueError, KeyError, TypeError):
-        total = ""
-    cmd = ["mmgen"] + (["-q"] if getattr(args, "quiet", False) else ["-v"] if getattr(args, "verbose", False) else [])
-    cmd += ["sweep", str(args.spec)]
-    from .common import robot_arguments
-    cmd += robot_arguments(args) + ["--out", str(out)]
-    for opt in ("workers", "scheduler", "markdown", "figures", "json"):
-        if getattr(args, opt, None) is not None:
-            cmd += [f"--{opt}", str(getattr(args, opt))]
-    if getattr(args, "backend", "c") != "c":
-        cmd += ["--backend", args.backend]
-    if getattr(args, "force", False):
-        cmd.append("--force")
-    cmd.append("--resume")
-    return Interrupted(f"{saved}{total} runs are saved in {table}; continue with: {shlex.join(cmd)}",
-                       getattr(exc, "signal_name", "SIGINT"))
 
 
 class _Parser(argparse.ArgumentParser):

@@ -20,10 +20,12 @@ from .common import (
     check_output_dir,
     check_output_file,
     emit_json,
+    print_notes,
     robot_arguments,
+    study_inputs,
     urdf_options,
 )
-from .main import COMMANDS, Interrupted, RunsDiverged, UsageError
+from .shared import COMMANDS, Interrupted, RunsDiverged, UsageError
 
 __all__ = ["add_commands", "add_study_robot", "study_inputs", "robot_arguments", "urdf_options", "RULES",
            "URDF_OPTIONS"]
@@ -31,42 +33,6 @@ __all__ = ["add_commands", "add_study_robot", "study_inputs", "robot_arguments",
 #: The tuning rules ``--rule`` accepts: :data:`mmgen.study.rules.RULES`, here without importing the study.
 RULES = ("paper", "equal-bandwidth", "equal-nominal", "tuned")
 #: The URDF options of :func:`add_study_robot` that name a value (``--no-snap`` is the switch besides them).
-
-
-def study_inputs(args):
-    """The scenario of ``--scenario`` on the robot of ROBOT (or its own), adapted to it.
-
-    Parameters
-    ----------
-    args : argparse.Namespace
-        ``scenario`` and the arguments of :func:`add_study_robot`.
-
-    Returns
-    -------
-    scenario : Scenario
-        The scenario, its robot replaced by ROBOT when given and, on another robot than the built-in
-        mobile manipulator, the paper's numbers it does not set sized for that robot
-        (:func:`mmgen.study.adapt.adapt_scenario`).
-    robot : Robot
-    notes : list of str
-        What the adaptation chose and why (empty when the scenario runs as it is).
-    """
-    import dataclasses
-
-    from ..robot import load_robot
-    from ..study.adapt import adapt_scenario
-    sc, explicit = _scenario(args.scenario)
-    robot = load_robot(args.robot if args.robot is not None else sc.robot, **urdf_options(args))
-    if args.robot is not None:
-        sc = dataclasses.replace(sc, robot=str(args.robot))
-    sc, notes = adapt_scenario(sc, robot, explicit)
-    return sc, robot, notes
-
-
-def _print_notes(notes: list[str], args) -> None:
-    """The adaptation, before the run: on standard output, unless it carries the JSON."""
-    if notes:
-        print("\n".join(notes), file=sys.stderr if getattr(args, "json", None) == "-" else sys.stdout, flush=True)
 
 
 def _eq21_lines(res, w: int) -> list[str]:
@@ -177,9 +143,9 @@ def cmd_compare(args) -> int:
     from ..study.report import check_markdown, check_results_folder, markdown_tables, region_prefix, update_markdown
     from ..study.rules import builtin_tuned
     from ..study.scenario import check_against_robot
-    from ..study.tune import check_tuned_fit, load_tuned
+    from ..study.tuned_file import check_tuned_fit, load_tuned
     sc, robot, notes = study_inputs(args)
-    _print_notes(notes, args)
+    print_notes(notes, args)
     shipped = builtin_tuned(args.scenario)
     # A shipped tuned file holds gains for the mobile manipulator only: an adapted scenario compares without it.
     tuned_file = args.tuned or (shipped if not notes else None)
@@ -275,22 +241,13 @@ def _interrupted_compare(exc: KeyboardInterrupt, out: Path, args) -> Interrupted
                        "again for all of them", name)
 
 
-def _scenario(what: str):
-    """The scenario of ``--scenario`` and the fields its file sets (anything but a built-in or .toml: usage error)."""
-    from ..study.scenario import BUILTIN_SCENARIOS, load_scenario_fields
-    if what not in BUILTIN_SCENARIOS and not what.lower().endswith(".toml"):
-        raise UsageError(f"--scenario {what!r}: neither a built-in scenario ({', '.join(BUILTIN_SCENARIOS)}) "
-                         "nor a .toml file")
-    return load_scenario_fields(what)
-
-
 def cmd_analyze(args) -> int:
     import numpy as np
 
     from ..controllers import analyze
     from ..study.scenario import check_against_robot
     sc, robot, notes = study_inputs(args)
-    _print_notes(notes, args)
+    print_notes(notes, args)
     check_against_robot(sc, robot.n)
     if args.q is None:
         q = np.asarray(sc.path.q_rest, dtype=float)

@@ -13,10 +13,11 @@ from .common import (
     check_output_dir,
     check_output_file,
     emit_json,
+    robot_arguments,
     urdf_options,
     write_output,
 )
-from .main import RunsDiverged, UsageError, sweep_interrupted
+from .shared import Interrupted, RunsDiverged, UsageError
 
 __all__ = ["add_commands", "BUILTIN_SWEEPS", "SCHEDULER_TIMEOUT"]
 
@@ -163,3 +164,50 @@ def add_commands(sub, epilog: str) -> None:
     p.add_argument("--backend", choices=("c", "casadi"), default="c", help="compiled rollouts (default) or CasADi")
     add_json(p, "the sweep summary")
     p.set_defaults(func=cmd_sweep)
+
+
+def sweep_interrupted(args, out, exc: BaseException) -> Interrupted:
+    """The :class:`Interrupted` of a stopped ``mmgen sweep``: the runs saved and the command that continues it.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The sweep's arguments (the command is rebuilt from them).
+    out : str or Path
+        The sweep folder.
+    exc : BaseException
+        The interruption (its ``signal_name``, when it has one, is kept).
+
+    Returns
+    -------
+    Interrupted
+    """
+    import json
+    import shlex
+    from pathlib import Path
+
+    from ..study.sweep import read_rows
+    out = Path(out)
+    table = out / "runs.csv"
+    try:
+        saved = len(read_rows(table)) if table.is_file() else 0
+    except (OSError, ValueError):
+        saved = 0
+    try:
+        meta = json.loads((out / "sweep.json").read_text(encoding="utf-8"))
+        total = f" of {int(meta['points']) * len(meta['runs'])}"
+    except (OSError, ValueError, KeyError, TypeError):
+        total = ""
+    cmd = ["mmgen"] + (["-q"] if getattr(args, "quiet", False) else ["-v"] if getattr(args, "verbose", False) else [])
+    cmd += ["sweep", str(args.spec)]
+    cmd += robot_arguments(args) + ["--out", str(out)]
+    for opt in ("workers", "scheduler", "markdown", "figures", "json"):
+        if getattr(args, opt, None) is not None:
+            cmd += [f"--{opt}", str(getattr(args, opt))]
+    if getattr(args, "backend", "c") != "c":
+        cmd += ["--backend", args.backend]
+    if getattr(args, "force", False):
+        cmd.append("--force")
+    cmd.append("--resume")
+    return Interrupted(f"{saved}{total} runs are saved in {table}; continue with: {shlex.join(cmd)}",
+                       getattr(exc, "signal_name", "SIGINT"))

@@ -14,9 +14,8 @@ import sys
 from pathlib import Path
 from types import SimpleNamespace
 
-from .common import add_json, check_output_file, emit_json
-from .main import COMMANDS, Interrupted, UsageError
-from .study import add_study_robot
+from .common import add_json, add_study_robot, check_output_file, emit_json, print_notes, robot_arguments, study_inputs
+from .shared import COMMANDS, Interrupted, UsageError
 
 __all__ = ["add_commands", "COSTS", "AGGREGATES", "METHODS", "FREE", "DEFAULTS"]
 
@@ -24,7 +23,7 @@ __all__ = ["add_commands", "COSTS", "AGGREGATES", "METHODS", "FREE", "DEFAULTS"]
 COSTS = ("itae", "rms")
 AGGREGATES = ("mean", "worst")
 METHODS = ("derivative-free", "gradient", "auto")
-#: The gains tuned per controller (:data:`mmgen.study.tune.FREE`).
+#: The gains tuned per controller (:data:`mmgen.study.tuned_file.FREE`).
 FREE = {"ntsmc": ("beta", "zeta", "phi"), "ctc": ("k1", "k2"), "pid": ("kp", "ki", "kd")}
 #: The defaults of :class:`mmgen.study.tune.TuneOptions` that the options show.
 DEFAULTS = {"cost": "itae", "weights": (1.0, 1.0, 1.0), "aggregate": "mean", "conditions": 3, "budget": 400,
@@ -43,9 +42,8 @@ def cmd_tune(args) -> int:
     from ..codegen import check_toolchain
     from ..study.scenario import check_against_robot
     from ..study.tune import TuneOptions, check_tuned_target, tune, write_tuned
-    from .study import _print_notes, robot_arguments, study_inputs
     sc, robot, notes = study_inputs(args)
-    _print_notes(notes, args)
+    print_notes(notes, args)
     out = Path(args.out or f"tuned-{sc.name}.toml")
     check_output_file(out, "--out")
     check_tuned_target(out, args.force)

@@ -8,9 +8,10 @@ CasADi decides by a rule of thumb (its options ``jac_penalty`` and
 operations of ``F``'s forward derivative and of its Jacobian, and sets
 ``jac_penalty`` so that the Jacobian is taken when it costs fewer operations
 than the ``k`` directions. On the README's trajectory optimisation each
-interval's step is asked for 30 directions at every constraint Jacobian; the
-Jacobian route made the compiled problem's ipopt iterations 1.7 times faster
-and left its iterates unchanged (BENCHMARKS.md).
+interval's ``step_rk4`` is asked for 30 directions at every constraint
+Jacobian; the Jacobian route made the compiled problem's constraint Jacobian
+2.1-2.4 times faster and its L-BFGS iterations 1.5-1.7 times (two paired
+runs on 2 cores).
 
 A gradient (one adjoint direction) always stays an adjoint sweep, so that
 second derivatives (ipopt's exact Hessian differentiates the gradient's sweep

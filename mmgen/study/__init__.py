@@ -11,10 +11,12 @@ scenario-style TOML that the ``tuned`` rule reads.
 """
 
 from .adapt import adapt_scenario
-from .compare import DESIGNED, Result, Run, compare, prepare
+from .compare import Result, compare
+from .conditions import DESIGNED, Run, prepare
 from .report import format_table, result_dict, strict_json, write_outputs
 from .scenario import BUILTIN_SCENARIOS, NOMINAL, PAPER, Scenario, load_scenario, load_scenario_fields
-from .tune import TuneOptions, load_tuned, tune, write_tuned
+from .tune import TuneOptions, tune, write_tuned
+from .tuned_file import load_tuned
 
 __all__ = ["Scenario", "load_scenario", "load_scenario_fields", "adapt_scenario", "BUILTIN_SCENARIOS", "PAPER",
            "NOMINAL", "compare", "prepare", "Result", "Run", "DESIGNED", "format_table", "result_dict", "strict_json",

@@ -20,7 +20,7 @@ does not set by a rule that gives the paper's number on the paper's robot
     ``q_rest`` (the largest column norm of J among revolute joints: the
     distance from that axis to the end effector). The reference is then
     resolved and checked as ``mmgen compare`` checks it
-    (:func:`mmgen.study.compare.check_reference`: joint limits,
+    (:func:`mmgen.study.conditions.check_reference`: joint limits,
     singularities, fk error); a refused path is halved, at most
     :data:`HALVINGS` times, before the robot is refused.
 ``initial.offset``
@@ -305,7 +305,7 @@ def _fmt(v, digits: int = 3) -> str:
 
 def _fitted_path(sc: Scenario, robot: Robot, path):
     """The path, its amplitude halved until compare's reference checks accept it, and why each try was refused."""
-    from .compare import check_reference
+    from .conditions import check_reference
     first, refused = path.amplitude, []
     for k in range(HALVINGS + 1):
         ref = resolve(robot.registry("inputs"), robot.params, path, sc.dt)
@@ -351,7 +351,7 @@ def adapt_scenario(sc: Scenario, robot: Robot, explicit=frozenset()) -> tuple[Sc
     ------
     SpecError
         ``end_effector`` when no posture moves the end effector in 3 directions (the path is 3-D); the field of
-        :func:`mmgen.study.compare.check_reference` when no path of the scenario's shape passes its checks on
+        :func:`mmgen.study.conditions.check_reference` when no path of the scenario's shape passes its checks on
         this robot, halved :data:`HALVINGS` times, or the start posture is beyond a joint's limits (naming the
         robot and the check).
     """

@@ -14,13 +14,16 @@ from __future__ import annotations
 
 import io
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .._version import __version__
 from ..controllers import NTSMCGains
 from ..fsutil import atomic_write
-from .compare import Result
+
+if TYPE_CHECKING:  # annotations only: the figures of a sweep need no comparison
+    from .compare import Result
 
 __all__ = ["write_figures", "written_by_mmgen", "save_figure", "PNG_METADATA"]
 

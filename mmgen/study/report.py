@@ -342,7 +342,7 @@ def markdown_tables(res: Result) -> dict[str, str]:
         ``"<scenario>:<convention>"`` -> a Markdown table (3 significant
         digits; the row of the eq. 21 design in bold).
     """
-    from .compare import DESIGNED
+    from .conditions import DESIGNED
     out = {}
     for conv in CONVENTIONS:
         head = "| controller | " + " | ".join(f"{a} {k}" for a in AXES for k in KINDS) + " |"

@@ -68,7 +68,7 @@ scenario's)::
 Gains are finite, one number or one per joint, with the signs of
 :data:`mmgen.controllers.gains.GAIN_RULES`: ``beta > 0``, ``zeta >= 0``,
 ``phi > 0``; ``k1 > 0``, ``k2 > 0``; ``kp > 0``, ``ki >= 0`` (0: a PD
-controller), ``kd >= 0``. Tuned-gains files (:func:`mmgen.study.tune.load_tuned`)
+controller), ``kd >= 0``. Tuned-gains files (:func:`mmgen.study.tuned_file.load_tuned`)
 are read by the same rules.
 
 A key a file leaves out takes the value above, which is the paper's, made
@@ -83,7 +83,7 @@ sets are :func:`scenario_fields`).
 Bad files raise :class:`mmgen.SpecError` naming the file, field and rule.
 The rules are one table, :data:`FIELDS`; the rules that need the robot
 (lengths, memory) are :func:`check_against_robot`, and the reference's joint
-limits are checked when it is computed (:func:`mmgen.study.compare.check_reference`).
+limits are checked when it is computed (:func:`mmgen.study.conditions.check_reference`).
 """
 
 from __future__ import annotations

@@ -411,10 +411,10 @@ def plan(spec: SweepSpec, robot=None) -> SweepPlan:
     """
     from ..robot import load_robot
     from .adapt import adapt_scenario, load_scales
-    from .compare import DESIGNED, _eq21, _tuned_runs, check_reference
+    from .conditions import DESIGNED, check_reference, eq21_analysis, tuned_runs
     from .rules import builtin_tuned, equal_bandwidth_gains
     from .scenario import check_against_robot, load_scenario_fields
-    from .tune import check_tuned_fit, load_tuned
+    from .tuned_file import check_tuned_fit, load_tuned
     src = spec.source
     count = _check_count(src, spec.sampling, [len(a.values) for a in spec.axes], spec.samples)
     base, fields = load_scenario_fields(spec.scenario)
@@ -455,7 +455,7 @@ def plan(spec: SweepSpec, robot=None) -> SweepPlan:
     from ..sim import resolve
     ref = resolve(robot.registry("inputs"), robot.params, base.path, base.dt)
     check_reference(base, robot, ref)  # joint limits and singularities, as compare refuses them
-    eq21, bound = _eq21(base, robot, ref)
+    eq21, bound = eq21_analysis(base, robot, ref)
     designed = dataclasses.replace(base.ntsmc, zeta=tuple(eq21["zeta_designed"]))
     if base.uncertainty_mode == "worst":
         # The end of the range `mmgen compare` picks (compare.prepare): the larger eq. 21 ratio.
@@ -483,7 +483,7 @@ def plan(spec: SweepSpec, robot=None) -> SweepPlan:
             # compare's runs of the tuned rule: a controller the file lacks runs with its paper gains, labelled so.
             tuned = load_tuned(tuned_file, base)
             check_tuned_fit(tuned, n, robot)
-            runs += [RunDef(r.label, r.controller, rule, list(r.gains)) for r in _tuned_runs(base, n, tuned, pid_label)]
+            runs += [RunDef(r.label, r.controller, rule, list(r.gains)) for r in tuned_runs(base, n, tuned, pid_label)]
     points = _points(spec)
     for p in points:
         if "random_seed" in p and base.uncertainty_range == 0:
@@ -577,7 +577,7 @@ def run_point(base: Scenario, robot_spec, point: dict, runs: list, keys: list, i
     if version != __version__:
         raise RuntimeError(f"this worker runs mmgen {__version__}, the sweep's client {version}: install the same "
                            "version on every worker")
-    from .compare import plant_limits
+    from .conditions import plant_limits
     robot, ref, sim = _worker_state(base, robot_spec, backend)
     sc, factor = _variant(base, point)
     n, N = robot.n, sc.steps

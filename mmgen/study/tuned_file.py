@@ -1,0 +1,137 @@
+"""Tuned-gains files (``mmgen tune`` writes them, the ``tuned`` rule reads them): reading and checking.
+
+:func:`load_tuned` reads one against the scenario that supplies what the file
+leaves out; :func:`check_tuned_fit` refuses gains tuned for another number of
+joints before any run. Writing is :func:`mmgen.study.tune.write_tuned`'s.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import logging
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import SpecError
+from ..model.toml_reader import Table, read_source, toml_data
+from .scenario import Scenario
+
+__all__ = ["load_tuned", "check_tuned_fit", "tuned_vectors", "FREE", "TUNED_FORMAT"]
+
+log = logging.getLogger(__name__)
+
+#: The gains tuned per controller (the others keep the scenario's values).
+FREE = {"ntsmc": ("beta", "zeta", "phi"), "ctc": ("k1", "k2"), "pid": ("kp", "ki", "kd")}
+#: The ``format`` line of a tuned-gains file.#: Format marker of a tuned-gains file.
+TUNED_FORMAT = "mmgen-tuned/1"
+
+
+def tuned_vectors(tuned: dict, n: int) -> dict:
+    """The gain vectors of a tuned-gains file for an n-joint robot.
+
+    Parameters
+    ----------
+    tuned : dict
+        :func:`load_tuned`'s result.
+    n : int
+        Joints of the robot the gains are used on.
+
+    Returns
+    -------
+    dict
+        controller -> gain vector, for ``ntsmc``, ``ctc`` and ``pid``.
+
+    Raises
+    ------
+    SpecError
+        Naming the file and the controller's table when one is missing or does not fit the robot.
+    """
+    src = tuned.get("source", "<tuned gains>")
+    out = {}
+    for ctrl in FREE:
+        if ctrl not in tuned:
+            raise SpecError(src, ctrl, "no tuned gains for this controller (the tuned rule runs all three)")
+        try:
+            out[ctrl] = tuned[ctrl].to_vector(n)
+        except ValueError as exc:
+            raise SpecError(src, ctrl, f"{exc} (the robot has {n} joints)") from None
+    return out
+
+
+def check_tuned_fit(tuned: dict, n: int, robot: str = "the robot") -> None:
+    """Refuse tuned gains whose per-joint lists do not fit an n-joint robot, before any run.
+
+    Parameters
+    ----------
+    tuned : dict
+        :func:`load_tuned`'s result (the controllers it holds are checked).
+    n : int
+        Joints of the robot the gains are to be used on.
+    robot : str
+        Its name, for the message.
+
+    Raises
+    ------
+    SpecError
+        Naming the file, the gain, its length, the robot's joints and the scenario the gains were tuned for.
+    """
+    src = tuned.get("source", "<tuned gains>")
+    for ctrl in FREE:
+        g = tuned.get(ctrl)
+        for name in FREE[ctrl] if g is not None else ():
+            v = getattr(g, name)
+            if np.ndim(v) and len(v) != n:
+                raise SpecError(src, f"{ctrl}.{name}", f"has {len(v)} entries, one per joint of the robot it was "
+                                                       f"tuned on (scenario {tuned.get('scenario')!r}); {robot} has "
+                                                       f"{n} joints: tune gains for it with mmgen tune")
+
+
+def load_tuned(path: str | Path, sc: Scenario) -> dict:
+    """Read a tuned-gains file: controller -> gains (the scenario's gains with the file's values).
+
+    Parameters
+    ----------
+    path : str or Path
+    sc : Scenario
+        Supplies what the file leaves out (p, q, form).
+
+    Returns
+    -------
+    dict
+        ``{"ntsmc": NTSMCGains, "ctc": CTCGains, "pid": PIDGains}`` for the tables present, plus
+        ``tune`` and ``result`` (the file's records), ``scenario`` and ``source`` (the path).
+
+    Raises
+    ------
+    SpecError
+        Naming the file and field.
+    """
+    from .scenario import _read_fields
+    src = str(path)
+    data = toml_data(read_source(src), src)
+    top = Table(data, "", src)
+    top.declare(["format", "scenario", "tune", "result", *FREE])
+    if top.raw("format") != TUNED_FORMAT:
+        raise top.error("format", f"must be {TUNED_FORMAT!r} (a file written by mmgen tune)")
+    name = top.string("scenario")
+    for key in ("tune", "result"):
+        if top.has(key) and not isinstance(top.raw(key), dict):
+            raise top.error(key, "must be a table")
+    if isinstance(data.get("result"), dict) and not all(isinstance(v, dict) for v in data["result"].values()):
+        raise top.error("result", "must hold one table per controller")
+    top.finish()
+    if name != sc.name:
+        log.warning("%s: gains tuned for scenario %r, used with scenario %r", src, name, sc.name)
+    values = _read_fields({k: data[k] for k in FREE if k in data}, src)
+    out: dict = {"tune": dict(data.get("tune", {})), "result": dict(data.get("result", {})),
+                 "scenario": data["scenario"], "source": src}
+    for ctrl in FREE:
+        if ctrl not in data:
+            continue
+        kw = {attr.partition(".")[2]: v for attr, (v, _) in values.items() if attr.startswith(ctrl + ".")}
+        missing = [name for name in FREE[ctrl] if name not in kw]
+        if missing:
+            raise SpecError(src, f"{ctrl}.{missing[0]}", "is required in a tuned-gains file")
+        out[ctrl] = dataclasses.replace(getattr(sc, ctrl), **kw)
+    return out
