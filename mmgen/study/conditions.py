@@ -24,8 +24,8 @@ from ..robot import Robot
 from ..sim import Reference, Rollout, Simulator, resolve
 from .scenario import PATH_TOLERANCE, Scenario, check_against_robot, uncertainty_factor_of
 
-__all__ = ["Run", "Prepared", "prepare", "check_reference", "plant_limits", "eq21_analysis", "paper_runs",
-           "designed_gains", "tuned_controllers", "tuned_runs", "DESIGNED", "UNTUNED", "LIMIT_TOLERANCE"]
+__all__ = ["Run", "Prepared", "Condition", "condition", "prepare", "check_reference", "plant_limits", "eq21_analysis",
+           "paper_runs", "designed_gains", "tuned_controllers", "tuned_runs", "DESIGNED", "UNTUNED", "LIMIT_TOLERANCE"]
 
 log = logging.getLogger(__name__)
 
@@ -130,6 +130,87 @@ class Prepared:
     eq21: dict
 
 
+@dataclass
+class Condition:
+    """One condition of a scenario, ready to roll out: what a rollout takes besides the controller and gains.
+
+    Attributes
+    ----------
+    description : dict
+        What varies between conditions, for reports (the tuner's: ``factor``, ``payload_mass`` kg,
+        ``w_d`` rad/s, ``noise_seed``).
+    x0 : (2n,) array
+    R : (N, 3n) array
+    noise : (N, 2n) array
+    payload : (N,) array, kg
+    p_true : (np,) array
+    env : Environment
+    limits : PlantLimits
+    ee_ref : (N, 3) array, m
+    t : (N,) array, s
+    """
+
+    description: dict
+    x0: np.ndarray
+    R: np.ndarray
+    noise: np.ndarray
+    payload: np.ndarray
+    p_true: np.ndarray
+    env: Environment
+    limits: PlantLimits
+    ee_ref: np.ndarray
+    t: np.ndarray
+
+
+def condition(sc: Scenario, robot: Robot, ref: Reference, factor: UncertaintyFactor, factor_rng: np.random.Generator,
+              noise_rng: np.random.Generator, *, payload_mass: float | None = None, env: Environment | None = None,
+              t_release: float | None = None, description: dict | None = None) -> Condition:
+    """The one way a scenario becomes the conditions of a rollout (compare, tune and sweep all use it).
+
+    The true plant's parameters are drawn first (:func:`mmgen.controllers.scaled_params` with
+    ``factor_rng``), then the measurement noise (``noise_rng``): the tuner draws both from one
+    generator, in this order. The payload is carried until ``t_release`` (default: the
+    scenario's release point on the path), the run starts at the reference's first posture
+    plus the scenario's initial offset, at rest, and the plant applies the robot file's limits
+    as the scenario switches them (:func:`plant_limits`).
+
+    Parameters
+    ----------
+    sc : Scenario
+        Steps, dt, noise levels, payload, initial offset, limits switches, environment.
+    robot : Robot
+    ref : Reference
+        The resolved reference (its first ``sc.steps`` ticks are used).
+    factor : Uniform or RandomPerLink
+        The true plant's uncertainty factor.
+    factor_rng, noise_rng : numpy.random.Generator
+        Draw the per-link factors (RandomPerLink) and the noise; may be one generator.
+    payload_mass : float or None
+        kg; None: the scenario's.
+    env : Environment or None
+        None: the scenario's.
+    t_release : float or None
+        s; None: ``ref.time_at_fraction(sc.payload_release_fraction, sc.duration)``.
+    description : dict or None
+        Kept in :attr:`Condition.description`.
+
+    Returns
+    -------
+    Condition
+    """
+    n, N = robot.n, sc.steps
+    p_true = scaled_params(robot.layout, factor, factor_rng)
+    noise = np.hstack([noise_rng.normal(0, sc.noise_q_std, (N, n)), noise_rng.normal(0, sc.noise_qd_std, (N, n))])
+    t = np.arange(N) * sc.dt
+    if t_release is None:
+        t_release = ref.time_at_fraction(sc.payload_release_fraction, sc.duration)
+    payload = np.where(t < t_release, sc.payload_mass if payload_mass is None else payload_mass, 0.0)
+    R = np.hstack([ref.q[:N], ref.qd[:N], ref.qdd[:N]])
+    x0 = np.concatenate([ref.q[0] + np.asarray(sc.initial_offset), np.zeros(n)])
+    return Condition(dict(description or {}), x0, R, noise, payload, p_true, sc.environment if env is None else env,
+                     plant_limits(sc, robot, ref.q[0], p_true), ref.p[:N], t)
+
+
 def eq21_analysis(sc: Scenario, robot: Robot, ref: Reference) -> tuple[dict, object]:
     """The eq. 21 bound over the scenario's envelope, and the Bound itself.
 
@@ -183,16 +264,10 @@ def prepare(sc: Scenario, robot: Robot, backend: str = "c") -> Prepared:
     """
     n = robot.n
     check_against_robot(sc, n, len(robot.params))
-    N, dt = sc.steps, sc.dt
     log.info("reference: %g s figure-eight, redundancy resolved at %g Hz", sc.duration, sc.control_rate)
-    ref = resolve(robot.registry("inputs"), robot.params, sc.path, dt)
+    ref = resolve(robot.registry("inputs"), robot.params, sc.path, sc.dt)
     check_reference(sc, robot, ref)  # before any rollout: a reference beyond the robot gives no result to report
-    R = np.hstack([ref.q[:N], ref.qd[:N], ref.qdd[:N]])
-    rng = np.random.default_rng(sc.seed)
-    noise = np.hstack([rng.normal(0, sc.noise_q_std, (N, n)), rng.normal(0, sc.noise_qd_std, (N, n))])
-    t = np.arange(N) * dt
     t_release = ref.time_at_fraction(sc.payload_release_fraction, sc.duration)
-    payload = np.where(t < t_release, sc.payload_mass, 0.0)
     eq21, b = eq21_analysis(sc, robot, ref)
     worst = None
     if sc.uncertainty_mode == "worst":
@@ -203,11 +278,11 @@ def prepare(sc: Scenario, robot: Robot, backend: str = "c") -> Prepared:
         ratios = {f_: float(np.max(b.cases[(f_, sc.payload_mass)] / zeta_paper)) for f_ in (1 - r, 1 + r)}
         worst = max(ratios, key=ratios.get)
     factor = uncertainty_factor_of(sc, worst)
-    p_true = scaled_params(robot.layout, factor, np.random.default_rng(sc.seed + 1))
-    sim = robot.simulator(dt=dt, substeps=sc.substeps, steps=N, backend=backend)
-    x0 = np.concatenate([ref.q[0] + np.asarray(sc.initial_offset), np.zeros(n)])
-    return Prepared(robot, sim, ref, R, noise, payload, p_true, factor, sc.environment,
-                    plant_limits(sc, robot, ref.q[0], p_true), x0, t_release, eq21)
+    c = condition(sc, robot, ref, factor, np.random.default_rng(sc.seed + 1), np.random.default_rng(sc.seed),
+                  t_release=t_release)
+    sim = robot.simulator(dt=sc.dt, substeps=sc.substeps, steps=sc.steps, backend=backend)
+    return Prepared(robot, sim, ref, c.R, c.noise, c.payload, c.p_true, factor, c.env, c.limits, c.x0, t_release,
+                    eq21)
 
 
 def check_reference(sc: Scenario, robot: Robot, ref: Reference) -> None:

@@ -82,7 +82,7 @@ from filelock import FileLock, Timeout
 from scipy.stats import qmc
 
 from .._version import __version__
-from ..controllers import RandomPerLink, Uniform, scaled_params
+from ..controllers import RandomPerLink, Uniform
 from ..errors import MmgenError, OutputError, SimulationDiverged, SpecError
 from ..fsutil import atomic_write, describe
 from ..model.toml_reader import Table, read_source, toml_data
@@ -577,23 +577,16 @@ def run_point(base: Scenario, robot_spec, point: dict, runs: list, keys: list, i
     if version != __version__:
         raise RuntimeError(f"this worker runs mmgen {__version__}, the sweep's client {version}: install the same "
                            "version on every worker")
-    from .conditions import plant_limits
+    from .conditions import condition
     robot, ref, sim = _worker_state(base, robot_spec, backend)
     sc, factor = _variant(base, point)
-    n, N = robot.n, sc.steps
-    # Random factors: compare's draw (seed + 1) for the base scenario, one draw per seed on the axis.
+    N = sc.steps
+    # Random factors: compare's draw (seed + 1) for the base scenario, one draw per seed on the axis; the noise is
+    # the base scenario's draw at every point (common random numbers).
     rng_f = np.random.default_rng([base.seed + 1, int(point["random_seed"])]) if "random_seed" in point \
         else np.random.default_rng(base.seed + 1)
-    p_true = scaled_params(robot.layout, factor, rng_f)
-    rng = np.random.default_rng(base.seed)
-    noise = np.hstack([rng.normal(0, sc.noise_q_std, (N, n)), rng.normal(0, sc.noise_qd_std, (N, n))])
-    t = np.arange(N) * sc.dt
-    t_release = ref.time_at_fraction(sc.payload_release_fraction, sc.duration)
-    payload = np.where(t < t_release, sc.payload_mass, 0.0)
-    R = np.hstack([ref.q[:N], ref.qd[:N], ref.qdd[:N]])
-    x0 = np.concatenate([ref.q[0] + np.asarray(sc.initial_offset), np.zeros(n)])
-    limits = plant_limits(sc, robot, ref.q[0], p_true)
-    env = sc.environment
+    c = condition(sc, robot, ref, factor, rng_f, np.random.default_rng(base.seed))
+    x0, R, noise, payload, p_true, env, limits = c.x0, c.R, c.noise, c.payload, c.p_true, c.env, c.limits
     rows = []
     # One call per run: batching the runs of a controller in one compiled call
     # (Simulator.run_batch) measured within -4 % to +10 % of this per rollout.

@@ -69,13 +69,13 @@ from scipy.optimize import Bounds, NonlinearConstraint, minimize
 from scipy.stats import qmc
 
 from .._version import __version__
-from ..controllers import CTCGains, NTSMCGains, PIDGains, RandomPerLink, Uniform, scaled_params
+from ..controllers import CTCGains, NTSMCGains, PIDGains, RandomPerLink, Uniform
 from ..errors import MmgenError, SimulationDiverged, SpecError
 from ..fsutil import atomic_write
 from ..model.toml_reader import read_source, toml_data
 from ..robot import Robot
 from ..sim import Rollout
-from .conditions import DESIGNED, Prepared, plant_limits, prepare
+from .conditions import DESIGNED, Condition, Prepared, condition, prepare
 from .metrics import chattering
 from .scenario import Scenario
 from .tuned_file import FREE, TUNED_FORMAT, check_tuned_fit, load_tuned, tuned_vectors
@@ -154,37 +154,6 @@ class TuneOptions:
                 raise ValueError(f"tune option {name} must be {rule}, got {getattr(self, name)!r}")
 
 
-@dataclass
-class Condition:
-    """One sampled condition of the envelope, ready to roll out.
-
-    Attributes
-    ----------
-    description : dict
-        ``factor`` (uniform value or "random"), ``payload_mass`` (kg), ``w_d`` (rad/s), ``noise_seed``.
-    x0 : (2n,) array
-    R : (N, 3n) array
-    noise : (N, 2n) array
-    payload : (N,) array, kg
-    p_true : (np,) array
-    env : Environment
-    limits : PlantLimits
-    ee_ref : (N, 3) array, m
-    t : (N,) array, s
-    """
-
-    description: dict
-    x0: np.ndarray
-    R: np.ndarray
-    noise: np.ndarray
-    payload: np.ndarray
-    p_true: np.ndarray
-    env: object
-    limits: object
-    ee_ref: np.ndarray
-    t: np.ndarray
-
-
 def tuning_conditions(sc: Scenario, robot: Robot, P: Prepared, count: int, seed: int) -> list[Condition]:
     """``count`` conditions of the scenario's envelope (Latin hypercube, seeded), sharing P's reference.
 
@@ -201,11 +170,9 @@ def tuning_conditions(sc: Scenario, robot: Robot, P: Prepared, count: int, seed:
     -------
     list of Condition
     """
-    n, N = robot.n, sc.steps
     u = qmc.LatinHypercube(d=3, seed=np.random.default_rng(seed)).random(count)
     r = sc.uncertainty_range
     lo_w, hi_w = sc.disturbance_frequency_range
-    t = np.arange(N) * sc.dt
     out = []
     for i in range(count):
         rng = np.random.default_rng([seed, i])
@@ -217,15 +184,12 @@ def tuning_conditions(sc: Scenario, robot: Robot, P: Prepared, count: int, seed:
             factor = RandomPerLink(r)
         else:
             factor = Uniform(float(1 - r + 2 * r * u[i, 0]))
-        p_true = scaled_params(robot.layout, factor, rng)
         mass = float(u[i, 1] * sc.payload_design_mass) if sc.payload_mass > 0 else 0.0
         w_d = float(lo_w + (hi_w - lo_w) * u[i, 2]) if sc.disturbance_amplitude > 0 else sc.disturbance_frequency
-        noise = np.hstack([rng.normal(0, sc.noise_q_std, (N, n)), rng.normal(0, sc.noise_qd_std, (N, n))])
-        env = dataclasses.replace(P.env, disturbance_frequency=w_d)
-        payload = np.where(t < P.t_release, mass, 0.0)
         desc = {"factor": str(factor), "payload_mass": mass, "w_d": w_d, "noise_seed": [seed, i]}
-        out.append(Condition(desc, P.x0, P.R, noise, payload, p_true, env,
-                             plant_limits(sc, robot, P.ref.q[0], p_true), P.ref.p[:N], t))
+        out.append(condition(sc, robot, P.ref, factor, rng, rng, payload_mass=mass,
+                             env=dataclasses.replace(P.env, disturbance_frequency=w_d), t_release=P.t_release,
+                             description=desc))
     return out
 
 
