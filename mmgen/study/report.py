@@ -27,6 +27,9 @@ __all__ = ["format_table", "result_dict", "write_outputs", "strict_json", "markd
            "check_markdown", "AXES", "KINDS", "CONVENTIONS"]
 
 AXES, KINDS, CONVENTIONS = "xyz", ("RMS", "IAE", "ITAE"), ("continuous", "paper")
+#: Indices within this fraction of each other are a tie in the summaries: a 0.3 % lead decides nothing that a
+#: change of seed, machine or tuning path would not reverse.
+TIE_RTOL = 0.01
 
 log = logging.getLogger(__name__)
 
@@ -465,15 +468,22 @@ def _summary_markdown(res: Result, designed) -> str:
             continue
         ratios = [min(r.indices[a]["continuous"]["RMS"] for r in base) / ntsmc.indices[a]["continuous"]["RMS"]
                   for a in AXES]
-        wins = sum(ntsmc.indices[a][c][k] < min(r.indices[a][c][k] for r in base)
-                   for a in AXES for c in CONVENTIONS for k in KINDS)
+        entries = [(a, c, k) for a in AXES for c in CONVENTIONS for k in KINDS]
+        wins = sum(ntsmc.indices[a][c][k] * (1 + TIE_RTOL) < min(r.indices[a][c][k] for r in base)
+                   for a, c, k in entries)
         rows = [r for r in res.runs if r.rule == rule and not r.diverged]
-        best = [min(rows, key=lambda r: r.indices[a][c][k]).label for a in AXES for c in CONVENTIONS for k in KINDS]
+        best, ties = [], []
+        for a, c, k in entries:
+            low = min(r.indices[a][c][k] for r in rows)
+            near = [r.label for r in rows if r.indices[a][c][k] <= low * (1 + TIE_RTOL)]
+            (best if len(near) == 1 else ties).append(near[0] if len(near) == 1 else (f"{a} {k} ({c})", near))
         counts = ", ".join(f"{lb} {best.count(lb)}" for lb in sorted(set(best), key=lambda lb: -best.count(lb)))
-        lines.append(f"* {rule} rule: {ntsmc.label} has a lower index than every {rule} baseline in {wins} of "
-                     f"{len(best)} entries (both conventions); its RMS is "
+        tied = "" if not ties else (f"; tied within {TIE_RTOL:.0%} in {len(ties)}: "
+                                    + "; ".join(f"{what}, {' and '.join(who)}" for what, who in ties))
+        lines.append(f"* {rule} rule: {ntsmc.label} has a lower index than every {rule} baseline, by more than "
+                     f"{TIE_RTOL:.0%}, in {wins} of {len(entries)} entries (both conventions); its RMS is "
                      + ", ".join(_times(v) + " lower" if v >= 1 else _times(1 / v) + " higher" for v in ratios)
-                     + f" than the better baseline's in x, y, z. Lowest index per entry: {counts}.")
+                     + f" than the better baseline's in x, y, z. Lowest index per entry: {counts or 'none'}{tied}.")
     bl = designed.boundary_layer
     reach = [t for t in bl["reach_time"] if t is not None]
     lines.append(f"* {designed.label}: its sliding variables enter the boundary layer by t = {max(reach):.1f} s"
