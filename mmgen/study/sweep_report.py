@@ -157,13 +157,18 @@ def cells(plan: SweepPlan, rows: list[dict], rule: str, index: str, ax_a: str, a
     Returns
     -------
     dict
-        ``{"a": values, "b": values, "worst": {label: (len(a), len(b)) array}}``.
+        ``{"a": values, "b": values, "worst": {label: (len(a), len(b)) array}, "wins": {label: (len(a),
+        len(b)) int array}, "points": (len(a), len(b)) int array}``: ``wins`` counts the points of the
+        cell (over the other axes) where the label has the lowest value of all the rule's labels (the
+        first in the rule's order on an exact tie), ``points`` those where every label ran.
     """
     tab = _table(rows)
     labels, _, _ = rule_rows(plan, rule)
     va = sorted({p[ax_a] for p in plan.points})
     vb = sorted({p[ax_b] for p in plan.points})
     worst = {lb: np.full((len(va), len(vb)), np.nan) for lb in labels}
+    wins = {lb: np.zeros((len(va), len(vb)), dtype=int) for lb in labels}
+    points = np.zeros((len(va), len(vb)), dtype=int)
     for i, p in enumerate(plan.points):
         ia, ib = va.index(p[ax_a]), vb.index(p[ax_b])
         for lb in labels:
@@ -171,7 +176,10 @@ def cells(plan: SweepPlan, rows: list[dict], rule: str, index: str, ax_a: str, a
                 v = _value(tab[(i, lb)], index)
                 cur = worst[lb][ia, ib]
                 worst[lb][ia, ib] = v if np.isnan(cur) else max(cur, v)
-    return {"a": va, "b": vb, "worst": worst}
+        if all((i, lb) in tab for lb in labels):
+            points[ia, ib] += 1
+            wins[min(labels, key=lambda lb: _value(tab[(i, lb)], index))][ia, ib] += 1
+    return {"a": va, "b": vb, "worst": worst, "wins": wins, "points": points}
 
 
 def _axis_label(name: str) -> str:
@@ -179,8 +187,34 @@ def _axis_label(name: str) -> str:
     return name.replace("_", " ") + (f" [{unit}]" if unit else "")
 
 
+def _ratio_ticks(lo: float, hi: float) -> list[float]:
+    """Ticks of a log-scaled ratio bar from lo to hi (lo = 1 / hi): plain numbers, 1 always, none crowded.
+
+    Decades when the bar spans a decade or more each way; else the plain ratios, none closer than a
+    sixth of each half. A bar spanning 300x each way had crowded 0.67-1.5 into one label and had no tick
+    at 100.
+    """
+    decades = math.floor(math.log10(hi) + 1e-9)
+    if decades >= 1:  # a decade or more each way: the decades
+        return [10.0 ** k for k in range(-decades, decades + 1) if lo <= 10.0 ** k <= hi]
+    cand = (0.1, 0.2, 0.5, 0.67, 0.8, 0.9, 1.0, 1.1, 1.25, 1.5, 2.0, 5.0, 10.0)
+    gap = math.log10(hi / lo) / 12  # a sixth of each half
+    kept = [1.0]
+    for side in ([v for v in cand if v > 1 and v <= hi], [v for v in reversed(cand) if v < 1 and v >= lo]):
+        last = 1.0
+        for v in side:
+            if abs(math.log10(v / last)) >= gap:
+                kept.append(v)
+                last = v
+    return sorted(kept)
+
+
 def write_heatmaps(plan: SweepPlan, rows: list[dict], out: Path) -> list[Path]:
     """``heatmap-<rule>-<index>.png`` per rule and index: best controller and NTSMC / best baseline per pair of axes.
+
+    The left panel paints each cell with the controller whose worst case over the other axes is lowest
+    and writes in it how many of the cell's points that controller is lowest at; the colour bar gives
+    each controller's count over the whole sweep.
 
     Parameters
     ----------
@@ -217,8 +251,17 @@ def write_heatmaps(plan: SweepPlan, rows: list[dict], out: Path) -> list[Path]:
                 im = ax.imshow(best.T, origin="lower", aspect="auto", cmap=ListedColormap(colors),
                                norm=BoundaryNorm(np.arange(len(labels) + 1) - 0.5, len(labels)))
                 cb = fig.colorbar(im, ax=ax, ticks=range(len(labels)))
-                cb.ax.set_yticklabels(labels, fontsize=8)
-                ax.set_title(f"lowest worst-case {index} ({rule} rule)", fontsize=9)
+                total = int(c["points"].sum())
+                cb.ax.set_yticklabels([f"{lb}\nlowest at {int(c['wins'][lb].sum())} of {total}" for lb in labels],
+                                      fontsize=7)
+                # Each cell: how many of its points the painted controller is lowest at, so that a cell painted
+                # by its worst case does not read as won everywhere.
+                for (i, j), v in np.ndenumerate(best):
+                    if np.isfinite(v):
+                        ax.text(i, j, f"{c['wins'][labels[int(v)]][i, j]}/{c['points'][i, j]}", ha="center",
+                                va="center", fontsize=7, color="white")
+                ax.set_title(f"lowest worst-case {index} ({rule} rule); cells: points where it is lowest",
+                             fontsize=9)
                 ratio = c["worst"][ntsmc] / np.min(np.stack([c["worst"][lb] for lb in base]), axis=0)
                 ax2 = axes[k, 1]
                 finite = ratio[np.isfinite(ratio) & (ratio > 0)]
@@ -227,8 +270,7 @@ def write_heatmaps(plan: SweepPlan, rows: list[dict], out: Path) -> list[Path]:
                                  norm=LogNorm(10 ** -span, 10 ** span))
                 # Plain ratios on the bar (0.8, 1, 1.25), not log-axis powers like 9x10^-1.
                 lo_r, hi_r = 10 ** -span, 10 ** span
-                nice = [v for v in (0.1, 0.2, 0.5, 0.67, 0.8, 0.9, 1.0, 1.1, 1.25, 1.5, 2.0, 5.0, 10.0)
-                        if lo_r <= v <= hi_r]
+                nice = _ratio_ticks(lo_r, hi_r)
                 cb2 = fig.colorbar(im2, ax=ax2, ticks=nice)
                 cb2.ax.minorticks_off()
                 cb2.ax.set_yticklabels([f"{v:g}" for v in nice], fontsize=8)
