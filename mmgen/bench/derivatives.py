@@ -32,14 +32,17 @@ import numpy as np
 
 from ..functions.registry import op_count
 from .cases import AGREE_RTOL, Case, agree
+from .scaling import SCALING_NS
 
 __all__ = ["SECTION_TITLE", "derivatives_section", "derivatives_markdown"]
 
 log = logging.getLogger(__name__)
 
 SECTION_TITLE = "Analytic derivatives against Pinocchio's"
-#: The scaling set's chains (``random_chain(n, 1)``) and tree measured here.
-CHAIN_NS = (4, 7, 14, 20)
+#: The scaling set's chains (``random_chain(n, 1)``, every n of :data:`mmgen.bench.scaling.SCALING_NS`) and tree
+#: measured here; ``quick`` (CI) measures :data:`QUICK_CHAIN_NS` only.
+CHAIN_NS = SCALING_NS
+QUICK_CHAIN_NS = (4, 7)
 TREE_N = 12
 PAIRS = (("rnea_derivatives", "rnea_derivatives", "rnea"), ("fd_derivatives", "fd_derivatives", "fd"))
 
@@ -54,7 +57,7 @@ def _subjects(quick: bool) -> list[dict]:
     from .pinocchio import PinRef
     out = []
     robots = [("mobile_manipulator", mmgen.load_robot("mobile_manipulator"))]
-    robots += [(f"chain{n}", Robot(random_chain(n, 1))) for n in (CHAIN_NS[:2] if quick else CHAIN_NS)]
+    robots += [(f"chain{n}", Robot(random_chain(n, 1))) for n in (QUICK_CHAIN_NS if quick else CHAIN_NS)]
     robots += [(f"tree{TREE_N}", Robot(random_chain(TREE_N, 1, tree=True)))]
     for name, robot in robots:
         out.append({"name": name, "robot": robot, "ref": PinRef(robot, p=robot.params), "floating": False})
