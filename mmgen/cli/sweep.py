@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import json
+import shlex
 import sys
 from pathlib import Path
 
@@ -182,10 +184,6 @@ def sweep_interrupted(args, out, exc: BaseException) -> Interrupted:
     -------
     Interrupted
     """
-    import json
-    import shlex
-    from pathlib import Path
-
     from ..study.sweep import read_rows
     out = Path(out)
     table = out / "runs.csv"
