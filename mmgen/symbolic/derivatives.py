@@ -39,18 +39,21 @@ from dataclasses import dataclass
 import sympy as sp
 
 from ..model import RobotSpec
-from .program import ONE, ZERO, Program, cross, dot, mtv, mv
+from .program import ZERO, Program, cross, dot, mtv, mv
 from .recursive import (
     PARAM_MODES,
     ParamMode,
     _add_coriolis,
     _apply_inertia,
+    _base_gravity,
     _body_coriolis,
     _composites,
     _elimination_tree,
     _ltdl_apply,
     _ltdl_factor,
+    _ltdl_inverse,
     _sdot,
+    _single_root,
     _Tree,
     _world,
     _world_joint_velocity,
@@ -161,10 +164,13 @@ def _rnea_derivatives(prog: Program, tree: _Tree, qd, qdd=None, solve=None):
     level) enter the rest of the recursion, and the function returns ``(dtau/dq, dtau/dv, M, qdd)``.
     """
     n, nd = tree.n, tree.nd
-    world = _world(prog, tree)
+    # The base's own frame as coordinates where there is one base: the results are joint-space
+    # scalars, the same in any coordinates, and the base's placement and inertia then cost nothing.
+    base_frame = _single_root(tree)
+    world = _world(prog, tree, base_frame)
     bodyI, Ic = _composites(prog, tree, world)
     zero3 = [ZERO] * 3
-    g0 = (zero3, [-x for x in tree.gravity])
+    g0 = (zero3, prog.vec([-x for x in _base_gravity(tree, base_frame)]))
     V, A, F, Bc = [None] * n, [None] * n, [None] * n, [None] * n
     dJ, dVdq = [None] * nd, [None] * nd
     for i, b in enumerate(tree.bodies):
@@ -267,7 +273,8 @@ def derive_fd_derivatives(spec: RobotSpec, mode: ParamMode = "inputs") -> FdDeri
     ``computeABADerivatives``). One pass of :func:`derive_rnea_derivatives`' recursion serves all:
     run at qdd = 0 it gives M and the bias ``C qd + g``, qdd follows from the tree's L^T D L of M
     (a branch adds no fill-in), the pass goes on at that qdd, and the same factors serve the
-    ``3 nv`` solves for M^-1 and the two derivative matrices.
+    ``2 nv`` solves for the two derivative matrices and M^-1 itself (formed once per entry pair,
+    :func:`mmgen.symbolic.recursive._ltdl_inverse`).
 
     Parameters
     ----------
@@ -296,13 +303,13 @@ def derive_fd_derivatives(spec: RobotSpec, mode: ParamMode = "inputs") -> FdDeri
     Dq, Dv, _, _ = _rnea_derivatives(prog, tree, vb, solve=solve)
     Dq, Dv = tree.reduce_matrix(prog, Dq, symmetric=False), tree.reduce_matrix(prog, Dv, symmetric=False)
     par, H = factors["par"], factors["H"]
-    Minv = [_ltdl_apply(prog, par, H, [ONE if r == k else ZERO for r in range(nv)]) for k in range(nv)]
+    Minv = _ltdl_inverse(prog, par, H)
     dq = [_ltdl_apply(prog, par, H, [-Dq[r][k] for r in range(nv)]) for k in range(nv)]
     dv = [_ltdl_apply(prog, par, H, [-Dv[r][k] for r in range(nv)]) for k in range(nv)]
     col = sp.Matrix
     by_columns = lambda cols: sp.Matrix(nv, nv, lambda r, k: cols[k][r])  # noqa: E731
     return FdDerivatives(q=col(q), v=col(v), tau=col(tau), param_symbols=params, assignments=prog.assignments,
-                         dqdd_dq=by_columns(dq), dqdd_dv=by_columns(dv), Minv=by_columns(Minv),
+                         dqdd_dq=by_columns(dq), dqdd_dv=by_columns(dv), Minv=sp.Matrix(Minv),
                          derive_seconds=time.perf_counter() - t0)
 
 

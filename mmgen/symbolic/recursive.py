@@ -559,10 +559,24 @@ class _World:
     S: list       # (nd,) of ((3,), (3,)) motion subspace columns (angular, linear), by body-level velocity
 
 
-def _world(prog: Program, tree: _Tree) -> _World:
+def _world(prog: Program, tree: _Tree, base_frame: bool = False) -> _World:
+    """Placements and motion subspaces, in world coordinates or (``base_frame``) in the base body's.
+
+    ``base_frame`` needs a single root, body 0 (see :func:`_single_root`): its own frame is then the
+    coordinate frame, so the base's rotation, inertia and columns cost nothing and every other body's
+    placement one level less. Spatial algebra is covariant, so every joint-space result is the same;
+    only the gravity vector must be expressed in that frame (``R_base^T g``).
+    """
     R, p, S = [None] * tree.n, [None] * tree.n, [None] * tree.nd
+    if base_frame and not _single_root(tree):
+        raise ValueError("base_frame needs a tree with a single root, body 0")
     for i, b in enumerate(tree.bodies):
         lam = b.parent
+        if base_frame and i == 0:
+            R[i], p[i] = [[ONE if r == k else ZERO for k in range(3)] for r in range(3)], [ZERO] * 3
+            for d, (sw, sv) in zip(b.dofs, b.S):
+                S[d] = (prog.vec(sw), prog.vec(sv))
+            continue
         if lam < 0:
             R[i], p[i] = b.E, b.p
         else:
@@ -583,6 +597,16 @@ def _world(prog: Program, tree: _Tree) -> _World:
             else:
                 S[d] = (a, prog.vec(ls))
     return _World(R, p, S)
+
+
+def _single_root(tree: _Tree) -> bool:
+    """Whether body 0 is the only body on the world (the frame :func:`_world` can use as coordinates)."""
+    return tree.n > 0 and tree.bodies[0].parent < 0 and all(b.parent >= 0 for b in tree.bodies[1:])
+
+
+def _base_gravity(tree: _Tree, base_frame: bool) -> list:
+    """Gravity (3,), m/s^2, in the coordinates of :func:`_world` with the same ``base_frame``."""
+    return mtv(tree.bodies[0].E, tree.gravity) if base_frame else list(tree.gravity)
 
 
 def _world_joint_velocity(world: _World, b: _Body, qd) -> tuple[list, list]:
@@ -1137,6 +1161,31 @@ def _ltdl_apply(prog: Program, par: list[int], H, b) -> list:
             j = par[j]
         x[i] = prog.let(x[i])
     return x
+
+
+def _ltdl_inverse(prog: Program, par: list[int], H) -> list:
+    """``M^-1`` (full, symmetric) from the factor ``H`` of :func:`_ltdl_factor`.
+
+    ``M = L^T D L`` gives ``L Z = D^-1 L^-T`` for ``Z = M^-1``, whose right side
+    is upper triangular with diagonal ``1 / D``. Row ``i`` below the diagonal
+    therefore reads ``Z_ik = -sum_j L_ij Z_jk`` over the ancestors ``j`` of
+    ``i``, from rows already done, and the diagonal ``Z_ii = 1 / D_i - sum_j
+    L_ij Z_ij``. Each entry is formed once and mirrored: on a chain of n
+    coordinates this costs about ``2 n^3 / 3`` operations, half of ``n``
+    solves with unit right sides, which form both triangles.
+    """
+    n = len(H)
+    Z = [[ZERO] * n for _ in range(n)]
+    for i in range(n):
+        anc = []
+        j = par[i]
+        while j >= 0:
+            anc.append(j)
+            j = par[j]
+        for k in range(i):
+            Z[i][k] = Z[k][i] = prog.let(-sp.Add(*(H[i][j] * Z[j][k] for j in anc)))
+        Z[i][i] = prog.let(1 / H[i][i] - sp.Add(*(H[i][j] * Z[j][i] for j in anc)))
+    return Z
 
 
 def _frame(prog: Program, tree: _Tree, world: _World, body: int, R_off, p_off) -> tuple[list, list, list, list]:
