@@ -2,8 +2,11 @@
 
 The recursion of Carpentier and Mansard (2018, "Analytical derivatives of
 rigid body dynamics algorithms"), written once over the joint models'
-motion-subspace columns (:mod:`mmgen.symbolic.recursive`), in world
-Plücker coordinates at the world origin. Derivatives with respect to q are
+motion-subspace columns (:mod:`mmgen.symbolic.recursive`), in Plücker
+coordinates of one frame fixed at the instant: the base body's own where the
+tree has a single base (its placement and inertia then cost nothing; every
+result is a joint-space scalar, the same in any coordinates), else the
+world's. "World" below means that frame. Derivatives with respect to q are
 taken along the joint models' tangent: column k is ``d tau / d delta`` at
 ``q (+) delta e_k`` (Pinocchio's convention, so that a free-flyer's
 columns are its local linear and angular velocities).
