@@ -24,6 +24,7 @@ import numpy as np
 from ..codegen import compiled_library, compiled_source, function_source, render
 from ..errors import SimulationDiverged
 from ..model.environment import Environment, PlantLimits
+from .adjoint import ADJOINT_WRT, Adjoint, adjoint_step, log_sizes, stack_weights
 from .plant import CONTROLLERS, build_step
 from .sensitivity import Sensitivities, run_sensitivities, sensitivity_step
 
@@ -109,6 +110,7 @@ class Simulator:
         self.backend = backend
         self._roll: dict[str, ca.Function] = {}
         self._sens: dict[tuple, ca.Function] = {}
+        self._adjoint: dict[tuple, tuple] = {}
         self._buffers: dict[tuple, tuple] = {}
         self._loops: dict[str, tuple] = {}
         self._outs: dict[tuple, list[np.ndarray]] = {}
@@ -143,6 +145,29 @@ class Simulator:
             self._roll[controller] = _compiled(f) if self.backend == "c" else f
         return self._roll[controller]
 
+    def loop_step(self, controller: str) -> ca.Function:
+        """One controller's step with the state apart from the constants, what the compiled loops call.
+
+        ``x, c, ref, noise, m, t -> x_next, tau, s, e, ee, tau_applied`` with x = [q, qd, z] (3n) and c
+        the run's constants.
+
+        Parameters
+        ----------
+        controller : {"ntsmc", "ctc", "pid"}
+
+        Returns
+        -------
+        casadi.Function
+            An SX function named ``<name>_step_<controller>``.
+        """
+        step = self.step_functions[controller]
+        nx = 3 * self.n
+        x, c = ca.SX.sym("x", nx), ca.SX.sym("c", step.size1_in(0) - nx)
+        ins = [ca.SX.sym(step.name_in(i), step.sparsity_in(i)) for i in range(1, step.n_in())]
+        out = step(ca.vertcat(x, c), *ins)
+        # CasADi's default port names (i0, o0, ...): they are part of the generated C, which keys the cache.
+        return ca.Function(f"{self.name}_step_{controller}", [x, c, *ins], [out[0][:nx], *out[1:]])
+
     def c_loop(self, controller: str) -> tuple:
         """The compiled C rollout loop of one controller (built on first use, then reused).
 
@@ -157,14 +182,9 @@ class Simulator:
             library and the batched function.
         """
         if controller not in self._loops:
-            step = self.step_functions[controller]
             nx = 3 * self.n
-            x, c = ca.SX.sym("x", nx), ca.SX.sym("c", step.size1_in(0) - nx)
-            ins = [ca.SX.sym(step.name_in(i), step.sparsity_in(i)) for i in range(1, step.n_in())]
-            out = step(ca.vertcat(x, c), *ins)
             name = f"{self.name}_step_{controller}"
-            f = ca.Function(name, [x, c, *ins], [out[0][:nx], *out[1:]])
-            code, f = function_source(name, f, "double")
+            code, f = function_source(name, self.loop_step(controller), "double")
             loop = f"{self.name}_rollout_loop_{controller}"
             code += render("c/rollout_loop.in.c", {"name": loop, "step": name, "nx": nx, "n": self.n,
                                                    "sz_arg": max(f.sz_arg(), f.n_in()),
@@ -239,6 +259,137 @@ class Simulator:
                                  x0=x0, ref=ref, noise=noise, payload=payload, p_true=p_true, p_nom=p_nom,
                                  gains=np.asarray(gains, float), env=env, limits=limits or PlantLimits.none(self.n),
                                  dt=self.dt)
+
+    def _constant_rows(self, controller: str, wrt: str) -> tuple[int, int]:
+        """The rows of the run's constants ``[p_true, p_nom, gains, env, limits]`` an adjoint differentiates."""
+        if wrt not in ADJOINT_WRT:
+            raise ValueError(f"wrt must be one of {ADJOINT_WRT}, got {wrt!r}")
+        nc = self.step_functions[controller].size1_in(0) - 3 * self.n
+        npar = self.reg["fd"].function.size1_in(3)
+        ngain = self.reg[controller].function.size1_in(6)
+        return (0, nc) if wrt == "all" else (2 * npar, 2 * npar + ngain)
+
+    def adjoint_loop(self, controller: str, m: int = 1, wrt: str = "gains") -> tuple:
+        """The compiled backward loop of :mod:`mmgen.sim.adjoint` for m indices (built on first use, then reused).
+
+        Parameters
+        ----------
+        controller : {"ntsmc", "ctc", "pid"}
+        m : int
+            Indices differentiated together.
+        wrt : {"gains", "all"}
+            Differentiate with respect to the gains (and x0) only, or to every constant of the run.
+
+        Returns
+        -------
+        tuple
+            ``(function, sz_w, sz_iw, library)``: the ctypes function, its work sizes and the loaded library.
+
+        Raises
+        ------
+        CompilerNotFound, CompileError, CacheError
+        """
+        key = (controller, int(m), wrt)
+        if key not in self._adjoint:
+            if m < 1:
+                raise ValueError(f"m must be at least 1, got {m}")
+            rows = self._constant_rows(controller, wrt)
+            step = self.loop_step(controller)
+            name = f"{self.name}_vjp_{controller}_{wrt}_{m}"
+            code, vjp = function_source(name, adjoint_step(step, self.n, m, rows), "double")
+            loop = f"{self.name}_adjoint_loop_{controller}_{wrt}_{m}"
+            code += render("c/adjoint_loop.in.c", {
+                "name": loop, "step": step.name(), "vjp": name, "n": self.n, "m": m, "nx": 3 * self.n,
+                "nc": rows[1] - rows[0], "ny": sum(log_sizes(self.n).values()),
+                "sz_arg": max(vjp.sz_arg(), vjp.n_in()), "sz_res": max(vjp.sz_res(), vjp.n_out()),
+                "sz_w": max(vjp.sz_w(), 1), "sz_iw": max(vjp.sz_iw(), 1)})
+            lib = ctypes.CDLL(str(compiled_library(loop, code)))
+            fn = getattr(lib, loop)
+            D, I = ctypes.POINTER(ctypes.c_double), ctypes.POINTER(ctypes.c_int)
+            fn.argtypes = [D] * 6 + [ctypes.c_int] + [D] * 6 + [I]
+            fn.restype = ctypes.c_int
+            self._adjoint[key] = (fn, getattr(lib, f"{loop}_sz_w")(), getattr(lib, f"{loop}_sz_iw")(), lib)
+        return self._adjoint[key]
+
+    def adjoint(self, controller: str, weights: dict, *, x0, ref, noise, payload, p_true, p_nom, gains,
+                env: Environment, limits: PlantLimits | None = None, xs: np.ndarray | None = None,
+                wrt: str = "gains") -> Adjoint:
+        """Gradients of indices of one run with respect to its constants, by the discrete adjoint.
+
+        The run is the one :meth:`run` makes with the same arguments; ``weights`` are the indices
+        linearised at that run (:mod:`mmgen.sim.adjoint`): dJ/d(log) per tick. Needs the ``c`` backend.
+
+        Parameters
+        ----------
+        controller : {"ntsmc", "ctc", "pid"}
+        weights : dict
+            Keys among ``tau``, ``s``, ``e``, ``ee``, ``tau_applied`` (arrays (N, size), or (N, size, m) for
+            m indices at once) and ``x`` (weights on the state [q, qd, z] at each tick, before it; (N, 3n)
+            or (N, 3n, m)). Missing keys are zero.
+        x0, ref, noise, payload, p_true, p_nom, gains, env, limits
+            As :meth:`run`.
+        xs : (N, 3n) array or None
+            The states after each tick of this run (:meth:`raw`'s first output), if already computed;
+            None: the run is made first.
+        wrt : {"gains", "all"}
+            ``gains`` (default): the gradients with respect to the gains and x0 only (the other fields of
+            the result are None; a smaller backward step); ``all``: every constant of the run too.
+
+        Returns
+        -------
+        Adjoint
+
+        Raises
+        ------
+        ValueError
+            On the ``casadi`` backend, or on weights that do not fit.
+        RuntimeError
+            If the compiled loop fails.
+        """
+        if self.backend != "c":
+            raise ValueError("adjoint gradients run compiled C: use the simulator's 'c' backend")
+        n, N = self.n, self.steps
+        shapes = {np.asarray(a).shape for a in weights.values()}
+        m = 1 if all(len(sh) == 2 for sh in shapes) else max(sh[2] for sh in shapes if len(sh) == 3)
+        wy, wx = stack_weights(weights, N, n, m)
+        x0 = np.concatenate([np.asarray(x0, float), np.zeros(3 * n - len(x0))])
+        limits = limits or PlantLimits.none(n)
+        forward = 0.0
+        if xs is None:
+            xs = self.raw(controller, x0=x0, ref=ref, noise=noise, payload=payload, p_true=p_true, p_nom=p_nom,
+                          gains=gains, env=env, limits=limits)[0].copy()
+            forward = self.last_wall_seconds
+        xs = np.ascontiguousarray(xs, dtype=float)
+        if xs.shape != (N, 3 * n):
+            raise ValueError(f"xs must have shape ({N}, {3 * n}), got {xs.shape}")
+        parts = [np.asarray(p_true, float), np.asarray(p_nom, float), np.asarray(gains, float), env.to_vector(),
+                 limits.to_vector()]
+        consts = np.concatenate(parts)
+        nc = self.step_functions[controller].size1_in(0) - 3 * n
+        if consts.size != nc:
+            raise ValueError(f"rollout constants have {consts.size} values, expected {nc}")
+        c = np.ascontiguousarray
+        args = [x0, consts, c(ref, dtype=float), c(noise, dtype=float), c(payload, dtype=float),
+                np.arange(N) * self.dt]
+        for a, k, nm in zip(args[2:], (3 * n, 2 * n, 1), ("ref", "noise", "payload")):
+            if a.size != N * k:
+                raise ValueError(f"rollout input {nm} has {a.size} values, expected {N * k}")
+        start, stop = self._constant_rows(controller, wrt)
+        fn, sz_w, sz_iw, _ = self.adjoint_loop(controller, m, wrt)
+        cbar, lam0 = np.empty((m, stop - start)), np.empty((m, 3 * n))
+        w, iw = np.empty(sz_w), np.empty(sz_iw, dtype=np.intc)
+        D = ctypes.POINTER(ctypes.c_double)
+        ptr = [a.ctypes.data_as(D) for a in (*args, xs, wy, wx, cbar, lam0, w)]
+        t0 = time.perf_counter()
+        status = fn(*ptr[:6], N, *ptr[6:], iw.ctypes.data_as(ctypes.POINTER(ctypes.c_int)))
+        backward = time.perf_counter() - t0
+        if status:
+            raise RuntimeError(f"the compiled adjoint loop of {controller} failed (status {status})")
+        if wrt == "gains":
+            split = [None, None, cbar.T, None, None]
+        else:
+            split = np.split(cbar.T, np.cumsum([p.size for p in parts])[:-1], axis=0)
+        return Adjoint(*split, x0=lam0.T, forward_seconds=forward, backward_seconds=backward)
 
     def run(self, controller: str, *, x0, ref: np.ndarray, noise: np.ndarray, payload: np.ndarray,
             p_true, p_nom, gains, env: Environment, limits: PlantLimits | None = None,
