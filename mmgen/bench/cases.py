@@ -444,7 +444,7 @@ def tuning_cases(robot) -> list[Case]:
 
     runs = [Case("gain tuning: a CTC tuning run (3 conditions)", f"{m}, {b} evaluations",
                  lambda m=m: tuning_run(m), lambda: None, once=True,
-                 note=("COBYQA" if m == "derivative-free" else "SLSQP, each gradient by forward sensitivities")
+                 note=("COBYQA" if m == "derivative-free" else "SLSQP, each gradient by the discrete adjoint")
                  + "; chattering budget 1e7 N")
             for m, b in budgets.items()]
     batch = [dict(kw, gains=g * f, label=f"CTC x{f}") for f in (0.8, 0.9, 1.0, 1.1, 1.2, 1.3, 1.4, 1.5)]

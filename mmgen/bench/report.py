@@ -303,8 +303,10 @@ def _campaigns(rep: dict) -> list[str]:
               f"sensitivities, one compiled call) costs {grad['median_s'] / base['median_s']:.3g} rollouts; a "
               f"one-sided finite-difference gradient costs {fd['median_s'] / base['median_s']:.3g}. Forward mode "
               "carries one direction per gain through every operation of the step, so it buys exactness (no step-size "
-              "error), not speed. `mmgen tune` defaults to its derivative-free method, which also applies to "
-              "NTSMC's non-smooth law; the `tuned` rule uses it for every controller."]
+              "error), not speed; the discrete adjoint (`Simulator.adjoint`, what `mmgen tune --method gradient` "
+              "uses) does not grow with the number of gains: see \"Gradients of a rollout\". `mmgen tune` defaults "
+              "to its derivative-free method, which also applies to NTSMC's non-smooth law; the `tuned` rule uses "
+              "it for every controller."]
     if full:
         L += ["", f"The `paper-ranges` sweep (150 points x 7 runs = 1050 rollouts of 20 s) took "
                   f"{full['median_s']:.3g} s on this machine ({full['name']}), planning excluded."]
@@ -619,10 +621,11 @@ def update_markdown_section(path: Path, lines: list[str], follows: tuple = ("## 
 
 
 def floating_main(argv=None) -> int:
-    """Measure one section (floating base, or derivatives) alone and write it (only it) into a BENCHMARKS.md.
+    """Measure one section (floating base, derivatives or gradients) alone and write it (only it) into a BENCHMARKS.md.
 
     ``python -m mmgen.bench.report --markdown BENCHMARKS.md`` (the floating base, about 10 minutes on 2
-    cores); ``--section derivatives`` the analytic derivatives; see ``--help``.
+    cores); ``--section derivatives`` the analytic derivatives; ``--section gradients`` the gradients of a
+    rollout; see ``--help``.
 
     Parameters
     ----------
@@ -637,14 +640,17 @@ def floating_main(argv=None) -> int:
     from .derivatives import SECTION_TITLE as DERIV_TITLE
     from .derivatives import derivatives_markdown, derivatives_section
     from .floating import SECTION_TITLE, floating_section
+    from .gradients import SECTION_TITLE as GRAD_TITLE
+    from .gradients import gradients_markdown, gradients_section
     from .suite import _machine
     ap = argparse.ArgumentParser(prog="python -m mmgen.bench.report",
                                  description=f"Measure the '{SECTION_TITLE}' section of BENCHMARKS.md alone.")
-    ap.add_argument("--section", choices=("floating", "derivatives"), default="floating",
-                    help=f"the section: floating ('{SECTION_TITLE}', default) or derivatives "
-                         f"('{DERIV_TITLE}')")
+    ap.add_argument("--section", choices=("floating", "derivatives", "gradients"), default="floating",
+                    help=f"the section: floating ('{SECTION_TITLE}', default), derivatives ('{DERIV_TITLE}') "
+                         f"or gradients ('{GRAD_TITLE}')")
     ap.add_argument("--quick", action="store_true", help="without talos_reduced and the larger trees (floating); "
-                                                          "fewer robots and timing rounds (derivatives)")
+                                                          "fewer robots and timing rounds (derivatives); the "
+                                                          "adjoint rows only (gradients)")
     ap.add_argument("--markdown", metavar="FILE", help="replace (or add) this section in FILE, the rest untouched")
     ap.add_argument("--json", metavar="FILE", help="write the measurements as JSON")
     ap.add_argument("--no-cold", action="store_true", help="skip the cold builds")
@@ -657,11 +663,14 @@ def floating_main(argv=None) -> int:
         args.quick = rep[args.section].get("quick", False)
     elif args.section == "floating":
         rep = {**_machine(), "floating": floating_section(args.quick, cold=not args.no_cold)}
-    else:
+    elif args.section == "derivatives":
         rep = {**_machine(), "derivatives": derivatives_section(args.quick)}
-    command = ("python -m mmgen.bench.report" + ("" if args.section == "floating" else " --section derivatives")
+    else:
+        rep = {**_machine(), "gradients": gradients_section(args.quick)}
+    command = ("python -m mmgen.bench.report" + ("" if args.section == "floating" else f" --section {args.section}")
                + (" --quick" if args.quick else "") + (f" --markdown {args.markdown}" if args.markdown else ""))
-    lines = (floating_markdown if args.section == "floating" else derivatives_markdown)(rep, command)
+    render = {"floating": floating_markdown, "derivatives": derivatives_markdown, "gradients": gradients_markdown}
+    lines = render[args.section](rep, command)
     print("\n".join(lines))
     if args.json:
         import json

@@ -48,7 +48,17 @@ LOG_NAMES = ("tau", "s", "e", "ee", "tau_applied")
 
 
 def log_sizes(n: int) -> dict[str, int]:
-    """Entries per tick of each log of :data:`LOG_NAMES` for ``n`` joints."""
+    """Entries per tick of each log of :data:`LOG_NAMES`.
+
+    Parameters
+    ----------
+    n : int
+        Joints.
+
+    Returns
+    -------
+    dict of str -> int
+    """
     return {"tau": n, "s": n, "e": n, "ee": 3, "tau_applied": n}
 
 

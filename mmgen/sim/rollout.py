@@ -53,6 +53,8 @@ class Rollout:
     tau_applied : (N, n)  forces the actuators delivered (after saturation)
     lower, upper : (n,)  position limits the plant enforced (-inf/inf: none)
     effort : (n,)  effort limits the plant enforced (inf: none)
+    states : (N, 3n) or None  the state [q, qd, z] after each tick (``Simulator.run(keep_states=True)``: what
+        :meth:`Simulator.adjoint` takes as ``xs``), else None
     """
 
     controller: str
@@ -70,6 +72,7 @@ class Rollout:
     lower: np.ndarray | None = None
     upper: np.ndarray | None = None
     effort: np.ndarray | None = None
+    states: np.ndarray | None = None
 
 
 def _compiled(f: ca.Function) -> ca.Function:
@@ -393,7 +396,7 @@ class Simulator:
 
     def run(self, controller: str, *, x0, ref: np.ndarray, noise: np.ndarray, payload: np.ndarray,
             p_true, p_nom, gains, env: Environment, limits: PlantLimits | None = None,
-            label: str | None = None) -> Rollout:
+            label: str | None = None, keep_states: bool = False) -> Rollout:
         """Run one rollout.
 
         Parameters
@@ -416,6 +419,8 @@ class Simulator:
             Saturation and end stops; None: none.
         label : str or None
             Name used in errors (default: controller).
+        keep_states : bool
+            Keep the states after each tick in ``Rollout.states`` (for :meth:`adjoint`).
 
         Returns
         -------
@@ -431,9 +436,9 @@ class Simulator:
         outs = self.raw(controller, x0=x0, ref=ref, noise=noise, payload=payload, p_true=p_true, p_nom=p_nom,
                         gains=gains, env=env, limits=limits)
         return self._rollout(controller, label, x0, [o.copy() for o in outs], payload, limits,
-                             self.last_wall_seconds)
+                             self.last_wall_seconds, keep_states)
 
-    def _rollout(self, controller, label, x0, outs, payload, limits, wall) -> Rollout:
+    def _rollout(self, controller, label, x0, outs, payload, limits, wall, keep_states: bool = False) -> Rollout:
         """A Rollout of one run's logs (owned arrays), divergence checked."""
         n, N = self.n, self.steps
         t = np.arange(N) * self.dt
@@ -445,7 +450,8 @@ class Simulator:
                        # What the plant enforced: a switched-off limit is no limit.
                        lower=np.array(limits.lower) if limits.end_stops else np.full(n, -np.inf),
                        upper=np.array(limits.upper) if limits.end_stops else np.full(n, np.inf),
-                       effort=np.array(limits.effort) if limits.saturation else np.full(n, np.inf))
+                       effort=np.array(limits.effort) if limits.saturation else np.full(n, np.inf),
+                       states=xs if keep_states else None)
         check_divergence(roll, xs, self.dt)
         return roll
 

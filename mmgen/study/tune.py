@@ -42,10 +42,10 @@ methods
     ``derivative-free``: scipy's COBYQA (bounds and nonlinear constraints,
     no derivatives), which applies to every law and is what the ``tuned``
     rule uses for all three controllers; ``gradient``: scipy's SLSQP with
-    exact gradients of cost and constraints from CasADi forward
-    sensitivities through the compiled rollout
-    (:mod:`mmgen.sim.sensitivity`), for laws that are differentiable (CTC,
-    PID); ``auto``: ``gradient`` where the law is differentiable,
+    exact gradients of cost and constraints from one discrete adjoint of
+    the compiled rollout per condition (:mod:`mmgen.sim.adjoint`; its cost
+    does not grow with the number of gains), for laws that are
+    differentiable (CTC, PID); ``auto``: ``gradient`` where the law is differentiable,
     ``derivative-free`` for NTSMC, whose ``sig(edot)^(1/3)`` has an
     unbounded derivative at ``edot = 0``.
 budget
@@ -210,36 +210,57 @@ def _trapz(y, t):
     return np.sum(0.5 * (y[1:] + y[:-1]) * dt, axis=0)
 
 
-def _condition_terms(roll: Rollout, cond: Condition, sens, opts: TuneOptions, budget: float):
-    """Raw cost and the three constraints (>= 0 when met) of one rollout, with gradients when ``sens`` is given."""
+def _trapz_weights(t: np.ndarray) -> np.ndarray:
+    """(N,) weights c with ``sum(c * y) = _trapz(y, t)``: d(integral)/d(y_k)."""
+    dt = np.diff(t)
+    c = np.zeros(len(t))
+    c[:-1] += dt / 2
+    c[1:] += dt / 2
+    return c
+
+
+def _condition_terms(roll: Rollout, cond: Condition, opts: TuneOptions, budget: float, weights: bool = False):
+    """Raw cost and the three constraints (>= 0 when met) of one rollout.
+
+    With ``weights``, also their derivatives with respect to the run's logs, linearised at this run: a dict of
+    :meth:`mmgen.sim.Simulator.adjoint` weights (``ee`` (N, 3, 4), ``tau`` (N, n, 4), ``x`` (N, 3n, 4); columns:
+    cost, torque margin, chattering margin, limit margin), else None. A maximum or minimum (the peak torque, the
+    closest approach to a limit) is differentiated at its argument, ``|.|`` by its sign: the gradient of the
+    branch the run took.
+    """
     t, w = cond.t, np.asarray(opts.weights, float)
     e = cond.ee_ref - roll.ee
-    grad = sens is not None
-    k = len(sens.free) if grad else 0
+    N, n = roll.tau.shape
+    c = _trapz_weights(t)
+    W = {"ee": np.zeros((N, 3, 4)), "tau": np.zeros((N, n, 4)), "x": np.zeros((N, 3 * n, 4))} if weights else None
     if opts.cost == "itae":
         per = _trapz(t[:, None] * np.abs(e), t)
         cost = float(w @ per)
-        dcost = -np.einsum("a,ak->k", w, _trapz((t[:, None] * np.sign(e))[:, :, None] * sens.dee, t)) if grad else None
+        if weights:
+            W["ee"][:, :, 0] = -(c * t)[:, None] * np.sign(e) * w
     else:
         T = t[-1] - t[0]
         sq = _trapz(e ** 2, t) / T
         cost = float(np.sqrt(w @ sq))
-        dcost = (-np.einsum("a,ak->k", w, _trapz((2 * e)[:, :, None] * sens.dee, t)) / T / (2 * cost)) \
-            if grad else None
-    cons, dcons = np.ones(3), np.zeros((3, k))
+        if weights:
+            W["ee"][:, :, 0] = -c[:, None] * 2 * e * w / T / (2 * cost)
+    cons = np.ones(3)
     eff = np.asarray(roll.effort, float)
     lim = np.isfinite(eff)
     if lim.any():
         ratio = np.abs(roll.tau[:, lim]) / eff[lim]
         kk, jj = np.unravel_index(int(np.argmax(ratio)), ratio.shape)
         cons[0] = 1 - ratio[kk, jj]
-        if grad:
+        if weights:
             j = np.flatnonzero(lim)[jj]
-            dcons[0] = -np.sign(roll.tau[kk, j]) * sens.dtau[kk, j] / eff[j]
+            W["tau"][kk, j, 1] = -np.sign(roll.tau[kk, j]) / eff[j]
     dtau = np.diff(roll.tau, axis=0)
     cons[1] = 1 - float(np.sum(np.abs(dtau))) / budget
-    if grad:
-        dcons[1] = -np.einsum("ki,kij->j", np.sign(dtau), np.diff(sens.dtau, axis=0)) / budget
+    if weights:
+        # d sum_k |tau_{k+1} - tau_k| / d tau_k = sign(tau_k - tau_{k-1}) - sign(tau_{k+1} - tau_k)
+        sd = np.sign(dtau)
+        W["tau"][1:, :, 2] -= sd / budget
+        W["tau"][:-1, :, 2] += sd / budget
     lower, upper = np.asarray(roll.lower, float), np.asarray(roll.upper, float)
     lim = np.isfinite(lower) & np.isfinite(upper)
     if lim.any():
@@ -249,11 +270,10 @@ def _condition_terms(roll: Rollout, cond: Condition, sens, opts: TuneOptions, bu
         m = np.minimum(up, dn)
         kk, jj = np.unravel_index(int(np.argmin(m)), m.shape)
         cons[2] = m[kk, jj]
-        if grad:
+        if weights:
             j = np.flatnonzero(lim)[jj]
-            sign = -1.0 if up[kk, jj] <= dn[kk, jj] else 1.0
-            dcons[2] = sign * sens.dq[kk, j] / rng_[jj]
-    return cost, cons, dcost, dcons
+            W["x"][kk, j, 3] = (-1.0 if up[kk, jj] <= dn[kk, jj] else 1.0) / rng_[jj]
+    return cost, cons, W
 
 
 class _BudgetExhausted(Exception):
@@ -304,7 +324,7 @@ class Objective:
         theta : (k,) array
             Log-gains.
         grad : bool
-            Also the gradients (a forward-sensitivity rollout per condition).
+            Also the gradients (a discrete adjoint per condition, :meth:`mmgen.sim.Simulator.adjoint`).
 
         Returns
         -------
@@ -330,13 +350,17 @@ class Objective:
             kw = dict(x0=c.x0, ref=c.R, noise=c.noise, payload=c.payload, p_true=c.p_true, p_nom=self.robot.params,
                       gains=g, env=c.env, limits=c.limits)
             try:
-                roll = self.sim.run(self.controller, label=self.controller, **kw)
+                roll = self.sim.run(self.controller, label=self.controller, keep_states=grad, **kw)
             except SimulationDiverged:
                 diverged = True
                 break
-            sens = self.sim.sensitivities(self.controller, self.free, **kw) if grad else None
-            cost, cons, dcost, dcons = _condition_terms(roll, c, sens, self.opts, self.budget)
-            costs.append(cost), conss.append(cons), dcosts.append(dcost), dconss.append(dcons)
+            cost, cons, W = _condition_terms(roll, c, self.opts, self.budget, weights=grad)
+            if grad:
+                # One backward pass for all four: d/d log g = g d/dg, on the free gains.
+                free = list(self.free)
+                D = self.sim.adjoint(self.controller, W, xs=roll.states, **kw).gains[free] * g[free, None]
+                dcosts.append(D[:, 0]), dconss.append(D[:, 1:].T)
+            costs.append(cost), conss.append(cons)
         wall = time.perf_counter() - t0
         if hit is None:
             self.evaluations += 1
