@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from .codegen import DifferentiableFunctions, compiled_functions
-from .controllers import build_controllers
+from .controllers import CONTROLLERS, build_controllers
 from .errors import CacheError, CompileError, CompilerNotFound
 from .functions import DYNAMICS, Dynamics, Registry, build_dynamics
 from .functions.dynamics import (
@@ -226,7 +226,10 @@ class Robot:
         dyn = self._dynamics[mode]
         if not (controllers or derivatives or steps):
             return dyn
-        key = (mode, controllers, derivatives, steps)
+        # The controllers are those registered when asked (mmgen.controllers.registry): one registered
+        # later makes a new registry, not a stale one.
+        ctrl_key = (mode, tuple(CONTROLLERS)) if controllers else None
+        key = (mode, controllers, derivatives, steps, ctrl_key)
         if key not in self._merged:
             out = dyn
             if (derivatives or steps) and mode not in self._derivatives:
@@ -244,11 +247,11 @@ class Robot:
                     self._steps[mode] = build_steps(self.spec, dyn, self._derivatives[mode], self.joint_units)
                 out = out.merged(self._steps[mode])
             if controllers:
-                if mode not in self._controllers:
+                if ctrl_key not in self._controllers:
                     spec = self.spec
                     diff = None if spec.one_dof else (lambda q, q_d: difference_sx(spec, q, q_d))
-                    self._controllers[mode] = build_controllers(dyn, self.nv, diff)
-                out = out.merged(self._controllers[mode])
+                    self._controllers[ctrl_key] = build_controllers(dyn, self.nv, diff)
+                out = out.merged(self._controllers[ctrl_key])
             self._merged[key] = out
         return self._merged[key]
 

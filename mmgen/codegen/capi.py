@@ -31,38 +31,20 @@ from fractions import Fraction
 
 import numpy as np
 
-from ..controllers import CTCGains, NTSMCGains, PIDGains
+from ..controllers.registry import by_controller, controller_specs
 
 __all__ = ["GainPart", "GainLayout", "gain_layout", "GAIN_CLASSES", "code_work", "STACK_SLACK_BYTES", "HELPERS",
            "evaluate_c_api"]
 
-#: Registry name -> gain dataclass, for the controllers whose last input is ``gains``.
-GAIN_CLASSES = {"ntsmc": NTSMCGains, "ctc": CTCGains, "pid": PIDGains}
+#: Registry name -> gain dataclass, for the controllers whose last input is ``gains``: a live view of the
+#: controller registry (:mod:`mmgen.controllers.registry`).
+GAIN_CLASSES = by_controller(lambda spec: spec.gains)
 
 #: Bytes every ``<ROBOT>_<NAME>_STACK_BYTES`` bound adds to the arrays and intermediates it counts:
 #: return addresses, saved registers and the compiler's own spill slots. Measured on the built-in robot
 #: with gcc -fstack-usage on x86-64: at most 212 bytes at -O0, none at -O1 and above (most intermediates
 #: then live in registers); the rest is a margin for other compilers and ABIs.
 STACK_SLACK_BYTES = 512
-
-#: (controller, part) -> (unit, description); the header's documentation of each part.
-_PART_DOCS = {
-    ("ntsmc", "beta"): ("(m or rad)^(1 - p/q) s^(p/q)", "sliding-surface gain beta, > 0"),
-    ("ntsmc", "zeta"): ("m/s^2 or rad/s^2", "switching gain zeta, >= 0"),
-    ("ntsmc", "phi"): ("m or rad", "boundary-layer thickness phi of s, > 0"),
-    ("ntsmc", "ratio"): ("1", "exponent p/q, 1 < p/q < 2 (p, q odd positive integers)"),
-    ("ntsmc", "inv_ratio"): ("1", "q/p = 1 / (p/q)"),
-    ("ctc", "k1"): ("1/s", "velocity-error gain K1, > 0"),
-    ("ctc", "k2"): ("1/s^2", "position-error gain K2, > 0"),
-    ("pid", "kp"): ("1/s^2 (scaled) or N/m, N m/rad (literal)", "proportional gain Kp, > 0"),
-    ("pid", "ki"): ("1/s^3 (scaled) or N/(m s), N m/(rad s) (literal)", "integral gain Ki, >= 0"),
-    ("pid", "kd"): ("1/s (scaled) or N s/m, N m s/rad (literal)", "derivative gain Kd, >= 0"),
-    ("pid", "scaled"): ("1", "1: inertia-scaled with gravity compensation, 0: literal"),
-}
-
-#: (controller, part) -> the part it is the reciprocal of; the C function computes these itself.
-_RECIPROCALS = {("ntsmc", "inv_ratio"): "ratio"}
-
 
 @dataclass(frozen=True)
 class GainPart:
@@ -189,7 +171,7 @@ def gain_layout(name: str, n: int, size: int | None = None) -> GainLayout | None
     Parameters
     ----------
     name : str
-        Registry name; only those of :data:`GAIN_CLASSES` have a layout.
+        Registry name; only registered controllers (:data:`GAIN_CLASSES`) have a layout.
     n : int
         Joints.
     size : int or None
@@ -206,9 +188,10 @@ def gain_layout(name: str, n: int, size: int | None = None) -> GainLayout | None
         If the dataclass's parts do not tile the vector, or a derived part
         is not at its end.
     """
-    cls = GAIN_CLASSES.get(name)
-    if cls is None or (size is not None and cls.size(n) != size):
+    spec = next((c for c in controller_specs() if c.name == name), None)
+    if spec is None or (size is not None and spec.gains.size(n) != size):
         return None
+    cls = spec.gains
     total = cls.size(n)
     slices = cls.unpack(np.arange(total), n)
     parts, derived, covered = [], [], []
@@ -217,8 +200,8 @@ def gain_layout(name: str, n: int, size: int | None = None) -> GainLayout | None
         offset, count = int(idx[0]), int(idx.size)
         if not np.array_equal(idx, np.arange(offset, offset + count)):
             raise ValueError(f"{name} gains: part {field} is not contiguous")
-        unit, doc = _PART_DOCS.get((name, field), ("see the controller's documentation", field))
-        part = GainPart(field, offset, count, np.ndim(sl) > 0, unit, doc, _RECIPROCALS.get((name, field)))
+        unit, doc = spec.part_docs.get(field, ("see the controller's documentation", field))
+        part = GainPart(field, offset, count, np.ndim(sl) > 0, unit, doc, spec.reciprocals.get(field))
         (derived if part.reciprocal_of else parts).append(part)
         covered.extend(range(offset, offset + count))
     if sorted(covered) != list(range(total)):

@@ -1,7 +1,9 @@
 """Tracking controllers: NTSMC, computed torque, PID.
 
 Each law is written once, in :func:`ntsmc_law`, :func:`ctc_law` and
-:func:`pid_law`, for numpy and CasADi arguments alike, and registered as a
+:func:`pid_law`, for numpy and CasADi arguments alike, registered as a
+:class:`~mmgen.controllers.registry.ControllerSpec` (at the end of this
+module; others register theirs the same way) and built as a
 ``casadi.Function`` (:func:`build_controllers`) so that it goes through the
 same code generation into C as the dynamics. Gains are inputs (one vector
 per controller, layout in :mod:`mmgen.controllers.gains`), so changing them
@@ -39,11 +41,9 @@ import numpy as np
 
 from ..functions import Entry, Port, Registry, state_ports
 from .gains import CTCGains, NTSMCGains, PIDGains
+from .registry import CONTROLLERS, ControllerSpec, LawTerms, controller_specs, register
 
 __all__ = ["sig", "sat", "ntsmc_law", "ctc_law", "pid_law", "build_controllers", "CONTROLLERS"]
-
-#: Registry names of the controllers, in the order of every table.
-CONTROLLERS = ("ntsmc", "ctc", "pid")
 
 _CASADI = (ca.SX, ca.MX, ca.DM)
 
@@ -185,7 +185,7 @@ def pid_law(M_diag, grav, e, ed, z, gains, n: int):
 
 
 def build_controllers(dynamics: Registry, n: int, difference=None) -> Registry:
-    """``ntsmc``, ``ctc`` and ``pid`` as CasADi functions on the registry's M, Cqd, g.
+    """Every registered controller (:mod:`mmgen.controllers.registry`) as a CasADi function on M, Cqd, g.
 
     Parameters
     ----------
@@ -202,7 +202,8 @@ def build_controllers(dynamics: Registry, n: int, difference=None) -> Registry:
     Returns
     -------
     Registry
-        The three controllers only (merge it with ``dynamics`` to emit both).
+        The controllers only, in registration order (merge it with ``dynamics`` to emit both). Each takes
+        the inputs its spec names, then ``gains``, and returns ``tau`` (and ``s`` for a sliding law).
     """
     M_f, h_f, g_f = dynamics["M"].function, dynamics["Cqd"].function, dynamics["g"].function
     npar = M_f.size1_in(1)
@@ -217,6 +218,8 @@ def build_controllers(dynamics: Registry, n: int, difference=None) -> Registry:
     # Velocities of several-coordinate joints are local: edot compares the reference's frame with the
     # measured one, exact on the reference (e = 0) and first order near it.
     e, ed = (q_d - q) if difference is None else difference(q, q_d), qd_d - qd
+    terms = LawTerms(M=M, nle=nle, grav=g, e=e, ed=ed, qdd_d=qdd_d, z=z)
+    symbols = {"q": q, "qd": qd, "q_d": q_d, "qd_d": qd_d, "qdd_d": qdd_d, "z": z, "p": p}
 
     P = state_ports(n, npar, measured=True, nq=nq)
     P.update({
@@ -227,30 +230,49 @@ def build_controllers(dynamics: Registry, n: int, difference=None) -> Registry:
         "p": Port("p", (npar, 1), "see the parameter table", "nominal parameter vector"),
     })
     tau_port = Port("tau", (n, 1), "N or N m", "commanded joint forces")
+    s_port = Port("s", (n, 1), "m or rad", "sliding variables")
     reg = Registry()
-
-    def add(name, ins, gains_sym, gains_port, outs, out_ports, doc, alias):
-        args = [{"q": q, "qd": qd, "q_d": q_d, "qd_d": qd_d, "qdd_d": qdd_d, "z": z, "p": p}[k] for k in ins]
-        f = ca.Function(name, [*args, gains_sym], outs, [*ins, "gains"], [o.name for o in out_ports])
-        reg.add(Entry(f, doc, (*(P[k] for k in ins), gains_port), out_ports, (alias,)))
-
-    gn = ca.SX.sym("gains", NTSMCGains.size(n))
-    tau, s = ntsmc_law(M, nle, e, ed, qdd_d, gn, n)
-    add("ntsmc", ("q", "qd", "q_d", "qd_d", "qdd_d", "p"), gn,
-        Port("gains", (NTSMCGains.size(n), 1), "see doc", "beta (n), zeta (n), phi (n), p/q, q/p",
-             tuple(NTSMCGains().to_vector(n))),
-        [tau, s], (tau_port, Port("s", (n, 1), "m or rad", "sliding variables")),
-        "NTSMC law (paper eqs. 7, 12, 13, standard boundary layer).", "ntsmc_control")
-
-    gc = ca.SX.sym("gains", CTCGains.size(n))
-    add("ctc", ("q", "qd", "q_d", "qd_d", "qdd_d", "p"), gc,
-        Port("gains", (CTCGains.size(n), 1), "1/s, 1/s^2", "K1 (n), K2 (n)", tuple(CTCGains().to_vector(n))),
-        [ctc_law(M, nle, e, ed, qdd_d, gc, n)], (tau_port,), "Computed-torque law.", "ctc_control")
-
-    gp = ca.SX.sym("gains", PIDGains.size(n))
-    add("pid", ("q", "qd", "q_d", "qd_d", "z", "p"), gp,
-        Port("gains", (PIDGains.size(n), 1), "see doc", "Kp (n), Ki (n), Kd (n), scaled (0 or 1)",
-             tuple(PIDGains().to_vector(n))),
-        [pid_law(ca.diag(M), g, e, ed, z, gp, n)], (tau_port,),
-        "PID law, literal (scaled = 0) or inertia-scaled with gravity compensation (scaled = 1).", "pid_control")
+    for spec in controller_specs():
+        size = spec.gains.size(n)
+        gains = ca.SX.sym("gains", size)
+        out = spec.law(terms, gains, n)
+        outs, ports = ([out[0], out[1]], (tau_port, s_port)) if spec.sliding else ([out], (tau_port,))
+        f = ca.Function(spec.name, [*(symbols[k] for k in spec.inputs), gains], outs, [*spec.inputs, "gains"],
+                        [o.name for o in ports])
+        gains_port = Port("gains", (size, 1), spec.gains_unit, spec.gains_doc, tuple(spec.gains().to_vector(n)))
+        reg.add(Entry(f, spec.doc, (*(P[k] for k in spec.inputs), gains_port), ports,
+                      (spec.alias,) if spec.alias else ()))
     return reg
+
+
+_REFERENCE = ("q", "qd", "q_d", "qd_d", "qdd_d", "p")
+
+register(ControllerSpec(
+    name="ntsmc", label="NTSMC", gains=NTSMCGains, inputs=_REFERENCE,
+    law=lambda T, g, n: ntsmc_law(T.M, T.nle, T.e, T.ed, T.qdd_d, g, n), sliding=True,
+    doc="NTSMC law (paper eqs. 7, 12, 13, standard boundary layer).",
+    gains_doc="beta (n), zeta (n), phi (n), p/q, q/p",
+    part_docs={"beta": ("(m or rad)^(1 - p/q) s^(p/q)", "sliding-surface gain beta, > 0"),
+               "zeta": ("m/s^2 or rad/s^2", "switching gain zeta, >= 0"),
+               "phi": ("m or rad", "boundary-layer thickness phi of s, > 0"),
+               "ratio": ("1", "exponent p/q, 1 < p/q < 2 (p, q odd positive integers)"),
+               "inv_ratio": ("1", "q/p = 1 / (p/q)")},
+    reciprocals={"inv_ratio": "ratio"}, free=("beta", "zeta", "phi"),
+    # sig(edot)^(2 - p/q) = sig(edot)^(1/3) at p/q = 5/3: an unbounded derivative at edot = 0.
+    smooth=False, alias="ntsmc_control"))
+register(ControllerSpec(
+    name="ctc", label="CTC", gains=CTCGains, inputs=_REFERENCE,
+    law=lambda T, g, n: ctc_law(T.M, T.nle, T.e, T.ed, T.qdd_d, g, n),
+    doc="Computed-torque law.", gains_unit="1/s, 1/s^2", gains_doc="K1 (n), K2 (n)",
+    part_docs={"k1": ("1/s", "velocity-error gain K1, > 0"), "k2": ("1/s^2", "position-error gain K2, > 0")},
+    free=("k1", "k2"), alias="ctc_control"))
+register(ControllerSpec(
+    name="pid", label="PID", gains=PIDGains, inputs=("q", "qd", "q_d", "qd_d", "z", "p"),
+    law=lambda T, g, n: pid_law(ca.diag(T.M), T.grav, T.e, T.ed, T.z, g, n),
+    doc="PID law, literal (scaled = 0) or inertia-scaled with gravity compensation (scaled = 1).",
+    gains_doc="Kp (n), Ki (n), Kd (n), scaled (0 or 1)",
+    part_docs={"kp": ("1/s^2 (scaled) or N/m, N m/rad (literal)", "proportional gain Kp, > 0"),
+               "ki": ("1/s^3 (scaled) or N/(m s), N m/(rad s) (literal)", "integral gain Ki, >= 0"),
+               "kd": ("1/s (scaled) or N s/m, N m s/rad (literal)", "derivative gain Kd, >= 0"),
+               "scaled": ("1", "1: inertia-scaled with gravity compensation, 0: literal")},
+    free=("kp", "ki", "kd"), alias="pid_control"))

@@ -32,7 +32,8 @@ def build_step(registry, *, n: int, payload_index: int, controller: str, dt: flo
         Joints.
     payload_index : int
         Position of ``payload.mass`` in the parameter vector.
-    controller : {"ntsmc", "ctc", "pid"}
+    controller : str
+        A registered controller (:data:`mmgen.controllers.CONTROLLERS`).
     dt : float
         Controller period, s.
     substeps : int
@@ -50,6 +51,9 @@ def build_step(registry, *, n: int, payload_index: int, controller: str, dt: flo
     """
     if controller not in CONTROLLERS:
         raise ValueError(f"unknown controller {controller!r}; expected one of {CONTROLLERS}")
+    if controller not in registry:
+        raise ValueError(f"controller {controller!r} is registered but not in this robot's registry (built "
+                         "before it was registered?)")
     fd, fr, J_f, fk = (registry[k].function for k in ("fd", "friction", "jacobian", "fk"))
     ctrl = registry[controller].function
     npar = fd.size1_in(3)
@@ -60,7 +64,7 @@ def build_step(registry, *, n: int, payload_index: int, controller: str, dt: flo
     t = ca.SX.sym("t")
     p_true = ca.SX.sym("p_true", npar)
     p_nom = ca.SX.sym("p_nom", npar)
-    gains = ca.SX.sym("gains", ctrl.size1_in(6))
+    gains = ca.SX.sym("gains", ctrl.size1_in("gains"))
     env = ca.SX.sym("env", Environment.SIZE)
     lim = ca.SX.sym("limits", PlantLimits.size(n))
     effort, lower, upper, inertia = (lim[k * n:(k + 1) * n] for k in range(4))
@@ -68,13 +72,13 @@ def build_step(registry, *, n: int, payload_index: int, controller: str, dt: flo
     q, qd, z = x[:n], x[n:2 * n], x[2 * n:]
     q_d, qd_d, qdd_d = ref[:n], ref[n:2 * n], ref[2 * n:]
     q_m, qd_m = q + noise[:n], qd + noise[n:]
-    s = ca.SX.zeros(n)
-    if controller == "pid":
-        tau = ctrl(q_m, qd_m, q_d, qd_d, z, p_nom, gains)
-    elif controller == "ntsmc":
-        tau, s = ctrl(q_m, qd_m, q_d, qd_d, qdd_d, p_nom, gains)
-    else:
-        tau = ctrl(q_m, qd_m, q_d, qd_d, qdd_d, p_nom, gains)
+    # The law reads what its function's inputs name (its spec's, mmgen.controllers.registry): measured
+    # states, the reference, the integral state z and the nominal parameters; gains last.
+    available = {"q": q_m, "qd": qd_m, "q_d": q_d, "qd_d": qd_d, "qdd_d": qdd_d, "z": z, "p": p_nom,
+                 "gains": gains}
+    outs = ctrl.call({k: available[k] for k in ctrl.name_in()})
+    tau = outs["tau"]
+    s = outs["s"] if "s" in outs else ca.SX.zeros(n)
     p_plant = ca.vertcat(p_true[:payload_index], m, p_true[payload_index + 1:])
     # The actuators deliver at most their effort limit; the controllers keep
     # seeing (and integrating) their own command.

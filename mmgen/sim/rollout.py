@@ -269,7 +269,7 @@ class Simulator:
             raise ValueError(f"wrt must be one of {ADJOINT_WRT}, got {wrt!r}")
         nc = self.step_functions[controller].size1_in(0) - 3 * self.n
         npar = self.reg["fd"].function.size1_in(3)
-        ngain = self.reg[controller].function.size1_in(6)
+        ngain = self.reg[controller].function.size1_in("gains")
         return (0, nc) if wrt == "all" else (2 * npar, 2 * npar + ngain)
 
     def adjoint_loop(self, controller: str, m: int = 1, wrt: str = "gains") -> tuple:

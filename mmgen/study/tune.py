@@ -69,7 +69,8 @@ from scipy.optimize import Bounds, NonlinearConstraint, minimize
 from scipy.stats import qmc
 
 from .._version import __version__
-from ..controllers import CTCGains, NTSMCGains, PIDGains, RandomPerLink, Uniform
+from ..controllers import RandomPerLink, Uniform
+from ..controllers.registry import by_controller
 from ..errors import MmgenError, SimulationDiverged, SpecError
 from ..fsutil import atomic_write
 from ..model.toml_reader import read_source, toml_data
@@ -89,14 +90,16 @@ log = logging.getLogger(__name__)
 COSTS = ("itae", "rms")
 AGGREGATES = ("mean", "worst")
 METHODS = ("derivative-free", "gradient", "auto")
-#: Laws whose rollouts are differentiable in their gains almost everywhere with bounded derivatives.
-SMOOTH = {"ntsmc": False, "ctc": True, "pid": True}
+#: Laws whose rollouts are differentiable in their gains almost everywhere with bounded derivatives (each
+#: registered controller's ``smooth``).
+SMOOTH = by_controller(lambda spec: spec.smooth)
 #: Normalised cost given to a point where a rollout diverges (constraints then read -1).
 DIVERGED_COST = 1e3
 #: A constraint (each is dimensionless, >= 0 when met) counts as met down to -FEASIBILITY_TOL: SLSQP lands on
 #: an active constraint to round-off, from either side.
 FEASIBILITY_TOL = 1e-6
-GAIN_TYPES = {"ntsmc": NTSMCGains, "ctc": CTCGains, "pid": PIDGains}
+#: Each registered controller's gain dataclass.
+GAIN_TYPES = by_controller(lambda spec: spec.gains)
 CONSTRAINTS = ("torque", "chattering", "limits")
 
 

@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..controllers.registry import by_controller
 from ..errors import SpecError
 from ..model.toml_reader import Table, read_source, toml_data
 from .scenario import Scenario
@@ -21,8 +22,9 @@ __all__ = ["load_tuned", "check_tuned_fit", "tuned_vectors", "FREE", "TUNED_FORM
 
 log = logging.getLogger(__name__)
 
-#: The gains tuned per controller (the others keep the scenario's values).
-FREE = {"ntsmc": ("beta", "zeta", "phi"), "ctc": ("k1", "k2"), "pid": ("kp", "ki", "kd")}
+#: The gains tuned per controller (the others keep the scenario's values): each registered controller's
+#: ``free`` (:mod:`mmgen.controllers.registry`), a live view.
+FREE = by_controller(lambda spec: spec.free)
 #: The ``format`` line of a tuned-gains file.#: Format marker of a tuned-gains file.
 TUNED_FORMAT = "mmgen-tuned/1"
 
