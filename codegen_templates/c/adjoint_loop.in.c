@@ -18,7 +18,7 @@
 int {{ name }}(const casadi_real* x0, const casadi_real* c, const casadi_real* ref,
                const casadi_real* noise, const casadi_real* m, const casadi_real* t, int N,
                const casadi_real* xs, const casadi_real* wy, const casadi_real* wx,
-               casadi_real* cbar, casadi_real* lam0, casadi_real* w, int* iw) {
+               casadi_real* cbar, casadi_real* lam0, casadi_real* w, casadi_int* iw) {
   const casadi_real* arg[{{ sz_arg }}];
   casadi_real* res[{{ sz_res }}];
   casadi_real lam[2][{{ nx * m }}];

@@ -9,7 +9,7 @@
 int {{ name }}(const casadi_real* x0, const casadi_real* c, const casadi_real* ref,
                const casadi_real* noise, const casadi_real* m, const casadi_real* t, int N,
                casadi_real* xs, casadi_real* tau, casadi_real* s, casadi_real* e, casadi_real* ee,
-               casadi_real* tau_applied, casadi_real* w, int* iw) {
+               casadi_real* tau_applied, casadi_real* w, casadi_int* iw) {
   const casadi_real* arg[{{ sz_arg }}];
   casadi_real* res[{{ sz_res }}];
   int k;
@@ -41,7 +41,7 @@ int {{ name }}_sz_iw(void) { return {{ sz_iw }}; }
 int {{ name }}_batch(int B, int nc, const casadi_real* x0, const casadi_real* c, const casadi_real* ref,
                      const casadi_real* noise, const casadi_real* m, const casadi_real* t, int N,
                      casadi_real* xs, casadi_real* tau, casadi_real* s, casadi_real* e, casadi_real* ee,
-                     casadi_real* tau_applied, casadi_real* w, int* iw) {
+                     casadi_real* tau_applied, casadi_real* w, casadi_int* iw) {
   int b;
   for (b = 0; b < B; ++b) {
     if ({{ name }}(x0 + b * {{ nx }}, c + b * nc, ref + b * N * {{ 3 * n }}, noise + b * N * {{ 2 * n }},

@@ -195,7 +195,8 @@ class Simulator:
                                                    "sz_w": max(f.sz_w(), 1), "sz_iw": max(f.sz_iw(), 1)})
             lib = ctypes.CDLL(str(compiled_library(loop, code)))
             fn = getattr(lib, loop)
-            D, I = ctypes.POINTER(ctypes.c_double), ctypes.POINTER(ctypes.c_int)
+            # iw is casadi_int, which mmgen's builds define as long long (CFLAGS).
+            D, I = ctypes.POINTER(ctypes.c_double), ctypes.POINTER(ctypes.c_longlong)
             fn.argtypes = [D] * 6 + [ctypes.c_int] + [D] * 7 + [I]
             fn.restype = ctypes.c_int
             batch = getattr(lib, f"{loop}_batch")
@@ -308,7 +309,8 @@ class Simulator:
                 "sz_w": max(vjp.sz_w(), 1), "sz_iw": max(vjp.sz_iw(), 1)})
             lib = ctypes.CDLL(str(compiled_library(loop, code)))
             fn = getattr(lib, loop)
-            D, I = ctypes.POINTER(ctypes.c_double), ctypes.POINTER(ctypes.c_int)
+            # iw is casadi_int, which mmgen's builds define as long long (CFLAGS).
+            D, I = ctypes.POINTER(ctypes.c_double), ctypes.POINTER(ctypes.c_longlong)
             fn.argtypes = [D] * 6 + [ctypes.c_int] + [D] * 6 + [I]
             fn.restype = ctypes.c_int
             self._adjoint[key] = (fn, getattr(lib, f"{loop}_sz_w")(), getattr(lib, f"{loop}_sz_iw")(), lib)
@@ -380,11 +382,11 @@ class Simulator:
         start, stop = self._constant_rows(controller, wrt)
         fn, sz_w, sz_iw, _ = self.adjoint_loop(controller, m, wrt)
         cbar, lam0 = np.empty((m, stop - start)), np.empty((m, 3 * n))
-        w, iw = np.empty(sz_w), np.empty(sz_iw, dtype=np.intc)
+        w, iw = np.empty(sz_w), np.empty(sz_iw, dtype=np.int64)
         D = ctypes.POINTER(ctypes.c_double)
         ptr = [a.ctypes.data_as(D) for a in (*args, xs, wy, wx, cbar, lam0, w)]
         t0 = time.perf_counter()
-        status = fn(*ptr[:6], N, *ptr[6:], iw.ctypes.data_as(ctypes.POINTER(ctypes.c_int)))
+        status = fn(*ptr[:6], N, *ptr[6:], iw.ctypes.data_as(ctypes.POINTER(ctypes.c_longlong)))
         backward = time.perf_counter() - t0
         if status:
             raise RuntimeError(f"the compiled adjoint loop of {controller} failed (status {status})")
@@ -498,12 +500,12 @@ class Simulator:
         sizes = [3 * n] + [step.size1_out(i) for i in range(1, step.n_out())]
         outs = [np.empty((B, N, k)) for k in sizes]
         _, sz_w, sz_iw, _, batch = self.c_loop(controller)
-        w, iw = np.empty(sz_w), np.empty(sz_iw, dtype=np.intc)
+        w, iw = np.empty(sz_w), np.empty(sz_iw, dtype=np.int64)
         D = ctypes.POINTER(ctypes.c_double)
         keep = (np.stack(x0s), np.stack(cs), *stack, np.arange(N) * self.dt, *outs, w)  # alive during the call
         ptr = [a.ctypes.data_as(D) for a in keep]
         t0 = time.perf_counter()
-        status = batch(B, nc, *ptr[:6], N, *ptr[6:], iw.ctypes.data_as(ctypes.POINTER(ctypes.c_int)))
+        status = batch(B, nc, *ptr[:6], N, *ptr[6:], iw.ctypes.data_as(ctypes.POINTER(ctypes.c_longlong)))
         wall = (time.perf_counter() - t0) / B
         if status:
             raise RuntimeError(f"the compiled rollout of {controller} failed in run {status - 1} (batched)")
@@ -575,12 +577,12 @@ class Simulator:
         if self.backend == "c":
             fn, sz_w, sz_iw, _, _ = self.c_loop(controller)
             if key not in self._buffers:
-                self._buffers[key] = (np.empty(sz_w), np.empty(sz_iw, dtype=np.intc))
+                self._buffers[key] = (np.empty(sz_w), np.empty(sz_iw, dtype=np.int64))
             w, iw = self._buffers[key]
             D = ctypes.POINTER(ctypes.c_double)
             ptr = [a.ctypes.data_as(D) for a in (*args, *outs, w)]
             t0 = time.perf_counter()
-            status = fn(*ptr[:6], N, *ptr[6:], iw.ctypes.data_as(ctypes.POINTER(ctypes.c_int)))
+            status = fn(*ptr[:6], N, *ptr[6:], iw.ctypes.data_as(ctypes.POINTER(ctypes.c_longlong)))
             self.last_wall_seconds = time.perf_counter() - t0
             if status:
                 raise RuntimeError(f"the compiled rollout of {controller} failed (status {status})")
