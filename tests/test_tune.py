@@ -308,3 +308,33 @@ def test_a_diverging_point_gives_zero_gradients_not_a_crash(slider):
     assert ev.diverged and ev.cost == DIVERGED_COST
     ev = obj.evaluate(bad, grad=True)
     assert np.all(ev.dcost == 0) and ev.dcons.shape == (3, 2)
+
+
+def test_several_starts_keep_the_best_report_the_spread_and_do_not_depend_on_the_workers(mm_robot):
+    """K starts: each is the single search from its offset; the best is kept; workers change nothing."""
+    from mmgen.study.conditions import prepare
+    from mmgen.study.tune import start_offsets, start_summary, tune, tune_controller, tuning_conditions
+    sc = dataclasses.replace(PAPER, duration=1.0)
+    opts = TuneOptions(budget=12, conditions=2, seed=3, starts=3)
+    offsets = start_offsets("ctc", 2 * mm_robot.n, 3, 3, opts.span)
+    assert np.array_equal(offsets[0], np.zeros(2 * mm_robot.n)) and np.abs(offsets[1]).max() > 0.05
+    assert np.array_equal(start_offsets("ctc", 2 * mm_robot.n, 3, 3, opts.span)[2], offsets[2])
+    here = tune(sc, mm_robot, controllers=("ctc",), options=opts)
+    forked = tune(sc, mm_robot, controllers=("ctc",), options=opts, workers=2)
+    r, f = here.results["ctc"], forked.results["ctc"]
+    assert r.starts["costs"] == f.starts["costs"] and r.gains == f.gains
+    st = r.starts
+    assert len(st["costs"]) == 3 and st["best"] == min(c for c, ok in zip(st["costs"], st["feasible"]) if ok)
+    assert r.cost == st["costs"][st["best_start"]] and st["gain_spread"] >= 1.0
+    # Each start is the plain search from its offset: rerun the worst one alone.
+    P = prepare(sc, mm_robot)
+    from mmgen.study.tune import start_gains
+    conds = tuning_conditions(sc, mm_robot, P, opts.conditions, opts.seed)
+    k = int(np.argmax(st["costs"]))
+    one = tune_controller(mm_robot, P.sim, "ctc", start_gains(sc, mm_robot, P)["ctc"], conds, opts,
+                          here.chattering_budget, offset=offsets[k])
+    assert one.cost == st["costs"][k]
+    # The file records the spread.
+    text = tuned_text(here)
+    assert "starts = 3" in text and "start_costs = [" in text and "gain_spread = " in text
+    assert start_summary([r])["gain_spread"] == 1.0

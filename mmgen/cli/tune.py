@@ -27,7 +27,7 @@ METHODS = ("derivative-free", "gradient", "auto")
 FREE = {"ntsmc": ("beta", "zeta", "phi"), "ctc": ("k1", "k2"), "pid": ("kp", "ki", "kd")}
 #: The defaults of :class:`mmgen.study.tune.TuneOptions` that the options show.
 DEFAULTS = {"cost": "itae", "weights": (1.0, 1.0, 1.0), "aggregate": "mean", "conditions": 3, "budget": 400,
-            "method": "derivative-free", "seed": 0, "span": 100.0}
+            "method": "derivative-free", "seed": 0, "span": 100.0, "starts": 1}
 
 
 def _gain_text(gains, ctrl: str) -> str:
@@ -41,7 +41,7 @@ def cmd_tune(args) -> int:
 
     from ..codegen import check_toolchain
     from ..study.scenario import check_against_robot
-    from ..study.tune import TuneOptions, check_tuned_target, tune, write_tuned
+    from ..study.tune import NEAR_BEST, TuneOptions, check_tuned_target, tune, write_tuned
     sc, robot, notes = study_inputs(args)
     print_notes(notes, args)
     out = Path(args.out or f"tuned-{sc.name}.toml")
@@ -51,12 +51,14 @@ def cmd_tune(args) -> int:
         check_output_file(args.json, "--json")
     opts = TuneOptions(cost=args.cost, weights=tuple(args.weights), aggregate=args.aggregate,
                        conditions=args.conditions, budget=args.budget, method=args.method, seed=args.seed,
-                       chattering_budget=args.chattering_budget, span=args.span)
+                       chattering_budget=args.chattering_budget, span=args.span, starts=args.starts)
     try:
         opts.check()
     except ValueError as exc:
         raise UsageError(str(exc)) from None
     check_against_robot(sc, robot.n, len(robot.params))
+    if args.workers is not None and args.workers < 1:
+        raise UsageError(f"--workers must be at least 1, got {args.workers}")
     if args.backend == "c":
         check_toolchain()
     controllers = tuple(dict.fromkeys(args.controller or FREE))
@@ -69,20 +71,22 @@ def cmd_tune(args) -> int:
                   file=sys.stderr, flush=True)
 
     try:
-        rep = tune(sc, robot, controllers=controllers, options=opts, backend=args.backend, progress=progress)
+        rep = tune(sc, robot, controllers=controllers, options=opts, backend=args.backend, progress=progress,
+                   workers=args.workers)
     except KeyboardInterrupt as exc:
         raise _interrupted_tune(exc, out, args) from None
     path = write_tuned(rep, out, force=args.force)
     data = {"scenario": sc.name, "file": str(path), "chattering_budget": rep.chattering_budget,
             "conditions": rep.conditions, "seconds": rep.seconds,
             "options": {k: getattr(opts, k) for k in ("cost", "weights", "aggregate", "conditions", "budget",
-                                                      "method", "seed", "span")},
+                                                      "method", "seed", "span", "starts")},
             "controllers": {c: {"method": r.method, "cost": r.cost, "start_cost": r.start_cost_raw,
                                 "feasible": r.feasible, "constraints": r.constraints, "evaluations": r.evaluations,
                                 "gradient_evaluations": r.gradient_evaluations, "iterations": r.iterations,
                                 "wall_seconds": r.wall_seconds, "rollout_seconds": r.rollout_seconds,
                                 "gradient_seconds": r.gradient_seconds, "message": r.message,
-                                "gains": {k: np.atleast_1d(getattr(r.gains, k)).tolist() for k in FREE[c]}}
+                                "gains": {k: np.atleast_1d(getattr(r.gains, k)).tolist() for k in FREE[c]},
+                                "starts": r.starts}
                             for c, r in rep.results.items()}}
     if args.json:
         emit_json(args.json, data)
@@ -100,6 +104,15 @@ def cmd_tune(args) -> int:
         print(f"(start cost in {unit}; constraints: peak |tau| <= effort, chattering <= budget, no end-stop contact)")
         for c, r in rep.results.items():
             print(f"  {c}: {_gain_text(r.gains, c)}")
+        for c, r in rep.results.items():
+            st = r.starts
+            if st:
+                fmt = lambda v: "-" if v is None else f"{v:.4g}"  # noqa: E731
+                print(f"  {c}: {len(st['costs'])} starts, tuned/start best {fmt(st['best'])} (start "
+                      f"{st['best_start']}), median {fmt(st['median'])}, worst {fmt(st['worst'])}; "
+                      f"{len(st['near_best'])} within {100 * NEAR_BEST:g} % of the best, their gains up to "
+                      f"{st['gain_spread']:.3g}x "
+                      "apart")
         untuned = [c for c in FREE if c not in rep.results]
         again = shlex.join(["mmgen", "compare", *robot_arguments(args), "--scenario", args.scenario, "--tuned",
                             str(path)])
@@ -161,8 +174,13 @@ def add_commands(sub, epilog: str) -> None:
     p.add_argument("--budget", type=int, default=d.budget, metavar="N",
                    help=f"cost evaluations per controller (default: {d.budget})")
     p.add_argument("--method", choices=METHODS, default=d.method,
-                   help="derivative-free (COBYQA, every law; default), gradient (SLSQP with CasADi forward "
-                        "sensitivities), auto (gradient for CTC and PID, derivative-free for NTSMC)")
+                   help="derivative-free (COBYQA, every law; default), gradient (SLSQP with adjoint gradients "
+                        "of the compiled rollouts), auto (gradient for CTC and PID, derivative-free for NTSMC)")
+    p.add_argument("--starts", type=int, default=d.starts, metavar="K",
+                   help="searches per controller: from the eq. 21 start and K - 1 seeded perturbations of it; "
+                        "the best is kept and the spread printed (default: 1)")
+    p.add_argument("--workers", type=int, metavar="N",
+                   help="local processes for the starts (default: one after another)")
     p.add_argument("--seed", type=int, default=d.seed, metavar="N", help=f"seed of the conditions (default: {d.seed})")
     p.add_argument("--chattering-budget", type=float, metavar="N",
                    help="chattering budget, N (default: that of NTSMC with zeta by eq. 21 on the conditions)")

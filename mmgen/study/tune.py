@@ -48,6 +48,15 @@ methods
     differentiable (CTC, PID); ``auto``: ``gradient`` where the law is differentiable,
     ``derivative-free`` for NTSMC, whose ``sig(edot)^(1/3)`` has an
     unbounded derivative at ``edot = 0``.
+starts
+    ``starts`` searches per controller (:func:`start_offsets`): the first
+    from the eq. 21 start, the others from it with every free log-gain
+    moved by a seeded normal offset (standard deviation
+    :data:`START_SPREAD`); each has the full budget, the same bounds and
+    the same normalisation; the best feasible one is kept, and the spread
+    of the costs and of the near-best gains is reported
+    (:func:`start_summary`), so that a result that depends on where the
+    search began says so.
 budget
     At most ``budget`` cost evaluations (one evaluation is one rollout per
     condition; a gradient evaluation counts once and is timed apart). The
@@ -83,7 +92,8 @@ from .tuned_file import FREE, TUNED_FORMAT, check_tuned_fit, load_tuned, tuned_v
 
 __all__ = ["TuneOptions", "Condition", "ControllerTuning", "TuneReport", "tune", "tune_controller",
            "tuning_conditions", "write_tuned", "load_tuned", "tuned_vectors", "check_tuned_fit", "check_tuned_target",
-           "COSTS", "AGGREGATES", "METHODS", "FREE", "TUNED_FORMAT", "DIVERGED_COST", "FEASIBILITY_TOL"]
+           "COSTS", "AGGREGATES", "METHODS", "FREE", "TUNED_FORMAT", "DIVERGED_COST", "FEASIBILITY_TOL",
+           "start_offsets", "start_summary", "START_SPREAD", "NEAR_BEST"]
 
 log = logging.getLogger(__name__)
 
@@ -125,6 +135,9 @@ class TuneOptions:
         N; None: the chattering of NTSMC with zeta by eq. 21 on the conditions (the worst one).
     span : float
         Each gain stays within [g0 / span, g0 span], > 1.
+    starts : int
+        Searches per controller (1 to 64): the first from the eq. 21 start, the others from it perturbed
+        (:func:`start_offsets`); the best is kept and the spread over all is reported.
     """
 
     cost: str = "itae"
@@ -136,6 +149,7 @@ class TuneOptions:
     seed: int = 0
     chattering_budget: float | None = None
     span: float = 100.0
+    starts: int = 1
 
     def check(self) -> None:
         """Raise ValueError naming the first option out of its range."""
@@ -151,6 +165,7 @@ class TuneOptions:
             ("chattering_budget", self.chattering_budget is None or (np.isfinite(self.chattering_budget)
                                                                      and self.chattering_budget > 0), "> 0 (N)"),
             ("span", np.isfinite(self.span) and self.span > 1, "> 1"),
+            ("starts", isinstance(self.starts, int) and 1 <= self.starts <= 64, "an integer in [1, 64]"),
         ]
         for name, ok, rule in rules:
             if not ok:
@@ -432,6 +447,8 @@ class ControllerTuning:
         The optimiser's own.
     history : list of dict
         One entry per iteration: evaluation count, cost, worst constraint.
+    starts : dict or None
+        For the best start of a multi-start tuning, :func:`start_summary` over all its starts; else None.
     """
 
     controller: str
@@ -451,6 +468,105 @@ class ControllerTuning:
     gradient_seconds: float | None
     message: str
     history: list = field(default_factory=list)
+    starts: list | None = None
+
+
+#: Perturbation of the starts of a multi-start tuning after the first: each free log-gain of the eq. 21 start
+#: plus a normal variable of this standard deviation (a factor 1.65 at one sigma), clipped to half the span.
+START_SPREAD = 0.5
+#: Starts whose cost is within this fraction of the best one's count as "as good" when the spread of the
+#: gains is reported.
+NEAR_BEST = 0.02
+
+
+def start_offsets(controller: str, k: int, starts: int, seed: int, span: float) -> list[np.ndarray]:
+    """The offsets of the log-gains from the eq. 21 start at which the searches of a multi-start tuning begin.
+
+    Parameters
+    ----------
+    controller : str
+        Seeds its own stream (a CRC of the name), so one controller's starts do not move with the others.
+    k : int
+        Free gains.
+    starts : int
+    seed : int
+        The tuning's seed.
+    span : float
+        The tuning's span (the offsets stay within half of it, in log).
+
+    Returns
+    -------
+    list of (k,) arrays
+        ``starts`` offsets, the first zero (the start itself).
+    """
+    import zlib
+    rng = np.random.default_rng([seed, 20261217, zlib.crc32(controller.encode())])
+    half = 0.5 * np.log(span)
+    return [np.zeros(k)] + [np.clip(rng.normal(0.0, START_SPREAD, k), -half, half) for _ in range(starts - 1)]
+
+
+def start_summary(runs: list) -> dict:
+    """Best, median and worst cost over the starts of one controller, and how far apart the best gains are.
+
+    Parameters
+    ----------
+    runs : list of ControllerTuning
+        One per start, in order.
+
+    Returns
+    -------
+    dict
+        ``best_start`` (index), ``costs`` (every start's, normalised by the eq. 21 start's cost),
+        ``feasible`` (per start), ``best``, ``median``, ``worst`` (over the feasible starts; None if none is),
+        ``near_best`` (starts within :data:`NEAR_BEST` of the best cost) and ``gain_spread`` (the largest ratio
+        between a gain of such a start and the best start's, >= 1).
+    """
+    costs = [float(r.cost) for r in runs]
+    feas = [bool(r.feasible) for r in runs]
+    order = sorted(range(len(runs)), key=lambda i: (not feas[i], costs[i]))
+    b = order[0]
+    ok = [c for c, f in zip(costs, feas) if f]
+    near = [i for i in range(len(runs)) if feas[i] and costs[i] <= costs[b] * (1 + NEAR_BEST)] if feas[b] else [b]
+    gb = runs[b].gains
+    free = FREE[runs[b].controller]
+
+    def logs(g):
+        return np.concatenate([np.log(np.atleast_1d(np.asarray(getattr(g, k), float))) for k in free])
+
+    spread = max(float(np.max(np.abs(logs(runs[i].gains) - logs(gb)))) for i in near)
+    return {"best_start": b, "costs": costs, "feasible": feas, "best": min(ok) if ok else None,
+            "median": float(np.median(ok)) if ok else None, "worst": max(ok) if ok else None,
+            "near_best": near, "gain_spread": float(np.exp(spread))}
+
+
+#: What a forked worker of :func:`_tune_starts` reads (set by the parent before the fork).
+_STARTS: dict = {}
+
+
+def _one_start(offset) -> "ControllerTuning":
+    c = _STARTS
+    return tune_controller(c["robot"], c["sim"], c["controller"], c["start"], c["conditions"], c["options"],
+                           c["budget"], None, offset=offset)
+
+
+def _tune_starts(robot, sim, controller, start, conds, options, budget, offsets, workers, progress) -> list:
+    """One search per offset, on ``workers`` forked processes where the platform forks (else one after another)."""
+    import multiprocessing
+    workers = max(1, min(int(workers or 1), len(offsets)))
+    if workers > 1 and "fork" not in multiprocessing.get_all_start_methods():
+        log.warning("this platform cannot fork: the %d starts of %s run one after another", len(offsets), controller)
+        workers = 1
+    if workers == 1:
+        return [tune_controller(robot, sim, controller, start, conds, options, budget,
+                                progress if k == 0 else None, offset=o) for k, o in enumerate(offsets)]
+    from concurrent.futures import ProcessPoolExecutor
+    _STARTS.update(robot=robot, sim=sim, controller=controller, start=start, conditions=conds, options=options,
+                   budget=budget)
+    try:
+        with ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("fork")) as ex:
+            return list(ex.map(_one_start, offsets))
+    finally:
+        _STARTS.clear()
 
 
 def _gains_object(controller: str, base, vector: np.ndarray, n: int):
@@ -461,7 +577,7 @@ def _gains_object(controller: str, base, vector: np.ndarray, n: int):
 
 
 def tune_controller(robot: Robot, sim, controller: str, start, conditions: list[Condition], options: TuneOptions,
-                    chattering_budget: float, progress=None) -> ControllerTuning:
+                    chattering_budget: float, progress=None, *, offset=None) -> ControllerTuning:
     """Tune one controller's gains (see the module docstring).
 
     Parameters
@@ -477,6 +593,10 @@ def tune_controller(robot: Robot, sim, controller: str, start, conditions: list[
         N.
     progress : callable or None
         Called with one dict per iteration (controller, iteration, evaluations, cost, violation, gains).
+    offset : (k,) array or None
+        Where the search begins, as an offset of the free log-gains from ``start`` (a multi-start tuning's,
+        :func:`start_offsets`); None: at ``start``. The bounds and the cost's normalisation stay those of
+        ``start``.
 
     Returns
     -------
@@ -507,6 +627,7 @@ def tune_controller(robot: Robot, sim, controller: str, start, conditions: list[
     start_raw = obj.scale
     span = np.log(options.span)
     bounds = Bounds(theta0 - span, theta0 + span)
+    theta_init = theta0 if offset is None else np.clip(theta0 + np.asarray(offset, float), bounds.lb, bounds.ub)
     iters = [0]
 
     def report(theta):
@@ -523,14 +644,14 @@ def tune_controller(robot: Robot, sim, controller: str, start, conditions: list[
     message = ""
     try:
         if method == "derivative-free":
-            res = minimize(lambda th: obj.evaluate(th).cost, theta0, method="COBYQA", bounds=bounds,
+            res = minimize(lambda th: obj.evaluate(th).cost, theta_init, method="COBYQA", bounds=bounds,
                            constraints=NonlinearConstraint(lambda th: obj.evaluate(th).cons, 0.0, np.inf),
                            callback=lambda intermediate_result: report(intermediate_result.x),
                            options={"maxfev": options.budget, "initial_tr_radius": 0.5, "final_tr_radius": 1e-3})
         else:
             # Trial points of SLSQP's line search need no gradient; an accepted point's gradient reruns its
             # plain rollouts too (a tenth of the sensitivity rollouts' time).
-            res = minimize(lambda th: obj.evaluate(th).cost, theta0, method="SLSQP",
+            res = minimize(lambda th: obj.evaluate(th).cost, theta_init, method="SLSQP",
                            jac=lambda th: obj.evaluate(th, grad=True).dcost, bounds=bounds,
                            constraints=[{"type": "ineq", "fun": lambda th: obj.evaluate(th).cons,
                                          "jac": lambda th: obj.evaluate(th, grad=True).dcons}],
@@ -600,7 +721,8 @@ def start_gains(sc: Scenario, robot: Robot, P: Prepared) -> dict:
 
 
 def tune(sc: Scenario, robot: Robot, *, controllers: tuple = ("ntsmc", "ctc", "pid"),
-         options: TuneOptions = TuneOptions(), backend: str = "c", progress=None) -> TuneReport:
+         options: TuneOptions = TuneOptions(), backend: str = "c", progress=None,
+         workers: int | None = None) -> TuneReport:
     """Tune the controllers of a scenario, each by the same cost, constraints, budget and method.
 
     Parameters
@@ -612,11 +734,16 @@ def tune(sc: Scenario, robot: Robot, *, controllers: tuple = ("ntsmc", "ctc", "p
     options : TuneOptions
     backend : {"c", "casadi"}
     progress : callable or None
-        See :func:`tune_controller`.
+        See :func:`tune_controller` (with several starts: of the first start only, when they run here).
+    workers : int or None
+        Local processes for the starts of a multi-start tuning (``options.starts`` > 1); None or 1: one after
+        another in this process. The result does not depend on it.
 
     Returns
     -------
     TuneReport
+        With ``options.starts`` > 1 each controller's result is its best start's, carrying
+        :func:`start_summary` in ``starts``.
     """
     options.check()
     t0 = time.perf_counter()
@@ -644,7 +771,21 @@ def tune(sc: Scenario, robot: Robot, *, controllers: tuple = ("ntsmc", "ctc", "p
         log.info("tuning %s (%s, budget %d evaluations x %d conditions)", ctrl, options.method, options.budget,
                  len(conds))
         try:
-            results[ctrl] = tune_controller(robot, P.sim, ctrl, starts[ctrl], conds, options, budget, progress)
+            if options.starts == 1:
+                results[ctrl] = tune_controller(robot, P.sim, ctrl, starts[ctrl], conds, options, budget, progress)
+            else:
+                k = len(FREE[ctrl]) * robot.n
+                offsets = start_offsets(ctrl, k, options.starts, options.seed, options.span)
+                runs = _tune_starts(robot, P.sim, ctrl, starts[ctrl], conds, options, budget, offsets, workers,
+                                    progress)
+                summary = start_summary(runs)
+                best = runs[summary["best_start"]]
+                best.starts = summary
+                log.info("%s: %d starts, best %s (start %d), median %s, worst %s; gains of the starts within "
+                         "%g %% of the best differ by up to %.3gx", ctrl, options.starts, summary["best"],
+                         summary["best_start"], summary["median"], summary["worst"], 100 * NEAR_BEST,
+                         summary["gain_spread"])
+                results[ctrl] = best
         except KeyboardInterrupt as exc:
             # The controllers tuned before the signal are a partial tuned file's worth (compare runs the others
             # with their paper gains): the caller may write them (``exc.partial``).
@@ -690,7 +831,7 @@ def tuned_text(report: TuneReport) -> str:
              f"aggregate = {_toml_value(o.aggregate)}", f"conditions = {o.conditions}", f"budget = {o.budget}",
              f"method = {_toml_value(o.method)}", f"seed = {o.seed}",
              f"chattering_budget = {_toml_value(float(report.chattering_budget))}",
-             f"span = {_toml_value(float(o.span))}", ""]
+             f"span = {_toml_value(float(o.span))}", f"starts = {o.starts}", ""]
     for ctrl, r in report.results.items():
         lines.append(f"[{ctrl}]")
         for name in FREE[ctrl]:
@@ -707,7 +848,13 @@ def tuned_text(report: TuneReport) -> str:
                   f"evaluations = {r.evaluations}", f"iterations = {r.iterations}",
                   f"torque_margin = {_toml_value(r.constraints['torque'])}",
                   f"chattering_margin = {_toml_value(r.constraints['chattering'])}",
-                  f"limit_margin = {_toml_value(r.constraints['limits'])}", ""]
+                  f"limit_margin = {_toml_value(r.constraints['limits'])}"]
+        if r.starts:
+            st = r.starts
+            lines += [f"best_start = {st['best_start']}", f"start_costs = {_toml_value(st['costs'])}",
+                      f"start_feasible = {_toml_value(st['feasible'])}",
+                      f"gain_spread = {_toml_value(st['gain_spread'])}"]
+        lines.append("")
     return "\n".join(lines)
 
 
