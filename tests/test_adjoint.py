@@ -141,6 +141,8 @@ def test_adjoint_refuses_bad_weights_and_the_casadi_backend(mm_robot, sim):
         sim.adjoint("ctc", {"torque": np.zeros((N, n))}, gains=g, **kw)
     with pytest.raises(ValueError, match=r"weights 'ee' must have shape \(300, 3\)"):
         sim.adjoint("ctc", {"ee": np.zeros((N, 4))}, gains=g, **kw)
+    with pytest.raises(ValueError, match="but others give 2 indices"):
+        sim.adjoint("ctc", {"tau": np.zeros((N, n, 2)), "ee": np.zeros((N, 3))}, gains=g, **kw)
     with pytest.raises(ValueError, match="wrt must be one of"):
         sim.adjoint("ctc", {"ee": np.zeros((N, 3))}, gains=g, wrt="p", **kw)
     vm = mm_robot.simulator(dt=1e-3, substeps=1, steps=N, backend="casadi")

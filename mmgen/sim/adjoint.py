@@ -161,6 +161,9 @@ def stack_weights(weights: dict, N: int, n: int, m: int) -> tuple[np.ndarray, np
         if a is None:
             return np.zeros((N, m, size))
         a = np.asarray(a, dtype=float)
+        if a.ndim == 2 and m > 1:
+            raise ValueError(f"weights {key!r} have shape {a.shape}, but others give {m} indices: give "
+                             f"({N}, {size}, {m})")
         if a.ndim == 2:
             a = a[:, :, None]
         if a.shape != (N, size, m):

@@ -128,7 +128,8 @@ class Simulator:
 
         Parameters
         ----------
-        controller : {"ntsmc", "ctc", "pid"}
+        controller : str
+            A registered controller (:data:`mmgen.controllers.CONTROLLERS`).
             Built on first use, then reused.
 
         Returns
@@ -156,7 +157,8 @@ class Simulator:
 
         Parameters
         ----------
-        controller : {"ntsmc", "ctc", "pid"}
+        controller : str
+            A registered controller (:data:`mmgen.controllers.CONTROLLERS`).
 
         Returns
         -------
@@ -176,7 +178,8 @@ class Simulator:
 
         Parameters
         ----------
-        controller : {"ntsmc", "ctc", "pid"}
+        controller : str
+            A registered controller (:data:`mmgen.controllers.CONTROLLERS`).
 
         Returns
         -------
@@ -211,7 +214,8 @@ class Simulator:
 
         Parameters
         ----------
-        controller : {"ntsmc", "ctc", "pid"}
+        controller : str
+            A registered controller (:data:`mmgen.controllers.CONTROLLERS`).
         """
         if self.backend == "c":
             self.c_loop(controller)
@@ -223,7 +227,8 @@ class Simulator:
 
         Parameters
         ----------
-        controller : {"ntsmc", "ctc", "pid"}
+        controller : str
+            A registered controller (:data:`mmgen.controllers.CONTROLLERS`).
         free : tuple of int
             Positions in the controller's gain vector of the gains differentiated.
 
@@ -248,7 +253,8 @@ class Simulator:
 
         Parameters
         ----------
-        controller : {"ntsmc", "ctc", "pid"}
+        controller : str
+            A registered controller (:data:`mmgen.controllers.CONTROLLERS`).
         free : tuple of int
             Positions in the gain vector (k of them).
         x0, ref, noise, payload, p_true, p_nom, gains, env, limits
@@ -278,7 +284,8 @@ class Simulator:
 
         Parameters
         ----------
-        controller : {"ntsmc", "ctc", "pid"}
+        controller : str
+            A registered controller (:data:`mmgen.controllers.CONTROLLERS`).
         m : int
             Indices differentiated together.
         wrt : {"gains", "all"}
@@ -326,7 +333,8 @@ class Simulator:
 
         Parameters
         ----------
-        controller : {"ntsmc", "ctc", "pid"}
+        controller : str
+            A registered controller (:data:`mmgen.controllers.CONTROLLERS`).
         weights : dict
             Keys among ``tau``, ``s``, ``e``, ``ee``, ``tau_applied`` (arrays (N, size), or (N, size, m) for
             m indices at once) and ``x`` (weights on the state [q, qd, z] at each tick, before it; (N, 3n)
@@ -403,7 +411,8 @@ class Simulator:
 
         Parameters
         ----------
-        controller : {"ntsmc", "ctc", "pid"}
+        controller : str
+            A registered controller (:data:`mmgen.controllers.CONTROLLERS`).
         x0 : (n,) or (2n,) or (3n,) array
             Initial [q, qd, z]; missing parts are zero.
         ref : (N, 3n) array
@@ -462,7 +471,8 @@ class Simulator:
 
         Parameters
         ----------
-        controller : {"ntsmc", "ctc", "pid"}
+        controller : str
+            A registered controller (:data:`mmgen.controllers.CONTROLLERS`).
         runs : list of dict
             Keyword arguments of :meth:`run` (``x0``, ``ref``, ``noise``, ``payload``, ``p_true``, ``p_nom``,
             ``gains``, ``env``, ``limits``, ``label``), one dict per rollout.
@@ -527,7 +537,8 @@ class Simulator:
 
         Parameters
         ----------
-        controller : {"ntsmc", "ctc", "pid"}
+        controller : str
+            A registered controller (:data:`mmgen.controllers.CONTROLLERS`).
         x0 : (n,) or (2n,) or (3n,) array
             Initial [q, qd, z]; missing parts are zero.
         ref : (N, 3n) array

@@ -556,15 +556,30 @@ def _tune_starts(robot, sim, controller, start, conds, options, budget, offsets,
     if workers > 1 and "fork" not in multiprocessing.get_all_start_methods():
         log.warning("this platform cannot fork: the %d starts of %s run one after another", len(offsets), controller)
         workers = 1
+    def done(k: int, r) -> None:
+        # Progress of a multi-start tuning: one line per finished start (the CLI shows INFO messages).
+        log.info("%s: start %d of %d done: tuned/start %.4g%s, %d evaluations, %.0f s", controller, k + 1,
+                 len(offsets), r.cost, "" if r.feasible else " (infeasible)", r.evaluations, r.wall_seconds)
+
     if workers == 1:
-        return [tune_controller(robot, sim, controller, start, conds, options, budget,
-                                progress if k == 0 else None, offset=o) for k, o in enumerate(offsets)]
-    from concurrent.futures import ProcessPoolExecutor
+        out = []
+        for k, o in enumerate(offsets):
+            out.append(tune_controller(robot, sim, controller, start, conds, options, budget,
+                                       progress if k == 0 else None, offset=o))
+            done(k, out[-1])
+        return out
+    from concurrent.futures import ProcessPoolExecutor, as_completed
     _STARTS.update(robot=robot, sim=sim, controller=controller, start=start, conditions=conds, options=options,
                    budget=budget)
     try:
         with ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("fork")) as ex:
-            return list(ex.map(_one_start, offsets))
+            futures = {ex.submit(_one_start, o): k for k, o in enumerate(offsets)}
+            out = [None] * len(offsets)
+            for fut in as_completed(futures):
+                k = futures[fut]
+                out[k] = fut.result()
+                done(k, out[k])
+            return out
     finally:
         _STARTS.clear()
 
