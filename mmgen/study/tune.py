@@ -796,10 +796,11 @@ def tune(sc: Scenario, robot: Robot, *, controllers: tuple = ("ntsmc", "ctc", "p
                 summary = start_summary(runs)
                 best = runs[summary["best_start"]]
                 best.starts = summary
-                log.info("%s: %d starts, best %s (start %d), median %s, worst %s; gains of the starts within "
-                         "%g %% of the best differ by up to %.3gx", ctrl, options.starts, summary["best"],
-                         summary["best_start"], summary["median"], summary["worst"], 100 * NEAR_BEST,
-                         summary["gain_spread"])
+                fmt = {k: "-" if summary[k] is None else f"{summary[k]:.4g}" for k in ("best", "median", "worst")}
+                log.info("%s: %d starts, tuned/start best %s (start %d), median %s, worst %s; %d within %g %% of "
+                         "the best, their gains up to %.3gx apart", ctrl, options.starts, fmt["best"],
+                         summary["best_start"], fmt["median"], fmt["worst"], len(summary["near_best"]),
+                         100 * NEAR_BEST, summary["gain_spread"])
                 results[ctrl] = best
         except KeyboardInterrupt as exc:
             # The controllers tuned before the signal are a partial tuned file's worth (compare runs the others
