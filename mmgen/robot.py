@@ -16,7 +16,8 @@ from pathlib import Path
 import numpy as np
 
 from .codegen import DifferentiableFunctions, compiled_functions
-from .controllers import CONTROLLERS, build_controllers
+from .controllers import build_controllers
+from .controllers.registry import controller_specs
 from .errors import CacheError, CompileError, CompilerNotFound
 from .functions import DYNAMICS, Dynamics, Registry, build_dynamics
 from .functions.dynamics import (
@@ -226,9 +227,9 @@ class Robot:
         dyn = self._dynamics[mode]
         if not (controllers or derivatives or steps):
             return dyn
-        # The controllers are those registered when asked (mmgen.controllers.registry): one registered
-        # later makes a new registry, not a stale one.
-        ctrl_key = (mode, tuple(CONTROLLERS)) if controllers else None
+        # The controllers are those registered when asked (mmgen.controllers.registry): one registered (or
+        # replaced) later makes a new registry, not a stale one.
+        ctrl_key = (mode, tuple((s.name, id(s)) for s in controller_specs())) if controllers else None
         key = (mode, controllers, derivatives, steps, ctrl_key)
         if key not in self._merged:
             out = dyn
