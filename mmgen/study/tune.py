@@ -468,7 +468,7 @@ class ControllerTuning:
     gradient_seconds: float | None
     message: str
     history: list = field(default_factory=list)
-    starts: list | None = None
+    starts: dict | None = None
 
 
 #: Perturbation of the starts of a multi-start tuning after the first: each free log-gain of the eq. 21 start
