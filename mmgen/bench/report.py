@@ -361,7 +361,7 @@ def write_markdown(rep: dict, path: Path, command: str, robot_name: str = "mobil
         ``path``.
     """
     L = (_header(rep, command) + _table(rep) + _goals(rep) + _scaling(rep) + _floating(rep) + _derivatives(rep)
-         + _campaigns(rep) + _profile(rep, robot_name))
+         + _gradients(rep) + _campaigns(rep) + _profile(rep, robot_name))
     return atomic_write(path, "\n".join(L) + "\n")
 
 
@@ -578,6 +578,13 @@ def _derivatives(rep: dict) -> list[str]:
         return []
     from .derivatives import derivatives_markdown
     return derivatives_markdown(rep)
+
+
+def _gradients(rep: dict) -> list[str]:
+    if "gradients" not in rep:  # a report of an mmgen without the section
+        return []
+    from .gradients import gradients_markdown
+    return gradients_markdown(rep)
 
 
 def update_markdown_section(path: Path, lines: list[str], follows: tuple = ("## Tuning and sweeps",

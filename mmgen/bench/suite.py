@@ -42,6 +42,7 @@ from .cases import (
 )
 from .derivatives import derivatives_section
 from .floating import floating_section
+from .gradients import gradients_section
 from .scaling import SCALING_NS, cold_build, scaling
 
 __all__ = ["Row", "run_suite", "time_case"]
@@ -298,9 +299,11 @@ def run_suite(robot_name: str = "mobile_manipulator", quick: bool = False, seed:
     floating = floating_section(quick)
     log.info("analytic derivatives against Pinocchio's")
     derivs = derivatives_section(quick)
+    log.info("gradients of a rollout")
+    grads = gradients_section(quick)
     return {**_machine(), "quick": quick, "rows": [asdict(r) for r in rows], "step_ops": ops, "peak_flops": peak,
             "peak_fraction": frac, "scaling": scal, "cold_builds": cold, "floating": floating,
-            "derivatives": derivs}
+            "derivatives": derivs, "gradients": grads}
 
 
 def _xarm7() -> Path | None:
