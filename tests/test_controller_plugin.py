@@ -77,7 +77,7 @@ def plugged():
 
 def test_a_registered_controller_is_in_the_registry_the_c_code_and_the_closed_loop(plugged, tmp_path):
     from mmgen.codegen.emit import emit
-    pin = pytest.importorskip("pinocchio")
+    pytest.importorskip("pinocchio", reason="Pinocchio's gravity vector is the reference of the law")
     robot = mmgen.load_robot("mobile_manipulator")
     assert tuple(CONTROLLERS)[-1] == "pd_gravity" and controller_spec("pd_gravity") is plugged
     reg = robot.registry("inputs", controllers=True)
@@ -94,7 +94,6 @@ def test_a_registered_controller_is_in_the_registry_the_c_code_and_the_closed_lo
     got = np.asarray(f(q, qd, q_d, qd_d, robot.params, gains)).ravel()
     want = gains[:n] * (q_d - q) + gains[n:] * (qd_d - qd) + ref.g(q)
     np.testing.assert_allclose(got, want, rtol=1e-9, atol=1e-9)
-    assert pin.__version__  # the reference really is Pinocchio
 
     # Generated C: the function and its documented gain layout in the header.
     tree = emit(robot.info, reg, "inputs", "double")

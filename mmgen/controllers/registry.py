@@ -26,6 +26,8 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Callable
 
+from ..functions.dynamics import DERIVATIVE_FUNCTIONS, DYNAMICS, FLOATING_FUNCTIONS, FRAME_FUNCTIONS, STEP_FUNCTIONS
+
 __all__ = ["ControllerSpec", "LawTerms", "LAW_INPUTS", "register", "unregister", "controller_spec",
            "controller_specs", "CONTROLLERS", "by_controller"]
 
@@ -35,10 +37,11 @@ __all__ = ["ControllerSpec", "LawTerms", "LAW_INPUTS", "register", "unregister",
 LAW_INPUTS = ("q", "qd", "q_d", "qd_d", "qdd_d", "z", "p")
 
 _NAME_RE = re.compile(r"^[a-z][a-z0-9]*(_[a-z0-9]+)*$")
-#: Names a controller cannot take: the robot registry's dynamics and the C API's own symbols.
-_TAKEN = {"M", "C", "Cqd", "g", "rnea", "fd", "fk", "jacobian", "friction", "energy", "frame_pose", "frame_jacobian",
-          "com", "com_jacobian", "centroidal", "rnea_derivatives", "fd_derivatives", "step_rk4", "step_euler",
-          "step_rk4_jacobians", "step_euler_jacobians", "frame_acceleration", "integrate", "difference"}
+#: Names a controller cannot take: the functions of a robot's registry (the tables of
+#: :mod:`mmgen.functions.dynamics`), which share the registry and the C prefix with the controllers, and the
+#: C API's one helper without a registry entry.
+_TAKEN = {d.name for table in (DYNAMICS, FRAME_FUNCTIONS, FLOATING_FUNCTIONS, DERIVATIVE_FUNCTIONS, STEP_FUNCTIONS)
+          for d in table} | {"fd_with_friction"}
 
 
 @dataclass(frozen=True)

@@ -6,8 +6,9 @@ controller parameter vectors, gains, environment, limits) and ``u_k`` the
 tick's reference, noise, payload and time. Any index of the logs (ITAE, RMS,
 peak torque, chattering, a limit margin, a weighted sum), linearised at the
 run, is ``dJ = sum_k wy_k . dy_k + wx_k . dx_k``: its weights ``wy`` (N x
-ny) and ``wx`` (N x nx) are what :func:`mmgen.study.tune` and the index
-helpers compute from the logs in numpy. Then, backwards from ``lam_N = 0``::
+ny) and ``wx`` (N x nx) come from the logs in numpy (the tuner's cost and
+margins: ``mmgen.study.tune._condition_terms(..., weights=True)``). Then,
+backwards from ``lam_N = 0``::
 
     lam_k = f_x^T lam_{k+1} + h_x^T wy_k + wx_k,
     dJ/dc = sum_k f_c^T lam_{k+1} + h_c^T wy_k,    dJ/dx_0 = lam_0,
