@@ -1,10 +1,13 @@
 """The controller registry as a seam: a controller defined here, outside mmgen, registered once, goes through the
-robot's registry, the generated C and its header, the compiled closed loop and its gradients, with no change to
-mmgen; and no module below the study branches on a controller's name.
+robot's registry, the generated C and its header, the compiled closed loop and its gradients, and the study
+(compare under every rule, tune, sweep, the tuned-gains file), with no change to mmgen; and no module below or in
+the study branches on a controller's name.
 
-Its law is PD with gravity compensation, tau = Kp e + Kd edot + g(q): on the exact model a set point is
-reached with zero steady error (the PD term alone holds the joints once g is cancelled), which the closed loop
-must show; the law itself is checked against the formula evaluated on Pinocchio's gravity vector.
+Its law is PD with gravity compensation on each joint's own inertia, tau = diag(M(q)) (Kp e + Kd edot) + g(q):
+on the exact model a set point is reached with zero steady error (the PD term alone holds the joints once g is
+cancelled), which the closed loop must show; the law itself is checked against the formula evaluated on
+Pinocchio's mass matrix and gravity vector. Its start rule is a double pole at the eq. 21 design's layer
+stiffness w^2 = zeta / phi (Kp = w^2, Kd = 2 w), checked against that formula.
 """
 
 from __future__ import annotations
@@ -14,6 +17,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import NamedTuple
 
+import casadi as ca
 import numpy as np
 import pytest
 
@@ -30,10 +34,10 @@ class PDParts(NamedTuple):
 
 @dataclass(frozen=True)
 class PDGains:
-    """Kp (N m/rad or N/m) and Kd (N m s/rad or N s/m), per joint or one for all."""
+    """Kp (1/s^2) and Kd (1/s), acceleration gains per joint or one for all."""
 
     kp: object = 400.0
-    kd: object = 60.0
+    kd: object = 36.0
 
     @staticmethod
     def size(n: int) -> int:
@@ -54,15 +58,21 @@ class PDGains:
 
 def pd_gravity(T, gains, n):
     g = PDGains.unpack(gains, n)
-    return g.kp * T.e + g.kd * T.ed + T.grav
+    M = T.M
+    inertia = np.diag(M) if isinstance(M, np.ndarray) else ca.diag(M)
+    return inertia * (g.kp * T.e + g.kd * T.ed) + T.grav
+
+
+def pd_start(D):
+    w = np.sqrt(D.stiffness)
+    return PDGains(kp=tuple(w ** 2), kd=tuple(2 * w))
 
 
 SPEC = ControllerSpec(name="pd_gravity", label="PD+g", gains=PDGains, inputs=("q", "qd", "q_d", "qd_d", "p"),
                       law=pd_gravity, doc="PD with gravity compensation (a test's plug-in).",
-                      gains_unit="N m/rad, N m s/rad", gains_doc="Kp (n), Kd (n)",
-                      part_docs={"kp": ("N/m or N m/rad", "proportional gain Kp"),
-                                 "kd": ("N s/m or N m s/rad", "derivative gain Kd")},
-                      free=("kp", "kd"))
+                      gains_unit="1/s^2, 1/s", gains_doc="Kp (n), Kd (n)",
+                      part_docs={"kp": ("1/s^2", "proportional gain Kp"), "kd": ("1/s", "derivative gain Kd")},
+                      free=("kp", "kd"), start=pd_start, orders={"kp": 2, "kd": 1})
 
 
 @pytest.fixture()
@@ -92,7 +102,7 @@ def test_a_registered_controller_is_in_the_registry_the_c_code_and_the_closed_lo
     q, qd, q_d, qd_d = (rng.uniform(-0.5, 0.5, n) for _ in range(4))
     gains = PDGains(kp=tuple(rng.uniform(100, 500, n)), kd=tuple(rng.uniform(10, 80, n))).to_vector(n)
     got = np.asarray(f(q, qd, q_d, qd_d, robot.params, gains)).ravel()
-    want = gains[:n] * (q_d - q) + gains[n:] * (qd_d - qd) + ref.g(q)
+    want = np.diag(ref.M(q)) * (gains[:n] * (q_d - q) + gains[n:] * (qd_d - qd)) + ref.g(q)
     np.testing.assert_allclose(got, want, rtol=1e-9, atol=1e-9)
 
     # Generated C: the function and its documented gain layout in the header.
@@ -103,13 +113,12 @@ def test_a_registered_controller_is_in_the_registry_the_c_code_and_the_closed_lo
     assert "proportional gain Kp" in header and "PD with gravity compensation" in header
 
     # The compiled closed loop: from an offset, the exact-model PD+g loop settles on the set point. The gains
-    # place each joint's poles at 20 rad/s, damping 0.9, on its own inertia (Pinocchio's M at the start).
+    # place each joint's poles near 20 rad/s, damping 0.9, on its own inertia.
     N = 1500
     sim = robot.simulator(dt=1e-3, substeps=1, steps=N, backend="c")
     q0 = rng.uniform(-0.2, 0.2, n)
     target = q0 + rng.uniform(-0.1, 0.1, n)
-    inertia = np.diag(ref.M(q0))
-    g0 = PDGains(kp=tuple(400.0 * inertia), kd=tuple(2 * 0.9 * 20.0 * inertia)).to_vector(n)
+    g0 = PDGains(kp=400.0, kd=2 * 0.9 * 20.0).to_vector(n)
     kw = dict(x0=np.concatenate([q0, np.zeros(n)]), ref=np.tile(np.concatenate([target, np.zeros(2 * n)]), (N, 1)),
               noise=np.zeros((N, 2 * n)), payload=np.full(N, robot.params[robot.layout.index("payload.mass")]),
               p_true=robot.params, p_nom=robot.params, env=Environment(False, 0.0, 0.0), limits=None)
@@ -123,6 +132,82 @@ def test_a_registered_controller_is_in_the_registry_the_c_code_and_the_closed_lo
     sens = sim.sensitivities("pd_gravity", tuple(range(2 * n)), gains=g0, **kw)
     fwd = np.einsum("ka,kaj->j", w["tau"], sens.dtau) + np.einsum("ka,kaj->j", w["ee"], sens.dee)
     np.testing.assert_allclose(adj * g0, fwd, rtol=1e-9, atol=1e-12 * np.abs(fwd).max())
+
+
+SCENARIO = """name = "plug"
+duration = 6.0
+[path]
+amplitude = [0.2, 0.1, 0.05]
+[pd_gravity]
+kp = 100.0
+kd = 20.0
+"""
+
+SWEEP = """name = "plugsweep"
+scenario = "plug.toml"
+rules = ["paper", "equal-bandwidth"]
+[axes.payload_mass]
+values = [0.0, 2.0]
+"""
+
+
+def test_a_registered_controller_goes_through_compare_tune_and_sweep(plugged, tmp_path):
+    """compare (every rule), tune, the tuned-gains file and sweep take the plug-in from the registry alone."""
+    from mmgen.study import compare
+    from mmgen.study.conditions import UNTUNED
+    from mmgen.study.report import markdown_tables
+    from mmgen.study.scenario import load_scenario, scenario_gains
+    from mmgen.study.sweep import load_sweep, read_rows, run_sweep
+    from mmgen.study.sweep_report import rule_rows, summary
+    from mmgen.study.tune import TuneOptions, tune, write_tuned
+    from mmgen.study.tuned_file import load_tuned
+    (tmp_path / "plug.toml").write_text(SCENARIO)
+    (tmp_path / "plugsweep.toml").write_text(SWEEP)
+    sc = load_scenario(tmp_path / "plug.toml")
+    assert scenario_gains(sc, "pd_gravity") == PDGains(kp=100.0, kd=20.0)  # its own table of the scenario file
+    robot = mmgen.load_robot(sc.robot)
+    n = robot.n
+
+    res = compare(sc, robot, rules=("paper", "equal-bandwidth", "equal-nominal"))
+    mine = {r.rule: r for r in res.runs if r.controller == "pd_gravity"}
+    assert set(mine) == {"paper", "equal-bandwidth", "equal-nominal"}
+    assert not any(r.diverged for r in mine.values())
+    assert mine["paper"].gains == [100.0] * n + [20.0] * n
+    # equal-bandwidth: the start rule at the eq. 21 design's stiffness zeta_i / phi_i (phi of the scenario's NTSMC).
+    w2 = np.asarray(res.eq21["zeta_designed"]) / sc.ntsmc.phi
+    np.testing.assert_allclose(mine["equal-bandwidth"].gains, np.concatenate([w2, 2 * np.sqrt(w2)]), rtol=1e-12)
+    # equal-nominal: the root finder matched the designed NTSMC's nominal RMS with the plug-in's frequency orders.
+    cal = mine["equal-nominal"].calibration
+    assert cal["matched"] and abs(cal["nominal_rms"] / cal["target_nominal_rms"] - 1) <= 0.05
+    c = cal["frequency_scale"]
+    np.testing.assert_allclose(mine["equal-nominal"].gains, [100.0 * c ** 2] * n + [20.0 * c] * n, rtol=1e-12)
+    tables = markdown_tables(res)
+    gains_table = next(v for k, v in tables.items() if k.endswith(":gains"))
+    assert "| PD+g [equal-bandwidth] | equal-bandwidth | kp " in gains_table
+    table1 = next(v for k, v in tables.items() if k.endswith(":continuous"))
+    assert "| PD+g | " in table1 and "| PD+g [equal-nominal] | " in table1
+
+    # tune: the plug-in's start rule, a short budget; the tuned-gains file round-trips and feeds the tuned rule.
+    rep = tune(sc, robot, controllers=("pd_gravity",), options=TuneOptions(budget=6, conditions=1))
+    got = rep.results["pd_gravity"]
+    assert got.evaluations <= 6 and np.isfinite(got.cost)
+    path = write_tuned(rep, tmp_path / "tuned.toml")
+    tuned = load_tuned(path, sc)
+    np.testing.assert_allclose(tuned["pd_gravity"].to_vector(n), got.gains.to_vector(n), rtol=1e-15)
+    runs = compare(sc, robot, rules=("tuned",), tuned=tuned).runs
+    labels = {r.controller: r.label for r in runs if r.rule == "tuned"}
+    assert labels["pd_gravity"] == "PD+g [tuned]" and labels["ctc"] == f"CTC {UNTUNED}"
+
+    # sweep: both rules hold the plug-in as a baseline of NTSMC, at every point.
+    spec = load_sweep(tmp_path / "plugsweep.toml")
+    out = run_sweep(spec, tmp_path / "sweep", workers=1)
+    rows = read_rows(tmp_path / "sweep" / "runs.csv")
+    for rule in ("paper", "equal-bandwidth"):
+        labels, proposed, base = rule_rows(out["plan"], rule)
+        assert proposed.startswith("NTSMC") and any(b.startswith("PD+g") for b in base)
+        mine = [r for r in rows if r["controller"] == "pd_gravity" and r["rule"] == rule]
+        assert len(mine) == 2 and all(str(r["diverged"]) in ("0", "False") for r in mine)
+    assert summary(out["plan"], rows)["equal-bandwidth"]["points"] == 2
 
 
 def test_bad_controller_specs_are_refused_naming_the_field():
@@ -141,12 +226,13 @@ def test_bad_controller_specs_are_refused_naming_the_field():
         controller_spec("nope")
 
 
-def test_no_module_below_the_study_branches_on_a_controller_name():
-    """The registry is the one place a controller's facts live for the layers below the study."""
+def test_no_module_below_or_in_the_study_branches_on_a_controller_name():
+    """The registry is the one place a controller's facts live for the layers below the study and the study."""
     root = Path(mmgen.__file__).parent
-    pattern = re.compile(r"""==\s*["'](ntsmc|ctc|pid)["']|["'](ntsmc|ctc|pid)["']\s*==""")
+    pattern = re.compile(r"""==\s*["'](ntsmc|ctc|pid)["']|["'](ntsmc|ctc|pid)["']\s*==|"""
+                         r"""\bin\s*\(\s*["'](ntsmc|ctc|pid)["']|\bsc\.(ntsmc|ctc|pid)\b""")
     offenders = []
-    for sub in ("sim", "codegen", "functions", "symbolic", "model"):
+    for sub in ("sim", "codegen", "functions", "symbolic", "model", "study"):
         for path in sorted((root / sub).rglob("*.py")):
             for i, line in enumerate(path.read_text(encoding="utf-8").splitlines(), 1):
                 if pattern.search(line):

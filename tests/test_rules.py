@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -22,8 +24,9 @@ from mmgen.study.rules import (
 
 def test_equal_bandwidth_gives_the_baselines_the_layer_stiffness():
     n = 3
-    designed = NTSMCGains(zeta=(1.0, 10.0, 100.0), phi=0.01)
-    ctc, pid = equal_bandwidth_gains(designed, n)
+    sc = dataclasses.replace(PAPER, ntsmc=NTSMCGains(phi=0.01))
+    gains = equal_bandwidth_gains(sc, n, {"zeta_designed": [1.0, 10.0, 100.0]})
+    ctc, pid = gains["ctc"], gains["pid"]
     k2 = np.array([100.0, 1000.0, 10000.0])
     np.testing.assert_allclose(ctc.k2, k2)
     np.testing.assert_allclose(ctc.k1, 2 * np.sqrt(k2))  # critically damped: s^2 + 2 w s + w^2

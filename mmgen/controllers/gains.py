@@ -1,4 +1,4 @@
-"""Gain sets of the three controllers and their vector layout.
+"""Gain sets of the built-in controllers and their vector layout.
 
 Each law is a CasADi function whose last input is one gain vector; the
 dataclasses here are the only place that layout is written:
@@ -27,7 +27,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-__all__ = ["NTSMCGains", "CTCGains", "PIDGains", "per_joint", "PID_FORMS", "GAIN_RULES", "gain_rule_violation"]
+__all__ = ["NTSMCGains", "CTCGains", "PIDGains", "SMCGains", "per_joint", "PID_FORMS", "GAIN_RULES",
+           "gain_rule_violation", "SMC_LAMBDA"]
 
 PID_FORMS = ("scaled", "literal")
 
@@ -42,6 +43,11 @@ GAIN_RULES: dict[str, dict[str, tuple[str, str]]] = {
     "ctc": {
         "k1": (">", "the error obeys e'' + K1 e' + K2 e = 0, asymptotically stable only with K1 > 0 and K2 > 0"),
         "k2": (">", "the error obeys e'' + K1 e' + K2 e = 0, asymptotically stable only with K1 > 0 and K2 > 0"),
+    },
+    "smc": {
+        "lam": (">", "the sliding surface s = e + edot / lam needs it; on s = 0 the error decays as exp(-lam t)"),
+        "zeta": (">=", "the switching gain; 0 leaves the equivalent control alone, a negative one pushes s away"),
+        "phi": (">", "the boundary-layer thickness; sat(s / phi) divides by it"),
     },
     "pid": {
         "kp": (">", "the proportional term is what pulls the error back"),
@@ -151,6 +157,14 @@ class CTCParts(NamedTuple):
     k2: object
 
 
+class SMCParts(NamedTuple):
+    """Slices of an SMC gain vector: lam, zeta, phi (n each)."""
+
+    lam: object
+    zeta: object
+    phi: object
+
+
 class PIDParts(NamedTuple):
     """Slices of a PID gain vector: Kp, Ki, Kd (n each) and the scaled flag (0 or 1)."""
 
@@ -248,6 +262,100 @@ class NTSMCGains:
         n : int
         """
         return NTSMCParts(v[:n], v[n:2 * n], v[2 * n:3 * n], v[3 * n], v[3 * n + 1])
+
+
+#: SMC's default lam, 1/s: sqrt(zeta / phi) for NTSMC's paper zeta (15) and phi (0.009), which makes the error
+#: inside the layer critically damped (see :class:`SMCGains`), rounded.
+SMC_LAMBDA = 40.8
+
+
+@dataclass(frozen=True)
+class SMCGains:
+    """Conventional (linear-surface) sliding-mode gains; per-joint arrays (n,) or scalars.
+
+    The surface is ``s = e + edot / lam`` (position units, so that ``phi``
+    is the same kind of layer as NTSMC's; ``lam s = edot + lam e`` is the
+    textbook form). Inside the layer the error obeys
+    ``e'' + (lam + zeta / (lam phi)) e' + (zeta / phi) e = 0``: the same
+    stiffness ``zeta / phi`` as NTSMC's layer, critically damped at
+    ``lam = sqrt(zeta / phi)``. The defaults are that analogue of the
+    paper's NTSMC (its zeta and phi, lam = :data:`SMC_LAMBDA`); the paper
+    prints no SMC gains.
+
+    Parameters
+    ----------
+    lam : float or (n,)
+        Slope of the surface, 1/s, > 0.
+    zeta : float or (n,)
+        Switching gain, m/s^2 or rad/s^2, >= 0.
+    phi : float or (n,)
+        Boundary-layer thickness of s, m or rad, > 0.
+
+    Raises
+    ------
+    ValueError
+        When made with a gain that breaks its rule (:data:`GAIN_RULES`), naming it.
+    """
+
+    lam: object = SMC_LAMBDA
+    zeta: object = 15.0
+    phi: object = 0.009
+
+    def __post_init__(self):
+        _check_gains(self, "smc")
+
+    @staticmethod
+    def size(n: int) -> int:
+        """Length of the gain vector for n joints.
+
+        Parameters
+        ----------
+        n : int
+        """
+        return 3 * n
+
+    def to_vector(self, n: int) -> np.ndarray:
+        """``[lam (n), zeta (n), phi (n)]``, the ``gains`` input of ``smc``.
+
+        Parameters
+        ----------
+        n : int
+            Number of joints; scalar gains are repeated n times.
+
+        Returns
+        -------
+        (3n,) array
+
+        Raises
+        ------
+        ValueError
+            If a gain has the wrong length (the values were checked when the gains were made).
+        """
+        return np.concatenate([per_joint(getattr(self, k), n, k) for k in ("lam", "zeta", "phi")])
+
+    @classmethod
+    def from_vector(cls, v, n: int) -> "SMCGains":
+        """Inverse of :meth:`to_vector`.
+
+        Parameters
+        ----------
+        v : (3n,) array
+        n : int
+        """
+        parts = cls.unpack(np.asarray(v, dtype=float), n)
+        return cls(lam=_tuple(parts.lam), zeta=_tuple(parts.zeta), phi=_tuple(parts.phi))
+
+    @staticmethod
+    def unpack(v, n: int) -> SMCParts:
+        """Named slices of a gain vector (numpy array or CasADi symbol).
+
+        Parameters
+        ----------
+        v : array or casadi symbol
+            The gain vector.
+        n : int
+        """
+        return SMCParts(v[:n], v[n:2 * n], v[2 * n:3 * n])
 
 
 @dataclass(frozen=True)

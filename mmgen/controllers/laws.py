@@ -36,12 +36,14 @@ gains can serve a 40 kg base and a 1.5 kg forearm alike.
 
 from __future__ import annotations
 
+import dataclasses
+
 import casadi as ca
 import numpy as np
 
 from ..functions import Entry, Port, Registry, state_ports
 from .gains import CTCGains, NTSMCGains, PIDGains
-from .registry import CONTROLLERS, ControllerSpec, LawTerms, controller_specs, register
+from .registry import CONTROLLERS, ControllerSpec, Design, LawTerms, StartRuleError, controller_specs, register
 
 __all__ = ["sig", "sat", "ntsmc_law", "ctc_law", "pid_law", "build_controllers", "CONTROLLERS"]
 
@@ -247,6 +249,27 @@ def build_controllers(dynamics: Registry, n: int, difference=None) -> Registry:
 
 _REFERENCE = ("q", "qd", "q_d", "qd_d", "qdd_d", "p")
 
+
+def _ntsmc_start(D: Design) -> NTSMCGains:
+    """The eq. 21 design: the scenario's NTSMC with zeta by eq. 21."""
+    return dataclasses.replace(D.paper, zeta=tuple(float(v) for v in D.zeta))
+
+
+def _ctc_start(D: Design) -> CTCGains:
+    """Critically damped at the designed NTSMC's stiffness inside its layer: K2 = zeta / phi, K1 = 2 sqrt(K2)."""
+    k2 = np.asarray(D.stiffness, dtype=float)
+    return CTCGains(k1=tuple(2 * np.sqrt(k2)), k2=tuple(k2))
+
+
+def _pid_start(D: Design) -> PIDGains:
+    """A triple pole at w = sqrt(zeta / phi): Kp = 3 w^2, Ki = w^3, Kd = 3 w (acceleration gains: scaled form)."""
+    if D.paper.form != "scaled":
+        raise StartRuleError("form", "PID's start rule (equal bandwidth) sets acceleration gains: it needs "
+                                     "form = 'scaled'")
+    w = np.sqrt(np.asarray(D.stiffness, dtype=float))
+    return PIDGains(kp=tuple(3 * w ** 2), ki=tuple(w ** 3), kd=tuple(3 * w), form=D.paper.form)
+
+
 register(ControllerSpec(
     name="ntsmc", label="NTSMC", gains=NTSMCGains, inputs=_REFERENCE,
     law=lambda T, g, n: ntsmc_law(T.M, T.nle, T.e, T.ed, T.qdd_d, g, n), sliding=True,
@@ -259,13 +282,15 @@ register(ControllerSpec(
                "inv_ratio": ("1", "q/p = 1 / (p/q)")},
     reciprocals={"inv_ratio": "ratio"}, free=("beta", "zeta", "phi"),
     # sig(edot)^(2 - p/q) = sig(edot)^(1/3) at p/q = 5/3: an unbounded derivative at edot = 0.
-    smooth=False, alias="ntsmc_control"))
+    smooth=False, alias="ntsmc_control", role="proposed", start=_ntsmc_start, layer=("zeta", "phi"),
+    display=(("zeta", "zeta"), ("beta", "beta"), ("phi", "phi"))))
 register(ControllerSpec(
     name="ctc", label="CTC", gains=CTCGains, inputs=_REFERENCE,
     law=lambda T, g, n: ctc_law(T.M, T.nle, T.e, T.ed, T.qdd_d, g, n),
     doc="Computed-torque law.", gains_unit="1/s, 1/s^2", gains_doc="K1 (n), K2 (n)",
     part_docs={"k1": ("1/s", "velocity-error gain K1, > 0"), "k2": ("1/s^2", "position-error gain K2, > 0")},
-    free=("k1", "k2"), alias="ctc_control"))
+    free=("k1", "k2"), alias="ctc_control", start=_ctc_start, orders={"k1": 1, "k2": 2},
+    display=(("k1", "K1"), ("k2", "K2"))))
 register(ControllerSpec(
     name="pid", label="PID", gains=PIDGains, inputs=("q", "qd", "q_d", "qd_d", "z", "p"),
     law=lambda T, g, n: pid_law(ca.diag(T.M), T.grav, T.e, T.ed, T.z, g, n),
@@ -275,4 +300,5 @@ register(ControllerSpec(
                "ki": ("1/s^3 (scaled) or N/(m s), N m/(rad s) (literal)", "integral gain Ki, >= 0"),
                "kd": ("1/s (scaled) or N s/m, N m s/rad (literal)", "derivative gain Kd, >= 0"),
                "scaled": ("1", "1: inertia-scaled with gravity compensation, 0: literal")},
-    free=("kp", "ki", "kd"), alias="pid_control"))
+    free=("kp", "ki", "kd"), alias="pid_control", start=_pid_start, orders={"kp": 2, "ki": 3, "kd": 1},
+    display=(("kp", "Kp"), ("ki", "Ki"), ("kd", "Kd")), run_label=lambda g: f"PID ({g.form})"))

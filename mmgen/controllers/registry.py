@@ -4,7 +4,14 @@ A spec says what the layers below the study need to know of a controller: its
 law (for CasADi and numpy arguments alike), which of the measured states and
 references the law reads, its gain dataclass (vector layout, defaults, sign
 rules), the units and meaning of each gain for the C header, which gains a
-tuner moves, whether the law is differentiable, and its display label.
+tuner moves, whether the law is differentiable, and its display label. What the
+study needs (:mod:`mmgen.study`) is there too: the controller's role (the
+*proposed* law whose eq. 21 design anchors the tuning rules, or a
+*baseline*), its start rule from the eq. 21 information (:class:`Design`),
+the frequency order of each gain (the ``equal-nominal`` rule scales a
+baseline's closed-loop frequencies), the gains that name its switching gain
+and boundary layer (a sliding-mode law's eq. 21 margins), and how its runs
+and gains are labelled.
 :func:`mmgen.controllers.build_controllers` (the robot's registry, hence the
 generated C and the exports), :func:`mmgen.sim.build_step` (the closed loop,
 its rollouts, forward sensitivities and adjoints) and the C API's gain layout
@@ -28,13 +35,16 @@ from typing import Callable
 
 from ..functions.dynamics import DERIVATIVE_FUNCTIONS, DYNAMICS, FLOATING_FUNCTIONS, FRAME_FUNCTIONS, STEP_FUNCTIONS
 
-__all__ = ["ControllerSpec", "LawTerms", "LAW_INPUTS", "register", "unregister", "controller_spec",
-           "controller_specs", "CONTROLLERS", "by_controller"]
+__all__ = ["ControllerSpec", "LawTerms", "Design", "StartRuleError", "LAW_INPUTS", "ROLES", "register", "unregister",
+           "controller_spec", "controller_specs", "proposed_spec", "baseline_specs", "CONTROLLERS", "by_controller"]
 
 #: What a law may read, as its function's inputs are named (before ``gains``, always last): measured
 #: positions and velocities, the reference's positions, velocities and accelerations, the controller state
 #: (the integral of e, carried by the closed loop for every controller) and the nominal parameter vector.
 LAW_INPUTS = ("q", "qd", "q_d", "qd_d", "qdd_d", "z", "p")
+#: ``proposed``: the controller whose eq. 21 design every tuning rule starts from and matches the baselines to
+#: (exactly one is registered: NTSMC); ``baseline``: a controller compared with it.
+ROLES = ("proposed", "baseline")
 
 _NAME_RE = re.compile(r"^[a-z][a-z0-9]*(_[a-z0-9]+)*$")
 #: Names a controller cannot take: the functions of a robot's registry (the tables of
@@ -74,6 +84,42 @@ class LawTerms:
 
 
 @dataclass(frozen=True)
+class Design:
+    """The eq. 21 information every start rule starts from (the same for every controller).
+
+    Attributes
+    ----------
+    zeta : (n,) array
+        Switching gain designed by eq. 21 (margin x bound), m/s^2 or rad/s^2 per joint.
+    phi : (n,) array
+        The proposed controller's boundary layer, m or rad per joint.
+    paper : object
+        This controller's gains as the scenario gives them (what the rule does not set: NTSMC's beta, p, q,
+        PID's form).
+    n : int
+        Joints.
+    """
+
+    zeta: object
+    phi: object
+    paper: object
+    n: int
+
+    @property
+    def stiffness(self):
+        """``zeta / phi`` per joint, 1/s^2: the proposed law's stiffness inside its boundary layer."""
+        return self.zeta / self.phi
+
+
+class StartRuleError(ValueError):
+    """A start rule that does not apply to the scenario's gains; ``field`` names the gain (``"form"``)."""
+
+    def __init__(self, field_name: str, message: str):
+        super().__init__(message)
+        self.field = field_name
+
+
+@dataclass(frozen=True)
 class ControllerSpec:
     """One controller as every layer below the study sees it.
 
@@ -106,6 +152,22 @@ class ControllerSpec:
         The law is differentiable wherever it is evaluated (gradient-based tuning applies).
     alias : str or None
         A deprecated alias of the C function.
+    role : {"proposed", "baseline"}
+        See :data:`ROLES`.
+    start : callable (Design) -> gains or None
+        The controller's gains from the eq. 21 information: the ``equal-bandwidth`` rule's gains for a
+        baseline, the eq. 21 design for the proposed law, and the tuner's start for both. May raise
+        :class:`StartRuleError`. None: the study cannot start this controller (only the ``paper`` rule runs it).
+    orders : mapping of str -> int
+        Per free gain, its order in the closed loop's frequency (K1 1, K2 2): ``equal-nominal`` scales a
+        baseline's gains by ``c ** order``. Empty: the rule cannot calibrate this controller.
+    layer : (str, str) or None
+        The fields of the switching gain and of the boundary layer (``("zeta", "phi")``) of a sliding-mode
+        law: its runs then report the eq. 21 observed ratio and the boundary-layer indices.
+    display : tuple of (str, str)
+        The gains a table prints, (field, label) in order; empty: the free gains under their names.
+    run_label : callable (gains) -> str or None
+        The label of a run with these gains (``"PID (scaled)"``); None: ``label``.
     """
 
     name: str
@@ -122,6 +184,20 @@ class ControllerSpec:
     free: tuple = ()
     smooth: bool = True
     alias: str | None = None
+    role: str = "baseline"
+    start: Callable | None = None
+    orders: Mapping = field(default_factory=dict)
+    layer: tuple | None = None
+    display: tuple = ()
+    run_label: Callable | None = None
+
+    def label_of(self, gains) -> str:
+        """The label of a run with ``gains`` (a gains instance)."""
+        return self.label if self.run_label is None else self.run_label(gains)
+
+    def shown(self) -> tuple:
+        """(field, label) of the gains a table prints."""
+        return self.display or tuple((f, f) for f in self.free)
 
     def __post_init__(self):
         if not isinstance(self.name, str) or not _NAME_RE.match(self.name):
@@ -139,6 +215,17 @@ class ControllerSpec:
         if not set(self.free) <= fields:
             raise ValueError(f"ControllerSpec.free: {sorted(set(self.free) - fields)} are not fields of "
                              f"{self.gains.__name__}")
+        if self.role not in ROLES:
+            raise ValueError(f"ControllerSpec.role: one of {ROLES}, got {self.role!r}")
+        named = {*self.orders, *(self.layer or ()), *(f for f, _ in self.display)}
+        if not named <= fields:
+            raise ValueError(f"ControllerSpec.orders/layer/display: {sorted(named - fields)} are not fields of "
+                             f"{self.gains.__name__}")
+        if self.layer is not None and len(self.layer) != 2:
+            raise ValueError(f"ControllerSpec.layer: (switching gain, boundary layer), got {self.layer!r}")
+        if self.role == "proposed" and (self.start is None or self.layer is None):
+            raise ValueError("ControllerSpec: the proposed controller needs a start rule and a layer (its eq. 21 "
+                             "design sets the switching gain; its boundary layer sets the baselines' stiffness)")
 
 
 _SPECS: dict[str, ControllerSpec] = {}
@@ -167,6 +254,10 @@ def register(spec: ControllerSpec, *, replace: bool = False) -> ControllerSpec:
         raise TypeError(f"register takes a ControllerSpec, got {type(spec).__name__}")
     if spec.name in _SPECS and not replace:
         raise ValueError(f"a controller named {spec.name!r} is registered already (replace=True replaces it)")
+    other = [s.name for s in _SPECS.values() if s.role == "proposed" and s.name != spec.name]
+    if spec.role == "proposed" and other:
+        raise ValueError(f"{spec.name!r} is registered as the proposed controller, but {other[0]!r} is already; "
+                         "register a new controller as a baseline")
     _SPECS[spec.name] = spec
     return spec
 
@@ -218,6 +309,34 @@ def controller_specs() -> tuple[ControllerSpec, ...]:
     tuple of ControllerSpec
     """
     return tuple(_SPECS.values())
+
+
+def proposed_spec() -> ControllerSpec:
+    """The registered controller whose role is ``proposed``.
+
+    Returns
+    -------
+    ControllerSpec
+
+    Raises
+    ------
+    ValueError
+        If none is registered.
+    """
+    for spec in _SPECS.values():
+        if spec.role == "proposed":
+            return spec
+    raise ValueError("no proposed controller is registered (the study's rules start from its eq. 21 design)")
+
+
+def baseline_specs() -> tuple[ControllerSpec, ...]:
+    """The registered baselines, in registration order.
+
+    Returns
+    -------
+    tuple of ControllerSpec
+    """
+    return tuple(s for s in _SPECS.values() if s.role == "baseline")
 
 
 class _Names(Sequence):

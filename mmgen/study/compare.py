@@ -1,4 +1,4 @@
-"""The paper's comparison: NTSMC vs CTC vs PID on one scenario.
+"""The paper's comparison: the proposed NTSMC against its baselines (CTC, PID, any registered) on one scenario.
 
 :func:`compare` runs the controllers on identical conditions (same
 reference, true plant, payload schedule, disturbance and noise sequence),
@@ -14,8 +14,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..controllers import NTSMCGains, UncertaintyFactor, observed_ratio
-from ..errors import SpecError
+from ..controllers import UncertaintyFactor, observed_ratio, per_joint
+from ..controllers.registry import CONTROLLERS, baseline_specs, controller_spec, proposed_spec
 from ..robot import Robot
 from ..sim import Rollout, SimulationDiverged
 from .conditions import (
@@ -25,21 +25,20 @@ from .conditions import (
     Run,
     check_reference,
     designed_gains,
+    designed_run,
+    equal_bandwidth_runs,
     paper_runs,
     prepare,
     tuned_controllers,
     tuned_runs,
 )
 from .metrics import chattering, effort, limit_indices, task_indices
-from .scenario import Scenario
+from .scenario import Scenario, scenario_gains
 
 __all__ = ["compare", "prepare", "check_reference", "tuned_controllers", "Result", "Run", "Prepared", "DESIGNED",
            "UNTUNED"]  # the shared ones from .conditions, where they live
 
 log = logging.getLogger(__name__)
-
-
-
 
 
 @dataclass
@@ -80,16 +79,6 @@ class Result:
     interrupted: bool = False
 
 
-
-
-
-
-
-
-
-
-
-
 def _boundary_layer(roll: Rollout, phi: np.ndarray, ratio: np.ndarray) -> dict:
     """Reaching time of |s_i| <= phi_i, and the error inside the layer.
 
@@ -122,8 +111,6 @@ def _boundary_layer(roll: Rollout, phi: np.ndarray, ratio: np.ndarray) -> dict:
     return out
 
 
-
-
 def _execute(run: Run, P: Prepared, sc: Scenario, robot: Robot) -> None:
     """Roll one run out on the prepared conditions and fill in its indices."""
     n = robot.n
@@ -143,37 +130,26 @@ def _execute(run: Run, P: Prepared, sc: Scenario, robot: Robot) -> None:
     run.effort = effort(roll.t, roll.tau)
     run.chattering = chattering(roll.tau)
     run.limits = limit_indices(roll, sc.dt)
-    if run.controller == "ntsmc":
-        g = NTSMCGains.unpack(np.array(run.gains), n)
-        ratio = observed_ratio(robot.registry("inputs"), robot.layout, roll, P.R[:, 2 * n:], P.p_true, P.env,
-                               np.asarray(g.zeta))
+    spec = controller_spec(run.controller)
+    if spec.layer is not None:
+        g = spec.gains.from_vector(np.array(run.gains), n)
+        zeta, phi = (per_joint(getattr(g, f), n, f) for f in spec.layer)
+        ratio = observed_ratio(robot.registry("inputs"), robot.layout, roll, P.R[:, 2 * n:], P.p_true, P.env, zeta)
         run.eq21_observed_ratio = ratio.tolist()
-        run.boundary_layer = _boundary_layer(roll, np.asarray(g.phi), ratio)
-
-
-
-
-
-
+        run.boundary_layer = _boundary_layer(roll, phi, ratio)
 
 
 def _rule_runs(rule: str, sc: Scenario, robot: Robot, P: Prepared, backend: str, tuned: dict | None) -> list[Run]:
     """The runs of a tuning rule other than ``paper`` (gains in :mod:`mmgen.study.rules`)."""
-    from .rules import equal_bandwidth_gains, match_nominal, nominal_version, rms_norm, scaled_baseline
+    from .rules import match_nominal, nominal_version, rms_norm, scaled_baseline
     n = robot.n
-    pid_label = f"PID ({sc.pid.form})"
     if rule == "tuned":
-        return tuned_runs(sc, n, tuned, pid_label)
-    designed = designed_gains(sc, P.eq21)
+        return tuned_runs(sc, n, tuned)
     if rule == "equal-bandwidth":
-        if sc.pid.form != "scaled":
-            raise SpecError(sc.source, "pid.form", "the equal-bandwidth rule sets acceleration gains: it needs "
-                                                   "form = 'scaled'")
-        ctc, pid = equal_bandwidth_gains(designed, n, sc.pid.form, robot.joint_names, sc.source)
-        return [Run(f"CTC [{rule}]", "ctc", ctc.to_vector(n).tolist(), rule=rule),
-                Run(f"{pid_label} [{rule}]", "pid", pid.to_vector(n).tolist(), rule=rule)]
+        return equal_bandwidth_runs(sc, n, P.eq21, robot.joint_names)
     if rule != "equal-nominal":
         raise ValueError(f"unknown tuning rule {rule!r}")
+    designed = designed_gains(sc, P.eq21)
     nom = nominal_version(sc)
     log.info("equal-nominal: calibrating on the nominal version of %r", sc.name)
     PN = prepare(nom, robot, backend)
@@ -188,23 +164,27 @@ def _rule_runs(rule: str, sc: Scenario, robot: Robot, P: Prepared, backend: str,
             return float("inf")
         return rms_norm(task_indices(roll.t, PN.ref.p[:nom.steps] - roll.ee))
 
-    target = nominal_rms("ntsmc", designed)
+    target = nominal_rms(proposed_spec().name, designed)
     if not np.isfinite(target):
         raise SimulationDiverged(f"{DESIGNED} diverged in the nominal version of {sc.name!r}: "
                                  "the equal-nominal rule has no target")
     runs = []
-    for label, ctrl, base in (("CTC", "ctc", sc.ctc), (pid_label, "pid", sc.pid)):
+    for spec in baseline_specs():
+        if not spec.orders:
+            log.warning("equal-nominal: %s has no frequency orders (ControllerSpec.orders); left out", spec.label)
+            continue
+        ctrl, base = spec.name, scenario_gains(sc, spec.name)
         c, rms, ok = match_nominal(lambda c, ctrl=ctrl, base=base: nominal_rms(ctrl, scaled_baseline(base, c)),
                                    target)
         g = scaled_baseline(base, c)
-        runs.append(Run(f"{label} [{rule}]", ctrl, g.to_vector(n).tolist(), rule=rule,
+        runs.append(Run(f"{spec.label_of(base)} [{rule}]", ctrl, g.to_vector(n).tolist(), rule=rule,
                         calibration={"frequency_scale": c, "nominal_rms": rms, "target_nominal_rms": target,
                                      "matched": ok}))
     return runs
 
 
 def compare(sc: Scenario, robot: Robot, *, backend: str = "c", design_zeta: bool | None = None,
-            controllers: tuple = ("ntsmc", "ctc", "pid"), rules: tuple = ("paper",),
+            controllers: tuple | None = None, rules: tuple = ("paper",),
             tuned: dict | None = None) -> Result:
     """Run the controllers of a scenario on identical conditions.
 
@@ -217,12 +197,12 @@ def compare(sc: Scenario, robot: Robot, *, backend: str = "c", design_zeta: bool
         Compiled rollouts or CasADi's virtual machine.
     design_zeta : bool or None
         Add the row "NTSMC, zeta by eq. 21"; None: as the scenario says.
-    controllers : tuple of str
-        Which of ``ntsmc``, ``ctc``, ``pid`` to run with the scenario's gains.
+    controllers : tuple of str or None
+        Which registered controllers run with the scenario's gains (the ``paper`` rule); None: all.
     rules : tuple of str
         Tuning rules (:data:`mmgen.study.rules.RULES`); each adds its
         runs. Any rule besides ``paper`` adds NTSMC with zeta by eq. 21,
-        against which it tunes; ``tuned`` runs all three controllers, a
+        against which it tunes; ``tuned`` runs every registered controller, a
         controller the tuned-gains file lacks with the scenario's (paper)
         gains, labelled :data:`UNTUNED`.
     tuned : dict or None
@@ -240,8 +220,9 @@ def compare(sc: Scenario, robot: Robot, *, backend: str = "c", design_zeta: bool
     P = prepare(sc, robot, backend)
     n = robot.n
     others = [r for r in rules if r != "paper"]
+    controllers = tuple(CONTROLLERS) if controllers is None else tuple(controllers)
     runs = paper_runs(sc, n, P.eq21, True if others else design_zeta, controllers) if "paper" in rules else \
-        [Run(DESIGNED, "ntsmc", designed_gains(sc, P.eq21).to_vector(n).tolist())]
+        [designed_run(sc, n, P.eq21)]
     for rule in others:
         runs += _rule_runs(rule, sc, robot, P, backend, tuned)
     def result(done: list, interrupted: bool = False) -> Result:

@@ -13,19 +13,22 @@ other (an import-linter contract in pyproject.toml).
 from __future__ import annotations
 
 import logging
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..controllers import CONTROLLERS, NTSMCGains, UncertaintyFactor, bound, scaled_params
+from ..controllers import CONTROLLERS, UncertaintyFactor, bound, per_joint, scaled_params
+from ..controllers.registry import controller_spec, controller_specs, proposed_spec
 from ..errors import SpecError
 from ..model.environment import Environment, PlantLimits
 from ..robot import Robot
 from ..sim import Reference, Rollout, Simulator, resolve
-from .scenario import PATH_TOLERANCE, Scenario, check_against_robot, uncertainty_factor_of
+from .rules import equal_bandwidth_gains, start_of
+from .scenario import PATH_TOLERANCE, Scenario, check_against_robot, scenario_gains, uncertainty_factor_of
 
 __all__ = ["Run", "Prepared", "Condition", "condition", "prepare", "check_reference", "plant_limits", "eq21_analysis",
-           "paper_runs", "designed_gains", "tuned_controllers", "tuned_runs", "DESIGNED", "UNTUNED", "LIMIT_TOLERANCE"]
+           "paper_runs", "designed_run", "designed_gains", "equal_bandwidth_runs", "tuned_controllers",
+           "tuned_runs", "DESIGNED", "UNTUNED", "LIMIT_TOLERANCE"]
 
 log = logging.getLogger(__name__)
 
@@ -48,7 +51,8 @@ class Run:
     Attributes
     ----------
     label : str
-    controller : {"ntsmc", "ctc", "pid"}
+    controller : str
+        A registered controller's name.
     gains : list of float
         The gain vector (layout of :mod:`mmgen.controllers.gains`).
     rollout : Rollout or None
@@ -60,9 +64,9 @@ class Run:
     effort : float or None, N^2 s
     chattering : float or None, N
     eq21_observed_ratio : list of float or None
-        NTSMC: max_t |d_i| / zeta_i along the run.
+        A sliding-mode law (its spec's ``layer``): max_t |d_i| / zeta_i along the run.
     boundary_layer : dict or None
-        NTSMC: reaching times and errors inside the layer.
+        A sliding-mode law: reaching times and errors inside the layer.
     limits : dict or None
         Saturation and end-stop indices (:func:`mmgen.study.metrics.limit_indices`).
     rule : str
@@ -228,7 +232,8 @@ def eq21_analysis(sc: Scenario, robot: Robot, ref: Reference) -> tuple[dict, obj
     bound : mmgen.controllers.Bound
     """
     n = robot.n
-    zeta_paper = sc.ntsmc.to_vector(n)[n:2 * n]
+    prop = proposed_spec()
+    zeta_paper = per_joint(getattr(scenario_gains(sc, prop.name), prop.layer[0]), n, f"{prop.name}.{prop.layer[0]}")
     factors = sc.envelope_factors()
     masses = sorted({0.0, sc.payload_mass, sc.payload_design_mass})
     log.info("eq. 21: bounding the lumped disturbance over the envelope")
@@ -371,7 +376,7 @@ def plant_limits(sc: Scenario, robot: Robot, q_rest, p_true) -> PlantLimits:
 
 
 def paper_runs(sc: Scenario, n: int, eq21: dict, design_zeta: bool | None, controllers) -> list[Run]:
-    """The runs of the ``paper`` rule: the scenario's gains, and NTSMC with zeta by eq. 21 if asked.
+    """The runs of the ``paper`` rule: the scenario's gains, and the proposed law's eq. 21 design if asked.
 
     Parameters
     ----------
@@ -383,7 +388,7 @@ def paper_runs(sc: Scenario, n: int, eq21: dict, design_zeta: bool | None, contr
     design_zeta : bool or None
         Whether to add the eq. 21 run (None: the scenario's ``design_zeta``).
     controllers : collection of str
-        Which of ``ntsmc``, ``ctc``, ``pid`` run.
+        Which registered controllers run (in registration order).
 
     Returns
     -------
@@ -391,32 +396,77 @@ def paper_runs(sc: Scenario, n: int, eq21: dict, design_zeta: bool | None, contr
         Not yet rolled out.
     """
     runs = []
-    if "ntsmc" in controllers:
-        runs.append(Run("NTSMC", "ntsmc", sc.ntsmc.to_vector(n).tolist()))
-    if "ctc" in controllers:
-        runs.append(Run("CTC", "ctc", sc.ctc.to_vector(n).tolist()))
-    if "pid" in controllers:
-        runs.append(Run(f"PID ({sc.pid.form})", "pid", sc.pid.to_vector(n).tolist()))
+    for spec in controller_specs():
+        if spec.name in controllers:
+            g = scenario_gains(sc, spec.name)
+            runs.append(Run(spec.label_of(g), spec.name, g.to_vector(n).tolist()))
     if design_zeta if design_zeta is not None else sc.design_zeta:
-        g = replace(sc.ntsmc, zeta=tuple(eq21["zeta_designed"]))
-        runs.append(Run(DESIGNED, "ntsmc", g.to_vector(n).tolist()))
+        runs.append(designed_run(sc, n, eq21))
     return runs
 
 
-def designed_gains(sc: Scenario, eq21: dict) -> NTSMCGains:
-    """The scenario's NTSMC gains with zeta designed by eq. 21.
+def designed_run(sc: Scenario, n: int, eq21: dict, rule: str = "paper") -> Run:
+    """The run :data:`DESIGNED`: the proposed law with its eq. 21 design (what every rule is compared with).
+
+    Parameters
+    ----------
+    sc : Scenario
+    n : int
+        Joints.
+    eq21 : dict
+        :func:`eq21_analysis`'s first result.
+    rule : str
+        The rule the run is listed under.
+
+    Returns
+    -------
+    Run
+    """
+    return Run(DESIGNED, proposed_spec().name, designed_gains(sc, eq21).to_vector(n).tolist(), rule=rule)
+
+
+def designed_gains(sc: Scenario, eq21: dict):
+    """The scenario's gains of the proposed law (NTSMC) with zeta designed by eq. 21 (its start rule).
 
     Parameters
     ----------
     sc : Scenario
     eq21 : dict
-        :func:`eq21_analysis`'s first result (its ``zeta_designed``, N m or N per joint).
+        :func:`eq21_analysis`'s first result (its ``zeta_designed``, m/s^2 or rad/s^2 per joint).
 
     Returns
     -------
-    NTSMCGains
+    gains
+        NTSMCGains for the built-in registry.
     """
-    return replace(sc.ntsmc, zeta=tuple(eq21["zeta_designed"]))
+    return start_of(proposed_spec(), sc, len(eq21["zeta_designed"]), eq21, "the eq. 21 design")
+
+
+def equal_bandwidth_runs(sc: Scenario, n: int, eq21: dict, joint_names=None) -> list[Run]:
+    """The baselines' runs of the ``equal-bandwidth`` rule (each baseline's start rule).
+
+    Parameters
+    ----------
+    sc : Scenario
+    n : int
+        Joints.
+    eq21 : dict
+        :func:`eq21_analysis`'s first result.
+    joint_names : sequence of str or None
+        For messages.
+
+    Returns
+    -------
+    list of Run
+
+    Raises
+    ------
+    SpecError
+        See :func:`mmgen.study.rules.start_of`.
+    """
+    rule = "equal-bandwidth"
+    return [Run(f"{controller_spec(name).label_of(g)} [{rule}]", name, g.to_vector(n).tolist(), rule=rule)
+            for name, g in equal_bandwidth_gains(sc, n, eq21, joint_names).items()]
 
 
 def tuned_controllers(tuned: dict) -> tuple[list[str], list[str]]:
@@ -430,13 +480,13 @@ def tuned_controllers(tuned: dict) -> tuple[list[str], list[str]]:
     Returns
     -------
     present, missing : list of str
-        Of ``ntsmc``, ``ctc``, ``pid``, in that order.
+        Registered controllers, in registration order.
     """
     present = [c for c in CONTROLLERS if c in tuned]
     return present, [c for c in CONTROLLERS if c not in present]
 
 
-def tuned_runs(sc: Scenario, n: int, tuned: dict | None, pid_label: str) -> list[Run]:
+def tuned_runs(sc: Scenario, n: int, tuned: dict | None) -> list[Run]:
     """The runs of the ``tuned`` rule: the file's gains, and the paper gains for a controller it lacks.
 
     A file may tune some controllers only (``mmgen tune --controller ctc``);
@@ -451,8 +501,6 @@ def tuned_runs(sc: Scenario, n: int, tuned: dict | None, pid_label: str) -> list
         Joints of the robot.
     tuned : dict or None
         :func:`mmgen.study.tuned_file.load_tuned`'s result (None: ValueError).
-    pid_label : str
-        The PID run's label (its form).
 
     Returns
     -------
@@ -469,16 +517,18 @@ def tuned_runs(sc: Scenario, n: int, tuned: dict | None, pid_label: str) -> list
     src = tuned.get("source", "<tuned gains>")
     present, missing = tuned_controllers(tuned)
     if not present:
-        raise SpecError(src, "<file>", "holds no tuned gains (no [ntsmc], [ctc] or [pid] table); mmgen tune "
-                                       "writes them")
+        raise SpecError(src, "<file>", "holds no tuned gains (no table of "
+                                       + ", ".join(f"[{c}]" for c in CONTROLLERS) + "); mmgen tune writes them")
     if missing:
         log.warning("%s has no tuned gains for %s: under the tuned rule %s with the paper gains, labelled %s",
                     src, ", ".join(missing), "it runs" if len(missing) == 1 else "they run", UNTUNED)
     runs = []
-    for label, ctrl in (("NTSMC", "ntsmc"), ("CTC", "ctc"), (pid_label, "pid")):
+    for spec in controller_specs():
+        ctrl, paper = spec.name, scenario_gains(sc, spec.name)
+        label = spec.label_of(paper)
         if ctrl in missing:
             # No "feasible" key: the tables then show no tuning cost and no constraint flag for this row.
-            runs.append(Run(f"{label} {UNTUNED}", ctrl, getattr(sc, ctrl).to_vector(n).tolist(), rule="tuned",
+            runs.append(Run(f"{label} {UNTUNED}", ctrl, paper.to_vector(n).tolist(), rule="tuned",
                             calibration={"tuned_cost": None, "source": src, "tuned": False}))
             continue
         try:

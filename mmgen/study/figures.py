@@ -19,7 +19,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from .._version import __version__
-from ..controllers import NTSMCGains
+from ..controllers import per_joint
+from ..controllers.registry import controller_spec
 from ..fsutil import atomic_write
 
 if TYPE_CHECKING:  # annotations only: the figures of a sweep need no comparison
@@ -212,7 +213,9 @@ def _sliding(res: Result, sm, out: Path, pos_units: list[str]) -> Path:
             t, mean, lo, hi = _envelope(r.rollout.t, r.rollout.s[:, i])
             ax.fill_between(t, lo, hi, color=c, alpha=0.18, lw=0)
             ax.plot(t, mean, lw=0.9, color=c, ls=ls, label=r.label)
-            phi = float(NTSMCGains.unpack(np.asarray(r.gains), n).phi[i])
+            spec = controller_spec(r.controller)
+            phi = float(per_joint(getattr(spec.gains.from_vector(np.asarray(r.gains), n), spec.layer[1]), n,
+                                  spec.layer[1])[i])
             # Each run's own boundary layer, in its colour (the runs' phi differ).
             for sgn in (-1, 1):
                 ax.axhline(sgn * phi, color=c, lw=0.7, ls=":")
@@ -220,7 +223,8 @@ def _sliding(res: Result, sm, out: Path, pos_units: list[str]) -> Path:
         ax.set_yscale("symlog", linthresh=1e-3)
         ax.tick_params(labelsize=8)
     axes[-1, 0].set_xlabel("t [s]", fontsize=9)
-    fig.suptitle("NTSMC sliding variables: line = mean, band = min-max per bin; dotted: each run's boundary layer "
+    who = " and ".join(dict.fromkeys(controller_spec(r.controller).label for r in sm))
+    fig.suptitle(f"{who} sliding variables: line = mean, band = min-max per bin; dotted: each run's boundary layer "
                  "|s| = phi", fontsize=8)
     _legend_below(fig, *axes[0, 0].get_legend_handles_labels(), ncol=3)
     return _save(fig, out, "sliding.png")
@@ -256,7 +260,7 @@ def _limits(res: Result, ok, out: Path) -> Path:
 
 
 def write_figures(res: Result, out: Path) -> list[Path]:
-    """Write path3d.png, error_norm.png, torques.png, limits.png and (with NTSMC runs) sliding.png.
+    """Write path3d.png, error_norm.png, torques.png, limits.png and (with sliding-mode runs) sliding.png.
 
     Parameters
     ----------
@@ -276,7 +280,7 @@ def write_figures(res: Result, out: Path) -> list[Path]:
     paths = [_path3d(res, ok, out), _error_norm(res, ok, out), _torques(res, ok, out, force_units)]
     if all(r.limits for r in ok):
         paths.append(_limits(res, ok, out))
-    sm = [r for r in ok if r.controller == "ntsmc"]
+    sm = [r for r in ok if controller_spec(r.controller).sliding and controller_spec(r.controller).layer]
     if sm:
         paths.append(_sliding(res, sm, out, pos_units))
     return paths

@@ -17,7 +17,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..controllers import CTCGains, NTSMCGains, PIDGains, RandomPerLink, Uniform
+from ..controllers import RandomPerLink, Uniform
+from ..controllers.registry import controller_spec, proposed_spec
 from ..fsutil import atomic_write, describe, output_target
 from .compare import Result
 from .rules import rms_norm
@@ -398,16 +399,9 @@ def _gains_markdown(res: Result) -> str:
         return f"{a[0]:.3g}" if np.all(a == a[0]) else ", ".join(f"{x:.3g}" for x in a)
 
     for r in res.runs:
-        g = np.asarray(r.gains)
-        if r.controller == "ctc":
-            c = CTCGains.unpack(g, n)
-            text = f"K1 {vals(c.k1)}; K2 {vals(c.k2)}"
-        elif r.controller == "pid":
-            c = PIDGains.unpack(g, n)
-            text = f"Kp {vals(c.kp)}; Ki {vals(c.ki)}; Kd {vals(c.kd)}"
-        else:
-            c = NTSMCGains.unpack(g, n)
-            text = f"zeta {vals(c.zeta)}; beta {vals(c.beta)}; phi {vals(c.phi)}"
+        spec = controller_spec(r.controller)
+        c = spec.gains.from_vector(np.asarray(r.gains), n)
+        text = "; ".join(f"{label} {vals(getattr(c, f))}" for f, label in spec.shown())
         cal = r.calibration
         if cal is None:
             cal_text = ""
@@ -459,11 +453,13 @@ def _times(v: float) -> str:
 
 
 def _summary_markdown(res: Result, designed) -> str:
+    from .conditions import DESIGNED
+    proposed = proposed_spec().name
     lines = []
     for rule in res.rules:
-        own = next((r for r in res.runs if r.rule == rule and r.controller == "ntsmc" and not r.diverged), None)
+        own = next((r for r in res.runs if r.rule == rule and r.controller == proposed and not r.diverged), None)
         ntsmc = own if rule == "tuned" else designed
-        base = [r for r in res.runs if r.rule == rule and r.controller in ("ctc", "pid") and not r.diverged]
+        base = [r for r in res.runs if r.rule == rule and r.controller != proposed and not r.diverged]
         if ntsmc is None or not base:
             continue
         ratios = [min(r.indices[a]["continuous"]["RMS"] for r in base) / ntsmc.indices[a]["continuous"]["RMS"]
@@ -492,15 +488,17 @@ def _summary_markdown(res: Result, designed) -> str:
                  f"afterwards on the joint that stays least (mean over joints "
                  f"{100 * bl['fraction_inside_after_reaching']:.1f} %); the largest observed disturbance-to-zeta "
                  f"ratio along the run is {max(designed.eq21_observed_ratio):.2f}.")
-    paper = next((r for r in res.runs if r.label == "NTSMC" and not r.diverged), None)
+    paper = next((r for r in res.runs if r.rule == "paper" and r.controller == proposed and r.label != DESIGNED
+                  and not r.diverged), None)
     if paper is not None and paper.eq21_observed_ratio is not None:
         over = [n for n, m in zip(res.joint_names, res.eq21["margin_paper"]) if m > 1]
         lines.append(f"* The paper's zeta violates the eq. 21 bound on {', '.join(over) or 'no joint'}; along the "
                      f"run its largest observed ratio is {max(paper.eq21_observed_ratio):.2f}.")
-    chat = {r.label: r.chattering for r in res.runs if not r.diverged}
-    if "CTC" in chat and designed.label in chat:
-        lines.append(f"* Chattering (total variation of tau): NTSMC with zeta by eq. 21 "
-                     f"{chat[designed.label] / chat['CTC']:.0f}x CTC's.")
+    # Against the first baseline's paper-rule run (CTC in the built-in registry).
+    first = next((r for r in res.runs if r.rule == "paper" and r.controller != proposed and not r.diverged), None)
+    if first is not None and not designed.diverged:
+        lines.append(f"* Chattering (total variation of tau): {proposed_spec().label} with zeta by eq. 21 "
+                     f"{designed.chattering / first.chattering:.0f}x {first.label}'s.")
     return "\n".join(lines)
 
 

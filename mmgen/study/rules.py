@@ -36,6 +36,13 @@ that produced them:
     (:func:`builtin_tuned`). A file that tunes some controllers only
     (``mmgen tune --controller ctc``) leaves the others their paper gains
     under this rule, labelled ``[not tuned: paper gains]``.
+
+The rules read every controller from the registry
+(:mod:`mmgen.controllers.registry`): the proposed law (NTSMC) is the one
+whose eq. 21 design they start from; a baseline's ``start`` gives its
+equal-bandwidth gains (the formulas above are CTC's and PID's), its
+``orders`` the frequency scaling of ``equal-nominal``. A registered
+controller of one's own takes part in every rule it supplies these for.
 """
 
 from __future__ import annotations
@@ -47,11 +54,20 @@ from pathlib import Path
 import numpy as np
 from scipy.optimize import brentq
 
-from ..controllers import CTCGains, NTSMCGains, PIDGains
+from ..controllers import per_joint
+from ..controllers.registry import (
+    ControllerSpec,
+    Design,
+    StartRuleError,
+    baseline_specs,
+    controller_specs,
+    proposed_spec,
+)
 from ..errors import SpecError
 from ..sim import SimulationDiverged
 
-__all__ = ["RULES", "builtin_tuned", "TUNED_DIR", "equal_bandwidth_gains", "scaled_baseline", "nominal_version",
+__all__ = ["RULES", "builtin_tuned", "TUNED_DIR", "equal_bandwidth_gains", "design_of", "start_of", "scaled_baseline",
+           "nominal_version",
            "rms_norm", "EQUAL_NOMINAL_RTOL", "C_MIN", "C_MAX"]
 
 log = logging.getLogger(__name__)
@@ -90,67 +106,126 @@ def rms_norm(indices: dict) -> float:
     return float(np.sqrt(sum(indices[a]["continuous"]["RMS"] ** 2 for a in "xyz")))
 
 
-def equal_bandwidth_gains(designed: NTSMCGains, n: int, pid_form: str = "scaled", joint_names=None,
-                          source: str = "<scenario>") -> tuple[CTCGains, PIDGains]:
-    """CTC and PID gains of the stiffness the designed NTSMC has inside its boundary layer.
+def design_of(sc, n: int, eq21: dict, spec: ControllerSpec) -> Design:
+    """The eq. 21 information a controller's start rule gets (the same for every controller).
 
     Parameters
     ----------
-    designed : NTSMCGains
-        NTSMC with zeta by eq. 21.
+    sc : Scenario
     n : int
         Joints.
-    pid_form : {"scaled", "literal"}
-        The PID reading; the rule's gains are acceleration gains, so only
-        ``scaled`` gives the stated frequencies.
-    joint_names : sequence of str or None
-        For the message when a joint has no stiffness to match.
-    source : str
-        The scenario's file, for that message.
+    eq21 : dict
+        :func:`mmgen.study.conditions.eq21_analysis`'s first result (its ``zeta_designed``).
+    spec : ControllerSpec
+        The controller to start (its scenario gains go in ``paper``).
 
     Returns
     -------
-    CTCGains, PIDGains
+    Design
+    """
+    from .scenario import scenario_gains
+    prop = proposed_spec()
+    layer = prop.layer[1]
+    phi = per_joint(getattr(scenario_gains(sc, prop.name), layer), n, f"{prop.name}.{layer}")
+    return Design(zeta=np.asarray(eq21["zeta_designed"], dtype=float), phi=phi,
+                  paper=scenario_gains(sc, spec.name), n=n)
+
+
+def start_of(spec: ControllerSpec, sc, n: int, eq21: dict, what: str = "the equal-bandwidth rule",
+             joint_names=None):
+    """A controller's gains by its start rule: a baseline's equal-bandwidth gains, the proposed law's design.
+
+    Parameters
+    ----------
+    spec : ControllerSpec
+    sc : Scenario
+    n : int
+        Joints.
+    eq21 : dict
+        :func:`mmgen.study.conditions.eq21_analysis`'s first result.
+    what : str
+        Who asks, for messages (``"the equal-bandwidth rule"``, ``"the tuner's start"``).
+    joint_names : sequence of str or None
+        For the message when a joint has no stiffness to match.
+
+    Returns
+    -------
+    gains
+        An instance of ``spec.gains``.
 
     Raises
     ------
     SpecError
-        When zeta by eq. 21 is 0 on a joint (a scenario whose envelope holds no disturbance, such as
-        ``nominal``): the rule would give CTC and PID no feedback there, K1 = K2 = 0.
+        When the controller has no start rule, when its rule does not apply to the scenario's gains
+        (naming the gain), or, for a baseline, when zeta by eq. 21 is 0 on a joint (a scenario whose
+        envelope holds no disturbance, such as ``nominal``): the rule would give it no feedback there.
     """
-    parts = NTSMCGains.unpack(designed.to_vector(n), n)
-    zero = np.flatnonzero(np.asarray(parts.zeta) <= 0)
-    if zero.size:
+    if spec.start is None:
+        raise SpecError(sc.source, spec.name, f"{what} needs a start rule, and controller {spec.name!r} has none "
+                                              "(ControllerSpec.start)")
+    D = design_of(sc, n, eq21, spec)
+    zero = np.flatnonzero(D.zeta <= 0)
+    if spec.role == "baseline" and zero.size:
         names = [joint_names[i] if joint_names is not None else str(i) for i in zero]
-        raise SpecError(source, "rules", f"the equal-bandwidth rule matches the stiffness zeta_i / phi_i of NTSMC "
-                                         f"with zeta by eq. 21, which is 0 on joint(s) {', '.join(names)} (the "
-                                         "scenario's envelope holds no disturbance there), so CTC and PID would get "
-                                         "no feedback; use a scenario with a disturbance envelope, or another rule")
-    k2 = np.asarray(parts.zeta) / np.asarray(parts.phi)
-    w = np.sqrt(k2)
-    ctc = CTCGains(k1=tuple(2 * w), k2=tuple(k2))
-    pid = PIDGains(kp=tuple(3 * w ** 2), ki=tuple(w ** 3), kd=tuple(3 * w), form=pid_form)
-    return ctc, pid
+        raise SpecError(sc.source, "rules", f"{what} matches the stiffness zeta_i / phi_i of "
+                                            f"{proposed_spec().label} with zeta by eq. 21, which is 0 on joint(s) "
+                                            f"{', '.join(names)} (the scenario's envelope holds no disturbance "
+                                            f"there), so {spec.label} would get no feedback; use a scenario with a "
+                                            "disturbance envelope, or another rule")
+    try:
+        return spec.start(D)
+    except StartRuleError as exc:
+        raise SpecError(sc.source, f"{spec.name}.{exc.field}", f"{exc} ({what})") from None
+
+
+def equal_bandwidth_gains(sc, n: int, eq21: dict, joint_names=None) -> dict:
+    """Every baseline's gains of the stiffness the designed proposed law has inside its boundary layer.
+
+    Parameters
+    ----------
+    sc : Scenario
+    n : int
+        Joints.
+    eq21 : dict
+        :func:`mmgen.study.conditions.eq21_analysis`'s first result (``zeta_designed``, per joint).
+    joint_names : sequence of str or None
+        For the message when a joint has no stiffness to match.
+
+    Returns
+    -------
+    dict
+        Baseline name -> gains (each spec's start rule, :mod:`mmgen.controllers.registry`).
+
+    Raises
+    ------
+    SpecError
+        See :func:`start_of`.
+    """
+    return {spec.name: start_of(spec, sc, n, eq21, "the equal-bandwidth rule", joint_names)
+            for spec in baseline_specs()}
 
 
 def scaled_baseline(gains, c: float):
     """A baseline's gains with its closed-loop frequencies scaled by ``c`` (see the module docstring).
 
+    Each free gain is multiplied by ``c ** order`` (its spec's ``orders``).
+
     Parameters
     ----------
-    gains : CTCGains or PIDGains
+    gains : gains dataclass instance
+        Of a registered controller with ``orders``.
     c : float
         > 0.
     """
+    spec = next((s for s in controller_specs() if type(gains) is s.gains), None)
+    if spec is None or not spec.orders:
+        raise TypeError(f"no frequency scaling for {gains!r} (its controller's spec has no orders)")
+
     def mul(v, f):
         a = np.asarray(v, dtype=float) * f
         return float(a) if a.ndim == 0 else tuple(a)
 
-    if isinstance(gains, CTCGains):
-        return CTCGains(k1=mul(gains.k1, c), k2=mul(gains.k2, c ** 2))
-    if isinstance(gains, PIDGains):
-        return dataclasses.replace(gains, kp=mul(gains.kp, c ** 2), ki=mul(gains.ki, c ** 3), kd=mul(gains.kd, c))
-    raise TypeError(f"no frequency scaling for {gains!r}")
+    return dataclasses.replace(gains, **{k: mul(getattr(gains, k), c ** o) for k, o in spec.orders.items()})
 
 
 def nominal_version(sc):

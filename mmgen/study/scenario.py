@@ -69,7 +69,11 @@ Gains are finite, one number or one per joint, with the signs of
 :data:`mmgen.controllers.gains.GAIN_RULES`: ``beta > 0``, ``zeta >= 0``,
 ``phi > 0``; ``k1 > 0``, ``k2 > 0``; ``kp > 0``, ``ki >= 0`` (0: a PD
 controller), ``kd >= 0``. Tuned-gains files (:func:`mmgen.study.tuned_file.load_tuned`)
-are read by the same rules.
+are read by the same rules. A controller registered from outside mmgen
+(:func:`mmgen.controllers.registry.register`) has a table of its own name,
+with the fields of its gain dataclass (numbers or per-joint lists, checked
+finite here and by the dataclass itself when it is made); a table left out
+gives its dataclass's defaults (:func:`scenario_gains`).
 
 A key a file leaves out takes the value above, which is the paper's, made
 for the built-in mobile manipulator. On another robot (the file's
@@ -96,15 +100,19 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable
 
+import numpy as np
+
 from ..controllers import CTCGains, NTSMCGains, PIDGains, RandomPerLink, Uniform
 from ..controllers.gains import PID_FORMS, gain_rule_violation
+from ..controllers.registry import controller_spec, controller_specs
 from ..errors import SpecError
 from ..model.environment import Environment
 from ..model.toml_reader import Table, read_source, toml_data
 from ..sim import PathSpec
 
 __all__ = ["Scenario", "load_scenario", "load_scenario_fields", "scenario_fields", "builtin_scenario",
-           "BUILTIN_SCENARIOS", "FIELDS", "Field", "scenario_from_dict", "check_against_robot", "UNCERTAINTY_MODES"]
+           "BUILTIN_SCENARIOS", "FIELDS", "Field", "scenario_from_dict", "check_against_robot", "UNCERTAINTY_MODES",
+           "scenario_gains", "all_fields"]
 
 UNCERTAINTY_MODES = ("none", "factor", "random", "worst")
 #: RK4 substeps per control period are unrolled into the compiled step: its code grows with them.
@@ -170,6 +178,8 @@ class Scenario:
     noise_q_std, noise_qd_std : float
         Gaussian measurement noise, m or rad and m/s or rad/s.
     ntsmc, ctc, pid : NTSMCGains, CTCGains, PIDGains
+    controller_gains : tuple of (str, gains)
+        The tables of other registered controllers the file gives (:func:`scenario_gains` reads them).
     design_zeta : bool
         Add the run "NTSMC, zeta by eq. 21".
     design_margin : float
@@ -203,6 +213,7 @@ class Scenario:
     ntsmc: NTSMCGains = field(default_factory=NTSMCGains)
     ctc: CTCGains = field(default_factory=CTCGains)
     pid: PIDGains = field(default_factory=PIDGains)
+    controller_gains: tuple = ()
     design_zeta: bool = True
     design_margin: float = 1.5
     source: str = "<builtin>"
@@ -227,6 +238,37 @@ class Scenario:
         r = self.uncertainty_range
         return {"none": [1.0], "factor": [self.uncertainty_factor], "random": [1 - r, 1 + r],
                 "worst": [1 - r, 1 + r]}[self.uncertainty_mode]
+
+
+#: The controllers whose gains are fields of :class:`Scenario` (the built-in tables of a scenario file).
+_GAIN_FIELDS = frozenset(f.name for f in dataclasses.fields(Scenario)
+                         if isinstance(f.default_factory, type) and hasattr(f.default_factory, "unpack"))
+
+
+def scenario_gains(sc: Scenario, controller: str):
+    """A registered controller's gains as the scenario gives them (its dataclass's defaults where it does not).
+
+    Parameters
+    ----------
+    sc : Scenario
+    controller : str
+        A registered controller's name.
+
+    Returns
+    -------
+    gains
+        An instance of the controller's gain dataclass.
+
+    Raises
+    ------
+    ValueError
+        If no such controller is registered.
+    """
+    spec = controller_spec(controller)
+    if controller in _GAIN_FIELDS:
+        return getattr(sc, controller)
+    given = dict(sc.controller_gains).get(controller)
+    return spec.gains() if given is None else given
 
 
 PAPER = Scenario()
@@ -346,6 +388,32 @@ FIELDS: tuple[Field, ...] = (
           lambda v: None if v >= 1 else f"must be >= 1 (zeta at least the bound), got {v}"),
 )
 
+def _finite_numbers(v):
+    a = np.asarray(v, dtype=float)
+    return None if a.ndim <= 1 and a.size and np.all(np.isfinite(a)) else \
+        f"must be a finite number or a flat list of finite numbers (one per joint), got {v!r}"
+
+
+def _controller_fields(spec) -> tuple[Field, ...]:
+    """The keys of a registered controller's table: its gain dataclass's fields, by their defaults' types."""
+    if spec.name in {f.table for f in FIELDS}:
+        raise ValueError(f"controller {spec.name!r}: its table would shadow the scenario table [{spec.name}]")
+    out = []
+    for f in dataclasses.fields(spec.gains):
+        d = f.default if f.default is not dataclasses.MISSING else None
+        kind = "bool" if isinstance(d, bool) else "int" if isinstance(d, int) else \
+            "string" if isinstance(d, str) else "gain"
+        out.append(Field(spec.name, f.name, f"{spec.name}.{f.name}", kind,
+                         _finite_numbers if kind == "gain" else None))
+    return tuple(out)
+
+
+def all_fields() -> tuple[Field, ...]:
+    """:data:`FIELDS` and the tables of the other registered controllers (:func:`scenario_gains`)."""
+    return FIELDS + tuple(f for spec in controller_specs() if spec.name not in _GAIN_FIELDS
+                          for f in _controller_fields(spec))
+
+
 #: Keys accepted under a former name: (table, old key) -> new key.
 DEPRECATED_KEYS = {("payload", "release_s"): "release_fraction"}
 
@@ -373,11 +441,12 @@ def _read_fields(data, source: str) -> dict:
     """Values of every key present, checked by its rule: attr -> value."""
     top = Table(data, "", source)
     values: dict = {}
-    for table in dict.fromkeys(f.table for f in FIELDS):
+    fields_all = all_fields()
+    for table in dict.fromkeys(f.table for f in fields_all):
         t = top if not table else top.table(table, required=False)
         if t is None:
             continue
-        fields = [f for f in FIELDS if f.table == table]
+        fields = [f for f in fields_all if f.table == table]
         for (tb, old), new in DEPRECATED_KEYS.items():
             if tb == table and t.has(old):
                 warnings.warn(f"{source}: {table}.{old} is deprecated; write {table}.{new}", DeprecationWarning,
@@ -419,7 +488,7 @@ def scenario_from_dict(data, source: str = "<string>") -> Scenario:
     d = PAPER
     raw = _read_fields(data, source)
     kw: dict = {"source": source}
-    groups: dict[str, dict] = {"path": {}, "ntsmc": {}, "ctc": {}, "pid": {}}
+    groups: dict[str, dict] = {"path": {}, **{spec.name: {} for spec in controller_specs()}}
     for attr, (v, _) in raw.items():
         head, _, rest = attr.partition(".")
         if rest:
@@ -433,11 +502,18 @@ def scenario_from_dict(data, source: str = "<string>") -> Scenario:
     p, q = groups["ntsmc"].get("p", d.ntsmc.p), groups["ntsmc"].get("q", d.ntsmc.q)
     if not q < p < 2 * q:
         raise SpecError(source, "ntsmc.p", f"needs q < p < 2 q (1 < p/q < 2), got p={p}, q={q}")
-    for ctrl in ("ntsmc", "ctc", "pid"):
+    extra = []
+    for spec in controller_specs():
+        ctrl = spec.name
         try:
-            kw[ctrl] = dataclasses.replace(getattr(d, ctrl), **groups[ctrl])
-        except ValueError as exc:  # FIELDS has every rule the gains check; this keeps any other one a SpecError
+            if ctrl in _GAIN_FIELDS:
+                kw[ctrl] = dataclasses.replace(getattr(d, ctrl), **groups[ctrl])
+            elif groups[ctrl]:
+                extra.append((ctrl, spec.gains(**groups[ctrl])))
+        except (ValueError, TypeError) as exc:  # FIELDS has the built-ins' rules; this keeps any other a SpecError
             raise SpecError(source, ctrl, str(exc)) from None
+    if extra:
+        kw["controller_gains"] = tuple(extra)
     if "payload_design_mass" not in kw and "payload_mass" in kw:
         kw["payload_design_mass"] = max(d.payload_design_mass, kw["payload_mass"])
     ticks = kw.get("duration", d.duration) * kw.get("control_rate", d.control_rate)
@@ -532,7 +608,7 @@ def check_against_robot(sc: Scenario, n: int, npar: int | None = None, runs: int
         if len(v) != n:
             raise SpecError(src, fld, f"must have {n} entries (one per joint), got {len(v)}")
     # Signs and finiteness were checked when the gains were made (GAIN_RULES); lengths need n.
-    for table, g in (("ntsmc", sc.ntsmc), ("ctc", sc.ctc), ("pid", sc.pid)):
+    for table, g in ((spec.name, scenario_gains(sc, spec.name)) for spec in controller_specs()):
         for f in dataclasses.fields(g):
             v = getattr(g, f.name)
             if not isinstance(v, str) and hasattr(v, "__len__") and len(v) != n:
@@ -568,7 +644,7 @@ def scenario_fields(data) -> frozenset:
     frozenset of str
     """
     out = set()
-    for f in FIELDS:
+    for f in all_fields():
         t = data.get(f.table, {}) if f.table else data
         if isinstance(t, dict) and f.key in t:
             out.add(field_path(f))

@@ -83,6 +83,7 @@ from scipy.stats import qmc
 
 from .._version import __version__
 from ..controllers import RandomPerLink, Uniform
+from ..controllers.registry import CONTROLLERS, controller_specs
 from ..errors import MmgenError, OutputError, SimulationDiverged, SpecError
 from ..fsutil import atomic_write, describe
 from ..model.toml_reader import Table, read_source, toml_data
@@ -411,8 +412,8 @@ def plan(spec: SweepSpec, robot=None) -> SweepPlan:
     """
     from ..robot import load_robot
     from .adapt import adapt_scenario, load_scales
-    from .conditions import DESIGNED, check_reference, eq21_analysis, tuned_runs
-    from .rules import builtin_tuned, equal_bandwidth_gains
+    from .conditions import check_reference, designed_run, eq21_analysis, equal_bandwidth_runs, paper_runs, tuned_runs
+    from .rules import builtin_tuned
     from .scenario import check_against_robot, load_scenario_fields
     from .tuned_file import check_tuned_fit, load_tuned
     src = spec.source
@@ -440,7 +441,9 @@ def plan(spec: SweepSpec, robot=None) -> SweepPlan:
         spec = dataclasses.replace(spec, axes=axes, rules=rules)
     check_against_robot(base, robot.n, len(robot.params), runs=1)
     n = robot.n
-    runs_per_point = sum({"paper": 4, "equal-bandwidth": 2, "tuned": 3}[r] for r in spec.rules) \
+    specs = controller_specs()
+    runs_per_point = sum({"paper": len(specs) + 1, "equal-bandwidth": sum(s.role == "baseline" for s in specs),
+                          "tuned": len(specs)}[r] for r in spec.rules) \
         + ("equal-bandwidth" in spec.rules and "paper" not in spec.rules)
     est = count * runs_per_point * base.steps * TICK_SECONDS
     if est > spec.budget_seconds:
@@ -456,34 +459,26 @@ def plan(spec: SweepSpec, robot=None) -> SweepPlan:
     ref = resolve(robot.registry("inputs"), robot.params, base.path, base.dt)
     check_reference(base, robot, ref)  # joint limits and singularities, as compare refuses them
     eq21, bound = eq21_analysis(base, robot, ref)
-    designed = dataclasses.replace(base.ntsmc, zeta=tuple(eq21["zeta_designed"]))
     if base.uncertainty_mode == "worst":
         # The end of the range `mmgen compare` picks (compare.prepare): the larger eq. 21 ratio.
         r, zp = base.uncertainty_range, np.array(eq21["zeta_paper"])
         ratios = {f: float(np.max(bound.cases[(f, base.payload_mass)] / zp)) for f in (1 - r, 1 + r)}
         base = dataclasses.replace(base, uncertainty_mode="factor", uncertainty_factor=max(ratios, key=ratios.get))
-    pid_label = f"PID ({base.pid.form})"
-    runs: list[RunDef] = []
+    # The runs compare makes of each rule (mmgen.study.conditions), every one listed under its rule here.
+    made = []
     for rule in spec.rules:
         if rule == "paper":
-            runs += [RunDef("NTSMC", "ntsmc", rule, base.ntsmc.to_vector(n).tolist()),
-                     RunDef("CTC", "ctc", rule, base.ctc.to_vector(n).tolist()),
-                     RunDef(pid_label, "pid", rule, base.pid.to_vector(n).tolist()),
-                     RunDef(DESIGNED, "ntsmc", rule, designed.to_vector(n).tolist())]
+            made += [(rule, r) for r in paper_runs(base, n, eq21, True, CONTROLLERS)]
         elif rule == "equal-bandwidth":
-            if base.pid.form != "scaled":
-                raise SpecError(src, "rules", "the equal-bandwidth rule sets acceleration gains: the base "
-                                              "scenario's PID needs form = 'scaled'")
-            ctc, pid = equal_bandwidth_gains(designed, n, base.pid.form, robot.joint_names, base.source)
-            if "paper" not in spec.rules:  # the NTSMC this rule is compared against
-                runs.append(RunDef(DESIGNED, "ntsmc", rule, designed.to_vector(n).tolist()))
-            runs += [RunDef(f"CTC [{rule}]", "ctc", rule, ctc.to_vector(n).tolist()),
-                     RunDef(f"{pid_label} [{rule}]", "pid", rule, pid.to_vector(n).tolist())]
+            if "paper" not in spec.rules:  # the proposed law's design this rule is compared against
+                made.append((rule, designed_run(base, n, eq21, rule)))
+            made += [(rule, r) for r in equal_bandwidth_runs(base, n, eq21, robot.joint_names)]
         else:
             # compare's runs of the tuned rule: a controller the file lacks runs with its paper gains, labelled so.
             tuned = load_tuned(tuned_file, base)
             check_tuned_fit(tuned, n, robot)
-            runs += [RunDef(r.label, r.controller, rule, list(r.gains)) for r in tuned_runs(base, n, tuned, pid_label)]
+            made += [(rule, r) for r in tuned_runs(base, n, tuned)]
+    runs: list[RunDef] = [RunDef(r.label, r.controller, rule, list(r.gains)) for rule, r in made]
     points = _points(spec)
     for p in points:
         if "random_seed" in p and base.uncertainty_range == 0:
@@ -508,14 +503,17 @@ def _worker_state(base: Scenario, robot_spec, backend: str):
         return _WORKER.get(key) or _build_state(key, base, robot_spec, backend)
 
 
-def _build_state(key, base: Scenario, robot_spec, backend: str, controllers=("ntsmc", "ctc", "pid")):
-    """Build a worker's robot, reference and simulator, and load the compiled rollouts it will call."""
+def _build_state(key, base: Scenario, robot_spec, backend: str, controllers=None):
+    """Build a worker's robot, reference and simulator, and load the compiled rollouts it will call.
+
+    ``controllers`` None: every registered controller (a worker process has the registry of the module that
+    started it when forked; a remote Dask worker must import a plug-in itself before it takes work)."""
     from ..robot import Robot
     from ..sim import resolve
     robot = Robot(robot_spec)
     ref = resolve(robot.registry("inputs"), robot.params, base.path, base.dt)
     sim = robot.simulator(dt=base.dt, substeps=base.substeps, steps=base.steps, backend=backend)
-    for c in controllers:
+    for c in tuple(CONTROLLERS) if controllers is None else controllers:
         sim.load(c)  # compiled (or loaded from the cache) now, not in the first point
     st = _WORKER[key] = (robot, ref, sim)
     return st

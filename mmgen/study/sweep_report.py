@@ -20,6 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..controllers.registry import proposed_spec
 from .compare import DESIGNED
 from .figures import _pyplot, save_figure
 from .sweep import AXES, SweepPlan
@@ -47,12 +48,13 @@ def rule_rows(plan: SweepPlan, rule: str) -> tuple[list[str], str, list[str]]:
     rule : str
     """
     own = [r for r in plan.runs if r.rule == rule]
+    proposed = proposed_spec().name
     if rule == "tuned":
-        ntsmc = next(r.label for r in own if r.controller == "ntsmc")
+        ntsmc = next(r.label for r in own if r.controller == proposed)
     else:
         ntsmc = DESIGNED
     labels = list(dict.fromkeys([r.label for r in own] + [ntsmc]))
-    base = [r.label for r in own if r.controller in ("ctc", "pid")]
+    base = [r.label for r in own if r.controller != proposed]
     return labels, ntsmc, base
 
 

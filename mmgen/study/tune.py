@@ -79,14 +79,15 @@ from scipy.stats import qmc
 
 from .._version import __version__
 from ..controllers import RandomPerLink, Uniform
-from ..controllers.registry import by_controller
-from ..errors import MmgenError, SimulationDiverged, SpecError
+from ..controllers.registry import CONTROLLERS, by_controller, controller_spec, proposed_spec
+from ..errors import MmgenError, SimulationDiverged
 from ..fsutil import atomic_write
 from ..model.toml_reader import read_source, toml_data
 from ..robot import Robot
 from ..sim import Rollout
-from .conditions import DESIGNED, Condition, Prepared, condition, prepare
+from .conditions import DESIGNED, Condition, Prepared, condition, designed_gains, prepare
 from .metrics import chattering
+from .rules import start_of
 from .scenario import Scenario
 from .tuned_file import FREE, TUNED_FORMAT, check_tuned_fit, load_tuned, tuned_vectors
 
@@ -305,7 +306,8 @@ class Objective:
     ----------
     robot : Robot
     sim : Simulator
-    controller : {"ntsmc", "ctc", "pid"}
+    controller : str
+        A registered controller's name.
     start : (ng,) array
         Start gain vector; the free entries are replaced by ``exp(theta)``.
     free : tuple of int
@@ -600,7 +602,8 @@ def tune_controller(robot: Robot, sim, controller: str, start, conditions: list[
     robot : Robot
     sim : Simulator
         Built for the conditions' tick count.
-    controller : {"ntsmc", "ctc", "pid"}
+    controller : str
+        A registered controller's name.
     start : NTSMCGains or CTCGains or PIDGains
     conditions : list of Condition
     options : TuneOptions
@@ -712,30 +715,36 @@ class TuneReport:
     seconds: float
 
 
-def start_gains(sc: Scenario, robot: Robot, P: Prepared) -> dict:
-    """The start of every controller: zeta by eq. 21 for NTSMC, the equal-bandwidth rule for CTC and PID.
+def start_gains(sc: Scenario, robot: Robot, P: Prepared, controllers=None) -> dict:
+    """The start of every controller: its spec's start rule from the eq. 21 information.
+
+    NTSMC starts from zeta by eq. 21, CTC and PID from the equal-bandwidth rule (:mod:`mmgen.study.rules`).
 
     Parameters
     ----------
     sc : Scenario
     robot : Robot
     P : Prepared
+    controllers : collection of str or None
+        Which (None: every registered controller).
+
+    Returns
+    -------
+    dict
+        controller -> gains.
 
     Raises
     ------
     SpecError
-        If the scenario's PID is not in the ``scaled`` form (the rule sets acceleration gains).
+        If a start rule does not apply (PID not in the ``scaled`` form: the rule sets acceleration gains),
+        or a controller has none.
     """
-    from .rules import equal_bandwidth_gains
-    if sc.pid.form != "scaled":
-        raise SpecError(sc.source, "pid.form", "tuning starts from the equal-bandwidth rule, which sets "
-                                               "acceleration gains: it needs form = 'scaled'")
-    designed = dataclasses.replace(sc.ntsmc, zeta=tuple(P.eq21["zeta_designed"]))
-    ctc, pid = equal_bandwidth_gains(designed, robot.n, sc.pid.form, robot.joint_names, sc.source)
-    return {"ntsmc": designed, "ctc": ctc, "pid": pid}
+    names = tuple(CONTROLLERS) if controllers is None else tuple(controllers)
+    return {c: start_of(controller_spec(c), sc, robot.n, P.eq21, "the tuner's start", robot.joint_names)
+            for c in names}
 
 
-def tune(sc: Scenario, robot: Robot, *, controllers: tuple = ("ntsmc", "ctc", "pid"),
+def tune(sc: Scenario, robot: Robot, *, controllers: tuple | None = None,
          options: TuneOptions = TuneOptions(), backend: str = "c", progress=None,
          workers: int | None = None) -> TuneReport:
     """Tune the controllers of a scenario, each by the same cost, constraints, budget and method.
@@ -745,7 +754,8 @@ def tune(sc: Scenario, robot: Robot, *, controllers: tuple = ("ntsmc", "ctc", "p
     sc : Scenario
     robot : Robot
         The robot the scenario names.
-    controllers : tuple of str
+    controllers : tuple of str or None
+        Registered controllers (None: all).
     options : TuneOptions
     backend : {"c", "casadi"}
     progress : callable or None
@@ -763,7 +773,11 @@ def tune(sc: Scenario, robot: Robot, *, controllers: tuple = ("ntsmc", "ctc", "p
     options.check()
     t0 = time.perf_counter()
     P = prepare(sc, robot, backend)
-    starts = start_gains(sc, robot, P)
+    controllers = tuple(CONTROLLERS) if controllers is None else tuple(controllers)
+    unknown = [c for c in controllers if c not in FREE]
+    if unknown:
+        raise ValueError(f"unknown controller(s) {unknown}; expected some of {', '.join(FREE)}")
+    starts = start_gains(sc, robot, P, controllers)
     conds = tuning_conditions(sc, robot, P, options.conditions, options.seed)
     if sc.uncertainty_mode in ("none", "factor") and sc.payload_mass == 0 and sc.disturbance_amplitude == 0 \
             and sc.noise_q_std == 0 and sc.noise_qd_std == 0:
@@ -771,18 +785,16 @@ def tune(sc: Scenario, robot: Robot, *, controllers: tuple = ("ntsmc", "ctc", "p
                     "`mmgen compare` will not evaluate the tuned gains on held-out conditions", sc.name)
     budget = options.chattering_budget
     if budget is None:
-        designed = starts["ntsmc"].to_vector(robot.n)
+        designed = designed_gains(sc, P.eq21).to_vector(robot.n)
         chats = []
         for c in conds:
-            roll = P.sim.run("ntsmc", x0=c.x0, ref=c.R, noise=c.noise, payload=c.payload, p_true=c.p_true,
+            roll = P.sim.run(proposed_spec().name, x0=c.x0, ref=c.R, noise=c.noise, payload=c.payload, p_true=c.p_true,
                              p_nom=robot.params, gains=designed, env=c.env, limits=c.limits, label=DESIGNED)
             chats.append(chattering(roll.tau))
         budget = float(max(chats))
         log.info("chattering budget: %.4g N (%s on the tuning conditions, the worst)", budget, DESIGNED)
     results = {}
     for ctrl in controllers:
-        if ctrl not in FREE:
-            raise ValueError(f"unknown controller {ctrl!r}; expected some of {', '.join(FREE)}")
         log.info("tuning %s (%s, budget %d evaluations x %d conditions)", ctrl, options.method, options.budget,
                  len(conds))
         try:
@@ -828,7 +840,7 @@ def _toml_value(v) -> str:
 
 
 def tuned_text(report: TuneReport) -> str:
-    """The tuned-gains file of a report: scenario-style ``[ntsmc]``, ``[ctc]``, ``[pid]`` tables plus ``[tune]``.
+    """The tuned-gains file of a report: a scenario-style table per controller (``[ntsmc]`` ...) plus ``[tune]``.
 
     Parameters
     ----------
@@ -836,7 +848,8 @@ def tuned_text(report: TuneReport) -> str:
     """
     o = report.options
     lines = [f"# Gains tuned by `mmgen tune` (mmgen {__version__}) for scenario {report.scenario.name!r}.",
-             "# The [ntsmc], [ctc], [pid] tables are those of a scenario file; `mmgen compare --tuned FILE` reads",
+             f"# The {', '.join(f'[{c}]' for c in report.results)} tables are those of a scenario file; "
+             "`mmgen compare --tuned FILE` reads",
              "# them for the `tuned` rule. [tune] records how they were found and [result.*] what the gains do on",
              "# the conditions of its seed; single rollouts reproduce those records to round-off on any CPU. Rerunning",
              "# the search with the same options gives the same gains on the same machine; on another CPU or BLAS",
@@ -853,10 +866,11 @@ def tuned_text(report: TuneReport) -> str:
         for name in FREE[ctrl]:
             v = getattr(r.gains, name)
             lines.append(f"{name} = {_toml_value(float(v) if np.ndim(v) == 0 else [float(x) for x in v])}")
-        if ctrl == "ntsmc":
-            lines += [f"p = {r.gains.p}", f"q = {r.gains.q}"]
-        if ctrl == "pid":
-            lines.append(f"form = {_toml_value(r.gains.form)}")
+        # The fixed settings a start keeps (NTSMC's p and q, PID's form): the file is then complete.
+        for f in dataclasses.fields(r.gains):
+            v = getattr(r.gains, f.name)
+            if f.name not in FREE[ctrl] and isinstance(v, (int, str)):
+                lines.append(f"{f.name} = {_toml_value(v)}")
         lines.append("")
         lines.append(f"[result.{ctrl}]")
         lines += [f"method = {_toml_value(r.method)}", f"cost = {_toml_value(float(r.cost))}",

@@ -16,7 +16,7 @@ import numpy as np
 from ..controllers.registry import by_controller
 from ..errors import SpecError
 from ..model.toml_reader import Table, read_source, toml_data
-from .scenario import Scenario
+from .scenario import Scenario, scenario_gains
 
 __all__ = ["load_tuned", "check_tuned_fit", "tuned_vectors", "FREE", "TUNED_FORMAT"]
 
@@ -25,7 +25,7 @@ log = logging.getLogger(__name__)
 #: The gains tuned per controller (the others keep the scenario's values): each registered controller's
 #: ``free`` (:mod:`mmgen.controllers.registry`), a live view.
 FREE = by_controller(lambda spec: spec.free)
-#: The ``format`` line of a tuned-gains file.#: Format marker of a tuned-gains file.
+#: The ``format`` line of a tuned-gains file.
 TUNED_FORMAT = "mmgen-tuned/1"
 
 
@@ -42,7 +42,7 @@ def tuned_vectors(tuned: dict, n: int) -> dict:
     Returns
     -------
     dict
-        controller -> gain vector, for ``ntsmc``, ``ctc`` and ``pid``.
+        controller -> gain vector, for every registered controller.
 
     Raises
     ------
@@ -53,7 +53,7 @@ def tuned_vectors(tuned: dict, n: int) -> dict:
     out = {}
     for ctrl in FREE:
         if ctrl not in tuned:
-            raise SpecError(src, ctrl, "no tuned gains for this controller (the tuned rule runs all three)")
+            raise SpecError(src, ctrl, "no tuned gains for this controller (the tuned rule runs every registered one)")
         try:
             out[ctrl] = tuned[ctrl].to_vector(n)
         except ValueError as exc:
@@ -101,7 +101,7 @@ def load_tuned(path: str | Path, sc: Scenario) -> dict:
     Returns
     -------
     dict
-        ``{"ntsmc": NTSMCGains, "ctc": CTCGains, "pid": PIDGains}`` for the tables present, plus
+        controller -> gains (``{"ntsmc": NTSMCGains, ...}``) for the tables present, plus
         ``tune`` and ``result`` (the file's records), ``scenario`` and ``source`` (the path).
 
     Raises
@@ -135,5 +135,5 @@ def load_tuned(path: str | Path, sc: Scenario) -> dict:
         missing = [name for name in FREE[ctrl] if name not in kw]
         if missing:
             raise SpecError(src, f"{ctrl}.{missing[0]}", "is required in a tuned-gains file")
-        out[ctrl] = dataclasses.replace(getattr(sc, ctrl), **kw)
+        out[ctrl] = dataclasses.replace(scenario_gains(sc, ctrl), **kw)
     return out
