@@ -112,7 +112,15 @@ class Design:
 
 
 class StartRuleError(ValueError):
-    """A start rule that does not apply to the scenario's gains; ``field`` names the gain (``"form"``)."""
+    """A start rule that does not apply to the scenario's gains.
+
+    Parameters
+    ----------
+    field_name : str
+        The gain (a field of the gain dataclass, ``"form"``); kept as ``field``.
+    message : str
+        Why, in plain words.
+    """
 
     def __init__(self, field_name: str, message: str):
         super().__init__(message)
@@ -192,7 +200,13 @@ class ControllerSpec:
     run_label: Callable | None = None
 
     def label_of(self, gains) -> str:
-        """The label of a run with ``gains`` (a gains instance)."""
+        """The label of a run with these gains (``"PID (scaled)"``).
+
+        Parameters
+        ----------
+        gains : object
+            An instance of the spec's gain dataclass.
+        """
         return self.label if self.run_label is None else self.run_label(gains)
 
     def shown(self) -> tuple:

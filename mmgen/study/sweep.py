@@ -507,7 +507,8 @@ def _build_state(key, base: Scenario, robot_spec, backend: str, controllers=None
     """Build a worker's robot, reference and simulator, and load the compiled rollouts it will call.
 
     ``controllers`` None: every registered controller (a worker process has the registry of the module that
-    started it when forked; a remote Dask worker must import a plug-in itself before it takes work)."""
+    started it when forked; a remote Dask worker must import a plug-in itself before it takes work).
+    """
     from ..robot import Robot
     from ..sim import resolve
     robot = Robot(robot_spec)
