@@ -202,7 +202,7 @@ class Robot:
         mode : {"inputs", "baked"}
         controllers : bool
             False (default): the dynamics of :data:`mmgen.functions.DYNAMICS`
-            only. True: followed by the NTSMC, CTC and PID laws (their position error
+            only. True: followed by every registered controller (NTSMC, CTC, PID, SMC; their position error
             ``q_d (-) q``, Pinocchio's ``difference``, for joints of several coordinates).
         derivatives : bool
             True: the analytic derivatives of :data:`mmgen.functions.dynamics.DERIVATIVE_FUNCTIONS`

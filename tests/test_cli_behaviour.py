@@ -22,6 +22,7 @@ import pytest
 
 from mmgen.cli import EXIT_CODES
 from mmgen.cli.main import BROKEN_PIPE, COMMANDS, INTERRUPTED, build_parser
+from mmgen.controllers import CONTROLLERS
 
 PACKAGE = Path(__file__).resolve().parents[1] / "mmgen"
 HEAVY = ("numpy", "casadi", "sympy", "scipy")
@@ -250,7 +251,8 @@ def test_an_interrupted_sweep_keeps_its_rows_and_prints_the_command_that_resumes
     dog.cancel()
     assert code == INTERRUPTED, err
     line = _one_line(err)
-    m = re.fullmatch(r"mmgen: interrupted \((SIGINT|SIGTERM)\): (\d+) of 48 runs are saved in (\S+); "
+    runs = len(CONTROLLERS) + 1  # per point: every controller's paper gains and NTSMC with zeta by eq. 21
+    m = re.fullmatch(rf"mmgen: interrupted \((SIGINT|SIGTERM)\): (\d+) of {12 * runs} runs are saved in (\S+); "
                      r"continue with: (mmgen .*--resume)", line)
     assert m, line
     from mmgen.study.sweep import read_rows
@@ -263,7 +265,7 @@ def test_an_interrupted_sweep_keeps_its_rows_and_prints_the_command_that_resumes
     assert again[:2] == ["mmgen", "-q"] and "--resume" in again
     r = subprocess.run([sys.executable, "-m", *again], capture_output=True, text=True, cwd=tmp_path, timeout=600)
     assert r.returncode == 0, r.stderr
-    assert len(read_rows(table)) == 48 and f"({saved // 4} already there)" in r.stdout, r.stdout
+    assert len(read_rows(table)) == 12 * runs and f"({saved // runs} already there)" in r.stdout, r.stdout
 
 
 # -- a sweep with diverged runs ---------------------------------------------------------------------------------
@@ -293,7 +295,7 @@ def test_a_sweep_with_diverged_runs_exits_5_after_writing_everything(tmp_path, p
             "--json", "summary.json", cwd=tmp_path)
     assert r.returncode == 5, r.stderr
     points = len(payloads) * len(frequencies or [0])
-    runs = 4 * points
+    runs = (len(CONTROLLERS) + 1) * points  # the paper rule: each controller's paper gains and the eq. 21 design
     line = r.stderr.strip().splitlines()[-1]
     assert line.startswith(f"mmgen: error: {points} of {runs} runs diverged"), line
     assert "Traceback" not in r.stderr
@@ -317,19 +319,22 @@ def test_tune_of_one_controller_then_compare_as_it_suggests(tmp_path):
     r = cli("-q", "tune", "--scenario", "short.toml", "--controller", "ctc", "--budget", "2", "--conditions", "1",
             "--out", "tune_ctc.toml", "--backend", "casadi", cwd=tmp_path)
     assert r.returncode == 0, r.stderr
-    m = re.search(r"compare with: (mmgen compare [^\n(]*?)\s+\((ntsmc, pid): not in the file", r.stdout)
+    others = ", ".join(c for c in CONTROLLERS if c != "ctc")
+    m = re.search(rf"compare with: (mmgen compare [^\n(]*?)\s+\(({others}): not in the file", r.stdout)
     assert m, r.stdout
     r = subprocess.run([sys.executable, "-m", *shlex.split(m.group(1)), "--out", "out", "--backend", "casadi"],
                        capture_output=True, text=True, cwd=tmp_path, timeout=600)
     assert r.returncode == 0, r.stderr
     warning = _one_line("\n".join(ln for ln in r.stderr.splitlines() if ln.startswith("mmgen: warning:")))
-    assert "tune_ctc.toml has no tuned gains for ntsmc, pid" in warning and "paper gains" in warning, warning
+    assert f"tune_ctc.toml has no tuned gains for {others}" in warning and "paper gains" in warning, warning
     runs = json.loads((tmp_path / "out" / "results.json").read_text())["runs"]
     tuned = {run["label"]: run for run in runs if run["rule"] == "tuned"}
-    assert list(tuned) == ["NTSMC [not tuned: paper gains]", "CTC [tuned]", "PID (scaled) [not tuned: paper gains]"]
+    assert list(tuned) == ["NTSMC [not tuned: paper gains]", "CTC [tuned]", "PID (scaled) [not tuned: paper gains]",
+                           "SMC [not tuned: paper gains]"]
     paper = {run["label"]: run["gains"] for run in runs if run["rule"] == "paper"}
     assert tuned["NTSMC [not tuned: paper gains]"]["gains"] == paper["NTSMC"]
     assert tuned["PID (scaled) [not tuned: paper gains]"]["gains"] == paper["PID (scaled)"]
+    assert tuned["SMC [not tuned: paper gains]"]["gains"] == paper["SMC"]
     assert tuned["CTC [tuned]"]["gains"] != paper["CTC"]
     assert "CTC [tuned]" in r.stdout and "NTSMC [not tuned: paper gains]" in r.stdout
 
@@ -350,11 +355,11 @@ def test_a_partial_tuned_file_tunes_what_it_holds_and_labels_the_rest(tmp_path, 
     cap = capsys.readouterr()
     assert code == 0, cap.err
     runs = {r["controller"]: r for r in json.loads(cap.out)["runs"] if r["rule"] == "tuned"}
-    assert set(runs) == {"ntsmc", "ctc", "pid"}
+    assert set(runs) == set(CONTROLLERS)
     for ctrl, run in runs.items():
         assert run["label"].endswith("[tuned]" if ctrl in present else "[not tuned: paper gains]"), run["label"]
         assert run["calibration"]["tuned"] is (ctrl in present)
-    missing = [c for c in ("ntsmc", "ctc", "pid") if c not in present]
+    missing = [c for c in CONTROLLERS if c not in present]
     assert f"has no tuned gains for {', '.join(missing)}" in cap.err
 
 

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from pinref import PinRef
 
-from mmgen.controllers import CTCGains, NTSMCGains, PIDGains, sat, sig
+from mmgen.controllers import CTCGains, NTSMCGains, PIDGains, SMCGains, sat, sig
 
 TOL = 1e-9
 
@@ -76,6 +76,54 @@ def test_ctc_matches_its_equation(mm_robot, ref, rng):
         tau = ref.M(q) @ (qdd_d + g.k1 * (qd_d - qd) + g.k2 * (q_d - q)) + ref.Cqd(q, qd) + ref.g(q)
         got = np.array(f(q, qd, q_d, qd_d, qdd_d, mm_robot.params, g.to_vector(n))).ravel()
         np.testing.assert_allclose(got, tau, rtol=0, atol=TOL * np.abs(tau).max())
+
+
+def test_smc_matches_its_equation(mm_robot, ref, rng):
+    """Conventional sliding mode: s = e + edot / lam, tau = M (qdd_d + lam edot + zeta sat(s / phi)) + C qd + g."""
+    n = mm_robot.n
+    g = SMCGains(lam=rng.uniform(5, 40, n), zeta=rng.uniform(5, 50, n), phi=rng.uniform(0.005, 0.02, n))
+    f = mm_robot.registry(controllers=True)["smc"].function
+    for _ in range(50):
+        q, qd, q_d, qd_d, qdd_d = _state(rng, n)
+        e, ed = q_d - q, qd_d - qd
+        s = e + ed / g.lam
+        v = qdd_d + g.lam * ed + g.zeta * np.clip(s / g.phi, -1, 1)
+        tau = ref.M(q) @ v + ref.Cqd(q, qd) + ref.g(q)
+        got_tau, got_s = (np.array(x).ravel() for x in f(q, qd, q_d, qd_d, qdd_d, mm_robot.params, g.to_vector(n)))
+        np.testing.assert_allclose(got_s, s, rtol=0, atol=TOL)
+        np.testing.assert_allclose(got_tau, tau, rtol=0, atol=TOL * np.abs(tau).max())
+
+
+def test_smc_closed_loop_follows_its_error_equation(mm_robot):
+    """On the exact model the SMC loop's error obeys edd = -(lam ed + zeta sat((e + ed / lam) / phi)) per joint:
+    the compiled closed loop (RK4 plant, controller held over each 0.1 ms tick) against scipy's solve_ivp of that
+    equation, from an offset that starts outside the layer; on s = 0 the error then decays as exp(-lam t)."""
+    from scipy.integrate import solve_ivp
+
+    from mmgen.model.environment import Environment
+    n, dt, N = mm_robot.n, 1e-4, 8000
+    rng = np.random.default_rng(5)
+    lam, zeta, phi = rng.uniform(6, 12, n), rng.uniform(20, 40, n), np.full(n, 0.004)
+    q_d = np.asarray([0.1, -0.1, 0.2, 0.3, -0.2, 0.6, 0.9])
+    e0 = rng.choice([-1.0, 1.0], n) * rng.uniform(0.02, 0.05, n)
+    sim = mm_robot.simulator(dt=dt, substeps=1, steps=N, backend="c")
+    p = mm_robot.params
+    R = np.tile(np.concatenate([q_d, np.zeros(2 * n)]), (N, 1))
+    roll = sim.run("smc", x0=np.concatenate([q_d - e0, np.zeros(n)]), ref=R, noise=np.zeros((N, 2 * n)),
+                   payload=np.full(N, p[mm_robot.layout.index("payload.mass")]),
+                   p_true=p, p_nom=p, env=Environment(False, 0.0, 0.0), limits=None,
+                   gains=SMCGains(lam=tuple(lam), zeta=tuple(zeta), phi=tuple(phi)).to_vector(n))
+    assert np.abs(roll.s[0]).min() > phi[0]                         # every joint starts outside its layer
+
+    def rhs(t, y):
+        e, ed = y[:n], y[n:]
+        return np.concatenate([ed, -(lam * ed + zeta * np.clip((e + ed / lam) / phi, -1, 1))])
+
+    sol = solve_ivp(rhs, (0, roll.t[-1]), np.concatenate([e0, np.zeros(n)]), t_eval=roll.t, rtol=1e-10, atol=1e-12,
+                    max_step=dt)
+    np.testing.assert_allclose(roll.e, sol.y[:n].T, rtol=0, atol=5e-4 * np.abs(e0).max())
+    # After 0.8 s the error is within 2 % of its start on every joint, but not 0: asymptotic, not finite-time.
+    assert np.all(np.abs(roll.e[-1]) < 0.02 * np.abs(e0)) and np.all(np.abs(roll.e[-1]) > 0)
 
 
 @pytest.mark.parametrize("form", ["literal", "scaled"])

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from mmgen import SpecError, load_robot
-from mmgen.controllers import CTCGains, NTSMCGains, PIDGains
+from mmgen.controllers import CONTROLLERS, CTCGains, NTSMCGains, PIDGains
 from mmgen.study import DESIGNED, compare, write_outputs
 from mmgen.study.scenario import NOMINAL, PAPER, load_scenario
 
@@ -82,9 +82,9 @@ def test_outputs_are_written(paper, tmp_path):
     assert (tmp_path / "error_norm.png").stat().st_size > 10_000
 
 
-def test_nominal_scenario_runs_all_three(tmp_path):
+def test_nominal_scenario_runs_every_controller(tmp_path):
     res = compare(NOMINAL, load_robot(NOMINAL.robot))
-    assert [r.label for r in res.runs] == ["NTSMC", "CTC", "PID (scaled)"]
+    assert [r.label for r in res.runs] == ["NTSMC", "CTC", "PID (scaled)", "SMC"]
     assert all(r.diverged is None for r in res.runs)
     # Exact model, no disturbance: the 2 cm initial offset decays (poles at
     # -2.28 +- 1.06j) down to what the 1 ms zero-order hold leaves (torque held
@@ -248,7 +248,7 @@ def test_the_default_comparison_runs_paper_and_tuned_gains_with_limits_on(paper)
     from mmgen.study.tune import load_tuned
     shipped = load_tuned(builtin_tuned("paper"), PAPER)
     tuned = [r for r in paper.runs if r.rule == "tuned"]
-    assert [r.controller for r in tuned] == ["ntsmc", "ctc", "pid"]
+    assert [r.controller for r in tuned] == list(CONTROLLERS)
     for r in tuned:
         np.testing.assert_array_equal(r.gains, shipped[r.controller].to_vector(7))
         assert r.limits is not None and not r.diverged

@@ -108,7 +108,7 @@ def _controller_main(robot, precision, states, ratio) -> str:
     name, R = robot.name, robot.name.upper()
     lines = [f'#include <stdio.h>\n#include "{name}.h"\n',
              f"static const {name}_real p[{R}_NP] = {R}_DEFAULT_PARAMS;"]
-    for ctrl in ("ntsmc", "ctc", "pid"):
+    for ctrl in ("ntsmc", "ctc", "pid", "smc"):
         lines.append(f"static const {name}_real g_{ctrl}[{R}_{ctrl.upper()}_NGAIN] = {R}_{ctrl.upper()}_DEFAULT_GAINS;")
     lines.append("static void show(const char *what, const %s_real *v, int k) {\n  int i;\n  printf(\"%%s\", what);\n"
                  "  for (i = 0; i < k; ++i) printf(\" %%.17g\", (double)v[i]);\n  printf(\"\\n\");\n}" % name)
@@ -129,6 +129,8 @@ def _controller_main(robot, precision, states, ratio) -> str:
         lines.append(f'    show("{k} ctc tau", tau, {R}_NQ);')
         lines.append("    status |= %s_pid(q, qd, q_d, qd_d, z, p, g_pid, tau);" % name)
         lines.append(f'    show("{k} pid tau", tau, {R}_NQ);')
+        lines.append("    status |= %s_smc(q, qd, q_d, qd_d, qdd_d, p, g_smc, tau, sl);" % name)
+        lines.append(f'    show("{k} smc tau", tau, {R}_NQ); show("{k} smc s", sl, {R}_NQ);')
         lines.append("  }")
     lines.append('  printf("status %d\\n", status);\n  return status;\n}\n')
     return "\n".join(lines)
@@ -147,10 +149,10 @@ def test_controllers_with_the_default_gain_macros_match_python(mm_robot, registr
            if not ln.startswith("status")}
     p = _as_real(mm_robot.params, precision)
     gains = {"ntsmc": PAPER.ntsmc.to_vector(n), "ntsmc2": NTSMCGains(p=7, q=5).to_vector(n),
-             "ctc": PAPER.ctc.to_vector(n), "pid": PAPER.pid.to_vector(n)}
+             "ctc": PAPER.ctc.to_vector(n), "pid": PAPER.pid.to_vector(n), "smc": PAPER.smc.to_vector(n)}
     for k, s in enumerate(states):
         s = {key: _as_real(v, precision) for key, v in s.items()}
-        for label, ctrl in (("ntsmc", "ntsmc"), ("ntsmc2", "ntsmc"), ("ctc", "ctc"), ("pid", "pid")):
+        for label, ctrl in (("ntsmc", "ntsmc"), ("ntsmc2", "ntsmc"), ("ctc", "ctc"), ("pid", "pid"), ("smc", "smc")):
             f = registry[ctrl].function
             ins = {key: v for key, v in s.items() if key in f.name_in()}
             res = f(**ins, p=p, gains=_as_real(gains[label], precision))

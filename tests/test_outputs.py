@@ -29,9 +29,13 @@ from pathlib import Path
 import pytest
 
 from mmgen.cli.common import check_output_file, emit_json, write_output
+from mmgen.controllers import CONTROLLERS
 from mmgen.errors import OutputError
 from mmgen.fsutil import atomic_write, output_target
 from mmgen.study.report import check_markdown, update_markdown
+
+#: Runs per point of a sweep's paper rule: every registered controller's paper gains, and NTSMC with zeta by eq. 21.
+PAPER_RUNS = len(CONTROLLERS) + 1
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -566,10 +570,10 @@ def test_a_full_disk_while_appending_keeps_the_rows_written_before(tmp_path, mon
     assert msg.startswith(f"{out / 'runs.csv'}: cannot append") and "No space left on device" in msg
     assert "--resume" in msg and "\n" not in msg
     text = (out / "runs.csv").read_text()
-    assert text.endswith("\n") and len(text.splitlines()) == 1 + 4 * after  # complete rows only
-    assert len(read_rows(out / "runs.csv")) == 4 * after
+    assert text.endswith("\n") and len(text.splitlines()) == 1 + PAPER_RUNS * after  # complete rows only
+    assert len(read_rows(out / "runs.csv")) == PAPER_RUNS * after
     res = run_sweep(spec, out, workers=1, resume=True)
-    assert res["skipped"] == after and len(res["rows"]) == 16 == len({r["key"] for r in res["rows"]})
+    assert res["skipped"] == after and len(res["rows"]) == 4 * PAPER_RUNS == len({r["key"] for r in res["rows"]})
 
 
 def test_a_full_disk_at_the_final_rewrite_keeps_the_table(tmp_path, monkeypatch):
@@ -588,7 +592,7 @@ def test_a_full_disk_at_the_final_rewrite_keeps_the_table(tmp_path, monkeypatch)
     monkeypatch.setattr(sweep, "_write", write)
     with pytest.raises(OutputError, match=r"runs\.csv: cannot be written \(No space left on device\)"):
         sweep.run_sweep(spec, out, workers=1)
-    assert len(sweep.read_rows(out / "runs.csv")) == 16
+    assert len(sweep.read_rows(out / "runs.csv")) == 4 * PAPER_RUNS
     assert sorted(os.listdir(out)) == ["runs.csv", "sweep.json"]
 
 

@@ -7,7 +7,7 @@ import dataclasses
 import numpy as np
 import pytest
 
-from mmgen.controllers import CTCGains, NTSMCGains, PIDGains, analyze
+from mmgen.controllers import CONTROLLERS, CTCGains, NTSMCGains, PIDGains, analyze
 from mmgen.study import PAPER, compare, prepare
 from mmgen.study.conditions import designed_gains
 from mmgen.study.metrics import task_indices
@@ -67,7 +67,7 @@ def test_equal_nominal_matches_the_designed_ntsmc_within_tolerance(mm_robot, all
     sc = PAPER
     P = prepare(sc, mm_robot)
     runs = [r for r in all_rules.runs if r.rule == "equal-nominal"]
-    assert len(runs) == 2
+    assert len(runs) == len(CONTROLLERS) - 1  # every baseline
     nom = nominal_version(sc)
     PN = prepare(nom, mm_robot)
 

@@ -21,7 +21,11 @@ from pathlib import Path
 import pytest
 
 from mmgen import SpecError
+from mmgen.controllers import CONTROLLERS
 from mmgen.study.sweep import AXES, BUILTIN_SWEEPS, COLUMNS, load_sweep, plan, read_rows, run_sweep
+
+#: Runs per point of a sweep's paper rule: every registered controller's paper gains, and NTSMC with zeta by eq. 21.
+PAPER_RUNS = len(CONTROLLERS) + 1
 
 SCENARIO = """name = "short"
 duration = {duration}
@@ -128,7 +132,7 @@ def local(tmp_path_factory):
 def test_one_row_per_run_with_every_column(local):
     folder, spec, res = local
     rows = read_rows(folder / "one" / "runs.csv")
-    assert len(rows) == 4 * 4 and len({r["key"] for r in rows}) == len(rows)
+    assert len(rows) == 4 * PAPER_RUNS and len({r["key"] for r in rows}) == len(rows)
     with open(folder / "one" / "runs.csv") as fh:
         assert next(csv.reader(fh)) == COLUMNS
     assert all(r["diverged"] == "0" and float(r["rms_norm"]) > 0 for r in rows)
@@ -220,7 +224,7 @@ def test_a_dask_cluster_gives_the_local_table_and_survives_a_killed_worker(local
     _, err = p.communicate(timeout=600)
     assert p.returncode == 0, err
     rows = read_rows(out / "runs.csv")
-    assert len(rows) == len({r["key"] for r in rows}) == 12 * 4  # each run once
+    assert len(rows) == len({r["key"] for r in rows}) == 12 * PAPER_RUNS  # each run once
     assert _close(_content(rows), _content(ref["rows"]))
 
 
@@ -236,15 +240,16 @@ def test_resume_after_the_client_is_killed(tmp_path):
     p.send_signal(signal.SIGKILL)
     p.wait(timeout=60)
     before = {r["key"] for r in read_rows(out / "runs.csv")}
-    assert 0 < len(before) < 48
+    runs = len(CONTROLLERS) + 1  # the paper rule: every controller's paper gains and NTSMC with zeta by eq. 21
+    assert 0 < len(before) < 12 * runs
     r = _cli("sweep", spec_path, "--out", out, "--resume", "--workers", "1", "--json", "-")
     assert r.returncode == 0, r.stderr
     import json
     summary = json.loads(r.stdout)
-    assert summary["skipped_points"] == len(before) // 4
-    assert summary["computed_points"] == 12 - len(before) // 4
+    assert summary["skipped_points"] == len(before) // runs
+    assert summary["computed_points"] == 12 - len(before) // runs
     rows = read_rows(out / "runs.csv")
-    assert len(rows) == len({x["key"] for x in rows}) == 48 and before <= {x["key"] for x in rows}
+    assert len(rows) == len({x["key"] for x in rows}) == 12 * runs and before <= {x["key"] for x in rows}
 
 
 def test_paper_ranges_runs_and_the_readme_summary_is_this_run(tmp_path):
@@ -253,7 +258,7 @@ def test_paper_ranges_runs_and_the_readme_summary_is_this_run(tmp_path):
 
     from mmgen.study.sweep_report import summary_markdown, write_heatmaps
     res = run_sweep(BUILTIN_SWEEPS["paper-ranges"], tmp_path / "pr")
-    assert res["computed"] == 150 and len(res["rows"]) == 150 * 7
+    assert res["computed"] == 150 and len(res["rows"]) == 150 * (PAPER_RUNS + len(CONTROLLERS))
     assert not any(r["diverged"] == "1" for r in res["rows"])
     figs = write_heatmaps(res["plan"], res["rows"], tmp_path / "pr")
     assert len(figs) == 6 and all(f.stat().st_size > 10_000 for f in figs)
@@ -300,7 +305,7 @@ def test_equal_bandwidth_alone_is_compared_with_the_eq21_design(tmp_path):
     path.write_text(path.read_text().replace('rules = ["paper"]', 'rules = ["equal-bandwidth"]'))
     pl = plan(load_sweep(path))
     labels, ntsmc, base = rule_rows(pl, "equal-bandwidth")
-    assert ntsmc in [r.label for r in pl.runs] and len(base) == 2
+    assert ntsmc in [r.label for r in pl.runs] and len(base) == len(CONTROLLERS) - 1
 
 
 # -- issue 18, section 3: refuse before work, never exhaust the machine -----------------------------------------
@@ -493,7 +498,7 @@ def test_resume_of_an_emptied_table_starts_it_again_and_never_duplicates(local, 
         assert again["computed"] == 4 and _table(out) == _table(folder / "one")
         for _ in range(2):  # further resumes write nothing again
             again = run_sweep(spec, out, workers=1, resume=True)
-            assert again["computed"] == 0 and len(_lines(out)) == 1 + 16
+            assert again["computed"] == 0 and len(_lines(out)) == 1 + 4 * PAPER_RUNS
 
 
 def test_resume_repairs_a_damaged_table_from_what_it_can_read(local, tmp_path, caplog):
@@ -508,7 +513,7 @@ def test_resume_repairs_a_damaged_table_from_what_it_can_read(local, tmp_path, c
         again = run_sweep(spec, out, workers=1, resume=True)
     assert "dropped 4 damaged line(s)" in caplog.text and "2 duplicate row(s)" in caplog.text, caplog.text
     assert again["computed"] == 2  # the points of rows 1, 3 and 15: points 0 and 3
-    assert _table(out) == _table(folder / "one") and len(_lines(out)) == 17
+    assert _table(out) == _table(folder / "one") and len(_lines(out)) == 1 + 4 * PAPER_RUNS
 
 
 def test_resume_never_appends_what_is_there_already(local, tmp_path):
@@ -519,7 +524,7 @@ def test_resume_never_appends_what_is_there_already(local, tmp_path):
     for _ in range(3):
         run_sweep(spec, out, workers=1, resume=True)
         rows = read_rows(out / "runs.csv")
-        assert len(_lines(out)) == 17 and len({r["key"] for r in rows}) == 16
+        assert len(_lines(out)) == 1 + 4 * PAPER_RUNS and len({r["key"] for r in rows}) == 4 * PAPER_RUNS
 
 
 @pytest.mark.parametrize("header", [

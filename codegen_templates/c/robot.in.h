@@ -124,8 +124,8 @@ typedef {{ real }} {{ robot }}_real;
  *
  * Gains: {{ F }}_NGAIN reals; {{ G }}X is the offset of part X, and
  * joint i's entry of a per-joint part X is gains[{{ G }}X + i].
- * {{ F }}_DEFAULT_GAINS initialises an array with the paper's gains (mmgen's
- * scenario "paper": {{ f.gains.describe_defaults() }}):
+ * {{ F }}_DEFAULT_GAINS initialises an array with the gains of mmgen's
+ * scenario "paper" ({{ f.gains.describe_defaults() }}):
  *   static const {{ robot }}_real gains[{{ F }}_NGAIN] = {{ F }}_DEFAULT_GAINS;
 {% if f.gains.derived %}
  * The law also uses {% for d in f.gains.derived %}{{ d.doc }}{{ ", " if not loop.last }}{% endfor %}: {{ f.wrapper }} computes it from the gains,

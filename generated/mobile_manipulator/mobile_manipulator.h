@@ -542,8 +542,8 @@ int mobile_manipulator_fd_with_friction(const mobile_manipulator_real *q, const 
  *
  * Gains: MOBILE_MANIPULATOR_NTSMC_NGAIN reals; MOBILE_MANIPULATOR_NTSMC_GAIN_X is the offset of part X, and
  * joint i's entry of a per-joint part X is gains[MOBILE_MANIPULATOR_NTSMC_GAIN_X + i].
- * MOBILE_MANIPULATOR_NTSMC_DEFAULT_GAINS initialises an array with the paper's gains (mmgen's
- * scenario "paper": beta 8.0 (every joint), zeta 15.0 (every joint), phi 0.009 (every joint), p/q 5/3):
+ * MOBILE_MANIPULATOR_NTSMC_DEFAULT_GAINS initialises an array with the gains of mmgen's
+ * scenario "paper" (beta 8.0 (every joint), zeta 15.0 (every joint), phi 0.009 (every joint), p/q 5/3):
  *   static const mobile_manipulator_real gains[MOBILE_MANIPULATOR_NTSMC_NGAIN] = MOBILE_MANIPULATOR_NTSMC_DEFAULT_GAINS;
  * The law also uses q/p = 1 / (p/q): mobile_manipulator_ntsmc computes it from the gains,
  * and mobile_manipulator_ntsmc_casadi takes the MOBILE_MANIPULATOR_NTSMC_CASADI_NGAIN reals of mmgen's
@@ -591,8 +591,8 @@ int mobile_manipulator_ntsmc(const mobile_manipulator_real *q, const mobile_mani
  *
  * Gains: MOBILE_MANIPULATOR_CTC_NGAIN reals; MOBILE_MANIPULATOR_CTC_GAIN_X is the offset of part X, and
  * joint i's entry of a per-joint part X is gains[MOBILE_MANIPULATOR_CTC_GAIN_X + i].
- * MOBILE_MANIPULATOR_CTC_DEFAULT_GAINS initialises an array with the paper's gains (mmgen's
- * scenario "paper": k1 4.56 (every joint), k2 6.32 (every joint)):
+ * MOBILE_MANIPULATOR_CTC_DEFAULT_GAINS initialises an array with the gains of mmgen's
+ * scenario "paper" (k1 4.56 (every joint), k2 6.32 (every joint)):
  *   static const mobile_manipulator_real gains[MOBILE_MANIPULATOR_CTC_NGAIN] = MOBILE_MANIPULATOR_CTC_DEFAULT_GAINS;
  */
 #define MOBILE_MANIPULATOR_CTC_NGAIN 14
@@ -631,8 +631,8 @@ int mobile_manipulator_ctc(const mobile_manipulator_real *q, const mobile_manipu
  *
  * Gains: MOBILE_MANIPULATOR_PID_NGAIN reals; MOBILE_MANIPULATOR_PID_GAIN_X is the offset of part X, and
  * joint i's entry of a per-joint part X is gains[MOBILE_MANIPULATOR_PID_GAIN_X + i].
- * MOBILE_MANIPULATOR_PID_DEFAULT_GAINS initialises an array with the paper's gains (mmgen's
- * scenario "paper": kp 6.5 (every joint), ki 3.5 (every joint), kd 1.25 (every joint), scaled 1.0):
+ * MOBILE_MANIPULATOR_PID_DEFAULT_GAINS initialises an array with the gains of mmgen's
+ * scenario "paper" (kp 6.5 (every joint), ki 3.5 (every joint), kd 1.25 (every joint), scaled 1.0):
  *   static const mobile_manipulator_real gains[MOBILE_MANIPULATOR_PID_NGAIN] = MOBILE_MANIPULATOR_PID_DEFAULT_GAINS;
  */
 #define MOBILE_MANIPULATOR_PID_NGAIN 22
@@ -661,6 +661,49 @@ int mobile_manipulator_ctc(const mobile_manipulator_real *q, const mobile_manipu
    + MOBILE_MANIPULATOR_STACK_SLACK_BYTES)
 int mobile_manipulator_pid_casadi(const mobile_manipulator_real** arg, mobile_manipulator_real** res, int* iw, mobile_manipulator_real* w, int mem);
 int mobile_manipulator_pid(const mobile_manipulator_real *q, const mobile_manipulator_real *qd, const mobile_manipulator_real *q_d, const mobile_manipulator_real *qd_d, const mobile_manipulator_real *z, const mobile_manipulator_real *p, const mobile_manipulator_real *gains, mobile_manipulator_real *tau);
+
+/* ------------------------------------------------------------------------
+ * smc: Conventional sliding-mode law (linear surface s = e + edot / lam, NTSMC's boundary layer).
+ *   in  q      7x1 (NQ)      measured joint positions [m or rad]
+ *   in  qd     7x1 (NQ)      measured joint velocities [m/s or rad/s per joint]
+ *   in  q_d    7x1 (NQ)      reference positions [m or rad]
+ *   in  qd_d   7x1 (NQ)      reference velocities [m/s or rad/s]
+ *   in  qdd_d  7x1 (NQ)      reference accelerations [m/s^2 or rad/s^2]
+ *   in  p      85x1 (NP)     nominal parameter vector [see the parameter table]
+ *   in  gains  21x1 (SMC_NGAIN) lam (NQ), zeta (NQ), phi (NQ) [layout SMC_GAIN_* below]
+ *   out tau    7x1 (NQ)      commanded joint forces [N or N m]
+ *   out s      7x1 (NQ)      sliding variables [m or rad]
+ *
+ * Gains: MOBILE_MANIPULATOR_SMC_NGAIN reals; MOBILE_MANIPULATOR_SMC_GAIN_X is the offset of part X, and
+ * joint i's entry of a per-joint part X is gains[MOBILE_MANIPULATOR_SMC_GAIN_X + i].
+ * MOBILE_MANIPULATOR_SMC_DEFAULT_GAINS initialises an array with the gains of mmgen's
+ * scenario "paper" (lam 40.8 (every joint), zeta 15.0 (every joint), phi 0.009 (every joint)):
+ *   static const mobile_manipulator_real gains[MOBILE_MANIPULATOR_SMC_NGAIN] = MOBILE_MANIPULATOR_SMC_DEFAULT_GAINS;
+ */
+#define MOBILE_MANIPULATOR_SMC_NGAIN 21
+#define MOBILE_MANIPULATOR_SMC_GAIN_LAM 0  /* 7 entries: slope lam of the sliding surface s = e + edot / lam, > 0 [1/s] */
+#define MOBILE_MANIPULATOR_SMC_GAIN_ZETA 7  /* 7 entries: switching gain zeta, >= 0 [m/s^2 or rad/s^2] */
+#define MOBILE_MANIPULATOR_SMC_GAIN_PHI 14  /* 7 entries: boundary-layer thickness phi of s, > 0 [m or rad] */
+#define MOBILE_MANIPULATOR_SMC_DEFAULT_GAINS { \
+  /* lam */ 40.8, 40.8, 40.8, 40.8, 40.8, 40.8, 40.8, \
+  /* zeta */ 15.0, 15.0, 15.0, 15.0, 15.0, 15.0, 15.0, \
+  /* phi */ 0.009, 0.009, 0.009, 0.009, 0.009, 0.009, 0.009 \
+}
+#define MOBILE_MANIPULATOR_SMC_SZ_ARG 7
+#define MOBILE_MANIPULATOR_SMC_SZ_RES 2
+#define MOBILE_MANIPULATOR_SMC_SZ_IW 0
+#define MOBILE_MANIPULATOR_SMC_SZ_W 0
+/* Work of mobile_manipulator_smc_casadi: 72 bytes with 8-byte pointers, 36 with 4-byte ones. */
+#define MOBILE_MANIPULATOR_SMC_WORK_BYTES \
+  (MOBILE_MANIPULATOR_SMC_SZ_ARG * sizeof(const mobile_manipulator_real *) + MOBILE_MANIPULATOR_SMC_SZ_RES * sizeof(mobile_manipulator_real *) \
+   + MOBILE_MANIPULATOR_SMC_SZ_IW * sizeof(int) + MOBILE_MANIPULATOR_SMC_SZ_W * sizeof(mobile_manipulator_real))
+/* Stack of mobile_manipulator_smc (arg, res, iw, w and 182 intermediates):
+ * at most 2052 bytes with 8-byte pointers, 2016 with 4-byte ones. */
+#define MOBILE_MANIPULATOR_SMC_STACK_BYTES \
+  (9 * sizeof(mobile_manipulator_real *) + 1 * sizeof(int) + 183 * sizeof(mobile_manipulator_real) \
+   + MOBILE_MANIPULATOR_STACK_SLACK_BYTES)
+int mobile_manipulator_smc_casadi(const mobile_manipulator_real** arg, mobile_manipulator_real** res, int* iw, mobile_manipulator_real* w, int mem);
+int mobile_manipulator_smc(const mobile_manipulator_real *q, const mobile_manipulator_real *qd, const mobile_manipulator_real *q_d, const mobile_manipulator_real *qd_d, const mobile_manipulator_real *qdd_d, const mobile_manipulator_real *p, const mobile_manipulator_real *gains, mobile_manipulator_real *tau, mobile_manipulator_real *s);
 
 /* Deprecated names (before mmgen 0.2), kept for one release. */
 #define mobile_manipulator_mass_matrix mobile_manipulator_M

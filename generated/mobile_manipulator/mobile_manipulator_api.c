@@ -137,3 +137,11 @@ int mobile_manipulator_pid(const mobile_manipulator_real *q, const mobile_manipu
   mobile_manipulator_real w[MOBILE_MANIPULATOR_MAX1(MOBILE_MANIPULATOR_PID_SZ_W)];
   return mobile_manipulator_pid_casadi(arg, res, iw, w, 0);
 }
+
+int mobile_manipulator_smc(const mobile_manipulator_real *q, const mobile_manipulator_real *qd, const mobile_manipulator_real *q_d, const mobile_manipulator_real *qd_d, const mobile_manipulator_real *qdd_d, const mobile_manipulator_real *p, const mobile_manipulator_real *gains, mobile_manipulator_real *tau, mobile_manipulator_real *s) {
+  const mobile_manipulator_real *arg[MOBILE_MANIPULATOR_MAX1(MOBILE_MANIPULATOR_SMC_SZ_ARG)] = { q, qd, q_d, qd_d, qdd_d, p, gains };
+  mobile_manipulator_real *res[MOBILE_MANIPULATOR_MAX1(MOBILE_MANIPULATOR_SMC_SZ_RES)] = { tau, s };
+  int iw[MOBILE_MANIPULATOR_MAX1(MOBILE_MANIPULATOR_SMC_SZ_IW)];
+  mobile_manipulator_real w[MOBILE_MANIPULATOR_MAX1(MOBILE_MANIPULATOR_SMC_SZ_W)];
+  return mobile_manipulator_smc_casadi(arg, res, iw, w, 0);
+}

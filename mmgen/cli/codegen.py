@@ -86,7 +86,7 @@ def _common(p, default_mode: str) -> None:
                    help=f"parameter mode: inputs (a runtime vector p) or baked (constants; smaller code); "
                         f"default {default_mode}; --params is the deprecated spelling")
     p.add_argument("--dynamics-only", action="store_true",
-                   help="emit the dynamics functions only, without the NTSMC, CTC and PID laws")
+                   help="emit the dynamics functions only, without the controllers (NTSMC, CTC, PID, SMC)")
     p.add_argument("--derivatives", action="store_true",
                    help="also emit rnea_derivatives and fd_derivatives: the analytic dtau/dq, dtau/dqd, M and "
                         "dqdd/dq, dqdd/dqd, M^-1 (for MPC)")

@@ -35,7 +35,7 @@ COMMANDS = {
     "urdf": ("info", "write an equivalent URDF"),
     "generate": ("codegen", "write the C sources, header and manifest of a robot"),
     "export": ("codegen", "a self-contained folder that builds for a target"),
-    "compare": ("study", "the paper's study: NTSMC vs CTC vs PID on one scenario"),
+    "compare": ("study", "the paper's study: NTSMC vs CTC, PID and SMC on one scenario"),
     "analyze": ("study", "closed-loop poles of CTC and PID on the linearised plant (python-control)"),
     "tune": ("tune", "tune every controller's gains by one optimiser, budget and cost"),
     "sweep": ("sweep", "robustness campaign: the controllers over ranges of conditions"),

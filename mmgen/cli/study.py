@@ -274,7 +274,7 @@ def add_commands(sub, epilog: str) -> None:
         Text shown after each subcommand's help (the exit codes).
     """
     p = sub.add_parser("compare", help=COMMANDS["compare"][1], epilog=epilog,
-                       description="Run NTSMC, computed torque and PID on identical conditions and print Table 1 "
+                       description="Run NTSMC, computed torque, PID and SMC on identical conditions and print Table 1 "
                                    "of the paper in two conventions, the eq. 21 margins and the boundary-layer "
                                    "behaviour; write results.json, table.csv and PNG figures.")
     add_study_robot(p)

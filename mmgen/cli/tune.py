@@ -24,7 +24,8 @@ COSTS = ("itae", "rms")
 AGGREGATES = ("mean", "worst")
 METHODS = ("derivative-free", "gradient", "auto")
 #: The gains tuned per controller (:data:`mmgen.study.tuned_file.FREE`).
-FREE = {"ntsmc": ("beta", "zeta", "phi"), "ctc": ("k1", "k2"), "pid": ("kp", "ki", "kd")}
+FREE = {"ntsmc": ("beta", "zeta", "phi"), "ctc": ("k1", "k2"), "pid": ("kp", "ki", "kd"),
+        "smc": ("lam", "zeta", "phi")}
 #: The defaults of :class:`mmgen.study.tune.TuneOptions` that the options show.
 DEFAULTS = {"cost": "itae", "weights": (1.0, 1.0, 1.0), "aggregate": "mean", "conditions": 3, "budget": 400,
             "method": "derivative-free", "seed": 0, "span": 100.0, "starts": 1}
@@ -175,7 +176,7 @@ def add_commands(sub, epilog: str) -> None:
                    help=f"cost evaluations per controller (default: {d.budget})")
     p.add_argument("--method", choices=METHODS, default=d.method,
                    help="derivative-free (COBYQA, every law; default), gradient (SLSQP with adjoint gradients "
-                        "of the compiled rollouts), auto (gradient for CTC and PID, derivative-free for NTSMC)")
+                        "of the compiled rollouts), auto (gradient for CTC, PID and SMC, derivative-free for NTSMC)")
     p.add_argument("--starts", type=int, default=d.starts, metavar="K",
                    help="searches per controller: from the eq. 21 start and K - 1 seeded perturbations of it; "
                         "the best is kept and the spread printed (default: 1)")

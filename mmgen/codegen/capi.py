@@ -10,7 +10,8 @@ Gain vectors
     gives every part's offsets), so the header's index macros
     (``<ROBOT>_NTSMC_GAIN_BETA`` ...) cannot drift from the Python side, and
     the defaults (``<ROBOT>_NTSMC_DEFAULT_GAINS``) are the dataclass
-    defaults, which are the paper's gains (``mmgen.study.scenario.PAPER``).
+    defaults, which are the ``paper`` scenario's gains (``mmgen.study.scenario.PAPER``: the
+    paper's own for NTSMC, CTC and PID, its NTSMC's analogue for SMC).
     A part the law derives from another one is not asked of C users: the
     registry's NTSMC vector ends with ``p/q, q/p``; the C function takes
     ``p/q`` only and computes ``q/p = 1 / (p/q)`` itself
@@ -95,7 +96,7 @@ class GainLayout:
         Parts of the registry's vector that the C function computes and
         appends (``q/p`` of NTSMC); their offsets follow ``parts``.
     defaults : (size,) array
-        The dataclass defaults, the paper's gains, in the C layout.
+        The dataclass defaults (the ``paper`` scenario's gains), in the C layout.
     """
 
     controller: str

@@ -8,7 +8,7 @@ robot ``R``:
     The C API: every function's inputs, outputs, shapes (in the size
     macros ``R_NQ``, ``R_NP``, ``R_<CTRL>_NGAIN``) and units, the parameter
     layout and defaults, each controller's gain layout (offset macros
-    ``R_NTSMC_GAIN_BETA`` ...) and the paper's gains
+    ``R_NTSMC_GAIN_BETA`` ...) and the ``paper`` scenario's gains
     (``R_NTSMC_DEFAULT_GAINS`` ...), work sizes as counts (``R_M_SZ_W``, as
     the generated code's own ``_work`` function states them) and in bytes
     (``R_M_WORK_BYTES``), a bound on each call's stack

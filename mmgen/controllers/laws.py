@@ -1,7 +1,7 @@
-"""Tracking controllers: NTSMC, computed torque, PID.
+"""Tracking controllers: NTSMC, computed torque, PID, conventional sliding mode (SMC).
 
-Each law is written once, in :func:`ntsmc_law`, :func:`ctc_law` and
-:func:`pid_law`, for numpy and CasADi arguments alike, registered as a
+Each law is written once, in :func:`ntsmc_law`, :func:`ctc_law`,
+:func:`pid_law` and :func:`smc_law`, for numpy and CasADi arguments alike, registered as a
 :class:`~mmgen.controllers.registry.ControllerSpec` (at the end of this
 module; others register theirs the same way) and built as a
 ``casadi.Function`` (:func:`build_controllers`) so that it goes through the
@@ -26,6 +26,12 @@ per joint.
 
 Computed torque: ``tau = M (qdd_d + K1 edot + K2 e) + C qd + g``.
 
+SMC, the paper's "conventional sliding mode" (a linear surface, asymptotic
+where NTSMC's terminal surface is finite-time), with NTSMC's boundary layer::
+
+    s   = e + edot / lam
+    tau = M(q) (qdd_d + lam edot + zeta sat(s / phi)) + C(q, qd) qd + g(q)
+
 PID: ``tau = S(q) (Kp e + Ki z + Kd edot) + w g(q)`` with ``z = int e dt``
 (controller state). ``form = "literal"`` (S = I, w = 0) is the paper's law
 as printed; ``form = "scaled"`` (S = diag M(q), w = 1) reads the unitless
@@ -42,7 +48,7 @@ import casadi as ca
 import numpy as np
 
 from ..functions import Entry, Port, Registry, state_ports
-from .gains import CTCGains, NTSMCGains, PIDGains
+from .gains import CTCGains, NTSMCGains, PIDGains, SMCGains
 from .registry import CONTROLLERS, ControllerSpec, Design, LawTerms, StartRuleError, controller_specs, register
 
 __all__ = ["sig", "sat", "ntsmc_law", "ctc_law", "pid_law", "build_controllers", "CONTROLLERS"]
@@ -124,6 +130,38 @@ def ntsmc_law(M, nle, e, ed, qdd_d, gains, n: int):
     g = NTSMCGains.unpack(gains, n)
     s = e + sig(ed, g.ratio) / g.beta
     v = qdd_d + g.beta * g.inv_ratio * sig(ed, 2 - g.ratio) + g.zeta * sat(s / g.phi)
+    return _mtimes(M, v) + nle, s
+
+
+def smc_law(M, nle, e, ed, qdd_d, gains, n: int):
+    """Conventional sliding-mode torque and sliding variables (linear surface).
+
+    ``s = e + edot / lam`` and ``tau = M (qdd_d + lam edot + zeta sat(s / phi)) + nle``: on the exact model
+    ``sdot = -(zeta sat(s / phi) + delta) / lam`` for a lumped disturbance ``delta`` (acceleration), so
+    ``zeta`` above the eq. 21 bound of ``|delta|`` brings s into the layer, as for NTSMC; on ``s = 0`` the error
+    decays as ``exp(-lam t)`` (asymptotically) where NTSMC's surface reaches ``e = 0`` in finite time.
+
+    Parameters
+    ----------
+    M : (n, n)
+        Nominal mass matrix at the measured q.
+    nle : (n,)
+        Nominal ``C(q, qd) qd + g(q)``, N or N m.
+    e, ed : (n,)
+        ``q_d - q`` and ``qd_d - qd``, m or rad and m/s or rad/s.
+    qdd_d : (n,)
+        Reference acceleration, m/s^2 or rad/s^2.
+    gains : (3n,) vector
+        Layout of :meth:`SMCGains.to_vector`.
+    n : int
+
+    Returns
+    -------
+    tau, s : (n,) each, N or N m and m or rad
+    """
+    g = SMCGains.unpack(gains, n)
+    s = e + ed / g.lam
+    v = qdd_d + g.lam * ed + g.zeta * sat(s / g.phi)
     return _mtimes(M, v) + nle, s
 
 
@@ -261,6 +299,12 @@ def _ctc_start(D: Design) -> CTCGains:
     return CTCGains(k1=tuple(2 * np.sqrt(k2)), k2=tuple(k2))
 
 
+def _smc_start(D: Design) -> SMCGains:
+    """Zeta by eq. 21 and NTSMC's layer, lam = sqrt(zeta / phi): critically damped inside the layer."""
+    return SMCGains(lam=tuple(np.sqrt(np.asarray(D.stiffness, dtype=float))), zeta=tuple(float(v) for v in D.zeta),
+                    phi=tuple(float(v) for v in D.phi))
+
+
 def _pid_start(D: Design) -> PIDGains:
     """A triple pole at w = sqrt(zeta / phi): Kp = 3 w^2, Ki = w^3, Kd = 3 w (acceleration gains: scaled form)."""
     if D.paper.form != "scaled":
@@ -302,3 +346,14 @@ register(ControllerSpec(
                "scaled": ("1", "1: inertia-scaled with gravity compensation, 0: literal")},
     free=("kp", "ki", "kd"), alias="pid_control", start=_pid_start, orders={"kp": 2, "ki": 3, "kd": 1},
     display=(("kp", "Kp"), ("ki", "Ki"), ("kd", "Kd")), run_label=lambda g: f"PID ({g.form})"))
+# Registered last: the paper's three keep their places in every table, and SMC's rows follow them.
+register(ControllerSpec(
+    name="smc", label="SMC", gains=SMCGains, inputs=_REFERENCE,
+    law=lambda T, g, n: smc_law(T.M, T.nle, T.e, T.ed, T.qdd_d, g, n), sliding=True,
+    doc="Conventional sliding-mode law (linear surface s = e + edot / lam, NTSMC's boundary layer).",
+    gains_doc="lam (n), zeta (n), phi (n)",
+    part_docs={"lam": ("1/s", "slope lam of the sliding surface s = e + edot / lam, > 0"),
+               "zeta": ("m/s^2 or rad/s^2", "switching gain zeta, >= 0"),
+               "phi": ("m or rad", "boundary-layer thickness phi of s, > 0")},
+    free=("lam", "zeta", "phi"), start=_smc_start, orders={"lam": 1, "zeta": 2}, layer=("zeta", "phi"),
+    display=(("zeta", "zeta"), ("lam", "lambda"), ("phi", "phi"))))

@@ -494,12 +494,51 @@ def _summary_markdown(res: Result, designed) -> str:
         over = [n for n, m in zip(res.joint_names, res.eq21["margin_paper"]) if m > 1]
         lines.append(f"* The paper's zeta violates the eq. 21 bound on {', '.join(over) or 'no joint'}; along the "
                      f"run its largest observed ratio is {max(paper.eq21_observed_ratio):.2f}.")
+    lines += _surface_lines(res, designed)
     # Against the first baseline's paper-rule run (CTC in the built-in registry).
     first = next((r for r in res.runs if r.rule == "paper" and r.controller != proposed and not r.diverged), None)
     if first is not None and not designed.diverged:
         lines.append(f"* Chattering (total variation of tau): {proposed_spec().label} with zeta by eq. 21 "
                      f"{designed.chattering / first.chattering:.0f}x {first.label}'s.")
     return "\n".join(lines)
+
+
+def _surface_lines(res: Result, designed) -> list[str]:
+    """The proposed law against each sliding-mode baseline (a linear surface: SMC), rule by rule.
+
+    Each pair is like for like where the rule allows: under ``paper`` the printed NTSMC against the baseline's
+    paper gains (the same zeta and phi for SMC), under ``equal-bandwidth`` the designed NTSMC against the
+    baseline with its zeta and phi, under ``tuned`` the tuned against the tuned.
+    """
+    from .conditions import DESIGNED
+    proposed = proposed_spec().name
+    out = []
+    for rule in res.rules:
+        ok = [r for r in res.runs if r.rule == rule and not r.diverged]
+        if rule == "paper":
+            own = next((r for r in ok if r.controller == proposed and r.label != DESIGNED), None)
+        elif rule == "tuned":
+            own = next((r for r in ok if r.controller == proposed), None)
+        else:
+            own = designed
+        rivals = [r for r in ok if r.controller != proposed and controller_spec(r.controller).layer]
+        if own is None or own.boundary_layer is None:
+            continue
+        for r in rivals:
+            if r.boundary_layer is None:
+                continue
+
+            def reach(run):
+                t = run.boundary_layer["reach_time"]
+                return "never on some joint" if None in t else f"{max(t):.2g} s"
+
+            ratio = rms_norm(r.indices) / rms_norm(own.indices)
+            out.append(f"* Terminal against linear surface, {rule} rule: {own.label} against {r.label}: error-norm "
+                       f"RMS {rms_norm(own.indices):.3g} m against {rms_norm(r.indices):.3g} m ("
+                       + (_times(ratio) + " lower" if ratio >= 1 else _times(1 / ratio) + " higher")
+                       + f" with the terminal surface); boundary layer reached by {reach(own)} against {reach(r)}; "
+                       f"chattering {own.chattering:.3g} N against {r.chattering:.3g} N.")
+    return out
 
 
 #: A region marker: alone on its line (spaces around it allowed), ``<!-- mmgen:KEY -->`` or ``<!-- /mmgen:KEY -->``.

@@ -61,6 +61,11 @@ scenario's)::
     kd = 1.25
     form = "scaled"                  # or "literal"
 
+    [smc]                            # conventional sliding mode; the paper prints none:
+    lam = 40.8                       # NTSMC's zeta and phi, lam = sqrt(zeta / phi)
+    zeta = 15.0
+    phi = 0.009
+
     [design]
     zeta = true                      # add the row "NTSMC, zeta by eq. 21"
     margin = 1.5                     # zeta_i = margin * bound_i
@@ -68,7 +73,7 @@ scenario's)::
 Gains are finite, one number or one per joint, with the signs of
 :data:`mmgen.controllers.gains.GAIN_RULES`: ``beta > 0``, ``zeta >= 0``,
 ``phi > 0``; ``k1 > 0``, ``k2 > 0``; ``kp > 0``, ``ki >= 0`` (0: a PD
-controller), ``kd >= 0``. Tuned-gains files (:func:`mmgen.study.tuned_file.load_tuned`)
+controller), ``kd >= 0``; ``lam > 0`` (SMC). Tuned-gains files (:func:`mmgen.study.tuned_file.load_tuned`)
 are read by the same rules. A controller registered from outside mmgen
 (:func:`mmgen.controllers.registry.register`) has a table of its own name,
 with the fields of its gain dataclass (numbers or per-joint lists, checked
@@ -102,7 +107,7 @@ from typing import Callable
 
 import numpy as np
 
-from ..controllers import CTCGains, NTSMCGains, PIDGains, RandomPerLink, Uniform
+from ..controllers import CTCGains, NTSMCGains, PIDGains, RandomPerLink, SMCGains, Uniform
 from ..controllers.gains import PID_FORMS, gain_rule_violation
 from ..controllers.registry import controller_spec, controller_specs
 from ..errors import SpecError
@@ -177,7 +182,7 @@ class Scenario:
         The plant holds each joint at its position limits by stiff, damped end stops.
     noise_q_std, noise_qd_std : float
         Gaussian measurement noise, m or rad and m/s or rad/s.
-    ntsmc, ctc, pid : NTSMCGains, CTCGains, PIDGains
+    ntsmc, ctc, pid, smc : NTSMCGains, CTCGains, PIDGains, SMCGains
     controller_gains : tuple of (str, gains)
         The tables of other registered controllers the file gives (:func:`scenario_gains` reads them).
     design_zeta : bool
@@ -213,6 +218,7 @@ class Scenario:
     ntsmc: NTSMCGains = field(default_factory=NTSMCGains)
     ctc: CTCGains = field(default_factory=CTCGains)
     pid: PIDGains = field(default_factory=PIDGains)
+    smc: SMCGains = field(default_factory=SMCGains)
     controller_gains: tuple = ()
     design_zeta: bool = True
     design_margin: float = 1.5
@@ -383,6 +389,9 @@ FIELDS: tuple[Field, ...] = (
     Field("pid", "ki", "pid.ki", "gain", _gain("pid", "ki")),
     Field("pid", "kd", "pid.kd", "gain", _gain("pid", "kd")),
     Field("pid", "form", "pid.form", "string", _one_of("form", PID_FORMS)),
+    Field("smc", "lam", "smc.lam", "gain", _gain("smc", "lam")),
+    Field("smc", "zeta", "smc.zeta", "gain", _gain("smc", "zeta")),
+    Field("smc", "phi", "smc.phi", "gain", _gain("smc", "phi")),
     Field("design", "zeta", "design_zeta", "bool"),
     Field("design", "margin", "design_margin", "number",
           lambda v: None if v >= 1 else f"must be >= 1 (zeta at least the bound), got {v}"),
