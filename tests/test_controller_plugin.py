@@ -36,7 +36,7 @@ class PDParts(NamedTuple):
 class PDGains:
     """Kp (1/s^2) and Kd (1/s), acceleration gains per joint or one for all."""
 
-    kp: object = 400.0
+    kp: object = 400    # an integer default: still a gain key (a number or one per joint) in scenario files
     kd: object = 36.0
 
     @staticmethod
@@ -224,17 +224,34 @@ def test_bad_controller_specs_are_refused_naming_the_field():
         register(controller_spec("ctc"))
     with pytest.raises(ValueError, match="unknown controller 'nope'"):
         controller_spec("nope")
+    # A name that is a table or key of scenario files is refused when the study reads one, naming it.
+    from mmgen.errors import SpecError
+    from mmgen.study.scenario import scenario_from_dict
+    register(ControllerSpec(name="payload", **good))
+    try:
+        with pytest.raises(SpecError, match="controller 'payload': its name is a key or table of scenario"):
+            scenario_from_dict({})
+    finally:
+        unregister("payload")
+    assert scenario_from_dict({}).name == "paper"
 
 
 def test_no_module_below_or_in_the_study_branches_on_a_controller_name():
-    """The registry is the one place a controller's facts live for the layers below the study and the study."""
+    """The registry is the one place a controller's facts live for the layers below the study and the study.
+
+    A built-in name may appear as data only: the scenario file's built-in tables (scenario.py checks NTSMC's
+    p and q there) and the sweep summary's ``"ntsmc"`` key (the proposed law's label, a field of sweep.json).
+    """
     root = Path(mmgen.__file__).parent
-    pattern = re.compile(r"""==\s*["'](ntsmc|ctc|pid)["']|["'](ntsmc|ctc|pid)["']\s*==|"""
-                         r"""\bin\s*\(\s*["'](ntsmc|ctc|pid)["']|\bsc\.(ntsmc|ctc|pid)\b""")
+    names = "ntsmc|ctc|pid|smc"
+    pattern = re.compile(rf"""==\s*["']({names})["']|["']({names})["']\s*==|\bin\s*\(\s*["']({names})["']|"""
+                         rf"""\w\.({names})\b|\[\s*["']({names})["']\s*\]""")
+    allowed = {("study/scenario.py", 'groups["ntsmc"].get("p", d.ntsmc.p)'), ("study/sweep_report.py", "r['ntsmc']")}
     offenders = []
     for sub in ("sim", "codegen", "functions", "symbolic", "model", "study"):
         for path in sorted((root / sub).rglob("*.py")):
+            rel = path.relative_to(root).as_posix()
             for i, line in enumerate(path.read_text(encoding="utf-8").splitlines(), 1):
-                if pattern.search(line):
-                    offenders.append(f"{path.relative_to(root)}:{i}: {line.strip()}")
+                if pattern.search(line) and not any(f == rel and text in line for f, text in allowed):
+                    offenders.append(f"{rel}:{i}: {line.strip()}")
     assert not offenders, "\n".join(offenders)

@@ -164,7 +164,8 @@ def add_commands(sub, epilog: str) -> None:
                    help="tuned-gains file to write (default: tuned-SCENARIO.toml, SCENARIO being the adapted "
                         "scenario's name on another ROBOT, e.g. paper-arm3)")
     p.add_argument("--controller", action="append", choices=tuple(FREE), metavar="C",
-                   help="controller to tune, repeatable: ntsmc, ctc, pid (default: all three)")
+                   help=f"controller to tune, repeatable: {', '.join(FREE)} (default: all of them; a controller "
+                        "registered from Python is tuned from Python, mmgen.study.tune.tune)")
     p.add_argument("--cost", choices=COSTS, default=d.cost, help=f"task-space ITAE or RMS (default: {d.cost})")
     p.add_argument("--weights", type=float, nargs=3, default=list(d.weights), metavar=("WX", "WY", "WZ"),
                    help="weights of the x, y, z errors (default: 1 1 1)")

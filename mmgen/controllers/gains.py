@@ -10,8 +10,8 @@ Every gain set checks its values when it is made (finite, and the sign
 rule of :data:`GAIN_RULES`), and ``to_vector`` checks the lengths against
 the robot's n; a gain that breaks a rule raises ``ValueError`` naming the
 class, the gain and the rule. Zero is allowed only where the law keeps its
-meaning without that term: NTSMC ``zeta = 0`` (the equivalent control
-alone), PID ``ki = 0`` (a PD controller) and ``kd = 0`` (no derivative
+meaning without that term: NTSMC's and SMC's ``zeta = 0`` (the equivalent
+control alone), PID ``ki = 0`` (a PD controller) and ``kd = 0`` (no derivative
 term). Scenario and tuned-gains files apply the same table
 (:mod:`mmgen.study.scenario`), so a file is refused with a ``SpecError``
 naming the file and field instead. Gain vectors handed to the laws or the

@@ -51,7 +51,7 @@ from ..functions import Entry, Port, Registry, state_ports
 from .gains import CTCGains, NTSMCGains, PIDGains, SMCGains
 from .registry import CONTROLLERS, ControllerSpec, Design, LawTerms, StartRuleError, controller_specs, register
 
-__all__ = ["sig", "sat", "ntsmc_law", "ctc_law", "pid_law", "build_controllers", "CONTROLLERS"]
+__all__ = ["sig", "sat", "ntsmc_law", "ctc_law", "pid_law", "smc_law", "build_controllers", "CONTROLLERS"]
 
 _CASADI = (ca.SX, ca.MX, ca.DM)
 
@@ -355,5 +355,7 @@ register(ControllerSpec(
     part_docs={"lam": ("1/s", "slope lam of the sliding surface s = e + edot / lam, > 0"),
                "zeta": ("m/s^2 or rad/s^2", "switching gain zeta, >= 0"),
                "phi": ("m or rad", "boundary-layer thickness phi of s, > 0")},
+    # sat(s / phi) has kinks at |s| = phi but a bounded derivative (as the plant's saturation): gradients
+    # exist almost everywhere, as for CTC under saturation.
     free=("lam", "zeta", "phi"), start=_smc_start, orders={"lam": 1, "zeta": 2}, layer=("zeta", "phi"),
     display=(("zeta", "zeta"), ("lam", "lambda"), ("phi", "phi"))))

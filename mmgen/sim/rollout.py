@@ -45,7 +45,7 @@ class Rollout:
     t : (N,) s
     q, qd : (N, n)  true state at the tick
     tau : (N, n)  commanded forces (held over the period)
-    s : (N, n)  NTSMC sliding variables (zeros for other controllers)
+    s : (N, n)  sliding variables of a sliding-mode law (NTSMC, SMC; zeros for the others)
     e : (N, n)  joint error q_d - q (true q)
     ee, ee_ref : (N, 3)  end-effector position and its reference, m
     payload : (N,)  payload mass held, kg

@@ -174,9 +174,9 @@ def _rule_runs(rule: str, sc: Scenario, robot: Robot, P: Prepared, backend: str,
             log.warning("equal-nominal: %s has no frequency orders (ControllerSpec.orders); left out", spec.label)
             continue
         ctrl, base = spec.name, scenario_gains(sc, spec.name)
-        c, rms, ok = match_nominal(lambda c, ctrl=ctrl, base=base: nominal_rms(ctrl, scaled_baseline(base, c)),
-                                   target)
-        g = scaled_baseline(base, c)
+        c, rms, ok = match_nominal(
+            lambda c, ctrl=ctrl, base=base, spec=spec: nominal_rms(ctrl, scaled_baseline(base, c, spec)), target)
+        g = scaled_baseline(base, c, spec)
         runs.append(Run(f"{spec.label_of(base)} [{rule}]", ctrl, g.to_vector(n).tolist(), rule=rule,
                         calibration={"frequency_scale": c, "nominal_rms": rms, "target_nominal_rms": target,
                                      "matched": ok}))

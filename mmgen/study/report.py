@@ -291,7 +291,7 @@ def write_outputs(res: Result, out: Path, *, force: bool = False, figures: bool 
 #: Arrays of a run's ``.npz`` file, with their shapes and units.
 NPZ_FIELDS = {"t": "(N,) s", "q": "(N, n) m or rad", "qd": "(N, n) m/s or rad/s",
               "tau": "(N, n) N or N m, commanded", "tau_applied": "(N, n) N or N m, after saturation",
-              "s": "(N, n) NTSMC sliding variables (zeros for the others)", "e": "(N, n) q_d - q",
+              "s": "(N, n) sliding variables of a sliding-mode law (zeros for the others)", "e": "(N, n) q_d - q",
               "ee": "(N, 3) m, end effector", "ee_ref": "(N, 3) m, its reference", "payload": "(N,) kg"}
 
 
@@ -479,7 +479,7 @@ def _summary_markdown(res: Result, designed) -> str:
         lines.append(f"* {rule} rule: {ntsmc.label} has a lower index than every {rule} baseline, by more than "
                      f"{TIE_RTOL:.0%}, in {wins} of {len(entries)} entries (both conventions); its RMS is "
                      + ", ".join(_times(v) + " lower" if v >= 1 else _times(1 / v) + " higher" for v in ratios)
-                     + f" than the better baseline's in x, y, z. Lowest index per entry: {counts or 'none'}{tied}.")
+                     + f" than the best baseline's in x, y, z. Lowest index per entry: {counts or 'none'}{tied}.")
     bl = designed.boundary_layer
     reach = [t for t in bl["reach_time"] if t is not None]
     lines.append(f"* {designed.label}: its sliding variables enter the boundary layer by t = {max(reach):.1f} s"

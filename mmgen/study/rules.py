@@ -167,11 +167,12 @@ def start_of(spec: ControllerSpec, sc, n: int, eq21: dict, what: str = "the equa
     zero = np.flatnonzero(D.zeta <= 0)
     if spec.role == "baseline" and zero.size:
         names = [joint_names[i] if joint_names is not None else str(i) for i in zero]
+        who = ", ".join(s.label for s in baseline_specs() if s.start is not None)
         raise SpecError(sc.source, "rules", f"{what} matches the stiffness zeta_i / phi_i of "
                                             f"{proposed_spec().label} with zeta by eq. 21, which is 0 on joint(s) "
                                             f"{', '.join(names)} (the scenario's envelope holds no disturbance "
-                                            f"there), so {spec.label} would get no feedback; use a scenario with a "
-                                            "disturbance envelope, or another rule")
+                                            f"there), so the baselines ({who}) would get no feedback; use a "
+                                            "scenario with a disturbance envelope, or another rule")
     try:
         return spec.start(D)
     except StartRuleError as exc:
@@ -194,21 +195,27 @@ def equal_bandwidth_gains(sc, n: int, eq21: dict, joint_names=None) -> dict:
     Returns
     -------
     dict
-        Baseline name -> gains (each spec's start rule, :mod:`mmgen.controllers.registry`).
+        Baseline name -> gains (each spec's start rule, :mod:`mmgen.controllers.registry`); a baseline
+        without a start rule is left out (logged).
 
     Raises
     ------
     SpecError
         See :func:`start_of`.
     """
-    return {spec.name: start_of(spec, sc, n, eq21, "the equal-bandwidth rule", joint_names)
-            for spec in baseline_specs()}
+    out = {}
+    for spec in baseline_specs():
+        if spec.start is None:
+            log.warning("equal-bandwidth: %s has no start rule (ControllerSpec.start); left out", spec.label)
+            continue
+        out[spec.name] = start_of(spec, sc, n, eq21, "the equal-bandwidth rule", joint_names)
+    return out
 
 
-def scaled_baseline(gains, c: float):
+def scaled_baseline(gains, c: float, spec: ControllerSpec | None = None):
     """A baseline's gains with its closed-loop frequencies scaled by ``c`` (see the module docstring).
 
-    Each free gain is multiplied by ``c ** order`` (its spec's ``orders``).
+    Each gain of the spec's ``orders`` is multiplied by ``c ** order``.
 
     Parameters
     ----------
@@ -216,8 +223,11 @@ def scaled_baseline(gains, c: float):
         Of a registered controller with ``orders``.
     c : float
         > 0.
+    spec : ControllerSpec or None
+        The controller (None: the registered one whose gain dataclass ``gains`` is an instance of).
     """
-    spec = next((s for s in controller_specs() if type(gains) is s.gains), None)
+    if spec is None:
+        spec = next((s for s in controller_specs() if type(gains) is s.gains), None)
     if spec is None or not spec.orders:
         raise TypeError(f"no frequency scaling for {gains!r} (its controller's spec has no orders)")
 

@@ -403,15 +403,25 @@ def _finite_numbers(v):
         f"must be a finite number or a flat list of finite numbers (one per joint), got {v!r}"
 
 
+#: Keys a registered controller's name cannot take: it names a table of scenario and tuned-gains files.
+RESERVED_NAMES = frozenset({f.table or f.key for f in FIELDS} | {"format", "scenario", "tune", "result"})
+
+
 def _controller_fields(spec) -> tuple[Field, ...]:
-    """The keys of a registered controller's table: its gain dataclass's fields, by their defaults' types."""
-    if spec.name in {f.table for f in FIELDS}:
-        raise ValueError(f"controller {spec.name!r}: its table would shadow the scenario table [{spec.name}]")
+    """The keys of a registered controller's table: its gain dataclass's fields.
+
+    A free gain (and any field whose default is not a bool, a string or an integer) is a ``gain`` key: a
+    number or one per joint; an integer default that is not tuned (NTSMC's p, q) an ``int`` key.
+    """
+    if spec.name in RESERVED_NAMES:
+        raise SpecError("<registry>", spec.name, f"controller {spec.name!r}: its name is a key or table of scenario "
+                                                 f"and tuned-gains files ({', '.join(sorted(RESERVED_NAMES))}); "
+                                                 "register it under another name")
     out = []
     for f in dataclasses.fields(spec.gains):
         d = f.default if f.default is not dataclasses.MISSING else None
-        kind = "bool" if isinstance(d, bool) else "int" if isinstance(d, int) else \
-            "string" if isinstance(d, str) else "gain"
+        kind = "gain" if f.name in spec.free else "bool" if isinstance(d, bool) else \
+            "string" if isinstance(d, str) else "int" if isinstance(d, int) else "gain"
         out.append(Field(spec.name, f.name, f"{spec.name}.{f.name}", kind,
                          _finite_numbers if kind == "gain" else None))
     return tuple(out)

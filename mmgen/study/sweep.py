@@ -442,7 +442,8 @@ def plan(spec: SweepSpec, robot=None) -> SweepPlan:
     check_against_robot(base, robot.n, len(robot.params), runs=1)
     n = robot.n
     specs = controller_specs()
-    runs_per_point = sum({"paper": len(specs) + 1, "equal-bandwidth": sum(s.role == "baseline" for s in specs),
+    runs_per_point = sum({"paper": len(specs) + 1,
+                          "equal-bandwidth": sum(s.role == "baseline" and s.start is not None for s in specs),
                           "tuned": len(specs)}[r] for r in spec.rules) \
         + ("equal-bandwidth" in spec.rules and "paper" not in spec.rules)
     est = count * runs_per_point * base.steps * TICK_SECONDS

@@ -1,10 +1,10 @@
 """What a sweep found: a robustness summary per controller and heatmaps over pairs of axes.
 
 Per tuning rule, the rows compared are that rule's (the ``paper`` rule:
-the printed gains and NTSMC with zeta by eq. 21; ``tuned``: the three tuned
-controllers; ``equal-bandwidth``: its CTC and PID against NTSMC with zeta
-by eq. 21). "NTSMC" of a rule is NTSMC with zeta by eq. 21, or the tuned
-NTSMC under ``tuned``. A diverged run counts as an infinite index.
+the printed gains and NTSMC with zeta by eq. 21; ``tuned``: every tuned
+controller; ``equal-bandwidth``: its baselines against NTSMC with zeta by
+eq. 21); the baselines are every registered controller but NTSMC. "NTSMC"
+of a rule is NTSMC with zeta by eq. 21, or the tuned NTSMC under ``tuned``. A diverged run counts as an infinite index.
 
 Heatmaps (grid sweeps): for a pair of axes, each cell takes, per
 controller, the worst value of the index over the other axes (the

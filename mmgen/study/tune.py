@@ -41,11 +41,11 @@ conditions
 methods
     ``derivative-free``: scipy's COBYQA (bounds and nonlinear constraints,
     no derivatives), which applies to every law and is what the ``tuned``
-    rule uses for all three controllers; ``gradient``: scipy's SLSQP with
+    rule uses for every controller; ``gradient``: scipy's SLSQP with
     exact gradients of cost and constraints from one discrete adjoint of
     the compiled rollout per condition (:mod:`mmgen.sim.adjoint`; its cost
     does not grow with the number of gains), for laws that are
-    differentiable (CTC, PID); ``auto``: ``gradient`` where the law is differentiable,
+    differentiable (CTC, PID, SMC: their spec's ``smooth``); ``auto``: ``gradient`` where the law is differentiable,
     ``derivative-free`` for NTSMC, whose ``sig(edot)^(1/3)`` has an
     unbounded derivative at ``edot = 0``.
 starts
@@ -430,9 +430,9 @@ class ControllerTuning:
     controller : str
     method : str
         The method that ran.
-    gains : NTSMCGains or CTCGains or PIDGains
-        The best feasible point evaluated (or the least infeasible).
-    start : NTSMCGains or CTCGains or PIDGains
+    gains : gains dataclass instance
+        The best feasible point evaluated (or the least infeasible), of the controller's gain dataclass.
+    start : gains dataclass instance
     cost, start_cost : float
         Normalised by the start's cost (the start is 1).
     start_cost_raw : float
@@ -604,7 +604,8 @@ def tune_controller(robot: Robot, sim, controller: str, start, conditions: list[
         Built for the conditions' tick count.
     controller : str
         A registered controller's name.
-    start : NTSMCGains or CTCGains or PIDGains
+    start : gains dataclass instance
+        Of the controller's gain dataclass.
     conditions : list of Condition
     options : TuneOptions
     chattering_budget : float
@@ -755,7 +756,7 @@ def tune(sc: Scenario, robot: Robot, *, controllers: tuple | None = None,
     robot : Robot
         The robot the scenario names.
     controllers : tuple of str or None
-        Registered controllers (None: all).
+        Registered controllers (None: all that have a start rule).
     options : TuneOptions
     backend : {"c", "casadi"}
     progress : callable or None
@@ -772,11 +773,13 @@ def tune(sc: Scenario, robot: Robot, *, controllers: tuple | None = None,
     """
     options.check()
     t0 = time.perf_counter()
-    P = prepare(sc, robot, backend)
-    controllers = tuple(CONTROLLERS) if controllers is None else tuple(controllers)
+    # None: every registered controller the tuner can start (a spec without a start rule is tuned only by name).
+    controllers = tuple(c for c in CONTROLLERS if controller_spec(c).start is not None) if controllers is None \
+        else tuple(controllers)
     unknown = [c for c in controllers if c not in FREE]
     if unknown:
         raise ValueError(f"unknown controller(s) {unknown}; expected some of {', '.join(FREE)}")
+    P = prepare(sc, robot, backend)
     starts = start_gains(sc, robot, P, controllers)
     conds = tuning_conditions(sc, robot, P, options.conditions, options.seed)
     if sc.uncertainty_mode in ("none", "factor") and sc.payload_mass == 0 and sc.disturbance_amplitude == 0 \
