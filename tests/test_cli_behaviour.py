@@ -188,10 +188,13 @@ def test_an_interrupted_compare_keeps_the_runs_that_finished(tmp_path):
 
 
 def test_an_interrupted_tune_writes_the_controllers_it_finished_as_a_partial_tuned_file(tmp_path):
-    """SIGINT while CTC is being tuned: NTSMC's tuned gains are written (a partial file compare can read)."""
+    """SIGINT while CTC is being tuned: NTSMC's tuned gains are written (a partial file compare can read).
+
+    One process (``--workers 1``), so that the controllers are tuned one after another, NTSMC first.
+    """
     (tmp_path / "short.toml").write_text('name = "short"\nduration = 1.0\n')
-    p = _start(["tune", "--scenario", "short.toml", "--out", "g.toml", "--budget", "300", "--conditions", "1"],
-               tmp_path)
+    p = _start(["tune", "--scenario", "short.toml", "--out", "g.toml", "--budget", "300", "--conditions", "1",
+                "--workers", "1"], tmp_path)
     dog = _watchdog(p, 600)
     before = []
     for line in p.stderr:
@@ -209,6 +212,27 @@ def test_an_interrupted_tune_writes_the_controllers_it_finished_as_a_partial_tun
     from mmgen.study.tune import load_tuned
     tuned = load_tuned(tmp_path / "g.toml", load_scenario(tmp_path / "short.toml"))
     assert "ntsmc" in tuned and "ctc" not in tuned and "pid" not in tuned
+
+
+def test_an_interrupted_parallel_tune_exits_130_with_one_line(tmp_path):
+    """Ctrl-C (SIGINT to the process group) while the controllers are tuned side by side on two processes."""
+    (tmp_path / "short.toml").write_text('name = "short"\nduration = 1.0\n')
+    p = _start(["tune", "--scenario", "short.toml", "--out", "g.toml", "--budget", "300", "--conditions", "1",
+                "--workers", "2"], tmp_path, new_group=True)
+    dog = _watchdog(p, 600)
+    seen = set()
+    for line in p.stderr:
+        if " it " in line:
+            seen.add(line.split()[0])
+        if len(seen) >= 2:  # two controllers' searches are running at once
+            break
+    os.killpg(p.pid, signal.SIGINT)
+    after = p.stderr.read()
+    code = p.wait()
+    dog.cancel()
+    assert code == INTERRUPTED and len(seen) == 2, after
+    lines = [ln for ln in after.splitlines() if ln.startswith("mmgen: interrupted")]
+    assert len(lines) == 1 and "Traceback" not in after, after
 
 
 SWEEP_BASE = """

@@ -334,6 +334,13 @@ def test_several_starts_keep_the_best_report_the_spread_and_do_not_depend_on_the
     one = tune_controller(mm_robot, P.sim, "ctc", start_gains(sc, mm_robot, P)["ctc"], conds, opts,
                           here.chattering_budget, offset=offsets[k])
     assert one.cost == st["costs"][k]
+    # One start each, the controllers side by side on two processes: the same tunings, in the order asked for.
+    one = dataclasses.replace(opts, starts=1)
+    seq = tune(sc, mm_robot, controllers=("pid", "ctc"), options=one)
+    par = tune(sc, mm_robot, controllers=("pid", "ctc"), options=one, workers=2)
+    assert list(par.results) == ["pid", "ctc"]
+    for c in ("pid", "ctc"):
+        assert par.results[c].gains == seq.results[c].gains and par.results[c].cost == seq.results[c].cost
     # The file records the spread.
     text = tuned_text(here)
     assert "starts = 3" in text and "start_costs = [" in text and "gain_spread = " in text

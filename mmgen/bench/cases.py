@@ -23,7 +23,8 @@ from typing import Callable
 
 import numpy as np
 
-from ..controllers import CTCGains, NTSMCGains, PIDGains
+from .._system import usable_cores
+from ..controllers import CONTROLLERS, CTCGains, NTSMCGains, PIDGains
 from ..model.environment import Environment, disturbance_force
 from ..sim import PathSpec, rk4_step
 
@@ -490,7 +491,8 @@ def sweep_cases(quick: bool = False) -> list[Case]:
     spec = dataclasses.replace(full, name="bench", rules=("paper",),
                                axes=(Axis("payload_mass", (0.0, 2.5)), Axis("uncertainty_factor", factors),
                                      Axis("disturbance_frequency", freqs)))
-    rollouts = 2 * len(factors) * len(freqs) * 4
+    per_point = len(CONTROLLERS) + 1  # the paper rule: every controller's paper gains and the eq. 21 design
+    rollouts = 2 * len(factors) * len(freqs) * per_point
     tmp = temporary_folder()
     _KEEP.append(tmp)  # removed with the process
     plans: dict = {}
@@ -510,16 +512,18 @@ def sweep_cases(quick: bool = False) -> list[Case]:
         if table(run(spec, 1)) != table(run(spec, 2)):
             raise AssertionError("sweep: two workers gave a different table than one")
 
-    group = f"sweep throughput: {rollouts // 4} points x 4 runs (paper rule, 20 s rollouts)"
+    group = f"sweep throughput: {rollouts // per_point} points x {per_point} runs (paper rule, 20 s rollouts)"
     cases = [Case(group, f"{w} local worker{'s' if w > 1 else ''}", lambda w=w: run(spec, w),
                   check if w == 1 else (lambda: None), per=rollouts, once=True,
                   note="per rollout: the sweep's wall time over its rollouts") for w in (1, 2)]
     if not quick:
-        n_full = int(np.prod([len(a.values) for a in full.axes])) * 7
-        cores = len(os.sched_getaffinity(0))
+        points = int(np.prod([len(a.values) for a in full.axes]))
+        runs = per_point + len(CONTROLLERS)  # paper and tuned rules
+        n_full = points * runs
+        cores = usable_cores()
         cases.append(Case("sweep: paper-ranges", f"{cores} local workers", lambda: run(full, cores),
                           lambda: plans.setdefault(full.name, plan(full)), once=True,
-                          note=f"{n_full} rollouts (150 points x 7 runs), whole sweep without planning"))
+                          note=f"{n_full} rollouts ({points} points x {runs} runs), whole sweep without planning"))
     return cases
 
 

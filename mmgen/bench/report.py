@@ -308,7 +308,7 @@ def _campaigns(rep: dict) -> list[str]:
               "to its derivative-free method, which also applies to NTSMC's non-smooth law; the `tuned` rule uses "
               "it for every controller."]
     if full:
-        L += ["", f"The `paper-ranges` sweep (150 points x 7 runs = 1050 rollouts of 20 s) took "
+        L += ["", f"The `paper-ranges` sweep ({full['note'].split(',')[0]} of 20 s) took "
                   f"{full['median_s']:.3g} s on this machine ({full['name']}), planning excluded."]
     return L
 

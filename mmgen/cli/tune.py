@@ -40,6 +40,7 @@ def _gain_text(gains, ctrl: str) -> str:
 def cmd_tune(args) -> int:
     import numpy as np
 
+    from .._system import usable_cores
     from ..codegen import check_toolchain
     from ..study.scenario import check_against_robot
     from ..study.tune import NEAR_BEST, TuneOptions, check_tuned_target, tune, write_tuned
@@ -73,7 +74,7 @@ def cmd_tune(args) -> int:
 
     try:
         rep = tune(sc, robot, controllers=controllers, options=opts, backend=args.backend, progress=progress,
-                   workers=args.workers)
+                   workers=args.workers or usable_cores())
     except KeyboardInterrupt as exc:
         raise _interrupted_tune(exc, out, args) from None
     path = write_tuned(rep, out, force=args.force)
@@ -182,7 +183,8 @@ def add_commands(sub, epilog: str) -> None:
                    help="searches per controller: from the eq. 21 start and K - 1 seeded perturbations of it; "
                         "the best is kept and the spread printed (default: 1)")
     p.add_argument("--workers", type=int, metavar="N",
-                   help="local processes for the starts (default: one after another)")
+                   help="local processes for the searches, one per controller and start (default: the cores this "
+                        "process may use; the result does not depend on it)")
     p.add_argument("--seed", type=int, default=d.seed, metavar="N", help=f"seed of the conditions (default: {d.seed})")
     p.add_argument("--chattering-budget", type=float, metavar="N",
                    help="chattering budget, N (default: that of NTSMC with zeta by eq. 21 on the conditions)")

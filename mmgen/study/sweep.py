@@ -81,6 +81,7 @@ import numpy as np
 from filelock import FileLock, Timeout
 from scipy.stats import qmc
 
+from .._system import usable_cores
 from .._version import __version__
 from ..controllers import RandomPerLink, Uniform
 from ..controllers.registry import CONTROLLERS, controller_specs
@@ -942,14 +943,6 @@ def _connect(address: str):
         raise SchedulerError(f"--scheduler {address}: {exc}") from None
 
 
-def _cores() -> int:
-    """Cores this process may use (all of them where the OS cannot say)."""
-    try:
-        return len(os.sched_getaffinity(0))
-    except AttributeError:
-        return os.cpu_count() or 1
-
-
 def run_sweep(spec: SweepSpec, out: Path, *, workers: int | None = None, scheduler: str | None = None,
               resume: bool = False, force: bool = False, backend: str = "c", progress=None,
               plan_: SweepPlan | None = None, robot=None, announce=None) -> dict:
@@ -1050,7 +1043,7 @@ def _run(pl: SweepPlan, out: Path, t0: float, done_keys: set, workers, client, b
         collect([client.submit(run_point, *a, key=f"mmgen-sweep-{pl.keys[a[5]][0]}", pure=False, retries=3)
                  for a in args], as_completed)
     else:
-        n_workers = workers or _cores()
+        n_workers = workers or usable_cores()
         if n_workers <= 1 or total <= 1:
             log.info("sweep: %d points in this process", total)
             for a in args:

@@ -542,48 +542,63 @@ def start_summary(runs: list) -> dict:
 
 
 #: What a forked worker of :func:`_tune_starts` reads (set by the parent before the fork).
-_STARTS: dict = {}
+_JOBS: dict = {}
 
 
-def _one_start(offset) -> "ControllerTuning":
-    c = _STARTS
-    return tune_controller(c["robot"], c["sim"], c["controller"], c["start"], c["conditions"], c["options"],
-                           c["budget"], None, offset=offset)
+def _one_job(job: tuple) -> "ControllerTuning":
+    c = _JOBS
+    ctrl, k, offset = job
+    return tune_controller(c["robot"], c["sim"], ctrl, c["starts"][ctrl], c["conditions"], c["options"], c["budget"],
+                           c["progress"] if k == 0 else None, offset=offset)
 
 
-def _tune_starts(robot, sim, controller, start, conds, options, budget, offsets, workers, progress) -> list:
-    """One search per offset, on ``workers`` forked processes where the platform forks (else one after another)."""
+def _run_jobs(robot, sim, jobs: list, starts: dict, conds, options, budget, workers, progress, finish) -> None:
+    """Every search of ``jobs``, on ``workers`` forked processes where the platform forks (else in order).
+
+    ``jobs`` holds (controller, start index, offset); ``finish(controller, runs)`` is called once all of a
+    controller's searches are in.
+    """
     import multiprocessing
-    workers = max(1, min(int(workers or 1), len(offsets)))
+    workers = max(1, min(int(workers or 1), len(jobs)))
     if workers > 1 and "fork" not in multiprocessing.get_all_start_methods():
-        log.warning("this platform cannot fork: the %d starts of %s run one after another", len(offsets), controller)
+        log.warning("this platform cannot fork: the %d searches run one after another", len(jobs))
         workers = 1
-    def done(k: int, r) -> None:
-        # Progress of a multi-start tuning: one line per finished start (the CLI shows INFO messages).
-        log.info("%s: start %d of %d done: tuned/start %.4g%s, %d evaluations, %.0f s", controller, k + 1,
-                 len(offsets), r.cost, "" if r.feasible else " (infeasible)", r.evaluations, r.wall_seconds)
+    count = {c: sum(j[0] == c for j in jobs) for c, _, _ in jobs}
+    got: dict = {c: [None] * n for c, n in count.items()}
+
+    def done(job, r) -> None:
+        ctrl, k, _ = job
+        got[ctrl][k] = r
+        # One line per finished search (the CLI shows INFO messages).
+        log.info("%s: %s done: tuned/start %.4g%s, %d evaluations, %.0f s", ctrl,
+                 f"start {k + 1} of {count[ctrl]}" if count[ctrl] > 1 else "search", r.cost,
+                 "" if r.feasible else " (infeasible)", r.evaluations, r.wall_seconds)
+        if all(x is not None for x in got[ctrl]):
+            finish(ctrl, got[ctrl])
 
     if workers == 1:
-        out = []
-        for k, o in enumerate(offsets):
-            out.append(tune_controller(robot, sim, controller, start, conds, options, budget,
-                                       progress if k == 0 else None, offset=o))
-            done(k, out[-1])
-        return out
+        for job in jobs:
+            ctrl, k, offset = job
+            if k == 0:
+                log.info("tuning %s (%s, budget %d evaluations x %d conditions)", ctrl, options.method,
+                         options.budget, len(conds))
+            done(job, tune_controller(robot, sim, ctrl, starts[ctrl], conds, options, budget,
+                                      progress if k == 0 else None, offset=offset))
+        return
     from concurrent.futures import ProcessPoolExecutor, as_completed
-    _STARTS.update(robot=robot, sim=sim, controller=controller, start=start, conditions=conds, options=options,
-                   budget=budget)
+    for ctrl in count:
+        sim.load(ctrl)  # compiled (or loaded from the cache) before the fork, not once per worker
+    log.info("tuning %s on %d processes (%s, budget %d evaluations x %d conditions per search)",
+             ", ".join(count), workers, options.method, options.budget, len(conds))
+    _JOBS.update(robot=robot, sim=sim, starts=starts, conditions=conds, options=options, budget=budget,
+                 progress=progress)
     try:
         with ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("fork")) as ex:
-            futures = {ex.submit(_one_start, o): k for k, o in enumerate(offsets)}
-            out = [None] * len(offsets)
+            futures = {ex.submit(_one_job, job): job for job in jobs}
             for fut in as_completed(futures):
-                k = futures[fut]
-                out[k] = fut.result()
-                done(k, out[k])
-            return out
+                done(futures[fut], fut.result())
     finally:
-        _STARTS.clear()
+        _JOBS.clear()
 
 
 def _gains_object(controller: str, base, vector: np.ndarray, n: int):
@@ -760,10 +775,11 @@ def tune(sc: Scenario, robot: Robot, *, controllers: tuple | None = None,
     options : TuneOptions
     backend : {"c", "casadi"}
     progress : callable or None
-        See :func:`tune_controller` (with several starts: of the first start only, when they run here).
+        See :func:`tune_controller`; called for the first start of each controller. With ``workers`` > 1 it
+        runs in the forked worker processes: what it prints shows, what it stores stays there.
     workers : int or None
-        Local processes for the starts of a multi-start tuning (``options.starts`` > 1); None or 1: one after
-        another in this process. The result does not depend on it.
+        Local processes for the searches (every controller's, and each start of a multi-start tuning); None or
+        1: one after another in this process. The result does not depend on it.
 
     Returns
     -------
@@ -797,32 +813,36 @@ def tune(sc: Scenario, robot: Robot, *, controllers: tuple | None = None,
         budget = float(max(chats))
         log.info("chattering budget: %.4g N (%s on the tuning conditions, the worst)", budget, DESIGNED)
     results = {}
-    for ctrl in controllers:
-        log.info("tuning %s (%s, budget %d evaluations x %d conditions)", ctrl, options.method, options.budget,
-                 len(conds))
-        try:
-            if options.starts == 1:
-                results[ctrl] = tune_controller(robot, P.sim, ctrl, starts[ctrl], conds, options, budget, progress)
-            else:
-                k = len(FREE[ctrl]) * robot.n
-                offsets = start_offsets(ctrl, k, options.starts, options.seed, options.span)
-                runs = _tune_starts(robot, P.sim, ctrl, starts[ctrl], conds, options, budget, offsets, workers,
-                                    progress)
-                summary = start_summary(runs)
-                best = runs[summary["best_start"]]
-                best.starts = summary
-                fmt = {k: "-" if summary[k] is None else f"{summary[k]:.4g}" for k in ("best", "median", "worst")}
-                log.info("%s: %d starts, tuned/start best %s (start %d), median %s, worst %s; %d within %g %% of "
-                         "the best, their gains up to %.3gx apart", ctrl, options.starts, fmt["best"],
-                         summary["best_start"], fmt["median"], fmt["worst"], len(summary["near_best"]),
-                         100 * NEAR_BEST, summary["gain_spread"])
-                results[ctrl] = best
-        except KeyboardInterrupt as exc:
-            # The controllers tuned before the signal are a partial tuned file's worth (compare runs the others
-            # with their paper gains): the caller may write them (``exc.partial``).
-            exc.partial = TuneReport(sc, options, budget, [c.description for c in conds], dict(results),
-                                     time.perf_counter() - t0) if results else None
-            raise
+
+    def finish(ctrl: str, runs: list) -> None:
+        if len(runs) == 1:
+            results[ctrl] = runs[0]
+            return
+        summary = start_summary(runs)
+        best = runs[summary["best_start"]]
+        best.starts = summary
+        fmt = {k: "-" if summary[k] is None else f"{summary[k]:.4g}" for k in ("best", "median", "worst")}
+        log.info("%s: %d starts, tuned/start best %s (start %d), median %s, worst %s; %d within %g %% of "
+                 "the best, their gains up to %.3gx apart", ctrl, options.starts, fmt["best"],
+                 summary["best_start"], fmt["median"], fmt["worst"], len(summary["near_best"]),
+                 100 * NEAR_BEST, summary["gain_spread"])
+        results[ctrl] = best
+
+    jobs = [(ctrl, k, o) for ctrl in controllers
+            for k, o in enumerate([None] if options.starts == 1 else
+                                  start_offsets(ctrl, len(FREE[ctrl]) * robot.n, options.starts, options.seed,
+                                                options.span))]
+    try:
+        _run_jobs(robot, P.sim, jobs, starts, conds, options, budget, workers, progress, finish)
+    except KeyboardInterrupt as exc:
+        # The controllers tuned before the signal are a partial tuned file's worth (compare runs the others
+        # with their paper gains): the caller may write them (``exc.partial``).
+        done = {c: results[c] for c in controllers if c in results}
+        exc.partial = TuneReport(sc, options, budget, [c.description for c in conds], done,
+                                 time.perf_counter() - t0) if done else None
+        raise
+    # In the order asked for, whichever finished first.
+    results = {c: results[c] for c in controllers}
     return TuneReport(sc, options, budget, [c.description for c in conds], results, time.perf_counter() - t0)
 
 
