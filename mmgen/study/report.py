@@ -467,7 +467,9 @@ def _summary_markdown(res: Result, designed) -> str:
         entries = [(a, c, k) for a in AXES for c in CONVENTIONS for k in KINDS]
         wins = sum(ntsmc.indices[a][c][k] * (1 + TIE_RTOL) < min(r.indices[a][c][k] for r in base)
                    for a, c, k in entries)
+        # The rule's own rows and the NTSMC it is compared with (the eq. 21 design is listed under "paper").
         rows = [r for r in res.runs if r.rule == rule and not r.diverged]
+        rows += [] if any(r is ntsmc for r in rows) else [ntsmc]
         best, ties = [], []
         for a, c, k in entries:
             low = min(r.indices[a][c][k] for r in rows)
