@@ -214,9 +214,12 @@ def test_an_interrupted_tune_writes_the_controllers_it_finished_as_a_partial_tun
     assert "ntsmc" in tuned and "ctc" not in tuned and "pid" not in tuned
 
 
-def test_an_interrupted_parallel_tune_exits_130_with_one_line(tmp_path):
-    """Ctrl-C (SIGINT to the process group) while the controllers are tuned side by side on two processes."""
-    (tmp_path / "short.toml").write_text('name = "short"\nduration = 1.0\n')
+@pytest.mark.parametrize("how", ["SIGINT to the group", "SIGTERM to mmgen"])
+def test_an_interrupted_parallel_tune_exits_130_with_one_line(tmp_path, how):
+    """Ctrl-C (SIGINT to the process group), or SIGTERM to mmgen alone (its workers are then stopped by it),
+    while the controllers are tuned side by side on two processes: one line, and no search left running (each
+    has seconds to go: 3 s rollouts, a budget of 300)."""
+    (tmp_path / "short.toml").write_text('name = "short"\nduration = 3.0\n')
     p = _start(["tune", "--scenario", "short.toml", "--out", "g.toml", "--budget", "300", "--conditions", "1",
                 "--workers", "2"], tmp_path, new_group=True)
     dog = _watchdog(p, 600)
@@ -226,13 +229,35 @@ def test_an_interrupted_parallel_tune_exits_130_with_one_line(tmp_path):
             seen.add(line.split()[0])
         if len(seen) >= 2:  # two controllers' searches are running at once
             break
-    os.killpg(p.pid, signal.SIGINT)
+    if how.endswith("group"):
+        os.killpg(p.pid, signal.SIGINT)
+    else:
+        p.send_signal(signal.SIGTERM)
+    t0 = time.perf_counter()
     after = p.stderr.read()
     code = p.wait()
+    waited = time.perf_counter() - t0
     dog.cancel()
     assert code == INTERRUPTED and len(seen) == 2, after
+    assert waited < 5, f"{waited:.1f} s from the signal to the exit: the searches were waited for"
     lines = [ln for ln in after.splitlines() if ln.startswith("mmgen: interrupted")]
     assert len(lines) == 1 and "Traceback" not in after, after
+    time.sleep(0.5)
+    assert not _group_members(p.pid), "worker processes left running"  # the group held mmgen and its workers
+
+
+def _group_members(pgid: int) -> list[int]:
+    """Live processes of a process group (Linux /proc; empty where there is none)."""
+    out = []
+    for d in os.listdir("/proc") if os.path.isdir("/proc") else ():
+        try:
+            stat = Path("/proc", d, "stat").read_text()
+        except (OSError, ValueError):
+            continue
+        fields = stat.rsplit(")", 1)[-1].split()  # after "pid (comm)": state, ppid, pgrp, ...
+        if d.isdigit() and len(fields) > 2 and fields[2] == str(pgid) and fields[0] != "Z":
+            out.append(int(d))
+    return out
 
 
 SWEEP_BASE = """

@@ -585,18 +585,28 @@ def _run_jobs(robot, sim, jobs: list, starts: dict, conds, options, budget, work
             done(job, tune_controller(robot, sim, ctrl, starts[ctrl], conds, options, budget,
                                       progress if k == 0 else None, offset=offset))
         return
-    from concurrent.futures import ProcessPoolExecutor, as_completed
     for ctrl in count:
         sim.load(ctrl)  # compiled (or loaded from the cache) before the fork, not once per worker
     log.info("tuning %s on %d processes (%s, budget %d evaluations x %d conditions per search)",
              ", ".join(count), workers, options.method, options.budget, len(conds))
     _JOBS.update(robot=robot, sim=sim, starts=starts, conditions=conds, options=options, budget=budget,
                  progress=progress)
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+    ex = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("fork"))
     try:
-        with ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("fork")) as ex:
-            futures = {ex.submit(_one_job, job): job for job in jobs}
-            for fut in as_completed(futures):
-                done(futures[fut], fut.result())
+        futures = {ex.submit(_one_job, job): job for job in jobs}
+        for fut in as_completed(futures):
+            done(futures[fut], fut.result())
+    except BaseException:
+        # Interrupted (SIGTERM reaches this process only; the CLI's workers ignore SIGINT and SIGTERM, leaving
+        # the decision to this process) or a search failed: stop the searches still running now rather than
+        # after they finish (a search holds no file). The executor keeps its processes in a private mapping.
+        for proc in list(getattr(ex, "_processes", {}).values()):
+            proc.kill()
+        ex.shutdown(wait=False, cancel_futures=True)
+        raise
+    else:
+        ex.shutdown()
     finally:
         _JOBS.clear()
 
