@@ -585,8 +585,8 @@ def test_floating_closed_loop_refusals_name_the_rule():
     plant = robot.plant(dt=1e-3, backend="casadi")
     q0, v0, N = robot.neutral(), np.zeros(robot.nv), 3
     ref = (np.tile(q0, (N, 1)), np.zeros((N, robot.nv)), np.zeros((N, robot.nv)))
-    with pytest.raises(ValueError, match="unknown controller 'smc'"):
-        plant.track("smc", q0, v0, ref)
+    with pytest.raises(ValueError, match="unknown controller 'nope'"):
+        plant.track("nope", q0, v0, ref)
     with pytest.raises(ValueError, match=r"reference qd_d must have shape \(N, 15\)"):
         plant.track("ctc", q0, v0, (ref[0], ref[1][:, :3], ref[2]))
     with pytest.raises(ValueError, match=r"ctc gains must have shape \(30,\)"):

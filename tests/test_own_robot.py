@@ -27,6 +27,7 @@ from pinref import PinRef
 
 import mmgen
 from mmgen import SpecError
+from mmgen.controllers import CONTROLLERS
 from mmgen.sim import resolve
 from mmgen.study import adapt
 from mmgen.study.adapt import adapt_scenario
@@ -309,7 +310,8 @@ def test_tune_on_arm3_then_compare_as_it_suggests(tmp_path):
     assert r.returncode == 0, r.stderr
     assert r.stdout.startswith("scenario 'paper' adapted to robot 'arm3'") and (tmp_path / "tuned-paper-arm3.toml")\
         .is_file(), r.stdout
-    m = re.search(r"compare with: (mmgen compare [^\n(]*?)\s+\((ntsmc, pid): not in the file", r.stdout)
+    others = ", ".join(c for c in CONTROLLERS if c != "ctc")
+    m = re.search(rf"compare with: (mmgen compare [^\n(]*?)\s+\(({others}): not in the file", r.stdout)
     assert m and str(DATA / "arm3.toml") in m.group(1), r.stdout
     r = subprocess.run([sys.executable, "-m", *shlex.split(m.group(1)), "--out", "out", "--backend", "casadi",
                         "--no-figures", "--no-series"], capture_output=True, text=True, cwd=tmp_path, timeout=900)
