@@ -21,7 +21,8 @@ from pathlib import Path
 import numpy as np
 
 from ..codegen import build_shared_library, emit, find_compiler, function_context, function_source, render
-from ..controllers import CONTROLLERS, CTCGains, NTSMCGains, PIDGains
+from ..controllers import CONTROLLERS
+from ..controllers.registry import controller_specs
 from ..functions import op_count
 from ..model.environment import PlantLimits
 from ..robot import load_robot
@@ -114,7 +115,7 @@ def _c_harness(robot, rows, repeats, flags=("-O2",)):
         benches.append(function_context(robot.name, reg[name], name=name,
                                         in_values=[[repr(float(v)) for v in ex[k]] for k in f.name_in()],
                                         out_sizes=[f.nnz_out(i) for i in range(f.n_out())]))
-    gains = {"ctc": CTCGains().to_vector(n), "ntsmc": NTSMCGains().to_vector(n), "pid": PIDGains().to_vector(n)}
+    gains = {spec.name: spec.gains().to_vector(n) for spec in controller_specs()}
     for ctrl in CONTROLLERS:
         step = build_step(reg, n=n, payload_index=robot.layout.payload_index, controller=ctrl, dt=1e-3, substeps=1)
         cname = f"{robot.name}_step_{ctrl}"
