@@ -505,6 +505,12 @@ def _summary_markdown(res: Result, designed) -> str:
     return "\n".join(lines)
 
 
+def _reach(run) -> str:
+    """When the last joint's sliding variable entered the boundary layer."""
+    t = run.boundary_layer["reach_time"]
+    return "never on some joint" if None in t else f"{max(t):.2g} s"
+
+
 def _surface_lines(res: Result, designed) -> list[str]:
     """The proposed law against each sliding-mode baseline (a linear surface: SMC), rule by rule.
 
@@ -529,16 +535,11 @@ def _surface_lines(res: Result, designed) -> list[str]:
         for r in rivals:
             if r.boundary_layer is None:
                 continue
-
-            def reach(run):
-                t = run.boundary_layer["reach_time"]
-                return "never on some joint" if None in t else f"{max(t):.2g} s"
-
             ratio = rms_norm(r.indices) / rms_norm(own.indices)
             out.append(f"* Terminal against linear surface, {rule} rule: {own.label} against {r.label}: error-norm "
                        f"RMS {rms_norm(own.indices):.3g} m against {rms_norm(r.indices):.3g} m ("
                        + (_times(ratio) + " lower" if ratio >= 1 else _times(1 / ratio) + " higher")
-                       + f" with the terminal surface); boundary layer reached by {reach(own)} against {reach(r)}; "
+                       + f" with the terminal surface); boundary layer reached by {_reach(own)} against {_reach(r)}; "
                        f"chattering {own.chattering:.3g} N against {r.chattering:.3g} N.")
     return out
 

@@ -70,6 +70,7 @@ from __future__ import annotations
 import dataclasses
 import logging
 import time
+from collections import Counter
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -541,7 +542,7 @@ def start_summary(runs: list) -> dict:
             "near_best": near, "gain_spread": float(np.exp(spread))}
 
 
-#: What a forked worker of :func:`_tune_starts` reads (set by the parent before the fork).
+#: What a forked worker of :func:`_run_jobs` reads (set by the parent before the fork).
 _JOBS: dict = {}
 
 
@@ -563,7 +564,7 @@ def _run_jobs(robot, sim, jobs: list, starts: dict, conds, options, budget, work
     if workers > 1 and "fork" not in multiprocessing.get_all_start_methods():
         log.warning("this platform cannot fork: the %d searches run one after another", len(jobs))
         workers = 1
-    count = {c: sum(j[0] == c for j in jobs) for c, _, _ in jobs}
+    count = Counter(ctrl for ctrl, _, _ in jobs)
     got: dict = {c: [None] * n for c, n in count.items()}
 
     def done(job, r) -> None:
