@@ -541,7 +541,7 @@ def test_a_table_with_a_foreign_header_is_refused_and_untouched(local, tmp_path,
     raw = ("\n".join([header] + lines[1:9]) + "\n").encode()
     (out / "runs.csv").write_bytes(raw)
     meta = (out / "sweep.json").read_bytes()
-    with pytest.raises(OutputError, match="first line is not the header mmgen writes") as exc:
+    with pytest.raises(OutputError, match="first line is not the header this mmgen writes") as exc:
         run_sweep(spec, out, workers=1, resume=True)
     assert _one_line(exc)
     assert (out / "runs.csv").read_bytes() == raw and (out / "sweep.json").read_bytes() == meta
@@ -590,3 +590,36 @@ def test_the_sweeps_axes_are_the_shared_schemas_condition_columns():
     from mmgen.study.runs_table import CONDITION_COLUMNS, RUN_COLUMNS
     assert list(AXES) == CONDITION_COLUMNS
     assert COLUMNS == ["key", "point", *RUN_COLUMNS, "wall_seconds"]
+
+
+def test_the_summary_counts_near_ties_as_ties_and_reports_saturation_and_chattering_while_tracking():
+    """Hand-made rows with known answers: a 0.3 % lead is a tie, not a win; a diverged run is never lowest; the
+    saturation and chattering counts read the tracking-window columns against the tuned file's budget."""
+    from types import SimpleNamespace
+
+    from mmgen.study.sweep_report import summary, summary_markdown
+    labels = {"N": "ntsmc", "C": "ctc", "P": "pid"}
+    runs = [SimpleNamespace(label=lb, controller=c, rule="tuned") for lb, c in labels.items()]
+    plan_ = SimpleNamespace(spec=SimpleNamespace(rules=("tuned",)), runs=runs, points=[{}] * 4,
+                            chattering_budget=100.0)
+    # point -> label -> (rms_norm, peak |tau|/effort after the transient, chattering there), None: diverged
+    table = {0: {"N": (1.0, 0.9, 50), "C": (1.003, 0.9, 50), "P": (2.0, 0.9, 50)},   # N ahead by 0.3 %: a tie
+             1: {"N": (1.0, 1.2, 50), "C": (1.5, 0.9, 50), "P": (2.0, 0.9, 50)},     # N lowest, but it saturates
+             2: {"N": (1.0, 0.9, 50), "C": (0.5, 0.9, 150), "P": (1.0, 0.9, 50)},    # C lowest, over the budget
+             3: {"N": (1.0, 0.9, 50), "C": (1.0, 0.9, 50), "P": None}}               # N and C equal, P diverged
+    rows = []
+    for i, per in table.items():
+        for lb, v in per.items():
+            row = {"point": str(i), "label": lb, "diverged": "1" if v is None else "0"}
+            if v is not None:
+                row.update({"rms_norm": str(v[0]), "peak_tau_over_limit_tracking": str(v[1]),
+                            "chattering_tracking_N": str(v[2]), "chattering_N": str(v[2]),
+                            **{f"{a}_ITAE": str(v[0]) for a in "xyz"}})
+            rows.append(row)
+    s = summary(plan_, rows)["tuned"]
+    assert s["ntsmc"] == "N" and s["points"] == 4
+    assert s["ntsmc_wins"] == 1 and s["ties"] == 2
+    got = {lb: (v["lowest"], v["saturated"], v["over_budget"], v["diverged"]) for lb, v in s["labels"].items()}
+    assert got == {"N": (1, 1, 0, 0), "C": (1, 0, 1, 0), "P": (0, 0, 0, 1)}
+    md = summary_markdown(plan_, rows)
+    assert "| tuned | C | 1.5 | 1 | 0.5 | 1 | 0 | 1 | 0 |" in md and "near-ties 2" in md

@@ -86,7 +86,8 @@ def test_the_tuner_finds_the_known_optimum_of_a_quadratic_cost(slider, method):
     k2_star = EFFORT / (MASS * E0)  # the force m K2 e0 at t = 0 is the largest of the run
     k1_star = minimize_scalar(lambda k1: _ise(k1, k2_star), bounds=(0.1, 100), method="bounded").x
     start = CTCGains(k1=4.0, k2=20.0)
-    opts = TuneOptions(cost="rms", method=method, budget=80, chattering_budget=1e9)
+    # settle 0: the analytic problem is the whole run, its torque peak at t = 0 the active constraint.
+    opts = TuneOptions(cost="rms", method=method, budget=80, chattering_budget=1e9, settle=0.0)
     res = tune_controller(robot, sim, "ctc", start, [cond], opts, chattering_budget=1e9)
     k1, k2 = res.gains.k1[0], res.gains.k2[0]
     assert res.feasible and res.constraints["torque"] >= -FEASIBILITY_TOL
@@ -205,11 +206,13 @@ def test_the_shipped_tuned_file_states_what_its_gains_do_on_its_own_conditions(m
     shipped, P, starts, conds = _shipped_setup(mm_robot)
     t, n = shipped["tune"], mm_robot.n
     designed = starts["ntsmc"].to_vector(n)
+    k0 = int(np.searchsorted(conds[0].t, t["settle"] - 1e-12))
     chats = [chattering(P.sim.run("ntsmc", x0=c.x0, ref=c.R, noise=c.noise, payload=c.payload, p_true=c.p_true,
                                   p_nom=mm_robot.params, gains=designed, env=c.env, limits=c.limits,
-                                  label=DESIGNED).tau) for c in conds]
+                                  label=DESIGNED).tau[k0:]) for c in conds]
     assert max(chats) == pytest.approx(t["chattering_budget"], rel=ROLLOUT_RTOL)
-    opts = TuneOptions(cost=t["cost"], weights=tuple(t["weights"]), aggregate=t["aggregate"], budget=10)
+    opts = TuneOptions(cost=t["cost"], weights=tuple(t["weights"]), aggregate=t["aggregate"], budget=10,
+                       settle=t["settle"])
     for c in FREE:
         v0 = starts[c].to_vector(n)
         names = GAIN_TYPES[c].unpack(np.arange(len(v0)), n)
@@ -223,11 +226,70 @@ def test_the_shipped_tuned_file_states_what_its_gains_do_on_its_own_conditions(m
         assert ev.cost == pytest.approx(rec["cost"], rel=ROLLOUT_RTOL), c
         margins = [rec["torque_margin"], rec["chattering_margin"], rec["limit_margin"]]
         np.testing.assert_allclose(ev.cons, margins, rtol=ROLLOUT_RTOL, atol=1e-12, err_msg=c)
+        np.testing.assert_allclose(ev.costs, rec["condition_costs"], rtol=ROLLOUT_RTOL, err_msg=c)
+        assert rec["cost_worst"] == pytest.approx(max(rec["condition_costs"]), rel=1e-12)
+        assert rec["evaluations"] <= rec["budget"] == t["budget_per_gain"] * len(free), c
         # What the file claims of its gains holds: feasible, and well below the start's cost.
         assert rec["feasible"] and np.all(ev.cons >= -FEASIBILITY_TOL), c
         assert ev.cost < 0.9, c
         # The gains left the start: the search moved every controller (not a file of start gains).
         assert np.abs(np.log(vs[free]) - np.log(v0[free])).max() > 0.1, c
+
+
+def test_the_cost_and_the_force_constraints_start_at_the_settling_window_and_the_transient_is_apart(mm_robot):
+    """Against scipy's trapezoid over the window: ITAE, RMS and the peak-torque margin from ``settle`` on. The CTC
+    start saturates only in its first milliseconds (the paper's initial offset): over the whole run its torque
+    margin is negative, from 0.5 s positive, and :func:`transient_terms` reports the saturation."""
+    from scipy.integrate import trapezoid
+
+    from mmgen.study.conditions import prepare
+    from mmgen.study.tune import _condition_terms, _rollout_kw, start_gains, transient_terms, tuning_conditions
+    P = prepare(PAPER, mm_robot)
+    c = tuning_conditions(PAPER, mm_robot, P, 1, 0)[0]
+    roll = P.sim.run("ctc", **_rollout_kw(c, mm_robot.params, start_gains(PAPER, mm_robot, P)["ctc"].to_vector(7)))
+    t, e, eff = c.t, c.ee_ref - roll.ee, np.asarray(roll.effort)
+    margins = {}
+    for settle in (0.0, 0.5, 2.0):
+        k = np.flatnonzero(t >= settle - 1e-12)[0]
+        itae, cons, _ = _condition_terms(roll, c, TuneOptions(settle=settle), 1e9)
+        rms, _, _ = _condition_terms(roll, c, TuneOptions(settle=settle, cost="rms"), 1e9)
+        assert itae == pytest.approx(sum(trapezoid(t[k:] * np.abs(e[k:, a]), t[k:]) for a in range(3)), rel=1e-12)
+        ise = sum(trapezoid(e[k:, a] ** 2, t[k:]) for a in range(3))
+        assert rms == pytest.approx(np.sqrt(ise / (t[-1] - t[k])), rel=1e-12)
+        assert cons[0] == pytest.approx(1 - np.max(np.abs(roll.tau[k:]) / eff), rel=1e-12)
+        margins[settle] = cons[0]
+    assert margins[0.0] < 0 < margins[0.5]
+    tr = transient_terms(roll, c, TuneOptions(settle=0.5))
+    assert tr["peak_torque"] == pytest.approx(1 - margins[0.0], rel=1e-12) and tr["saturated_seconds"] > 0
+    k = np.flatnonzero(t >= 0.5 - 1e-12)[0]
+    assert tr["iae"] == pytest.approx(sum(trapezoid(np.abs(e[:k + 1, a]), t[:k + 1]) for a in range(3)), rel=1e-12)
+    with pytest.raises(ValueError, match="settle"):
+        _condition_terms(roll, c, TuneOptions(settle=t[-1]), 1e9)
+
+
+def test_the_tuning_conditions_cover_the_corners_of_the_envelope(mm_robot):
+    """The factor's two ends (lightest plant without payload, heaviest with the design payload), per-link factors
+    inside the range, and initial offsets of the scenario's magnitude with both signs."""
+    from mmgen.controllers import Uniform, scaled_params
+    from mmgen.study.conditions import prepare
+    from mmgen.study.tune import tuning_conditions
+    P = prepare(PAPER, mm_robot)
+    conds = tuning_conditions(PAPER, mm_robot, P, 5, 0)
+    r, lay = PAPER.uncertainty_range, mm_robot.layout
+    np.testing.assert_array_equal(conds[0].p_true, scaled_params(lay, Uniform(1 - r)))
+    np.testing.assert_array_equal(conds[1].p_true, scaled_params(lay, Uniform(1 + r)))
+    assert conds[0].payload.max() == 0 and conds[1].payload.max() == PAPER.payload_design_mass
+    lo, hi = PAPER.disturbance_frequency_range
+    assert conds[0].env.disturbance_frequency == hi and conds[1].env.disturbance_frequency == lo
+    nz = np.abs(lay.values) > 1e-12
+    for c in conds[2:]:
+        ratio = c.p_true[nz] / lay.values[nz]
+        assert np.all((ratio >= 1 - r - 1e-12) & (ratio <= 1 + r + 1e-12))
+        assert np.ptp(ratio) > 0.1  # not one factor for every link
+        assert 0 <= c.payload.max() <= PAPER.payload_design_mass and lo <= c.env.disturbance_frequency <= hi
+    offsets = np.array([c.x0[:7] - P.ref.q[0] for c in conds])
+    np.testing.assert_allclose(np.abs(offsets), np.tile(np.abs(PAPER.initial_offset), (5, 1)), atol=1e-15)
+    assert np.all(np.ptp(np.sign(offsets), axis=0) == 2)  # both signs of every joint's offset
 
 
 def _short_tune_digest(seed: int) -> str:
@@ -345,3 +407,23 @@ def test_several_starts_keep_the_best_report_the_spread_and_do_not_depend_on_the
     text = tuned_text(here)
     assert "starts = 3" in text and "start_costs = [" in text and "gain_spread = " in text
     assert start_summary([r])["gain_spread"] == 1.0
+
+
+def test_compare_runs_every_start_of_the_shipped_file_on_the_same_run(mm_robot):
+    """The shipped file (a multi-start tuning) holds every start's gains; compare rolls each out on the held-out
+    run, the best start's indices are the tuned row's, and the summary says which results hold across them."""
+    from mmgen.study.compare import compare
+    from mmgen.study.report import markdown_tables
+    from mmgen.study.rules import builtin_tuned
+    tuned = load_tuned(builtin_tuned("paper"), PAPER)
+    K = tuned["tune"]["starts"]
+    assert K >= 2 and set(tuned["starts"]) == set(tuned["result"])
+    res = compare(PAPER, mm_robot, rules=("tuned",), tuned=tuned)
+    for c, rows in tuned["starts"].items():
+        rec = tuned["result"][c]
+        assert len(rows) == len(res.start_indices[c]) == len(rec["start_costs"]) == K
+        assert rows[rec["best_start"]] == tuned[c]  # the file's table is its best start
+        row = next(r for r in res.runs if r.rule == "tuned" and r.controller == c)
+        assert res.start_indices[c][rec["best_start"]] == row.indices
+    summary = next(v for k, v in markdown_tables(res).items() if k.endswith("summary"))
+    assert f"Across the {K} starts of each tuned controller's search" in summary

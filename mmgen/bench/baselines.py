@@ -12,9 +12,11 @@ None of this is used by mmgen itself.
 
 from __future__ import annotations
 
+from functools import cached_property
+
 import numpy as np
 
-from ..controllers import PIDGains, ctc_law, ntsmc_law, pid_law
+from ..controllers.registry import controller_spec
 from ..model.environment import Environment, disturbance_force
 from ..model.geometry import rpy_to_matrix
 from ..model.spec import FRICTION_SMOOTHING
@@ -215,16 +217,38 @@ class NumpyNE:
         return out
 
 
+class _LazyTerms:
+    """:class:`mmgen.controllers.registry.LawTerms` whose model terms are computed when a law first reads them."""
+
+    def __init__(self, M, nle, grav, e, ed, qdd_d, z):
+        self._M, self._nle, self._grav = M, nle, grav
+        self.e, self.ed, self.qdd_d, self.z = e, ed, qdd_d, z
+
+    @cached_property
+    def M(self):
+        return np.asarray(self._M())
+
+    @cached_property
+    def nle(self):
+        return np.asarray(self._nle())
+
+    @cached_property
+    def grav(self):
+        return np.asarray(self._grav())
+
+
 def numpy_law(controller: str, M, nle, grav, q, qd, ref, z, gains):
-    """Mmgen's control laws (:mod:`mmgen.controllers.laws`) on numpy models.
+    """A registered controller's law (its spec's ``law``, :mod:`mmgen.controllers.laws`) on numpy models.
 
     ``M``, ``nle`` (= C qd + g) and ``grav`` are callables of no argument,
     from whichever model the baseline uses (Pinocchio, or mmgen's compiled
-    functions for python-control), so a law calls only what it needs.
+    functions for python-control), so a law calls only what it reads (CTC,
+    NTSMC and SMC no gravity vector on its own).
 
     Parameters
     ----------
-    controller : {"ntsmc", "ctc", "pid"}
+    controller : str
+        A registered controller's name.
     M : callable () -> (n, n) array
         Nominal mass matrix at the measured q.
     nle : callable () -> (n,) array
@@ -253,17 +277,10 @@ def numpy_law(controller: str, M, nle, grav, q, qd, ref, z, gains):
         On an unknown controller.
     """
     n = len(q)
+    spec = controller_spec(controller)
     q_d, qd_d, qdd_d = ref[:n], ref[n:2 * n], ref[2 * n:]
-    e, ed = q_d - q, qd_d - qd
-    if controller == "ctc":
-        return ctc_law(M(), nle(), e, ed, qdd_d, gains, n)
-    if controller == "ntsmc":
-        return ntsmc_law(M(), nle(), e, ed, qdd_d, gains, n)[0]
-    if controller == "pid":
-        scaled = bool(PIDGains.unpack(gains, n).scaled)
-        return pid_law(np.diag(M()) if scaled else np.ones(n), grav() if scaled else np.zeros(n), e, ed, z,
-                       gains, n)
-    raise ValueError(f"unknown controller {controller!r}")
+    out = spec.law(_LazyTerms(M, nle, grav, q_d - q, qd_d - qd, qdd_d, z), np.asarray(gains, float), n)
+    return np.asarray(out[0] if spec.sliding else out, float).ravel()
 
 
 def pinocchio_step(ctrl_model, plant_model, friction, x, ref, gains, dt: float, env: Environment, t: float,
@@ -293,7 +310,8 @@ def pinocchio_step(ctrl_model, plant_model, friction, x, ref, gains, dt: float, 
         Time at the start of the step, s (sets the eq. 23 force).
     noise : (2n,) array or None
         Measurement noise added to [q, qd] for the controller; None: none.
-    controller : {"ntsmc", "ctc", "pid"}
+    controller : str
+        A registered controller's name (:func:`numpy_law`).
 
     Returns
     -------

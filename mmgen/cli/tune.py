@@ -27,8 +27,12 @@ METHODS = ("derivative-free", "gradient", "auto")
 FREE = {"ntsmc": ("beta", "zeta", "phi"), "ctc": ("k1", "k2"), "pid": ("kp", "ki", "kd"),
         "smc": ("lam", "zeta", "phi")}
 #: The defaults of :class:`mmgen.study.tune.TuneOptions` that the options show.
-DEFAULTS = {"cost": "itae", "weights": (1.0, 1.0, 1.0), "aggregate": "mean", "conditions": 3, "budget": 400,
-            "method": "derivative-free", "seed": 0, "span": 100.0, "starts": 1}
+DEFAULTS = {"cost": "itae", "weights": (1.0, 1.0, 1.0), "aggregate": "mean", "conditions": 3, "budget": None,
+            "budget_per_gain": 25, "settle": 0.5, "method": "derivative-free", "seed": 0, "span": 100.0,
+            "starts": 1}
+#: The options the JSON summary records.
+_RECORDED = ("cost", "weights", "aggregate", "conditions", "budget", "budget_per_gain", "settle", "method", "seed",
+             "span", "starts")
 
 
 def _gain_text(gains, ctrl: str) -> str:
@@ -52,7 +56,8 @@ def cmd_tune(args) -> int:
     if args.json and args.json != "-":
         check_output_file(args.json, "--json")
     opts = TuneOptions(cost=args.cost, weights=tuple(args.weights), aggregate=args.aggregate,
-                       conditions=args.conditions, budget=args.budget, method=args.method, seed=args.seed,
+                       conditions=args.conditions, budget=args.budget, budget_per_gain=args.budget_per_gain,
+                       settle=args.settle, method=args.method, seed=args.seed,
                        chattering_budget=args.chattering_budget, span=args.span, starts=args.starts)
     try:
         opts.check()
@@ -80,10 +85,11 @@ def cmd_tune(args) -> int:
     path = write_tuned(rep, out, force=args.force)
     data = {"scenario": sc.name, "file": str(path), "chattering_budget": rep.chattering_budget,
             "conditions": rep.conditions, "seconds": rep.seconds,
-            "options": {k: getattr(opts, k) for k in ("cost", "weights", "aggregate", "conditions", "budget",
-                                                      "method", "seed", "span", "starts")},
+            "options": {k: getattr(opts, k) for k in _RECORDED},
             "controllers": {c: {"method": r.method, "cost": r.cost, "start_cost": r.start_cost_raw,
+                                "condition_costs": r.condition_costs, "transient": r.transient,
                                 "feasible": r.feasible, "constraints": r.constraints, "evaluations": r.evaluations,
+                                "budget": r.budget, "converged": r.converged,
                                 "gradient_evaluations": r.gradient_evaluations, "iterations": r.iterations,
                                 "wall_seconds": r.wall_seconds, "rollout_seconds": r.rollout_seconds,
                                 "gradient_seconds": r.gradient_seconds, "message": r.message,
@@ -94,16 +100,25 @@ def cmd_tune(args) -> int:
         emit_json(args.json, data)
     if args.json != "-":
         unit = "m s^2" if opts.cost == "itae" else "m"
-        print(f"\ntuned on {len(rep.conditions)} conditions of the '{sc.name}' envelope ({opts.cost}, "
-              f"{opts.aggregate}); chattering budget {rep.chattering_budget:.4g} N")
-        print(f"{'controller':<12}{'method':<17}{'start cost':>12}{'tuned/start':>13}{'feasible':>10}"
-              f"{'evals':>7}{'iters':>7}{'wall [s]':>10}{'eval [s]':>10}{'grad [s]':>10}")
+        print(f"\ntuned on {len(rep.conditions)} conditions of the '{sc.name}' envelope ({opts.cost} from "
+              f"t = {opts.settle:g} s, {opts.aggregate}); chattering budget {rep.chattering_budget:.4g} N")
+        print(f"{'controller':<12}{'method':<17}{'start cost':>12}{'tuned/start':>13}{'mean':>8}{'worst':>8}"
+              f"{'feasible':>10}{'evals':>11}{'converged':>11}{'wall [s]':>10}{'eval [s]':>10}{'grad [s]':>10}")
         for c, r in rep.results.items():
             grad = "-" if r.gradient_seconds is None else f"{r.gradient_seconds:.3g}"
-            print(f"{c:<12}{r.method:<17}{r.start_cost_raw:>12.4g}{r.cost:>13.4g}{'yes' if r.feasible else 'NO':>10}"
-                  f"{r.evaluations:>7d}{r.iterations:>7d}{r.wall_seconds:>10.1f}{r.rollout_seconds or np.nan:>10.3g}"
+            cc = r.condition_costs or [np.nan]
+            print(f"{c:<12}{r.method:<17}{r.start_cost_raw:>12.4g}{r.cost:>13.4g}{np.mean(cc):>8.3g}"
+                  f"{np.max(cc):>8.3g}{'yes' if r.feasible else 'NO':>10}{f'{r.evaluations}/{r.budget}':>11}"
+                  f"{'yes' if r.converged else 'no':>11}{r.wall_seconds:>10.1f}{r.rollout_seconds or np.nan:>10.3g}"
                   f"{grad:>10}")
-        print(f"(start cost in {unit}; constraints: peak |tau| <= effort, chattering <= budget, no end-stop contact)")
+        print(f"(start cost in {unit}; tuned/start, mean and worst over the conditions normalised by the start's; "
+              "constraints from t = settle: peak |tau| <= effort, chattering <= budget; no end-stop contact)")
+        for c, r in rep.results.items():
+            tr = r.transient
+            if tr.get("iae") is not None:
+                peak = "" if tr["peak_torque"] is None else (f", peak |tau|/effort {tr['peak_torque']:.3g}, "
+                                                             f"saturated {1e3 * tr['saturated_seconds']:.3g} ms")
+                print(f"  {c} transient (t < {opts.settle:g} s, not in the cost): IAE {tr['iae']:.3g} m s{peak}")
         for c, r in rep.results.items():
             print(f"  {c}: {_gain_text(r.gains, c)}")
         for c, r in rep.results.items():
@@ -175,7 +190,14 @@ def add_commands(sub, epilog: str) -> None:
     p.add_argument("--conditions", type=int, default=d.conditions, metavar="N",
                    help=f"conditions sampled from the envelope (default: {d.conditions})")
     p.add_argument("--budget", type=int, default=d.budget, metavar="N",
-                   help=f"cost evaluations per controller (default: {d.budget})")
+                   help="cost evaluations per search, the same for every controller (default: --budget-per-gain "
+                        "times the controller's free gains)")
+    p.add_argument("--budget-per-gain", type=int, default=d.budget_per_gain, metavar="N",
+                   help=f"cost evaluations per free gain and search (default: {d.budget_per_gain}); a search stops "
+                        "earlier where the optimiser's own convergence test says so")
+    p.add_argument("--settle", type=float, default=d.settle, metavar="S",
+                   help=f"s: the cost and the torque and chattering constraints start here; the start-up "
+                        f"transient before it is reported apart (default: {d.settle:g})")
     p.add_argument("--method", choices=METHODS, default=d.method,
                    help="derivative-free (COBYQA, every law; default), gradient (SLSQP with adjoint gradients "
                         "of the compiled rollouts), auto (gradient for CTC, PID and SMC, derivative-free for NTSMC)")

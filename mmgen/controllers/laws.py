@@ -106,6 +106,11 @@ def _mtimes(M, v):
     return ca.mtimes(M, v) if isinstance(M, _CASADI) or isinstance(v, _CASADI) else M @ v
 
 
+def _diag(M):
+    """The diagonal of M, in CasADi or numpy as M is (a numpy law stays numpy)."""
+    return ca.diag(M) if isinstance(M, _CASADI) else np.diag(M)
+
+
 def ntsmc_law(M, nle, e, ed, qdd_d, gains, n: int):
     """NTSMC torque and sliding variables.
 
@@ -337,7 +342,7 @@ register(ControllerSpec(
     display=(("k1", "K1"), ("k2", "K2"))))
 register(ControllerSpec(
     name="pid", label="PID", gains=PIDGains, inputs=("q", "qd", "q_d", "qd_d", "z", "p"),
-    law=lambda T, g, n: pid_law(ca.diag(T.M), T.grav, T.e, T.ed, T.z, g, n),
+    law=lambda T, g, n: pid_law(_diag(T.M), T.grav, T.e, T.ed, T.z, g, n),
     doc="PID law, literal (scaled = 0) or inertia-scaled with gravity compensation (scaled = 1).",
     gains_doc="Kp (n), Ki (n), Kd (n), scaled (0 or 1)",
     part_docs={"kp": ("1/s^2 (scaled) or N/m, N m/rad (literal)", "proportional gain Kp, > 0"),

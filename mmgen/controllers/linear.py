@@ -56,19 +56,26 @@ def plant_statespace(reg, q_star: np.ndarray, p: np.ndarray) -> control.StateSpa
 
 
 def _controller_statespace(reg, name: str, q_star, p, gains) -> control.StateSpace:
-    """Linearised controller with input y = [q, qd] (measured) and output tau - tau*."""
+    """Linearised controller with input y = [q, qd] (measured) and output tau - tau*.
+
+    The law's inputs are matched by name (its spec's ``inputs``); a law that takes the integral ``z`` of
+    the error gets its n integrator states.
+    """
     import control
     n = len(q_star)
     f = reg[name].function
     q, qd, z = ca.SX.sym("q", n), ca.SX.sym("qd", n), ca.SX.sym("z", n)
     zero = np.zeros(n)
-    if name == "pid":
-        tau = f(q, qd, q_star, zero, z, p, gains)
-    else:
-        tau = f(q, qd, q_star, zero, zero, p, gains)
+    given = {"q": q, "qd": qd, "q_d": q_star, "qd_d": zero, "qdd_d": zero, "z": z, "p": p}
+    names = [f.name_in(i) for i in range(f.n_in() - 1)]  # the last input is the gain vector
+    unknown = [k for k in names if k not in given]
+    if unknown:
+        raise ValueError(f"{name}: no linearisation for a law that takes {', '.join(unknown)}")
+    tau = f(*(given[k] for k in names), gains)
+    tau = tau[0] if isinstance(tau, (list, tuple)) else tau
     J = ca.Function("J", [q, qd, z], [ca.jacobian(tau, ca.vertcat(q, qd)), ca.jacobian(tau, z)])
     D, Kz = (np.array(v) for v in J(q_star, zero, zero))
-    if name != "pid":
+    if "z" not in names:
         return control.ss(np.zeros((0, 0)), np.zeros((0, 2 * n)), np.zeros((n, 0)), D)
     # z' = q_d - q, so with y = [q, qd] the integrator input is -q.
     return control.ss(np.zeros((n, n)), np.hstack([-np.eye(n), np.zeros((n, n))]), Kz, D)

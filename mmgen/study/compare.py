@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import logging
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -64,6 +64,11 @@ class Result:
         Wall time of the comparison.
     interrupted : bool
         The comparison was stopped (SIGINT or SIGTERM): ``runs`` holds the runs that finished before.
+    start_indices : dict
+        Under the ``tuned`` rule with a multi-start tuned file: controller -> one entry per start of its
+        search (the file's ``[starts.*]`` gains on the same run), each ``indices[axis][convention][kind]``
+        or None where that start's gains diverge. The tables show the best start's; a report uses these
+        to say which results hold whichever start the search kept.
     """
 
     scenario: Scenario
@@ -77,6 +82,7 @@ class Result:
     seconds: float
     rules: tuple = ("paper",)
     interrupted: bool = False
+    start_indices: dict = field(default_factory=dict)
 
 
 def _boundary_layer(roll: Rollout, phi: np.ndarray, ratio: np.ndarray) -> dict:
@@ -111,8 +117,8 @@ def _boundary_layer(roll: Rollout, phi: np.ndarray, ratio: np.ndarray) -> dict:
     return out
 
 
-def _execute(run: Run, P: Prepared, sc: Scenario, robot: Robot) -> None:
-    """Roll one run out on the prepared conditions and fill in its indices."""
+def _execute(run: Run, P: Prepared, sc: Scenario, robot: Robot, layer: bool = True) -> None:
+    """Roll one run out on the prepared conditions and fill in its indices (``layer``: and the boundary layer's)."""
     n = robot.n
     ee_ref = P.ref.p[:sc.steps]
     log.info("running %s (%d steps, compiled rollout)", run.label, sc.steps)
@@ -131,7 +137,7 @@ def _execute(run: Run, P: Prepared, sc: Scenario, robot: Robot) -> None:
     run.chattering = chattering(roll.tau)
     run.limits = limit_indices(roll, sc.dt)
     spec = controller_spec(run.controller)
-    if spec.layer is not None:
+    if layer and spec.layer is not None:
         g = spec.gains.from_vector(np.array(run.gains), n)
         zeta, phi = (per_joint(getattr(g, f), n, f) for f in spec.layer)
         ratio = observed_ratio(robot.registry("inputs"), robot.layout, roll, P.R[:, 2 * n:], P.p_true, P.env, zeta)
@@ -225,11 +231,13 @@ def compare(sc: Scenario, robot: Robot, *, backend: str = "c", design_zeta: bool
         [designed_run(sc, n, P.eq21)]
     for rule in others:
         runs += _rule_runs(rule, sc, robot, P, backend, tuned)
+    starts: dict = {}
+
     def result(done: list, interrupted: bool = False) -> Result:
         return Result(scenario=sc, runs=done, joint_names=robot.joint_names, joint_units=robot.joint_units,
                       uncertainty_factor=P.factor, eq21=P.eq21, reference_fk_error=P.ref.fk_error,
                       t_release=P.t_release, seconds=time.perf_counter() - t0, rules=tuple(rules),
-                      interrupted=interrupted)
+                      interrupted=interrupted, start_indices=starts)
 
     for k, run in enumerate(runs):
         try:
@@ -238,6 +246,25 @@ def compare(sc: Scenario, robot: Robot, *, backend: str = "c", design_zeta: bool
             # Keep what finished: the caller may write it (``exc.partial``, a Result marked interrupted).
             exc.partial = result(runs[:k], interrupted=True)
             raise
+    if "tuned" in rules and tuned:
+        try:
+            starts.update(_start_indices(tuned, P, sc, robot))
+        except KeyboardInterrupt as exc:
+            exc.partial = result(runs, interrupted=True)
+            raise
     return result(runs)
+
+
+def _start_indices(tuned: dict, P: Prepared, sc: Scenario, robot: Robot) -> dict:
+    """Every start's gains of a multi-start tuned file on the prepared run: controller -> list of indices."""
+    out = {}
+    for ctrl, rows in tuned.get("starts", {}).items():
+        out[ctrl] = []
+        for k, g in enumerate(rows):
+            run = Run(f"{controller_spec(ctrl).label} [tuned, start {k}]", ctrl, g.to_vector(robot.n).tolist(),
+                      rule="tuned")
+            _execute(run, P, sc, robot, layer=False)
+            out[ctrl].append(None if run.diverged else run.indices)
+    return out
 
 

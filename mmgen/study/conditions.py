@@ -168,7 +168,8 @@ class Condition:
 
 def condition(sc: Scenario, robot: Robot, ref: Reference, factor: UncertaintyFactor, factor_rng: np.random.Generator,
               noise_rng: np.random.Generator, *, payload_mass: float | None = None, env: Environment | None = None,
-              t_release: float | None = None, description: dict | None = None) -> Condition:
+              t_release: float | None = None, description: dict | None = None,
+              initial_offset=None) -> Condition:
     """The one way a scenario becomes the conditions of a rollout (compare, tune and sweep all use it).
 
     The true plant's parameters are drawn first (:func:`mmgen.controllers.scaled_params` with
@@ -197,6 +198,8 @@ def condition(sc: Scenario, robot: Robot, ref: Reference, factor: UncertaintyFac
         s; None: ``ref.time_at_fraction(sc.payload_release_fraction, sc.duration)``.
     description : dict or None
         Kept in :attr:`Condition.description`.
+    initial_offset : (n,) array or None
+        rad or m per joint, from the reference's first posture; None: the scenario's.
 
     Returns
     -------
@@ -210,7 +213,8 @@ def condition(sc: Scenario, robot: Robot, ref: Reference, factor: UncertaintyFac
         t_release = ref.time_at_fraction(sc.payload_release_fraction, sc.duration)
     payload = np.where(t < t_release, sc.payload_mass if payload_mass is None else payload_mass, 0.0)
     R = np.hstack([ref.q[:N], ref.qd[:N], ref.qdd[:N]])
-    x0 = np.concatenate([ref.q[0] + np.asarray(sc.initial_offset), np.zeros(n)])
+    offset = np.asarray(sc.initial_offset if initial_offset is None else initial_offset, float)
+    x0 = np.concatenate([ref.q[0] + offset, np.zeros(n)])
     return Condition(dict(description or {}), x0, R, noise, payload, p_true, sc.environment if env is None else env,
                      plant_limits(sc, robot, ref.q[0], p_true), ref.p[:N], t)
 

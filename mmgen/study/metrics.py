@@ -14,10 +14,16 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["PAPER_SAMPLES", "continuous_indices", "paper_indices", "effort", "chattering", "task_indices",
-           "limit_indices"]
+__all__ = ["PAPER_SAMPLES", "TRACKING_FROM", "TIE_RTOL", "continuous_indices", "paper_indices", "effort",
+           "chattering", "task_indices", "limit_indices"]
 
 PAPER_SAMPLES = 1000
+#: s: where tracking begins and the start-up transient (the initial offset's) ends, for the tuner's cost and
+#: constraints (:attr:`mmgen.study.tune.TuneOptions.settle`) and the tables' tracking-window columns.
+TRACKING_FROM = 0.5
+#: Indices within this fraction of each other are a tie in the summaries: a 0.3 % lead decides nothing that a
+#: change of seed, machine or tuning path would not reverse.
+TIE_RTOL = 0.01
 
 
 def _trapz(y, t):
@@ -104,7 +110,7 @@ def _longest_run(mask: np.ndarray) -> int:
     return int((ends - starts).max()) if starts.size else 0
 
 
-def limit_indices(roll, dt: float) -> dict:
+def limit_indices(roll, dt: float, tracking_from: float = TRACKING_FROM) -> dict:
     """How often and how long each joint saturates, and how often it meets an end stop.
 
     Parameters
@@ -113,6 +119,8 @@ def limit_indices(roll, dt: float) -> dict:
         With ``tau`` (commanded), ``effort``, ``lower``, ``upper`` and ``q``.
     dt : float
         Controller period, s.
+    tracking_from : float
+        s: where the tracking window of the ``*_tracking`` entries begins.
 
     Returns
     -------
@@ -122,7 +130,9 @@ def limit_indices(roll, dt: float) -> dict:
         |tau| > effort), ``longest_saturation_s``, ``limit_contacts`` (times a
         joint went beyond a position limit), ``max_overshoot`` (m or rad
         beyond a limit); and over joints: ``max_peak_tau_over_limit``,
-        ``max_saturated_percent``, ``total_limit_contacts``.
+        ``max_saturated_percent``, ``total_limit_contacts``; over the tracking window ``t >= tracking_from``
+        (the start-up transient left out): ``max_peak_tau_over_limit_tracking`` and ``chattering_tracking``
+        (N, :func:`chattering` there).
     """
     n = roll.q.shape[1]
     effort_ = np.asarray(roll.effort, float)
@@ -143,4 +153,9 @@ def limit_indices(roll, dt: float) -> dict:
     out["max_peak_tau_over_limit"] = max(peaks) if peaks else None
     out["max_saturated_percent"] = max(out["saturated_percent"])
     out["total_limit_contacts"] = int(sum(out["limit_contacts"]))
+    k0 = min(int(np.ceil(tracking_from / dt - 1e-9)), len(roll.tau) - 1)
+    lim = np.isfinite(effort_)
+    out["max_peak_tau_over_limit_tracking"] = float(np.max(np.abs(roll.tau[k0:, lim]) / effort_[lim])) \
+        if lim.any() else None
+    out["chattering_tracking"] = chattering(roll.tau[k0:])
     return out

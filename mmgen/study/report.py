@@ -21,6 +21,7 @@ from ..controllers import RandomPerLink, Uniform
 from ..controllers.registry import controller_spec, proposed_spec
 from ..fsutil import atomic_write, describe, output_target
 from .compare import Result
+from .metrics import TIE_RTOL
 from .rules import rms_norm
 from .runs_table import RUN_COLUMNS, RUNS_FORMAT
 
@@ -28,9 +29,6 @@ __all__ = ["format_table", "result_dict", "write_outputs", "strict_json", "markd
            "check_markdown", "AXES", "KINDS", "CONVENTIONS"]
 
 AXES, KINDS, CONVENTIONS = "xyz", ("RMS", "IAE", "ITAE"), ("continuous", "paper")
-#: Indices within this fraction of each other are a tie in the summaries: a 0.3 % lead decides nothing that a
-#: change of seed, machine or tuning path would not reverse.
-TIE_RTOL = 0.01
 
 log = logging.getLogger(__name__)
 
@@ -113,6 +111,7 @@ def result_dict(res: Result) -> dict:
         "joint_names": res.joint_names,
         "rules": list(res.rules),
         "interrupted": res.interrupted,
+        "tuned_start_indices": res.start_indices,
         "runs_format": RUNS_FORMAT,
         "uncertainty_factor": factor_dict(res.uncertainty_factor),
         "payload_release_time": res.t_release,
@@ -194,7 +193,9 @@ def runs_csv(res: Result) -> str:
             row.update({"effort_N2s": r.effort, "chattering_N": r.chattering,
                         "peak_tau_over_limit": lim.get("max_peak_tau_over_limit"),
                         "saturated_percent_max": lim.get("max_saturated_percent"),
-                        "limit_contacts": lim.get("total_limit_contacts")})
+                        "limit_contacts": lim.get("total_limit_contacts"),
+                        "peak_tau_over_limit_tracking": lim.get("max_peak_tau_over_limit_tracking"),
+                        "chattering_tracking_N": lim.get("chattering_tracking")})
         row.update({"frequency_scale": cal.get("frequency_scale"), "nominal_rms_m": cal.get("nominal_rms"),
                     "target_nominal_rms_m": cal.get("target_nominal_rms"), "calibration_matched": cal.get("matched"),
                     "tuning_cost": cal.get("tuned_cost"), "tuning_feasible": cal.get("feasible")})
@@ -482,6 +483,8 @@ def _summary_markdown(res: Result, designed) -> str:
                      f"{TIE_RTOL:.0%}, in {wins} of {len(entries)} entries (both conventions); its RMS is "
                      + ", ".join(_times(v) + " lower" if v >= 1 else _times(1 / v) + " higher" for v in ratios)
                      + f" than the best baseline's in x, y, z. Lowest index per entry: {counts or 'none'}{tied}.")
+        if rule == "tuned" and res.start_indices:
+            lines.append(_across_starts(res, rows, entries))
     bl = designed.boundary_layer
     reach = [t for t in bl["reach_time"] if t is not None]
     lines.append(f"* {designed.label}: its sliding variables enter the boundary layer by t = {max(reach):.1f} s"
@@ -503,6 +506,36 @@ def _summary_markdown(res: Result, designed) -> str:
         lines.append(f"* Chattering (total variation of tau): {proposed_spec().label} with zeta by eq. 21 "
                      f"{designed.chattering / first.chattering:.0f}x {first.label}'s.")
     return "\n".join(lines)
+
+
+def _across_starts(res: Result, rows: list, entries: list) -> str:
+    """Which entries' lowest index holds whichever start each controller's tuning kept (a summary bullet).
+
+    An entry holds when the winner's worst start is lower, by more than :data:`TIE_RTOL`, than every other
+    row's best start (a row without starts counts with its one value).
+    """
+    by = {}
+    for r in rows:
+        got = [ix for ix in res.start_indices.get(r.controller, []) if ix is not None] if r.rule == "tuned" else []
+        by[r.label] = got or [r.indices]
+    held, moved = 0, []
+    for a, c, k in entries:
+        vals = {lb: [ix[a][c][k] for ix in v] for lb, v in by.items()}
+        win = min(rows, key=lambda r: r.indices[a][c][k]).label
+        others = [lb for lb in vals if lb != win]
+        rivals = [lb for lb in others if min(vals[lb]) <= max(vals[win]) * (1 + TIE_RTOL)]
+        if rivals:
+            moved.append(f"{a} {k} ({c}): {win} against {' and '.join(rivals)}")
+        else:
+            held += 1
+    counts = sorted({len(v) for c, v in res.start_indices.items()})
+    per = "/".join(str(n) for n in counts)
+    diverged = sum(ix is None for v in res.start_indices.values() for ix in v)
+    return (f"* Across the {per} starts of each tuned controller's search (the tuned file's `[starts.*]` gains on "
+            f"the same run{f'; {diverged} diverge' if diverged else ''}): the lowest index holds whichever start "
+            f"each search kept in {held} of {len(entries)} entries (the winner's worst start lower than every "
+            f"other's best by more than {TIE_RTOL:.0%})" + ("; in the others the ranges overlap: "
+                                                              + "; ".join(moved) if moved else "") + ".")
 
 
 def _reach(run) -> str:

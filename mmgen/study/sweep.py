@@ -328,6 +328,9 @@ class SweepPlan:
         Per point, per run: the row's key.
     notes : list of str
         What sizing the scenario (and a built-in sweep's axes) for another robot chose (:func:`plan`).
+    chattering_budget : float or None
+        N: the tuned file's chattering budget (its ``[tune]`` record), which the summary counts the points
+        over; None without a tuned rule.
     """
 
     spec: SweepSpec
@@ -338,6 +341,7 @@ class SweepPlan:
     fingerprint: str
     keys: list = field(default_factory=list)
     notes: list = field(default_factory=list)
+    chattering_budget: float | None = None
 
 
 def _fmt_values(values) -> str:
@@ -467,7 +471,7 @@ def plan(spec: SweepSpec, robot=None) -> SweepPlan:
         ratios = {f: float(np.max(bound.cases[(f, base.payload_mass)] / zp)) for f in (1 - r, 1 + r)}
         base = dataclasses.replace(base, uncertainty_mode="factor", uncertainty_factor=max(ratios, key=ratios.get))
     # The runs compare makes of each rule (mmgen.study.conditions), every one listed under its rule here.
-    made = []
+    made, chat_budget = [], None
     for rule in spec.rules:
         if rule == "paper":
             made += [(rule, r) for r in paper_runs(base, n, eq21, True, CONTROLLERS)]
@@ -480,6 +484,8 @@ def plan(spec: SweepSpec, robot=None) -> SweepPlan:
             tuned = load_tuned(tuned_file, base)
             check_tuned_fit(tuned, n, robot)
             made += [(rule, r) for r in tuned_runs(base, n, tuned)]
+            b = tuned["tune"].get("chattering_budget")
+            chat_budget = float(b) if isinstance(b, (int, float)) and not isinstance(b, bool) else None
     runs: list[RunDef] = [RunDef(r.label, r.controller, rule, list(r.gains)) for rule, r in made]
     points = _points(spec)
     for p in points:
@@ -487,7 +493,7 @@ def plan(spec: SweepSpec, robot=None) -> SweepPlan:
             raise SpecError(src, "axes.random_seed", "random factors need the base scenario's uncertainty.range > 0")
     fp = _hash({"scenario": dataclasses.asdict(base), "robot": robot.spec,
                 "runs": [dataclasses.asdict(r) for r in runs], "version": __version__})
-    pl = SweepPlan(spec, base, robot.spec, runs, points, fp, notes=notes)
+    pl = SweepPlan(spec, base, robot.spec, runs, points, fp, notes=notes, chattering_budget=chat_budget)
     pl.keys = [[_hash({"fp": fp, "index": i, "point": p, "run": r.label}) for r in runs]
                for i, p in enumerate(points)]
     return pl
@@ -609,7 +615,9 @@ def run_point(base: Scenario, robot_spec, point: dict, runs: list, keys: list, i
                     "effort_N2s": effort(roll.t, roll.tau), "chattering_N": chattering(roll.tau),
                     "peak_tau_over_limit": lim["max_peak_tau_over_limit"],
                     "saturated_percent_max": lim["max_saturated_percent"],
-                    "limit_contacts": lim["total_limit_contacts"], "wall_seconds": time.perf_counter() - t0})
+                    "limit_contacts": lim["total_limit_contacts"],
+                    "peak_tau_over_limit_tracking": lim["max_peak_tau_over_limit_tracking"],
+                    "chattering_tracking_N": lim["chattering_tracking"], "wall_seconds": time.perf_counter() - t0})
         rows.append(row)
     return rows
 
@@ -832,7 +840,8 @@ def _prepare_folder(out: Path, marker: dict, resume: bool, force: bool) -> set:
         except OSError as exc:
             raise OutputError(f"{table}: cannot be read ({describe(exc)})") from None
         if scan.header == "foreign":
-            raise OutputError(f"{table}: its first line is not the header mmgen writes, so its rows cannot be "
+            raise OutputError(f"{table}: its first line is not the header this mmgen writes (an older mmgen's "
+                              f"table has other columns; runs format {RUNS_FORMAT}), so its rows cannot be "
                               "trusted; it is left as it was: move it away to start the table again")
     try:
         out.mkdir(parents=True, exist_ok=True)

@@ -23,6 +23,7 @@ import numpy as np
 from ..controllers.registry import proposed_spec
 from .compare import DESIGNED
 from .figures import _pyplot, save_figure
+from .metrics import TIE_RTOL, TRACKING_FROM
 from .sweep import AXES, SweepPlan
 
 __all__ = ["INDICES", "rule_rows", "summary", "summary_markdown", "summary_text", "write_heatmaps", "cells"]
@@ -58,6 +59,21 @@ def rule_rows(plan: SweepPlan, rule: str) -> tuple[list[str], str, list[str]]:
     return labels, ntsmc, base
 
 
+def _lowest(tab: dict, i: int, labels: list, index: str) -> str | None:
+    """The label lowest at point i by more than :data:`TIE_RTOL` below every other; None on a near-tie."""
+    vals = sorted((_value(tab[(i, lb)], index), k, lb) for k, lb in enumerate(labels))
+    if len(vals) == 1:
+        return vals[0][2]
+    (v0, _, lb0), (v1, _, _) = vals[0], vals[1]
+    return lb0 if v0 * (1 + TIE_RTOL) < v1 or (math.isfinite(v0) and not math.isfinite(v1)) else None
+
+
+def _number(row: dict, column: str) -> float | None:
+    """A numeric cell of a row (None where empty or diverged)."""
+    v = row.get(column)
+    return None if v in (None, "") or str(row.get("diverged")) in ("1", "True") else float(v)
+
+
 def _table(rows: list[dict]) -> dict:
     """(point, label) -> row."""
     return {(int(r["point"]), r["label"]): r for r in rows}
@@ -77,27 +93,45 @@ def summary(plan: SweepPlan, rows: list[dict], index: str = "rms_norm") -> dict:
     Returns
     -------
     dict
-        ``rule -> {"labels": {label: {"worst", "median", "best", "diverged"}}, "ntsmc", "ntsmc_wins", "points"}``.
+        ``rule -> {"labels": {label: {"worst", "median", "best", "diverged", "finite", "lowest", "saturated",
+        "over_budget"}}, "ntsmc", "ntsmc_wins", "ties", "points"}``: ``ntsmc_wins`` counts the points where
+        the rule's NTSMC is lower than every baseline by more than :data:`TIE_RTOL`, ``lowest`` those where
+        the label is lowest of all the rule's labels by that margin and ``ties`` those where no label is;
+        ``saturated`` the points where the commanded force exceeds a limit in the tracking window (t >=
+        :data:`TRACKING_FROM`), ``over_budget`` those whose chattering there exceeds the tuned file's
+        budget (None without one).
     """
     tab = _table(rows)
+    budget = plan.chattering_budget
     out = {}
     for rule in plan.spec.rules:
         labels, ntsmc, base = rule_rows(plan, rule)
         per = {}
         for lb in labels:
-            v = np.array([_value(tab[(i, lb)], index) for i in range(len(plan.points)) if (i, lb) in tab])
+            mine = [tab[(i, lb)] for i in range(len(plan.points)) if (i, lb) in tab]
+            v = np.array([_value(r, index) for r in mine])
             fin = v[np.isfinite(v)]
+            peaks = [_number(r, "peak_tau_over_limit_tracking") for r in mine]
+            chats = [_number(r, "chattering_tracking_N") for r in mine]
             per[lb] = {"worst": float(v.max()) if v.size else None,
                        "median": float(np.median(v)) if v.size else None,
                        "best": float(v.min()) if v.size else None,
-                       "diverged": int(np.sum(~np.isfinite(v))), "finite": int(fin.size)}
-        wins = 0
-        points = 0
+                       "diverged": int(np.sum(~np.isfinite(v))), "finite": int(fin.size), "lowest": 0,
+                       "saturated": sum(p is not None and p > 1 for p in peaks),
+                       "over_budget": None if budget is None else sum(c is not None and c > budget for c in chats)}
+        wins = ties = points = 0
         for i in range(len(plan.points)):
             if all((i, lb) in tab for lb in [ntsmc, *base]):
                 points += 1
-                wins += _value(tab[(i, ntsmc)], index) < min(_value(tab[(i, lb)], index) for lb in base)
-        out[rule] = {"labels": per, "ntsmc": ntsmc, "ntsmc_wins": int(wins), "points": points}
+                wins += _value(tab[(i, ntsmc)], index) * (1 + TIE_RTOL) < min(_value(tab[(i, lb)], index)
+                                                                             for lb in base)
+            if all((i, lb) in tab for lb in labels):
+                low = _lowest(tab, i, labels, index)
+                if low is None:
+                    ties += 1
+                else:
+                    per[low]["lowest"] += 1
+        out[rule] = {"labels": per, "ntsmc": ntsmc, "ntsmc_wins": int(wins), "ties": ties, "points": points}
     return out
 
 
@@ -113,8 +147,8 @@ def summary_text(plan: SweepPlan, rows: list[dict]) -> str:
     w = max(len(lb) for r in s.values() for lb in r["labels"]) + 2
     lines = ["robustness summary: RMS of the task-space error norm over the points [m]"]
     for rule, r in s.items():
-        lines.append(f"\n{rule} rule: {r['ntsmc']} beats every baseline at {r['ntsmc_wins']} of {r['points']} "
-                     "points")
+        lines.append(f"\n{rule} rule: {r['ntsmc']} beats every baseline by more than {TIE_RTOL:.0%} at "
+                     f"{r['ntsmc_wins']} of {r['points']} points")
         lines.append(f"  {'controller':<{w}}{'worst':>12}{'median':>12}{'best':>12}{'diverged':>10}")
         for lb, v in r["labels"].items():
             lines.append(f"  {lb:<{w}}{v['worst']:>12.4g}{v['median']:>12.4g}{v['best']:>12.4g}{v['diverged']:>10d}")
@@ -129,20 +163,36 @@ def summary_markdown(plan: SweepPlan, rows: list[dict]) -> str:
     plan : SweepPlan
     rows : list of dict
     """
-    lines = ["| rule | controller | worst RMS, m | median RMS, m | best RMS, m | diverged |",
-             "|---|---|---|---|---|---|"]
     s = summary(plan, rows)
+    chat = plan.chattering_budget is not None
+    lines = ["| rule | controller | worst RMS, m | median RMS, m | best RMS, m | lowest RMS at | "
+             f"saturates after {TRACKING_FROM:g} s at |" + (" over the chattering budget at |" if chat else "")
+             + " diverged |", "|---|---|---|---|---|---|---|" + ("---|" if chat else "") + "---|"]
     for rule, r in s.items():
         for lb, v in r["labels"].items():
             lines.append(f"| {rule} | {lb} | {v['worst']:.3g} | {v['median']:.3g} | {v['best']:.3g} | "
-                         f"{v['diverged']} |")
+                         f"{v['lowest']} | {v['saturated']} |" + (f" {v['over_budget']} |" if chat else "")
+                         + f" {v['diverged']} |")
+    lines.append("")
+    lines.append(f"Counts are points of {len(plan.points)}; \"lowest\" means lower than every other row of the rule "
+                 f"by more than {TIE_RTOL:.0%} (a near-tie counts for none); \"saturates\" that some commanded "
+                 f"force exceeds its limit after the {TRACKING_FROM:g} s start-up transient"
+                 + (f"; the chattering budget is the tuned file's, {plan.chattering_budget:.4g} N over the same "
+                    "window" if chat else "") + ".")
     lines.append("")
     for index in INDICES:
         si = summary(plan, rows, index)
         lines.append("* " + index + ": " + "; ".join(
-            f"{rule} rule, {r['ntsmc']} lowest at {r['ntsmc_wins']} of {r['points']} points"
+            f"{rule} rule, {r['ntsmc']} lowest by more than {TIE_RTOL:.0%} at {r['ntsmc_wins']} of {r['points']} "
+            f"points against its baselines; lowest of all: {_lowest_counts(r)}, near-ties {r['ties']}"
             for rule, r in si.items()) + ".")
     return "\n".join(lines)
+
+
+def _lowest_counts(r: dict) -> str:
+    """"CTC 12, SMC 3" from a rule's summary (most first), "none" when every point is a near-tie."""
+    got = sorted(((v["lowest"], lb) for lb, v in r["labels"].items() if v["lowest"]), key=lambda x: -x[0])
+    return ", ".join(f"{lb} {k}" for k, lb in got) or "none"
 
 
 def cells(plan: SweepPlan, rows: list[dict], rule: str, index: str, ax_a: str, ax_b: str) -> dict:
@@ -161,8 +211,8 @@ def cells(plan: SweepPlan, rows: list[dict], rule: str, index: str, ax_a: str, a
     dict
         ``{"a": values, "b": values, "worst": {label: (len(a), len(b)) array}, "wins": {label: (len(a),
         len(b)) int array}, "points": (len(a), len(b)) int array}``: ``wins`` counts the points of the
-        cell (over the other axes) where the label has the lowest value of all the rule's labels (the
-        first in the rule's order on an exact tie), ``points`` those where every label ran.
+        cell (over the other axes) where the label is lower than all the rule's other labels by more than
+        :data:`TIE_RTOL`, ``ties`` those where none is, ``points`` those where every label ran.
     """
     tab = _table(rows)
     labels, _, _ = rule_rows(plan, rule)
@@ -171,6 +221,7 @@ def cells(plan: SweepPlan, rows: list[dict], rule: str, index: str, ax_a: str, a
     worst = {lb: np.full((len(va), len(vb)), np.nan) for lb in labels}
     wins = {lb: np.zeros((len(va), len(vb)), dtype=int) for lb in labels}
     points = np.zeros((len(va), len(vb)), dtype=int)
+    ties = np.zeros((len(va), len(vb)), dtype=int)
     for i, p in enumerate(plan.points):
         ia, ib = va.index(p[ax_a]), vb.index(p[ax_b])
         for lb in labels:
@@ -180,8 +231,12 @@ def cells(plan: SweepPlan, rows: list[dict], rule: str, index: str, ax_a: str, a
                 worst[lb][ia, ib] = v if np.isnan(cur) else max(cur, v)
         if all((i, lb) in tab for lb in labels):
             points[ia, ib] += 1
-            wins[min(labels, key=lambda lb: _value(tab[(i, lb)], index))][ia, ib] += 1
-    return {"a": va, "b": vb, "worst": worst, "wins": wins, "points": points}
+            low = _lowest(tab, i, labels, index)
+            if low is None:
+                ties[ia, ib] += 1
+            else:
+                wins[low][ia, ib] += 1
+    return {"a": va, "b": vb, "worst": worst, "wins": wins, "points": points, "ties": ties}
 
 
 def _axis_label(name: str) -> str:
@@ -262,7 +317,8 @@ def write_heatmaps(plan: SweepPlan, rows: list[dict], out: Path) -> list[Path]:
                     if np.isfinite(v):
                         ax.text(i, j, f"{c['wins'][labels[int(v)]][i, j]}/{c['points'][i, j]}", ha="center",
                                 va="center", fontsize=7, color="white")
-                ax.set_title(f"lowest worst-case {index} ({rule} rule); cells: points where it is lowest",
+                ax.set_title(f"lowest worst-case {index} ({rule} rule); cells: points where it is lowest\n"
+                             f"by more than {TIE_RTOL:.0%} ({int(c['ties'].sum())} near-ties count for none)",
                              fontsize=9)
                 ratio = c["worst"][ntsmc] / np.min(np.stack([c["worst"][lb] for lb in base]), axis=0)
                 ax2 = axes[k, 1]

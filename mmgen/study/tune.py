@@ -6,16 +6,29 @@ envelope, subject to constraints that are the same for every controller:
 
 cost
     ``itae``: sum over x, y, z of ``w_a int t |e_a| dt`` (m s^2), or ``rms``:
-    ``sqrt(sum_a w_a RMS_a^2)`` (m), with ``e = ee_ref - ee``; the mean over
-    the conditions, or the worst (``aggregate = "worst"``). Reported
-    normalised by the start point's cost.
+    ``sqrt(sum_a w_a RMS_a^2)`` (m), with ``e = ee_ref - ee``, taken over
+    the tracking window ``t >= settle`` (default 0.5 s); the mean over the
+    conditions, or the worst (``aggregate = "worst"``); both are reported
+    whichever is optimised. Reported normalised by the start point's cost.
+settling window
+    The initial offset's transient dominates any index over the whole run
+    (with the paper's offsets it holds 72-100 % of the integrated squared
+    error, and every controller's peak torque falls in its first
+    millisecond), so a cost over the whole run tunes the first second and
+    a torque constraint over it is decided by the first tick. The cost and
+    the peak-torque and chattering constraints therefore start at
+    ``settle``; the transient is reported on its own
+    (:func:`transient_terms`: its IAE, its peak ``|tau|/effort`` and how
+    long it saturates; the plant saturates the forces there as the
+    scenario's limits say).
 constraints (in every condition)
-    peak ``|tau_i| <= effort_i`` of the commanded force (so the tuned
-    controller never saturates its actuators); chattering index
-    (:func:`mmgen.study.metrics.chattering`, N) ``<= budget``, by default
-    the chattering of NTSMC with zeta by eq. 21 on the same conditions (no
-    tuned controller chatters more than the paper's design); no joint-limit
-    contact: ``lower_i <= q_i <= upper_i`` on every joint with limits. The
+    peak ``|tau_i| <= effort_i`` of the commanded force over the window (so
+    the tuned controller does not saturate its actuators while it tracks);
+    chattering index (:func:`mmgen.study.metrics.chattering`, N, over the
+    window) ``<= budget``, by default the chattering of NTSMC with zeta by
+    eq. 21 on the same conditions and window (no tuned controller chatters
+    more than the paper's design); no joint-limit contact over the whole
+    run: ``lower_i <= q_i <= upper_i`` on every joint with limits. The
     force and position constraints use the limits the plant applies: a
     scenario that turns saturation or end stops off (``[limits]``) tunes
     without them.
@@ -29,15 +42,20 @@ Parameters
     eq. 21, CTC and PID from the equal-bandwidth rule
     (:mod:`mmgen.study.rules`).
 conditions
-    ``conditions`` points of a Latin hypercube (seeded by ``seed``) over the
-    uncertainty factor ``[1 - range, 1 + range]`` (random per-link factors
-    for ``mode = "random"``), the payload ``[0, design_mass]`` kg and
-    ``w_d`` over ``frequency_range``; measurement noise drawn from the seed
-    too. The scenario's own run (its seed and point of the envelope) is not
-    among them: ``mmgen compare`` evaluates tuned gains on held-out
-    conditions, unless the scenario has no envelope to sample (no
-    uncertainty range, payload, disturbance or noise, as ``nominal``): then
-    every condition is the scenario's own, and :func:`tune` says so.
+    ``conditions`` conditions that cover the envelope (:func:`tuning_conditions`):
+    two corners (the uniform factor ``1 - range`` with no payload and the
+    highest ``w_d``, ``1 + range`` with the design payload and the lowest),
+    then a Latin hypercube (seeded by ``seed``) over the payload
+    ``[0, design_mass]`` kg and ``w_d`` over ``frequency_range`` with random
+    per-link factors in ``[1 - range, 1 + range]``; every condition's
+    initial offset has the scenario's magnitudes (its own signs, their
+    mirror image, then seeded signs);
+    measurement noise drawn from the seed too. The scenario's own run (its
+    seed and point of the envelope) is not among them: ``mmgen compare``
+    evaluates tuned gains on held-out conditions, unless the scenario has
+    no envelope to sample (no uncertainty range, payload, disturbance or
+    noise, as ``nominal``): then the conditions differ from its own run
+    only in the offsets' signs, and :func:`tune` says so.
 methods
     ``derivative-free``: scipy's COBYQA (bounds and nonlinear constraints,
     no derivatives), which applies to every law and is what the ``tuned``
@@ -58,11 +76,16 @@ starts
     (:func:`start_summary`), so that a result that depends on where the
     search began says so.
 budget
-    At most ``budget`` cost evaluations (one evaluation is one rollout per
-    condition; a gradient evaluation counts once and is timed apart). The
-    answer is the best feasible point evaluated (lowest cost with every
-    constraint met to :data:`FEASIBILITY_TOL`), whatever the optimiser's
-    last iterate.
+    At most ``budget_per_gain`` (default 25) cost evaluations per free gain
+    and search (NTSMC, PID and SMC 525 on the 7-joint robot, CTC 350), or
+    ``budget`` for every controller when given; one evaluation is one
+    rollout per condition, a gradient evaluation counts once and is timed
+    apart. The search stops earlier when the optimiser's own test says it
+    has converged (COBYQA: the trust region reached radius 1e-3 in log-gain;
+    SLSQP: ``ftol``); the evaluations used and whether it converged are
+    reported. The answer is the best feasible point evaluated (lowest cost
+    with every constraint met to :data:`FEASIBILITY_TOL`), whatever the
+    optimiser's last iterate.
 """
 
 from __future__ import annotations
@@ -87,7 +110,7 @@ from ..model.toml_reader import read_source, toml_data
 from ..robot import Robot
 from ..sim import Rollout
 from .conditions import DESIGNED, Condition, Prepared, condition, designed_gains, prepare
-from .metrics import chattering
+from .metrics import TRACKING_FROM, chattering
 from .rules import start_of
 from .scenario import Scenario
 from .tuned_file import FREE, TUNED_FORMAT, check_tuned_fit, load_tuned, tuned_vectors
@@ -127,9 +150,14 @@ class TuneOptions:
     aggregate : {"mean", "worst"}
         Over the conditions.
     conditions : int
-        Conditions sampled from the envelope, >= 1.
-    budget : int
-        Cost evaluations per controller, >= 2.
+        Conditions sampled from the envelope, >= 1 (:func:`tuning_conditions`).
+    budget : int or None
+        Cost evaluations per search, >= 2; None: ``budget_per_gain`` times the controller's free gains.
+    budget_per_gain : int
+        Evaluations per free gain when ``budget`` is None, >= 2.
+    settle : float
+        s: the cost, the peak-torque and the chattering constraints see the run from this time on; what comes
+        before is the start-up transient, reported apart (>= 0, less than the run).
     method : {"derivative-free", "gradient", "auto"}
     seed : int
         Seed of the conditions (>= 0).
@@ -146,7 +174,9 @@ class TuneOptions:
     weights: tuple = (1.0, 1.0, 1.0)
     aggregate: str = "mean"
     conditions: int = 3
-    budget: int = 400
+    budget: int | None = None
+    budget_per_gain: int = 25
+    settle: float = TRACKING_FROM
     method: str = "derivative-free"
     seed: int = 0
     chattering_budget: float | None = None
@@ -162,7 +192,12 @@ class TuneOptions:
             ("weights", len(self.weights) == 3 and all(np.isfinite(w) and w >= 0 for w in self.weights)
              and sum(self.weights) > 0, "three finite numbers >= 0, not all 0"),
             ("conditions", isinstance(self.conditions, int) and 1 <= self.conditions <= 64, "an integer in [1, 64]"),
-            ("budget", isinstance(self.budget, int) and 2 <= self.budget <= 100_000, "an integer in [2, 100000]"),
+            ("budget", self.budget is None or (isinstance(self.budget, int) and 2 <= self.budget <= 100_000),
+             "None or an integer in [2, 100000]"),
+            ("budget_per_gain", isinstance(self.budget_per_gain, int) and 2 <= self.budget_per_gain <= 10_000,
+             "an integer in [2, 10000]"),
+            ("settle", isinstance(self.settle, (int, float)) and np.isfinite(self.settle) and self.settle >= 0,
+             "a number of seconds >= 0"),
             ("seed", isinstance(self.seed, int) and self.seed >= 0, "an integer >= 0"),
             ("chattering_budget", self.chattering_budget is None or (np.isfinite(self.chattering_budget)
                                                                      and self.chattering_budget > 0), "> 0 (N)"),
@@ -173,9 +208,28 @@ class TuneOptions:
             if not ok:
                 raise ValueError(f"tune option {name} must be {rule}, got {getattr(self, name)!r}")
 
+    def budget_for(self, gains: int) -> int:
+        """Evaluations one search of a controller may spend.
+
+        Parameters
+        ----------
+        gains : int
+            Its free gains (entries of the gain vector the search moves).
+        """
+        return int(self.budget) if self.budget is not None else int(self.budget_per_gain) * int(gains)
+
 
 def tuning_conditions(sc: Scenario, robot: Robot, P: Prepared, count: int, seed: int) -> list[Condition]:
-    """``count`` conditions of the scenario's envelope (Latin hypercube, seeded), sharing P's reference.
+    """``count`` conditions that cover the scenario's envelope (seeded), sharing P's reference.
+
+    Where the scenario has an uncertainty range r (modes ``worst`` and ``random``) the first two are its
+    corners: the uniform factor 1 - r with no payload and the highest ``w_d``, then 1 + r with the design
+    payload and the lowest ``w_d`` (the lightest and the heaviest true plant). The others are a Latin
+    hypercube (seeded) over the payload and ``w_d``, each with per-link factors drawn in [1 - r, 1 + r]
+    (:class:`mmgen.controllers.RandomPerLink`), which no uniform factor reaches. Modes ``none`` and
+    ``factor`` keep their one factor. Each condition starts at a corner of the box of initial offsets (each
+    joint's offset has the scenario's magnitude): the scenario's own in the first, its mirror image in the
+    second, seeded signs in the others.
 
     Parameters
     ----------
@@ -184,44 +238,57 @@ def tuning_conditions(sc: Scenario, robot: Robot, P: Prepared, count: int, seed:
     P : Prepared
         The scenario's prepared run (its reference and initial state are reused).
     count : int
+        >= 1; with 1, the first corner only.
     seed : int
 
     Returns
     -------
     list of Condition
     """
-    u = qmc.LatinHypercube(d=3, seed=np.random.default_rng(seed)).random(count)
+    interior = max(count - 2, 0)
+    u = qmc.LatinHypercube(d=2, seed=np.random.default_rng(seed)).random(interior) if interior else np.zeros((0, 2))
     r = sc.uncertainty_range
     lo_w, hi_w = sc.disturbance_frequency_range
+    ranged = sc.uncertainty_mode in ("worst", "random")
     out = []
     for i in range(count):
         rng = np.random.default_rng([seed, i])
+        # The first two offsets are the scenario's and its mirror image, the others seeded sign patterns.
+        signs = (np.ones(robot.n) if i == 0 else -np.ones(robot.n) if i == 1
+                 else np.random.default_rng([seed, i, 1]).choice([-1.0, 1.0], size=robot.n))
+        if i < 2:
+            mass, frac_w = (0.0, 1.0) if i == 0 else (sc.payload_design_mass, 0.0)
+        else:
+            mass, frac_w = float(u[i - 2, 0] * sc.payload_design_mass), float(u[i - 2, 1])
         if sc.uncertainty_mode == "none":
             factor = Uniform(1.0)
         elif sc.uncertainty_mode == "factor":
             factor = Uniform(sc.uncertainty_factor)
-        elif sc.uncertainty_mode == "random":
-            factor = RandomPerLink(r)
+        elif i < 2:
+            factor = Uniform(1 - r if i == 0 else 1 + r)
         else:
-            factor = Uniform(float(1 - r + 2 * r * u[i, 0]))
-        mass = float(u[i, 1] * sc.payload_design_mass) if sc.payload_mass > 0 else 0.0
-        w_d = float(lo_w + (hi_w - lo_w) * u[i, 2]) if sc.disturbance_amplitude > 0 else sc.disturbance_frequency
-        desc = {"factor": str(factor), "payload_mass": mass, "w_d": w_d, "noise_seed": [seed, i]}
+            factor = RandomPerLink(r)
+        mass = mass if sc.payload_mass > 0 else 0.0
+        w_d = float(lo_w + (hi_w - lo_w) * frac_w) if sc.disturbance_amplitude > 0 else sc.disturbance_frequency
+        offset = signs * np.asarray(sc.initial_offset, float)
+        desc = {"kind": ("corner" if i < 2 else "interior") if ranged else "sample", "factor": str(factor),
+                "payload_mass": mass, "w_d": w_d, "initial_offset": offset.tolist(), "noise_seed": [seed, i]}
         out.append(condition(sc, robot, P.ref, factor, rng, rng, payload_mass=mass,
                              env=dataclasses.replace(P.env, disturbance_frequency=w_d), t_release=P.t_release,
-                             description=desc))
+                             description=desc, initial_offset=offset))
     return out
 
 
 @dataclass
 class Evaluation:
-    """Cost and constraints at one point (``dcost``, ``dcons`` when gradients were asked)."""
+    """Cost and constraints at one point (``dcost``, ``dcons`` when gradients were asked; ``costs`` per condition)."""
 
     cost: float
     cons: np.ndarray
     dcost: np.ndarray | None = None
     dcons: np.ndarray | None = None
     diverged: bool = False
+    costs: np.ndarray | None = None
 
 
 def _trapz(y, t):
@@ -239,48 +306,61 @@ def _trapz_weights(t: np.ndarray) -> np.ndarray:
     return c
 
 
+def settle_index(t: np.ndarray, settle: float) -> int:
+    """First tick at or after ``settle`` s (round-off below it counts): where the tuner's window begins."""
+    k0 = int(np.searchsorted(t, settle - 1e-9 * max(1.0, abs(settle)), side="left"))
+    if k0 > len(t) - 2:
+        raise ValueError(f"tune option settle ({settle:g} s) leaves fewer than two ticks of the {t[-1]:.4g} s run")
+    return k0
+
+
 def _condition_terms(roll: Rollout, cond: Condition, opts: TuneOptions, budget: float, weights: bool = False):
     """Raw cost and the three constraints (>= 0 when met) of one rollout.
 
-    With ``weights``, also their derivatives with respect to the run's logs, linearised at this run: a dict of
-    :meth:`mmgen.sim.Simulator.adjoint` weights (``ee`` (N, 3, 4), ``tau`` (N, n, 4), ``x`` (N, 3n, 4); columns:
-    cost, torque margin, chattering margin, limit margin), else None. A maximum or minimum (the peak torque, the
-    closest approach to a limit) is differentiated at its argument, ``|.|`` by its sign: the gradient of the
-    branch the run took.
+    The cost, the peak torque and the chattering are taken over the window ``t >= opts.settle`` (ticks
+    ``k0`` on, :func:`settle_index`); the joint-limit margin over the whole run (an end stop is never
+    allowed). With ``weights``, also their derivatives with respect to the run's logs, linearised at this
+    run: a dict of :meth:`mmgen.sim.Simulator.adjoint` weights (``ee`` (N, 3, 4), ``tau`` (N, n, 4), ``x``
+    (N, 3n, 4); columns: cost, torque margin, chattering margin, limit margin), else None. A maximum or
+    minimum (the peak torque, the closest approach to a limit) is differentiated at its argument, ``|.|`` by
+    its sign: the gradient of the branch the run took.
     """
     t, w = cond.t, np.asarray(opts.weights, float)
-    e = cond.ee_ref - roll.ee
+    k0 = settle_index(t, opts.settle)
+    tw = t[k0:]
+    e = (cond.ee_ref - roll.ee)[k0:]
+    tau = roll.tau[k0:]
     N, n = roll.tau.shape
-    c = _trapz_weights(t)
+    c = _trapz_weights(tw)
     W = {"ee": np.zeros((N, 3, 4)), "tau": np.zeros((N, n, 4)), "x": np.zeros((N, 3 * n, 4))} if weights else None
     if opts.cost == "itae":
-        per = _trapz(t[:, None] * np.abs(e), t)
+        per = _trapz(tw[:, None] * np.abs(e), tw)
         cost = float(w @ per)
         if weights:
-            W["ee"][:, :, 0] = -(c * t)[:, None] * np.sign(e) * w
+            W["ee"][k0:, :, 0] = -(c * tw)[:, None] * np.sign(e) * w
     else:
-        T = t[-1] - t[0]
-        sq = _trapz(e ** 2, t) / T
+        T = tw[-1] - tw[0]
+        sq = _trapz(e ** 2, tw) / T
         cost = float(np.sqrt(w @ sq))
         if weights:
-            W["ee"][:, :, 0] = -c[:, None] * 2 * e * w / T / (2 * cost)
+            W["ee"][k0:, :, 0] = -c[:, None] * 2 * e * w / T / (2 * cost)
     cons = np.ones(3)
     eff = np.asarray(roll.effort, float)
     lim = np.isfinite(eff)
     if lim.any():
-        ratio = np.abs(roll.tau[:, lim]) / eff[lim]
+        ratio = np.abs(tau[:, lim]) / eff[lim]
         kk, jj = np.unravel_index(int(np.argmax(ratio)), ratio.shape)
         cons[0] = 1 - ratio[kk, jj]
         if weights:
             j = np.flatnonzero(lim)[jj]
-            W["tau"][kk, j, 1] = -np.sign(roll.tau[kk, j]) / eff[j]
-    dtau = np.diff(roll.tau, axis=0)
+            W["tau"][k0 + kk, j, 1] = -np.sign(tau[kk, j]) / eff[j]
+    dtau = np.diff(tau, axis=0)
     cons[1] = 1 - float(np.sum(np.abs(dtau))) / budget
     if weights:
         # d sum_k |tau_{k+1} - tau_k| / d tau_k = sign(tau_k - tau_{k-1}) - sign(tau_{k+1} - tau_k)
         sd = np.sign(dtau)
-        W["tau"][1:, :, 2] -= sd / budget
-        W["tau"][:-1, :, 2] += sd / budget
+        W["tau"][k0 + 1:, :, 2] -= sd / budget
+        W["tau"][k0:-1, :, 2] += sd / budget
     lower, upper = np.asarray(roll.lower, float), np.asarray(roll.upper, float)
     lim = np.isfinite(lower) & np.isfinite(upper)
     if lim.any():
@@ -296,8 +376,39 @@ def _condition_terms(roll: Rollout, cond: Condition, opts: TuneOptions, budget: 
     return cost, cons, W
 
 
+def transient_terms(roll: Rollout, cond: Condition, opts: TuneOptions) -> dict:
+    """The start-up transient of one rollout (``t < opts.settle``), which the tuner's cost leaves out.
+
+    Returns
+    -------
+    dict
+        ``iae`` (m s): the weighted IAE of the task-space error over the transient; ``peak_torque``: the
+        largest ``|tau_i| / effort_i`` of the commanded force there (> 1: the actuators saturate; None without
+        effort limits); ``saturated_seconds`` (s): how long some commanded force exceeds its limit there.
+    """
+    t, w = cond.t, np.asarray(opts.weights, float)
+    k0 = settle_index(t, opts.settle)
+    if k0 == 0:
+        return {"iae": 0.0, "peak_torque": None, "saturated_seconds": 0.0}
+    k1 = k0 + 1  # the integrals run to the window's first tick
+    e = np.abs(cond.ee_ref - roll.ee)[:k1]
+    eff = np.asarray(roll.effort, float)
+    lim = np.isfinite(eff)
+    peak = sat = None
+    if lim.any():
+        ratio = np.max(np.abs(roll.tau[:k0, lim]) / eff[lim], axis=1)
+        peak, sat = float(np.max(ratio)), float(np.sum(ratio > 1 + FEASIBILITY_TOL) * (t[1] - t[0]))
+    return {"iae": float(w @ _trapz(e, t[:k1])), "peak_torque": peak, "saturated_seconds": sat or 0.0}
+
+
 class _BudgetExhausted(Exception):
     pass
+
+
+def _rollout_kw(c: Condition, p_nom, gains) -> dict:
+    """What :meth:`mmgen.sim.Simulator.run` takes for condition ``c`` besides the controller."""
+    return dict(x0=c.x0, ref=c.R, noise=c.noise, payload=c.payload, p_true=c.p_true, p_nom=p_nom, gains=gains,
+                env=c.env, limits=c.limits)
 
 
 class Objective:
@@ -324,6 +435,7 @@ class Objective:
         self.start, self.free = np.asarray(start, float), tuple(free)
         self.conditions, self.opts, self.budget = conditions, options, float(chattering_budget)
         self.scale: float | None = None  # the start's raw cost, set by the first evaluation
+        self.max_evaluations = options.budget_for(len(self.free))
         self.evaluations = self.gradient_evaluations = 0
         self.rollout_seconds: list[float] = []
         self.gradient_seconds: list[float] = []
@@ -361,15 +473,14 @@ class Objective:
         hit = self._cache.get(key)
         if hit is not None and (not grad or hit.dcost is not None or hit.diverged):
             return hit
-        if hit is None and self.evaluations >= self.opts.budget:
+        if hit is None and self.evaluations >= self.max_evaluations:
             raise _BudgetExhausted
         g = self.gains(theta)
         costs, conss, dcosts, dconss = [], [], [], []
         t0 = time.perf_counter()
         diverged = False
         for c in self.conditions:
-            kw = dict(x0=c.x0, ref=c.R, noise=c.noise, payload=c.payload, p_true=c.p_true, p_nom=self.robot.params,
-                      gains=g, env=c.env, limits=c.limits)
+            kw = _rollout_kw(c, self.robot.params, g)
             try:
                 roll = self.sim.run(self.controller, label=self.controller, keep_states=grad, **kw)
             except SimulationDiverged:
@@ -405,7 +516,7 @@ class Objective:
                 D = np.array(dcosts) / self.scale
                 dcost = D[i] if i is not None else D.mean(axis=0)
                 dcons = np.array([dconss[worst[j]][j] for j in range(3)])
-            ev = Evaluation(cost, cons, dcost, dcons)
+            ev = Evaluation(cost, cons, dcost, dcons, costs=costs_a)
         if not np.all(np.isfinite([ev.cost, *ev.cons])) or (grad and not (np.all(np.isfinite(ev.dcost))
                                                                             and np.all(np.isfinite(ev.dcons)))):
             log.warning("%s: non-finite cost, constraint or gradient at an evaluated point; treated as diverged",
@@ -443,6 +554,11 @@ class ControllerTuning:
         ``limits`` (smallest distance to a position limit over the range); each >= 0 when met.
     feasible : bool
     evaluations, gradient_evaluations, iterations : int
+    budget : int
+        The evaluations the search might spend (:meth:`TuneOptions.budget_for`).
+    converged : bool
+        The optimiser stopped by its own test (COBYQA's trust region shrank to its final radius; SLSQP's
+        ``ftol``), not by the budget.
     wall_seconds : float
     rollout_seconds, gradient_seconds : float or None
         Mean wall time of one evaluation without and with gradients (all conditions), s.
@@ -450,6 +566,13 @@ class ControllerTuning:
         The optimiser's own.
     history : list of dict
         One entry per iteration: evaluation count, cost, worst constraint.
+    condition_costs : list of float
+        The tuned gains' cost in each condition, normalised like ``cost``: their mean and their largest (the
+        worst case) are reported whichever the tuning aggregated.
+    transient : dict
+        The start-up transient the cost leaves out (:func:`transient_terms`) at the tuned gains, over the
+        conditions: ``iae`` (m s, mean), ``peak_torque`` (largest ``|tau|/effort``; None without limits),
+        ``saturated_seconds`` (s, longest).
     starts : dict or None
         For the best start of a multi-start tuning, :func:`start_summary` over all its starts; else None.
     """
@@ -471,6 +594,10 @@ class ControllerTuning:
     gradient_seconds: float | None
     message: str
     history: list = field(default_factory=list)
+    budget: int = 0
+    converged: bool = False
+    condition_costs: list = field(default_factory=list)
+    transient: dict = field(default_factory=dict)
     starts: dict | None = None
 
 
@@ -521,8 +648,9 @@ def start_summary(runs: list) -> dict:
     dict
         ``best_start`` (index), ``costs`` (every start's, normalised by the eq. 21 start's cost),
         ``feasible`` (per start), ``best``, ``median``, ``worst`` (over the feasible starts; None if none is),
-        ``near_best`` (starts within :data:`NEAR_BEST` of the best cost) and ``gain_spread`` (the largest ratio
-        between a gain of such a start and the best start's, >= 1).
+        ``near_best`` (starts within :data:`NEAR_BEST` of the best cost), ``gain_spread`` (the largest ratio
+        between a gain of such a start and the best start's, >= 1) and ``gains`` (every start's tuned gains,
+        ``{name: list}`` per start, so that a report can say which results hold whichever start won).
     """
     costs = [float(r.cost) for r in runs]
     feas = [bool(r.feasible) for r in runs]
@@ -539,7 +667,8 @@ def start_summary(runs: list) -> dict:
     spread = max(float(np.max(np.abs(logs(runs[i].gains) - logs(gb)))) for i in near)
     return {"best_start": b, "costs": costs, "feasible": feas, "best": min(ok) if ok else None,
             "median": float(np.median(ok)) if ok else None, "worst": max(ok) if ok else None,
-            "near_best": near, "gain_spread": float(np.exp(spread))}
+            "near_best": near, "gain_spread": float(np.exp(spread)),
+            "gains": [{k: np.atleast_1d(np.asarray(getattr(r.gains, k), float)).tolist() for k in free} for r in runs]}
 
 
 #: What a forked worker of :func:`_run_jobs` reads (set by the parent before the fork).
@@ -553,11 +682,12 @@ def _one_job(job: tuple) -> "ControllerTuning":
                            c["progress"] if k == 0 else None, offset=offset)
 
 
-def _run_jobs(robot, sim, jobs: list, starts: dict, conds, options, budget, workers, progress, finish) -> None:
+def _run_jobs(robot, sim, jobs: list, starts: dict, conds, options, budget, workers, progress, finish,
+              evaluations: dict) -> None:
     """Every search of ``jobs``, on ``workers`` forked processes where the platform forks (else in order).
 
     ``jobs`` holds (controller, start index, offset); ``finish(controller, runs)`` is called once all of a
-    controller's searches are in.
+    controller's searches are in; ``evaluations`` gives each controller's budget (for the log).
     """
     import multiprocessing
     workers = max(1, min(int(workers or 1), len(jobs)))
@@ -582,14 +712,15 @@ def _run_jobs(robot, sim, jobs: list, starts: dict, conds, options, budget, work
             ctrl, k, offset = job
             if k == 0:
                 log.info("tuning %s (%s, budget %d evaluations x %d conditions)", ctrl, options.method,
-                         options.budget, len(conds))
+                         evaluations[ctrl], len(conds))
             done(job, tune_controller(robot, sim, ctrl, starts[ctrl], conds, options, budget,
                                       progress if k == 0 else None, offset=offset))
         return
     for ctrl in count:
         sim.load(ctrl)  # compiled (or loaded from the cache) before the fork, not once per worker
-    log.info("tuning %s on %d processes (%s, budget %d evaluations x %d conditions per search)",
-             ", ".join(count), workers, options.method, options.budget, len(conds))
+    log.info("tuning %s on %d processes (%s, budgets %s evaluations x %d conditions per search)",
+             ", ".join(count), workers, options.method,
+             ", ".join(f"{c} {evaluations[c]}" for c in count), len(conds))
     _JOBS.update(robot=robot, sim=sim, starts=starts, conditions=conds, options=options, budget=budget,
                  progress=progress)
     from concurrent.futures import ProcessPoolExecutor, as_completed
@@ -617,6 +748,12 @@ def _gains_object(controller: str, base, vector: np.ndarray, n: int):
     parts = GAIN_TYPES[controller].unpack(vector, n)
     kw = {name: tuple(float(v) for v in np.asarray(getattr(parts, name))) for name in FREE[controller]}
     return dataclasses.replace(base, **kw)
+
+
+def _free_positions(controller: str, start, n: int) -> tuple:
+    """Positions of the tuned gains in the controller's gain vector (``start`` gives its length)."""
+    names = GAIN_TYPES[controller].unpack(np.arange(len(start.to_vector(n))), n)
+    return tuple(int(i) for name in FREE[controller] for i in np.asarray(getattr(names, name)).ravel())
 
 
 def tune_controller(robot: Robot, sim, controller: str, start, conditions: list[Condition], options: TuneOptions,
@@ -661,8 +798,7 @@ def tune_controller(robot: Robot, sim, controller: str, start, conditions: list[
         log.warning("%s: its law is not differentiable everywhere (sig(edot)^(1/3), sat); gradients may be "
                     "unbounded near edot = 0", controller)
     v0 = start.to_vector(n)
-    names = GAIN_TYPES[controller].unpack(np.arange(len(v0)), n)
-    free = tuple(int(i) for name in FREE[controller] for i in np.asarray(getattr(names, name)))
+    free = _free_positions(controller, start, n)
     obj = Objective(robot, sim, controller, v0, free, conditions, options, chattering_budget)
     theta0 = np.log(v0[list(free)])
     t0 = time.perf_counter()
@@ -686,13 +822,14 @@ def tune_controller(robot: Robot, sim, controller: str, start, conditions: list[
         if progress is not None:
             progress(entry)
 
-    message = ""
+    message, converged = "", False
     try:
         if method == "derivative-free":
             res = minimize(lambda th: obj.evaluate(th).cost, theta_init, method="COBYQA", bounds=bounds,
                            constraints=NonlinearConstraint(lambda th: obj.evaluate(th).cons, 0.0, np.inf),
                            callback=lambda intermediate_result: report(intermediate_result.x),
-                           options={"maxfev": options.budget, "initial_tr_radius": 0.5, "final_tr_radius": 1e-3})
+                           options={"maxfev": obj.max_evaluations, "initial_tr_radius": 0.5,
+                                    "final_tr_radius": 1e-3})
         else:
             # Trial points of SLSQP's line search need no gradient; an accepted point's gradient reruns its
             # plain rollouts too (a tenth of the sensitivity rollouts' time).
@@ -700,12 +837,13 @@ def tune_controller(robot: Robot, sim, controller: str, start, conditions: list[
                            jac=lambda th: obj.evaluate(th, grad=True).dcost, bounds=bounds,
                            constraints=[{"type": "ineq", "fun": lambda th: obj.evaluate(th).cons,
                                          "jac": lambda th: obj.evaluate(th, grad=True).dcons}],
-                           callback=report, options={"maxiter": options.budget, "ftol": 1e-6})
-        message = str(res.message)
+                           callback=report, options={"maxiter": obj.max_evaluations, "ftol": 1e-6})
+        message, converged = str(res.message), bool(res.success)
     except _BudgetExhausted:
-        message = f"budget of {options.budget} evaluations spent"
+        message = f"budget of {obj.max_evaluations} evaluations spent"
     feasible, _, theta, ev = obj.best
     best = obj.gains(theta)
+    transient = _transient_at(obj, best)
     return ControllerTuning(
         controller=controller, method=method, gains=_gains_object(controller, start, best, n), start=start,
         cost=ev.cost, start_cost=1.0, start_cost_raw=start_raw,
@@ -714,7 +852,22 @@ def tune_controller(robot: Robot, sim, controller: str, start, conditions: list[
         wall_seconds=time.perf_counter() - t0,
         rollout_seconds=float(np.mean(obj.rollout_seconds)) if obj.rollout_seconds else None,
         gradient_seconds=float(np.mean(obj.gradient_seconds)) if obj.gradient_seconds else None,
-        message=message, history=obj.history)
+        message=message, history=obj.history, budget=obj.max_evaluations, converged=converged,
+        condition_costs=[] if ev.costs is None else [float(c) for c in ev.costs], transient=transient)
+
+
+def _transient_at(obj: Objective, gains: np.ndarray) -> dict:
+    """:func:`transient_terms` of ``gains`` over the objective's conditions (one rollout each, not counted)."""
+    terms = []
+    for c in obj.conditions:
+        try:
+            roll = obj.sim.run(obj.controller, label=obj.controller, **_rollout_kw(c, obj.robot.params, gains))
+        except SimulationDiverged:
+            return {"iae": None, "peak_torque": None, "saturated_seconds": None}
+        terms.append(transient_terms(roll, c, obj.opts))
+    peaks = [x["peak_torque"] for x in terms if x["peak_torque"] is not None]
+    return {"iae": float(np.mean([x["iae"] for x in terms])), "peak_torque": max(peaks) if peaks else None,
+            "saturated_seconds": float(max(x["saturated_seconds"] for x in terms))}
 
 
 @dataclass
@@ -806,23 +959,28 @@ def tune(sc: Scenario, robot: Robot, *, controllers: tuple | None = None,
     unknown = [c for c in controllers if c not in FREE]
     if unknown:
         raise ValueError(f"unknown controller(s) {unknown}; expected some of {', '.join(FREE)}")
+    if options.settle >= sc.duration:
+        raise ValueError(f"tune option settle ({options.settle:g} s) must be shorter than scenario {sc.name!r}'s "
+                         f"run ({sc.duration:g} s)")
     P = prepare(sc, robot, backend)
     starts = start_gains(sc, robot, P, controllers)
     conds = tuning_conditions(sc, robot, P, options.conditions, options.seed)
+    k0 = settle_index(conds[0].t, options.settle)
     if sc.uncertainty_mode in ("none", "factor") and sc.payload_mass == 0 and sc.disturbance_amplitude == 0 \
             and sc.noise_q_std == 0 and sc.noise_qd_std == 0:
-        log.warning("scenario %r has no envelope to sample: the tuning conditions are its own run, so "
-                    "`mmgen compare` will not evaluate the tuned gains on held-out conditions", sc.name)
+        log.warning("scenario %r has no envelope to sample: the tuning conditions differ from its own run only in "
+                    "the signs of the initial offset, so `mmgen compare` will hardly evaluate the tuned gains on "
+                    "held-out conditions", sc.name)
     budget = options.chattering_budget
     if budget is None:
         designed = designed_gains(sc, P.eq21).to_vector(robot.n)
         chats = []
         for c in conds:
-            roll = P.sim.run(proposed_spec().name, x0=c.x0, ref=c.R, noise=c.noise, payload=c.payload, p_true=c.p_true,
-                             p_nom=robot.params, gains=designed, env=c.env, limits=c.limits, label=DESIGNED)
-            chats.append(chattering(roll.tau))
+            roll = P.sim.run(proposed_spec().name, label=DESIGNED, **_rollout_kw(c, robot.params, designed))
+            chats.append(chattering(roll.tau[k0:]))
         budget = float(max(chats))
-        log.info("chattering budget: %.4g N (%s on the tuning conditions, the worst)", budget, DESIGNED)
+        log.info("chattering budget: %.4g N (%s on the tuning conditions from t = %g s, the worst)", budget,
+                 DESIGNED, options.settle)
     results = {}
 
     def finish(ctrl: str, runs: list) -> None:
@@ -839,12 +997,16 @@ def tune(sc: Scenario, robot: Robot, *, controllers: tuple | None = None,
                  100 * NEAR_BEST, summary["gain_spread"])
         results[ctrl] = best
 
+    size = {c: len(_free_positions(c, starts[c], robot.n)) for c in controllers}
     jobs = [(ctrl, k, o) for ctrl in controllers
             for k, o in enumerate([None] if options.starts == 1 else
-                                  start_offsets(ctrl, len(FREE[ctrl]) * robot.n, options.starts, options.seed,
-                                                options.span))]
+                                  start_offsets(ctrl, size[ctrl], options.starts, options.seed, options.span))]
+    # The searches with the largest budgets first, so that the pool does not end on one long search (a stable
+    # sort: the result does not depend on the order, only the wall time does).
+    jobs.sort(key=lambda j: -options.budget_for(size[j[0]]))
     try:
-        _run_jobs(robot, P.sim, jobs, starts, conds, options, budget, workers, progress, finish)
+        _run_jobs(robot, P.sim, jobs, starts, conds, options, budget, workers, progress, finish,
+                  {c: options.budget_for(k) for c, k in size.items()})
     except KeyboardInterrupt as exc:
         # The controllers tuned before the signal are a partial tuned file's worth (compare runs the others
         # with their paper gains): the caller may write them (``exc.partial``).
@@ -891,8 +1053,9 @@ def tuned_text(report: TuneReport) -> str:
              f"format = {_toml_value(TUNED_FORMAT)}", f"scenario = {_toml_value(report.scenario.name)}", "",
              "[tune]",
              f"cost = {_toml_value(o.cost)}", f"weights = {_toml_value([float(w) for w in o.weights])}",
-             f"aggregate = {_toml_value(o.aggregate)}", f"conditions = {o.conditions}", f"budget = {o.budget}",
-             f"method = {_toml_value(o.method)}", f"seed = {o.seed}",
+             f"aggregate = {_toml_value(o.aggregate)}", f"conditions = {o.conditions}",
+             *([] if o.budget is None else [f"budget = {o.budget}"]), f"budget_per_gain = {o.budget_per_gain}",
+             f"settle = {_toml_value(float(o.settle))}", f"method = {_toml_value(o.method)}", f"seed = {o.seed}",
              f"chattering_budget = {_toml_value(float(report.chattering_budget))}",
              f"span = {_toml_value(float(o.span))}", f"starts = {o.starts}", ""]
     for ctrl, r in report.results.items():
@@ -909,15 +1072,26 @@ def tuned_text(report: TuneReport) -> str:
         lines.append(f"[result.{ctrl}]")
         lines += [f"method = {_toml_value(r.method)}", f"cost = {_toml_value(float(r.cost))}",
                   f"start_cost = {_toml_value(float(r.start_cost_raw))}", f"feasible = {_toml_value(r.feasible)}",
-                  f"evaluations = {r.evaluations}", f"iterations = {r.iterations}",
+                  f"evaluations = {r.evaluations}", f"budget = {r.budget}",
+                  f"converged = {_toml_value(r.converged)}", f"iterations = {r.iterations}",
                   f"torque_margin = {_toml_value(r.constraints['torque'])}",
                   f"chattering_margin = {_toml_value(r.constraints['chattering'])}",
                   f"limit_margin = {_toml_value(r.constraints['limits'])}"]
+        if r.condition_costs:
+            lines += [f"condition_costs = {_toml_value(r.condition_costs)}",
+                      f"cost_mean = {_toml_value(float(np.mean(r.condition_costs)))}",
+                      f"cost_worst = {_toml_value(float(np.max(r.condition_costs)))}"]
+        # The transient the cost leaves out (TOML has no null: a missing key is "no such number").
+        lines += [f"transient_{k} = {_toml_value(float(v))}" for k, v in r.transient.items() if v is not None]
         if r.starts:
             st = r.starts
             lines += [f"best_start = {st['best_start']}", f"start_costs = {_toml_value(st['costs'])}",
                       f"start_feasible = {_toml_value(st['feasible'])}",
                       f"gain_spread = {_toml_value(st['gain_spread'])}"]
+            # Every start's gains, one row per start: what `mmgen compare` uses to say which orderings hold
+            # whichever start won.
+            lines += ["", f"[starts.{ctrl}]"]
+            lines += [f"{name} = {_toml_value([g[name] for g in st['gains']])}" for name in FREE[ctrl]]
         lines.append("")
     return "\n".join(lines)
 

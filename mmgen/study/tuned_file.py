@@ -79,14 +79,16 @@ def check_tuned_fit(tuned: dict, n: int, robot: str = "the robot") -> None:
         Naming the file, the gain, its length, the robot's joints and the scenario the gains were tuned for.
     """
     src = tuned.get("source", "<tuned gains>")
-    for ctrl in FREE:
-        g = tuned.get(ctrl)
+    tables = [(ctrl, tuned.get(ctrl)) for ctrl in FREE]
+    tables += [(f"starts.{ctrl}", g) for ctrl, rows in tuned.get("starts", {}).items() for g in rows]
+    for where, g in tables:
+        ctrl = where.rpartition(".")[2]
         for name in FREE[ctrl] if g is not None else ():
             v = getattr(g, name)
             if np.ndim(v) and len(v) != n:
-                raise SpecError(src, f"{ctrl}.{name}", f"has {len(v)} entries, one per joint of the robot it was "
-                                                       f"tuned on (scenario {tuned.get('scenario')!r}); {robot} has "
-                                                       f"{n} joints: tune gains for it with mmgen tune")
+                raise SpecError(src, f"{where}.{name}", f"has {len(v)} entries, one per joint of the robot it was "
+                                                        f"tuned on (scenario {tuned.get('scenario')!r}); {robot} has "
+                                                        f"{n} joints: tune gains for it with mmgen tune")
 
 
 def load_tuned(path: str | Path, sc: Scenario) -> dict:
@@ -102,7 +104,8 @@ def load_tuned(path: str | Path, sc: Scenario) -> dict:
     -------
     dict
         controller -> gains (``{"ntsmc": NTSMCGains, ...}``) for the tables present, plus
-        ``tune`` and ``result`` (the file's records), ``scenario`` and ``source`` (the path).
+        ``tune`` and ``result`` (the file's records), ``scenario`` and ``source`` (the path), and ``starts``
+        (controller -> list of gains, one per start of a multi-start tuning; empty without one).
 
     Raises
     ------
@@ -113,11 +116,11 @@ def load_tuned(path: str | Path, sc: Scenario) -> dict:
     src = str(path)
     data = toml_data(read_source(src), src)
     top = Table(data, "", src)
-    top.declare(["format", "scenario", "tune", "result", *FREE])
+    top.declare(["format", "scenario", "tune", "result", "starts", *FREE])
     if top.raw("format") != TUNED_FORMAT:
         raise top.error("format", f"must be {TUNED_FORMAT!r} (a file written by mmgen tune)")
     name = top.string("scenario")
-    for key in ("tune", "result"):
+    for key in ("tune", "result", "starts"):
         if top.has(key) and not isinstance(top.raw(key), dict):
             raise top.error(key, "must be a table")
     if isinstance(data.get("result"), dict) and not all(isinstance(v, dict) for v in data["result"].values()):
@@ -136,4 +139,31 @@ def load_tuned(path: str | Path, sc: Scenario) -> dict:
         if missing:
             raise SpecError(src, f"{ctrl}.{missing[0]}", "is required in a tuned-gains file")
         out[ctrl] = dataclasses.replace(scenario_gains(sc, ctrl), **kw)
+    out["starts"] = _read_starts(data.get("starts", {}), out, src)
+    return out
+
+
+def _read_starts(starts: dict, tuned: dict, src: str) -> dict:
+    """The ``[starts.<controller>]`` tables: every start's gains, one row per start, each row like the table's."""
+    out = {}
+    for ctrl, table in starts.items():
+        where = f"starts.{ctrl}"
+        if ctrl not in tuned or not isinstance(table, dict):
+            raise SpecError(src, where, "must be a table of a controller the file holds")
+        rows = None
+        for name in FREE[ctrl]:
+            v = table.get(name)
+            if not isinstance(v, list) or not v or not all(isinstance(r, list) for r in v):
+                raise SpecError(src, f"{where}.{name}", "must be a list of per-start gain lists")
+            if rows is not None and len(v) != rows:
+                raise SpecError(src, f"{where}.{name}", f"must have one row per start ({rows}), got {len(v)}")
+            rows = len(v)
+        extra = sorted(set(table) - set(FREE[ctrl]))
+        if extra:
+            raise SpecError(src, f"{where}.{extra[0]}", f"unknown field; expected {', '.join(FREE[ctrl])}")
+        try:
+            out[ctrl] = [dataclasses.replace(tuned[ctrl], **{name: tuple(float(x) for x in table[name][k])
+                                                            for name in FREE[ctrl]}) for k in range(rows)]
+        except (TypeError, ValueError) as exc:
+            raise SpecError(src, where, f"every gain must be a number ({exc})") from None
     return out
