@@ -238,15 +238,17 @@ def test_the_shipped_tuned_file_states_what_its_gains_do_on_its_own_conditions(m
 
 def test_the_cost_and_the_force_constraints_start_at_the_settling_window_and_the_transient_is_apart(mm_robot):
     """Against scipy's trapezoid over the window: ITAE, RMS and the peak-torque margin from ``settle`` on. The CTC
-    start saturates only in its first milliseconds (the paper's initial offset): over the whole run its torque
-    margin is negative, from 0.5 s positive, and :func:`transient_terms` reports the saturation."""
+    start saturates only in its first milliseconds (five times the paper's initial offset): over the whole run its
+    torque margin is negative, from 0.5 s positive, and :func:`transient_terms` reports the saturation."""
     from scipy.integrate import trapezoid
 
     from mmgen.study.conditions import prepare
     from mmgen.study.tune import _condition_terms, _rollout_kw, start_gains, transient_terms, tuning_conditions
-    P = prepare(PAPER, mm_robot)
-    c = tuning_conditions(PAPER, mm_robot, P, 1, 0)[0]
-    roll = P.sim.run("ctc", **_rollout_kw(c, mm_robot.params, start_gains(PAPER, mm_robot, P)["ctc"].to_vector(7)))
+    # Five times the paper's initial offset: the start-up transient saturates the actuators for certain.
+    sc = dataclasses.replace(PAPER, initial_offset=tuple(5 * v for v in PAPER.initial_offset))
+    P = prepare(sc, mm_robot)
+    c = tuning_conditions(sc, mm_robot, P, 1, 0)[0]
+    roll = P.sim.run("ctc", **_rollout_kw(c, mm_robot.params, start_gains(sc, mm_robot, P)["ctc"].to_vector(7)))
     t, e, eff = c.t, c.ee_ref - roll.ee, np.asarray(roll.effort)
     margins = {}
     for settle in (0.0, 0.5, 2.0):

@@ -47,7 +47,7 @@ def cmd_tune(args) -> int:
     from .._system import usable_cores
     from ..codegen import check_toolchain
     from ..study.scenario import check_against_robot
-    from ..study.tune import NEAR_BEST, TuneOptions, check_tuned_target, tune, write_tuned
+    from ..study.tune import TuneOptions, check_tuned_target, near_text, tune, write_tuned
     sc, robot, notes = study_inputs(args)
     print_notes(notes, args)
     out = Path(args.out or f"tuned-{sc.name}.toml")
@@ -63,6 +63,9 @@ def cmd_tune(args) -> int:
         opts.check()
     except ValueError as exc:
         raise UsageError(str(exc)) from None
+    if opts.settle >= sc.duration:
+        raise UsageError(f"--settle {opts.settle:g} s leaves no tracking window in scenario {sc.name!r}'s "
+                         f"{sc.duration:g} s run")
     check_against_robot(sc, robot.n, len(robot.params))
     if args.workers is not None and args.workers < 1:
         raise UsageError(f"--workers must be at least 1, got {args.workers}")
@@ -126,10 +129,7 @@ def cmd_tune(args) -> int:
             if st:
                 fmt = lambda v: "-" if v is None else f"{v:.4g}"  # noqa: E731
                 print(f"  {c}: {len(st['costs'])} starts, tuned/start best {fmt(st['best'])} (start "
-                      f"{st['best_start']}), median {fmt(st['median'])}, worst {fmt(st['worst'])}; "
-                      f"{len(st['near_best'])} within {100 * NEAR_BEST:g} % of the best, their gains up to "
-                      f"{st['gain_spread']:.3g}x "
-                      "apart")
+                      f"{st['best_start']}), median {fmt(st['median'])}, worst {fmt(st['worst'])}; {near_text(st)}")
         untuned = [c for c in FREE if c not in rep.results]
         again = shlex.join(["mmgen", "compare", *robot_arguments(args), "--scenario", args.scenario, "--tuned",
                             str(path)])

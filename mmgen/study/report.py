@@ -21,7 +21,7 @@ from ..controllers import RandomPerLink, Uniform
 from ..controllers.registry import controller_spec, proposed_spec
 from ..fsutil import atomic_write, describe, output_target
 from .compare import Result
-from .metrics import TIE_RTOL
+from .metrics import TIE_RTOL, TRACKING_FROM
 from .rules import rms_norm
 from .runs_table import RUN_COLUMNS, RUNS_FORMAT
 
@@ -420,9 +420,11 @@ def _limits_markdown(res: Result) -> str:
     sc = res.scenario
     on = [w for w, f in (("effort limits", sc.saturation), ("end stops", sc.end_stops)) if f]
     lines = [f"Limits in the plant: {', '.join(on) or 'none'}.", "",
-             "| controller | peak abs(tau) / effort limit (joint) | ticks saturated, % (joint) | longest saturation, s "
-             "| end-stop contacts | largest overshoot beyond a limit, m or rad | effort, N^2 s | chattering, N |",
-             "|---|---|---|---|---|---|---|---|"]
+             "| controller | peak abs(tau) / effort limit (joint) | the same after "
+             f"{TRACKING_FROM:g} s | ticks saturated, % (joint) | longest saturation, s "
+             "| end-stop contacts | largest overshoot beyond a limit, m or rad | effort, N^2 s | chattering, N "
+             f"| chattering after {TRACKING_FROM:g} s, N |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
     for r in res.runs:
         if r.diverged or not r.limits:
             continue
@@ -432,9 +434,11 @@ def _limits_markdown(res: Result) -> str:
         sat = lim["saturated_percent"][isat]
         sat_text = f"{sat:.3g} ({res.joint_names[isat]})" if sat > 0 else "0"
         peak_text = f"{peaks[ip]:.3g} ({res.joint_names[ip]})" if peaks[ip] >= 0 else "no effort limits"
-        lines.append(f"| {r.label} | {peak_text} | {sat_text} | {max(lim['longest_saturation_s']):.3g} "
-                     f"| {lim['total_limit_contacts']} | {max(lim['max_overshoot']):.2g} | {r.effort:.3g} "
-                     f"| {r.chattering:.3g} |")
+        track = lim.get("max_peak_tau_over_limit_tracking")
+        lines.append(f"| {r.label} | {peak_text} | {'-' if track is None else f'{track:.3g}'} | {sat_text} "
+                     f"| {max(lim['longest_saturation_s']):.3g} | {lim['total_limit_contacts']} "
+                     f"| {max(lim['max_overshoot']):.2g} | {r.effort:.3g} | {r.chattering:.3g} "
+                     f"| {lim['chattering_tracking']:.3g} |")
     return "\n".join(lines)
 
 

@@ -671,6 +671,15 @@ def start_summary(runs: list) -> dict:
             "gains": [{k: np.atleast_1d(np.asarray(getattr(r.gains, k), float)).tolist() for k in free} for r in runs]}
 
 
+def near_text(summary: dict) -> str:
+    """How many other starts came within :data:`NEAR_BEST` of the best, and how far apart their gains are."""
+    others = len(summary["near_best"]) - 1
+    if others <= 0:
+        return f"no other start within {100 * NEAR_BEST:g} % of the best"
+    return (f"{others} other start{'s' if others > 1 else ''} within {100 * NEAR_BEST:g} % of the best, gains up "
+            f"to {summary['gain_spread']:.3g}x apart")
+
+
 #: What a forked worker of :func:`_run_jobs` reads (set by the parent before the fork).
 _JOBS: dict = {}
 
@@ -991,10 +1000,8 @@ def tune(sc: Scenario, robot: Robot, *, controllers: tuple | None = None,
         best = runs[summary["best_start"]]
         best.starts = summary
         fmt = {k: "-" if summary[k] is None else f"{summary[k]:.4g}" for k in ("best", "median", "worst")}
-        log.info("%s: %d starts, tuned/start best %s (start %d), median %s, worst %s; %d within %g %% of "
-                 "the best, their gains up to %.3gx apart", ctrl, options.starts, fmt["best"],
-                 summary["best_start"], fmt["median"], fmt["worst"], len(summary["near_best"]),
-                 100 * NEAR_BEST, summary["gain_spread"])
+        log.info("%s: %d starts, tuned/start best %s (start %d), median %s, worst %s; %s", ctrl, options.starts,
+                 fmt["best"], summary["best_start"], fmt["median"], fmt["worst"], near_text(summary))
         results[ctrl] = best
 
     size = {c: len(_free_positions(c, starts[c], robot.n)) for c in controllers}
