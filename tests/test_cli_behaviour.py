@@ -104,6 +104,7 @@ def test_the_parsers_light_constants_are_the_studys():
     # the functions of the same names that mmgen.study exports
     assert cli_study.RULES == rules.RULES
     assert (cli_tune.COSTS, cli_tune.AGGREGATES, cli_tune.METHODS) == (tune.COSTS, tune.AGGREGATES, tune.METHODS)
+    assert cli_tune.TORQUE_WINDOWS == tune.TORQUE_WINDOWS
     assert cli_tune.FREE == tune.FREE
     d = tune.TuneOptions()
     assert cli_tune.DEFAULTS == {k: getattr(d, k) for k in cli_tune.DEFAULTS}

@@ -237,9 +237,10 @@ def test_the_shipped_tuned_file_states_what_its_gains_do_on_its_own_conditions(m
 
 
 def test_the_cost_and_the_force_constraints_start_at_the_settling_window_and_the_transient_is_apart(mm_robot):
-    """Against scipy's trapezoid over the window: ITAE, RMS and the peak-torque margin from ``settle`` on. The CTC
-    start saturates only in its first milliseconds (five times the paper's initial offset): over the whole run its
-    torque margin is negative, from 0.5 s positive, and :func:`transient_terms` reports the saturation."""
+    """Against scipy's trapezoid over the window: ITAE, RMS and (``torque_window = "tracking"``) the peak-torque
+    margin from ``settle`` on. The CTC start saturates only in its first milliseconds (five times the paper's
+    initial offset): over the whole run its torque margin is negative, from 0.5 s positive, and
+    :func:`transient_terms` reports the saturation."""
     from scipy.integrate import trapezoid
 
     from mmgen.study.conditions import prepare
@@ -253,12 +254,14 @@ def test_the_cost_and_the_force_constraints_start_at_the_settling_window_and_the
     margins = {}
     for settle in (0.0, 0.5, 2.0):
         k = np.flatnonzero(t >= settle - 1e-12)[0]
-        itae, cons, _ = _condition_terms(roll, c, TuneOptions(settle=settle), 1e9)
-        rms, _, _ = _condition_terms(roll, c, TuneOptions(settle=settle, cost="rms"), 1e9)
+        itae, cons, _ = _condition_terms(roll, c, TuneOptions(settle=settle, torque_window="tracking"), 1e9)
+        rms, whole, _ = _condition_terms(roll, c, TuneOptions(settle=settle, cost="rms"), 1e9)
         assert itae == pytest.approx(sum(trapezoid(t[k:] * np.abs(e[k:, a]), t[k:]) for a in range(3)), rel=1e-12)
         ise = sum(trapezoid(e[k:, a] ** 2, t[k:]) for a in range(3))
         assert rms == pytest.approx(np.sqrt(ise / (t[-1] - t[k])), rel=1e-12)
         assert cons[0] == pytest.approx(1 - np.max(np.abs(roll.tau[k:]) / eff), rel=1e-12)
+        # torque_window "run" (the default): the whole run's peak, whatever the window of the cost.
+        assert whole[0] == pytest.approx(1 - np.max(np.abs(roll.tau) / eff), rel=1e-12)
         margins[settle] = cons[0]
     assert margins[0.0] < 0 < margins[0.5]
     tr = transient_terms(roll, c, TuneOptions(settle=0.5))

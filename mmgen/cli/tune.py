@@ -28,11 +28,13 @@ FREE = {"ntsmc": ("beta", "zeta", "phi"), "ctc": ("k1", "k2"), "pid": ("kp", "ki
         "smc": ("lam", "zeta", "phi")}
 #: The defaults of :class:`mmgen.study.tune.TuneOptions` that the options show.
 DEFAULTS = {"cost": "itae", "weights": (1.0, 1.0, 1.0), "aggregate": "mean", "conditions": 3, "budget": None,
-            "budget_per_gain": 25, "settle": 0.5, "method": "derivative-free", "seed": 0, "span": 100.0,
-            "starts": 1}
+            "budget_per_gain": 25, "settle": 0.5, "torque_window": "run", "method": "derivative-free", "seed": 0,
+            "span": 100.0, "starts": 1}
+#: :data:`mmgen.study.tune.TORQUE_WINDOWS`.
+TORQUE_WINDOWS = ("run", "tracking")
 #: The options the JSON summary records.
-_RECORDED = ("cost", "weights", "aggregate", "conditions", "budget", "budget_per_gain", "settle", "method", "seed",
-             "span", "starts")
+_RECORDED = ("cost", "weights", "aggregate", "conditions", "budget", "budget_per_gain", "settle", "torque_window",
+             "method", "seed", "span", "starts")
 
 
 def _gain_text(gains, ctrl: str) -> str:
@@ -57,7 +59,7 @@ def cmd_tune(args) -> int:
         check_output_file(args.json, "--json")
     opts = TuneOptions(cost=args.cost, weights=tuple(args.weights), aggregate=args.aggregate,
                        conditions=args.conditions, budget=args.budget, budget_per_gain=args.budget_per_gain,
-                       settle=args.settle, method=args.method, seed=args.seed,
+                       settle=args.settle, torque_window=args.torque_window, method=args.method, seed=args.seed,
                        chattering_budget=args.chattering_budget, span=args.span, starts=args.starts)
     try:
         opts.check()
@@ -114,8 +116,10 @@ def cmd_tune(args) -> int:
                   f"{np.max(cc):>8.3g}{'yes' if r.feasible else 'NO':>10}{f'{r.evaluations}/{r.budget}':>11}"
                   f"{'yes' if r.converged else 'no':>11}{r.wall_seconds:>10.1f}{r.rollout_seconds or np.nan:>10.3g}"
                   f"{grad:>10}")
+        where = "from t = settle" if opts.torque_window == "tracking" else "whole run"
         print(f"(start cost in {unit}; tuned/start, mean and worst over the conditions normalised by the start's; "
-              "constraints from t = settle: peak |tau| <= effort, chattering <= budget; no end-stop contact)")
+              f"constraints: peak |tau| <= effort ({where}), chattering <= budget from t = settle, no end-stop "
+              "contact)")
         for c, r in rep.results.items():
             tr = r.transient
             if tr.get("iae") is not None:
@@ -196,8 +200,11 @@ def add_commands(sub, epilog: str) -> None:
                    help=f"cost evaluations per free gain and search (default: {d.budget_per_gain}); a search stops "
                         "earlier where the optimiser's own convergence test says so")
     p.add_argument("--settle", type=float, default=d.settle, metavar="S",
-                   help=f"s: the cost and the torque and chattering constraints start here; the start-up "
-                        f"transient before it is reported apart (default: {d.settle:g})")
+                   help=f"s: the cost and the chattering constraint start here; the start-up transient before it "
+                        f"is reported apart (default: {d.settle:g})")
+    p.add_argument("--torque-window", choices=TORQUE_WINDOWS, default=d.torque_window,
+                   help="where peak |tau| <= effort holds: the whole run (default) or from --settle on (the "
+                        "start-up transient may then saturate)")
     p.add_argument("--method", choices=METHODS, default=d.method,
                    help="derivative-free (COBYQA, every law; default), gradient (SLSQP with adjoint gradients "
                         "of the compiled rollouts), auto (gradient for CTC, PID and SMC, derivative-free for NTSMC)")

@@ -453,8 +453,8 @@ def _eq21_markdown(res: Result, designed) -> str:
 
 
 def _times(v: float) -> str:
-    """A ratio as "1.9x" or "41x"."""
-    return f"{v:.2g}x" if v < 10 else f"{v:.0f}x"
+    """A ratio as "1.04x", "1.9x" or "41x" (three digits below 2: a 4 % difference does not print as "1x")."""
+    return f"{v:.3g}x" if v < 2 else f"{v:.2g}x" if v < 10 else f"{v:.0f}x"
 
 
 def _summary_markdown(res: Result, designed) -> str:

@@ -13,18 +13,20 @@ cost
 settling window
     The initial offset's transient dominates any index over the whole run
     (with the paper's offsets it holds 72-100 % of the integrated squared
-    error, and every controller's peak torque falls in its first
-    millisecond), so a cost over the whole run tunes the first second and
-    a torque constraint over it is decided by the first tick. The cost and
-    the peak-torque and chattering constraints therefore start at
-    ``settle``; the transient is reported on its own
-    (:func:`transient_terms`: its IAE, its peak ``|tau|/effort`` and how
-    long it saturates; the plant saturates the forces there as the
-    scenario's limits say).
+    error), so a cost over the whole run tunes the first second. The cost
+    and the chattering constraint therefore start at ``settle``; the
+    transient is reported on its own (:func:`transient_terms`: its IAE, its
+    peak ``|tau|/effort`` and how long it saturates). The peak-torque
+    constraint covers the whole run by default (``torque_window = "run"``),
+    so it is the initial offset that bounds the gains: with it from
+    ``settle`` on (``"tracking"``) the tuner chose gains that command up to
+    10x the effort limit for 245 ms at the start (CTC) and whose saturated
+    start does not recover everywhere (the tuned PID's integrator winds up:
+    12 m RMS on the held-out ``paper`` run, failures at 35 of the 150
+    ``paper-ranges`` points, CTC at 15).
 constraints (in every condition)
-    peak ``|tau_i| <= effort_i`` of the commanded force over the window (so
-    the tuned controller does not saturate its actuators while it tracks);
-    chattering index (:func:`mmgen.study.metrics.chattering`, N, over the
+    peak ``|tau_i| <= effort_i`` of the commanded force over the run (or
+    the window, above); chattering index (:func:`mmgen.study.metrics.chattering`, N, over the
     window) ``<= budget``, by default the chattering of NTSMC with zeta by
     eq. 21 on the same conditions and window (no tuned controller chatters
     more than the paper's design); no joint-limit contact over the whole
@@ -125,6 +127,8 @@ log = logging.getLogger(__name__)
 COSTS = ("itae", "rms")
 AGGREGATES = ("mean", "worst")
 METHODS = ("derivative-free", "gradient", "auto")
+#: Where the peak-torque constraint applies (:attr:`TuneOptions.torque_window`).
+TORQUE_WINDOWS = ("run", "tracking")
 #: Laws whose rollouts are differentiable in their gains almost everywhere with bounded derivatives (each
 #: registered controller's ``smooth``).
 SMOOTH = by_controller(lambda spec: spec.smooth)
@@ -156,8 +160,11 @@ class TuneOptions:
     budget_per_gain : int
         Evaluations per free gain when ``budget`` is None, >= 2.
     settle : float
-        s: the cost, the peak-torque and the chattering constraints see the run from this time on; what comes
-        before is the start-up transient, reported apart (>= 0, less than the run).
+        s: the cost and the chattering constraint see the run from this time on; what comes before is the
+        start-up transient, reported apart (>= 0, less than the run).
+    torque_window : {"run", "tracking"}
+        Where the peak-torque constraint applies: the whole run (default: no tuned controller saturates,
+        not even in the transient) or from ``settle`` on (the transient may saturate).
     method : {"derivative-free", "gradient", "auto"}
     seed : int
         Seed of the conditions (>= 0).
@@ -177,6 +184,7 @@ class TuneOptions:
     budget: int | None = None
     budget_per_gain: int = 25
     settle: float = TRACKING_FROM
+    torque_window: str = "run"
     method: str = "derivative-free"
     seed: int = 0
     chattering_budget: float | None = None
@@ -198,6 +206,7 @@ class TuneOptions:
              "an integer in [2, 10000]"),
             ("settle", isinstance(self.settle, (int, float)) and np.isfinite(self.settle) and self.settle >= 0,
              "a number of seconds >= 0"),
+            ("torque_window", self.torque_window in TORQUE_WINDOWS, f"one of {', '.join(TORQUE_WINDOWS)}"),
             ("seed", isinstance(self.seed, int) and self.seed >= 0, "an integer >= 0"),
             ("chattering_budget", self.chattering_budget is None or (np.isfinite(self.chattering_budget)
                                                                      and self.chattering_budget > 0), "> 0 (N)"),
@@ -317,12 +326,13 @@ def settle_index(t: np.ndarray, settle: float) -> int:
 def _condition_terms(roll: Rollout, cond: Condition, opts: TuneOptions, budget: float, weights: bool = False):
     """Raw cost and the three constraints (>= 0 when met) of one rollout.
 
-    The cost, the peak torque and the chattering are taken over the window ``t >= opts.settle`` (ticks
-    ``k0`` on, :func:`settle_index`); the joint-limit margin over the whole run (an end stop is never
-    allowed). With ``weights``, also their derivatives with respect to the run's logs, linearised at this
-    run: a dict of :meth:`mmgen.sim.Simulator.adjoint` weights (``ee`` (N, 3, 4), ``tau`` (N, n, 4), ``x``
-    (N, 3n, 4); columns: cost, torque margin, chattering margin, limit margin), else None. A maximum or
-    minimum (the peak torque, the closest approach to a limit) is differentiated at its argument, ``|.|`` by
+    The cost and the chattering are taken over the window ``t >= opts.settle`` (ticks ``k0`` on,
+    :func:`settle_index`), the peak torque over the run or that window (``opts.torque_window``), the
+    joint-limit margin over the whole run (an end stop is never allowed). With ``weights``, also their
+    derivatives with respect to the run's logs, linearised at this run: a dict of
+    :meth:`mmgen.sim.Simulator.adjoint` weights (``ee`` (N, 3, 4), ``tau`` (N, n, 4), ``x`` (N, 3n, 4);
+    columns: cost, torque margin, chattering margin, limit margin), else None. A maximum or minimum (the
+    peak torque, the closest approach to a limit) is differentiated at its argument, ``|.|`` by
     its sign: the gradient of the branch the run took.
     """
     t, w = cond.t, np.asarray(opts.weights, float)
@@ -348,12 +358,13 @@ def _condition_terms(roll: Rollout, cond: Condition, opts: TuneOptions, budget: 
     eff = np.asarray(roll.effort, float)
     lim = np.isfinite(eff)
     if lim.any():
-        ratio = np.abs(tau[:, lim]) / eff[lim]
+        kt = k0 if opts.torque_window == "tracking" else 0
+        ratio = np.abs(roll.tau[kt:, lim]) / eff[lim]
         kk, jj = np.unravel_index(int(np.argmax(ratio)), ratio.shape)
         cons[0] = 1 - ratio[kk, jj]
         if weights:
             j = np.flatnonzero(lim)[jj]
-            W["tau"][k0 + kk, j, 1] = -np.sign(tau[kk, j]) / eff[j]
+            W["tau"][kt + kk, j, 1] = -np.sign(roll.tau[kt + kk, j]) / eff[j]
     dtau = np.diff(tau, axis=0)
     cons[1] = 1 - float(np.sum(np.abs(dtau))) / budget
     if weights:
@@ -1062,7 +1073,8 @@ def tuned_text(report: TuneReport) -> str:
              f"cost = {_toml_value(o.cost)}", f"weights = {_toml_value([float(w) for w in o.weights])}",
              f"aggregate = {_toml_value(o.aggregate)}", f"conditions = {o.conditions}",
              *([] if o.budget is None else [f"budget = {o.budget}"]), f"budget_per_gain = {o.budget_per_gain}",
-             f"settle = {_toml_value(float(o.settle))}", f"method = {_toml_value(o.method)}", f"seed = {o.seed}",
+             f"settle = {_toml_value(float(o.settle))}", f"torque_window = {_toml_value(o.torque_window)}",
+             f"method = {_toml_value(o.method)}", f"seed = {o.seed}",
              f"chattering_budget = {_toml_value(float(report.chattering_budget))}",
              f"span = {_toml_value(float(o.span))}", f"starts = {o.starts}", ""]
     for ctrl, r in report.results.items():
