@@ -30,6 +30,7 @@ from mmgen.study.tune import (
     Condition,
     TuneOptions,
     TuneReport,
+    check_tuned_fit,
     load_tuned,
     tune_controller,
     tuned_text,
@@ -165,6 +166,21 @@ def test_the_gains_file_refuses_foreign_files_and_bad_fields(tmp_path, mm_robot)
     bad.write_text(tuned_text(rep).replace('format = "mmgen-tuned/1"', 'format = "other"'))
     with pytest.raises(SpecError, match="format"):
         load_tuned(bad, PAPER)
+    # [starts.*] tables: a controller the file holds, its gains' fields, one row per start, rows that fit.
+    n = mm_robot.n
+    row = "[" + ", ".join(["1.0"] * n) + "]"
+    good = tuned_text(rep) + f"\n[starts.ctc]\nk1 = [{row}, {row}]\nk2 = [{row}, {row}]\n"
+    bad.write_text(good)
+    assert len(load_tuned(bad, PAPER)["starts"]["ctc"]) == 2
+    for text, where in ((good.replace("k2 = [" + row + ", ", "k2 = ["), "starts.ctc.k2"),
+                        (good.replace("[starts.ctc]\n", "[starts.ctc]\nkone = [[1.0]]\n"), "starts.ctc.kone"),
+                        (good.replace("[starts.ctc]", "[starts.tune]"), "starts.tune")):
+        bad.write_text(text)
+        with pytest.raises(SpecError, match=rf"bad.toml.*{where}"):
+            load_tuned(bad, PAPER)
+    bad.write_text(good.replace(f"k1 = [{row}, {row}]", f"k1 = [{row}, [1.0, 2.0]]"))
+    with pytest.raises(SpecError, match=r"starts\.ctc\.k1.*2 entries"):
+        check_tuned_fit(load_tuned(bad, PAPER), n)
 
 
 def test_tune_options_are_checked():
@@ -202,7 +218,7 @@ def test_the_shipped_tuned_file_states_what_its_gains_do_on_its_own_conditions(m
     """
     from mmgen.study.conditions import DESIGNED
     from mmgen.study.metrics import chattering
-    from mmgen.study.tune import FREE, GAIN_TYPES, Objective
+    from mmgen.study.tune import FREE, GAIN_TYPES, Objective, _rollout_kw, transient_terms
     shipped, P, starts, conds = _shipped_setup(mm_robot)
     t, n = shipped["tune"], mm_robot.n
     designed = starts["ntsmc"].to_vector(n)
@@ -211,8 +227,8 @@ def test_the_shipped_tuned_file_states_what_its_gains_do_on_its_own_conditions(m
                                   p_nom=mm_robot.params, gains=designed, env=c.env, limits=c.limits,
                                   label=DESIGNED).tau[k0:]) for c in conds]
     assert max(chats) == pytest.approx(t["chattering_budget"], rel=ROLLOUT_RTOL)
-    opts = TuneOptions(cost=t["cost"], weights=tuple(t["weights"]), aggregate=t["aggregate"], budget=10,
-                       settle=t["settle"])
+    opts = TuneOptions(cost=t["cost"], weights=tuple(t["weights"]), aggregate=t["aggregate"], budget=10_000,
+                       settle=t["settle"], torque_window=t["torque_window"])
     for c in FREE:
         v0 = starts[c].to_vector(n)
         names = GAIN_TYPES[c].unpack(np.arange(len(v0)), n)
@@ -227,8 +243,16 @@ def test_the_shipped_tuned_file_states_what_its_gains_do_on_its_own_conditions(m
         margins = [rec["torque_margin"], rec["chattering_margin"], rec["limit_margin"]]
         np.testing.assert_allclose(ev.cons, margins, rtol=ROLLOUT_RTOL, atol=1e-12, err_msg=c)
         np.testing.assert_allclose(ev.costs, rec["condition_costs"], rtol=ROLLOUT_RTOL, err_msg=c)
-        assert rec["cost_worst"] == pytest.approx(max(rec["condition_costs"]), rel=1e-12)
         assert rec["evaluations"] <= rec["budget"] == t["budget_per_gain"] * len(free), c
+        # Every start's gains ([starts.c], in order) give the cost and feasibility recorded for that start.
+        for k, g in enumerate(shipped["starts"][c]):
+            ek = obj.evaluate(np.log(g.to_vector(n)[free]))
+            assert ek.cost == pytest.approx(rec["start_costs"][k], rel=ROLLOUT_RTOL), (c, k)
+            assert bool(np.all(ek.cons >= -FEASIBILITY_TOL)) == rec["start_feasible"][k], (c, k)
+        # The transient records: rollouts of the tuned gains on the conditions, before the window.
+        trs = [transient_terms(P.sim.run(c, **_rollout_kw(cd, mm_robot.params, vs)), cd, opts) for cd in conds]
+        assert rec["transient_iae"] == pytest.approx(np.mean([x["iae"] for x in trs]), rel=ROLLOUT_RTOL), c
+        assert rec["transient_peak_torque"] == pytest.approx(max(x["peak_torque"] for x in trs), rel=ROLLOUT_RTOL)
         # What the file claims of its gains holds: feasible, and well below the start's cost.
         assert rec["feasible"] and np.all(ev.cons >= -FEASIBILITY_TOL), c
         assert ev.cost < 0.9, c
@@ -346,8 +370,10 @@ def test_cost_and_constraint_gradients_match_finite_differences_with_limits_on(m
     start = start_gains(sc, mm_robot, P)["pid"]
     v0 = start.to_vector(mm_robot.n)
     free = tuple(range(3 * mm_robot.n))
-    for cost in ("itae", "rms"):
-        obj = Objective(mm_robot, P.sim, "pid", v0, free, conds, TuneOptions(cost=cost, budget=10_000), 1e6)
+    # torque_window "tracking": the peak-torque margin's gradient then lands on a tick of the window.
+    for cost, window in (("itae", "run"), ("rms", "run"), ("itae", "tracking")):
+        opts = TuneOptions(cost=cost, budget=10_000, settle=0.3, torque_window=window)
+        obj = Objective(mm_robot, P.sim, "pid", v0, free, conds, opts, 1e6)
         theta = np.log(v0[list(free)]) + np.random.default_rng(4).normal(0, 0.1, len(free))
         ev = obj.evaluate(theta, grad=True)
         assert not ev.diverged
@@ -388,6 +414,14 @@ def test_several_starts_keep_the_best_report_the_spread_and_do_not_depend_on_the
     assert np.array_equal(start_offsets("ctc", 2 * mm_robot.n, 3, 3, opts.span)[2], offsets[2])
     here = tune(sc, mm_robot, controllers=("ctc",), options=opts)
     forked = tune(sc, mm_robot, controllers=("ctc",), options=opts, workers=2)
+    # Written and read back: every start's gains, in order, the best start's as the file's [ctc] table.
+    import tempfile
+    with tempfile.TemporaryDirectory() as d:
+        back = load_tuned(write_tuned(here, Path(d) / "t.toml"), sc)
+    rows = [r.to_vector(mm_robot.n) for r in back["starts"]["ctc"]]
+    assert len(rows) == 3 and np.array_equal(rows[here.results["ctc"].starts["best_start"]],
+                                             here.results["ctc"].gains.to_vector(mm_robot.n))
+    assert [list(g["k1"]) for g in here.results["ctc"].starts["gains"]] == [list(v[:mm_robot.n]) for v in rows]
     r, f = here.results["ctc"], forked.results["ctc"]
     assert r.starts["costs"] == f.starts["costs"] and r.gains == f.gains
     st = r.starts
@@ -416,7 +450,7 @@ def test_several_starts_keep_the_best_report_the_spread_and_do_not_depend_on_the
 
 def test_compare_runs_every_start_of_the_shipped_file_on_the_same_run(mm_robot):
     """The shipped file (a multi-start tuning) holds every start's gains; compare rolls each out on the held-out
-    run, the best start's indices are the tuned row's, and the summary says which results hold across them."""
+    run (the feasible ones), and the summary says which results hold across them."""
     from mmgen.study.compare import compare
     from mmgen.study.report import markdown_tables
     from mmgen.study.rules import builtin_tuned
@@ -426,9 +460,9 @@ def test_compare_runs_every_start_of_the_shipped_file_on_the_same_run(mm_robot):
     res = compare(PAPER, mm_robot, rules=("tuned",), tuned=tuned)
     for c, rows in tuned["starts"].items():
         rec = tuned["result"][c]
-        assert len(rows) == len(res.start_indices[c]) == len(rec["start_costs"]) == K
+        assert len(rows) == len(rec["start_costs"]) == K
         assert rows[rec["best_start"]] == tuned[c]  # the file's table is its best start
-        row = next(r for r in res.runs if r.rule == "tuned" and r.controller == c)
-        assert res.start_indices[c][rec["best_start"]] == row.indices
+        # Only the feasible starts are compared (a search could not have kept the others).
+        assert len(res.start_indices[c]) == sum(rec["start_feasible"])
     summary = next(v for k, v in markdown_tables(res).items() if k.endswith("summary"))
-    assert f"Across the {K} starts of each tuned controller's search" in summary
+    assert "Across the feasible starts of each tuned controller's search" in summary

@@ -243,7 +243,8 @@ def numpy_law(controller: str, M, nle, grav, q, qd, ref, z, gains):
     ``M``, ``nle`` (= C qd + g) and ``grav`` are callables of no argument,
     from whichever model the baseline uses (Pinocchio, or mmgen's compiled
     functions for python-control), so a law calls only what it reads (CTC,
-    NTSMC and SMC no gravity vector on its own).
+    NTSMC and SMC no gravity vector on its own; PID reads M and the gravity
+    vector in either form, its flag choosing between them arithmetically).
 
     Parameters
     ----------
@@ -254,7 +255,7 @@ def numpy_law(controller: str, M, nle, grav, q, qd, ref, z, gains):
     nle : callable () -> (n,) array
         Nominal ``C qd + g``, N or N m.
     grav : callable () -> (n,) array
-        Nominal gravity vector, N or N m (PID in scaled form only).
+        Nominal gravity vector, N or N m (read by PID).
     q : (n,) array
         Measured joint positions, m or rad.
     qd : (n,) array

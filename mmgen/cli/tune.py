@@ -65,7 +65,7 @@ def cmd_tune(args) -> int:
         opts.check()
     except ValueError as exc:
         raise UsageError(str(exc)) from None
-    if opts.settle >= sc.duration:
+    if opts.settle > (sc.steps - 2) * sc.dt:
         raise UsageError(f"--settle {opts.settle:g} s leaves no tracking window in scenario {sc.name!r}'s "
                          f"{sc.duration:g} s run")
     check_against_robot(sc, robot.n, len(robot.params))

@@ -65,8 +65,8 @@ class Result:
     interrupted : bool
         The comparison was stopped (SIGINT or SIGTERM): ``runs`` holds the runs that finished before.
     start_indices : dict
-        Under the ``tuned`` rule with a multi-start tuned file: controller -> one entry per start of its
-        search (the file's ``[starts.*]`` gains on the same run), each ``indices[axis][convention][kind]``
+        Under the ``tuned`` rule with a multi-start tuned file: controller -> one entry per feasible start of
+        its search (the file's ``[starts.*]`` gains on the same run), each ``indices[axis][convention][kind]``
         or None where that start's gains diverge. The tables show the best start's; a report uses these
         to say which results hold whichever start the search kept.
     """
@@ -256,11 +256,18 @@ def compare(sc: Scenario, robot: Robot, *, backend: str = "c", design_zeta: bool
 
 
 def _start_indices(tuned: dict, P: Prepared, sc: Scenario, robot: Robot) -> dict:
-    """Every start's gains of a multi-start tuned file on the prepared run: controller -> list of indices."""
+    """The feasible starts' gains of a multi-start tuned file on the prepared run: controller -> list of indices.
+
+    A start whose search ended infeasible (``start_feasible`` in the file) is left out: the tuning could not
+    have kept it.
+    """
     out = {}
     for ctrl, rows in tuned.get("starts", {}).items():
         out[ctrl] = []
+        feasible = tuned.get("result", {}).get(ctrl, {}).get("start_feasible", [True] * len(rows))
         for k, g in enumerate(rows):
+            if k < len(feasible) and not feasible[k]:
+                continue
             run = Run(f"{controller_spec(ctrl).label} [tuned, start {k}]", ctrl, g.to_vector(robot.n).tolist(),
                       rule="tuned")
             _execute(run, P, sc, robot, layer=False)

@@ -18,8 +18,9 @@ __all__ = ["PAPER_SAMPLES", "TRACKING_FROM", "TIE_RTOL", "continuous_indices", "
            "chattering", "task_indices", "limit_indices"]
 
 PAPER_SAMPLES = 1000
-#: s: where tracking begins and the start-up transient (the initial offset's) ends, for the tuner's cost and
-#: constraints (:attr:`mmgen.study.tune.TuneOptions.settle`) and the tables' tracking-window columns.
+#: s: where tracking begins and the start-up transient (the initial offset's) ends: the default window of the
+#: tuner's cost and chattering constraint (:attr:`mmgen.study.tune.TuneOptions.settle`) and the tables'
+#: tracking-window columns.
 TRACKING_FROM = 0.5
 #: Indices within this fraction of each other are a tie in the summaries: a 0.3 % lead decides nothing that a
 #: change of seed, machine or tuning path would not reverse.
@@ -153,9 +154,10 @@ def limit_indices(roll, dt: float, tracking_from: float = TRACKING_FROM) -> dict
     out["max_peak_tau_over_limit"] = max(peaks) if peaks else None
     out["max_saturated_percent"] = max(out["saturated_percent"])
     out["total_limit_contacts"] = int(sum(out["limit_contacts"]))
-    k0 = min(int(np.ceil(tracking_from / dt - 1e-9)), len(roll.tau) - 1)
+    k0 = int(np.ceil(tracking_from / dt - 1e-9))
     lim = np.isfinite(effort_)
+    window = k0 <= len(roll.tau) - 2  # a run too short for the window has no tracking entries
     out["max_peak_tau_over_limit_tracking"] = float(np.max(np.abs(roll.tau[k0:, lim]) / effort_[lim])) \
-        if lim.any() else None
-    out["chattering_tracking"] = chattering(roll.tau[k0:])
+        if lim.any() and window else None
+    out["chattering_tracking"] = chattering(roll.tau[k0:]) if window else None
     return out

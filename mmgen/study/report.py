@@ -434,11 +434,11 @@ def _limits_markdown(res: Result) -> str:
         sat = lim["saturated_percent"][isat]
         sat_text = f"{sat:.3g} ({res.joint_names[isat]})" if sat > 0 else "0"
         peak_text = f"{peaks[ip]:.3g} ({res.joint_names[ip]})" if peaks[ip] >= 0 else "no effort limits"
-        track = lim.get("max_peak_tau_over_limit_tracking")
+        track, chat = lim.get("max_peak_tau_over_limit_tracking"), lim.get("chattering_tracking")
         lines.append(f"| {r.label} | {peak_text} | {'-' if track is None else f'{track:.3g}'} | {sat_text} "
                      f"| {max(lim['longest_saturation_s']):.3g} | {lim['total_limit_contacts']} "
                      f"| {max(lim['max_overshoot']):.2g} | {r.effort:.3g} | {r.chattering:.3g} "
-                     f"| {lim['chattering_tracking']:.3g} |")
+                     f"| {'-' if chat is None else f'{chat:.3g}'} |")
     return "\n".join(lines)
 
 
@@ -532,14 +532,14 @@ def _across_starts(res: Result, rows: list, entries: list) -> str:
             moved.append(f"{a} {k} ({c}): {win} against {' and '.join(rivals)}")
         else:
             held += 1
-    counts = sorted({len(v) for c, v in res.start_indices.items()})
-    per = "/".join(str(n) for n in counts)
+    sizes = ", ".join(f"{controller_spec(c).label} {len(v)}" for c, v in res.start_indices.items())
     diverged = sum(ix is None for v in res.start_indices.values() for ix in v)
-    return (f"* Across the {per} starts of each tuned controller's search (the tuned file's `[starts.*]` gains on "
-            f"the same run{f'; {diverged} diverge' if diverged else ''}): the lowest index holds whichever start "
-            f"each search kept in {held} of {len(entries)} entries (the winner's worst start lower than every "
-            f"other's best by more than {TIE_RTOL:.0%})" + ("; in the others the ranges overlap: "
-                                                              + "; ".join(moved) if moved else "") + ".")
+    return (f"* Across the feasible starts of each tuned controller's search ({sizes}; the tuned file's "
+            f"`[starts.*]` gains on the same run{f', {diverged} diverging' if diverged else ''}): the lowest index "
+            f"holds whichever start each search kept in {held} of {len(entries)} entries (the winner's worst start "
+            f"lower than every other's best by more than {TIE_RTOL:.0%})"
+            + ("; in the others another's start comes within that of it or below: " + "; ".join(moved)
+               if moved else "") + ".")
 
 
 def _reach(run) -> str:

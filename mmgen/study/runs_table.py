@@ -19,8 +19,8 @@ that ``pandas.concat`` of a comparison and a sweep lines up:
     without limits), the largest share of ticks saturated (%), end-stop contacts.
 ``peak_tau_over_limit_tracking, chattering_tracking_N``
     The same two over the tracking window ``t >= 0.5 s``
-    (:data:`mmgen.study.metrics.TRACKING_FROM`), the start-up transient left out: what the tuner
-    constrains (a value above 1 saturates while tracking).
+    (:data:`mmgen.study.metrics.TRACKING_FROM`), the start-up transient left out (a peak above 1
+    saturates while tracking; the tuner's chattering budget is over this window).
 
 A sweep's table adds ``key`` and ``point`` first and ``wall_seconds`` last; a comparison's adds the paper
 convention's indices (``x_RMS_paper``, ...) and the calibration of its rule (``frequency_scale``,

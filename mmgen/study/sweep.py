@@ -88,7 +88,7 @@ from ..controllers.registry import CONTROLLERS, controller_specs
 from ..errors import MmgenError, OutputError, SimulationDiverged, SpecError
 from ..fsutil import atomic_write, describe
 from ..model.toml_reader import Table, read_source, toml_data
-from .metrics import chattering, effort, limit_indices, task_indices
+from .metrics import TRACKING_FROM, chattering, effort, limit_indices, task_indices
 from .rules import rms_norm
 from .runs_table import RUN_COLUMNS, RUNS_FORMAT
 from .scenario import BUILTIN_SCENARIOS, Scenario
@@ -330,7 +330,8 @@ class SweepPlan:
         What sizing the scenario (and a built-in sweep's axes) for another robot chose (:func:`plan`).
     chattering_budget : float or None
         N: the tuned file's chattering budget (its ``[tune]`` record), which the summary counts the points
-        over; None without a tuned rule.
+        over; None without a tuned rule, or when the file's budget is not over the table's window
+        (``settle`` other than :data:`mmgen.study.metrics.TRACKING_FROM`).
     """
 
     spec: SweepSpec
@@ -485,7 +486,11 @@ def plan(spec: SweepSpec, robot=None) -> SweepPlan:
             check_tuned_fit(tuned, n, robot)
             made += [(rule, r) for r in tuned_runs(base, n, tuned)]
             b = tuned["tune"].get("chattering_budget")
-            chat_budget = float(b) if isinstance(b, (int, float)) and not isinstance(b, bool) else None
+            # Comparable with the table's chattering_tracking_N only where the file's budget is over the same
+            # window (a file without "settle" was tuned over the whole run).
+            settle = tuned["tune"].get("settle", 0.0)
+            same = isinstance(settle, (int, float)) and abs(float(settle) - TRACKING_FROM) < 1e-12
+            chat_budget = float(b) if same and isinstance(b, (int, float)) and not isinstance(b, bool) else None
     runs: list[RunDef] = [RunDef(r.label, r.controller, rule, list(r.gains)) for rule, r in made]
     points = _points(spec)
     for p in points:

@@ -212,7 +212,8 @@ def cells(plan: SweepPlan, rows: list[dict], rule: str, index: str, ax_a: str, a
         ``{"a": values, "b": values, "worst": {label: (len(a), len(b)) array}, "wins": {label: (len(a),
         len(b)) int array}, "points": (len(a), len(b)) int array}``: ``wins`` counts the points of the
         cell (over the other axes) where the label is lower than all the rule's other labels by more than
-        :data:`TIE_RTOL`, ``ties`` those where none is, ``points`` those where every label ran.
+        :data:`TIE_RTOL`, ``ties`` (``(len(a), len(b))`` int array) those where none is, ``points`` those
+        where every label ran.
     """
     tab = _table(rows)
     labels, _, _ = rule_rows(plan, rule)

@@ -163,8 +163,8 @@ class TuneOptions:
         s: the cost and the chattering constraint see the run from this time on; what comes before is the
         start-up transient, reported apart (>= 0, less than the run).
     torque_window : {"run", "tracking"}
-        Where the peak-torque constraint applies: the whole run (default: no tuned controller saturates,
-        not even in the transient) or from ``settle`` on (the transient may saturate).
+        Where the peak-torque constraint applies: the whole run (default: on the tuning conditions no tuned
+        controller saturates, not even in the transient) or from ``settle`` on (the transient may saturate).
     method : {"derivative-free", "gradient", "auto"}
     seed : int
         Seed of the conditions (>= 0).
@@ -979,9 +979,9 @@ def tune(sc: Scenario, robot: Robot, *, controllers: tuple | None = None,
     unknown = [c for c in controllers if c not in FREE]
     if unknown:
         raise ValueError(f"unknown controller(s) {unknown}; expected some of {', '.join(FREE)}")
-    if options.settle >= sc.duration:
-        raise ValueError(f"tune option settle ({options.settle:g} s) must be shorter than scenario {sc.name!r}'s "
-                         f"run ({sc.duration:g} s)")
+    if options.settle > (sc.steps - 2) * sc.dt:
+        raise ValueError(f"tune option settle ({options.settle:g} s) leaves no tracking window in scenario "
+                         f"{sc.name!r}'s {sc.duration:g} s run")
     P = prepare(sc, robot, backend)
     starts = start_gains(sc, robot, P, controllers)
     conds = tuning_conditions(sc, robot, P, options.conditions, options.seed)

@@ -148,7 +148,7 @@ def _read_starts(starts: dict, tuned: dict, src: str) -> dict:
     out = {}
     for ctrl, table in starts.items():
         where = f"starts.{ctrl}"
-        if ctrl not in tuned or not isinstance(table, dict):
+        if ctrl not in FREE or ctrl not in tuned or not isinstance(table, dict):
             raise SpecError(src, where, "must be a table of a controller the file holds")
         rows = None
         for name in FREE[ctrl]:
@@ -165,5 +165,5 @@ def _read_starts(starts: dict, tuned: dict, src: str) -> dict:
             out[ctrl] = [dataclasses.replace(tuned[ctrl], **{name: tuple(float(x) for x in table[name][k])
                                                             for name in FREE[ctrl]}) for k in range(rows)]
         except (TypeError, ValueError) as exc:
-            raise SpecError(src, where, f"every gain must be a number ({exc})") from None
+            raise SpecError(src, where, f"every entry must be a gain list like [{ctrl}]'s ({exc})") from None
     return out
