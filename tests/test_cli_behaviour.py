@@ -575,7 +575,7 @@ def test_compare_refuses_a_malformed_markdown_file_before_any_work(tmp_path, tex
     assert md.read_bytes() == text.encode() and not (tmp_path / "out").exists()
 
 
-@pytest.mark.parametrize("args, named", [(["--settle", "20"], "--settle 20 s leaves no tracking window"),
+@pytest.mark.parametrize("args, named", [(["--settle", "20"], "settle (20 s) leaves no tracking window"),
                                          (["--settle", "-1"], "settle must be a number of seconds >= 0"),
                                          (["--budget-per-gain", "1"], "budget_per_gain must be an integer in")])
 def test_tune_refuses_a_window_or_budget_out_of_range_before_any_work(tmp_path, args, named):

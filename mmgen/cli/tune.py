@@ -62,12 +62,9 @@ def cmd_tune(args) -> int:
                        settle=args.settle, torque_window=args.torque_window, method=args.method, seed=args.seed,
                        chattering_budget=args.chattering_budget, span=args.span, starts=args.starts)
     try:
-        opts.check()
+        opts.check(sc)
     except ValueError as exc:
         raise UsageError(str(exc)) from None
-    if opts.settle > (sc.steps - 2) * sc.dt:
-        raise UsageError(f"--settle {opts.settle:g} s leaves no tracking window in scenario {sc.name!r}'s "
-                         f"{sc.duration:g} s run")
     check_against_robot(sc, robot.n, len(robot.params))
     if args.workers is not None and args.workers < 1:
         raise UsageError(f"--workers must be at least 1, got {args.workers}")

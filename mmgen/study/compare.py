@@ -248,25 +248,30 @@ def compare(sc: Scenario, robot: Robot, *, backend: str = "c", design_zeta: bool
             raise
     if "tuned" in rules and tuned:
         try:
-            starts.update(_start_indices(tuned, P, sc, robot))
+            starts.update(_start_indices(tuned, P, sc, robot, runs))
         except KeyboardInterrupt as exc:
             exc.partial = result(runs, interrupted=True)
             raise
     return result(runs)
 
 
-def _start_indices(tuned: dict, P: Prepared, sc: Scenario, robot: Robot) -> dict:
+def _start_indices(tuned: dict, P: Prepared, sc: Scenario, robot: Robot, done: list) -> dict:
     """The feasible starts' gains of a multi-start tuned file on the prepared run: controller -> list of indices.
 
     A start whose search ended infeasible (``start_feasible`` in the file) is left out: the tuning could not
-    have kept it.
+    have kept it. A start with the gains of a tuned run in ``done`` (the best one) reuses that run's indices.
     """
     out = {}
     for ctrl, rows in tuned.get("starts", {}).items():
         out[ctrl] = []
         feasible = tuned.get("result", {}).get(ctrl, {}).get("start_feasible", [True] * len(rows))
+        ran = {tuple(r.gains): r for r in done if r.rule == "tuned" and r.controller == ctrl}
         for k, g in enumerate(rows):
             if k < len(feasible) and not feasible[k]:
+                continue
+            same = ran.get(tuple(g.to_vector(robot.n).tolist()))
+            if same is not None:
+                out[ctrl].append(None if same.diverged else same.indices)
                 continue
             run = Run(f"{controller_spec(ctrl).label} [tuned, start {k}]", ctrl, g.to_vector(robot.n).tolist(),
                       rule="tuned")

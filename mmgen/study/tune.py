@@ -12,8 +12,8 @@ cost
     whichever is optimised. Reported normalised by the start point's cost.
 settling window
     The initial offset's transient dominates any index over the whole run
-    (with the paper's offsets it holds 72-100 % of the integrated squared
-    error), so a cost over the whole run tunes the first second. The cost
+    (an audit of an earlier tuned file: 72-100 % of the integrated
+    squared error), so a cost over the whole run tunes the first second. The cost
     and the chattering constraint therefore start at ``settle``; the
     transient is reported on its own (:func:`transient_terms`: its IAE, its
     peak ``|tau|/effort`` and how long it saturates). The peak-torque
@@ -191,8 +191,14 @@ class TuneOptions:
     span: float = 100.0
     starts: int = 1
 
-    def check(self) -> None:
-        """Raise ValueError naming the first option out of its range."""
+    def check(self, sc: Scenario | None = None) -> None:
+        """Raise ValueError naming the first option out of its range (with ``sc``: also for that scenario's run).
+
+        Parameters
+        ----------
+        sc : Scenario or None
+            The scenario to be tuned: ``settle`` must leave it a tracking window of two ticks or more.
+        """
         rules = [
             ("cost", self.cost in COSTS, f"one of {', '.join(COSTS)}"),
             ("aggregate", self.aggregate in AGGREGATES, f"one of {', '.join(AGGREGATES)}"),
@@ -216,6 +222,9 @@ class TuneOptions:
         for name, ok, rule in rules:
             if not ok:
                 raise ValueError(f"tune option {name} must be {rule}, got {getattr(self, name)!r}")
+        if sc is not None and self.settle > (sc.steps - 2) * sc.dt:
+            raise ValueError(f"tune option settle ({self.settle:g} s) leaves no tracking window in scenario "
+                             f"{sc.name!r}'s {sc.duration:g} s run")
 
     def budget_for(self, gains: int) -> int:
         """Evaluations one search of a controller may spend.
@@ -971,7 +980,7 @@ def tune(sc: Scenario, robot: Robot, *, controllers: tuple | None = None,
         With ``options.starts`` > 1 each controller's result is its best start's, carrying
         :func:`start_summary` in ``starts``.
     """
-    options.check()
+    options.check(sc)
     t0 = time.perf_counter()
     # None: every registered controller the tuner can start (a spec without a start rule is tuned only by name).
     controllers = tuple(c for c in CONTROLLERS if controller_spec(c).start is not None) if controllers is None \
@@ -979,9 +988,6 @@ def tune(sc: Scenario, robot: Robot, *, controllers: tuple | None = None,
     unknown = [c for c in controllers if c not in FREE]
     if unknown:
         raise ValueError(f"unknown controller(s) {unknown}; expected some of {', '.join(FREE)}")
-    if options.settle > (sc.steps - 2) * sc.dt:
-        raise ValueError(f"tune option settle ({options.settle:g} s) leaves no tracking window in scenario "
-                         f"{sc.name!r}'s {sc.duration:g} s run")
     P = prepare(sc, robot, backend)
     starts = start_gains(sc, robot, P, controllers)
     conds = tuning_conditions(sc, robot, P, options.conditions, options.seed)
