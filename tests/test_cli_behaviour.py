@@ -110,7 +110,8 @@ def test_the_parsers_light_constants_are_the_studys():
     assert cli_tune.DEFAULTS == {k: getattr(d, k) for k in cli_tune.DEFAULTS}
     cli_sweep, sweep = importlib.import_module("mmgen.cli.sweep"), importlib.import_module("mmgen.study.sweep")
     assert cli_sweep.BUILTIN_SWEEPS == tuple(sweep.BUILTIN_SWEEPS)
-    assert cli_sweep.SCHEDULER_TIMEOUT == sweep.SCHEDULER_TIMEOUT
+    assert cli_sweep.SCHEDULER_TIMEOUT == sweep.SCHEDULER_TIMEOUT == importlib.import_module(
+        "mmgen.study.cluster").SCHEDULER_TIMEOUT
 
 
 # -- a closed standard output -----------------------------------------------------------------------------------

@@ -8,7 +8,6 @@ folder of their own), bounded by timeouts and killed at the end.
 from __future__ import annotations
 
 import csv
-import os
 import signal
 import socket
 import struct
@@ -19,6 +18,7 @@ import time
 from pathlib import Path
 
 import pytest
+from dasktools import free_port, local_cluster
 
 from mmgen import SpecError
 from mmgen.controllers import CONTROLLERS
@@ -158,51 +158,11 @@ def test_resume_completes_only_the_missing_runs(local):
     assert _table(out) == _table(folder / "one")
 
 
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
-def _dask() -> str:
-    exe = Path(sys.executable).with_name("dask")
-    if not exe.exists():
-        pytest.skip("no dask command in this environment")
-    return str(exe)
-
-
 @pytest.fixture
 def cluster(tmp_path):
     """A dask scheduler and two single-threaded workers on localhost; killed afterwards."""
-    port = _free_port()
-    addr = f"tcp://127.0.0.1:{port}"
-    work = tmp_path / "workers"
-    work.mkdir()
-    env = dict(os.environ, OMP_NUM_THREADS="1")
-    procs = [subprocess.Popen([_dask(), "scheduler", "--host", "127.0.0.1", "--port", str(port),
-                               "--no-dashboard"], cwd=work, env=env, stdout=subprocess.DEVNULL,
-                              stderr=subprocess.DEVNULL)]
-    from distributed import Client
-    deadline = time.monotonic() + 60
-    while True:
-        try:
-            Client(addr, timeout=2).close()
-            break
-        except OSError:
-            if time.monotonic() > deadline:
-                raise
-            time.sleep(0.5)
-    for _ in range(2):
-        procs.append(subprocess.Popen([_dask(), "worker", addr, "--nworkers", "1", "--nthreads", "1",
-                                       "--no-dashboard", "--local-directory", str(work)], cwd=work, env=env,
-                                      stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
-    with Client(addr, timeout=30) as c:
-        c.wait_for_workers(2, timeout=120)
-    yield addr, procs
-    for p in procs:
-        if p.poll() is None:
-            p.kill()
-        p.wait(timeout=30)
+    with local_cluster(tmp_path / "workers") as c:
+        yield c
 
 
 def test_a_dask_cluster_gives_the_local_table_and_survives_a_killed_worker(local, cluster, tmp_path):
@@ -425,9 +385,9 @@ SERVERS = {
 
 @pytest.mark.parametrize("kind", list(SERVERS))
 def test_a_scheduler_address_that_is_not_dask_fails_fast_before_planning(tmp_path, monkeypatch, kind):
-    from mmgen.study import sweep
+    from mmgen.study import cluster, sweep
     reply, close, why = SERVERS[kind]
-    monkeypatch.setattr(sweep, "SCHEDULER_TIMEOUT", 0.5)
+    monkeypatch.setattr(cluster, "SCHEDULER_TIMEOUT", 0.5)
     spec = load_sweep(_files(tmp_path))
 
     def no(*a, **k):
@@ -453,7 +413,7 @@ def test_a_closed_scheduler_port_fails_at_once_and_leaves_nothing(tmp_path, monk
     spec = load_sweep(_files(tmp_path))
     monkeypatch.setattr(sweep, "plan", lambda *a, **k: pytest.fail("planned before the scheduler was reached"))
     t0 = time.perf_counter()
-    addr = address.format(port=_free_port())
+    addr = address.format(port=free_port())
     with pytest.raises(sweep.SchedulerError, match="cannot connect.*refused.*dask scheduler") as exc:
         run_sweep(spec, tmp_path / "out", scheduler=addr)
     assert _one_line(exc).startswith(f"--scheduler {addr}: ")
@@ -464,7 +424,7 @@ def test_cli_bad_scheduler_is_a_usage_error_in_one_line(tmp_path):
     spec = _files(tmp_path)
     server = _Server(b"HTTP/1.1 400 Bad Request\r\n\r\n")
     try:
-        for addr in (server.address, f"tcp://127.0.0.1:{_free_port()}"):
+        for addr in (server.address, f"tcp://127.0.0.1:{free_port()}"):
             t0 = time.perf_counter()
             r = _cli("sweep", spec, "--out", tmp_path / "out", "--scheduler", addr, timeout=120)
             assert r.returncode == 2, r.stderr

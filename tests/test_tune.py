@@ -466,3 +466,36 @@ def test_compare_runs_every_start_of_the_shipped_file_on_the_same_run(mm_robot):
         assert len(res.start_indices[c]) == sum(rec["start_feasible"])
     summary = next(v for k, v in markdown_tables(res).items() if k.endswith("summary"))
     assert "Across the feasible starts of each tuned controller's search" in summary
+
+
+def test_tuning_on_a_dask_cluster_gives_the_local_result(mm_robot, tmp_path):
+    """The searches sent to Dask workers (which build the robot themselves) end where local ones do."""
+    from dasktools import local_cluster
+
+    from mmgen.study.tune import tune
+    sc = dataclasses.replace(PAPER, duration=1.0)
+    opts = TuneOptions(budget=12, conditions=2, seed=3, starts=2)
+    here = tune(sc, mm_robot, controllers=("pid", "ctc"), options=opts, workers=1)
+    with local_cluster(tmp_path / "dask") as (addr, _):
+        there = tune(sc, mm_robot, controllers=("pid", "ctc"), options=opts, scheduler=addr)
+    assert list(there.results) == ["pid", "ctc"] and there.chattering_budget == here.chattering_budget
+    for c in ("pid", "ctc"):
+        a, b = here.results[c], there.results[c]
+        assert b.gains == a.gains and b.cost == a.cost and b.evaluations == a.evaluations
+        assert b.starts["costs"] == a.starts["costs"] and b.starts["best_start"] == a.starts["best_start"]
+
+
+def test_a_scheduler_that_does_not_answer_fails_before_any_tuning_work(mm_robot, monkeypatch):
+    import importlib
+    import time
+
+    from dasktools import free_port
+
+    from mmgen.study.cluster import SchedulerError
+    T = importlib.import_module("mmgen.study.tune")  # the module (mmgen.study.tune is also the function's name)
+    monkeypatch.setattr(T, "prepare", lambda *a, **k: pytest.fail("prepared before the scheduler was reached"))
+    addr = f"tcp://127.0.0.1:{free_port()}"
+    t0 = time.perf_counter()
+    with pytest.raises(SchedulerError, match=f"--scheduler {addr}: cannot connect"):
+        T.tune(PAPER, mm_robot, controllers=("ctc",), options=TuneOptions(budget=4), scheduler=addr)
+    assert time.perf_counter() - t0 < 5

@@ -11,7 +11,27 @@ from ..fsutil import atomic_write, describe, output_target
 from .shared import UsageError
 
 __all__ = ["add_robot", "add_study_robot", "urdf_options", "robot_arguments", "URDF_OPTIONS", "add_json", "emit_json",
-           "write_output", "check_output_file", "check_output_dir", "study_inputs", "print_notes", "scenario_fields"]
+           "write_output", "check_output_file", "check_output_dir", "study_inputs", "print_notes", "scenario_fields",
+           "SCHEDULER_TIMEOUT", "add_scheduler"]
+
+#: Seconds each step of connecting to a scheduler may take (:data:`mmgen.study.cluster.SCHEDULER_TIMEOUT`;
+#: repeated here so that registering the commands stays light, and kept equal by a test).
+SCHEDULER_TIMEOUT = 10.0
+
+
+def add_scheduler(p, what: str) -> None:
+    """Add ``--scheduler ADDRESS``: run ``what`` on a Dask cluster (``sweep`` and ``tune``).
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+    what : str
+        What goes to the cluster's workers ("points", "searches").
+    """
+    p.add_argument("--scheduler", metavar="ADDRESS",
+                   help=f"send the {what} to a Dask cluster (tcp://host:8786) instead of local processes; connected "
+                        f"before any work, within {SCHEDULER_TIMEOUT:g} s (exit code 2 if no Dask scheduler "
+                        "answers)")
 
 
 def add_robot(p) -> None:

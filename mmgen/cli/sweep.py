@@ -10,7 +10,9 @@ from pathlib import Path
 from ..errors import OutputError
 from ..fsutil import describe
 from .common import (
+    SCHEDULER_TIMEOUT,
     add_json,
+    add_scheduler,
     add_study_robot,
     check_output_dir,
     check_output_file,
@@ -27,8 +29,6 @@ __all__ = ["add_commands", "BUILTIN_SWEEPS", "SCHEDULER_TIMEOUT"]
 # light. tests/test_cli_behaviour.py keeps them equal to mmgen.study.sweep's.
 #: The built-in sweeps (:data:`mmgen.study.sweep.BUILTIN_SWEEPS`).
 BUILTIN_SWEEPS = ("paper-ranges",)
-#: Seconds each step of connecting to a scheduler may take (:data:`mmgen.study.sweep.SCHEDULER_TIMEOUT`).
-SCHEDULER_TIMEOUT = 10.0
 
 
 def cmd_sweep(args) -> int:
@@ -154,9 +154,7 @@ def add_commands(sub, epilog: str) -> None:
     p.add_argument("--out", metavar="DIR", help="sweep folder (default: results/sweep-NAME)")
     p.add_argument("--workers", type=int, metavar="N",
                    help="local worker processes (default: every core this process may use)")
-    p.add_argument("--scheduler", metavar="ADDRESS",
-                   help="run on a Dask cluster (tcp://host:8786) instead of local processes; connected before any "
-                        f"work, within {SCHEDULER_TIMEOUT:g} s (exit code 2 if no Dask scheduler answers)")
+    add_scheduler(p, "points")
     p.add_argument("--resume", action="store_true", help="complete an interrupted sweep in DIR (skips runs done)")
     p.add_argument("--force", action="store_true", help="use a non-empty DIR that is not a sweep folder")
     p.add_argument("--markdown", metavar="FILE",

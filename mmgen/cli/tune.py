@@ -14,7 +14,16 @@ import sys
 from pathlib import Path
 from types import SimpleNamespace
 
-from .common import add_json, add_study_robot, check_output_file, emit_json, print_notes, robot_arguments, study_inputs
+from .common import (
+    add_json,
+    add_scheduler,
+    add_study_robot,
+    check_output_file,
+    emit_json,
+    print_notes,
+    robot_arguments,
+    study_inputs,
+)
 from .shared import COMMANDS, Interrupted, UsageError
 
 __all__ = ["add_commands", "COSTS", "AGGREGATES", "METHODS", "FREE", "DEFAULTS"]
@@ -48,6 +57,7 @@ def cmd_tune(args) -> int:
 
     from .._system import usable_cores
     from ..codegen import check_toolchain
+    from ..study.cluster import SchedulerError
     from ..study.scenario import check_against_robot
     from ..study.tune import TuneOptions, check_tuned_target, near_text, tune, write_tuned
     sc, robot, notes = study_inputs(args)
@@ -81,7 +91,9 @@ def cmd_tune(args) -> int:
 
     try:
         rep = tune(sc, robot, controllers=controllers, options=opts, backend=args.backend, progress=progress,
-                   workers=args.workers or usable_cores())
+                   workers=args.workers or usable_cores(), scheduler=args.scheduler)
+    except SchedulerError as exc:  # a bad argument value: nothing Dask answers at that address
+        raise UsageError(str(exc)) from None
     except KeyboardInterrupt as exc:
         raise _interrupted_tune(exc, out, args) from None
     path = write_tuned(rep, out, force=args.force)
@@ -211,6 +223,7 @@ def add_commands(sub, epilog: str) -> None:
     p.add_argument("--workers", type=int, metavar="N",
                    help="local processes for the searches, one per controller and start (default: the cores this "
                         "process may use; the result does not depend on it)")
+    add_scheduler(p, "searches")
     p.add_argument("--seed", type=int, default=d.seed, metavar="N", help=f"seed of the conditions (default: {d.seed})")
     p.add_argument("--chattering-budget", type=float, metavar="N",
                    help="chattering budget, N (default: that of NTSMC with zeta by eq. 21 on the conditions)")

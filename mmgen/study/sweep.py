@@ -70,8 +70,6 @@ import logging
 import math
 import os
 import re
-import socket
-import struct
 import threading
 import time
 from dataclasses import dataclass, field
@@ -85,9 +83,10 @@ from .._system import usable_cores
 from .._version import __version__
 from ..controllers import RandomPerLink, Uniform
 from ..controllers.registry import CONTROLLERS, controller_specs
-from ..errors import MmgenError, OutputError, SimulationDiverged, SpecError
+from ..errors import OutputError, SimulationDiverged, SpecError
 from ..fsutil import atomic_write, describe
 from ..model.toml_reader import Table, read_source, toml_data
+from .cluster import SCHEDULER_TIMEOUT, SchedulerError, connect
 from .metrics import TRACKING_FROM, chattering, effort, limit_indices, task_indices
 from .rules import rms_norm
 from .runs_table import RUN_COLUMNS, RUNS_FORMAT
@@ -868,95 +867,6 @@ def _prepare_folder(out: Path, marker: dict, resume: bool, force: bool) -> set:
     return {r["key"] for r in scan.rows}
 
 
-#: Seconds to wait for a Dask scheduler, for each of: the TCP connection, its handshake, the client's connection.
-SCHEDULER_TIMEOUT = 10.0
-#: Largest first message accepted from a scheduler, bytes (its handshake is about 60).
-HANDSHAKE_MAX = 1 << 16
-
-
-class SchedulerError(MmgenError, ConnectionError):
-    """No Dask scheduler answers at the address given: nothing listens, or something else does."""
-
-
-def _recv(sock: socket.socket, n: int, deadline: float) -> bytes:
-    buf = b""
-    while len(buf) < n:
-        sock.settimeout(max(deadline - time.monotonic(), 0.001))
-        chunk = sock.recv(n - len(buf))
-        if not chunk:
-            raise SchedulerError("closed the connection without a Dask handshake")
-        buf += chunk
-    return buf
-
-
-def _probe_scheduler(address: str, timeout: float | None = None) -> None:
-    """SchedulerError unless a Dask scheduler's handshake comes from ``address`` within ``timeout`` s.
-
-    ``timeout`` defaults to :data:`SCHEDULER_TIMEOUT`.
-
-    A plain socket reads the scheduler's first message (it sends its
-    handshake as soon as a connection opens: 8 bytes of length, then about
-    60 bytes). Dask's own client would take the first 8 bytes of any other
-    server (an HTTP reply, say) as the length to allocate, exabytes; here a
-    length above :data:`HANDSHAKE_MAX` is refused, and nothing is unpickled.
-    Only ``tcp://`` addresses are probed (TLS needs its own handshake first).
-    """
-    from distributed.comm.addressing import parse_address, parse_host_port
-    try:
-        scheme, loc = parse_address(address)
-        if scheme != "tcp":
-            return
-        host, port = parse_host_port(loc, default_port=8786)
-    except (ValueError, TypeError) as exc:
-        raise SchedulerError(f"not a scheduler address ({exc})") from None
-    timeout = SCHEDULER_TIMEOUT if timeout is None else timeout
-    deadline = time.monotonic() + timeout
-    try:
-        with socket.create_connection((host, port), timeout=timeout) as sock:
-            (n,) = struct.unpack("<Q", _recv(sock, 8, deadline))
-            if not 0 < n <= HANDSHAKE_MAX:
-                raise SchedulerError("the server there does not speak Dask's protocol (its first message is not a "
-                                     "Dask handshake)")
-            body = _recv(sock, n, deadline)
-    except SchedulerError:
-        raise
-    except TimeoutError:
-        raise SchedulerError(f"no Dask handshake within {timeout:g} s (a server that is not a Dask scheduler, or "
-                             "one that does not answer)") from None
-    except OSError as exc:
-        raise SchedulerError(f"cannot connect ({describe(exc)}); is `dask scheduler` running there?") from None
-    info = None
-    # Dask's frames: their count, each one's length (8-byte little-endian integers), then the frames;
-    # the first one is the message, in msgpack. Read with bounds here, not by Dask's own reader.
-    if n >= 16:
-        nframes = struct.unpack_from("<Q", body)[0]
-        if 1 <= nframes <= 16 and 8 * (nframes + 1) <= n:
-            first = struct.unpack_from("<Q", body, 8)[0]
-            start = 8 * (nframes + 1)
-            if start + first <= n:
-                try:
-                    import msgpack
-                    info = msgpack.unpackb(body[start:start + first], raw=False, strict_map_key=False)
-                except Exception:  # any parse failure means the same: not a Dask handshake
-                    info = None
-    if not isinstance(info, dict) or "compression" not in info:
-        raise SchedulerError("the server there does not speak Dask's protocol (its first message is not a Dask "
-                             "handshake)")
-
-
-def _connect(address: str):
-    """A Dask client of the scheduler at ``address``, after :func:`_probe_scheduler`; SchedulerError if none."""
-    try:
-        _probe_scheduler(address)
-        from distributed import Client
-        try:
-            return Client(address, timeout=SCHEDULER_TIMEOUT)
-        except (OSError, TimeoutError, ValueError) as exc:
-            raise SchedulerError(f"cannot connect a Dask client ({exc})") from None
-    except SchedulerError as exc:
-        raise SchedulerError(f"--scheduler {address}: {exc}") from None
-
-
 def run_sweep(spec: SweepSpec, out: Path, *, workers: int | None = None, scheduler: str | None = None,
               resume: bool = False, force: bool = False, backend: str = "c", progress=None,
               plan_: SweepPlan | None = None, robot=None, announce=None) -> dict:
@@ -971,7 +881,8 @@ def run_sweep(spec: SweepSpec, out: Path, *, workers: int | None = None, schedul
         Local processes (default: the cores this process may use); 1 runs in this process.
     scheduler : str or None
         A Dask scheduler address (``tcp://host:8786``): the points go to its workers instead. It is connected
-        before planning, each step within :data:`SCHEDULER_TIMEOUT` s; nothing is written if that fails.
+        before planning, each step within :data:`~mmgen.study.cluster.SCHEDULER_TIMEOUT` s; nothing is
+        written if that fails.
     resume : bool
         Skip the runs already in the table (a damaged table is repaired first: its unreadable lines and
         repeated keys are dropped, with a warning saying how many).
@@ -1006,7 +917,7 @@ def run_sweep(spec: SweepSpec, out: Path, *, workers: int | None = None, schedul
     t0 = time.perf_counter()
     out = Path(out)
     # The scheduler first: an address with no scheduler fails in seconds, before planning, and leaves no folder.
-    client = _connect(scheduler) if scheduler else None
+    client = connect(scheduler) if scheduler else None
     try:
         pl = plan_ or plan(spec, robot)
         if announce is not None:

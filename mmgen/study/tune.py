@@ -111,6 +111,7 @@ from ..fsutil import atomic_write
 from ..model.toml_reader import read_source, toml_data
 from ..robot import Robot
 from ..sim import Rollout
+from .cluster import connect, worker_cached
 from .conditions import DESIGNED, Condition, Prepared, condition, designed_gains, prepare
 from .metrics import TRACKING_FROM, chattering
 from .rules import start_of
@@ -711,18 +712,40 @@ def _one_job(job: tuple) -> "ControllerTuning":
                            c["progress"] if k == 0 else None, offset=offset)
 
 
+def _worker_tuning(robot_spec, sim_args: tuple, backend: str, job: tuple, start, conds, options, budget,
+                   version: str = __version__) -> "ControllerTuning":
+    """One search on a Dask worker: the robot and its simulator built once per worker process.
+
+    ``sim_args`` is (dt, substeps, steps) of the scenario; ``version`` the client's mmgen version (a worker
+    running another refuses the work, as a sweep's do).
+    """
+    if version != __version__:
+        raise RuntimeError(f"this worker runs mmgen {__version__}, the tuning's client {version}: install the "
+                           "same version on every worker")
+    import hashlib
+    import pickle
+
+    def build():
+        robot = Robot(robot_spec)
+        dt, substeps, steps = sim_args
+        return robot, robot.simulator(dt=dt, substeps=substeps, steps=steps, backend=backend)
+
+    key = ("tune", hashlib.sha256(pickle.dumps(robot_spec)).hexdigest(), tuple(sim_args), backend)
+    robot, sim = worker_cached(key, build)
+    ctrl, k, offset = job
+    return tune_controller(robot, sim, ctrl, start, conds, options, budget, None, offset=offset)
+
+
 def _run_jobs(robot, sim, jobs: list, starts: dict, conds, options, budget, workers, progress, finish,
-              evaluations: dict) -> None:
+              evaluations: dict, client=None, remote: tuple | None = None) -> None:
     """Every search of ``jobs``, on ``workers`` forked processes where the platform forks (else in order).
 
     ``jobs`` holds (controller, start index, offset); ``finish(controller, runs)`` is called once all of a
-    controller's searches are in; ``evaluations`` gives each controller's budget (for the log).
+    controller's searches are in; ``evaluations`` gives each controller's budget (for the log). With a Dask
+    ``client`` the searches go to its workers instead (``remote``: the robot's spec, the simulator's
+    (dt, substeps, steps) and the backend, from which a worker builds its own).
     """
     import multiprocessing
-    workers = max(1, min(int(workers or 1), len(jobs)))
-    if workers > 1 and "fork" not in multiprocessing.get_all_start_methods():
-        log.warning("this platform cannot fork: the %d searches run one after another", len(jobs))
-        workers = 1
     count = Counter(ctrl for ctrl, _, _ in jobs)
     got: dict = {c: [None] * n for c, n in count.items()}
 
@@ -736,6 +759,25 @@ def _run_jobs(robot, sim, jobs: list, starts: dict, conds, options, budget, work
         if all(x is not None for x in got[ctrl]):
             finish(ctrl, got[ctrl])
 
+    if client is not None:
+        from distributed import as_completed
+        robot_spec, sim_args, backend = remote
+        log.info("tuning %s: %d searches on the Dask cluster at %s (%s, budgets %s evaluations x %d conditions "
+                 "per search)", ", ".join(count), len(jobs), client.scheduler.address, options.method,
+                 ", ".join(f"{c} {evaluations[c]}" for c in count), len(conds))
+        futures = {client.submit(_worker_tuning, robot_spec, sim_args, backend, job, starts[job[0]], conds,
+                                 options, budget, __version__, pure=False): job for job in jobs}
+        try:
+            for fut in as_completed(list(futures)):
+                done(futures[fut], fut.result())
+        except BaseException:
+            client.cancel(list(futures))  # interrupted or a search failed: the queued searches are not wanted
+            raise
+        return
+    workers = max(1, min(int(workers or 1), len(jobs)))
+    if workers > 1 and "fork" not in multiprocessing.get_all_start_methods():
+        log.warning("this platform cannot fork: the %d searches run one after another", len(jobs))
+        workers = 1
     if workers == 1:
         for job in jobs:
             ctrl, k, offset = job
@@ -955,7 +997,7 @@ def start_gains(sc: Scenario, robot: Robot, P: Prepared, controllers=None) -> di
 
 def tune(sc: Scenario, robot: Robot, *, controllers: tuple | None = None,
          options: TuneOptions = TuneOptions(), backend: str = "c", progress=None,
-         workers: int | None = None) -> TuneReport:
+         workers: int | None = None, scheduler: str | None = None) -> TuneReport:
     """Tune the controllers of a scenario, each by the same cost, constraints, budget and method.
 
     Parameters
@@ -973,15 +1015,36 @@ def tune(sc: Scenario, robot: Robot, *, controllers: tuple | None = None,
     workers : int or None
         Local processes for the searches (every controller's, and each start of a multi-start tuning); None or
         1: one after another in this process. The result does not depend on it.
+    scheduler : str or None
+        A Dask scheduler address (``tcp://host:8786``): the searches go to its workers instead of local
+        processes (each worker builds the robot and loads its compiled rollouts once; the start-up, the
+        conditions and the chattering budget stay here). It is connected before any work, each step within
+        :data:`mmgen.study.cluster.SCHEDULER_TIMEOUT` s. Workers of the same machine type and mmgen version
+        give the same file as local processes; ``progress`` is not called for remote searches.
 
     Returns
     -------
     TuneReport
         With ``options.starts`` > 1 each controller's result is its best start's, carrying
         :func:`start_summary` in ``starts``.
+
+    Raises
+    ------
+    SchedulerError
+        No Dask scheduler answers at ``scheduler``.
     """
     options.check(sc)
     t0 = time.perf_counter()
+    # The scheduler first: an address with nothing behind it fails in seconds, before the start-up work.
+    client = connect(scheduler) if scheduler else None
+    try:
+        return _tune(sc, robot, controllers, options, backend, progress, workers, client, t0)
+    finally:
+        if client is not None:
+            client.close()
+
+
+def _tune(sc, robot, controllers, options, backend, progress, workers, client, t0) -> TuneReport:
     # None: every registered controller the tuner can start (a spec without a start rule is tuned only by name).
     controllers = tuple(c for c in CONTROLLERS if controller_spec(c).start is not None) if controllers is None \
         else tuple(controllers)
@@ -1030,7 +1093,8 @@ def tune(sc: Scenario, robot: Robot, *, controllers: tuple | None = None,
     jobs.sort(key=lambda j: -options.budget_for(size[j[0]]))
     try:
         _run_jobs(robot, P.sim, jobs, starts, conds, options, budget, workers, progress, finish,
-                  {c: options.budget_for(k) for c, k in size.items()})
+                  {c: options.budget_for(k) for c, k in size.items()}, client,
+                  (robot.spec, (sc.dt, sc.substeps, sc.steps), backend))
     except KeyboardInterrupt as exc:
         # The controllers tuned before the signal are a partial tuned file's worth (compare runs the others
         # with their paper gains): the caller may write them (``exc.partial``).
