@@ -290,7 +290,10 @@ def _scaling(rep: dict) -> list[str]:
 
 
 def _campaigns(rep: dict) -> list[str]:
-    """What tuning and sweeps cost, read off their rows."""
+    """What tuning and sweeps cost: the tuning section where measured, else read off the main table's rows."""
+    if "tuning" in rep:
+        from .tuning import tuning_markdown
+        return tuning_markdown(rep)
     group = "gain tuning: one gradient of a 20 s CTC rollout"
     grad, base, fd = (_row(rep, group, n) for n in ("forward sensitivities (CasADi)", "one rollout (no gradient)",
                                                      "finite differences"))
@@ -628,11 +631,11 @@ def update_markdown_section(path: Path, lines: list[str], follows: tuple = ("## 
 
 
 def floating_main(argv=None) -> int:
-    """Measure one section (floating base, derivatives or gradients) alone and write it (only it) into a BENCHMARKS.md.
+    """Measure one section (floating base, derivatives, gradients, tuning) alone and write it (only it) into a file.
 
     ``python -m mmgen.bench.report --markdown BENCHMARKS.md`` (the floating base, about 10 minutes on 2
     cores); ``--section derivatives`` the analytic derivatives; ``--section gradients`` the gradients of a
-    rollout; see ``--help``.
+    rollout; ``--section tuning`` the tuning time and the sweep (about 10 minutes); see ``--help``.
 
     Parameters
     ----------
@@ -650,14 +653,17 @@ def floating_main(argv=None) -> int:
     from .gradients import SECTION_TITLE as GRAD_TITLE
     from .gradients import gradients_markdown, gradients_section
     from .suite import _machine
+    from .tuning import SECTION_TITLE as TUNE_TITLE
+    from .tuning import tuning_markdown, tuning_section
     ap = argparse.ArgumentParser(prog="python -m mmgen.bench.report",
                                  description=f"Measure the '{SECTION_TITLE}' section of BENCHMARKS.md alone.")
-    ap.add_argument("--section", choices=("floating", "derivatives", "gradients"), default="floating",
-                    help=f"the section: floating ('{SECTION_TITLE}', default), derivatives ('{DERIV_TITLE}') "
-                         f"or gradients ('{GRAD_TITLE}')")
+    ap.add_argument("--section", choices=("floating", "derivatives", "gradients", "tuning"), default="floating",
+                    help=f"the section: floating ('{SECTION_TITLE}', default), derivatives ('{DERIV_TITLE}'), "
+                         f"gradients ('{GRAD_TITLE}') or tuning ('{TUNE_TITLE}')")
     ap.add_argument("--quick", action="store_true", help="without talos_reduced and the larger trees (floating); "
                                                           "fewer robots and timing rounds (derivatives); the "
-                                                          "adjoint rows only (gradients)")
+                                                          "adjoint rows only (gradients); a 2 s scenario, 2 "
+                                                          "evaluations per gain and no sweep (tuning)")
     ap.add_argument("--markdown", metavar="FILE", help="replace (or add) this section in FILE, the rest untouched")
     ap.add_argument("--json", metavar="FILE", help="write the measurements as JSON")
     ap.add_argument("--no-cold", action="store_true", help="skip the cold builds")
@@ -672,11 +678,14 @@ def floating_main(argv=None) -> int:
         rep = {**_machine(), "floating": floating_section(args.quick, cold=not args.no_cold)}
     elif args.section == "derivatives":
         rep = {**_machine(), "derivatives": derivatives_section(args.quick)}
-    else:
+    elif args.section == "gradients":
         rep = {**_machine(), "gradients": gradients_section(args.quick)}
+    else:
+        rep = {**_machine(), "tuning": tuning_section(args.quick)}
     command = ("python -m mmgen.bench.report" + ("" if args.section == "floating" else f" --section {args.section}")
                + (" --quick" if args.quick else "") + (f" --markdown {args.markdown}" if args.markdown else ""))
-    render = {"floating": floating_markdown, "derivatives": derivatives_markdown, "gradients": gradients_markdown}
+    render = {"floating": floating_markdown, "derivatives": derivatives_markdown, "gradients": gradients_markdown,
+              "tuning": tuning_markdown}
     lines = render[args.section](rep, command)
     print("\n".join(lines))
     if args.json:

@@ -45,6 +45,7 @@ from .derivatives import derivatives_section
 from .floating import floating_section
 from .gradients import gradients_section
 from .scaling import SCALING_NS, cold_build, scaling
+from .tuning import tuning_section
 
 __all__ = ["Row", "run_suite", "time_case"]
 
@@ -302,9 +303,13 @@ def run_suite(robot_name: str = "mobile_manipulator", quick: bool = False, seed:
     derivs = derivatives_section(quick)
     log.info("gradients of a rollout")
     grads = gradients_section(quick)
+    extra = {}
+    if not quick:  # the tuning of every controller (several minutes); the sweep is a row of the main table
+        log.info("tuning time")
+        extra["tuning"] = tuning_section(sweep=False)
     return {**_machine(), "quick": quick, "rows": [asdict(r) for r in rows], "step_ops": ops, "peak_flops": peak,
             "peak_fraction": frac, "scaling": scal, "cold_builds": cold, "floating": floating,
-            "derivatives": derivs, "gradients": grads}
+            "derivatives": derivs, "gradients": grads, **extra}
 
 
 def _xarm7() -> Path | None:
