@@ -51,14 +51,24 @@ def _recv(sock: socket.socket, n: int, deadline: float) -> bytes:
 def probe_scheduler(address: str, timeout: float | None = None) -> None:
     """SchedulerError unless a Dask scheduler's handshake comes from ``address`` within ``timeout`` s.
 
-    ``timeout`` defaults to :data:`SCHEDULER_TIMEOUT`.
-
     A plain socket reads the scheduler's first message (it sends its
     handshake as soon as a connection opens: 8 bytes of length, then about
     60 bytes). Dask's own client would take the first 8 bytes of any other
     server (an HTTP reply, say) as the length to allocate, exabytes; here a
     length above :data:`HANDSHAKE_MAX` is refused, and nothing is unpickled.
     Only ``tcp://`` addresses are probed (TLS needs its own handshake first).
+
+    Parameters
+    ----------
+    address : str
+        ``tcp://host:port`` or ``host:port`` (port 8786 when left out).
+    timeout : float or None
+        s, for the connection and for the handshake each; None: :data:`SCHEDULER_TIMEOUT`.
+
+    Raises
+    ------
+    SchedulerError
+        Nothing listens there, or what answers is not a Dask scheduler.
     """
     from distributed.comm.addressing import parse_address, parse_host_port
     try:
@@ -104,7 +114,22 @@ def probe_scheduler(address: str, timeout: float | None = None) -> None:
 
 
 def connect(address: str):
-    """A Dask client of the scheduler at ``address``, after :func:`probe_scheduler`; SchedulerError if none."""
+    """A Dask client of the scheduler at ``address``, after :func:`probe_scheduler`.
+
+    Parameters
+    ----------
+    address : str
+        The scheduler's address, as ``--scheduler`` takes it.
+
+    Returns
+    -------
+    distributed.Client
+
+    Raises
+    ------
+    SchedulerError
+        No Dask scheduler answers there; the message starts with ``--scheduler ADDRESS:``.
+    """
     try:
         probe_scheduler(address)
         from distributed import Client
@@ -122,7 +147,15 @@ _STATE_LOCK = threading.Lock()
 
 
 def worker_cached(key, build):
-    """``build()``'s result, built once per process for ``key`` (hashable) and kept for later tasks."""
+    """``build()``'s result, built once per process for ``key`` and kept for later tasks.
+
+    Parameters
+    ----------
+    key : hashable
+        What the state is of (a robot, its simulator's settings, the backend).
+    build : callable
+        Makes the state, called at most once per key and process.
+    """
     with _STATE_LOCK:
         if key not in _STATE:
             _STATE[key] = build()
