@@ -15,9 +15,11 @@ def test_the_section_runs_and_reports_every_search_and_the_shipped_spread():
     sec = T.tuning_section(quick=True)
     tuned = [s.name for s in controller_specs() if s.start is not None]
     assert list(sec["searches"]) == tuned
-    for s in sec["searches"].values():
+    gains = {"ntsmc": 21, "ctc": 14, "pid": 21, "smc": 21}  # 7 joints: three gains per joint, CTC's two
+    for c, s in sec["searches"].items():
         # quick: 2 evaluations per free gain, 1 condition; a search never spends more than its budget
-        assert s["budget"] == 2 * s["gains"] and 1 <= s["evaluations"] <= s["budget"]
+        assert s["gains"] == gains.get(c, s["gains"]) and s["budget"] == 2 * s["gains"]
+        assert 1 <= s["evaluations"] <= s["budget"]
         assert s["seconds"] <= sec["seconds"] and s["per_evaluation"] > 0
     shipped = sec["shipped"]["controllers"]
     for s in shipped.values():

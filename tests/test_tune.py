@@ -478,7 +478,11 @@ def test_tuning_on_a_dask_cluster_gives_the_local_result(mm_robot, tmp_path):
     here = tune(sc, mm_robot, controllers=("pid", "ctc"), options=opts, workers=1)
     with local_cluster(tmp_path / "dask") as (addr, _):
         there = tune(sc, mm_robot, controllers=("pid", "ctc"), options=opts, scheduler=addr)
-    assert list(there.results) == ["pid", "ctc"] and there.chattering_budget == here.chattering_budget
+        from distributed import Client
+        with Client(addr, timeout=30) as c:  # the workers themselves built what the searches ran on
+            built = c.run(lambda: [k[0] for k in __import__("mmgen.study.cluster", fromlist=["_"])._STATE])
+    assert len(built) == 2 and any("tune" in keys for keys in built.values()), built
+    assert list(there.results) == ["pid", "ctc"]
     for c in ("pid", "ctc"):
         a, b = here.results[c], there.results[c]
         assert b.gains == a.gains and b.cost == a.cost and b.evaluations == a.evaluations
@@ -499,3 +503,19 @@ def test_a_scheduler_that_does_not_answer_fails_before_any_tuning_work(mm_robot,
     with pytest.raises(SchedulerError, match=f"--scheduler {addr}: cannot connect"):
         T.tune(PAPER, mm_robot, controllers=("ctc",), options=TuneOptions(budget=4), scheduler=addr)
     assert time.perf_counter() - t0 < 5
+
+
+def test_cli_tune_with_no_scheduler_at_the_address_exits_2_in_one_line(tmp_path):
+    import subprocess
+    import sys
+
+    from dasktools import free_port
+    addr = f"tcp://127.0.0.1:{free_port()}"
+    r = subprocess.run([sys.executable, "-m", "mmgen", "tune", "--scheduler", addr, "--controller", "ctc", "--out",
+                        str(tmp_path / "t.toml")], capture_output=True, text=True, timeout=120)
+    errors = [ln for ln in r.stderr.splitlines() if ln.startswith("mmgen: error:")]
+    assert r.returncode == 2 and len(errors) == 1 and f"--scheduler {addr}: cannot connect" in errors[0], r.stderr
+    assert "Traceback" not in r.stderr and not (tmp_path / "t.toml").exists()
+    r = subprocess.run([sys.executable, "-m", "mmgen", "tune", "--scheduler", addr, "--workers", "2"],
+                       capture_output=True, text=True, timeout=120)
+    assert r.returncode == 2 and "--workers and --scheduler exclude each other" in r.stderr, r.stderr

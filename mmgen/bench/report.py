@@ -289,31 +289,34 @@ def _scaling(rep: dict) -> list[str]:
     return L
 
 
+def _gradient_price(rep: dict) -> list[str]:
+    """The paragraph on what a forward-mode or finite-difference gradient costs, read off the main table's rows."""
+    group = "gain tuning: one gradient of a 20 s CTC rollout"
+    grad, base, fd = (_row(rep, group, n) for n in ("forward sensitivities (CasADi)", "one rollout (no gradient)",
+                                                     "finite differences"))
+    if not (grad and base and fd):
+        return []
+    return ["", f"An exact gradient of a 20 s CTC rollout with respect to its log-gains (K1, K2 per joint; CasADi "
+                f"forward sensitivities, one compiled call) costs {grad['median_s'] / base['median_s']:.3g} "
+                f"rollouts; a one-sided finite-difference gradient costs {fd['median_s'] / base['median_s']:.3g}. "
+                "Forward mode carries one direction per gain through every operation of the step, so it buys "
+                "exactness (no step-size error), not speed; the discrete adjoint (`Simulator.adjoint`, what "
+                "`mmgen tune --method gradient` uses) does not grow with the number of gains: see \"Gradients of a "
+                "rollout\". `mmgen tune` defaults to its derivative-free method, which also applies to NTSMC's "
+                "non-smooth law; the `tuned` rule uses it for every controller."]
+
+
 def _campaigns(rep: dict) -> list[str]:
     """What tuning and sweeps cost: the tuning section where measured, else read off the main table's rows."""
     if "tuning" in rep:
         from .tuning import tuning_markdown
-        return tuning_markdown(rep)
-    group = "gain tuning: one gradient of a 20 s CTC rollout"
-    grad, base, fd = (_row(rep, group, n) for n in ("forward sensitivities (CasADi)", "one rollout (no gradient)",
-                                                     "finite differences"))
+        return tuning_markdown(rep) + _gradient_price(rep)
     full = next((r for r in rep["rows"] if r["group"] == "sweep: paper-ranges"), None)
-    L = []
-    if grad and base and fd:
-        L += ["", "## Tuning and sweeps", "",
-              f"An exact gradient of a 20 s CTC rollout with respect to its log-gains (K1, K2 per joint; CasADi "
-              f"forward "
-              f"sensitivities, one compiled call) costs {grad['median_s'] / base['median_s']:.3g} rollouts; a "
-              f"one-sided finite-difference gradient costs {fd['median_s'] / base['median_s']:.3g}. Forward mode "
-              "carries one direction per gain through every operation of the step, so it buys exactness (no step-size "
-              "error), not speed; the discrete adjoint (`Simulator.adjoint`, what `mmgen tune --method gradient` "
-              "uses) does not grow with the number of gains: see \"Gradients of a rollout\". `mmgen tune` defaults "
-              "to its derivative-free method, which also applies to NTSMC's non-smooth law; the `tuned` rule uses "
-              "it for every controller."]
+    L = _gradient_price(rep)
     if full:
         L += ["", f"The `paper-ranges` sweep ({full['note'].split(',')[0]} of 20 s) took "
                   f"{full['median_s']:.3g} s on this machine ({full['name']}), planning excluded."]
-    return L
+    return ["", "## Tuning and sweeps"] + L if L else []
 
 
 def _profile(rep: dict, robot_name: str) -> list[str]:

@@ -1,7 +1,7 @@
 """The BENCHMARKS.md section on what tuning and sweeps cost.
 
 1. ``mmgen tune`` at its defaults on the ``paper`` scenario, one start per controller: every registered
-   controller the tuner can start, each search on its own local process (as many as the usable cores),
+   controller the tuner can start, the searches shared by as many local processes as the usable cores,
    timed in all (the eq. 21 start, the conditions and the chattering budget included) and per search
    (evaluations used of its budget, whether the optimiser's own test stopped it, seconds per evaluation).
 2. The multi-start spread of the shipped tuned file (``mmgen/study/tuned/paper.toml``, written by
@@ -10,8 +10,9 @@
    starts, and whether a second start came within :data:`mmgen.study.tune.NEAR_BEST` of the best.
 3. The ``paper-ranges`` sweep on the usable cores, planning excluded.
 
-``python -m mmgen.bench.report --section tuning --markdown BENCHMARKS.md`` measures it alone (about 10 minutes
-on 2 cores); ``mmgen bench`` measures the tuning in its full run and takes the sweep from its own row.
+``python -m mmgen.bench.report --section tuning --markdown BENCHMARKS.md`` measures it alone (13 minutes on
+2 cores of an Intel Xeon at 2.0 GHz); ``mmgen bench`` measures the tuning in its full run (not with
+``--quick``) and takes the sweep from its own row.
 """
 
 from __future__ import annotations
@@ -44,6 +45,8 @@ def _shipped() -> dict:
         if not costs:
             continue
         ok = sorted(x for x, f in zip(costs, feas or [True] * len(costs)) if f)
+        if not ok:  # no feasible start: nothing to rank
+            continue
         out[c] = {"costs": list(costs), "feasible": list(feas or []), "best": ok[0], "median": ok[len(ok) // 2]
                   if len(ok) % 2 else 0.5 * (ok[len(ok) // 2 - 1] + ok[len(ok) // 2]), "worst": ok[-1],
                   "near": sum(x <= ok[0] * (1 + NEAR_BEST) for x in ok) - 1, "evaluations": r.get("evaluations"),
@@ -77,7 +80,7 @@ def tuning_section(quick: bool = False, sweep: bool = True) -> dict:
 
     from .._system import usable_cores
     from ..study.scenario import PAPER
-    from ..study.tune import TuneOptions, tune
+    from ..study.tune import TuneOptions, _free_positions, tune
     robot = mmgen.load_robot("mobile_manipulator")
     sc, opts = PAPER, TuneOptions()
     if quick:
@@ -87,10 +90,10 @@ def tuning_section(quick: bool = False, sweep: bool = True) -> dict:
     t0 = time.perf_counter()
     rep = tune(sc, robot, options=opts, workers=workers)
     seconds = time.perf_counter() - t0
-    # The budget is budget_per_gain times the free gains (TuneOptions.budget is None here).
-    searches = {c: {"gains": r.budget // opts.budget_per_gain, "budget": r.budget, "evaluations": r.evaluations,
-                    "converged": bool(r.converged), "seconds": r.wall_seconds, "per_evaluation": r.rollout_seconds,
-                    "cost": r.cost, "feasible": bool(r.feasible)} for c, r in rep.results.items()}
+    searches = {c: {"gains": len(_free_positions(c, r.start, robot.n)), "budget": r.budget,
+                    "evaluations": r.evaluations, "converged": bool(r.converged), "seconds": r.wall_seconds,
+                    "per_evaluation": r.rollout_seconds, "cost": r.cost, "feasible": bool(r.feasible)}
+                for c, r in rep.results.items()}
     out = {"quick": quick, "workers": workers, "conditions": opts.conditions, "budget_per_gain": opts.budget_per_gain,
            "seconds": seconds, "searches": searches, "shipped": _shipped(), "sweep": None}
     if sweep and not quick:
@@ -101,7 +104,7 @@ def tuning_section(quick: bool = False, sweep: bool = True) -> dict:
         with tempfile.TemporaryDirectory(prefix="mmgen-bench-sweep-") as d:
             res = run_sweep(spec, Path(d) / "sweep", workers=workers, plan_=pl)
         out["sweep"] = {"points": len(pl.points), "rollouts": len(res["rows"]), "seconds": res["run_seconds"],
-                        "workers": workers}
+                        "workers": workers, "what": "the points alone, without planning and the folder's set-up"}
     return out
 
 
@@ -114,7 +117,8 @@ def _sweep_row(rep: dict) -> dict | None:
     if row is None:
         return None
     rollouts = int(row["note"].split(" rollouts")[0]) if row["note"].split(" ")[0].isdigit() else None
-    return {"rollouts": rollouts, "seconds": row["median_s"], "workers": row["name"].split(" ")[0]}
+    return {"rollouts": rollouts, "seconds": row["median_s"], "workers": row["name"].split(" ")[0],
+            "what": "the whole sweep call, planning excluded"}
 
 
 def tuning_markdown(rep: dict, command: str | None = None) -> list[str]:
@@ -170,7 +174,7 @@ def tuning_markdown(rep: dict, command: str | None = None) -> list[str]:
     sw = _sweep_row(rep)
     if sw:
         L += ["", f"The `paper-ranges` sweep ({sw['rollouts']} rollouts of 20 s) took {sw['seconds']:.3g} s "
-                  f"on {sw['workers']} local processes, planning excluded."]
+                  f"on {sw['workers']} local processes ({sw.get('what', 'planning excluded')})."]
     met = total <= GOAL_SECONDS
     L += ["", "| goal | measured | met |", "|---|---|---|",
           f"| tuning every controller at the defaults, one start each, within {GOAL_SECONDS:g} s on 2 cores | "

@@ -29,9 +29,9 @@ def add_scheduler(p, what: str) -> None:
         What goes to the cluster's workers ("points", "searches").
     """
     p.add_argument("--scheduler", metavar="ADDRESS",
-                   help=f"send the {what} to a Dask cluster (tcp://host:8786) instead of local processes; connected "
-                        f"before any work, within {SCHEDULER_TIMEOUT:g} s (exit code 2 if no Dask scheduler "
-                        "answers)")
+                   help=f"send the {what} to a Dask cluster (tcp://host:8786) instead of local processes (not with "
+                        f"--workers); connected before any work, within {SCHEDULER_TIMEOUT:g} s (exit code 2 if no "
+                        "Dask scheduler answers)")
 
 
 def add_robot(p) -> None:

@@ -69,6 +69,8 @@ def cmd_sweep(args) -> int:
                 if dest.exists() and not written_by_mmgen(dest) and not args.force:
                     raise OutputError(f"--figures {args.figures}: {dest.name} exists and was not written by mmgen; "
                                       "move it away or pass --force")
+    if args.workers is not None and args.scheduler:
+        raise UsageError("--workers and --scheduler exclude each other (the cluster's workers do the work)")
     if args.workers is not None and args.workers < 1:
         raise UsageError(f"--workers must be >= 1, got {args.workers}")
     if args.backend == "c":

@@ -76,6 +76,8 @@ def cmd_tune(args) -> int:
     except ValueError as exc:
         raise UsageError(str(exc)) from None
     check_against_robot(sc, robot.n, len(robot.params))
+    if args.workers is not None and args.scheduler:
+        raise UsageError("--workers and --scheduler exclude each other (the cluster's workers do the work)")
     if args.workers is not None and args.workers < 1:
         raise UsageError(f"--workers must be at least 1, got {args.workers}")
     if args.backend == "c":

@@ -16,15 +16,20 @@ if the worker imports the module that registers it (``dask worker
 
 from __future__ import annotations
 
+import dataclasses
+import hashlib
+import json
 import socket
 import struct
 import threading
 import time
 
+from .._version import __version__
 from ..errors import MmgenError
 from ..fsutil import describe
 
-__all__ = ["SCHEDULER_TIMEOUT", "HANDSHAKE_MAX", "SchedulerError", "probe_scheduler", "connect", "worker_cached"]
+__all__ = ["SCHEDULER_TIMEOUT", "HANDSHAKE_MAX", "SchedulerError", "probe_scheduler", "connect", "worker_cached",
+           "check_version", "fingerprint", "KEY_DIGITS"]
 
 
 #: Seconds to wait for a Dask scheduler, for each of: the TCP connection, its handshake, the client's connection.
@@ -139,6 +144,59 @@ def connect(address: str):
             raise SchedulerError(f"cannot connect a Dask client ({exc})") from None
     except SchedulerError as exc:
         raise SchedulerError(f"--scheduler {address}: {exc}") from None
+
+
+#: Significant digits of the numbers a fingerprint (a sweep row's key, a worker's state) is made of.
+KEY_DIGITS = 12
+
+
+def _canon(obj):
+    """``obj`` with every float rounded to :data:`KEY_DIGITS` significant digits, ``source`` fields left out.
+
+    A key must not depend on where a file was read from (the same robot
+    is installed at another path on a Dask worker, or imported from a
+    source tree), nor on the last bits of a number (gains designed by
+    another process, as a precaution).
+    """
+    if isinstance(obj, float):
+        return float(f"{obj:.{KEY_DIGITS}g}")
+    if isinstance(obj, dict):  # where a description came from is not what it says
+        return {str(k): _canon(v) for k, v in obj.items() if k != "source"}
+    if isinstance(obj, (list, tuple)):
+        return [_canon(v) for v in obj]
+    if dataclasses.is_dataclass(obj) and not isinstance(obj, type):
+        return _canon(dataclasses.asdict(obj))
+    return obj
+
+
+def fingerprint(obj) -> str:
+    """20 hex digits of SHA-256 over ``obj`` made canonical (floats to :data:`KEY_DIGITS` digits, no ``source``).
+
+    Parameters
+    ----------
+    obj : dict, list, tuple, dataclass instance or scalar
+        What to fingerprint (a sweep's rows and plan, a worker's robot).
+
+    Returns
+    -------
+    str
+    """
+    return hashlib.sha256(json.dumps(_canon(obj), sort_keys=True, default=str).encode()).hexdigest()[:20]
+
+
+def check_version(version: str, what: str) -> None:
+    """RuntimeError unless the client's mmgen version is this worker's.
+
+    Parameters
+    ----------
+    version : str
+        The client's ``mmgen.__version__``.
+    what : str
+        Whose client, for the message ("sweep", "tuning").
+    """
+    if version != __version__:
+        raise RuntimeError(f"this worker runs mmgen {__version__}, the {what}'s client {version}: install the same "
+                           "version on every worker")
 
 
 # What a worker process built, by key (under a lock: a Dask worker may run several threads).

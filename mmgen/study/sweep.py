@@ -70,7 +70,6 @@ import logging
 import math
 import os
 import re
-import threading
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -86,7 +85,8 @@ from ..controllers.registry import CONTROLLERS, controller_specs
 from ..errors import OutputError, SimulationDiverged, SpecError
 from ..fsutil import atomic_write, describe
 from ..model.toml_reader import Table, read_source, toml_data
-from .cluster import SCHEDULER_TIMEOUT, SchedulerError, connect
+from .cluster import SCHEDULER_TIMEOUT, SchedulerError, check_version, connect, worker_cached
+from .cluster import fingerprint as _hash
 from .metrics import TRACKING_FROM, chattering, effort, limit_indices, task_indices
 from .rules import rms_norm
 from .runs_table import RUN_COLUMNS, RUNS_FORMAT
@@ -365,33 +365,6 @@ def _points(spec: SweepSpec) -> list[dict]:
     return out
 
 
-#: Significant digits of the numbers a row's key is made of.
-KEY_DIGITS = 12
-
-
-def _canon(obj):
-    """``obj`` with every float rounded to :data:`KEY_DIGITS` significant digits, ``source`` fields left out.
-
-    A key must not depend on where a file was read from (the same robot
-    is installed at another path on a Dask worker, or imported from a
-    source tree), nor on the last bits of a number (gains designed by
-    another process, as a precaution).
-    """
-    if isinstance(obj, float):
-        return float(f"{obj:.{KEY_DIGITS}g}")
-    if isinstance(obj, dict):  # where a description came from is not what it says
-        return {str(k): _canon(v) for k, v in obj.items() if k != "source"}
-    if isinstance(obj, (list, tuple)):
-        return [_canon(v) for v in obj]
-    if dataclasses.is_dataclass(obj) and not isinstance(obj, type):
-        return _canon(dataclasses.asdict(obj))
-    return obj
-
-
-def _hash(obj) -> str:
-    return hashlib.sha256(json.dumps(_canon(obj), sort_keys=True, default=str).encode()).hexdigest()[:20]
-
-
 def plan(spec: SweepSpec, robot=None) -> SweepPlan:
     """The points, the runs and their gains; every rule checked before any work.
 
@@ -503,33 +476,26 @@ def plan(spec: SweepSpec, robot=None) -> SweepPlan:
     return pl
 
 
-# Per-process state of a worker: the robot, its simulator and the reference, built once
-# (under a lock: a Dask worker may run several threads).
-_WORKER: dict = {}
-_WORKER_LOCK = threading.Lock()
-
-
 def _worker_state(base: Scenario, robot_spec, backend: str):
-    key = (_hash(dataclasses.asdict(base)), _hash(robot_spec), backend)
-    with _WORKER_LOCK:
-        return _WORKER.get(key) or _build_state(key, base, robot_spec, backend)
+    """A worker's robot, reference and simulator for ``base``, built once per process (:func:`worker_cached`)."""
+    key = ("sweep", _hash(dataclasses.asdict(base)), _hash(robot_spec), backend)
+    return worker_cached(key, lambda: _build_state(base, robot_spec, backend))
 
 
-def _build_state(key, base: Scenario, robot_spec, backend: str, controllers=None):
+def _build_state(base: Scenario, robot_spec, backend: str):
     """Build a worker's robot, reference and simulator, and load the compiled rollouts it will call.
 
-    ``controllers`` None: every registered controller (a worker process has the registry of the module that
-    started it when forked; a remote Dask worker must import a plug-in itself before it takes work).
+    Every registered controller is loaded (a worker process has the registry of the module that started it
+    when forked; a remote Dask worker must import a plug-in itself before it takes work).
     """
     from ..robot import Robot
     from ..sim import resolve
     robot = Robot(robot_spec)
     ref = resolve(robot.registry("inputs"), robot.params, base.path, base.dt)
     sim = robot.simulator(dt=base.dt, substeps=base.substeps, steps=base.steps, backend=backend)
-    for c in tuple(CONTROLLERS) if controllers is None else controllers:
+    for c in CONTROLLERS:
         sim.load(c)  # compiled (or loaded from the cache) now, not in the first point
-    st = _WORKER[key] = (robot, ref, sim)
-    return st
+    return robot, ref, sim
 
 
 def _variant(base: Scenario, point: dict) -> tuple[Scenario, object]:
@@ -585,9 +551,7 @@ def run_point(base: Scenario, robot_spec, point: dict, runs: list, keys: list, i
     list of dict
         One row per run (columns :data:`COLUMNS`).
     """
-    if version != __version__:
-        raise RuntimeError(f"this worker runs mmgen {__version__}, the sweep's client {version}: install the same "
-                           "version on every worker")
+    check_version(version, "sweep")
     from .conditions import condition
     robot, ref, sim = _worker_state(base, robot_spec, backend)
     sc, factor = _variant(base, point)

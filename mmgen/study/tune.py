@@ -111,7 +111,7 @@ from ..fsutil import atomic_write
 from ..model.toml_reader import read_source, toml_data
 from ..robot import Robot
 from ..sim import Rollout
-from .cluster import connect, worker_cached
+from .cluster import SCHEDULER_TIMEOUT, check_version, connect, fingerprint, worker_cached
 from .conditions import DESIGNED, Condition, Prepared, condition, designed_gains, prepare
 from .metrics import TRACKING_FROM, chattering
 from .rules import start_of
@@ -714,26 +714,41 @@ def _one_job(job: tuple) -> "ControllerTuning":
 
 def _worker_tuning(robot_spec, sim_args: tuple, backend: str, job: tuple, start, conds, options, budget,
                    version: str = __version__) -> "ControllerTuning":
-    """One search on a Dask worker: the robot and its simulator built once per worker process.
+    """One search on a Dask worker: the robot, its simulator and each controller's rollouts built once per process.
 
     ``sim_args`` is (dt, substeps, steps) of the scenario; ``version`` the client's mmgen version (a worker
     running another refuses the work, as a sweep's do).
     """
-    if version != __version__:
-        raise RuntimeError(f"this worker runs mmgen {__version__}, the tuning's client {version}: install the "
-                           "same version on every worker")
-    import hashlib
-    import pickle
+    check_version(version, "tuning")
+    ctrl, k, offset = job
+    if ctrl not in CONTROLLERS:
+        raise RuntimeError(f"controller {ctrl!r} is not registered on this worker: start the worker with "
+                           "`dask worker --preload MODULE`, MODULE being the one that registers it")
 
     def build():
         robot = Robot(robot_spec)
         dt, substeps, steps = sim_args
         return robot, robot.simulator(dt=dt, substeps=substeps, steps=steps, backend=backend)
 
-    key = ("tune", hashlib.sha256(pickle.dumps(robot_spec)).hexdigest(), tuple(sim_args), backend)
+    key = ("tune", fingerprint(robot_spec), tuple(sim_args), backend)
     robot, sim = worker_cached(key, build)
-    ctrl, k, offset = job
+    worker_cached((*key, ctrl), lambda: sim.load(ctrl))  # compiled or loaded once, under the cache's lock
     return tune_controller(robot, sim, ctrl, start, conds, options, budget, None, offset=offset)
+
+
+def _registered_names() -> list:
+    """The controllers registered in this process (what a Dask worker is asked before any search)."""
+    return list(CONTROLLERS)
+
+
+def _check_workers(client, controllers) -> None:
+    """MmgenError unless every worker of ``client`` has ``controllers`` registered (asked before any work)."""
+    for addr, names in client.run(_registered_names).items():
+        missing = [c for c in controllers if c not in names]
+        if missing:
+            raise MmgenError(f"the Dask worker at {addr} has no controller {', '.join(missing)} registered: start "
+                             "the workers with `dask worker --preload MODULE`, MODULE being the one that registers "
+                             "it")
 
 
 def _run_jobs(robot, sim, jobs: list, starts: dict, conds, options, budget, workers, progress, finish,
@@ -771,7 +786,13 @@ def _run_jobs(robot, sim, jobs: list, starts: dict, conds, options, budget, work
             for fut in as_completed(list(futures)):
                 done(futures[fut], fut.result())
         except BaseException:
-            client.cancel(list(futures))  # interrupted or a search failed: the queued searches are not wanted
+            # Interrupted or a search failed: the queued searches are not wanted (one already running finishes
+            # on its worker, Dask does not stop a running task). A failure to cancel must not replace the
+            # interrupt, which carries the partial result.
+            try:
+                client.cancel(list(futures))
+            except Exception as exc:  # the scheduler gone, say
+                log.warning("could not cancel the queued searches on the Dask cluster: %s", exc)
             raise
         return
     workers = max(1, min(int(workers or 1), len(jobs)))
@@ -1017,10 +1038,14 @@ def tune(sc: Scenario, robot: Robot, *, controllers: tuple | None = None,
         1: one after another in this process. The result does not depend on it.
     scheduler : str or None
         A Dask scheduler address (``tcp://host:8786``): the searches go to its workers instead of local
-        processes (each worker builds the robot and loads its compiled rollouts once; the start-up, the
-        conditions and the chattering budget stay here). It is connected before any work, each step within
-        :data:`mmgen.study.cluster.SCHEDULER_TIMEOUT` s. Workers of the same machine type and mmgen version
-        give the same file as local processes; ``progress`` is not called for remote searches.
+        processes (each worker process builds the robot once and loads a controller's compiled rollouts
+        at its first search; the start-up, the conditions and the chattering budget stay here), and
+        ``workers`` is not used. It is connected before any work, each step within
+        :data:`mmgen.study.cluster.SCHEDULER_TIMEOUT` s; every worker must have the tuned controllers
+        registered (a plug-in through ``dask worker --preload MODULE``). Workers of the same machine type
+        and mmgen version give the same file as local processes; ``progress`` is not called for remote
+        searches. On an interrupt the queued searches are cancelled; one already running finishes on its
+        worker.
 
     Returns
     -------
@@ -1041,7 +1066,10 @@ def tune(sc: Scenario, robot: Robot, *, controllers: tuple | None = None,
         return _tune(sc, robot, controllers, options, backend, progress, workers, client, t0)
     finally:
         if client is not None:
-            client.close()
+            try:
+                client.close(timeout=SCHEDULER_TIMEOUT)
+            except Exception as exc:  # closing must not hide the result or the interrupt
+                log.warning("closing the Dask client failed: %s", exc)
 
 
 def _tune(sc, robot, controllers, options, backend, progress, workers, client, t0) -> TuneReport:
@@ -1051,6 +1079,8 @@ def _tune(sc, robot, controllers, options, backend, progress, workers, client, t
     unknown = [c for c in controllers if c not in FREE]
     if unknown:
         raise ValueError(f"unknown controller(s) {unknown}; expected some of {', '.join(FREE)}")
+    if client is not None:
+        _check_workers(client, controllers)
     P = prepare(sc, robot, backend)
     starts = start_gains(sc, robot, P, controllers)
     conds = tuning_conditions(sc, robot, P, options.conditions, options.seed)
