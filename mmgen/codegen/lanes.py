@@ -1,0 +1,162 @@
+"""W-lane C from CasADi's scalar C: one function evaluated for W inputs at once, in SIMD registers.
+
+CasADi's C for an SX function is straight-line code over scalar locals
+(``a000``, ``a001``, ...) in a small statement grammar: input loads
+(``a=arg[i]? arg[i][j] : 0;``), output stores, ``+ - * /``, negation,
+comparisons, ``!``, ``(c?x:0)``, ``casadi_sq``/``fmin``/``fmax``/``sign``/
+``fabs`` and ``math.h`` calls. :func:`lanes_source` rewrites it over a
+GCC/Clang vector type of W doubles:
+
+* inputs and outputs are lane-minor: entry ``j`` of lane ``l`` of input
+  ``i`` is ``arg[i][j * W + l]`` (structure of arrays, one load or store
+  of W values per entry);
+* every arithmetic operation is one vector operation; a comparison is a
+  mask turned into 1.0 or 0.0 per lane, a selection ``(c?x:0)`` a mask
+  applied to ``x``'s bits (``+0.0`` where the condition is false, as the
+  scalar code gives);
+* every ``math.h`` call (``sin``, ``cos``, ``exp``, ...) and the CasADi
+  helpers with a branch are made per lane through the same scalar
+  function, so that each lane computes exactly what the scalar code does.
+
+Compiled without contraction of ``a*b+c`` into fused multiply-adds
+(``-ffp-contract=off``, which the scalar build's flags give on x86-64
+without ``-mfma``), lane ``l`` of the result is bitwise the scalar
+function of lane ``l``'s inputs (``tests/test_lanes.py`` checks it on
+every controller's closed-loop step). Where the compiler lacks vector
+extensions for W the code still compiles, lowered to narrower registers
+or scalars: slower, never wrong, and never an instruction the CPU lacks
+unless the build asks for one (``-mavx2``).
+
+A statement outside the grammar raises :class:`LanesError` naming it:
+nothing is silently left scalar.
+"""
+
+from __future__ import annotations
+
+import re
+
+from ..errors import MmgenError
+
+__all__ = ["lanes_source", "LanesError", "MATH_CALLS"]
+
+#: ``math.h`` functions of one argument the rewrite makes per lane (CasADi's names for its unary operations).
+MATH_CALLS = ("sin", "cos", "tan", "asin", "acos", "atan", "sinh", "cosh", "tanh", "asinh", "acosh", "atanh", "exp",
+              "log", "sqrt", "floor", "ceil", "erf", "expm1", "log1p", "fabs")
+#: Of two arguments.
+MATH_CALLS2 = ("pow", "atan2", "fmod", "fmin", "fmax", "copysign", "hypot")
+
+_LOCAL = r"a\d+"
+_NUMBER = r"-?(?:\d+\.?\d*|\.\d+)(?:e[-+]?\d+)?"
+_DECL = re.compile(r"casadi_real (a\d+(?:, a\d+)*);")
+_LOAD = re.compile(rf"({_LOCAL})=arg\[(\d+)\]\? arg\[\2\]\[(\d+)\] : 0;")
+_STORE = re.compile(rf"if \(res\[(\d+)\]!=0\) res\[\1\]\[(\d+)\]=({_LOCAL});")
+_ASSIGN = re.compile(rf"({_LOCAL})=(.*);")
+_RULES = [
+    (re.compile(rf"{_NUMBER}"), lambda m, W: _splat(m[0], W)),
+    (re.compile(rf"\(({_LOCAL})\?({_LOCAL}):0\)"), lambda m, W: f"mm_sel0({m[1]}, {m[2]})"),
+    (re.compile(rf"\(({_LOCAL})(<|<=|==|!=)({_LOCAL})\)"), lambda m, W: f"mm_bool({m[1]}{m[2]}{m[3]})"),
+    (re.compile(rf"\(!({_LOCAL})\)"), lambda m, W: f"mm_bool({m[1]}==0)"),
+    (re.compile(rf"casadi_sq\(({_LOCAL})\)"), lambda m, W: f"({m[1]}*{m[1]})"),
+    (re.compile(rf"casadi_(fmin|fmax|fabs|sign)\(({_LOCAL})(?:,({_LOCAL}))?\)"),
+     lambda m, W: f"mm_{m[1]}({m[2]}{', ' + m[3] if m[3] else ''})"),
+    (re.compile(rf"({'|'.join(MATH_CALLS)})\(({_LOCAL})\)"), lambda m, W: f"mm_{m[1]}({m[2]})"),
+    (re.compile(rf"({'|'.join(MATH_CALLS2)})\(({_LOCAL}),({_LOCAL})\)"), lambda m, W: f"mm_{m[1]}({m[2]}, {m[3]})"),
+    # Vector with vector or scalar constant: GCC and Clang broadcast the constant.
+    (re.compile(rf"\((?:{_LOCAL}|{_NUMBER})[-+*/](?:{_LOCAL}|{_NUMBER})\)|\(-{_LOCAL}\)"), lambda m, W: m[0]),
+]
+
+
+class LanesError(MmgenError, ValueError):
+    """A statement of the scalar C that the lane rewrite does not know (it names the statement)."""
+
+
+def _splat(number: str, W: int) -> str:
+    # A compound literal, not 0 + x: adding would turn -0.0 into +0.0.
+    return "((mm_vd){" + ", ".join([number] * W) + "})"
+
+
+def _body(source: str) -> list[str]:
+    """The statements of CasADi's internal function ``casadi_f0`` (the one the entry point calls)."""
+    start = source.find("static int casadi_f0(")
+    if start < 0:
+        raise LanesError("the source has no CasADi function body (static int casadi_f0)")
+    open_ = source.index("{", start) + 1
+    close = source.index("\n}\n", open_)
+    return [ln.strip() for ln in source[open_:close].splitlines() if ln.strip()]
+
+
+def _prelude(W: int) -> str:
+    one = _splat("1.0", W)
+    unary = " ".join(f"MM_UNARY({f})" for f in MATH_CALLS)
+    binary = " ".join(f"MM_BINARY({f})" for f in MATH_CALLS2)
+    return f"""#include <math.h>
+typedef double mm_vd __attribute__((vector_size({8 * W})));
+typedef long long mm_vi __attribute__((vector_size({8 * W})));
+/* (c ? x : 0) per lane: x's bits where c != 0, +0.0 elsewhere. */
+static inline mm_vd mm_sel0(mm_vd c, mm_vd x) {{ return (mm_vd)((mm_vi)(c != 0) & (mm_vi)x); }}
+/* A comparison's mask (-1 or 0 per lane) as 1.0 or 0.0, the scalar code's value of a comparison. */
+static inline mm_vd mm_bool(mm_vi m) {{ return (mm_vd)(m & (mm_vi){one}); }}
+#define MM_UNARY(F) static inline mm_vd mm_##F(mm_vd x) {{ mm_vd r; int l; \\
+  for (l = 0; l < {W}; ++l) r[l] = F(x[l]); return r; }}
+#define MM_BINARY(F) static inline mm_vd mm_##F(mm_vd x, mm_vd y) {{ mm_vd r; int l; \\
+  for (l = 0; l < {W}; ++l) r[l] = F(x[l], y[l]); return r; }}
+{unary}
+{binary}
+static inline mm_vd mm_sign(mm_vd x) {{ mm_vd r; int l;
+  for (l = 0; l < {W}; ++l) r[l] = x[l] < 0 ? -1 : x[l] > 0 ? 1 : x[l]; return r; }}
+"""
+
+
+def lanes_source(source: str, name: str, lanes: int) -> str:
+    """C of ``int name(const double** arg, double** res)``: CasADi's function evaluated for ``lanes`` inputs.
+
+    Parameters
+    ----------
+    source : str
+        CasADi's generated C of one SX function in double precision (:func:`mmgen.codegen.function_source`).
+    name : str
+        The C symbol of the lane function (a C identifier).
+    lanes : int
+        W, the lanes: 1 to 16.
+
+    Returns
+    -------
+    str
+        A self-contained C file (GNU C: vector extensions). ``arg[i]`` holds input ``i`` lane-minor
+        (``nnz_i * W`` doubles, entry ``j`` of lane ``l`` at ``j * W + l``) and ``res[i]`` receives output
+        ``i`` alike (a null ``res[i]`` is skipped, as CasADi's convention); every ``arg[i]`` must be given.
+        Returns 0.
+
+    Raises
+    ------
+    LanesError
+        A statement outside the grammar the rewrite knows, or a bad ``name`` or ``lanes``.
+    """
+    if not isinstance(lanes, int) or not 1 <= lanes <= 16:
+        raise LanesError(f"lanes must be an integer in [1, 16], got {lanes!r}")
+    if not re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", name or ""):
+        raise LanesError(f"the lane function's name must be a C identifier, got {name!r}")
+    W, out = lanes, []
+    for ln in _body(source):
+        if ln.startswith("(void)"):
+            continue
+        if (m := _DECL.fullmatch(ln)):
+            out.append(f"  mm_vd {m[1]};")
+        elif (m := _LOAD.fullmatch(ln)):
+            out.append(f"  __builtin_memcpy(&{m[1]}, arg[{m[2]}] + {m[3]} * {W}, sizeof(mm_vd));")
+        elif (m := _STORE.fullmatch(ln)):
+            out.append(f"  if (res[{m[1]}]) __builtin_memcpy(res[{m[1]}] + {m[2]} * {W}, &{m[3]}, sizeof(mm_vd));")
+        elif ln == "return 0;":
+            out.append("  return 0;")
+        elif (m := _ASSIGN.fullmatch(ln)):
+            target, expr = m[1], m[2]
+            for pattern, make in _RULES:
+                if (e := pattern.fullmatch(expr)):
+                    out.append(f"  {target}={make(e, W)};")
+                    break
+            else:
+                raise LanesError(f"no lane form for the statement `{ln}`")
+        else:
+            raise LanesError(f"no lane form for the statement `{ln}`")
+    return (f"/* {name}: {W} lanes of a CasADi function (mmgen/codegen/lanes.py). */\n" + _prelude(W)
+            + f"int {name}(const double** arg, double** res) {{\n" + "\n".join(out) + "\n}\n")

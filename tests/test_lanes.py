@@ -1,0 +1,104 @@
+"""W-lane C (mmgen.codegen.lanes): each lane is bitwise CasADi's own scalar C of the closed-loop step.
+
+The reference is the scalar C that CasADi generates for the same step (the
+code the compiled rollouts call), compiled beside the lane rewrite into one
+library; the lanes are the states of W different ticks of a real 20 s
+closed-loop run of the paper scenario (saturation, end stops and NTSMC's
+sig(edot)^(1/3) all exercised), so the comparison covers the branches the
+tuner and the sweeps take.
+"""
+
+from __future__ import annotations
+
+import ctypes
+
+import numpy as np
+import pytest
+
+from mmgen.codegen import function_source
+from mmgen.codegen.build import CFLAGS, build_shared_library, find_compiler
+from mmgen.codegen.lanes import LanesError, lanes_source
+
+W = 4
+#: GNU C (vector extensions), and no fused multiply-add contraction: what keeps the lanes bitwise scalar.
+LANE_FLAGS = tuple("-std=gnu99" if f == "-std=c99" else f for f in CFLAGS) + ("-ffp-contract=off",)
+
+
+def _inputs(mm_robot, controller: str):
+    """The step's inputs at W ticks of a real closed-loop run, one row per lane."""
+    from mmgen.model import PlantLimits
+    from mmgen.study.conditions import prepare
+    from mmgen.study.scenario import PAPER
+    from mmgen.study.tune import start_gains
+    P = prepare(PAPER, mm_robot, "c")
+    g = start_gains(PAPER, mm_robot, P)[controller].to_vector(mm_robot.n)
+    kw = dict(x0=P.x0, ref=P.R, noise=P.noise, payload=P.payload, p_true=P.p_true, p_nom=mm_robot.params, gains=g,
+              env=P.env, limits=P.limits)
+    roll = P.sim.run(controller, keep_states=True, **kw)
+    n, N = mm_robot.n, P.sim.steps
+    lim = (P.limits or PlantLimits.none(n)).to_vector()
+    consts = np.concatenate([P.p_true, mm_robot.params, g, P.env.to_vector(), lim]).astype(float)
+    ticks = [0, 1, 400, N - 1]  # the first tick (the offset's saturated start), just after it, mid-run, the last
+    x0 = np.concatenate([P.x0, np.zeros(3 * n - len(P.x0))])
+    ref, noise = np.asarray(P.R, float).reshape(N, -1), np.asarray(P.noise, float).reshape(N, -1)
+    payload = np.asarray(P.payload, float).reshape(N, -1)
+    lanes = [[x0 if k == 0 else roll.states[k - 1], consts, ref[k], noise[k], payload[k], np.array([k * P.sim.dt])]
+             for k in ticks]
+    return P.sim.loop_step(controller), lanes
+
+
+@pytest.fixture(scope="module")
+def compiler():
+    try:
+        return find_compiler()
+    except Exception as exc:  # no C compiler: nothing to compile the lanes with
+        pytest.skip(f"no C compiler ({exc})")
+
+
+@pytest.mark.parametrize("controller", ["ntsmc", "ctc"])
+def test_each_lane_is_bitwise_the_scalar_step(mm_robot, controller, compiler, tmp_path):
+    f, lanes = _inputs(mm_robot, controller)
+    scalar, g = function_source("step_scalar", f, "double")
+    lib = tmp_path / "lanes.so"
+    build_shared_library({"scalar.c": scalar, "lanes.c": lanes_source(scalar, "step_lanes", W)}, lib,
+                         flags=LANE_FLAGS, large_flags=LANE_FLAGS)
+    so = ctypes.CDLL(str(lib))
+    D = ctypes.POINTER(ctypes.c_double)
+    n_in, n_out = g.n_in(), g.n_out()
+    outs = [g.nnz_out(i) for i in range(n_out)]
+    # The scalar entry point, lane by lane.
+    work = np.zeros(max(g.sz_w(), 1))
+    iw = np.zeros(max(g.sz_iw(), 1), dtype=np.int64)
+    want = []
+    for lane in lanes:
+        ins = [np.ascontiguousarray(a, float) for a in lane]
+        res = [np.zeros(k) for k in outs]
+        arg = (D * max(g.sz_arg(), n_in))(*[a.ctypes.data_as(D) for a in ins])
+        rs = (D * max(g.sz_res(), n_out))(*[r.ctypes.data_as(D) for r in res])
+        assert so.step_scalar(arg, rs, iw.ctypes.data_as(ctypes.POINTER(ctypes.c_longlong)),
+                              work.ctypes.data_as(D), 0) == 0
+        want.append(res)
+    # All lanes at once, lane-minor.
+    ins = [np.ascontiguousarray(np.stack([np.asarray(lane[i], float) for lane in lanes], axis=1).ravel())
+           for i in range(n_in)]
+    res = [np.zeros(k * W) for k in outs]
+    arg = (D * n_in)(*[a.ctypes.data_as(D) for a in ins])
+    rs = (D * n_out)(*[r.ctypes.data_as(D) for r in res])
+    assert so.step_lanes(arg, rs) == 0
+    for i in range(n_out):
+        got = res[i].reshape(outs[i], W).T
+        for lane in range(W):
+            # Bitwise: the same bits, NaN or not.
+            assert got[lane].tobytes() == want[lane][i].tobytes(), (controller, i, lane, got[lane] - want[lane][i])
+    # The lanes differ from each other (four ticks of a run, not one input four times).
+    assert len({want[lane][1].tobytes() for lane in range(W)}) == W
+
+
+def test_a_statement_outside_the_grammar_is_named():
+    src = "static int casadi_f0(const casadi_real** arg, casadi_real** res) {\n  a0=foo(a1);\n  return 0;\n}\n"
+    with pytest.raises(LanesError, match=r"no lane form for the statement `a0=foo\(a1\);`"):
+        lanes_source(src, "f", 4)
+    with pytest.raises(LanesError, match="lanes must be"):
+        lanes_source(src, "f", 0)
+    with pytest.raises(LanesError, match="C identifier"):
+        lanes_source(src, "f; system()", 4)
