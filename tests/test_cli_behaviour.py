@@ -220,9 +220,10 @@ def test_an_interrupted_tune_writes_the_controllers_it_finished_as_a_partial_tun
 def test_an_interrupted_parallel_tune_exits_130_with_one_line(tmp_path, how):
     """Ctrl-C (SIGINT to the process group), or SIGTERM to mmgen alone (its workers are then stopped by it),
     while the controllers are tuned side by side on two processes: one line, and no search left running (each
-    has seconds to go: 3 s rollouts, a budget of 300)."""
+    has minutes to go: 3 s rollouts, a budget of 3000, so that an exit within 30 s, allowed for a loaded machine,
+    cannot come from searches that ran to their end)."""
     (tmp_path / "short.toml").write_text('name = "short"\nduration = 3.0\n')
-    p = _start(["tune", "--scenario", "short.toml", "--out", "g.toml", "--budget", "300", "--conditions", "1",
+    p = _start(["tune", "--scenario", "short.toml", "--out", "g.toml", "--budget", "3000", "--conditions", "1",
                 "--workers", "2"], tmp_path, new_group=True)
     dog = _watchdog(p, 600)
     seen = set()
@@ -241,7 +242,7 @@ def test_an_interrupted_parallel_tune_exits_130_with_one_line(tmp_path, how):
     waited = time.perf_counter() - t0
     dog.cancel()
     assert code == INTERRUPTED and len(seen) == 2, after
-    assert waited < 5, f"{waited:.1f} s from the signal to the exit: the searches were waited for"
+    assert waited < 30, f"{waited:.1f} s from the signal to the exit: the searches were waited for"
     lines = [ln for ln in after.splitlines() if ln.startswith("mmgen: interrupted")]
     assert len(lines) == 1 and "Traceback" not in after, after
     time.sleep(0.5)

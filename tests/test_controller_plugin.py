@@ -255,3 +255,21 @@ def test_no_module_below_or_in_the_study_branches_on_a_controller_name():
                 if pattern.search(line) and not any(f == rel and text in line for f, text in allowed):
                     offenders.append(f"{rel}:{i}: {line.strip()}")
     assert not offenders, "\n".join(offenders)
+
+
+def test_a_plug_in_unknown_to_the_dask_workers_is_refused_before_any_tuning_work(plugged, tmp_path, monkeypatch):
+    """Workers started without the plug-in (no ``--preload``) cannot tune it: said before the start-up work."""
+    import importlib
+
+    from dasktools import local_cluster
+
+    from mmgen.study.cluster import SchedulerError
+    T = importlib.import_module("mmgen.study.tune")
+    (tmp_path / "plug.toml").write_text(SCENARIO)
+    from mmgen.study.scenario import load_scenario
+    sc = load_scenario(tmp_path / "plug.toml")
+    robot = mmgen.load_robot(sc.robot)
+    monkeypatch.setattr(T, "prepare", lambda *a, **k: pytest.fail("prepared before the workers were asked"))
+    with local_cluster(tmp_path / "dask", workers=1) as (addr, _):
+        with pytest.raises(SchedulerError, match=r"has no controller pd_gravity registered.*--preload MODULE"):
+            T.tune(sc, robot, controllers=("pd_gravity",), options=T.TuneOptions(budget=4), scheduler=addr)

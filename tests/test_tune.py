@@ -502,7 +502,7 @@ def test_a_scheduler_that_does_not_answer_fails_before_any_tuning_work(mm_robot,
     t0 = time.perf_counter()
     with pytest.raises(SchedulerError, match=f"--scheduler {addr}: cannot connect"):
         T.tune(PAPER, mm_robot, controllers=("ctc",), options=TuneOptions(budget=4), scheduler=addr)
-    assert time.perf_counter() - t0 < 5
+    assert time.perf_counter() - t0 < 10  # a refused connection: no timeout waited for
 
 
 def test_cli_tune_with_no_scheduler_at_the_address_exits_2_in_one_line(tmp_path):

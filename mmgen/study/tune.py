@@ -111,7 +111,7 @@ from ..fsutil import atomic_write
 from ..model.toml_reader import read_source, toml_data
 from ..robot import Robot
 from ..sim import Rollout
-from .cluster import SCHEDULER_TIMEOUT, check_version, connect, fingerprint, worker_cached
+from .cluster import SCHEDULER_TIMEOUT, SchedulerError, check_version, connect, fingerprint, worker_cached
 from .conditions import DESIGNED, Condition, Prepared, condition, designed_gains, prepare
 from .metrics import TRACKING_FROM, chattering
 from .rules import start_of
@@ -742,13 +742,17 @@ def _registered_names() -> list:
 
 
 def _check_workers(client, controllers) -> None:
-    """MmgenError unless every worker of ``client`` has ``controllers`` registered (asked before any work)."""
-    for addr, names in client.run(_registered_names).items():
+    """SchedulerError unless every worker of ``client`` has ``controllers`` registered (asked before any work)."""
+    answers = client.run(_registered_names)
+    if not answers:
+        log.warning("the Dask cluster at %s has no workers yet: the searches wait for them",
+                    client.scheduler.address)
+    for addr, names in answers.items():
         missing = [c for c in controllers if c not in names]
         if missing:
-            raise MmgenError(f"the Dask worker at {addr} has no controller {', '.join(missing)} registered: start "
-                             "the workers with `dask worker --preload MODULE`, MODULE being the one that registers "
-                             "it")
+            raise SchedulerError(f"--scheduler {client.scheduler.address}: the Dask worker at {addr} has no "
+                                 f"controller {', '.join(missing)} registered: start the workers with `dask worker "
+                                 "--preload MODULE`, MODULE being the one that registers it")
 
 
 def _run_jobs(robot, sim, jobs: list, starts: dict, conds, options, budget, workers, progress, finish,
@@ -1056,7 +1060,7 @@ def tune(sc: Scenario, robot: Robot, *, controllers: tuple | None = None,
     Raises
     ------
     SchedulerError
-        No Dask scheduler answers at ``scheduler``.
+        No Dask scheduler answers at ``scheduler``, or a worker there lacks a controller to be tuned.
     """
     options.check(sc)
     t0 = time.perf_counter()
