@@ -203,9 +203,13 @@ def _shipped_setup(robot):
     return shipped, P, start_gains(PAPER, robot, P), conds
 
 
-#: Relative tolerance of what a tuned file states about single rollouts (start cost, cost and margins of its gains).
-#: Measured between the Intel Xeon that wrote mmgen/study/tuned/paper.toml and an AMD EPYC: at most 2.9e-14.
-ROLLOUT_RTOL = 1e-9
+#: Relative tolerance of what a tuned file states about single rollouts (start cost, cost and margins of its gains),
+#: and absolute tolerance of its margins (dimensionless). Across CPUs whose libm takes other code paths these
+#: records move at round-off amplified by the closed loop (NTSMC's sig(edot)^(1/3) near edot = 0 most): an earlier
+#: file came back to 2.9e-14 between an Intel Xeon and an AMD EPYC; the shipped one (AMD EPYC) to 1.8e-9 in
+#: NTSMC's condition costs and 4.8e-9 in its chattering margin on an Intel Xeon at 2.0 GHz (AVX-512). A change of
+#: behaviour (another search path, a law or model change) moves them by 1e-3 or more.
+ROLLOUT_RTOL = 1e-6
 
 
 def test_the_shipped_tuned_file_states_what_its_gains_do_on_its_own_conditions(mm_robot):
@@ -241,7 +245,7 @@ def test_the_shipped_tuned_file_states_what_its_gains_do_on_its_own_conditions(m
         ev = obj.evaluate(np.log(vs[free]))
         assert ev.cost == pytest.approx(rec["cost"], rel=ROLLOUT_RTOL), c
         margins = [rec["torque_margin"], rec["chattering_margin"], rec["limit_margin"]]
-        np.testing.assert_allclose(ev.cons, margins, rtol=ROLLOUT_RTOL, atol=1e-12, err_msg=c)
+        np.testing.assert_allclose(ev.cons, margins, rtol=ROLLOUT_RTOL, atol=ROLLOUT_RTOL, err_msg=c)
         np.testing.assert_allclose(ev.costs, rec["condition_costs"], rtol=ROLLOUT_RTOL, err_msg=c)
         assert rec["evaluations"] <= rec["budget"] == t["budget_per_gain"] * len(free), c
         # Every start's gains ([starts.c], in order) give the cost and feasibility recorded for that start.

@@ -831,7 +831,9 @@ def _run_jobs(robot, sim, jobs: list, starts: dict, conds, options, budget, work
         # after they finish (a search holds no file). The executor keeps its processes in a private mapping.
         for proc in list(getattr(ex, "_processes", {}).values()):
             proc.kill()
-        ex.shutdown(wait=False, cancel_futures=True)
+        # Wait for the executor's manager thread (the killed processes end it at once): left running, it is
+        # woken at interpreter exit through a pipe already closed, and Python prints that traceback.
+        ex.shutdown(wait=True, cancel_futures=True)
         raise
     else:
         ex.shutdown()
