@@ -7,7 +7,8 @@ same mmgen installed). :func:`connect` reaches the scheduler before any
 work, so that an address with nothing behind it fails in seconds instead
 of after planning. A worker process keeps what it builds for one robot
 (the robot, its compiled rollouts) in :func:`worker_cached` and reuses it
-for every task of the same campaign.
+for every later task that needs the same (kept for the life of the worker
+process: a worker serves one campaign's robot at a time in practice).
 
 A controller registered from Python (a plug-in) is known to a worker only
 if the worker imports the module that registers it (``dask worker
