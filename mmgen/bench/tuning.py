@@ -22,6 +22,8 @@ import tempfile
 import time
 from pathlib import Path
 
+import numpy as np
+
 log = logging.getLogger(__name__)
 
 __all__ = ["SECTION_TITLE", "GOAL_SECONDS", "tuning_section", "tuning_markdown"]
@@ -47,8 +49,8 @@ def _shipped() -> dict:
         ok = sorted(x for x, f in zip(costs, feas or [True] * len(costs)) if f)
         if not ok:  # no feasible start: nothing to rank
             continue
-        out[c] = {"costs": list(costs), "feasible": list(feas or []), "best": ok[0], "median": ok[len(ok) // 2]
-                  if len(ok) % 2 else 0.5 * (ok[len(ok) // 2 - 1] + ok[len(ok) // 2]), "worst": ok[-1],
+        out[c] = {"costs": list(costs), "feasible": list(feas or []), "best": ok[0], "median": float(np.median(ok)),
+                  "worst": ok[-1],
                   "near": sum(x <= ok[0] * (1 + NEAR_BEST) for x in ok) - 1, "evaluations": r.get("evaluations"),
                   "budget": r.get("budget"), "converged": r.get("converged")}
     return {"file": f"mmgen/study/tuned/{Path(path).name}", "starts": data["tune"].get("starts"),
