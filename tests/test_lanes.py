@@ -102,3 +102,57 @@ def test_a_statement_outside_the_grammar_is_named():
         lanes_source(src, "f", 0)
     with pytest.raises(LanesError, match="C identifier"):
         lanes_source(src, "f; system()", 4)
+
+
+# -- Lane rollouts: Simulator.run_batch ------------------------------------------------------------------------
+
+FIELDS = ("q", "qd", "tau", "s", "e", "ee", "tau_applied")
+
+
+@pytest.mark.parametrize("controller", ["ntsmc", "pid"])
+def test_batched_lane_rollouts_are_bitwise_the_scalar_runs(mm_robot, controller, compiler):
+    """Six runs (a group of four lanes and one of two), one of them unstable: each lane is its scalar run.
+
+    The runs differ in gains, true parameters, initial state and noise, so that no two lanes carry the
+    same numbers; in one run the measurement turns NaN at tick 5000 (a sensor failure): it must diverge
+    at the tick its scalar run does, with the same message, while the other runs of its group go on to
+    the end.
+    """
+    from mmgen.errors import SimulationDiverged
+    from mmgen.sim.rollout import LANES
+    from mmgen.study.conditions import prepare
+    from mmgen.study.scenario import PAPER
+    from mmgen.study.tune import start_gains
+    P = prepare(PAPER, mm_robot, "c")
+    g = start_gains(PAPER, mm_robot, P)[controller].to_vector(mm_robot.n)
+    rng = np.random.default_rng(7)
+    runs = []
+    for b in range(6):
+        gains = g * np.exp(rng.uniform(-0.2, 0.2, g.size))
+        x0 = np.asarray(P.x0, float) + rng.normal(0, 0.01, len(P.x0))
+        noise = np.array(P.noise, float) * rng.uniform(0.5, 1.5)
+        if b == 1:
+            noise[5000:, 0] = np.nan
+        runs.append(dict(x0=x0, ref=P.R, noise=noise, payload=P.payload,
+                         p_true=P.p_true * rng.uniform(0.9, 1.1, P.p_true.size), p_nom=mm_robot.params,
+                         gains=gains, env=P.env, limits=P.limits, label=f"run {b}"))
+    assert len(runs) % LANES and len(runs) > LANES  # a full group and a partial one
+    got = P.sim.run_batch(controller, runs)
+    assert len(got) == len(runs)
+    for b, r in enumerate(runs):
+        try:
+            want = P.sim.run(controller, **r)
+        except SimulationDiverged as exc:
+            assert isinstance(got[b], SimulationDiverged), (b, got[b])
+            assert str(got[b]) == str(exc) and "at step 5001 " in str(exc), (str(got[b]), str(exc))
+            continue
+        assert not isinstance(got[b], Exception), (b, got[b])
+        for f in FIELDS:
+            assert getattr(got[b], f).tobytes() == getattr(want, f).tobytes(), (b, f)
+    # The failed run did diverge, and only it.
+    assert [isinstance(x, SimulationDiverged) for x in got] == [b == 1 for b in range(6)]
+    # The scalar batch (no lanes) gives the same numbers.
+    plain = P.sim.run_batch(controller, runs[:3], lanes=False)
+    for b in (0, 2):
+        for f in FIELDS:
+            assert getattr(plain[b], f).tobytes() == getattr(got[b], f).tobytes(), (b, f)

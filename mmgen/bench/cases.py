@@ -451,14 +451,21 @@ def tuning_cases(robot) -> list[Case]:
     batch = [dict(kw, gains=g * f, label=f"CTC x{f}") for f in (0.8, 0.9, 1.0, 1.1, 1.2, 1.3, 1.4, 1.5)]
 
     def batch_check():
-        for one, b in zip((P.sim.run("ctc", **r) for r in batch), P.sim.run_batch("ctc", batch)):
-            agree("batched rollout vs one call", b.q, one.q, atol=0.0)
+        ones = [P.sim.run("ctc", **r) for r in batch]
+        for lanes in (False, True):
+            for one, b in zip(ones, P.sim.run_batch("ctc", batch, lanes=lanes)):
+                agree(f"batched rollout ({'lanes' if lanes else 'one after the other'}) vs one call", b.q, one.q,
+                      atol=0.0)
 
+    from ..sim.rollout import LANES
     bgroup = f"batched rollouts: {len(batch)} x 20 s CTC"
     runs += [Case(bgroup, "one call per rollout", lambda: [P.sim.run("ctc", **r) for r in batch], batch_check,
                   per=len(batch), note="per rollout, Simulator.run each"),
-             Case(bgroup, "all in one compiled call", lambda: P.sim.run_batch("ctc", batch), lambda: None,
-                  per=len(batch), note="per rollout, Simulator.run_batch")]
+             Case(bgroup, "all in one compiled call", lambda: P.sim.run_batch("ctc", batch, lanes=False),
+                  lambda: None, per=len(batch),
+                  note="per rollout, Simulator.run_batch(lanes=False): one after the other"),
+             Case(bgroup, f"in SIMD lanes, {LANES} at a time", lambda: P.sim.run_batch("ctc", batch), lambda: None,
+                  per=len(batch), note="per rollout, Simulator.run_batch: each lane bitwise its scalar run")]
     group = "gain tuning: one gradient of a 20 s CTC rollout"
     return runs + [Case(group, "one rollout (no gradient)", lambda: P.sim.raw("ctc", gains=g, **kw), lambda: None,
                  note="the unit of the tuner's cost"),

@@ -361,11 +361,11 @@ def _load(folder: Path, meta: dict | None) -> dict[str, ca.Function] | None:
 
 
 def _build_into(folder: Path, sources: dict[str, str], functions: dict[str, str], extra: dict,
-                large_flags: tuple[str, ...] | None = None) -> dict:
+                large_flags: tuple[str, ...] | None = None, flags: tuple[str, ...] = CFLAGS) -> dict:
     """Link ``sources`` into a new ``folder/lib-<token>.so`` and write meta.json naming it."""
     folder.mkdir(parents=True, exist_ok=True)
     name = f"lib-{secrets.token_hex(8)}.so"
-    built = build_shared_library(sources, folder / name, large_flags=large_flags)
+    built = build_shared_library(sources, folder / name, flags, large_flags=large_flags)
     log.info("compiled %s; reused %d cached objects", ", ".join(built) or "nothing", len(sources) - len(built))
     meta = {"library": name, "functions": functions, "sha256": _file_sha(folder / name), **extra}
     atomic_write(folder / "meta.json", json.dumps(meta, indent=2, sort_keys=True))
@@ -541,7 +541,7 @@ class DifferentiableFunctions(Mapping):
         return f"DifferentiableFunctions({', '.join(self._args[2])}; loaded: {', '.join(self._loaded) or 'none'})"
 
 
-def compiled_library(name: str, code: str) -> Path:
+def compiled_library(name: str, code: str, flags: tuple[str, ...] = CFLAGS) -> Path:
     """Compile one C file into the cache, keyed by its text, and return the shared library's path.
 
     For C that is not a CasADi function (the rollout loop of
@@ -554,6 +554,8 @@ def compiled_library(name: str, code: str) -> Path:
         The source file's stem.
     code : str
         The C source.
+    flags : tuple of str
+        Compiler flags (part of the key).
 
     Returns
     -------
@@ -564,9 +566,9 @@ def compiled_library(name: str, code: str) -> Path:
     CompilerNotFound, CompileError, CacheError
     """
     _usable_cache()
-    key = _sha("\0".join([code, _cc_id(find_compiler()), *CFLAGS]))
+    key = _sha("\0".join([code, _cc_id(find_compiler()), *flags]))
     folder = cache_dir() / "sources" / key
-    _cached(key, folder, lambda: _build_into(folder, {f"{name}.c": code}, {}, {}))
+    _cached(key, folder, lambda: _build_into(folder, {f"{name}.c": code}, {}, {}, flags=flags))
     return folder / _read_meta(folder / "meta.json")["library"]
 
 

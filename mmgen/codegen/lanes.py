@@ -36,8 +36,13 @@ from __future__ import annotations
 import re
 
 from ..errors import MmgenError
+from .build import CFLAGS
 
-__all__ = ["lanes_source", "LanesError", "MATH_CALLS"]
+__all__ = ["lanes_source", "LanesError", "MATH_CALLS", "LANE_FLAGS"]
+
+#: The flags lane code compiles with: GNU C (vector extensions) and no contraction of ``a*b+c`` into a fused
+#: multiply-add, which keeps every lane bitwise the scalar build (:data:`mmgen.codegen.build.CFLAGS`).
+LANE_FLAGS = tuple("-std=gnu99" if f == "-std=c99" else f for f in CFLAGS) + ("-ffp-contract=off",)
 
 #: ``math.h`` functions of one argument the rewrite makes per lane (CasADi's names for its unary operations).
 MATH_CALLS = ("sin", "cos", "tan", "asin", "acos", "atan", "sinh", "cosh", "tanh", "asinh", "acosh", "atanh", "exp",
@@ -107,7 +112,7 @@ static inline mm_vd mm_sign(mm_vd x) {{ mm_vd r; int l;
 """
 
 
-def lanes_source(source: str, name: str, lanes: int) -> str:
+def lanes_source(source: str, name: str, lanes: int, clones: tuple[str, ...] = ()) -> str:
     """C of ``int name(const double** arg, double** res)``: CasADi's function evaluated for ``lanes`` inputs.
 
     Parameters
@@ -118,6 +123,12 @@ def lanes_source(source: str, name: str, lanes: int) -> str:
         The C symbol of the lane function (a C identifier).
     lanes : int
         W, the lanes: 1 to 16.
+    clones : tuple of str
+        x86-64 targets to compile the function for besides the baseline (e.g. ``("avx2",)``), chosen
+        when the library loads by what the CPU has (GCC's ``target_clones``, glibc's ifunc): a CPU
+        without them runs the baseline build, never an instruction it lacks. Ignored where the compiler
+        or C library cannot dispatch (not x86-64, not glibc, Clang before 14). None of these targets
+        brings fused multiply-adds unless named (``fma``): the lanes stay bitwise.
 
     Returns
     -------
@@ -136,6 +147,9 @@ def lanes_source(source: str, name: str, lanes: int) -> str:
         raise LanesError(f"lanes must be an integer in [1, 16], got {lanes!r}")
     if not re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", name or ""):
         raise LanesError(f"the lane function's name must be a C identifier, got {name!r}")
+    for t in clones:
+        if not re.fullmatch(r"[a-z0-9.]+", t) or t in ("fma", "default"):
+            raise LanesError(f"a clone target must be an x86-64 ISA name other than fma and default, got {t!r}")
     W, out = lanes, []
     for ln in _body(source):
         if ln.startswith("(void)"):
@@ -159,4 +173,18 @@ def lanes_source(source: str, name: str, lanes: int) -> str:
         else:
             raise LanesError(f"no lane form for the statement `{ln}`")
     return (f"/* {name}: {W} lanes of a CasADi function (mmgen/codegen/lanes.py). */\n" + _prelude(W)
-            + f"int {name}(const double** arg, double** res) {{\n" + "\n".join(out) + "\n}\n")
+            + _clones(clones) + f"MM_CLONES int {name}(const double** arg, double** res) {{\n" + "\n".join(out)
+            + "\n}\n")
+
+
+def _clones(targets: tuple[str, ...]) -> str:
+    if not targets:
+        return "#define MM_CLONES\n"
+    names = ", ".join(f'"{t}"' for t in (*targets, "default"))
+    # ifunc dispatch needs glibc (math.h, included above, defines __GLIBC__) and x86-64.
+    return f"""#if defined(__x86_64__) && defined(__GLIBC__) && (!defined(__clang__) || __clang_major__ >= 14)
+#define MM_CLONES __attribute__((target_clones({names})))
+#else
+#define MM_CLONES
+#endif
+"""

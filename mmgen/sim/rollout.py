@@ -22,6 +22,7 @@ import casadi as ca
 import numpy as np
 
 from ..codegen import compiled_library, compiled_source, function_source, render
+from ..codegen.lanes import LANE_FLAGS, lanes_source
 from ..errors import SimulationDiverged
 from ..model.environment import Environment, PlantLimits
 from .adjoint import ADJOINT_WRT, Adjoint, adjoint_step, log_sizes, stack_weights
@@ -33,6 +34,10 @@ __all__ = ["CONTROLLERS", "Rollout", "SimulationDiverged", "Simulator", "check_d
 #: A run is declared diverged beyond these magnitudes (m or rad, m/s or rad/s).
 STATE_BOUND = 1e3
 VELOCITY_BOUND = 1e4
+#: Rollouts a batched call advances together (:meth:`Simulator.run_batch`): four doubles fill an AVX2
+#: register. The lane step is built for AVX2 and for baseline x86-64, chosen when it loads.
+LANES = 4
+LANE_CLONES = ("avx2",)
 
 
 @dataclass
@@ -116,6 +121,7 @@ class Simulator:
         self._adjoint: dict[tuple, tuple] = {}
         self._buffers: dict[tuple, tuple] = {}
         self._loops: dict[str, tuple] = {}
+        self._lanes: dict[str, tuple] = {}
         self._outs: dict[tuple, list[np.ndarray]] = {}
         self.step_functions = {c: build_step(registry, n=self.n, payload_index=payload_index, controller=c,
                                              dt=dt, substeps=substeps) for c in CONTROLLERS}
@@ -208,6 +214,46 @@ class Simulator:
             self._loops[controller] = (fn, getattr(lib, f"{loop}_sz_w")(), getattr(lib, f"{loop}_sz_iw")(), lib,
                                        batch)
         return self._loops[controller]
+
+    def lanes_loop(self, controller: str) -> tuple:
+        """The compiled lane rollout of one controller: :data:`LANES` runs per instruction stream.
+
+        The closed-loop step of :meth:`loop_step`, rewritten for :data:`LANES` lanes by
+        :func:`mmgen.codegen.lanes.lanes_source` (each lane bitwise the scalar step), driven by the loop of
+        ``codegen_templates/c/rollout_lanes.in.c``, which also checks divergence lane by lane.
+
+        Parameters
+        ----------
+        controller : str
+            A registered controller (:data:`mmgen.controllers.CONTROLLERS`).
+
+        Returns
+        -------
+        tuple
+            ``(function, library)``: the ctypes function and the loaded library.
+
+        Raises
+        ------
+        CompilerNotFound, CompileError, CacheError
+        """
+        if controller not in self._lanes:
+            n, nx = self.n, 3 * self.n
+            name = f"{self.name}_step_{controller}"
+            step = self.loop_step(controller)
+            code, _ = function_source(name, step, "double")
+            lanes = f"{self.name}_lanes_step_{controller}"
+            loop = f"{self.name}_lanes_loop_{controller}"
+            src = lanes_source(code, lanes, LANES, LANE_CLONES) + render("c/rollout_lanes.in.c", {
+                "name": loop, "lanes": lanes, "step": name, "scalar": f"{self.name}_rollout_loop_{controller}",
+                "W": LANES, "n": n, "nx": nx, "nc": step.size1_in(1), "state_bound": repr(float(STATE_BOUND)),
+                "velocity_bound": repr(float(VELOCITY_BOUND))})
+            lib = ctypes.CDLL(str(compiled_library(loop, src, LANE_FLAGS)))
+            fn = getattr(lib, loop)
+            D = ctypes.POINTER(ctypes.c_double)
+            fn.argtypes = [ctypes.c_int] + [D] * 6 + [ctypes.c_int] + [D] * 6 + [ctypes.POINTER(ctypes.c_int)]
+            fn.restype = ctypes.c_int
+            self._lanes[controller] = (fn, lib)
+        return self._lanes[controller]
 
     def load(self, controller: str) -> None:
         """Build or load, now, the compiled rollout of ``controller`` (otherwise its first run does).
@@ -449,13 +495,17 @@ class Simulator:
         return self._rollout(controller, label, x0, [o.copy() for o in outs], payload, limits,
                              self.last_wall_seconds, keep_states)
 
-    def _rollout(self, controller, label, x0, outs, payload, limits, wall, keep_states: bool = False) -> Rollout:
-        """A Rollout of one run's logs (owned arrays), divergence checked."""
+    def _rollout(self, controller, label, x0, outs, payload, limits, wall, keep_states: bool = False,
+                 diverged: int | None = None) -> Rollout:
+        """A Rollout of one run's logs (owned arrays), divergence checked (or given: the bad tick, -1 none)."""
         n, N = self.n, self.steps
         t = np.arange(N) * self.dt
         xs, tau, s, e, ee, tau_applied = outs
+        label = label or controller
+        if diverged is not None and diverged >= 0:
+            raise _diverged(label, diverged, xs[diverged], n, self.dt)
         states = np.vstack([x0[None, :], xs[:-1]])
-        roll = Rollout(controller=label or controller, t=t, q=states[:, :n], qd=states[:, n:2 * n],
+        roll = Rollout(controller=label, t=t, q=states[:, :n], qd=states[:, n:2 * n],
                        tau=tau, s=s, e=e, ee=ee, ee_ref=np.zeros((N, 3)), payload=np.array(payload, float),
                        wall_seconds=wall, tau_applied=tau_applied,
                        # What the plant enforced: a switched-off limit is no limit.
@@ -463,10 +513,11 @@ class Simulator:
                        upper=np.array(limits.upper) if limits.end_stops else np.full(n, np.inf),
                        effort=np.array(limits.effort) if limits.saturation else np.full(n, np.inf),
                        states=xs if keep_states else None)
-        check_divergence(roll, xs, self.dt)
+        if diverged is None:
+            check_divergence(roll, xs, self.dt)
         return roll
 
-    def run_batch(self, controller: str, runs: list[dict]) -> list:
+    def run_batch(self, controller: str, runs: list[dict], *, lanes: bool = True) -> list:
         """Several rollouts of one controller in one compiled call (``c`` backend; one call each otherwise).
 
         Parameters
@@ -475,13 +526,24 @@ class Simulator:
             A registered controller (:data:`mmgen.controllers.CONTROLLERS`).
         runs : list of dict
             Keyword arguments of :meth:`run` (``x0``, ``ref``, ``noise``, ``payload``, ``p_true``, ``p_nom``,
-            ``gains``, ``env``, ``limits``, ``label``), one dict per rollout.
+            ``gains``, ``env``, ``limits``, ``label``, ``keep_states``), one dict per rollout.
+        lanes : bool
+            Advance :data:`LANES` runs at a time in SIMD lanes (:meth:`lanes_loop`; default), or one after
+            the other through the scalar loop (:meth:`c_loop`). Both give the same numbers, bitwise.
 
         Returns
         -------
         list
-            A :class:`Rollout` per run, or the :class:`SimulationDiverged` of a run that diverged; the
-            wall time of the call is shared out evenly.
+            A :class:`Rollout` per run (its arrays are views of the batch's buffers), or the
+            :class:`SimulationDiverged` of a run that diverged (the other runs go on); the wall time of
+            the call is shared out evenly.
+
+        Raises
+        ------
+        ValueError
+            If an input does not have the number of values the rollout function expects.
+        RuntimeError
+            If the compiled loop fails.
         """
         if self.backend != "c" or len(runs) <= 1:
             out = []
@@ -494,28 +556,43 @@ class Simulator:
         n, N, B = self.n, self.steps, len(runs)
         step = self.step_functions[controller]
         nc = step.size1_in(0) - 3 * n
-        x0s, cs, lims = [], [], []
-        for r in runs:
-            x0s.append(np.concatenate([np.asarray(r["x0"], float), np.zeros(3 * n - len(r["x0"]))]))
+        x0s, cs, lims = np.zeros((B, 3 * n)), np.empty((B, nc)), []
+        for b, r in enumerate(runs):
+            x0 = np.asarray(r["x0"], float).ravel()
+            if x0.size not in (n, 2 * n, 3 * n):
+                raise ValueError(f"rollout input x0 of run {b} has {x0.size} values, expected {n}, {2 * n} or {3 * n}")
+            x0s[b, :x0.size] = x0
             lims.append(r.get("limits") or PlantLimits.none(n))
-            cs.append(np.concatenate([r["p_true"], r["p_nom"], r["gains"], r["env"].to_vector(),
-                                      lims[-1].to_vector()]).astype(float))
-            if cs[-1].size != nc:
-                raise ValueError(f"rollout constants have {cs[-1].size} values, expected {nc}")
-        stack = [np.ascontiguousarray(np.stack([np.asarray(r[k], float) for r in runs]))
-                 for k in ("ref", "noise", "payload")]
-        for a, k in zip(stack, (3 * n, 2 * n, 1)):
-            if a.size != B * N * k:
-                raise ValueError(f"a batched rollout input has {a.size} values, expected {B * N * k}")
+            c = np.concatenate([r["p_true"], r["p_nom"], r["gains"], r["env"].to_vector(), lims[-1].to_vector()])
+            if c.size != nc:
+                raise ValueError(f"rollout constants of run {b} have {c.size} values, expected {nc}")
+            cs[b] = c
+        stack = []
+        for k, width in (("ref", 3 * n), ("noise", 2 * n), ("payload", 1)):
+            a = np.empty((B, N, width))
+            for b, r in enumerate(runs):
+                v = np.asarray(r[k], float)
+                if v.size != N * width:
+                    raise ValueError(f"rollout input {k} of run {b} has {v.size} values, expected {N * width}")
+                a[b] = v.reshape(N, width)
+            stack.append(a)
         sizes = [3 * n] + [step.size1_out(i) for i in range(1, step.n_out())]
         outs = [np.empty((B, N, k)) for k in sizes]
-        _, sz_w, sz_iw, _, batch = self.c_loop(controller)
-        w, iw = np.empty(sz_w), np.empty(sz_iw, dtype=np.int64)
         D = ctypes.POINTER(ctypes.c_double)
-        keep = (np.stack(x0s), np.stack(cs), *stack, np.arange(N) * self.dt, *outs, w)  # alive during the call
+        keep = (x0s, cs, *stack, np.arange(N) * self.dt, *outs)  # alive during the call
         ptr = [a.ctypes.data_as(D) for a in keep]
-        t0 = time.perf_counter()
-        status = batch(B, nc, *ptr[:6], N, *ptr[6:], iw.ctypes.data_as(ctypes.POINTER(ctypes.c_longlong)))
+        diverged = None
+        if lanes:
+            fn, _ = self.lanes_loop(controller)
+            diverged = np.empty(B, dtype=np.intc)
+            t0 = time.perf_counter()
+            status = fn(B, *ptr[:6], N, *ptr[6:], diverged.ctypes.data_as(ctypes.POINTER(ctypes.c_int)))
+        else:
+            _, sz_w, sz_iw, _, batch = self.c_loop(controller)
+            w, iw = np.empty(sz_w), np.empty(sz_iw, dtype=np.int64)
+            t0 = time.perf_counter()
+            status = batch(B, nc, *ptr[:6], N, *ptr[6:], w.ctypes.data_as(D),
+                           iw.ctypes.data_as(ctypes.POINTER(ctypes.c_longlong)))
         wall = (time.perf_counter() - t0) / B
         if status:
             raise RuntimeError(f"the compiled rollout of {controller} failed in run {status - 1} (batched)")
@@ -523,7 +600,8 @@ class Simulator:
         for b, r in enumerate(runs):
             try:
                 result.append(self._rollout(controller, r.get("label"), x0s[b], [o[b] for o in outs],
-                                            r["payload"], lims[b], wall))
+                                            r["payload"], lims[b], wall, bool(r.get("keep_states")),
+                                            diverged=None if diverged is None else int(diverged[b])))
             except SimulationDiverged as exc:
                 result.append(exc)
         return result
@@ -642,7 +720,11 @@ def check_divergence(roll: Rollout, xs: np.ndarray, dt: float) -> None:
         | (np.abs(xs[:, n:2 * n]) > VELOCITY_BOUND).any(axis=1)
     if bad.any():
         k = int(np.argmax(bad))
-        what = "NaN or Inf" if not np.isfinite(xs[k]).all() else "a state beyond the bounds"
-        raise SimulationDiverged(
-            f"{roll.controller} diverged at step {k + 1} (t = {(k + 1) * dt:.4f} s): {what} "
-            f"(|q| <= {STATE_BOUND:g}, |qd| <= {VELOCITY_BOUND:g})")
+        raise _diverged(roll.controller, k, xs[k], n, dt)
+
+
+def _diverged(label: str, k: int, row: np.ndarray, n: int, dt: float) -> SimulationDiverged:
+    """The error of a run whose state after tick k (``row``) is the first bad one."""
+    what = "NaN or Inf" if not np.isfinite(row).all() else "a state beyond the bounds"
+    return SimulationDiverged(f"{label} diverged at step {k + 1} (t = {(k + 1) * dt:.4f} s): {what} "
+                              f"(|q| <= {STATE_BOUND:g}, |qd| <= {VELOCITY_BOUND:g})")

@@ -563,17 +563,24 @@ def run_point(base: Scenario, robot_spec, point: dict, runs: list, keys: list, i
     c = condition(sc, robot, ref, factor, rng_f, np.random.default_rng(base.seed))
     x0, R, noise, payload, p_true, env, limits = c.x0, c.R, c.noise, c.payload, c.p_true, c.env, c.limits
     rows = []
-    # One call per run: batching the runs of a controller in one compiled call
-    # (Simulator.run_batch) measured within -4 % to +10 % of this per rollout.
-    for run, key in zip(runs, keys):
+    # The runs of one controller go in one batched call, which advances them in SIMD lanes
+    # (Simulator.run_batch); each lane is bitwise its own scalar run, so the table does not depend on it.
+    done: dict[int, object] = {}
+    for controller in sorted({r.controller for r in runs}):
+        mine = [i for i, r in enumerate(runs) if r.controller == controller]
+        t0 = time.perf_counter()
+        got = sim.run_batch(controller, [dict(x0=x0, ref=R, noise=noise, payload=payload, p_true=p_true,
+                                              p_nom=robot.params, gains=np.asarray(runs[i].gains), env=env,
+                                              limits=limits, label=runs[i].label) for i in mine])
+        share = (time.perf_counter() - t0) / len(mine)
+        done.update({i: (roll, share) for i, roll in zip(mine, got)})
+    for i, (run, key) in enumerate(zip(runs, keys)):
+        roll, share = done[i]
         row = {"key": key, "point": index, "label": run.label, "controller": run.controller, "rule": run.rule}
         row.update({a: point.get(a) for a in AXES})
         t0 = time.perf_counter()
-        try:
-            roll = sim.run(run.controller, x0=x0, ref=R, noise=noise, payload=payload, p_true=p_true,
-                           p_nom=robot.params, gains=np.asarray(run.gains), env=env, limits=limits, label=run.label)
-        except SimulationDiverged:
-            row.update({"diverged": 1, "wall_seconds": time.perf_counter() - t0})
+        if isinstance(roll, SimulationDiverged):
+            row.update({"diverged": 1, "wall_seconds": share})
             rows.append(row)
             continue
         idx = task_indices(roll.t, ref.p[:N] - roll.ee)
@@ -585,7 +592,8 @@ def run_point(base: Scenario, robot_spec, point: dict, runs: list, keys: list, i
                     "saturated_percent_max": lim["max_saturated_percent"],
                     "limit_contacts": lim["total_limit_contacts"],
                     "peak_tau_over_limit_tracking": lim["max_peak_tau_over_limit_tracking"],
-                    "chattering_tracking_N": lim["chattering_tracking"], "wall_seconds": time.perf_counter() - t0})
+                    "chattering_tracking_N": lim["chattering_tracking"],
+                    "wall_seconds": share + time.perf_counter() - t0})
         rows.append(row)
     return rows
 

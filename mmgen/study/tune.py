@@ -500,11 +500,12 @@ class Objective:
         costs, conss, dcosts, dconss = [], [], [], []
         t0 = time.perf_counter()
         diverged = False
-        for c in self.conditions:
-            kw = _rollout_kw(c, self.robot.params, g)
-            try:
-                roll = self.sim.run(self.controller, label=self.controller, keep_states=grad, **kw)
-            except SimulationDiverged:
+        # The conditions in one batched call: SIMD lanes, each bitwise its own run (Simulator.run_batch).
+        kws = [_rollout_kw(c, self.robot.params, g) for c in self.conditions]
+        rolls = self.sim.run_batch(self.controller, [dict(kw, label=self.controller, keep_states=grad)
+                                                     for kw in kws])
+        for c, kw, roll in zip(self.conditions, kws, rolls):
+            if isinstance(roll, SimulationDiverged):
                 diverged = True
                 break
             cost, cons, W = _condition_terms(roll, c, self.opts, self.budget, weights=grad)
