@@ -16,12 +16,10 @@ import numpy as np
 import pytest
 
 from mmgen.codegen import function_source
-from mmgen.codegen.build import CFLAGS, build_shared_library, find_compiler
-from mmgen.codegen.lanes import LanesError, lanes_source
+from mmgen.codegen.build import build_shared_library, find_compiler
+from mmgen.codegen.lanes import LANE_FLAGS, LanesError, lanes_source
 
 W = 4
-#: GNU C (vector extensions), and no fused multiply-add contraction: what keeps the lanes bitwise scalar.
-LANE_FLAGS = tuple("-std=gnu99" if f == "-std=c99" else f for f in CFLAGS) + ("-ffp-contract=off",)
 
 
 def _inputs(mm_robot, controller: str):
@@ -55,12 +53,14 @@ def compiler():
         pytest.skip(f"no C compiler ({exc})")
 
 
-@pytest.mark.parametrize("controller", ["ntsmc", "ctc"])
-def test_each_lane_is_bitwise_the_scalar_step(mm_robot, controller, compiler, tmp_path):
-    f, lanes = _inputs(mm_robot, controller)
+def _scalar_and_lanes(f, lanes, tmp_path):
+    """Outputs of CasADi's scalar C of ``f`` called lane by lane, and of its lane rewrite: ``(want, got)``.
+
+    ``want[l][i]`` and ``got[l][i]`` are output ``i`` of lane ``l`` (the inputs ``lanes[l]``).
+    """
     scalar, g = function_source("step_scalar", f, "double")
     lib = tmp_path / "lanes.so"
-    build_shared_library({"scalar.c": scalar, "lanes.c": lanes_source(scalar, "step_lanes", W)}, lib,
+    build_shared_library({"scalar.c": scalar, "lanes.c": lanes_source(scalar, "step_lanes", W, ("avx2",))}, lib,
                          flags=LANE_FLAGS, large_flags=LANE_FLAGS)
     so = ctypes.CDLL(str(lib))
     D = ctypes.POINTER(ctypes.c_double)
@@ -85,13 +85,47 @@ def test_each_lane_is_bitwise_the_scalar_step(mm_robot, controller, compiler, tm
     arg = (D * n_in)(*[a.ctypes.data_as(D) for a in ins])
     rs = (D * n_out)(*[r.ctypes.data_as(D) for r in res])
     assert so.step_lanes(arg, rs) == 0
-    for i in range(n_out):
-        got = res[i].reshape(outs[i], W).T
-        for lane in range(W):
+    got = [[res[i].reshape(outs[i], W).T[lane] for i in range(n_out)] for lane in range(W)]
+    return want, got
+
+
+@pytest.mark.parametrize("controller", ["ntsmc", "ctc"])
+def test_each_lane_is_bitwise_the_scalar_step(mm_robot, controller, compiler, tmp_path):
+    f, lanes = _inputs(mm_robot, controller)
+    want, got = _scalar_and_lanes(f, lanes, tmp_path)
+    for lane in range(W):
+        for i, (a, b) in enumerate(zip(got[lane], want[lane])):
             # Bitwise: the same bits, NaN or not.
-            assert got[lane].tobytes() == want[lane][i].tobytes(), (controller, i, lane, got[lane] - want[lane][i])
+            assert a.tobytes() == b.tobytes(), (controller, i, lane, a - b)
     # The lanes differ from each other (four ticks of a run, not one input four times).
     assert len({want[lane][1].tobytes() for lane in range(W)}) == W
+
+
+def test_clamps_and_shared_trigonometry_keep_the_scalar_bits_on_special_values(compiler, tmp_path):
+    """fmin/fmax on signed zeros, ties, infinities and NaNs, and sin/cos pairs across a reused local.
+
+    The vector fmin/fmax must pick what the C library's does (a tie's second argument, the number beside
+    a NaN); the sin/cos sharing must pair only a sine and a cosine of the same value of a local.
+    """
+    import casadi as ca
+    x, y = ca.SX.sym("x", 6), ca.SX.sym("y", 6)
+    x1 = x + 1
+    u = ca.sin(x) * 2
+    v = ca.cos(x1)  # cos of another value: must not pair with sin(x)
+    w = ca.sin(x1) + ca.cos(x)  # pairs with v, and cos(x) with sin(x) above
+    f = ca.Function("f", [x, y], [ca.fmin(x, y), ca.fmax(x, y), ca.fmin(y, x), ca.fmax(y, x), u, v, w])
+    nan, inf = np.nan, np.inf
+    xs = [[-0.0, 0.0, 1.0, nan, 2.0, -inf], [0.0, -0.0, nan, nan, inf, 3.0], [1.5, -2.5, 0.3, -0.0, 7.0, 1e300],
+          [nan, 1.0, -1.0, 0.0, -0.0, 2.0]]
+    ys = [[0.0, -0.0, nan, 1.0, 2.0, inf], [-0.0, 0.0, 2.0, nan, -inf, 3.0], [1.5, -3.0, 0.4, 0.0, -7.0, -1e300],
+          [2.0, nan, -1.0, -0.0, 0.0, nan]]
+    want, got = _scalar_and_lanes(f, [[np.array(a), np.array(b)] for a, b in zip(xs, ys)], tmp_path)
+    for lane in range(W):
+        for i, (a, b) in enumerate(zip(got[lane], want[lane])):
+            assert a.tobytes() == b.tobytes(), (i, lane, a, b)
+    # The sharing happened: one sincos per pair in the lane C, sin(x)/cos(x) and sin(x+1)/cos(x+1).
+    src = lanes_source(function_source("f", f, "double")[0], "f_lanes", W)
+    assert src.count("mm_sincos(a") == 2 * 6 and "mm_sin(" not in src.split("MM_CLONES int")[1]
 
 
 def test_a_statement_outside_the_grammar_is_named():

@@ -16,7 +16,14 @@ GCC/Clang vector type of W doubles:
   scalar code gives);
 * every ``math.h`` call (``sin``, ``cos``, ``exp``, ...) and the CasADi
   helpers with a branch are made per lane through the same scalar
-  function, so that each lane computes exactly what the scalar code does.
+  function, so that each lane computes exactly what the scalar code does;
+  ``sin`` and ``cos`` of one value are computed side by side in one lane
+  loop, which the compiler turns into one ``sincos`` per lane, as it does
+  for the scalar code;
+* ``fmin`` and ``fmax`` (the saturation clamps: about 130 per closed-loop
+  step) are vector selections with glibc's x86-64 rules (a tie gives the
+  second argument, a NaN the other argument, two NaNs the first), where
+  glibc on x86-64 is the C library; elsewhere per lane through libm.
 
 Compiled without contraction of ``a*b+c`` into fused multiply-adds
 (``-ffp-contract=off``, which the scalar build's flags give on x86-64
@@ -56,6 +63,7 @@ _DECL = re.compile(r"casadi_real (a\d+(?:, a\d+)*);")
 _LOAD = re.compile(rf"({_LOCAL})=arg\[(\d+)\]\? arg\[\2\]\[(\d+)\] : 0;")
 _STORE = re.compile(rf"if \(res\[(\d+)\]!=0\) res\[\1\]\[(\d+)\]=({_LOCAL});")
 _ASSIGN = re.compile(rf"({_LOCAL})=(.*);")
+_TRIG = re.compile(rf"(sin|cos)\(({_LOCAL})\)")
 _RULES = [
     (re.compile(rf"{_NUMBER}"), lambda m, W: _splat(m[0], W)),
     (re.compile(rf"\(({_LOCAL})\?({_LOCAL}):0\)"), lambda m, W: f"mm_sel0({m[1]}, {m[2]})"),
@@ -93,7 +101,7 @@ def _body(source: str) -> list[str]:
 def _prelude(W: int) -> str:
     one = _splat("1.0", W)
     unary = " ".join(f"MM_UNARY({f})" for f in MATH_CALLS)
-    binary = " ".join(f"MM_BINARY({f})" for f in MATH_CALLS2)
+    binary = " ".join(f"MM_BINARY({f})" for f in MATH_CALLS2 if f not in ("fmin", "fmax"))
     return f"""#include <math.h>
 typedef double mm_vd __attribute__((vector_size({8 * W})));
 typedef long long mm_vi __attribute__((vector_size({8 * W})));
@@ -107,6 +115,18 @@ static inline mm_vd mm_bool(mm_vi m) {{ return (mm_vd)(m & (mm_vi){one}); }}
   for (l = 0; l < {W}; ++l) r[l] = F(x[l], y[l]); return r; }}
 {unary}
 {binary}
+#if defined(__x86_64__) && defined(__GLIBC__)
+/* glibc's x86-64 fmin and fmax, lane by lane in one selection: y where not (x < y) (fmax: x > y) and y is a
+   number, else x. */
+static inline mm_vd mm_pick(mm_vi m, mm_vd y, mm_vd x) {{ return (mm_vd)((m & (mm_vi)y) | (~m & (mm_vi)x)); }}
+static inline mm_vd mm_fmin(mm_vd x, mm_vd y) {{ return mm_pick(~(x < y) & (y == y), y, x); }}
+static inline mm_vd mm_fmax(mm_vd x, mm_vd y) {{ return mm_pick(~(x > y) & (y == y), y, x); }}
+#else
+MM_BINARY(fmin) MM_BINARY(fmax)
+#endif
+/* sin and cos of one value in one lane loop: GCC makes it one sincos per lane, as in the scalar code. */
+static inline void mm_sincos(mm_vd x, mm_vd* s, mm_vd* c) {{ int l;
+  for (l = 0; l < {W}; ++l) {{ (*s)[l] = sin(x[l]); (*c)[l] = cos(x[l]); }} }}
 static inline mm_vd mm_sign(mm_vd x) {{ mm_vd r; int l;
   for (l = 0; l < {W}; ++l) r[l] = x[l] < 0 ? -1 : x[l] > 0 ? 1 : x[l]; return r; }}
 """
@@ -151,10 +171,12 @@ def lanes_source(source: str, name: str, lanes: int, clones: tuple[str, ...] = (
         if not re.fullmatch(r"[a-z0-9.]+", t) or t in ("fma", "default"):
             raise LanesError(f"a clone target must be an x86-64 ISA name other than fma and default, got {t!r}")
     W, out = lanes, []
-    for ln in _body(source):
-        if ln.startswith("(void)"):
-            continue
-        if (m := _DECL.fullmatch(ln)):
+    body = [ln for ln in _body(source) if not ln.startswith("(void)")]
+    shared = _sincos_pairs(body)
+    for i, ln in enumerate(body):
+        if i in shared:
+            out.append(shared[i])
+        elif (m := _DECL.fullmatch(ln)):
             out.append(f"  mm_vd {m[1]};")
         elif (m := _LOAD.fullmatch(ln)):
             out.append(f"  __builtin_memcpy(&{m[1]}, arg[{m[2]}] + {m[3]} * {W}, sizeof(mm_vd));")
@@ -175,6 +197,32 @@ def lanes_source(source: str, name: str, lanes: int, clones: tuple[str, ...] = (
     return (f"/* {name}: {W} lanes of a CasADi function (mmgen/codegen/lanes.py). */\n" + _prelude(W)
             + _clones(clones) + f"MM_CLONES int {name}(const double** arg, double** res) {{\n" + "\n".join(out)
             + "\n}\n")
+
+
+def _sincos_pairs(body: list[str]) -> dict[int, str]:
+    """Lane statements for the ``sin`` and ``cos`` of one value, by statement index.
+
+    CasADi reuses its locals, so "one value" is a local between two assignments to it: each local carries
+    a version, bumped by every assignment, and a sine and a cosine share their computation when their
+    argument has the same version. The first of them computes both (:c:func:`mm_sincos`) into fresh
+    locals; each keeps its own target.
+    """
+    version: dict[str, int] = {}
+    seen: dict[tuple, dict[str, list[int]]] = {}
+    for i, ln in enumerate(body):
+        if not (m := _ASSIGN.fullmatch(ln)):
+            continue
+        if (e := _TRIG.fullmatch(m[2])):
+            seen.setdefault((e[2], version.get(e[2], 0)), {"sin": [], "cos": []})[e[1]].append(i)
+        version[m[1]] = version.get(m[1], 0) + 1
+    out: dict[int, str] = {}
+    for k, ((arg, _), uses) in enumerate((key, u) for key, u in seen.items() if u["sin"] and u["cos"]):
+        for f, tmp in (("sin", f"mmS{k}"), ("cos", f"mmC{k}")):
+            for i in uses[f]:
+                out[i] = f"  {_ASSIGN.fullmatch(body[i])[1]}={tmp};"
+        first = min(uses["sin"] + uses["cos"])
+        out[first] = f"  mm_vd mmS{k}, mmC{k};\n  mm_sincos({arg}, &mmS{k}, &mmC{k});\n" + out[first]
+    return out
 
 
 def _clones(targets: tuple[str, ...]) -> str:
