@@ -53,14 +53,15 @@ def compiler():
         pytest.skip(f"no C compiler ({exc})")
 
 
-def _scalar_and_lanes(f, lanes, tmp_path):
+def _scalar_and_lanes(f, lanes, tmp_path, clones=("avx2",)):
     """Outputs of CasADi's scalar C of ``f`` called lane by lane, and of its lane rewrite: ``(want, got)``.
 
-    ``want[l][i]`` and ``got[l][i]`` are output ``i`` of lane ``l`` (the inputs ``lanes[l]``).
+    ``want[l][i]`` and ``got[l][i]`` are output ``i`` of lane ``l`` (the inputs ``lanes[l]``); ``clones``
+    as :func:`lanes_source` (the AVX2 build where the CPU has it; none: the baseline build).
     """
     scalar, g = function_source("step_scalar", f, "double")
     lib = tmp_path / "lanes.so"
-    build_shared_library({"scalar.c": scalar, "lanes.c": lanes_source(scalar, "step_lanes", W, ("avx2",))}, lib,
+    build_shared_library({"scalar.c": scalar, "lanes.c": lanes_source(scalar, "step_lanes", W, clones)}, lib,
                          flags=LANE_FLAGS, large_flags=LANE_FLAGS)
     so = ctypes.CDLL(str(lib))
     D = ctypes.POINTER(ctypes.c_double)
@@ -89,10 +90,11 @@ def _scalar_and_lanes(f, lanes, tmp_path):
     return want, got
 
 
-@pytest.mark.parametrize("controller", ["ntsmc", "ctc"])
-def test_each_lane_is_bitwise_the_scalar_step(mm_robot, controller, compiler, tmp_path):
+@pytest.mark.parametrize("controller, clones", [("ntsmc", ("avx2",)), ("ctc", ())], ids=["ntsmc-avx2", "ctc-baseline"])
+def test_each_lane_is_bitwise_the_scalar_step(mm_robot, controller, clones, compiler, tmp_path):
+    """Both builds a CPU may get: the AVX2 clone (where the CPU has AVX2) and the baseline x86-64 build."""
     f, lanes = _inputs(mm_robot, controller)
-    want, got = _scalar_and_lanes(f, lanes, tmp_path)
+    want, got = _scalar_and_lanes(f, lanes, tmp_path, clones)
     for lane in range(W):
         for i, (a, b) in enumerate(zip(got[lane], want[lane])):
             # Bitwise: the same bits, NaN or not.

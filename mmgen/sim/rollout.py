@@ -9,6 +9,11 @@ compiled code, with no Python loop over steps and no per-tick copy of the
 constants. The ``casadi`` backend runs the same step under
 ``casadi.Function.mapaccum`` in CasADi's virtual machine; both give the
 same numbers (bitwise, in the tests).
+
+Batches (:meth:`Simulator.run_batch`) run :data:`LANES` rollouts at a time
+in SIMD lanes: the step rewritten by :mod:`mmgen.codegen.lanes`, driven by
+``codegen_templates/c/rollout_lanes.in.c``, each lane bitwise its scalar
+run, divergence checked in C lane by lane.
 """
 
 from __future__ import annotations
@@ -255,16 +260,20 @@ class Simulator:
             self._lanes[controller] = (fn, lib)
         return self._lanes[controller]
 
-    def load(self, controller: str) -> None:
+    def load(self, controller: str, lanes: bool = False) -> None:
         """Build or load, now, the compiled rollout of ``controller`` (otherwise its first run does).
 
         Parameters
         ----------
         controller : str
             A registered controller (:data:`mmgen.controllers.CONTROLLERS`).
+        lanes : bool
+            Also the lane rollout of :meth:`run_batch` (``c`` backend).
         """
         if self.backend == "c":
             self.c_loop(controller)
+            if lanes:
+                self.lanes_loop(controller)
         else:
             self.rollout_function(controller)
 

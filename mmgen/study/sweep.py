@@ -494,7 +494,7 @@ def _build_state(base: Scenario, robot_spec, backend: str):
     ref = resolve(robot.registry("inputs"), robot.params, base.path, base.dt)
     sim = robot.simulator(dt=base.dt, substeps=base.substeps, steps=base.steps, backend=backend)
     for c in CONTROLLERS:
-        sim.load(c)  # compiled (or loaded from the cache) now, not in the first point
+        sim.load(c, lanes=True)  # compiled (or loaded from the cache) now, not in the first point
     return robot, ref, sim
 
 

@@ -733,7 +733,7 @@ def _worker_tuning(robot_spec, sim_args: tuple, backend: str, job: tuple, start,
 
     key = ("tune", fingerprint(robot_spec), tuple(sim_args), backend)
     robot, sim = worker_cached(key, build)
-    worker_cached((*key, ctrl), lambda: sim.load(ctrl))  # compiled or loaded once, under the cache's lock
+    worker_cached((*key, ctrl), lambda: sim.load(ctrl, lanes=True))  # compiled or loaded once, under the cache's lock
     return tune_controller(robot, sim, ctrl, start, conds, options, budget, None, offset=offset)
 
 
@@ -814,7 +814,7 @@ def _run_jobs(robot, sim, jobs: list, starts: dict, conds, options, budget, work
                                       progress if k == 0 else None, offset=offset))
         return
     for ctrl in count:
-        sim.load(ctrl)  # compiled (or loaded from the cache) before the fork, not once per worker
+        sim.load(ctrl, lanes=True)  # compiled (or loaded from the cache) before the fork, not once per worker
     log.info("tuning %s on %d processes (%s, budgets %s evaluations x %d conditions per search)",
              ", ".join(count), workers, options.method,
              ", ".join(f"{c} {evaluations[c]}" for c in count), len(conds))
