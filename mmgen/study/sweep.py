@@ -85,6 +85,7 @@ from ..controllers.registry import CONTROLLERS, controller_specs
 from ..errors import OutputError, SimulationDiverged, SpecError
 from ..fsutil import atomic_write, describe
 from ..model.toml_reader import Table, read_source, toml_data
+from ..sim.rollout import LANES
 from .cluster import SCHEDULER_TIMEOUT, SchedulerError, check_version, connect, worker_cached
 from .cluster import fingerprint as _hash
 from .metrics import TRACKING_FROM, chattering, effort, limit_indices, task_indices
@@ -92,7 +93,7 @@ from .rules import rms_norm
 from .runs_table import RUN_COLUMNS, RUNS_FORMAT
 from .scenario import BUILTIN_SCENARIOS, Scenario
 
-__all__ = ["SweepSpec", "Axis", "AXES", "SWEEP_RULES", "BUILTIN_SWEEPS", "load_sweep", "plan", "run_point",
+__all__ = ["SweepSpec", "Axis", "AXES", "SWEEP_RULES", "BUILTIN_SWEEPS", "load_sweep", "plan", "run_point", "run_points",
            "run_sweep", "SweepPlan", "SWEEP_FORMAT", "COLUMNS", "HEADER", "read_rows", "SchedulerError",
            "SCHEDULER_TIMEOUT"]
 
@@ -528,7 +529,7 @@ def _variant(base: Scenario, point: dict) -> tuple[Scenario, object]:
 
 def run_point(base: Scenario, robot_spec, point: dict, runs: list, keys: list, index: int,
               backend: str = "c", version: str = __version__) -> list[dict]:
-    """Every run of one point: the rows of the table (a worker's unit of work).
+    """Every run of one point: the rows of the table.
 
     Parameters
     ----------
@@ -551,50 +552,78 @@ def run_point(base: Scenario, robot_spec, point: dict, runs: list, keys: list, i
     list of dict
         One row per run (columns :data:`COLUMNS`).
     """
+    return run_points(base, robot_spec, [point], runs, [keys], [index], backend, version)
+
+
+def run_points(base: Scenario, robot_spec, points: list, runs: list, keys: list, indices: list,
+               backend: str = "c", version: str = __version__) -> list[dict]:
+    """Every run of several points (a worker's unit of work): the rows of the table, point by point.
+
+    The runs of one controller, over all the points, go in one batched call, which advances them in SIMD
+    lanes (:meth:`mmgen.sim.Simulator.run_batch`); each lane is bitwise its own scalar run, so a row does not
+    depend on the points it was computed with.
+
+    Parameters
+    ----------
+    base, robot_spec, runs, backend, version
+        As :func:`run_point`.
+    points : list of dict
+        Axis name -> value, one per point.
+    keys : list of list of str
+        Per point, one key per run.
+    indices : list of int
+        The points' positions in the sweep.
+
+    Returns
+    -------
+    list of dict
+        One row per run and point (columns :data:`COLUMNS`), in point order.
+    """
     check_version(version, "sweep")
     from .conditions import condition
     robot, ref, sim = _worker_state(base, robot_spec, backend)
-    sc, factor = _variant(base, point)
-    N = sc.steps
-    # Random factors: compare's draw (seed + 1) for the base scenario, one draw per seed on the axis; the noise is
-    # the base scenario's draw at every point (common random numbers).
-    rng_f = np.random.default_rng([base.seed + 1, int(point["random_seed"])]) if "random_seed" in point \
-        else np.random.default_rng(base.seed + 1)
-    c = condition(sc, robot, ref, factor, rng_f, np.random.default_rng(base.seed))
-    x0, R, noise, payload, p_true, env, limits = c.x0, c.R, c.noise, c.payload, c.p_true, c.env, c.limits
-    rows = []
-    # The runs of one controller go in one batched call, which advances them in SIMD lanes
-    # (Simulator.run_batch); each lane is bitwise its own scalar run, so the table does not depend on it.
-    done: dict[int, object] = {}
+    setups = []
+    for point in points:
+        sc, factor = _variant(base, point)
+        # Random factors: compare's draw (seed + 1) for the base scenario, one draw per seed on the axis; the
+        # noise is the base scenario's draw at every point (common random numbers).
+        rng_f = np.random.default_rng([base.seed + 1, int(point["random_seed"])]) if "random_seed" in point \
+            else np.random.default_rng(base.seed + 1)
+        setups.append((sc, condition(sc, robot, ref, factor, rng_f, np.random.default_rng(base.seed))))
+    done: dict[tuple, tuple] = {}
     for controller in sorted({r.controller for r in runs}):
-        mine = [i for i, r in enumerate(runs) if r.controller == controller]
+        mine = [(j, i) for j in range(len(points)) for i, r in enumerate(runs) if r.controller == controller]
         t0 = time.perf_counter()
-        got = sim.run_batch(controller, [dict(x0=x0, ref=R, noise=noise, payload=payload, p_true=p_true,
-                                              p_nom=robot.params, gains=np.asarray(runs[i].gains), env=env,
-                                              limits=limits, label=runs[i].label) for i in mine])
+        got = sim.run_batch(controller, [
+            dict(x0=c.x0, ref=c.R, noise=c.noise, payload=c.payload, p_true=c.p_true, p_nom=robot.params,
+                 gains=np.asarray(runs[i].gains), env=c.env, limits=c.limits, label=runs[i].label)
+            for j, i in mine for c in (setups[j][1],)])
         share = (time.perf_counter() - t0) / len(mine)
-        done.update({i: (roll, share) for i, roll in zip(mine, got)})
-    for i, (run, key) in enumerate(zip(runs, keys)):
-        roll, share = done[i]
-        row = {"key": key, "point": index, "label": run.label, "controller": run.controller, "rule": run.rule}
-        row.update({a: point.get(a) for a in AXES})
-        t0 = time.perf_counter()
-        if isinstance(roll, SimulationDiverged):
-            row.update({"diverged": 1, "wall_seconds": share})
+        done.update({ji: (roll, share) for ji, roll in zip(mine, got)})
+    rows = []
+    for j, (point, index) in enumerate(zip(points, indices)):
+        sc = setups[j][0]
+        for i, (run, key) in enumerate(zip(runs, keys[j])):
+            roll, share = done[j, i]
+            row = {"key": key, "point": index, "label": run.label, "controller": run.controller, "rule": run.rule}
+            row.update({a: point.get(a) for a in AXES})
+            t0 = time.perf_counter()
+            if isinstance(roll, SimulationDiverged):
+                row.update({"diverged": 1, "wall_seconds": share})
+                rows.append(row)
+                continue
+            idx = task_indices(roll.t, ref.p[:sc.steps] - roll.ee)
+            lim = limit_indices(roll, sc.dt)
+            row.update({"diverged": 0, "rms_norm": rms_norm(idx),
+                        **{f"{a}_{k}": idx[a]["continuous"][k] for a in "xyz" for k in ("RMS", "IAE", "ITAE")},
+                        "effort_N2s": effort(roll.t, roll.tau), "chattering_N": chattering(roll.tau),
+                        "peak_tau_over_limit": lim["max_peak_tau_over_limit"],
+                        "saturated_percent_max": lim["max_saturated_percent"],
+                        "limit_contacts": lim["total_limit_contacts"],
+                        "peak_tau_over_limit_tracking": lim["max_peak_tau_over_limit_tracking"],
+                        "chattering_tracking_N": lim["chattering_tracking"],
+                        "wall_seconds": share + time.perf_counter() - t0})
             rows.append(row)
-            continue
-        idx = task_indices(roll.t, ref.p[:N] - roll.ee)
-        lim = limit_indices(roll, sc.dt)
-        row.update({"diverged": 0, "rms_norm": rms_norm(idx),
-                    **{f"{a}_{k}": idx[a]["continuous"][k] for a in "xyz" for k in ("RMS", "IAE", "ITAE")},
-                    "effort_N2s": effort(roll.t, roll.tau), "chattering_N": chattering(roll.tau),
-                    "peak_tau_over_limit": lim["max_peak_tau_over_limit"],
-                    "saturated_percent_max": lim["max_saturated_percent"],
-                    "limit_contacts": lim["total_limit_contacts"],
-                    "peak_tau_over_limit_tracking": lim["max_peak_tau_over_limit_tracking"],
-                    "chattering_tracking_N": lim["chattering_tracking"],
-                    "wall_seconds": share + time.perf_counter() - t0})
-        rows.append(row)
     return rows
 
 
@@ -915,11 +944,11 @@ def _run(pl: SweepPlan, out: Path, t0: float, done_keys: set, workers, client, b
 
     def write(rows):
         nonlocal count
-        new = [r for r in rows if r["key"] not in done_keys]  # a rescheduled point may come back twice
+        new = [r for r in rows if r["key"] not in done_keys]  # a rescheduled chunk may come back twice
         if new:
             _append(table, "".join(_row_text(r) for r in new))
         done_keys.update(r["key"] for r in new)
-        count += 1
+        count += len({r["point"] for r in rows})
         if progress is not None:
             progress(count, total)
 
@@ -932,19 +961,25 @@ def _run(pl: SweepPlan, out: Path, t0: float, done_keys: set, workers, client, b
                 fut.cancel()
             raise
 
-    args = [(pl.base, pl.robot_spec, pl.points[i], pl.runs, pl.keys[i], i, backend, __version__) for i in todo]
+    n_workers = workers or usable_cores()
+    # Points go to the workers in chunks of up to LANES, so that the runs of a controller fill the SIMD lanes
+    # (run_points), and small enough that every worker gets two chunks or more.
+    nw = n_workers if client is None else len(client.scheduler_info().get("workers", {}))
+    size = max(1, min(LANES, total // (2 * max(1, nw))))
+    chunks = [todo[k:k + size] for k in range(0, total, size)]
+    args = [(pl.base, pl.robot_spec, [pl.points[i] for i in ch], pl.runs, [pl.keys[i] for i in ch], ch, backend,
+             __version__) for ch in chunks]
     t_run = time.perf_counter()
     if client is not None:
         from distributed import as_completed
         log.info("sweep: %d points on the Dask cluster at %s", total, client.scheduler.address)
-        collect([client.submit(run_point, *a, key=f"mmgen-sweep-{pl.keys[a[5]][0]}", pure=False, retries=3)
+        collect([client.submit(run_points, *a, key=f"mmgen-sweep-{pl.keys[a[5][0]][0]}", pure=False, retries=3)
                  for a in args], as_completed)
     else:
-        n_workers = workers or usable_cores()
         if n_workers <= 1 or total <= 1:
             log.info("sweep: %d points in this process", total)
             for a in args:
-                write(run_point(*a))
+                write(run_points(*a))
         else:
             import multiprocessing
             from concurrent.futures import ProcessPoolExecutor, as_completed
@@ -957,7 +992,7 @@ def _run(pl: SweepPlan, out: Path, t0: float, done_keys: set, workers, client, b
             else:
                 ctx = multiprocessing.get_context("spawn")
             with ProcessPoolExecutor(max_workers=min(n_workers, total), mp_context=ctx) as ex:
-                collect([ex.submit(run_point, *a) for a in args], as_completed)
+                collect([ex.submit(run_points, *a) for a in args], as_completed)
     run_seconds = time.perf_counter() - t_run
     rows = read_rows(table)
     order = {k: (i, j) for i, ks in enumerate(pl.keys) for j, k in enumerate(ks)}
