@@ -145,7 +145,7 @@ def test_a_statement_outside_the_grammar_is_named():
 FIELDS = ("q", "qd", "tau", "s", "e", "ee", "tau_applied")
 
 
-@pytest.mark.parametrize("controller", ["ntsmc", "pid"])
+@pytest.mark.parametrize("controller", ["ntsmc", "pid", "smc"])
 def test_batched_lane_rollouts_are_bitwise_the_scalar_runs(mm_robot, controller, compiler):
     """Six runs (a group of four lanes and one of two), one of them unstable: each lane is its scalar run.
 

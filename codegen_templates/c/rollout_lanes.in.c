@@ -11,9 +11,10 @@
    of mmgen.sim.rollout.check_divergence: a state is bad when an entry is
    not finite, |q| > {{ state_bound }} or |qd| > {{ velocity_bound }}.
    diverged[b] is -1, or the first tick whose new state is bad; that tick's
-   rows are written, the later ones are not, and the lane restarts from its
-   x0 so that it cannot slow the others, while the other lanes go on. A
-   group stops when all its runs have diverged. Returns 0, or 1 + the index
+   rows are written, the later ones are not, and the lane then steps from
+   its run's x0 on every tick (as padding lanes do), so that huge numbers
+   cannot slow the lanes that go on. A group stops when all its runs have
+   diverged. Returns 0, or 1 + the index
    of the first run of a group whose step failed. */
 #include <math.h>
 
@@ -52,6 +53,9 @@ int {{ name }}(int B, const double* x0, const double* c, const double* ref, cons
     for (k = 0; k < N; ++k) {
       for (l = 0; l < {{ W }}; ++l) {
         const long r = (long)run[l] * N + k;
+        /* A stopped lane (diverged, or padding) steps from its run's x0 on every tick: bounded numbers, which
+           keep libm's fast paths for the lanes that go on. */
+        if (stop[l]) for (j = 0; j < {{ nx }}; ++j) xin[j * {{ W }} + l] = x0[run[l] * {{ nx }} + j];
         for (j = 0; j < {{ 3 * n }}; ++j) rl[j * {{ W }} + l] = ref[r * {{ 3 * n }} + j];
         for (j = 0; j < {{ 2 * n }}; ++j) nl[j * {{ W }} + l] = noise[r * {{ 2 * n }} + j];
         ml[l] = m[r];
@@ -76,7 +80,6 @@ int {{ name }}(int B, const double* x0, const double* c, const double* ref, cons
         if ({{ name }}_bad(row)) {
           diverged[run[l]] = k;
           stop[l] = 1;
-          for (j = 0; j < {{ nx }}; ++j) xout[j * {{ W }} + l] = x0[run[l] * {{ nx }} + j];
         } else {
           live = 1;
         }

@@ -44,9 +44,10 @@ int {{ name }}_batch(int B, int nc, const casadi_real* x0, const casadi_real* c,
                      casadi_real* tau_applied, casadi_real* w, casadi_int* iw) {
   int b;
   for (b = 0; b < B; ++b) {
-    if ({{ name }}(x0 + b * {{ nx }}, c + b * nc, ref + b * N * {{ 3 * n }}, noise + b * N * {{ 2 * n }},
-                   m + b * N, t, N, xs + b * N * {{ nx }}, tau + b * N * {{ n }}, s + b * N * {{ n }},
-                   e + b * N * {{ n }}, ee + b * N * 3, tau_applied + b * N * {{ n }}, w, iw)) return 1 + b;
+    const long r = (long)b * N;  /* B N nx exceeds an int's range in big batches */
+    if ({{ name }}(x0 + (long)b * {{ nx }}, c + (long)b * nc, ref + r * {{ 3 * n }}, noise + r * {{ 2 * n }},
+                   m + r, t, N, xs + r * {{ nx }}, tau + r * {{ n }}, s + r * {{ n }},
+                   e + r * {{ n }}, ee + r * 3, tau_applied + r * {{ n }}, w, iw)) return 1 + b;
   }
   return 0;
 }

@@ -22,14 +22,18 @@ GCC/Clang vector type of W doubles:
   for the scalar code;
 * ``fmin`` and ``fmax`` (the saturation clamps: about 130 per closed-loop
   step) are vector selections with glibc's x86-64 rules (a tie gives the
-  second argument, a NaN the other argument, two NaNs the first), where
-  glibc on x86-64 is the C library; elsewhere per lane through libm.
+  second argument, a quiet NaN the other argument, two NaNs the first;
+  a signalling NaN, which only an input can carry, is not treated as
+  glibc does), where glibc on x86-64 is the C library; elsewhere per lane
+  through libm.
 
 Compiled without contraction of ``a*b+c`` into fused multiply-adds
 (``-ffp-contract=off``, which the scalar build's flags give on x86-64
 without ``-mfma``), lane ``l`` of the result is bitwise the scalar
 function of lane ``l``'s inputs (``tests/test_lanes.py`` checks it on
-every controller's closed-loop step). Where the compiler lacks vector
+the closed-loop steps of NTSMC in the AVX2 build and CTC in the baseline
+build at four ticks of a real run, on fmin/fmax and sin/cos special
+values, and on whole batched rollouts of NTSMC, PID and SMC). Where the compiler lacks vector
 extensions for W the code still compiles, lowered to narrower registers
 or scalars: slower, never wrong, and never an instruction the CPU lacks
 unless the build asks for one (``-mavx2``).
@@ -103,31 +107,33 @@ def _prelude(W: int) -> str:
     unary = " ".join(f"MM_UNARY({f})" for f in MATH_CALLS)
     binary = " ".join(f"MM_BINARY({f})" for f in MATH_CALLS2 if f not in ("fmin", "fmax"))
     return f"""#include <math.h>
+/* Always inlined: a helper called out of line from an AVX2 clone would pass its vectors differently. */
+#define MM_INLINE static inline __attribute__((always_inline))
 typedef double mm_vd __attribute__((vector_size({8 * W})));
 typedef long long mm_vi __attribute__((vector_size({8 * W})));
 /* (c ? x : 0) per lane: x's bits where c != 0, +0.0 elsewhere. */
-static inline mm_vd mm_sel0(mm_vd c, mm_vd x) {{ return (mm_vd)((mm_vi)(c != 0) & (mm_vi)x); }}
+MM_INLINE mm_vd mm_sel0(mm_vd c, mm_vd x) {{ return (mm_vd)((mm_vi)(c != 0) & (mm_vi)x); }}
 /* A comparison's mask (-1 or 0 per lane) as 1.0 or 0.0, the scalar code's value of a comparison. */
-static inline mm_vd mm_bool(mm_vi m) {{ return (mm_vd)(m & (mm_vi){one}); }}
-#define MM_UNARY(F) static inline mm_vd mm_##F(mm_vd x) {{ mm_vd r; int l; \\
+MM_INLINE mm_vd mm_bool(mm_vi m) {{ return (mm_vd)(m & (mm_vi){one}); }}
+#define MM_UNARY(F) MM_INLINE mm_vd mm_##F(mm_vd x) {{ mm_vd r; int l; \\
   for (l = 0; l < {W}; ++l) r[l] = F(x[l]); return r; }}
-#define MM_BINARY(F) static inline mm_vd mm_##F(mm_vd x, mm_vd y) {{ mm_vd r; int l; \\
+#define MM_BINARY(F) MM_INLINE mm_vd mm_##F(mm_vd x, mm_vd y) {{ mm_vd r; int l; \\
   for (l = 0; l < {W}; ++l) r[l] = F(x[l], y[l]); return r; }}
 {unary}
 {binary}
 #if defined(__x86_64__) && defined(__GLIBC__)
 /* glibc's x86-64 fmin and fmax, lane by lane in one selection: y where not (x < y) (fmax: x > y) and y is a
    number, else x. */
-static inline mm_vd mm_pick(mm_vi m, mm_vd y, mm_vd x) {{ return (mm_vd)((m & (mm_vi)y) | (~m & (mm_vi)x)); }}
-static inline mm_vd mm_fmin(mm_vd x, mm_vd y) {{ return mm_pick(~(x < y) & (y == y), y, x); }}
-static inline mm_vd mm_fmax(mm_vd x, mm_vd y) {{ return mm_pick(~(x > y) & (y == y), y, x); }}
+MM_INLINE mm_vd mm_pick(mm_vi m, mm_vd y, mm_vd x) {{ return (mm_vd)((m & (mm_vi)y) | (~m & (mm_vi)x)); }}
+MM_INLINE mm_vd mm_fmin(mm_vd x, mm_vd y) {{ return mm_pick(~(x < y) & (y == y), y, x); }}
+MM_INLINE mm_vd mm_fmax(mm_vd x, mm_vd y) {{ return mm_pick(~(x > y) & (y == y), y, x); }}
 #else
 MM_BINARY(fmin) MM_BINARY(fmax)
 #endif
 /* sin and cos of one value in one lane loop: GCC makes it one sincos per lane, as in the scalar code. */
-static inline void mm_sincos(mm_vd x, mm_vd* s, mm_vd* c) {{ int l;
+MM_INLINE void mm_sincos(mm_vd x, mm_vd* s, mm_vd* c) {{ int l;
   for (l = 0; l < {W}; ++l) {{ (*s)[l] = sin(x[l]); (*c)[l] = cos(x[l]); }} }}
-static inline mm_vd mm_sign(mm_vd x) {{ mm_vd r; int l;
+MM_INLINE mm_vd mm_sign(mm_vd x) {{ mm_vd r; int l;
   for (l = 0; l < {W}; ++l) r[l] = x[l] < 0 ? -1 : x[l] > 0 ? 1 : x[l]; return r; }}
 """
 

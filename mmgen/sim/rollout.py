@@ -19,6 +19,7 @@ run, divergence checked in C lane by lane.
 from __future__ import annotations
 
 import ctypes
+import logging
 import threading
 import time
 from dataclasses import dataclass
@@ -27,12 +28,14 @@ import casadi as ca
 import numpy as np
 
 from ..codegen import compiled_library, compiled_source, function_source, render
-from ..codegen.lanes import LANE_FLAGS, lanes_source
+from ..codegen.lanes import LANE_FLAGS, LanesError, lanes_source
 from ..errors import SimulationDiverged
 from ..model.environment import Environment, PlantLimits
 from .adjoint import ADJOINT_WRT, Adjoint, adjoint_step, log_sizes, stack_weights
 from .plant import CONTROLLERS, build_step
 from .sensitivity import Sensitivities, run_sensitivities, sensitivity_step
+
+log = logging.getLogger(__name__)
 
 __all__ = ["CONTROLLERS", "Rollout", "SimulationDiverged", "Simulator", "check_divergence"]
 
@@ -234,8 +237,10 @@ class Simulator:
 
         Returns
         -------
-        tuple
-            ``(function, library)``: the ctypes function and the loaded library.
+        tuple or None
+            ``(function, library)``: the ctypes function and the loaded library; None if the step has a
+            statement the lane rewrite does not know (warned once: :meth:`run_batch` then runs the scalar
+            loop).
 
         Raises
         ------
@@ -248,7 +253,14 @@ class Simulator:
             code, _ = function_source(name, step, "double")
             lanes = f"{self.name}_lanes_step_{controller}"
             loop = f"{self.name}_lanes_loop_{controller}"
-            src = lanes_source(code, lanes, LANES, LANE_CLONES) + render("c/rollout_lanes.in.c", {
+            try:
+                lane_code = lanes_source(code, lanes, LANES, LANE_CLONES)
+            except LanesError as exc:
+                log.warning("%s: batched rollouts of %s run one after the other, not in SIMD lanes (%s)",
+                            self.name, controller, exc)
+                self._lanes[controller] = None
+                return None
+            src = lane_code + render("c/rollout_lanes.in.c", {
                 "name": loop, "lanes": lanes, "step": name, "scalar": f"{self.name}_rollout_loop_{controller}",
                 "W": LANES, "n": n, "nx": nx, "nc": step.size1_in(1), "state_bound": repr(float(STATE_BOUND)),
                 "velocity_bound": repr(float(VELOCITY_BOUND))})
@@ -537,8 +549,9 @@ class Simulator:
             Keyword arguments of :meth:`run` (``x0``, ``ref``, ``noise``, ``payload``, ``p_true``, ``p_nom``,
             ``gains``, ``env``, ``limits``, ``label``, ``keep_states``), one dict per rollout.
         lanes : bool
-            Advance :data:`LANES` runs at a time in SIMD lanes (:meth:`lanes_loop`; default), or one after
-            the other through the scalar loop (:meth:`c_loop`). Both give the same numbers, bitwise.
+            Advance :data:`LANES` runs at a time in SIMD lanes (:meth:`lanes_loop`; default, where the
+            step's code allows it), or one after the other through the scalar loop (:meth:`c_loop`). Both
+            give the same numbers, bitwise.
 
         Returns
         -------
@@ -591,8 +604,8 @@ class Simulator:
         keep = (x0s, cs, *stack, np.arange(N) * self.dt, *outs)  # alive during the call
         ptr = [a.ctypes.data_as(D) for a in keep]
         diverged = None
-        if lanes:
-            fn, _ = self.lanes_loop(controller)
+        if lanes and (loop := self.lanes_loop(controller)) is not None:
+            fn, _ = loop
             diverged = np.empty(B, dtype=np.intc)
             t0 = time.perf_counter()
             status = fn(B, *ptr[:6], N, *ptr[6:], diverged.ctypes.data_as(ctypes.POINTER(ctypes.c_int)))

@@ -93,8 +93,8 @@ from .rules import rms_norm
 from .runs_table import RUN_COLUMNS, RUNS_FORMAT
 from .scenario import BUILTIN_SCENARIOS, Scenario
 
-__all__ = ["SweepSpec", "Axis", "AXES", "SWEEP_RULES", "BUILTIN_SWEEPS", "load_sweep", "plan", "run_point", "run_points",
-           "run_sweep", "SweepPlan", "SWEEP_FORMAT", "COLUMNS", "HEADER", "read_rows", "SchedulerError",
+__all__ = ["SweepSpec", "Axis", "AXES", "SWEEP_RULES", "BUILTIN_SWEEPS", "load_sweep", "plan", "run_point",
+           "run_points", "run_sweep", "SweepPlan", "SWEEP_FORMAT", "COLUMNS", "HEADER", "read_rows", "SchedulerError",
            "SCHEDULER_TIMEOUT"]
 
 log = logging.getLogger(__name__)
@@ -948,7 +948,7 @@ def _run(pl: SweepPlan, out: Path, t0: float, done_keys: set, workers, client, b
         if new:
             _append(table, "".join(_row_text(r) for r in new))
         done_keys.update(r["key"] for r in new)
-        count += len({r["point"] for r in rows})
+        count += len({r["point"] for r in new})
         if progress is not None:
             progress(count, total)
 
@@ -964,7 +964,7 @@ def _run(pl: SweepPlan, out: Path, t0: float, done_keys: set, workers, client, b
     n_workers = workers or usable_cores()
     # Points go to the workers in chunks of up to LANES, so that the runs of a controller fill the SIMD lanes
     # (run_points), and small enough that every worker gets two chunks or more.
-    nw = n_workers if client is None else len(client.scheduler_info().get("workers", {}))
+    nw = n_workers if client is None else sum(client.nthreads().values())  # threads: a point runs on one
     size = max(1, min(LANES, total // (2 * max(1, nw))))
     chunks = [todo[k:k + size] for k in range(0, total, size)]
     args = [(pl.base, pl.robot_spec, [pl.points[i] for i in ch], pl.runs, [pl.keys[i] for i in ch], ch, backend,
