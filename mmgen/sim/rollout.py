@@ -223,7 +223,7 @@ class Simulator:
                                        batch)
         return self._loops[controller]
 
-    def lanes_loop(self, controller: str) -> tuple:
+    def lanes_loop(self, controller: str) -> tuple | None:
         """The compiled lane rollout of one controller: :data:`LANES` runs per instruction stream.
 
         The closed-loop step of :meth:`loop_step`, rewritten for :data:`LANES` lanes by

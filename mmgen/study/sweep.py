@@ -944,13 +944,16 @@ def _run(pl: SweepPlan, out: Path, t0: float, done_keys: set, workers, client, b
 
     def write(rows):
         nonlocal count
-        new = [r for r in rows if r["key"] not in done_keys]  # a rescheduled chunk may come back twice
-        if new:
+        # A point's rows in one append, point by point: a write that fails keeps the points before it.
+        for point in dict.fromkeys(r["point"] for r in rows):
+            new = [r for r in rows if r["point"] == point and r["key"] not in done_keys]  # a chunk may come twice
+            if not new:
+                continue
             _append(table, "".join(_row_text(r) for r in new))
-        done_keys.update(r["key"] for r in new)
-        count += len({r["point"] for r in new})
-        if progress is not None:
-            progress(count, total)
+            done_keys.update(r["key"] for r in new)
+            count += 1
+            if progress is not None:
+                progress(count, total)
 
     def collect(futures, completed):
         try:
