@@ -192,3 +192,30 @@ def test_batched_lane_rollouts_are_bitwise_the_scalar_runs(mm_robot, controller,
     for b in (0, 2):
         for f in FIELDS:
             assert getattr(plain[b], f).tobytes() == getattr(got[b], f).tobytes(), (b, f)
+
+
+def test_a_step_the_rewrite_cannot_express_is_batched_one_run_after_the_other(mm_robot, compiler, monkeypatch,
+                                                                               caplog):
+    """No silent fallback: the batch still gives the scalar runs, and says once that it has no lanes."""
+    import logging
+
+    from mmgen.sim import rollout
+    from mmgen.study.conditions import prepare
+    from mmgen.study.scenario import PAPER
+    from mmgen.study.tune import start_gains
+
+    def refuse(*a, **k):
+        raise LanesError("no lane form for the statement `a0=foo(a1);`")
+
+    monkeypatch.setattr(rollout, "lanes_source", refuse)
+    P = prepare(PAPER, mm_robot, "c")
+    g = start_gains(PAPER, mm_robot, P)["ctc"].to_vector(mm_robot.n)
+    runs = [dict(x0=P.x0, ref=P.R, noise=P.noise, payload=P.payload, p_true=P.p_true, p_nom=mm_robot.params,
+                 gains=g * f, env=P.env, limits=P.limits) for f in (0.9, 1.1)]
+    with caplog.at_level(logging.WARNING, logger="mmgen.sim.rollout"):
+        got = [P.sim.run_batch("ctc", runs) for _ in range(2)]
+    warned = [r for r in caplog.records if "not in SIMD lanes" in r.getMessage()]
+    assert len(warned) == 1 and "a0=foo(a1)" in warned[0].getMessage()
+    for b, r in enumerate(runs):
+        want = P.sim.run("ctc", **r)
+        assert got[1][b].q.tobytes() == want.q.tobytes() and got[0][b].tau.tobytes() == want.tau.tobytes()

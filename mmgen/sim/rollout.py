@@ -129,7 +129,7 @@ class Simulator:
         self._adjoint: dict[tuple, tuple] = {}
         self._buffers: dict[tuple, tuple] = {}
         self._loops: dict[str, tuple] = {}
-        self._lanes: dict[str, tuple] = {}
+        self._lanes: dict[str, tuple | None] = {}
         self._outs: dict[tuple, list[np.ndarray]] = {}
         self.step_functions = {c: build_step(registry, n=self.n, payload_index=payload_index, controller=c,
                                              dt=dt, substeps=substeps) for c in CONTROLLERS}
