@@ -130,6 +130,7 @@ class Simulator:
         self._buffers: dict[tuple, tuple] = {}
         self._loops: dict[str, tuple] = {}
         self._lanes: dict[str, tuple | None] = {}
+        self._sources: dict[str, tuple] = {}
         self._outs: dict[tuple, list[np.ndarray]] = {}
         self.step_functions = {c: build_step(registry, n=self.n, payload_index=payload_index, controller=c,
                                              dt=dt, substeps=substeps) for c in CONTROLLERS}
@@ -187,6 +188,16 @@ class Simulator:
         # CasADi's default port names (i0, o0, ...): they are part of the generated C, which keys the cache.
         return ca.Function(f"{self.name}_step_{controller}", [x, c, *ins], [out[0][:nx], *out[1:]])
 
+    def _step_source(self, controller: str) -> tuple[str, ca.Function]:
+        """CasADi's C of :meth:`loop_step` and the function it was generated from, made once per controller.
+
+        The scalar loop and the lane loop both start from it.
+        """
+        if controller not in self._sources:
+            self._sources[controller] = function_source(f"{self.name}_step_{controller}", self.loop_step(controller),
+                                                        "double")
+        return self._sources[controller]
+
     def c_loop(self, controller: str) -> tuple:
         """The compiled C rollout loop of one controller (built on first use, then reused).
 
@@ -204,7 +215,7 @@ class Simulator:
         if controller not in self._loops:
             nx = 3 * self.n
             name = f"{self.name}_step_{controller}"
-            code, f = function_source(name, self.loop_step(controller), "double")
+            code, f = self._step_source(controller)
             loop = f"{self.name}_rollout_loop_{controller}"
             code += render("c/rollout_loop.in.c", {"name": loop, "step": name, "nx": nx, "n": self.n,
                                                    "sz_arg": max(f.sz_arg(), f.n_in()),
@@ -249,8 +260,7 @@ class Simulator:
         if controller not in self._lanes:
             n, nx = self.n, 3 * self.n
             name = f"{self.name}_step_{controller}"
-            step = self.loop_step(controller)
-            code, _ = function_source(name, step, "double")
+            code, step = self._step_source(controller)
             lanes = f"{self.name}_lanes_step_{controller}"
             loop = f"{self.name}_lanes_loop_{controller}"
             try:
