@@ -30,6 +30,7 @@ from .functions.dynamics import (
 from .functions.routing import RoutedFunctions
 from .model import ModelInfo, ParamLayout, RobotSpec, builtin_robots, load_spec, to_urdf
 from .model.joints import joint_model
+from .model.mjcf import to_mjcf
 from .sim import PlantRollout, Simulator
 from .sim.manifold import difference_sx
 from .sim.step import build_steps
@@ -391,6 +392,20 @@ class Robot:
     def to_urdf(self) -> str:
         """An equivalent URDF document (see :func:`mmgen.model.urdf.to_urdf`)."""
         return to_urdf(self.spec)
+
+    def to_mjcf(self, dt: float = 1e-3) -> str:
+        """The same rigid-body dynamics as a MuJoCo model (see :func:`mmgen.model.mjcf.to_mjcf`).
+
+        Parameters
+        ----------
+        dt : float
+            MuJoCo's time step, s (its integrator is RK4).
+
+        Examples
+        --------
+        >>> model = mujoco.MjModel.from_xml_string(robot.to_mjcf())   # doctest: +SKIP
+        """
+        return to_mjcf(self.spec, dt)
 
 
 def load_robot(robot: str | Path, **urdf_options) -> Robot:

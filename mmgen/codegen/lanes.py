@@ -49,7 +49,13 @@ import re
 from ..errors import MmgenError
 from .build import CFLAGS
 
-__all__ = ["lanes_source", "LanesError", "MATH_CALLS", "LANE_FLAGS"]
+__all__ = ["lanes_source", "LanesError", "MATH_CALLS", "LANE_FLAGS", "LANES", "LANE_CLONES"]
+
+#: Rollouts a batched call advances together (closed loop: :meth:`mmgen.sim.Simulator.run_batch`; plant
+#: alone: :meth:`mmgen.sim.PlantRollout.run_batch`): four doubles fill an AVX2 register. The lane step is
+#: built for AVX2 and for baseline x86-64, chosen when it loads.
+LANES = 4
+LANE_CLONES = ("avx2",)
 
 #: The flags lane code compiles with: GNU C (vector extensions) and no contraction of ``a*b+c`` into a fused
 #: multiply-add, which keeps every lane bitwise the scalar build (:data:`mmgen.codegen.build.CFLAGS`).

@@ -21,14 +21,22 @@ is ``q + v``: the step is then exactly :func:`mmgen.sim.rk4_step`.
 
 from __future__ import annotations
 
+import concurrent.futures
+import ctypes
+import logging
+import os
 import time
 from dataclasses import dataclass
 
 import casadi as ca
 import numpy as np
 
+from ..codegen import compiled_library, function_source, render
+from ..codegen.lanes import LANE_CLONES, LANE_FLAGS, LANES, LanesError, lanes_source
 from ..errors import SimulationDiverged
 from ..model.joints import CASADI_OPS, joint_model
+
+log = logging.getLogger(__name__)
 
 __all__ = ["integrate_sx", "difference_sx", "bracket_sx", "rk4_manifold_step", "build_plant_step", "PlantRun",
            "PlantRollout"]
@@ -232,6 +240,95 @@ class PlantRollout:
         self.step = build_plant_step(robot.spec, robot.registry("inputs"), dt, int(substeps), friction)
         self._maps: dict = {}
         self._step_c = None
+        self._loop = None      # (scalar function, batch function, sz_w, sz_iw, library) of the C tick loop
+        self._lanes = False    # (lane function, library), None where the rewrite refused the tick; False: not built
+        self._tick_source = None
+
+    def _tick(self) -> ca.Function:
+        """``x_next = tick(x, tau, p)`` with ``x = (q, v)``: one period of :attr:`step` on one state vector."""
+        nq, nv, npar = self.step.size1_in(0), self.step.size1_in(1), self.step.size1_in(3)
+        x = ca.SX.sym("x", nq + nv)
+        tau, p = ca.SX.sym("tau", nv), ca.SX.sym("p", npar)
+        qn, vn = self.step(x[:nq], x[nq:], tau, p)
+        return ca.Function(f"{self.robot.name}_plant_tick", [x, tau, p], [ca.vertcat(qn, vn)], ["x", "tau", "p"],
+                           ["x_next"])
+
+    def _source(self) -> tuple[str, ca.Function]:
+        if self._tick_source is None:
+            f = self._tick()
+            self._tick_source = function_source(f.name(), f, "double")
+        return self._tick_source
+
+    def c_loop(self) -> tuple:
+        """The compiled C loop over the ticks (``codegen_templates/c/plant_rollout.in.c``), built on first use.
+
+        One library per plant, whatever the number of periods: the loop reads the torque of tick ``k``
+        from row ``k`` and the state from the row it wrote before.
+
+        Returns
+        -------
+        tuple
+            ``(function, batch, sz_w, sz_iw, library)``: the ctypes functions of one run and of B runs one
+            after the other, their work sizes and the loaded library.
+
+        Raises
+        ------
+        CompilerNotFound, CompileError, CacheError
+        """
+        if self._loop is None:
+            code, f = self._source()
+            nx, nv, npar = f.size1_in(0), f.size1_in(1), f.size1_in(2)
+            loop = f"{self.robot.name}_plant_loop"
+            code += render("c/plant_rollout.in.c", {"name": loop, "tick": f.name(), "nx": nx, "nv": nv,
+                                                    "np": npar, "sz_arg": max(f.sz_arg(), f.n_in()),
+                                                    "sz_res": max(f.sz_res(), f.n_out()),
+                                                    "sz_w": max(f.sz_w(), 1), "sz_iw": max(f.sz_iw(), 1)})
+            lib = ctypes.CDLL(str(compiled_library(loop, code)))
+            # iw is casadi_int, which mmgen's builds define as long long (CFLAGS).
+            D, I = ctypes.POINTER(ctypes.c_double), ctypes.POINTER(ctypes.c_longlong)
+            fn, batch = getattr(lib, loop), getattr(lib, f"{loop}_batch")
+            fn.argtypes = [D, D, D, ctypes.c_int, D, D, I]
+            batch.argtypes = [ctypes.c_int, D, D, D, ctypes.c_int, D, D, I]
+            fn.restype = batch.restype = ctypes.c_int
+            self._loop = (fn, batch, getattr(lib, f"{loop}_sz_w")(), getattr(lib, f"{loop}_sz_iw")(), lib)
+        return self._loop
+
+    def lanes_loop(self) -> tuple | None:
+        """The compiled lane loop: :data:`~mmgen.codegen.lanes.LANES` runs per instruction stream, built on first use.
+
+        The tick rewritten by :func:`mmgen.codegen.lanes.lanes_source` (each lane bitwise the scalar tick)
+        and driven by ``codegen_templates/c/plant_lanes.in.c``.
+
+        Returns
+        -------
+        tuple or None
+            ``(function, library)``; None if the tick has a statement the rewrite does not know (warned
+            once: :meth:`run_batch` then runs the scalar loop).
+
+        Raises
+        ------
+        CompilerNotFound, CompileError, CacheError
+        """
+        if self._lanes is False:
+            code, f = self._source()
+            name = self.robot.name
+            try:
+                lane_code = lanes_source(code, f"{name}_plant_lanes_tick", LANES, LANE_CLONES)
+            except LanesError as exc:
+                log.warning("%s: batched plant rollouts run one after the other, not in SIMD lanes (%s)", name, exc)
+                self._lanes = None
+                return None
+            loop = f"{name}_plant_lanes"
+            src = lane_code + render("c/plant_lanes.in.c", {
+                "name": loop, "lanes": f"{name}_plant_lanes_tick", "scalar": f"{name}_plant_loop", "W": LANES,
+                "nx": f.size1_in(0), "nv": f.size1_in(1), "np": f.size1_in(2)})
+            lib = ctypes.CDLL(str(compiled_library(loop, src, LANE_FLAGS)))
+            D = ctypes.POINTER(ctypes.c_double)
+            fn = getattr(lib, loop)
+            fn.argtypes = [ctypes.c_int, D, D, D, ctypes.c_int, D]
+            fn.restype = ctypes.c_int
+            self._lanes = (fn, lib)
+        return self._lanes
 
     def _compiled(self, f: ca.Function) -> ca.Function:
         if self.backend == "casadi":
@@ -381,6 +478,8 @@ class PlantRollout:
         if q0.shape != (nq,) or v0.shape != (nv,):
             raise ValueError(f"q0 must have shape ({nq},) and v0 ({nv},), got {q0.shape} and {v0.shape}")
         p = robot.params if p is None else np.asarray(p, float).reshape(-1)
+        if p.shape != (robot.params.size,):
+            raise ValueError(f"p must have shape ({robot.params.size},), got {p.shape}")
         t0 = time.perf_counter()
         if callable(tau):
             if steps is None or int(steps) != steps or steps < 1:
@@ -399,12 +498,112 @@ class PlantRollout:
             Q, V, U = np.array(qs), np.array(vs), np.array(taus)
         else:
             U = np.asarray(tau, float)
-            if U.ndim != 2 or U.shape[1] != nv:
-                raise ValueError(f"tau must have shape (N, {nv}), got {U.shape}")
+            if U.ndim != 2 or U.shape[1] != nv or U.shape[0] < 1:
+                raise ValueError(f"tau must have shape (N, {nv}) with N >= 1, got {U.shape}")
             N = U.shape[0]
-            X = np.asarray(self._rollout(N)(np.concatenate([q0, v0]), U.T, p)).T
+            if self.backend == "c":
+                X = self._run_c(np.concatenate([q0, v0])[None], U[None], p[None])[0]
+            else:
+                X = np.asarray(self._rollout(N)(np.concatenate([q0, v0]), U.T, p)).T
             Q = np.vstack([q0, X[:, :nq]])
             V = np.vstack([v0, X[:, nq:]])
         wall = time.perf_counter() - t0
         self._check_finite(Q, V)
         return PlantRun(t=self.dt * np.arange(len(Q)), q=Q, v=V, tau=U, wall_seconds=wall)
+
+    def _run_c(self, X0: np.ndarray, U: np.ndarray, P: np.ndarray, lanes: bool = False,
+               threads: int = 1) -> np.ndarray:
+        """States (B, N, nx) after each period of B runs: X0 (B, nx), U (B, N, nv), P (B, np)."""
+        fn, batch, sz_w, sz_iw, _ = self.c_loop()
+        lane = self.lanes_loop() if lanes and X0.shape[0] > 1 else None
+        X0, U, P = (np.ascontiguousarray(a, dtype=float) for a in (X0, U, P))
+        B, N, nx = U.shape[0], U.shape[1], X0.shape[1]
+        xs = np.empty((B, N, nx))
+        D = ctypes.POINTER(ctypes.c_double)
+
+        def part(lo: int, hi: int) -> int:
+            args = [a[lo:hi].ctypes.data_as(D) for a in (X0, U, P)]
+            out = xs[lo:hi].ctypes.data_as(D)
+            if lane is not None:
+                return lane[0](hi - lo, *args, N, out)
+            w, iw = np.empty(sz_w), np.empty(sz_iw, dtype=np.int64)
+            return batch(hi - lo, *args, N, out, w.ctypes.data_as(D), iw.ctypes.data_as(ctypes.POINTER(ctypes.c_longlong)))
+
+        # ctypes releases the GIL during the call: threads run their shares of the batch on separate cores.
+        # Shares are whole groups of lanes, so that no thread pads a group another one could have filled.
+        unit = LANES if lane is not None else 1
+        k = max(1, min(int(threads), -(-B // unit)))
+        cuts = [min(B, unit * round(i * B / (unit * k))) for i in range(k + 1)]
+        cuts[-1] = B
+        spans = [(lo, hi) for lo, hi in zip(cuts, cuts[1:]) if hi > lo]
+        if len(spans) == 1:
+            status = [part(*spans[0])]
+        else:
+            with concurrent.futures.ThreadPoolExecutor(len(spans)) as ex:
+                status = list(ex.map(lambda s: part(*s), spans))
+        if any(status):
+            raise RuntimeError(f"{self.robot.name}: the compiled plant loop failed (status {status})")
+        return xs
+
+    def run_batch(self, q0, v0, tau, p=None, *, lanes: bool = True, threads: int | None = 1) -> list:
+        """B rollouts of the plant from their own states under their own torque sequences, in one call.
+
+        Parameters
+        ----------
+        q0 : (B, nq) array
+        v0 : (B, nv) array
+        tau : (B, N, nv) array
+            Each run's joint forces, one row per period (N or N m).
+        p : (np,) or (B, np) array or None
+            One parameter vector for all runs or one per run; default the robot's.
+        lanes : bool
+            Advance :data:`~mmgen.codegen.lanes.LANES` runs at a time in SIMD lanes (default, where the
+            tick's code allows it) or one after the other; both give the same numbers, bitwise.
+        threads : int or None
+            Threads sharing the batch (the compiled loop runs without Python's lock); None: one per core.
+
+        Returns
+        -------
+        list
+            A :class:`PlantRun` per run, or the :class:`~mmgen.errors.SimulationDiverged` of a run whose
+            state stopped being finite (the other runs are not affected); the wall time of the call is
+            shared out evenly.
+
+        Raises
+        ------
+        ValueError
+            If an array does not have the shape above.
+        """
+        robot = self.robot
+        nq, nv, npar = robot.nq, robot.nv, robot.params.size
+        Q0, V0, U = np.asarray(q0, float), np.asarray(v0, float), np.asarray(tau, float)
+        if U.ndim != 3 or U.shape[2] != nv or U.shape[0] < 1 or U.shape[1] < 1:
+            raise ValueError(f"tau must have shape (B, N, {nv}) with B, N >= 1, got {U.shape}")
+        B, N = U.shape[:2]
+        if Q0.shape != (B, nq) or V0.shape != (B, nv):
+            raise ValueError(f"q0 must have shape ({B}, {nq}) and v0 ({B}, {nv}), got {Q0.shape} and {V0.shape}")
+        P = np.asarray(robot.params if p is None else p, float)
+        P = np.broadcast_to(P, (B, npar)) if P.shape == (npar,) else P
+        if P.shape != (B, npar):
+            raise ValueError(f"p must have shape ({npar},) or ({B}, {npar}), got {P.shape}")
+        if threads is None:
+            threads = os.cpu_count() or 1
+        if int(threads) != threads or threads < 1:
+            raise ValueError(f"threads must be a whole number >= 1 or None, got {threads!r}")
+        t0 = time.perf_counter()
+        X0 = np.hstack([Q0, V0])
+        if self.backend == "c":
+            X = self._run_c(X0, U, P, lanes=lanes, threads=int(threads))
+        else:
+            X = np.stack([np.asarray(self._rollout(N)(X0[b], U[b].T, P[b])).T for b in range(B)])
+        wall = (time.perf_counter() - t0) / B
+        out = []
+        for b in range(B):
+            Q, V = np.vstack([Q0[b], X[b, :, :nq]]), np.vstack([V0[b], X[b, :, nq:]])
+            try:
+                self._check_finite(Q, V)
+            except SimulationDiverged as exc:
+                out.append(SimulationDiverged(f"run {b}: {exc}"))
+                continue
+            out.append(PlantRun(t=self.dt * np.arange(N + 1), q=Q, v=V, tau=U[b], wall_seconds=wall))
+        return out

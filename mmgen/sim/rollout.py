@@ -28,7 +28,7 @@ import casadi as ca
 import numpy as np
 
 from ..codegen import compiled_library, compiled_source, function_source, render
-from ..codegen.lanes import LANE_FLAGS, LanesError, lanes_source
+from ..codegen.lanes import LANE_CLONES, LANE_FLAGS, LANES, LanesError, lanes_source
 from ..errors import SimulationDiverged
 from ..model.environment import Environment, PlantLimits
 from .adjoint import ADJOINT_WRT, Adjoint, adjoint_step, log_sizes, stack_weights
@@ -42,10 +42,6 @@ __all__ = ["CONTROLLERS", "Rollout", "SimulationDiverged", "Simulator", "check_d
 #: A run is declared diverged beyond these magnitudes (m or rad, m/s or rad/s).
 STATE_BOUND = 1e3
 VELOCITY_BOUND = 1e4
-#: Rollouts a batched call advances together (:meth:`Simulator.run_batch`): four doubles fill an AVX2
-#: register. The lane step is built for AVX2 and for baseline x86-64, chosen when it loads.
-LANES = 4
-LANE_CLONES = ("avx2",)
 
 
 @dataclass
