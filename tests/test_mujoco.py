@@ -20,8 +20,7 @@ from mmgen.model.spec import Joint, Link, RobotSpec
 
 mujoco = pytest.importorskip("mujoco", reason="MuJoCo (PyPI mujoco, a test dependency) is not installed")
 
-from mmgen.bench.mujoco_anchor import (agreement, comparison_robot, initial_state,  # noqa: E402
-                                       mujoco_rollout, open_loop_torques)
+from mmgen.bench.mujoco_anchor import agreement, comparison_robot, initial_state, mujoco_rollout, open_loop_torques  # noqa: E402
 
 
 def _folded_chain() -> mmgen.Robot:

@@ -113,7 +113,14 @@ def open_loop_torques(robot: Robot, q0, steps: int, dt: float, seed: int = 0, am
 
 
 def mujoco_model(robot: Robot, dt: float):
-    """``mujoco.MjModel`` of :meth:`Robot.to_mjcf` at step ``dt`` (s)."""
+    """The ``mujoco.MjModel`` of :meth:`mmgen.Robot.to_mjcf`.
+
+    Parameters
+    ----------
+    robot : Robot
+    dt : float
+        MuJoCo's time step, s.
+    """
     import mujoco
     return mujoco.MjModel.from_xml_string(robot.to_mjcf(dt))
 
@@ -162,7 +169,7 @@ def mujoco_rollout(model, q0s, v0s, U, nthread: int = 0, substeps: int = 1) -> t
 
 
 def agreement(robot: Robot, seconds: float = 20.0, dt: float = 1e-3) -> dict:
-    """mmgen's and MuJoCo's trajectories under the open-loop torques, at ``dt`` and ``dt / 2``.
+    """The trajectories of mmgen and MuJoCo under the open-loop torques, at ``dt`` and ``dt / 2``.
 
     Parameters
     ----------
@@ -175,8 +182,8 @@ def agreement(robot: Robot, seconds: float = 20.0, dt: float = 1e-3) -> dict:
     Returns
     -------
     dict
-        ``diff`` (``"1"``, ``"2"``: RK4 steps per period -> largest |q_mmgen - q_mujoco| over the run, m or rad), ``integrator`` (largest
-        |q(dt) - q(dt/2)| of mmgen's runs), ``steps``, ``dt``, ``seconds``.
+        ``diff`` (``"1"``, ``"2"``: RK4 steps per period -> largest |q_mmgen - q_mujoco| over the run, m or
+        rad), ``integrator`` (largest |q(dt) - q(dt/2)| of mmgen's runs), ``steps``, ``dt``, ``seconds``.
     """
     N = int(round(seconds / dt))
     q0, v0 = initial_state(robot), np.zeros(robot.nv)
@@ -186,8 +193,8 @@ def agreement(robot: Robot, seconds: float = 20.0, dt: float = 1e-3) -> dict:
         runs[s] = robot.plant(dt=dt, substeps=s).run(q0, v0, U)
         Q, _, _ = mujoco_rollout(mujoco_model(robot, dt / s), q0[None], v0[None], U[None], substeps=s)
         diff[str(s)] = float(np.abs(Q[0] - runs[s].q[1:]).max())
-    return {"diff": diff, "integrator": float(np.abs(runs[1].q - runs[2].q).max()), "steps": N, "dt": dt,
-            "seconds": seconds}
+    err = float(np.abs(runs[1].q - runs[2].q).max())
+    return {"diff": diff, "integrator": err, "steps": N, "dt": dt, "seconds": seconds}
 
 
 def _stats(ts: list[float]) -> dict:

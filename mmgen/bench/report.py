@@ -641,7 +641,7 @@ def update_markdown_section(path: Path, lines: list[str], follows: tuple = ("## 
 
 
 def floating_main(argv=None) -> int:
-    """Measure one section (floating base, derivatives, gradients, tuning, MuJoCo) alone and write it (only it) into a file.
+    """Measure one section (floating base, derivatives, gradients, tuning, MuJoCo) alone and write only it into a file.
 
     ``python -m mmgen.bench.report --markdown BENCHMARKS.md`` (the floating base, about 10 minutes on 2
     cores); ``--section derivatives`` the analytic derivatives; ``--section gradients`` the gradients of a

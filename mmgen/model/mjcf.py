@@ -155,7 +155,7 @@ def to_mjcf(spec: RobotSpec, dt: float = 1e-3) -> str:
     world = ET.SubElement(root, "worldbody")
 
     def emit(parent_el, i: int, pending: list[int]) -> None:
-        """Write body ``i`` under ``parent_el``; ``pending`` are the folded massless bodies above it, outermost first."""
+        """Write body ``i`` under ``parent_el``; ``pending``: the folded massless bodies above it, outermost first."""
         if i in folds:
             emit(parent_el, children[i][0], pending + [i])
             return

@@ -527,7 +527,8 @@ class PlantRollout:
             if lane is not None:
                 return lane[0](hi - lo, *args, N, out)
             w, iw = np.empty(sz_w), np.empty(sz_iw, dtype=np.int64)
-            return batch(hi - lo, *args, N, out, w.ctypes.data_as(D), iw.ctypes.data_as(ctypes.POINTER(ctypes.c_longlong)))
+            return batch(hi - lo, *args, N, out, w.ctypes.data_as(D),
+                         iw.ctypes.data_as(ctypes.POINTER(ctypes.c_longlong)))
 
         # ctypes releases the GIL during the call: threads run their shares of the batch on separate cores.
         # Shares are whole groups of lanes, so that no thread pads a group another one could have filled.
