@@ -10,17 +10,16 @@ import pytest
 
 from mmgen.bench import mujoco_anchor as A
 
-pytest.importorskip("mujoco", reason="MuJoCo (PyPI mujoco, a test dependency) is not installed")
-
 
 def test_the_section_checks_agreement_and_renders_every_row_and_goal():
+    pytest.importorskip("mujoco", reason="MuJoCo (PyPI mujoco, a test dependency) is not installed")
     sec = A.mujoco_section(quick=True, rounds=1, batch=5)
     assert sec["available"] and sec["batch_size"] == 5
     assert max(sec["agreement"]["diff"].values()) <= 1e-2 * sec["agreement"]["integrator"]
     rep = {"date": "today", "commit": "abc", "cpu": "cpu", "cores": 2, "mujoco": sec}
     lines = A.mujoco_markdown(rep)
     assert f"## {A.SECTION_TITLE}" in lines
-    assert sum(x.startswith("| one 5000-step rollout, one thread |") for x in lines) == 2
+    assert sum(x.startswith("| one 5000-step rollout, one thread |") for x in lines) == 3
     assert sum(x.startswith("| 5 rollouts |") for x in lines) == 3
     assert sum(x.startswith(("| plant step at most", "| a batch's throughput")) for x in lines) == 2
 

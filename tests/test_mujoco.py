@@ -2,7 +2,8 @@
 
 MuJoCo (PyPI ``mujoco``) computes the mass matrix and bias forces of the exported model with its own
 algorithms, and integrates it with its own RK4: nothing here compares mmgen with itself, except the
-batched rollouts (SIMD lanes, threads) against single rollouts, which are different C.
+batched rollouts against single rollouts: the SIMD lanes are different C (the lane rewrite), the scalar
+batch and the threads check the runs' offsets and the split of the batch.
 """
 
 from __future__ import annotations
@@ -16,7 +17,8 @@ import pytest
 import mmgen
 from mmgen.bench.chains import random_chain
 from mmgen.errors import SimulationDiverged
-from mmgen.model.spec import Joint, Link, RobotSpec
+from mmgen.model.geometry import rpy_to_matrix
+from mmgen.model.spec import Inertia, Joint, Link, Payload, RobotSpec
 
 mujoco = pytest.importorskip("mujoco", reason="MuJoCo (PyPI mujoco, a test dependency) is not installed")
 
@@ -37,8 +39,26 @@ def _with_payload() -> mmgen.Robot:
     return mmgen.Robot(dataclasses.replace(spec, payload=dataclasses.replace(spec.payload, mass=3.0)))
 
 
+def _tilted_payload() -> mmgen.Robot:
+    """A seeded chain whose end-effector frame is offset and turned, holding a 2 kg payload off its origin."""
+    spec = random_chain(6, seed=4)
+    ee = dataclasses.replace(spec.end_effector, xyz=(0.05, 0.02, 0.1), rpy=(0.3, -0.2, 0.5))
+    return mmgen.Robot(dataclasses.replace(spec, end_effector=ee, payload=Payload(2.0, (0.03, -0.02, 0.05))))
+
+
+def _flat_plate() -> mmgen.Robot:
+    """A chain whose third link is a flat plate (principal moments A + B = C), turned so that round-off breaks it."""
+    spec = random_chain(5, seed=6)
+    R = rpy_to_matrix((-0.6, 0.25, 1.7))  # numpy gave C - A - B = 3.5e-18 > 0 here (LAPACK may differ)
+    plate = Inertia.from_matrix(R @ np.diag([0.01, 0.02, 0.03]) @ R.T)
+    joints = list(spec.joints)
+    joints[2] = dataclasses.replace(joints[2], link=dataclasses.replace(joints[2].link, inertia=plate))
+    return mmgen.Robot(dataclasses.replace(spec, joints=tuple(joints)))
+
+
 ROBOTS = {"builtin with a 3 kg payload": _with_payload, "chain with two folded massless links": _folded_chain,
-          "branched tree": lambda: mmgen.Robot(random_chain(9, seed=5, tree=True))}
+          "branched tree": lambda: mmgen.Robot(random_chain(9, seed=5, tree=True)),
+          "payload on a turned end-effector frame": _tilted_payload, "flat plate link": _flat_plate}
 
 
 @pytest.mark.parametrize("which", list(ROBOTS))
@@ -109,6 +129,30 @@ def test_joints_mjcf_cannot_carry_are_refused_by_name():
         mmgen.Robot(RobotSpec("hubbed", (hub, *arms))).to_mjcf()
     with pytest.raises(ValueError, match="dt"):
         comparison_robot().to_mjcf(dt=0.0)
+
+
+def _with_link(k: int, **link) -> mmgen.Robot:
+    spec = random_chain(4, seed=2)
+    joints = list(spec.joints)
+    joints[k] = dataclasses.replace(joints[k], link=dataclasses.replace(joints[k].link, **link))
+    return mmgen.Robot(dataclasses.replace(spec, joints=tuple(joints)))
+
+
+def test_bodies_mujoco_would_refuse_are_refused_by_link_and_rule():
+    point = _with_link(1, inertia=Inertia(), com=(0.1, 0.0, 0.0))      # a point mass off the axis: mmgen takes it
+    with pytest.raises(ValueError, match=r"link '.*': principal moments .* point mass or a thin rod"):
+        point.to_mjcf()
+    rotor = _with_link(3, mass=0.0)                                     # inertia, no mass
+    with pytest.raises(ValueError, match=r"link '.*' has no mass but an inertia"):
+        rotor.to_mjcf()
+
+
+def test_a_massless_end_effector_link_without_payload_folds_like_any_other():
+    spec = mmgen.load_robot("mobile_manipulator").spec
+    ee = dataclasses.replace(spec.end_effector, link="base_y_stage", xyz=(0.0, 0.0, 0.0))
+    robot = mmgen.Robot(dataclasses.replace(spec, end_effector=ee, payload=Payload(0.0)))
+    model = mujoco.MjModel.from_xml_string(robot.to_mjcf())
+    assert model.nv == robot.nv and model.nbody == 1 + robot.nv - 2
 
 
 @pytest.fixture(scope="module")

@@ -39,6 +39,7 @@ import numpy as np
 
 from ..model.spec import Friction
 from ..robot import Robot, load_robot
+from ..sim.manifold import usable_cores
 
 log = logging.getLogger(__name__)
 
@@ -47,6 +48,8 @@ __all__ = ["SECTION_TITLE", "STEP_GOAL", "BATCH_GOAL", "comparison_robot", "init
 
 #: The section's heading in BENCHMARKS.md.
 SECTION_TITLE = "MuJoCo as the simulation anchor"
+#: The information row: MuJoCo's own default integrator (not the same ODE solution: not compared).
+EULER = "mujoco.rollout, semi-implicit Euler (information)"
 #: Goals: mmgen's plant step at most this fraction of MuJoCo's RK4 step (one thread each) ...
 STEP_GOAL = 0.3
 #: ... and a batch's throughput on every core at least this multiple of ``mujoco.rollout``'s.
@@ -198,7 +201,15 @@ def agreement(robot: Robot, seconds: float = 20.0, dt: float = 1e-3) -> dict:
 
 
 def _stats(ts: list[float]) -> dict:
-    return {"median_s": float(np.median(ts)), "min_s": float(min(ts)), "max_s": float(max(ts))}
+    return {"median_s": float(np.median(ts)), "min_s": float(min(ts)), "max_s": float(max(ts)),
+            "rounds_s": [float(t) for t in ts]}
+
+
+def _ratio(a: dict, b: dict) -> float:
+    """Median over rounds of a's time over b's in the same round (the machine's drift cancels within a round)."""
+    if "rounds_s" in a and "rounds_s" in b:
+        return float(np.median(np.array(a["rounds_s"]) / np.array(b["rounds_s"])))
+    return a["median_s"] / b["median_s"]
 
 
 def mujoco_section(quick: bool = False, rounds: int | None = None, batch: int | None = None) -> dict:
@@ -227,7 +238,7 @@ def mujoco_section(quick: bool = False, rounds: int | None = None, batch: int | 
     seconds = 5.0 if quick else 20.0
     rounds = rounds or (3 if quick else 5)
     B = batch or (16 if quick else 64)
-    threads = os.cpu_count() or 1
+    threads = usable_cores()
     dt = 1e-3
     robot = comparison_robot()
     log.info("mujoco: agreement over %g s", seconds)
@@ -243,12 +254,15 @@ def mujoco_section(quick: bool = False, rounds: int | None = None, batch: int | 
     plant, model = robot.plant(dt=dt), mujoco_model(robot, dt)
     plant.run(q0, v0, U)                                   # build (or load) the compiled loops first
     plant.run_batch(Q0s[:5], V0s[:5], Us[:5])
-    single = {"mmgen plant loop": [], "mujoco.rollout": []}
+    euler = mujoco_model(robot, dt)
+    euler.opt.integrator = mujoco.mjtIntegrator.mjINT_EULER
+    single = {"mmgen plant loop": [], "mujoco.rollout": [], EULER: []}
     many = {"mmgen lanes, all cores": [], "mmgen scalar, one thread": [], "mujoco.rollout, all cores": []}
     for r in range(rounds):
         log.info("mujoco: timing round %d of %d", r + 1, rounds)
         single["mmgen plant loop"].append(plant.run(q0, v0, U).wall_seconds)
         single["mujoco.rollout"].append(mujoco_rollout(model, q0[None], v0[None], U[None])[2])
+        single[EULER].append(mujoco_rollout(euler, q0[None], v0[None], U[None])[2])
         t0 = time.perf_counter()
         plant.run_batch(Q0s, V0s, Us, threads=threads)
         many["mmgen lanes, all cores"].append(time.perf_counter() - t0)
@@ -299,24 +313,28 @@ def mujoco_markdown(rep: dict, command: str | None = None) -> list[str]:
           "Agreement first (largest |q| difference over the run, m or rad): "
           f"mmgen against MuJoCo {a['diff']['1']:.1e} at dt and {a['diff']['2']:.1e} at dt/2, while halving the "
           f"step moves mmgen's own trajectory by {a['integrator']:.1e} (the integrator's error): the two agree "
-          f"{a['integrator'] / max(a['diff']['1'], 1e-300):.0e} times more closely than either is accurate.", "",
-          f"Times: median (min - max) over {sec['rounds']} rounds, every method in turn. One rollout of {N} "
+          f"{a['integrator'] / max(a['diff']['1'], 1e-300):.0e} times more closely than that.", "",
+          f"Times: median (min - max) over {sec['rounds']} rounds, every method in turn; the ratios are medians "
+          f"of the ratios within a round, whose methods ran side by side in time. One rollout of {N} "
           f"steps per call; the batch is {B} rollouts from seeded initial states, on {sec['threads']} threads "
           "where it says all cores (mmgen: `PlantRollout.run_batch`, SIMD lanes, the compiled loop running "
-          "without Python's lock; MuJoCo: `mujoco.rollout.Rollout(nthread=...)`, one `MjData` per thread).", "",
+          "without Python's lock; MuJoCo: `mujoco.rollout.Rollout(nthread=...)`, one `MjData` per thread). "
+          f"Load average after the run: {', '.join(f'{x:.2f}' for x in sec.get('load_after', []))}. The ratios "
+          "hold for RK4 on this 7-joint robot: MuJoCo's step has a fixed cost (its pipeline, four times per RK4 "
+          "step) that a small model does not amortise. MuJoCo's default semi-implicit Euler, a different "
+          "integrator (not compared), is in the table for information.", "",
           "| what | method | median | min - max | per step | vs MuJoCo |", "|---|---|---|---|---|---|"]
     single, many = sec["single"], sec["batch"]
-    mj1 = single["mujoco.rollout"]["median_s"]
-    for k, v in single.items():
+    for k, v in single.items():  # (a report from before the Euler row has none)
         L.append(f"| one {N}-step rollout, one thread | {k} | {v['median_s'] * 1e3:.1f} ms | "
                  f"{v['min_s'] * 1e3:.1f} - {v['max_s'] * 1e3:.1f} ms | {_us(v['median_s'] / N)} | "
-                 f"{v['median_s'] / mj1:.2f}x |")
-    mjb = many["mujoco.rollout, all cores"]["median_s"]
+                 f"{_ratio(v, single['mujoco.rollout']):.2f}x |")
     for k, v in many.items():
         L.append(f"| {B} rollouts | {k} | {v['median_s']:.2f} s | {v['min_s']:.2f} - {v['max_s']:.2f} s | "
-                 f"{_us(v['median_s'] / (N * B))} | {mjb / v['median_s']:.2f}x the throughput |")
-    step = single["mmgen plant loop"]["median_s"] / mj1
-    thr = mjb / many["mmgen lanes, all cores"]["median_s"]
+                 f"{_us(v['median_s'] / (N * B))} | {1 / _ratio(v, many['mujoco.rollout, all cores']):.2f}x the "
+                 "throughput |")
+    step = _ratio(single["mmgen plant loop"], single["mujoco.rollout"])
+    thr = 1 / _ratio(many["mmgen lanes, all cores"], many["mujoco.rollout, all cores"])
     L += ["", "Goals:", "", "| goal | measured | met |", "|---|---|---|",
           f"| plant step at most {STEP_GOAL}x MuJoCo's RK4 step, one thread each | {step:.2f}x | "
           f"{'yes' if step <= STEP_GOAL else f'**no**, {step / STEP_GOAL:.2f}x the limit'} |",

@@ -656,7 +656,7 @@ def floating_main(argv=None) -> int:
     Returns
     -------
     int
-        The exit code, 0.
+        The exit code: 0, or 1 when the section could not be measured (MuJoCo missing for ``mujoco``).
     """
     from .derivatives import SECTION_TITLE as DERIV_TITLE
     from .derivatives import derivatives_markdown, derivatives_section
@@ -705,6 +705,10 @@ def floating_main(argv=None) -> int:
               "tuning": tuning_markdown, "mujoco": mujoco_markdown}
     lines = render[args.section](rep, command)
     print("\n".join(lines))
+    if rep[args.section].get("available") is False:
+        # Nothing was measured: an earlier measurement in the file stays.
+        print(f"{args.section}: not measured ({rep[args.section].get('message', '')}); nothing written")
+        return 1
     if args.json:
         import json
         Path(args.json).write_text(json.dumps(rep, indent=1, default=float))

@@ -6,9 +6,10 @@ mmgen derives: ``mujoco.MjModel.from_xml_string(robot.to_mjcf())``.
 
 What is written and what is not, so that the two models are the same ODE:
 
-* every moving body with its inertial (mass, centre of mass and the full
-  inertia tensor about it, in the link frame); the payload's point mass is
-  merged into the end-effector body's inertial by the parallel-axis theorem;
+* every moving body with its inertial (mass, centre of mass, principal
+  moments and axes of the inertia about it, in the link frame); the
+  payload's point mass is merged into the end-effector body's inertial by
+  the parallel-axis theorem;
 * a massless link with exactly one child (the x and y stages of a planar
   base) carries no MuJoCo body of its own, which MuJoCo refuses for moving
   bodies: its joint becomes an earlier joint of the child's body, moved into
@@ -19,16 +20,20 @@ What is written and what is not, so that the two models are the same ODE:
   ``-viscous * qd``); its Coulomb and static friction are not written, since
   mmgen's model of them is smooth (``tanh``) and MuJoCo's friction loss is a
   constraint: a robot that has them is exported without them, with a warning;
-  compare it with mmgen's plant run without friction, or with its Coulomb
-  and static levels set to zero;
+  compare it with mmgen's plant with its Coulomb and static levels set to
+  zero (``plant(friction=False)`` drops the viscous friction too);
 * gravity, the step ``dt`` and MuJoCo's classical RK4 integrator; contacts
   and every other constraint disabled (the model has no geometry anyway).
 
-Refused, naming the joint: joints of several coordinates (MuJoCo's free
-joint orders its quaternion and velocity differently from Pinocchio's
+Refused, naming the joint or link: joints of several coordinates (MuJoCo's
+free joint orders its quaternion and velocity differently from Pinocchio's
 free-flyer), mimic joints (MuJoCo couples them by a soft equality
-constraint, not by the kinematics), and a massless link with no child or
-with several (a moving body of zero mass).
+constraint, not by the kinematics), and moving bodies MuJoCo does not take
+although mmgen does: a massless link with no child or with several, a link
+with inertia but no mass, and an inertia with a zero principal moment (a
+point mass, a thin rod). Principal moments that break the triangle
+inequality ``A + B >= C`` by round-off only (a flat plate) are written with
+``C = A + B``.
 """
 
 from __future__ import annotations
@@ -44,7 +49,7 @@ from .spec import RobotSpec
 
 log = logging.getLogger(__name__)
 
-__all__ = ["to_mjcf", "MJCF_JOINTS"]
+__all__ = ["to_mjcf", "MJCF_JOINTS", "TRIANGLE_TOL"]
 
 #: mmgen joint type -> MuJoCo joint type.
 MJCF_JOINTS = {"revolute": "hinge", "continuous": "hinge", "prismatic": "slide"}
@@ -99,6 +104,33 @@ def _inertial(spec: RobotSpec, i: int) -> tuple[float, np.ndarray, np.ndarray]:
     return mt, ct, I + shift(m, c - ct) + shift(pm, pc - ct)
 
 
+#: Principal moments may break ``A + B >= C`` by this fraction of the largest before export refuses them.
+TRIANGLE_TOL = 1e-9
+
+
+def _principal(spec: RobotSpec, link: str, m: float, I: np.ndarray) -> tuple[np.ndarray, tuple]:
+    """MuJoCo's ``diaginertia`` and ``quat`` of an inertia about the centre of mass, or ValueError naming ``link``."""
+    where = f"{spec.source}: link {link!r}"
+    if not m > 0:
+        raise ValueError(f"{where} has no mass but an inertia; MuJoCo needs a positive mass on every moving body")
+    d, V = np.linalg.eigh(I)
+    if np.linalg.det(V) < 0:
+        V[:, 0] = -V[:, 0]
+    big = float(d.max())
+    if not big > 0 or float(d.min()) <= 1e-12 * big:
+        raise ValueError(f"{where}: principal moments {_vec(d)} kg m^2 (a point mass or a thin rod); MuJoCo needs "
+                         "every moving body's inertia positive definite, so it cannot be exported to MJCF")
+    d = d.copy()
+    for k in range(3):
+        i, j = (k + 1) % 3, (k + 2) % 3
+        over = d[k] - d[i] - d[j]
+        if over > TRIANGLE_TOL * big:
+            raise ValueError(f"{where}: principal moments {_vec(d)} kg m^2 break A + B >= C; not a rigid body's")
+        if over > 0:
+            d[k] = d[i] + d[j]  # a flat plate whose round-off broke the inequality
+    return d, _quat(V)
+
+
 def to_mjcf(spec: RobotSpec, dt: float = 1e-3) -> str:
     """An MJCF document with the same rigid-body dynamics (see the module docstring).
 
@@ -120,7 +152,8 @@ def to_mjcf(spec: RobotSpec, dt: float = 1e-3) -> str:
     Raises
     ------
     ValueError
-        For a joint MJCF cannot carry as mmgen models it (named), or ``dt <= 0``.
+        For a joint or link MJCF cannot carry as mmgen models it (named, with the rule; see the module
+        docstring), or ``dt <= 0``.
     """
     if not (dt > 0 and math.isfinite(dt)):
         raise ValueError(f"dt must be a positive number of seconds, got {dt!r}")
@@ -141,10 +174,12 @@ def to_mjcf(spec: RobotSpec, dt: float = 1e-3) -> str:
     for i, b in enumerate(tree):
         children[b.parent].append(i)
     # A massless link with one child folds into it; every other body is a MuJoCo body.
+    # (The end-effector link folds too unless it holds the payload's mass.)
+    holds = spec.payload.mass > 0
     folds = {i for i, b in enumerate(tree) if b.joint.link.massless and len(children[i]) == 1
-             and i != spec.ee_index}
+             and not (i == spec.ee_index and holds)}
     for i, b in enumerate(tree):
-        if i not in folds and b.joint.link.massless and not (i == spec.ee_index and spec.payload.mass > 0):
+        if i not in folds and b.joint.link.massless and not (i == spec.ee_index and holds):
             raise ValueError(f"{spec.source}: link {b.joint.link.name!r} is massless and carries "
                              f"{len(children[i])} moving links; MuJoCo refuses a moving body of zero mass")
 
@@ -175,9 +210,8 @@ def to_mjcf(spec: RobotSpec, dt: float = 1e-3) -> str:
             R, t = _placement(j.xyz, j.rpy)
             R_S, t_S = R @ R_S, R @ t_S + t
         m, c, I = _inertial(spec, i)
-        if m > 0:
-            ET.SubElement(el, "inertial", pos=_vec(c), mass=_num(m),
-                          fullinertia=_vec((I[0, 0], I[1, 1], I[2, 2], I[0, 1], I[0, 2], I[1, 2])))
+        d, quat = _principal(spec, tree[i].joint.link.name, m, I)
+        ET.SubElement(el, "inertial", pos=_vec(c), mass=_num(m), diaginertia=_vec(d), quat=_vec(quat))
         for j, axis, pos in reversed(moves):
             ET.SubElement(el, "joint", name=j.name, type=MJCF_JOINTS[j.type], axis=_vec(axis), pos=_vec(pos),
                           limited="false", damping=_num(j.friction.viscous), armature="0", frictionloss="0")

@@ -42,6 +42,14 @@ __all__ = ["integrate_sx", "difference_sx", "bracket_sx", "rk4_manifold_step", "
            "PlantRollout"]
 
 
+def usable_cores() -> int:
+    """The cores this process may run on (its CPU affinity where the system says, else ``os.cpu_count()``)."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # not Linux
+        return os.cpu_count() or 1
+
+
 def _split(spec):
     """(joint model, q slice, v slice) per joint."""
     qo, vo = spec.q_offsets, spec.v_offsets
@@ -542,8 +550,10 @@ class PlantRollout:
         else:
             with concurrent.futures.ThreadPoolExecutor(len(spans)) as ex:
                 status = list(ex.map(lambda s: part(*s), spans))
-        if any(status):
-            raise RuntimeError(f"{self.robot.name}: the compiled plant loop failed (status {status})")
+        for (lo, _), st in zip(spans, status):
+            if st:
+                raise RuntimeError(f"{self.robot.name}: the compiled plant step failed in the group of run "
+                                   f"{lo + st - 1}")
         return xs
 
     def run_batch(self, q0, v0, tau, p=None, *, lanes: bool = True, threads: int | None = 1) -> list:
@@ -561,7 +571,9 @@ class PlantRollout:
             Advance :data:`~mmgen.codegen.lanes.LANES` runs at a time in SIMD lanes (default, where the
             tick's code allows it) or one after the other; both give the same numbers, bitwise.
         threads : int or None
-            Threads sharing the batch (the compiled loop runs without Python's lock); None: one per core.
+            Threads sharing the batch (the compiled loop runs without Python's lock); None: one per core this
+            process may use. The ``casadi`` backend runs the runs one after the other and ignores ``lanes``
+            and ``threads``.
 
         Returns
         -------
@@ -588,8 +600,8 @@ class PlantRollout:
         if P.shape != (B, npar):
             raise ValueError(f"p must have shape ({npar},) or ({B}, {npar}), got {P.shape}")
         if threads is None:
-            threads = os.cpu_count() or 1
-        if int(threads) != threads or threads < 1:
+            threads = usable_cores()
+        if isinstance(threads, bool) or not isinstance(threads, (int, np.integer)) or threads < 1:
             raise ValueError(f"threads must be a whole number >= 1 or None, got {threads!r}")
         t0 = time.perf_counter()
         X0 = np.hstack([Q0, V0])
