@@ -32,6 +32,7 @@ import numpy as np
 
 from ..functions.registry import op_count
 from .cases import AGREE_RTOL, Case, agree
+from .markdown import section_head
 from .scaling import SCALING_NS
 
 __all__ = ["SECTION_TITLE", "derivatives_section", "derivatives_markdown"]
@@ -298,9 +299,7 @@ def derivatives_markdown(rep: dict, command: str | None = None) -> list[str]:
     """
     sec = rep["derivatives"]
     cmd = command or "python -m mmgen.bench.report --section derivatives --markdown BENCHMARKS.md"
-    L = ["", f"## {SECTION_TITLE}", "",
-         f"Measured {rep['date']} at mmgen commit `{rep['commit']}` on {rep['cpu']} ({rep['cores']} cores). "
-         f"This section alone: `{cmd}` (it rewrites only this section).", "",
+    L = section_head(rep, SECTION_TITLE, cmd) + [
          "`rnea_derivatives(q, qd, qdd)` (dtau/dq, dtau/dqd, M) and `fd_derivatives(q, qd, tau)` (dqdd/dq, "
          "dqdd/dqd, M^-1) of `robot.registry('inputs', derivatives=True)`, derived by recursion over the tree "
          "(mmgen.symbolic.derivatives), against cpin: Pinocchio's `computeRNEADerivatives` and "

@@ -25,6 +25,7 @@ import logging
 import numpy as np
 
 from .cases import Case, agree
+from .markdown import section_head
 
 log = logging.getLogger(__name__)
 
@@ -152,9 +153,7 @@ def gradients_markdown(rep: dict, command: str | None = None) -> list[str]:
     """
     sec = rep["gradients"]
     cmd = command or "python -m mmgen.bench.report --section gradients --markdown BENCHMARKS.md"
-    L = ["", f"## {SECTION_TITLE}", "",
-         f"Measured {rep['date']} at mmgen commit `{rep['commit']}` on {rep['cpu']} ({rep['cores']} cores). "
-         f"This section alone: `{cmd}` (it rewrites only this section).", "",
+    L = section_head(rep, SECTION_TITLE, cmd) + [
          "The gradient of the tuner's cost (ITAE of the end-effector error) and of its three constraint margins "
          "(peak torque, chattering, position limits) with respect to the log of every gain the tuner moves, on "
          "one of its conditions of the paper scenario (20 s at 1 kHz, plant limits on, the equal-bandwidth start "

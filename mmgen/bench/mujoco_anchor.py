@@ -40,6 +40,7 @@ import numpy as np
 from ..model.spec import Friction
 from ..robot import Robot, load_robot
 from ..sim.manifold import usable_cores
+from .markdown import section_head
 
 log = logging.getLogger(__name__)
 
@@ -297,9 +298,7 @@ def mujoco_markdown(rep: dict, command: str | None = None) -> list[str]:
     """
     sec = rep["mujoco"]
     cmd = command or "python -m mmgen.bench.report --section mujoco --markdown BENCHMARKS.md"
-    L = ["", f"## {SECTION_TITLE}", "",
-         f"Measured {rep['date']} at mmgen commit `{rep['commit']}` on {rep['cpu']} ({rep['cores']} cores). "
-         f"This section alone: `{cmd}` (it rewrites only this section).", ""]
+    L = section_head(rep, SECTION_TITLE, cmd)
     if not sec.get("available"):
         return L + [sec.get("message", "not measured"), ""]
     a, N, B = sec["agreement"], sec["steps"], sec["batch_size"]

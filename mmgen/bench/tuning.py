@@ -24,6 +24,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .markdown import section_head
+
 log = logging.getLogger(__name__)
 
 __all__ = ["SECTION_TITLE", "GOAL_SECONDS", "tuning_section", "tuning_markdown"]
@@ -142,11 +144,8 @@ def tuning_markdown(rep: dict, command: str | None = None) -> list[str]:
     sec = rep["tuning"]
     cmd = command or "python -m mmgen.bench.report --section tuning --markdown BENCHMARKS.md"
     total = sec["seconds"]
-    L = ["", f"## {SECTION_TITLE}", "",
-         f"Measured {rep['date']} at mmgen commit `{rep['commit']}` on {rep['cpu']} ({rep['cores']} cores). "
-         f"This section alone: `{cmd}` (it rewrites only this section)"
-         + (", **quick**: a 2 s scenario and 2 evaluations per gain, so its times mean nothing" if sec["quick"]
-            else "") + ".", "",
+    L = section_head(rep, SECTION_TITLE, cmd, ", **quick**: a 2 s scenario and 2 evaluations per gain, so its times "
+                     "mean nothing" if sec["quick"] else "") + [
          f"`mmgen tune` at its defaults on the `paper` scenario, one start per controller ({sec['conditions']} "
          f"condition{'s' if sec['conditions'] != 1 else ''}, {sec['budget_per_gain']} cost evaluations per free "
          "gain, COBYQA), the searches on "
