@@ -37,9 +37,9 @@ import time
 
 import numpy as np
 
+from .._system import usable_cores
 from ..model.spec import Friction
 from ..robot import Robot, load_robot
-from ..sim.manifold import usable_cores
 from .markdown import section_head
 
 log = logging.getLogger(__name__)

@@ -24,13 +24,13 @@ from __future__ import annotations
 import concurrent.futures
 import ctypes
 import logging
-import os
 import time
 from dataclasses import dataclass
 
 import casadi as ca
 import numpy as np
 
+from .._system import usable_cores
 from ..codegen import compiled_library, function_source, render
 from ..codegen.lanes import LANE_CLONES, LANE_FLAGS, LANES, LanesError, lanes_source
 from ..errors import SimulationDiverged
@@ -40,14 +40,6 @@ log = logging.getLogger(__name__)
 
 __all__ = ["integrate_sx", "difference_sx", "bracket_sx", "rk4_manifold_step", "build_plant_step", "PlantRun",
            "PlantRollout"]
-
-
-def usable_cores() -> int:
-    """The cores this process may run on (its CPU affinity where the system says, else ``os.cpu_count()``)."""
-    try:
-        return max(1, len(os.sched_getaffinity(0)))
-    except AttributeError:  # not Linux
-        return os.cpu_count() or 1
 
 
 def _split(spec):
