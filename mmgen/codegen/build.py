@@ -228,7 +228,7 @@ def _object(cc: list[str], flags: tuple[str, ...], name: str, text: str, root: P
 
 def build_shared_library(sources: dict[str, str], dest: Path, flags: tuple[str, ...] = CFLAGS,
                          headers: dict[str, str] | None = None,
-                         large_flags: tuple[str, ...] | None = None) -> list[str]:
+                         large_flags: tuple[str, ...] | None = None, libs: tuple[str, ...] = ()) -> list[str]:
     """Compile ``sources`` (file name -> text) and link them into ``dest``.
 
     Objects are reused from the cache when their source (and the headers,
@@ -247,6 +247,8 @@ def build_shared_library(sources: dict[str, str], dest: Path, flags: tuple[str, 
         Headers the sources include, placed in a temporary include folder.
     large_flags : tuple of str or None
         Flags for sources longer than :data:`LARGE_SOURCE_BYTES` (default: ``flags``).
+    libs : tuple of str
+        Libraries to link besides libm (``-lNAME``).
 
     Returns
     -------
@@ -293,7 +295,7 @@ def build_shared_library(sources: dict[str, str], dest: Path, flags: tuple[str, 
     fd, tmp = tempfile.mkstemp(dir=dest.parent, suffix=".so.tmp")
     os.close(fd)
     try:
-        _run([*cc, "-shared", *flags, *map(str, objs), "-o", tmp, "-lm"], f"linking {dest.name}")
+        _run([*cc, "-shared", *flags, *map(str, objs), "-o", tmp, *libs, "-lm"], f"linking {dest.name}")
         os.replace(tmp, dest)
     finally:
         if os.path.exists(tmp):
@@ -361,11 +363,12 @@ def _load(folder: Path, meta: dict | None) -> dict[str, ca.Function] | None:
 
 
 def _build_into(folder: Path, sources: dict[str, str], functions: dict[str, str], extra: dict,
-                large_flags: tuple[str, ...] | None = None, flags: tuple[str, ...] = CFLAGS) -> dict:
+                large_flags: tuple[str, ...] | None = None, flags: tuple[str, ...] = CFLAGS,
+                libs: tuple[str, ...] = ()) -> dict:
     """Link ``sources`` into a new ``folder/lib-<token>.so`` and write meta.json naming it."""
     folder.mkdir(parents=True, exist_ok=True)
     name = f"lib-{secrets.token_hex(8)}.so"
-    built = build_shared_library(sources, folder / name, flags, large_flags=large_flags)
+    built = build_shared_library(sources, folder / name, flags, large_flags=large_flags, libs=libs)
     log.info("compiled %s; reused %d cached objects", ", ".join(built) or "nothing", len(sources) - len(built))
     meta = {"library": name, "functions": functions, "sha256": _file_sha(folder / name), **extra}
     atomic_write(folder / "meta.json", json.dumps(meta, indent=2, sort_keys=True))
@@ -541,7 +544,7 @@ class DifferentiableFunctions(Mapping):
         return f"DifferentiableFunctions({', '.join(self._args[2])}; loaded: {', '.join(self._loaded) or 'none'})"
 
 
-def compiled_library(name: str, code: str, flags: tuple[str, ...] = CFLAGS) -> Path:
+def compiled_library(name: str, code: str, flags: tuple[str, ...] = CFLAGS, libs: tuple[str, ...] = ()) -> Path:
     """Compile one C file into the cache, keyed by its text, and return the shared library's path.
 
     For C that is not a CasADi function (the rollout loop of
@@ -556,6 +559,8 @@ def compiled_library(name: str, code: str, flags: tuple[str, ...] = CFLAGS) -> P
         The C source.
     flags : tuple of str
         Compiler flags (part of the key).
+    libs : tuple of str
+        Libraries to link besides libm (``-lNAME``; part of the key).
 
     Returns
     -------
@@ -566,9 +571,9 @@ def compiled_library(name: str, code: str, flags: tuple[str, ...] = CFLAGS) -> P
     CompilerNotFound, CompileError, CacheError
     """
     _usable_cache()
-    key = _sha("\0".join([code, _cc_id(find_compiler()), *flags]))
+    key = _sha("\0".join([code, _cc_id(find_compiler()), *flags, *libs]))
     folder = cache_dir() / "sources" / key
-    _cached(key, folder, lambda: _build_into(folder, {f"{name}.c": code}, {}, {}, flags=flags))
+    _cached(key, folder, lambda: _build_into(folder, {f"{name}.c": code}, {}, {}, flags=flags, libs=libs))
     return folder / _read_meta(folder / "meta.json")["library"]
 
 

@@ -44,12 +44,18 @@ nothing is silently left scalar.
 
 from __future__ import annotations
 
+import functools
+import logging
+import platform
 import re
 
 from ..errors import MmgenError
 from .build import CFLAGS
 
-__all__ = ["lanes_source", "LanesError", "MATH_CALLS", "LANE_FLAGS", "LANES", "LANE_CLONES"]
+__all__ = ["lanes_source", "LanesError", "MATH_CALLS", "LANE_FLAGS", "LANES", "LANE_CLONES", "VECTOR_MATH",
+           "VECTOR_MATH_LIBS", "vector_math", "with_vector_math", "rollout_math"]
+
+log = logging.getLogger(__name__)
 
 #: Rollouts a batched call advances together (closed loop: :meth:`mmgen.sim.Simulator.run_batch`; plant
 #: alone: :meth:`mmgen.sim.PlantRollout.run_batch`): four doubles fill an AVX2 register. The lane step is
@@ -66,6 +72,18 @@ MATH_CALLS = ("sin", "cos", "tan", "asin", "acos", "atan", "sinh", "cosh", "tanh
               "log", "sqrt", "floor", "ceil", "erf", "expm1", "log1p", "fabs")
 #: Of two arguments.
 MATH_CALLS2 = ("pow", "atan2", "fmod", "fmin", "fmax", "copysign", "hypot")
+
+#: The ``math.h`` functions that glibc's vector math library (libmvec, glibc 2.35 or later on x86-64) has in
+#: its two-lane SSE form (``_ZGVbN2v_tanh``, ``_ZGVbN2vv_pow``, ...): with :func:`vector_math`, the lanes
+#: call it for two lanes at a time and the scalar rollout code for one value (:func:`with_vector_math`),
+#: so that each lane stays bitwise its scalar run. The others (``sqrt``, ``fabs``, ``floor``, ``ceil``,
+#: ``fmod``, ``copysign``) are exact IEEE operations or cheap, and stay libm's.
+VECTOR_MATH = ("sin", "cos", "tan", "asin", "acos", "atan", "sinh", "cosh", "tanh", "asinh", "acosh", "atanh",
+               "exp", "log", "erf", "expm1", "log1p")
+#: Of two arguments.
+VECTOR_MATH2 = ("pow", "atan2", "hypot")
+#: What code calling them links with.
+VECTOR_MATH_LIBS = ("-lmvec",)
 
 _LOCAL = r"a\d+"
 _NUMBER = r"-?(?:\d+\.?\d*|\.\d+)(?:e[-+]?\d+)?"
@@ -108,10 +126,148 @@ def _body(source: str) -> list[str]:
     return [ln.strip() for ln in source[open_:close].splitlines() if ln.strip()]
 
 
-def _prelude(W: int) -> str:
+#: The C of :func:`with_vector_math` and of the lanes' vector math: glibc's vector functions declared by
+#: their vector-ABI names (two doubles in an SSE register, four in an AVX2 one), and whether the CPU has
+#: AVX2 (read once, when the library loads): with it every call goes to the four-lane functions, else to
+#: the two-lane ones, in the scalar code and the lanes alike, since the two may differ in the last bit.
+_VECTOR_DECLS = """#if !defined(__x86_64__) || !defined(__GLIBC__)
+#error "mmgen: this code calls glibc's vector math (libmvec), which needs glibc on x86-64"
+#elif !__GLIBC_PREREQ(2, 35)
+#error "mmgen: this code calls glibc's vector math (libmvec), which needs glibc 2.35 or later"
+#endif
+#define MM_AVX2 __attribute__((target("avx2")))
+typedef double mm_v2 __attribute__((vector_size(16)));
+typedef double mm_v4 __attribute__((vector_size(32)));
+static int mm_has_avx2;
+__attribute__((constructor)) static void mm_read_cpu(void) {
+  __builtin_cpu_init();
+  mm_has_avx2 = __builtin_cpu_supports("avx2") != 0;
+}
+""" + "".join(f"mm_v2 _ZGVbN2v_{f}(mm_v2);\nMM_AVX2 mm_v4 _ZGVdN4v_{f}(mm_v4);\n" for f in VECTOR_MATH) + "".join(
+    f"mm_v2 _ZGVbN2vv_{f}(mm_v2, mm_v2);\nMM_AVX2 mm_v4 _ZGVdN4vv_{f}(mm_v4, mm_v4);\n" for f in VECTOR_MATH2)
+
+
+@functools.cache
+def vector_math() -> bool:
+    """Whether compiled rollouts call glibc's vector math here (glibc 2.35 or later on x86-64).
+
+    Where they do not, the lanes call libm lane by lane (each lane still bitwise its scalar run, the
+    lanes slower); that is logged once, as a warning.
+
+    Returns
+    -------
+    bool
+    """
+    libc, version = platform.libc_ver()
+    try:
+        recent = tuple(int(v) for v in version.split(".")[:2]) >= (2, 35)
+    except ValueError:
+        recent = False
+    ok = platform.machine().lower() in ("x86_64", "amd64") and libc == "glibc" and recent
+    if not ok:
+        log.warning("glibc's vector math (libmvec: glibc 2.35 or later on x86-64) is not available here (%s %s "
+                    "on %s): batched rollouts call libm lane by lane, slower", libc or "unknown C library",
+                    version, platform.machine())
+    return ok
+
+
+def with_vector_math(source: str) -> str:
+    """Scalar CasADi C whose :data:`VECTOR_MATH` calls go to lane 0 of glibc's two-lane vector functions.
+
+    The scalar rollout code and the lanes (:func:`lanes_source` with ``vector_math=True``) then compute
+    every transcendental function by one implementation, so each lane is bitwise its scalar run; glibc's
+    vector functions are within 4 ulp of libm's (glibc's manual), so results move at round-off against
+    a build that calls libm. Link with :data:`VECTOR_MATH_LIBS`.
+
+    Parameters
+    ----------
+    source : str
+        CasADi's generated C (:func:`mmgen.codegen.function_source`), in double precision.
+
+    Returns
+    -------
+    str
+
+    Raises
+    ------
+    LanesError
+        The source has no CasADi function body.
+    """
+    at = source.find("static int casadi_f0(")
+    if at < 0:
+        raise LanesError("the source has no CasADi function body (static int casadi_f0)")
+    wrap = "".join(
+        f"MM_AVX2 __attribute__((noinline)) static double mmd1_{f}(double x) {{ mm_v4 a = {{x, x, x, x}}; "
+        f"a = _ZGVdN4v_{f}(a); return a[0]; }}\n"
+        f"static inline double mm1_{f}(double x) {{ mm_v2 a = {{x, x}}; if (mm_has_avx2) return mmd1_{f}(x); "
+        f"a = _ZGVbN2v_{f}(a); return a[0]; }}\n#define {f} mm1_{f}\n" for f in VECTOR_MATH)
+    wrap += "".join(
+        f"MM_AVX2 __attribute__((noinline)) static double mmd1_{f}(double x, double y) {{ "
+        f"mm_v4 a = {{x, x, x, x}}, b = {{y, y, y, y}}; a = _ZGVdN4vv_{f}(a, b); return a[0]; }}\n"
+        f"static inline double mm1_{f}(double x, double y) {{ mm_v2 a = {{x, x}}, b = {{y, y}}; "
+        f"if (mm_has_avx2) return mmd1_{f}(x, y); a = _ZGVbN2vv_{f}(a, b); return a[0]; }}\n#define {f} mm1_{f}\n"
+        for f in VECTOR_MATH2)
+    return (source[:at] + "/* glibc's vector math, one value at a time (mmgen.codegen.lanes.with_vector_math) */\n"
+            + _VECTOR_DECLS + wrap + source[at:])
+
+
+def rollout_math(source: str) -> tuple[str, tuple[str, ...]]:
+    """Scalar rollout C and the libraries it links with: :func:`with_vector_math` where :func:`vector_math`.
+
+    Every compiled rollout (closed loop, plant alone, the adjoint's backward pass) passes its scalar code
+    through this, and its lanes use ``lanes_source(..., vector_math=vector_math())``, so that they all
+    compute with one implementation of each function.
+
+    Parameters
+    ----------
+    source : str
+        CasADi's generated C, in double precision.
+
+    Returns
+    -------
+    code : str
+    libs : tuple of str
+        For :func:`mmgen.codegen.build.compiled_library`.
+    """
+    if vector_math():
+        return with_vector_math(source), VECTOR_MATH_LIBS
+    return source, ()
+
+
+def _vector_helpers(W: int) -> str:
+    """The lanes' vector-math helpers: ``mmb_F`` and, for AVX2 code only, ``mmd_F``, for every function.
+
+    ``mmb_F`` makes two lanes per call of glibc's two-lane function, ``mmd_F`` four per call of the
+    four-lane one; a last group the lanes do not fill repeats the last lane.
+    """
+    out = [_VECTOR_DECLS]
+    for p, k, attr in (("b", 2, ""), ("d", 4, "MM_AVX2 ")):
+        pick = f"l + i < {W} ? l + i : {W - 1}"
+        out.append(f"""#define MM_V{p}UNARY(F) {attr}MM_INLINE mm_vd mm{p}_##F(mm_vd x) {{ \\
+  mm_vd r; mm_v{k} a; int l, i; for (l = 0; l < {W}; l += {k}) {{ \\
+  for (i = 0; i < {k}; ++i) a[i] = x[{pick}]; a = _ZGV{p}N{k}v_##F(a); \\
+  for (i = 0; i < {k} && l + i < {W}; ++i) r[l + i] = a[i]; }} return r; }}
+#define MM_V{p}BINARY(F) {attr}MM_INLINE mm_vd mm{p}_##F(mm_vd x, mm_vd y) {{ \\
+  mm_vd r; mm_v{k} a, b; int l, i; for (l = 0; l < {W}; l += {k}) {{ \\
+  for (i = 0; i < {k}; ++i) {{ a[i] = x[{pick}]; b[i] = y[{pick}]; }} a = _ZGV{p}N{k}vv_##F(a, b); \\
+  for (i = 0; i < {k} && l + i < {W}; ++i) r[l + i] = a[i]; }} return r; }}
+{" ".join(f"MM_V{p}UNARY({f})" for f in VECTOR_MATH)}
+{" ".join(f"MM_V{p}BINARY({f})" for f in VECTOR_MATH2)}
+{attr}MM_INLINE void mm{p}_sincos(mm_vd x, mm_vd* s, mm_vd* c) {{ *s = mm{p}_sin(x); *c = mm{p}_cos(x); }}
+""")
+    return "".join(out)
+
+
+def _prelude(W: int, vector: bool = False) -> str:
     one = _splat("1.0", W)
-    unary = " ".join(f"MM_UNARY({f})" for f in MATH_CALLS)
-    binary = " ".join(f"MM_BINARY({f})" for f in MATH_CALLS2 if f not in ("fmin", "fmax"))
+    unary = " ".join(f"MM_UNARY({f})" for f in MATH_CALLS if not (vector and f in VECTOR_MATH))
+    binary = " ".join(f"MM_BINARY({f})" for f in MATH_CALLS2
+                      if f not in ("fmin", "fmax") and not (vector and f in VECTOR_MATH2))
+    vdefs = _vector_helpers(W) if vector else ""
+    sincos = "" if vector else (f"""/* sin and cos of one value in one lane loop: GCC makes it one sincos per lane, as
+   in the scalar code. */
+MM_INLINE void mm_sincos(mm_vd x, mm_vd* s, mm_vd* c) {{ int l;
+  for (l = 0; l < {W}; ++l) {{ (*s)[l] = sin(x[l]); (*c)[l] = cos(x[l]); }} }}""")
     return f"""#include <math.h>
 /* Always inlined: a helper called out of line from an AVX2 clone would pass its vectors differently. */
 #define MM_INLINE static inline __attribute__((always_inline))
@@ -125,7 +281,7 @@ MM_INLINE mm_vd mm_bool(mm_vi m) {{ return (mm_vd)(m & (mm_vi){one}); }}
   for (l = 0; l < {W}; ++l) r[l] = F(x[l]); return r; }}
 #define MM_BINARY(F) MM_INLINE mm_vd mm_##F(mm_vd x, mm_vd y) {{ mm_vd r; int l; \\
   for (l = 0; l < {W}; ++l) r[l] = F(x[l], y[l]); return r; }}
-{unary}
+{vdefs}{unary}
 {binary}
 #if defined(__x86_64__) && defined(__GLIBC__)
 /* glibc's x86-64 fmin and fmax, lane by lane in one selection: y where not (x < y) (fmax: x > y) and y is a
@@ -136,15 +292,13 @@ MM_INLINE mm_vd mm_fmax(mm_vd x, mm_vd y) {{ return mm_pick(~(x > y) & (y == y),
 #else
 MM_BINARY(fmin) MM_BINARY(fmax)
 #endif
-/* sin and cos of one value in one lane loop: GCC makes it one sincos per lane, as in the scalar code. */
-MM_INLINE void mm_sincos(mm_vd x, mm_vd* s, mm_vd* c) {{ int l;
-  for (l = 0; l < {W}; ++l) {{ (*s)[l] = sin(x[l]); (*c)[l] = cos(x[l]); }} }}
+{sincos}
 MM_INLINE mm_vd mm_sign(mm_vd x) {{ mm_vd r; int l;
   for (l = 0; l < {W}; ++l) r[l] = x[l] < 0 ? -1 : x[l] > 0 ? 1 : x[l]; return r; }}
 """
 
 
-def lanes_source(source: str, name: str, lanes: int, clones: tuple[str, ...] = ()) -> str:
+def lanes_source(source: str, name: str, lanes: int, clones: tuple[str, ...] = (), vector_math: bool = False) -> str:
     """C of ``int name(const double** arg, double** res)``: CasADi's function evaluated for ``lanes`` inputs.
 
     Parameters
@@ -161,6 +315,10 @@ def lanes_source(source: str, name: str, lanes: int, clones: tuple[str, ...] = (
         without them runs the baseline build, never an instruction it lacks. Ignored where the compiler
         or C library cannot dispatch (not x86-64, not glibc, Clang before 14). None of these targets
         brings fused multiply-adds unless named (``fma``): the lanes stay bitwise.
+    vector_math : bool
+        Compute the :data:`VECTOR_MATH` functions by glibc's two-lane vector functions, two lanes per
+        call; each lane is then bitwise the scalar code passed through :func:`with_vector_math` (not
+        libm's). Link with :data:`VECTOR_MATH_LIBS`. Otherwise lane by lane through libm.
 
     Returns
     -------
@@ -206,9 +364,18 @@ def lanes_source(source: str, name: str, lanes: int, clones: tuple[str, ...] = (
                 raise LanesError(f"no lane form for the statement `{ln}`")
         else:
             raise LanesError(f"no lane form for the statement `{ln}`")
-    return (f"/* {name}: {W} lanes of a CasADi function (mmgen/codegen/lanes.py). */\n" + _prelude(W)
-            + _clones(clones) + f"MM_CLONES int {name}(const double** arg, double** res) {{\n" + "\n".join(out)
-            + "\n}\n")
+    head = f"/* {name}: {W} lanes of a CasADi function (mmgen/codegen/lanes.py). */\n" + _prelude(W, vector_math)
+    text = "\n".join(out)
+    if not vector_math:
+        return head + _clones(clones) + f"MM_CLONES int {name}(const double** arg, double** res) {{\n{text}\n}}\n"
+    # The body twice, for baseline x86-64 and for AVX2, each calling its width of glibc's functions, and the
+    # choice by the CPU flag the scalar code reads.
+    calls = "|".join((*VECTOR_MATH, *VECTOR_MATH2, "sincos"))
+    text = re.sub(rf"\bmm_({calls})\(", r"MMV(\1)(", text)
+    return (head + f"#define MMV(f) mmb_##f\nstatic int {name}_b(const double** arg, double** res) {{\n{text}\n}}\n"
+            f"#undef MMV\n#define MMV(f) mmd_##f\nMM_AVX2 static int {name}_d(const double** arg, double** res) "
+            f"{{\n{text}\n}}\n#undef MMV\nint {name}(const double** arg, double** res) {{\n"
+            f"  return mm_has_avx2 ? {name}_d(arg, res) : {name}_b(arg, res);\n}}\n")
 
 
 def _sincos_pairs(body: list[str]) -> dict[int, str]:

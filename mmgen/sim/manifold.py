@@ -32,7 +32,16 @@ import numpy as np
 
 from .._system import usable_cores
 from ..codegen import compiled_library, function_source, render
-from ..codegen.lanes import LANE_CLONES, LANE_FLAGS, LANES, LanesError, lanes_source
+from ..codegen.lanes import (
+    LANE_CLONES,
+    LANE_FLAGS,
+    LANES,
+    VECTOR_MATH_LIBS,
+    LanesError,
+    lanes_source,
+    rollout_math,
+    vector_math,
+)
 from ..errors import SimulationDiverged
 from ..model.joints import CASADI_OPS, joint_model
 
@@ -283,7 +292,8 @@ class PlantRollout:
                                                     "np": npar, "sz_arg": max(f.sz_arg(), f.n_in()),
                                                     "sz_res": max(f.sz_res(), f.n_out()),
                                                     "sz_w": max(f.sz_w(), 1), "sz_iw": max(f.sz_iw(), 1)})
-            lib = ctypes.CDLL(str(compiled_library(loop, code)))
+            code, libs = rollout_math(code)
+            lib = ctypes.CDLL(str(compiled_library(loop, code, libs=libs)))
             # iw is casadi_int, which mmgen's builds define as long long (CFLAGS).
             D, I = ctypes.POINTER(ctypes.c_double), ctypes.POINTER(ctypes.c_longlong)
             fn, batch = getattr(lib, loop), getattr(lib, f"{loop}_batch")
@@ -313,7 +323,8 @@ class PlantRollout:
             code, f = self._source()
             name = self.robot.name
             try:
-                lane_code = lanes_source(code, f"{name}_plant_lanes_tick", LANES, LANE_CLONES)
+                lane_code = lanes_source(code, f"{name}_plant_lanes_tick", LANES, LANE_CLONES,
+                                         vector_math=vector_math())
             except LanesError as exc:
                 log.warning("%s: batched plant rollouts run one after the other, not in SIMD lanes (%s)", name, exc)
                 self._lanes = None
@@ -322,7 +333,7 @@ class PlantRollout:
             src = lane_code + render("c/plant_lanes.in.c", {
                 "name": loop, "lanes": f"{name}_plant_lanes_tick", "scalar": f"{name}_plant_loop", "W": LANES,
                 "nx": f.size1_in(0), "nv": f.size1_in(1), "np": f.size1_in(2)})
-            lib = ctypes.CDLL(str(compiled_library(loop, src, LANE_FLAGS)))
+            lib = ctypes.CDLL(str(compiled_library(loop, src, LANE_FLAGS, VECTOR_MATH_LIBS if vector_math() else ())))
             D = ctypes.POINTER(ctypes.c_double)
             fn = getattr(lib, loop)
             fn.argtypes = [ctypes.c_int, D, D, D, ctypes.c_int, D]

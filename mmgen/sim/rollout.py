@@ -28,7 +28,16 @@ import casadi as ca
 import numpy as np
 
 from ..codegen import compiled_library, compiled_source, function_source, render
-from ..codegen.lanes import LANE_CLONES, LANE_FLAGS, LANES, LanesError, lanes_source
+from ..codegen.lanes import (
+    LANE_CLONES,
+    LANE_FLAGS,
+    LANES,
+    VECTOR_MATH_LIBS,
+    LanesError,
+    lanes_source,
+    rollout_math,
+    vector_math,
+)
 from ..errors import SimulationDiverged
 from ..model.environment import Environment, PlantLimits
 from .adjoint import ADJOINT_WRT, Adjoint, adjoint_step, log_sizes, stack_weights
@@ -217,7 +226,8 @@ class Simulator:
                                                    "sz_arg": max(f.sz_arg(), f.n_in()),
                                                    "sz_res": max(f.sz_res(), f.n_out()),
                                                    "sz_w": max(f.sz_w(), 1), "sz_iw": max(f.sz_iw(), 1)})
-            lib = ctypes.CDLL(str(compiled_library(loop, code)))
+            code, libs = rollout_math(code)
+            lib = ctypes.CDLL(str(compiled_library(loop, code, libs=libs)))
             fn = getattr(lib, loop)
             # iw is casadi_int, which mmgen's builds define as long long (CFLAGS).
             D, I = ctypes.POINTER(ctypes.c_double), ctypes.POINTER(ctypes.c_longlong)
@@ -260,7 +270,7 @@ class Simulator:
             lanes = f"{self.name}_lanes_step_{controller}"
             loop = f"{self.name}_lanes_loop_{controller}"
             try:
-                lane_code = lanes_source(code, lanes, LANES, LANE_CLONES)
+                lane_code = lanes_source(code, lanes, LANES, LANE_CLONES, vector_math=vector_math())
             except LanesError as exc:
                 log.warning("%s: batched rollouts of %s run one after the other, not in SIMD lanes (%s)",
                             self.name, controller, exc)
@@ -270,7 +280,7 @@ class Simulator:
                 "name": loop, "lanes": lanes, "step": name, "scalar": f"{self.name}_rollout_loop_{controller}",
                 "W": LANES, "n": n, "nx": nx, "nc": step.size1_in(1), "state_bound": repr(float(STATE_BOUND)),
                 "velocity_bound": repr(float(VELOCITY_BOUND))})
-            lib = ctypes.CDLL(str(compiled_library(loop, src, LANE_FLAGS)))
+            lib = ctypes.CDLL(str(compiled_library(loop, src, LANE_FLAGS, VECTOR_MATH_LIBS if vector_math() else ())))
             fn = getattr(lib, loop)
             D = ctypes.POINTER(ctypes.c_double)
             fn.argtypes = [ctypes.c_int] + [D] * 6 + [ctypes.c_int] + [D] * 6 + [ctypes.POINTER(ctypes.c_int)]
@@ -387,7 +397,8 @@ class Simulator:
                 "nc": rows[1] - rows[0], "ny": sum(log_sizes(self.n).values()),
                 "sz_arg": max(vjp.sz_arg(), vjp.n_in()), "sz_res": max(vjp.sz_res(), vjp.n_out()),
                 "sz_w": max(vjp.sz_w(), 1), "sz_iw": max(vjp.sz_iw(), 1)})
-            lib = ctypes.CDLL(str(compiled_library(loop, code)))
+            code, libs = rollout_math(code)
+            lib = ctypes.CDLL(str(compiled_library(loop, code, libs=libs)))
             fn = getattr(lib, loop)
             # iw is casadi_int, which mmgen's builds define as long long (CFLAGS).
             D, I = ctypes.POINTER(ctypes.c_double), ctypes.POINTER(ctypes.c_longlong)
