@@ -17,9 +17,20 @@ import pytest
 
 from mmgen.codegen import function_source
 from mmgen.codegen.build import build_shared_library, find_compiler
-from mmgen.codegen.lanes import LANE_FLAGS, LanesError, lanes_source
+from mmgen.codegen.lanes import (
+    LANE_FLAGS,
+    VECTOR_MATH,
+    VECTOR_MATH2,
+    VECTOR_MATH_LIBS,
+    LanesError,
+    lanes_source,
+    vector_math,
+    with_vector_math,
+)
 
 W = 4
+
+needs_vector_math = pytest.mark.skipif(not vector_math(), reason="no glibc vector math here (glibc 2.35+, x86-64)")
 
 
 def _inputs(mm_robot, controller: str):
@@ -53,16 +64,20 @@ def compiler():
         pytest.skip(f"no C compiler ({exc})")
 
 
-def _scalar_and_lanes(f, lanes, tmp_path, clones=("avx2",)):
+def _scalar_and_lanes(f, lanes, tmp_path, clones=("avx2",), vector=False, no_avx2=False, W=W):
     """Outputs of CasADi's scalar C of ``f`` called lane by lane, and of its lane rewrite: ``(want, got)``.
 
     ``want[l][i]`` and ``got[l][i]`` are output ``i`` of lane ``l`` (the inputs ``lanes[l]``); ``clones``
-    as :func:`lanes_source` (the AVX2 build where the CPU has it; none: the baseline build).
+    as :func:`lanes_source` (the AVX2 build where the CPU has it; none: the baseline build). ``vector``:
+    both through glibc's vector math (the scalar code by :func:`with_vector_math`), as the rollouts where
+    it exists; ``no_avx2``: its two-lane functions even where the CPU has AVX2 (``-DMMGEN_NO_AVX2``).
     """
     scalar, g = function_source("step_scalar", f, "double")
     lib = tmp_path / "lanes.so"
-    build_shared_library({"scalar.c": scalar, "lanes.c": lanes_source(scalar, "step_lanes", W, clones)}, lib,
-                         flags=LANE_FLAGS, large_flags=LANE_FLAGS)
+    flags = LANE_FLAGS + (("-DMMGEN_NO_AVX2",) if no_avx2 else ())
+    build_shared_library({"scalar.c": with_vector_math(scalar) if vector else scalar,
+                          "lanes.c": lanes_source(scalar, "step_lanes", W, clones, vector_math=vector)}, lib,
+                         flags=flags, large_flags=flags, libs=VECTOR_MATH_LIBS if vector else ())
     so = ctypes.CDLL(str(lib))
     D = ctypes.POINTER(ctypes.c_double)
     n_in, n_out = g.n_in(), g.n_out()
@@ -90,11 +105,16 @@ def _scalar_and_lanes(f, lanes, tmp_path, clones=("avx2",)):
     return want, got
 
 
-@pytest.mark.parametrize("controller, clones", [("ntsmc", ("avx2",)), ("ctc", ())], ids=["ntsmc-avx2", "ctc-baseline"])
-def test_each_lane_is_bitwise_the_scalar_step(mm_robot, controller, clones, compiler, tmp_path):
-    """Both builds a CPU may get: the AVX2 clone (where the CPU has AVX2) and the baseline x86-64 build."""
+@pytest.mark.parametrize("controller, clones, vector, no_avx2", [
+    ("ntsmc", ("avx2",), False, False), ("ctc", (), False, False),
+    pytest.param("ctc", ("avx2",), True, False, marks=needs_vector_math),
+    pytest.param("ntsmc", ("avx2",), True, True, marks=needs_vector_math)],
+    ids=["ntsmc-avx2", "ctc-baseline", "ctc-vector-math", "ntsmc-vector-math-without-avx2"])
+def test_each_lane_is_bitwise_the_scalar_step(mm_robot, controller, clones, vector, no_avx2, compiler, tmp_path):
+    """Every build a CPU may get: libm lane by lane in the AVX2 clone (where the CPU has it) and in the
+    baseline x86-64 build, and glibc's vector math in its four-lane (AVX2) and two-lane forms."""
     f, lanes = _inputs(mm_robot, controller)
-    want, got = _scalar_and_lanes(f, lanes, tmp_path, clones)
+    want, got = _scalar_and_lanes(f, lanes, tmp_path, clones, vector, no_avx2)
     for lane in range(W):
         for i, (a, b) in enumerate(zip(got[lane], want[lane])):
             # Bitwise: the same bits, NaN or not.
@@ -130,12 +150,91 @@ def test_clamps_and_shared_trigonometry_keep_the_scalar_bits_on_special_values(c
     assert src.count("mm_sincos(a") == 2 * 6 and "mm_sin(" not in src.split("MM_CLONES int")[1]
 
 
+def _ulps(got: float, exact) -> float:
+    """|got - exact| in units in the last place of ``exact`` (an mpmath number)."""
+    import mpmath
+    e = float(exact)
+    return float(abs(mpmath.mpf(got) - exact)) / (np.spacing(abs(e)) if e else np.spacing(0.0))
+
+
+@needs_vector_math
+@pytest.mark.parametrize("no_avx2", [False, True], ids=["four-lane", "two-lane"])
+def test_vector_math_is_within_four_ulps_and_the_lanes_keep_its_bits(compiler, tmp_path, no_avx2):
+    """Every function the rollouts route to glibc's vector math, in two lanes (one call of the two-lane
+    functions; one of the four-lane ones, its last two lanes repeating the second).
+
+    The lanes must be bitwise the scalar code through :func:`with_vector_math`, special values
+    included, and within the 4 ulp that glibc's manual states for libmvec of the exact result
+    (mpmath at 60 digits); NaN in gives NaN, and a lane's value does not depend on its neighbours.
+    """
+    import casadi as ca
+    import mpmath
+    mpmath.mp.dps = 60
+    names = (*VECTOR_MATH, *VECTOR_MATH2)
+    x, y = ca.SX.sym("x", len(names)), ca.SX.sym("y", len(names))
+    op = {f: getattr(ca, "power" if f == "pow" else f) for f in names}
+    outs = [op[f](x[i], y[i]) if f in VECTOR_MATH2 else op[f](x[i]) for i, f in enumerate(names)]
+    fn = ca.Function("f", [x, y], [ca.vertcat(*outs)])
+    src = with_vector_math(function_source("f", fn, "double")[0])
+    assert all(f"_ZGVbN2v_{f}(a)" in src for f in VECTOR_MATH)  # every one goes to glibc's vector functions
+    # Each function inside its domain: acosh from 1, log and pow of a positive base, asin/acos/atanh within 1.
+    rng = np.random.default_rng(11)
+    dom = {"acosh": (1.0, 40.0), "log": (1e-3, 1e3), "log1p": (-0.9, 50.0), "asin": (-1, 1), "acos": (-1, 1),
+           "atanh": (-0.999, 0.999), "pow": (0.05, 20.0), "exp": (-700.0, 700.0), "expm1": (-40.0, 40.0),
+           "sinh": (-300.0, 300.0), "cosh": (-300.0, 300.0), "tan": (-1.5, 1.5), "sin": (-50.0, 50.0),
+           "cos": (-50.0, 50.0)}
+    lanes = [[np.array([rng.uniform(*dom.get(f, (-8.0, 8.0))) for f in names]), rng.uniform(-3, 3, len(names))]
+             for _ in range(2)]
+    lanes[1][0][:4] = [0.0, -0.0, 1e-310, 3e5]  # zeros, a subnormal and a large argument for sin, cos, tan, asin
+    exact = {"sin": mpmath.sin, "cos": mpmath.cos, "tan": mpmath.tan, "asin": mpmath.asin, "acos": mpmath.acos,
+             "atan": mpmath.atan, "sinh": mpmath.sinh, "cosh": mpmath.cosh, "tanh": mpmath.tanh,
+             "asinh": mpmath.asinh, "acosh": mpmath.acosh, "atanh": mpmath.atanh, "exp": mpmath.exp,
+             "log": mpmath.log, "erf": mpmath.erf, "expm1": mpmath.expm1, "log1p": mpmath.log1p,
+             "pow": mpmath.power, "atan2": mpmath.atan2, "hypot": mpmath.hypot}
+    want, got = _scalar_and_lanes(fn, lanes, tmp_path, vector=True, no_avx2=no_avx2, W=2)
+    worst = {}
+    for lane in range(2):
+        assert got[lane][0].tobytes() == want[lane][0].tobytes(), lane
+        for i, f in enumerate(names):
+            if f == "asin" and lane == 1:  # 3e5 is outside asin's domain
+                assert np.isnan(got[lane][0][i])
+                continue
+            a = (mpmath.mpf(lanes[lane][0][i]),) + ((mpmath.mpf(lanes[lane][1][i]),) if f in VECTOR_MATH2 else ())
+            worst[f] = max(worst.get(f, 0.0), _ulps(got[lane][0][i], exact[f](*a)))
+    assert max(worst.values()) <= 4.0, worst
+    # NaN in, NaN out, in one lane only; the other lanes keep their values (no lane reads its neighbour).
+    lanes[1][0] = np.full(len(names), np.nan)
+    w2, g2 = _scalar_and_lanes(fn, lanes, tmp_path / "nan", vector=True, no_avx2=no_avx2, W=2)
+    assert np.isnan(g2[1][0]).all() and g2[0][0].tobytes() == got[0][0].tobytes()
+    assert all(g2[lane][0].tobytes() == w2[lane][0].tobytes() for lane in range(2))
+
+
+def test_without_glibcs_vector_math_it_says_so_once_and_calls_libm(monkeypatch, caplog):
+    """No silent fallback: another C library (or an old glibc) is named in one warning."""
+    import logging
+    import platform
+
+    from mmgen.codegen import lanes as mod
+    monkeypatch.setattr(platform, "libc_ver", lambda: ("", ""))
+    mod.vector_math.cache_clear()
+    try:
+        with caplog.at_level(logging.WARNING, logger="mmgen.codegen.lanes"):
+            assert [mod.vector_math() for _ in range(3)] == [False] * 3
+            code, libs = mod.rollout_math("static int casadi_f0(const double** arg) { return 0; }")
+        assert libs == () and "_ZGV" not in code
+        warned = [r.getMessage() for r in caplog.records]
+        assert len(warned) == 1 and "libm lane by lane" in warned[0] and "unknown C library" in warned[0]
+    finally:
+        mod.vector_math.cache_clear()
+
+
 def test_a_statement_outside_the_grammar_is_named():
     src = "static int casadi_f0(const casadi_real** arg, casadi_real** res) {\n  a0=foo(a1);\n  return 0;\n}\n"
     with pytest.raises(LanesError, match=r"no lane form for the statement `a0=foo\(a1\);`"):
         lanes_source(src, "f", 4)
-    with pytest.raises(LanesError, match="lanes must be"):
-        lanes_source(src, "f", 0)
+    for bad in (0, 3, 32):
+        with pytest.raises(LanesError, match="lanes must be 1, 2, 4, 8 or 16"):
+            lanes_source(src, "f", bad)
     with pytest.raises(LanesError, match="C identifier"):
         lanes_source(src, "f; system()", 4)
 

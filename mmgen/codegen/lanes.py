@@ -14,12 +14,17 @@ GCC/Clang vector type of W doubles:
   mask turned into 1.0 or 0.0 per lane, a selection ``(c?x:0)`` a mask
   applied to ``x``'s bits (``+0.0`` where the condition is false, as the
   scalar code gives);
-* every ``math.h`` call (``sin``, ``cos``, ``exp``, ...) and the CasADi
-  helpers with a branch are made per lane through the same scalar
-  function, so that each lane computes exactly what the scalar code does;
-  ``sin`` and ``cos`` of one value are computed side by side in one lane
-  loop, which the compiler turns into one ``sincos`` per lane, as it does
-  for the scalar code;
+* with ``vector_math=True`` (what the rollouts use where glibc has it:
+  :func:`vector_math`), the transcendental functions (:data:`VECTOR_MATH`:
+  ``sin``, ``cos``, ``tanh``, ``exp``, ``pow``, ...) are glibc's vector
+  functions (libmvec), four lanes per call on a CPU with AVX2 and two
+  otherwise, and the scalar code they are compared with calls the same
+  functions for one value (:func:`with_vector_math`), so that both compute
+  with one implementation; otherwise every ``math.h`` call is made per lane
+  through libm's scalar function, ``sin`` and ``cos`` of one value side by
+  side in one lane loop, which the compiler turns into one ``sincos`` per
+  lane, as it does for the scalar code. The CasADi helpers with a branch
+  are made per lane through the same scalar function;
 * ``fmin`` and ``fmax`` (the saturation clamps: about 130 per closed-loop
   step) are vector selections with glibc's x86-64 rules (a tie gives the
   second argument, a quiet NaN the other argument, two NaNs the first;
@@ -31,9 +36,14 @@ Compiled without contraction of ``a*b+c`` into fused multiply-adds
 (``-ffp-contract=off``, which the scalar build's flags give on x86-64
 without ``-mfma``), lane ``l`` of the result is bitwise the scalar
 function of lane ``l``'s inputs (``tests/test_lanes.py`` checks it on
-the closed-loop steps of NTSMC in the AVX2 build and CTC in the baseline
-build at four ticks of a real run, on fmin/fmax and sin/cos special
-values, and on whole batched rollouts of NTSMC, PID and SMC). Where the compiler lacks vector
+the closed-loop steps of NTSMC and CTC in the AVX2 and baseline builds,
+with libm and with glibc's vector math in both its widths, at four ticks
+of a real run, on fmin/fmax and sin/cos special values, on every vector
+function within 4 ulp of the exact result, and on whole batched rollouts
+of NTSMC, PID and SMC). glibc's four-lane and two-lane functions differ
+in the last bit for some arguments (sin: about 9 % of them), as libm's
+FMA and non-FMA builds do: a rollout's numbers are those of its CPU's
+class (AVX2 or not), scalar and lanes alike. Where the compiler lacks vector
 extensions for W the code still compiles, lowered to narrower registers
 or scalars: slower, never wrong, and never an instruction the CPU lacks
 unless the build asks for one (``-mavx2``).
@@ -98,7 +108,7 @@ _RULES = [
     (re.compile(rf"\(({_LOCAL})(<|<=|==|!=)({_LOCAL})\)"), lambda m, W: f"mm_bool({m[1]}{m[2]}{m[3]})"),
     (re.compile(rf"\(!({_LOCAL})\)"), lambda m, W: f"mm_bool({m[1]}==0)"),
     (re.compile(rf"casadi_sq\(({_LOCAL})\)"), lambda m, W: f"({m[1]}*{m[1]})"),
-    (re.compile(rf"casadi_(fmin|fmax|fabs|sign)\(({_LOCAL})(?:,({_LOCAL}))?\)"),
+    (re.compile(rf"casadi_(fmin|fmax|fabs|sign|expm1|log1p|hypot)\(({_LOCAL})(?:,({_LOCAL}))?\)"),
      lambda m, W: f"mm_{m[1]}({m[2]}{', ' + m[3] if m[3] else ''})"),
     (re.compile(rf"({'|'.join(MATH_CALLS)})\(({_LOCAL})\)"), lambda m, W: f"mm_{m[1]}({m[2]})"),
     (re.compile(rf"({'|'.join(MATH_CALLS2)})\(({_LOCAL}),({_LOCAL})\)"), lambda m, W: f"mm_{m[1]}({m[2]}, {m[3]})"),
@@ -139,9 +149,14 @@ _VECTOR_DECLS = """#if !defined(__x86_64__) || !defined(__GLIBC__)
 typedef double mm_v2 __attribute__((vector_size(16)));
 typedef double mm_v4 __attribute__((vector_size(32)));
 static int mm_has_avx2;
+/* MMGEN_NO_AVX2 takes the two-lane functions on every CPU (the same numbers with and without AVX2). */
 __attribute__((constructor)) static void mm_read_cpu(void) {
+#ifdef MMGEN_NO_AVX2
+  mm_has_avx2 = 0;
+#else
   __builtin_cpu_init();
   mm_has_avx2 = __builtin_cpu_supports("avx2") != 0;
+#endif
 }
 """ + "".join(f"mm_v2 _ZGVbN2v_{f}(mm_v2);\nMM_AVX2 mm_v4 _ZGVdN4v_{f}(mm_v4);\n" for f in VECTOR_MATH) + "".join(
     f"mm_v2 _ZGVbN2vv_{f}(mm_v2, mm_v2);\nMM_AVX2 mm_v4 _ZGVdN4vv_{f}(mm_v4, mm_v4);\n" for f in VECTOR_MATH2)
@@ -193,9 +208,11 @@ def with_vector_math(source: str) -> str:
     LanesError
         The source has no CasADi function body.
     """
-    at = source.find("static int casadi_f0(")
-    if at < 0:
+    if "static int casadi_f0(" not in source:
         raise LanesError("the source has no CasADi function body (static int casadi_f0)")
+    # After the includes, before CasADi's helpers (its casadi_expm1 calls expm1, ...).
+    includes = list(re.finditer(r"^#include .*\n", source, re.M))
+    at = includes[-1].end() if includes else 0
     wrap = "".join(
         f"MM_AVX2 __attribute__((noinline)) static double mmd1_{f}(double x) {{ mm_v4 a = {{x, x, x, x}}; "
         f"a = _ZGVdN4v_{f}(a); return a[0]; }}\n"
@@ -308,7 +325,7 @@ def lanes_source(source: str, name: str, lanes: int, clones: tuple[str, ...] = (
     name : str
         The C symbol of the lane function (a C identifier).
     lanes : int
-        W, the lanes: 1 to 16.
+        W, the lanes: 1, 2, 4, 8 or 16.
     clones : tuple of str
         x86-64 targets to compile the function for besides the baseline (e.g. ``("avx2",)``), chosen
         when the library loads by what the CPU has (GCC's ``target_clones``, glibc's ifunc): a CPU
@@ -333,8 +350,9 @@ def lanes_source(source: str, name: str, lanes: int, clones: tuple[str, ...] = (
     LanesError
         A statement outside the grammar the rewrite knows, or a bad ``name`` or ``lanes``.
     """
-    if not isinstance(lanes, int) or not 1 <= lanes <= 16:
-        raise LanesError(f"lanes must be an integer in [1, 16], got {lanes!r}")
+    if not isinstance(lanes, int) or lanes not in (1, 2, 4, 8, 16):
+        # GCC's vector types have a power of two of components.
+        raise LanesError(f"lanes must be 1, 2, 4, 8 or 16, got {lanes!r}")
     if not re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", name or ""):
         raise LanesError(f"the lane function's name must be a C identifier, got {name!r}")
     for t in clones:
