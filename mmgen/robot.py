@@ -342,7 +342,8 @@ class Robot:
                          payload_index=self.layout.payload_index, dt=dt, substeps=substeps, steps=steps,
                          backend=backend)
 
-    def plant(self, *, dt: float, substeps: int = 1, backend: str = "c", friction: bool = True) -> PlantRollout:
+    def plant(self, *, dt: float, substeps: int = 1, backend: str = "c", friction: bool = True,
+              vector_math: bool | None = None) -> PlantRollout:
         """The plant alone, torques in and states out (:class:`~mmgen.sim.PlantRollout`), any joint types.
 
         RK4 on the joint models' manifold (quaternions stay unit), the torque held over each period.
@@ -357,13 +358,16 @@ class Robot:
             ``c``: the step compiled (cached); ``casadi``: CasADi's virtual machine.
         friction : bool
             Whether the joints' friction (from the parameter vector) acts.
+        vector_math : bool or None
+            Glibc's vector math for ``sin``, ``tanh``, ... (default: where glibc has it) or libm
+            (:class:`~mmgen.sim.PlantRollout`).
 
         Examples
         --------
         >>> plant = robot.plant(dt=1e-3)                         # doctest: +SKIP
         >>> run = plant.run(robot.neutral(), np.zeros(robot.nv), np.zeros((1000, robot.nv)))  # doctest: +SKIP
         """
-        return PlantRollout(self, dt, substeps, backend, friction)
+        return PlantRollout(self, dt, substeps, backend, friction, vector_math)
 
     def with_params(self, p) -> "Robot":
         """A new robot whose description carries parameter vector ``p``.

@@ -318,3 +318,30 @@ def test_a_step_the_rewrite_cannot_express_is_batched_one_run_after_the_other(mm
     for b, r in enumerate(runs):
         want = P.sim.run("ctc", **r)
         assert got[1][b].q.tobytes() == want.q.tobytes() and got[0][b].tau.tobytes() == want.tau.tobytes()
+
+
+@needs_vector_math
+def test_libm_rollouts_batch_bitwise_too_and_differ_from_vector_math_only_at_round_off(mm_robot, compiler):
+    """``vector_math=False``: libm in the single runs and lane by lane in the batches, bitwise alike; a CTC run
+    (no chattering to amplify round-off) is the vector-math run to 1e-12 over 20 s."""
+    from mmgen.sim.rollout import Simulator
+    from mmgen.study.conditions import prepare
+    from mmgen.study.scenario import PAPER
+    from mmgen.study.tune import start_gains
+    P = prepare(PAPER, mm_robot, "c")
+    s = P.sim
+    libm = Simulator(s.reg, name=s.name, payload_index=s.payload_index, dt=s.dt, substeps=s.substeps,
+                     steps=s.steps, vector_math=False)
+    assert s.vector_math and not libm.vector_math
+    g = start_gains(PAPER, mm_robot, P)["ctc"].to_vector(mm_robot.n)
+    runs = [dict(x0=P.x0, ref=P.R, noise=P.noise, payload=P.payload, p_true=P.p_true, p_nom=mm_robot.params,
+                 gains=g * f, env=P.env, limits=P.limits) for f in (0.9, 1.2)]
+    batch = libm.run_batch("ctc", runs)
+    for b, r in enumerate(runs):
+        one = libm.run("ctc", **r)
+        for f in FIELDS:
+            assert getattr(batch[b], f).tobytes() == getattr(one, f).tobytes(), (b, f)
+        vec = s.run("ctc", **r)
+        assert vec.q.tobytes() != one.q.tobytes()  # another implementation of sin, tanh, ...
+        np.testing.assert_allclose(vec.q, one.q, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(vec.tau, one.tau, rtol=1e-9, atol=1e-9)

@@ -367,7 +367,7 @@ def write_markdown(rep: dict, path: Path, command: str, robot_name: str = "mobil
         ``path``.
     """
     L = (_header(rep, command) + _table(rep) + _goals(rep) + _scaling(rep) + _floating(rep) + _derivatives(rep)
-         + _gradients(rep) + _mujoco(rep) + _campaigns(rep) + _profile(rep, robot_name))
+         + _gradients(rep) + _mujoco(rep) + _lanes(rep) + _campaigns(rep) + _profile(rep, robot_name))
     return atomic_write(path, "\n".join(L) + "\n")
 
 
@@ -600,6 +600,13 @@ def _mujoco(rep: dict) -> list[str]:
     return mujoco_markdown(rep)
 
 
+def _lanes(rep: dict) -> list[str]:
+    if "lanes" not in rep:  # a report of an mmgen without the section
+        return []
+    from .lanes import lanes_markdown
+    return lanes_markdown(rep)
+
+
 def update_markdown_section(path: Path, lines: list[str], follows: tuple = ("## Tuning and sweeps",
                                                                              "## Where the operations of a step go")
                             ) -> Path:
@@ -641,12 +648,13 @@ def update_markdown_section(path: Path, lines: list[str], follows: tuple = ("## 
 
 
 def floating_main(argv=None) -> int:
-    """Measure one section (floating base, derivatives, gradients, tuning, MuJoCo) alone and write only it into a file.
+    """Measure one section (floating base, derivatives, gradients, tuning, MuJoCo, lanes) alone and write only it.
 
     ``python -m mmgen.bench.report --markdown BENCHMARKS.md`` (the floating base, about 10 minutes on 2
     cores); ``--section derivatives`` the analytic derivatives; ``--section gradients`` the gradients of a
     rollout; ``--section tuning`` the tuning time and the sweep (about 10 minutes); ``--section mujoco``
-    the plant against MuJoCo (about 2 minutes); see ``--help``.
+    the plant against MuJoCo (about 2 minutes); ``--section lanes`` batched rollouts in SIMD lanes and the sweep
+    (about 4 minutes); see ``--help``.
 
     Parameters
     ----------
@@ -663,6 +671,8 @@ def floating_main(argv=None) -> int:
     from .floating import SECTION_TITLE, floating_section
     from .gradients import SECTION_TITLE as GRAD_TITLE
     from .gradients import gradients_markdown, gradients_section
+    from .lanes import SECTION_TITLE as LANES_TITLE
+    from .lanes import lanes_markdown, lanes_section
     from .mujoco_anchor import SECTION_TITLE as MUJOCO_TITLE
     from .mujoco_anchor import mujoco_markdown, mujoco_section
     from .suite import _machine
@@ -670,15 +680,17 @@ def floating_main(argv=None) -> int:
     from .tuning import tuning_markdown, tuning_section
     ap = argparse.ArgumentParser(prog="python -m mmgen.bench.report",
                                  description=f"Measure the '{SECTION_TITLE}' section of BENCHMARKS.md alone.")
-    ap.add_argument("--section", choices=("floating", "derivatives", "gradients", "tuning", "mujoco"),
+    ap.add_argument("--section", choices=("floating", "derivatives", "gradients", "tuning", "mujoco", "lanes"),
                     default="floating",
                     help=f"the section: floating ('{SECTION_TITLE}', default), derivatives ('{DERIV_TITLE}'), "
-                         f"gradients ('{GRAD_TITLE}'), tuning ('{TUNE_TITLE}') or mujoco ('{MUJOCO_TITLE}')")
+                         f"gradients ('{GRAD_TITLE}'), tuning ('{TUNE_TITLE}'), mujoco ('{MUJOCO_TITLE}') or lanes "
+                         f"('{LANES_TITLE}')")
     ap.add_argument("--quick", action="store_true", help="without talos_reduced and the larger trees (floating); "
                                                           "fewer robots and timing rounds (derivatives); the "
                                                           "adjoint rows only (gradients); a 2 s scenario, 2 "
                                                           "evaluations per gain and no sweep (tuning); a 5 s "
-                                                          "scenario and 16 runs per batch (mujoco)")
+                                                          "scenario and 16 runs per batch (mujoco); CTC only, 2 s "
+                                                          "runs, 2 rounds, no sweep (lanes)")
     ap.add_argument("--markdown", metavar="FILE", help="replace (or add) this section in FILE, the rest untouched")
     ap.add_argument("--json", metavar="FILE", help="write the measurements as JSON")
     ap.add_argument("--no-cold", action="store_true", help="skip the cold builds")
@@ -697,12 +709,14 @@ def floating_main(argv=None) -> int:
         rep = {**_machine(), "gradients": gradients_section(args.quick)}
     elif args.section == "mujoco":
         rep = {**_machine(), "mujoco": mujoco_section(args.quick)}
+    elif args.section == "lanes":
+        rep = {**_machine(), "lanes": lanes_section(args.quick)}
     else:
         rep = {**_machine(), "tuning": tuning_section(args.quick)}
     command = ("python -m mmgen.bench.report" + ("" if args.section == "floating" else f" --section {args.section}")
                + (" --quick" if args.quick else "") + (f" --markdown {args.markdown}" if args.markdown else ""))
     render = {"floating": floating_markdown, "derivatives": derivatives_markdown, "gradients": gradients_markdown,
-              "tuning": tuning_markdown, "mujoco": mujoco_markdown}
+              "tuning": tuning_markdown, "mujoco": mujoco_markdown, "lanes": lanes_markdown}
     lines = render[args.section](rep, command)
     print("\n".join(lines))
     if rep[args.section].get("available") is False:

@@ -44,6 +44,7 @@ from .cases import (
 from .derivatives import derivatives_section
 from .floating import floating_section
 from .gradients import gradients_section
+from .lanes import lanes_section
 from .mujoco_anchor import mujoco_section
 from .scaling import SCALING_NS, cold_build, scaling
 from .tuning import tuning_section
@@ -306,6 +307,8 @@ def run_suite(robot_name: str = "mobile_manipulator", quick: bool = False, seed:
     grads = gradients_section(quick)
     log.info("the plant against MuJoCo")
     extra = {"mujoco": mujoco_section(quick)}
+    log.info("batched rollouts in SIMD lanes")
+    extra["lanes"] = lanes_section(quick)
     if not quick:  # the tuning of every controller (several minutes); the sweep is a row of the main table
         log.info("tuning time")
         extra["tuning"] = tuning_section(sweep=False)

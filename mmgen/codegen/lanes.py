@@ -63,7 +63,7 @@ from ..errors import MmgenError
 from .build import CFLAGS
 
 __all__ = ["lanes_source", "LanesError", "MATH_CALLS", "LANE_FLAGS", "LANES", "LANE_CLONES", "VECTOR_MATH",
-           "VECTOR_MATH_LIBS", "vector_math", "with_vector_math", "rollout_math"]
+           "VECTOR_MATH_LIBS", "vector_math", "with_vector_math", "rollout_math", "resolve_vector_math", "math_libs"]
 
 log = logging.getLogger(__name__)
 
@@ -228,17 +228,43 @@ def with_vector_math(source: str) -> str:
             + _VECTOR_DECLS + wrap + source[at:])
 
 
-def rollout_math(source: str) -> tuple[str, tuple[str, ...]]:
-    """Scalar rollout C and the libraries it links with: :func:`with_vector_math` where :func:`vector_math`.
+def resolve_vector_math(wanted: bool | None) -> bool:
+    """A rollout's choice of math: ``None`` is :func:`vector_math`; True where it is missing is an error.
+
+    Parameters
+    ----------
+    wanted : bool or None
+
+    Returns
+    -------
+    bool
+
+    Raises
+    ------
+    ValueError
+        ``wanted`` is True and this machine has no glibc vector math.
+    """
+    if wanted is None:
+        return vector_math()
+    if wanted and not vector_math():
+        raise ValueError("vector_math=True needs glibc's vector math (libmvec: glibc 2.35 or later on x86-64), "
+                         "which this machine lacks")
+    return bool(wanted)
+
+
+def rollout_math(source: str, enabled: bool) -> tuple[str, tuple[str, ...]]:
+    """Scalar rollout C and the libraries it links with: :func:`with_vector_math` if ``enabled``.
 
     Every compiled rollout (closed loop, plant alone, the adjoint's backward pass) passes its scalar code
-    through this, and its lanes use ``lanes_source(..., vector_math=vector_math())``, so that they all
-    compute with one implementation of each function.
+    through this, and its lanes use ``lanes_source(..., vector_math=enabled)`` with the libraries of
+    :func:`math_libs`, so that they all compute with one implementation of each function.
 
     Parameters
     ----------
     source : str
         CasADi's generated C, in double precision.
+    enabled : bool
+        Glibc's vector math (:func:`resolve_vector_math`), else libm as CasADi's code calls it.
 
     Returns
     -------
@@ -246,9 +272,12 @@ def rollout_math(source: str) -> tuple[str, tuple[str, ...]]:
     libs : tuple of str
         For :func:`mmgen.codegen.build.compiled_library`.
     """
-    if vector_math():
-        return with_vector_math(source), VECTOR_MATH_LIBS
-    return source, ()
+    return (with_vector_math(source) if enabled else source), math_libs(enabled)
+
+
+def math_libs(enabled: bool) -> tuple[str, ...]:
+    """The libraries rollout code links with besides libm: :data:`VECTOR_MATH_LIBS` if ``enabled``."""
+    return VECTOR_MATH_LIBS if enabled else ()
 
 
 def _vector_helpers(W: int) -> str:

@@ -36,11 +36,11 @@ from ..codegen.lanes import (
     LANE_CLONES,
     LANE_FLAGS,
     LANES,
-    VECTOR_MATH_LIBS,
     LanesError,
     lanes_source,
+    math_libs,
+    resolve_vector_math,
     rollout_math,
-    vector_math,
 )
 from ..errors import SimulationDiverged
 from ..model.joints import CASADI_OPS, joint_model
@@ -238,20 +238,31 @@ class PlantRollout:
         ``c`` (default): the step generated as C and compiled (cached); ``casadi``: CasADi's virtual machine.
     friction : bool
         Whether the joints' friction acts.
+    vector_math : bool or None
+        ``c`` backend: glibc's vector math for the transcendental functions, single and batched runs alike,
+        or (False) libm; default: where glibc has it (:class:`mmgen.sim.Simulator` says more).
     """
 
-    def __init__(self, robot, dt: float, substeps: int = 1, backend: str = "c", friction: bool = True):
+    def __init__(self, robot, dt: float, substeps: int = 1, backend: str = "c", friction: bool = True,
+                 vector_math: bool | None = None):
         if not dt > 0 or int(substeps) != substeps or substeps < 1:
             raise ValueError(f"need dt > 0 and a whole substeps >= 1, got dt {dt!r}, substeps {substeps!r}")
         if backend not in ("c", "casadi"):
             raise ValueError(f"backend must be 'c' or 'casadi', got {backend!r}")
         self.robot, self.dt, self.substeps, self.backend = robot, float(dt), int(substeps), backend
+        self._vector_math = vector_math if vector_math is None else resolve_vector_math(vector_math)
         self.step = build_plant_step(robot.spec, robot.registry("inputs"), dt, int(substeps), friction)
         self._maps: dict = {}
         self._step_c = None
         self._loop = None      # (scalar function, batch function, sz_w, sz_iw, library) of the C tick loop
         self._lanes = False    # (lane function, library), None where the rewrite refused the tick; False: not built
         self._tick_source = None
+
+    @property
+    def vector_math(self) -> bool:
+        """Whether the compiled rollouts compute with glibc's vector math (see the class's parameters)."""
+        self._vector_math = resolve_vector_math(self._vector_math)
+        return self._vector_math
 
     def _tick(self) -> ca.Function:
         """``x_next = tick(x, tau, p)`` with ``x = (q, v)``: one period of :attr:`step` on one state vector."""
@@ -292,7 +303,7 @@ class PlantRollout:
                                                     "np": npar, "sz_arg": max(f.sz_arg(), f.n_in()),
                                                     "sz_res": max(f.sz_res(), f.n_out()),
                                                     "sz_w": max(f.sz_w(), 1), "sz_iw": max(f.sz_iw(), 1)})
-            code, libs = rollout_math(code)
+            code, libs = rollout_math(code, self.vector_math)
             lib = ctypes.CDLL(str(compiled_library(loop, code, libs=libs)))
             # iw is casadi_int, which mmgen's builds define as long long (CFLAGS).
             D, I = ctypes.POINTER(ctypes.c_double), ctypes.POINTER(ctypes.c_longlong)
@@ -324,7 +335,7 @@ class PlantRollout:
             name = self.robot.name
             try:
                 lane_code = lanes_source(code, f"{name}_plant_lanes_tick", LANES, LANE_CLONES,
-                                         vector_math=vector_math())
+                                         vector_math=self.vector_math)
             except LanesError as exc:
                 log.warning("%s: batched plant rollouts run one after the other, not in SIMD lanes (%s)", name, exc)
                 self._lanes = None
@@ -333,7 +344,7 @@ class PlantRollout:
             src = lane_code + render("c/plant_lanes.in.c", {
                 "name": loop, "lanes": f"{name}_plant_lanes_tick", "scalar": f"{name}_plant_loop", "W": LANES,
                 "nx": f.size1_in(0), "nv": f.size1_in(1), "np": f.size1_in(2)})
-            lib = ctypes.CDLL(str(compiled_library(loop, src, LANE_FLAGS, VECTOR_MATH_LIBS if vector_math() else ())))
+            lib = ctypes.CDLL(str(compiled_library(loop, src, LANE_FLAGS, math_libs(self.vector_math))))
             D = ctypes.POINTER(ctypes.c_double)
             fn = getattr(lib, loop)
             fn.argtypes = [ctypes.c_int, D, D, D, ctypes.c_int, D]

@@ -32,11 +32,11 @@ from ..codegen.lanes import (
     LANE_CLONES,
     LANE_FLAGS,
     LANES,
-    VECTOR_MATH_LIBS,
     LanesError,
     lanes_source,
+    math_libs,
+    resolve_vector_math,
     rollout_math,
-    vector_math,
 )
 from ..errors import SimulationDiverged
 from ..model.environment import Environment, PlantLimits
@@ -120,15 +120,21 @@ class Simulator:
         ``c``: the step generated as C and driven by the compiled C loop
         (default); ``casadi``: the step under mapaccum in CasADi's virtual
         machine (slower, no compiler needed).
+    vector_math : bool or None
+        ``c`` backend: compute ``sin``, ``cos``, ``tanh``, ``exp``, ``pow``, ... by glibc's vector math in
+        the single and the batched rollouts alike (:mod:`mmgen.codegen.lanes`; the batches four lanes per
+        call), or (False) by libm, the batches then calling it lane by lane. Default: where glibc has it.
+        Either way each batched run is bitwise its single run; the two choices differ at round-off.
     """
 
     def __init__(self, registry, *, name: str, payload_index: int, dt: float, substeps: int, steps: int,
-                 backend: str = "c"):
+                 backend: str = "c", vector_math: bool | None = None):
         self.reg = registry
         self.name, self.dt, self.substeps, self.steps = name, dt, substeps, steps
         self.n = registry["fd"].function.size1_in(0)
         self.payload_index = payload_index
         self.backend = backend
+        self._vector_math = vector_math if vector_math is None else resolve_vector_math(vector_math)
         self._roll: dict[str, ca.Function] = {}
         self._sens: dict[tuple, ca.Function] = {}
         self._adjoint: dict[tuple, tuple] = {}
@@ -139,6 +145,12 @@ class Simulator:
         self._outs: dict[tuple, list[np.ndarray]] = {}
         self.step_functions = {c: build_step(registry, n=self.n, payload_index=payload_index, controller=c,
                                              dt=dt, substeps=substeps) for c in CONTROLLERS}
+
+    @property
+    def vector_math(self) -> bool:
+        """Whether the compiled rollouts compute with glibc's vector math (see the class's parameters)."""
+        self._vector_math = resolve_vector_math(self._vector_math)
+        return self._vector_math
 
     def rollout_function(self, controller: str) -> ca.Function:
         """The mapaccum of one controller's step over :attr:`steps` ticks (what the ``casadi`` backend runs).
@@ -226,7 +238,7 @@ class Simulator:
                                                    "sz_arg": max(f.sz_arg(), f.n_in()),
                                                    "sz_res": max(f.sz_res(), f.n_out()),
                                                    "sz_w": max(f.sz_w(), 1), "sz_iw": max(f.sz_iw(), 1)})
-            code, libs = rollout_math(code)
+            code, libs = rollout_math(code, self.vector_math)
             lib = ctypes.CDLL(str(compiled_library(loop, code, libs=libs)))
             fn = getattr(lib, loop)
             # iw is casadi_int, which mmgen's builds define as long long (CFLAGS).
@@ -270,7 +282,7 @@ class Simulator:
             lanes = f"{self.name}_lanes_step_{controller}"
             loop = f"{self.name}_lanes_loop_{controller}"
             try:
-                lane_code = lanes_source(code, lanes, LANES, LANE_CLONES, vector_math=vector_math())
+                lane_code = lanes_source(code, lanes, LANES, LANE_CLONES, vector_math=self.vector_math)
             except LanesError as exc:
                 log.warning("%s: batched rollouts of %s run one after the other, not in SIMD lanes (%s)",
                             self.name, controller, exc)
@@ -280,7 +292,7 @@ class Simulator:
                 "name": loop, "lanes": lanes, "step": name, "scalar": f"{self.name}_rollout_loop_{controller}",
                 "W": LANES, "n": n, "nx": nx, "nc": step.size1_in(1), "state_bound": repr(float(STATE_BOUND)),
                 "velocity_bound": repr(float(VELOCITY_BOUND))})
-            lib = ctypes.CDLL(str(compiled_library(loop, src, LANE_FLAGS, VECTOR_MATH_LIBS if vector_math() else ())))
+            lib = ctypes.CDLL(str(compiled_library(loop, src, LANE_FLAGS, math_libs(self.vector_math))))
             fn = getattr(lib, loop)
             D = ctypes.POINTER(ctypes.c_double)
             fn.argtypes = [ctypes.c_int] + [D] * 6 + [ctypes.c_int] + [D] * 6 + [ctypes.POINTER(ctypes.c_int)]
@@ -397,7 +409,7 @@ class Simulator:
                 "nc": rows[1] - rows[0], "ny": sum(log_sizes(self.n).values()),
                 "sz_arg": max(vjp.sz_arg(), vjp.n_in()), "sz_res": max(vjp.sz_res(), vjp.n_out()),
                 "sz_w": max(vjp.sz_w(), 1), "sz_iw": max(vjp.sz_iw(), 1)})
-            code, libs = rollout_math(code)
+            code, libs = rollout_math(code, self.vector_math)
             lib = ctypes.CDLL(str(compiled_library(loop, code, libs=libs)))
             fn = getattr(lib, loop)
             # iw is casadi_int, which mmgen's builds define as long long (CFLAGS).
