@@ -14,7 +14,9 @@ from mmgen.bench import lanes as A
 def test_the_section_checks_the_bits_and_renders_every_row_and_goal():
     sec = A.lanes_section(quick=True)
     c = sec["controllers"]["ctc"]
-    assert set(c["times"]) == {"scalar", "lanes", "scalar_libm", "lanes_libm"}
+    from mmgen.codegen.lanes import vector_math
+    assert set(c["times"]) == ({"scalar", "lanes", "scalar_vector", "lanes_vector"} if vector_math()
+                               else {"scalar", "lanes"})
     assert all(len(v) == sec["rounds"] == 2 for v in c["times"].values())
     rep = {"date": "today", "commit": "abc", "cpu": "cpu", "cores": 2, "lanes": sec}
     lines = A.lanes_markdown(rep)

@@ -359,8 +359,8 @@ class Robot:
         friction : bool
             Whether the joints' friction (from the parameter vector) acts.
         vector_math : bool or None
-            Glibc's vector math for ``sin``, ``tanh``, ... (default: where glibc has it) or libm
-            (:class:`~mmgen.sim.PlantRollout`).
+            Glibc's vector math for ``sin``, ``tanh``, ... (True) or libm (False); None: libm unless
+            the environment sets ``MMGEN_VECTOR_MATH=1`` (:class:`~mmgen.sim.PlantRollout`).
 
         Examples
         --------

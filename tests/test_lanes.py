@@ -209,21 +209,28 @@ def test_vector_math_is_within_four_ulps_and_the_lanes_keep_its_bits(compiler, t
     assert all(g2[lane][0].tobytes() == w2[lane][0].tobytes() for lane in range(2))
 
 
-def test_without_glibcs_vector_math_it_says_so_once_and_calls_libm(monkeypatch, caplog):
-    """No silent fallback: another C library (or an old glibc) is named in one warning."""
-    import logging
+def test_vector_math_is_asked_for_and_refused_by_name_where_missing(monkeypatch):
+    """libm by default; glibc's vector math when asked, by argument or MMGEN_VECTOR_MATH=1, and a clear
+    error (naming what asked) where the C library has none, never a silent fallback."""
     import platform
 
     from mmgen.codegen import lanes as mod
+    monkeypatch.delenv(mod.VECTOR_MATH_ENV, raising=False)
+    assert mod.resolve_vector_math(None) is False and mod.resolve_vector_math(False) is False
+    code, libs = mod.rollout_math("static int casadi_f0(const double** arg) { return 0; }", False)
+    assert libs == () and "_ZGV" not in code
+    monkeypatch.setenv(mod.VECTOR_MATH_ENV, "yes")
+    with pytest.raises(ValueError, match="MMGEN_VECTOR_MATH must be 0 or 1, got 'yes'"):
+        mod.resolve_vector_math(None)
     monkeypatch.setattr(platform, "libc_ver", lambda: ("", ""))
     mod.vector_math.cache_clear()
     try:
-        with caplog.at_level(logging.WARNING, logger="mmgen.codegen.lanes"):
-            assert [mod.vector_math() for _ in range(3)] == [False] * 3
-            code, libs = mod.rollout_math("static int casadi_f0(const double** arg) { return 0; }")
-        assert libs == () and "_ZGV" not in code
-        warned = [r.getMessage() for r in caplog.records]
-        assert len(warned) == 1 and "libm lane by lane" in warned[0] and "unknown C library" in warned[0]
+        assert not mod.vector_math()
+        with pytest.raises(ValueError, match="vector_math=True needs glibc's vector math"):
+            mod.resolve_vector_math(True)
+        monkeypatch.setenv(mod.VECTOR_MATH_ENV, "1")
+        with pytest.raises(ValueError, match="MMGEN_VECTOR_MATH=1 needs glibc's vector math"):
+            mod.resolve_vector_math(None)
     finally:
         mod.vector_math.cache_clear()
 
@@ -322,26 +329,26 @@ def test_a_step_the_rewrite_cannot_express_is_batched_one_run_after_the_other(mm
 
 @needs_vector_math
 def test_libm_rollouts_batch_bitwise_too_and_differ_from_vector_math_only_at_round_off(mm_robot, compiler):
-    """``vector_math=False``: libm in the single runs and lane by lane in the batches, bitwise alike; a CTC run
-    (no chattering to amplify round-off) is the vector-math run to 1e-12 over 20 s."""
+    """Both maths batch bitwise: libm (the default) lane by lane, and glibc's vector math (``vector_math=True``,
+    four lanes per call); a CTC run (no chattering to amplify round-off) is the same in both to 1e-12 over 20 s."""
     from mmgen.sim.rollout import Simulator
     from mmgen.study.conditions import prepare
     from mmgen.study.scenario import PAPER
     from mmgen.study.tune import start_gains
     P = prepare(PAPER, mm_robot, "c")
-    s = P.sim
-    libm = Simulator(s.reg, name=s.name, payload_index=s.payload_index, dt=s.dt, substeps=s.substeps,
-                     steps=s.steps, vector_math=False)
+    libm = P.sim
+    s = Simulator(libm.reg, name=libm.name, payload_index=libm.payload_index, dt=libm.dt, substeps=libm.substeps,
+                  steps=libm.steps, vector_math=True)
     assert s.vector_math and not libm.vector_math
     g = start_gains(PAPER, mm_robot, P)["ctc"].to_vector(mm_robot.n)
     runs = [dict(x0=P.x0, ref=P.R, noise=P.noise, payload=P.payload, p_true=P.p_true, p_nom=mm_robot.params,
                  gains=g * f, env=P.env, limits=P.limits) for f in (0.9, 1.2)]
-    batch = libm.run_batch("ctc", runs)
+    batch, vbatch = libm.run_batch("ctc", runs), s.run_batch("ctc", runs)
     for b, r in enumerate(runs):
-        one = libm.run("ctc", **r)
+        one, vec = libm.run("ctc", **r), s.run("ctc", **r)
         for f in FIELDS:
             assert getattr(batch[b], f).tobytes() == getattr(one, f).tobytes(), (b, f)
-        vec = s.run("ctc", **r)
+            assert getattr(vbatch[b], f).tobytes() == getattr(vec, f).tobytes(), (b, f)
         assert vec.q.tobytes() != one.q.tobytes()  # another implementation of sin, tanh, ...
         np.testing.assert_allclose(vec.q, one.q, rtol=0, atol=1e-12)
         np.testing.assert_allclose(vec.tau, one.tau, rtol=1e-9, atol=1e-9)

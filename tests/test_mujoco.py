@@ -215,3 +215,21 @@ def test_mujoco_rollout_helper_holds_the_torque_over_substeps():
                              U[None], substeps=2)
     run = robot.plant(dt=1e-3, substeps=2).run(q0, np.zeros(robot.nv), U)
     assert np.abs(Q[0] - run.q[1:]).max() < 1e-12 and np.abs(V[0] - run.v[1:]).max() < 1e-10
+
+
+def test_plant_batches_with_glibcs_vector_math_are_bitwise_their_single_runs(plant_batch):
+    """``vector_math=True``: the lanes call glibc's four-lane functions, the single runs the same for one value."""
+    from mmgen.codegen.lanes import vector_math
+    if not vector_math():
+        pytest.skip("no glibc vector math here (glibc 2.35+, x86-64)")
+    robot, libm, Q0, V0, Us = plant_batch
+    plant = robot.plant(dt=1e-3, vector_math=True)
+    assert plant.vector_math and not libm.vector_math
+    runs = plant.run_batch(Q0, V0, Us, threads=2)
+    for b, run in enumerate(runs):
+        one = plant.run(Q0[b], V0[b], Us[b])
+        assert np.array_equal(run.q, one.q) and np.array_equal(run.v, one.v), b
+        # Another implementation of sin, tanh, ...: not libm's bits, the same trajectory to round-off.
+        ref = libm.run(Q0[b], V0[b], Us[b])
+        assert not np.array_equal(one.q, ref.q)
+        np.testing.assert_allclose(one.q, ref.q, rtol=0, atol=1e-9)

@@ -210,19 +210,11 @@ def _shipped_setup(robot):
 #: NTSMC's condition costs and 4.8e-9 in its chattering margin on an Intel Xeon at 2.0 GHz (AVX-512). A change of
 #: behaviour (another search path, a law or model change) moves them by 1e-3 or more.
 ROLLOUT_RTOL = 1e-6
-#: Relative tolerance of the start-up transient's IAE (t < settle). NTSMC's start-up amplifies round-off far more
-#: than the rest of a run does and then forgets it: with glibc's vector math in place of libm (functions within a
-#: few ulp of each other) the end-effector paths of one tuning condition part by up to 7.8e-5 m between 0.01 and
-#: 0.5 s and meet again (3e-8 m by 1 s, 7e-16 m after 5 s; Intel Xeon, 2026-12-18), which moves the recorded
-#: transient IAE by 3.3e-4 while the cost after the window moves by 1.2e-9. The costs and margins above, at
-#: ROLLOUT_RTOL, are what catch a change of behaviour.
-TRANSIENT_RTOL = 1e-3
 
 
 def test_the_shipped_tuned_file_states_what_its_gains_do_on_its_own_conditions(mm_robot):
     """The tuned file's records (chattering budget, start cost, cost and constraint margins of the shipped gains,
-    feasibility) come back from its seed: single rollouts reproduce them to round-off amplified by the closed loop,
-    on any CPU and with libm or glibc's vector math.
+    feasibility) come back from its seed: single rollouts reproduce to round-off on any CPU.
 
     The search that found the gains does not (a derivative-free search over a flat cost amplifies round-off: the
     same options end at gains up to 50 % apart on another CPU or BLAS kernel), so the gains themselves are checked
@@ -263,7 +255,7 @@ def test_the_shipped_tuned_file_states_what_its_gains_do_on_its_own_conditions(m
             assert bool(np.all(ek.cons >= -FEASIBILITY_TOL)) == rec["start_feasible"][k], (c, k)
         # The transient records: rollouts of the tuned gains on the conditions, before the window.
         trs = [transient_terms(P.sim.run(c, **_rollout_kw(cd, mm_robot.params, vs)), cd, opts) for cd in conds]
-        assert rec["transient_iae"] == pytest.approx(np.mean([x["iae"] for x in trs]), rel=TRANSIENT_RTOL), c
+        assert rec["transient_iae"] == pytest.approx(np.mean([x["iae"] for x in trs]), rel=ROLLOUT_RTOL), c
         assert rec["transient_peak_torque"] == pytest.approx(max(x["peak_torque"] for x in trs), rel=ROLLOUT_RTOL)
         # What the file claims of its gains holds: feasible, and well below the start's cost.
         assert rec["feasible"] and np.all(ev.cons >= -FEASIBILITY_TOL), c

@@ -3,17 +3,17 @@
 Per controller, 8 rollouts of the paper scenario (20 s at 1 kHz, the tuner's start gains scaled by 0.8 to 1.5),
 timed in rounds, every method once per round and side by side in time:
 
-* the scalar compiled rollout, one :meth:`mmgen.sim.Simulator.run` per rollout;
-* :meth:`~mmgen.sim.Simulator.run_batch`, 4 rollouts per instruction stream on one thread;
-* both again with libm (``vector_math=False``): the rollouts as they were before glibc's vector math, so that
-  the ratio is also read against the scalar rollout it replaced, not only against a scalar rollout that
-  shares the vector math's cost.
+* the scalar compiled rollout, one :meth:`mmgen.sim.Simulator.run` per rollout, and
+  :meth:`~mmgen.sim.Simulator.run_batch`, 4 rollouts per instruction stream on one thread, both computing
+  with libm (the default);
+* the same two with glibc's vector math (``vector_math=True``), where this machine has it.
 
 A ratio is the median over the rounds of the ratio within a round (this machine's speed drifts within
 minutes). Before timing, every batched run is checked bitwise against its single run, in both builds.
-Outside ``quick``, the ``paper-ranges`` sweep (planning excluded) on the usable cores.
+Outside ``quick``, the ``paper-ranges`` sweep (planning excluded) on the usable cores, with libm and with
+``MMGEN_VECTOR_MATH=1``.
 
-``python -m mmgen.bench.report --section lanes --markdown BENCHMARKS.md`` measures it alone (about 4 minutes
+``python -m mmgen.bench.report --section lanes --markdown BENCHMARKS.md`` measures it alone (about 8 minutes
 on 2 cores of an Intel Xeon at 2.0 GHz; ``--quick``: one controller, 2 s runs, 2 rounds).
 """
 
@@ -44,13 +44,37 @@ GOAL_SINGLE_SECONDS = 0.025
 FACTORS = (0.8, 0.9, 1.0, 1.1, 1.2, 1.3, 1.4, 1.5)
 
 
-def _simulators(P, robot):
-    """The study's simulator (vector math where glibc has it) and one like it computing with libm."""
+def _simulators(P) -> dict:
+    """The study's simulator computing with libm and, where glibc has it, one computing with its vector math."""
+    from ..codegen.lanes import vector_math
     from ..sim.rollout import Simulator
     s = P.sim
-    libm = Simulator(s.reg, name=s.name, payload_index=s.payload_index, dt=s.dt, substeps=s.substeps,
-                     steps=s.steps, vector_math=False)
-    return {"mmgen": s, "libm": libm}
+    kw = dict(name=s.name, payload_index=s.payload_index, dt=s.dt, substeps=s.substeps, steps=s.steps)
+    sims = {"libm": Simulator(s.reg, vector_math=False, **kw)}
+    if vector_math():
+        sims["vector"] = Simulator(s.reg, vector_math=True, **kw)
+    return sims
+
+
+def _sweep(workers: int, vector: bool) -> dict:
+    """The ``paper-ranges`` sweep's run time (planning excluded), its workers computing with libm or not."""
+    import os
+
+    from ..codegen.lanes import VECTOR_MATH_ENV
+    from ..study.sweep import BUILTIN_SWEEPS, plan, run_sweep
+    spec = BUILTIN_SWEEPS["paper-ranges"]
+    old = os.environ.get(VECTOR_MATH_ENV)
+    os.environ[VECTOR_MATH_ENV] = "1" if vector else "0"  # the forked workers inherit it
+    try:
+        pl = plan(spec)
+        with tempfile.TemporaryDirectory(prefix="mmgen-bench-sweep-") as d:
+            res = run_sweep(spec, Path(d) / "sweep", workers=workers, plan_=pl)
+    finally:
+        if old is None:
+            del os.environ[VECTOR_MATH_ENV]
+        else:
+            os.environ[VECTOR_MATH_ENV] = old
+    return {"rollouts": len(res["rows"]), "seconds": res["run_seconds"], "workers": workers}
 
 
 def lanes_section(quick: bool = False) -> dict:
@@ -64,11 +88,12 @@ def lanes_section(quick: bool = False) -> dict:
     Returns
     -------
     dict
-        ``quick``, ``vector_math`` (whether glibc's vector math is in the study's simulator), ``lanes``,
-        ``batch`` (rollouts per controller), ``rounds``, ``steps``, ``controllers`` (per controller: ``times``,
-        seconds per rollout by method over the rounds, methods ``scalar``, ``lanes``, ``scalar_libm``,
-        ``lanes_libm``; ``ratio`` and ``ratio_vs_libm``, medians over rounds of scalar / lanes and
-        scalar_libm / lanes), ``sweep`` (``rollouts``, ``seconds``, ``workers``) or None.
+        ``quick``, ``vector_math`` (whether this machine has glibc's vector math), ``lanes``, ``batch``
+        (rollouts per controller), ``rounds``, ``steps``, ``controllers`` (per controller: ``times``, seconds per
+        rollout by method over the rounds: ``scalar`` and ``lanes`` with libm, ``scalar_vector`` and
+        ``lanes_vector`` with the vector math; ``ratio``, ``ratio_vector`` and ``ratio_vector_vs_libm``,
+        medians over rounds of scalar / lanes, scalar_vector / lanes_vector and scalar / lanes_vector) and
+        ``sweeps`` (``libm`` and ``vector``: ``rollouts``, ``seconds``, ``workers``; empty when quick).
     """
     import dataclasses
 
@@ -82,12 +107,12 @@ def lanes_section(quick: bool = False) -> dict:
     robot = mmgen.load_robot("mobile_manipulator")
     sc = dataclasses.replace(PAPER, duration=2.0) if quick else PAPER
     P = prepare(sc, robot, "c")
-    sims = _simulators(P, robot)
+    sims = _simulators(P)
     starts = start_gains(sc, robot, P)
     controllers = ("ctc",) if quick else tuple(c for c in ("ntsmc", "ctc", "pid", "smc") if c in starts)
     rounds = 2 if quick else 5
-    out = {"quick": quick, "vector_math": sims["mmgen"].vector_math, "lanes": LANES, "batch": len(FACTORS),
-           "rounds": rounds, "steps": P.sim.steps, "controllers": {}, "sweep": None}
+    out = {"quick": quick, "vector_math": "vector" in sims, "lanes": LANES, "batch": len(FACTORS),
+           "rounds": rounds, "steps": P.sim.steps, "controllers": {}, "sweeps": {}}
     for c in controllers:
         g = starts[c].to_vector(robot.n)
         runs = [dict(x0=P.x0, ref=P.R, noise=P.noise, payload=P.payload, p_true=P.p_true, p_nom=robot.params,
@@ -98,10 +123,10 @@ def lanes_section(quick: bool = False) -> dict:
                 if one.q.tobytes() != b.q.tobytes() or one.tau.tobytes() != b.tau.tobytes():
                     raise AssertionError(f"{c} ({name}): a batched run is not bitwise its single run")
         log.info("lanes: %s, %d rounds", c, rounds)
-        times = {m: [] for m in ("scalar", "lanes", "scalar_libm", "lanes_libm")}
+        times = {f"{m}{suffix}": [] for m in ("scalar", "lanes") for suffix in ("", "_vector")[:len(sims)]}
         for _ in range(rounds):
             for name, sim in sims.items():
-                suffix = "" if name == "mmgen" else "_libm"
+                suffix = "" if name == "libm" else "_vector"
                 t0 = time.perf_counter()
                 for r in runs:
                     sim.run(c, **r)
@@ -110,18 +135,17 @@ def lanes_section(quick: bool = False) -> dict:
                 t2 = time.perf_counter()
                 times["scalar" + suffix].append((t1 - t0) / len(runs))
                 times["lanes" + suffix].append((t2 - t1) / len(runs))
-        sc_, la, sl = (np.array(times[m]) for m in ("scalar", "lanes", "scalar_libm"))
-        out["controllers"][c] = {"times": times, "ratio": float(np.median(sc_ / la)),
-                                 "ratio_vs_libm": float(np.median(sl / la))}
+        t = {k: np.array(v) for k, v in times.items()}
+        rec = {"times": times, "ratio": float(np.median(t["scalar"] / t["lanes"]))}
+        if "vector" in sims:
+            rec["ratio_vector"] = float(np.median(t["scalar_vector"] / t["lanes_vector"]))
+            rec["ratio_vector_vs_libm"] = float(np.median(t["scalar"] / t["lanes_vector"]))
+        out["controllers"][c] = rec
     if not quick:
-        from ..study.sweep import BUILTIN_SWEEPS, plan, run_sweep
-        spec = BUILTIN_SWEEPS["paper-ranges"]
         workers = usable_cores()
-        log.info("lanes: the paper-ranges sweep on %d processes", workers)
-        pl = plan(spec)
-        with tempfile.TemporaryDirectory(prefix="mmgen-bench-sweep-") as d:
-            res = run_sweep(spec, Path(d) / "sweep", workers=workers, plan_=pl)
-        out["sweep"] = {"rollouts": len(res["rows"]), "seconds": res["run_seconds"], "workers": workers}
+        for name in sims:
+            log.info("lanes: the paper-ranges sweep on %d processes (%s)", workers, name)
+            out["sweeps"][name] = _sweep(workers, name == "vector")
     return out
 
 
@@ -146,42 +170,53 @@ def lanes_markdown(rep: dict, command: str | None = None) -> list[str]:
         Markdown lines, starting with an empty line and the section's heading.
     """
     sec = rep["lanes"]
+    vec = sec["vector_math"]
     cmd = command or "python -m mmgen.bench.report --section lanes --markdown BENCHMARKS.md"
-    math = ("glibc's vector math (libmvec; the study's rollouts, single and batched)" if sec["vector_math"]
-            else "libm (this machine has no glibc vector math)")
     L = section_head(rep, SECTION_TITLE, cmd, ", **quick**: CTC only, 2 s runs, 2 rounds, so its times mean "
                      "nothing" if sec["quick"] else "") + [
         f"{sec['batch']} closed-loop rollouts per controller ({sec['steps']} ticks each; the tuner's start gains "
         f"scaled by {FACTORS[0]:g} to {FACTORS[-1]:g}), per rollout, median of {sec['rounds']} rounds; every "
         "method ran once per round, side by side. *scalar*: one `Simulator.run` each; *lanes*: one "
         f"`Simulator.run_batch` on one thread, {sec['lanes']} runs per instruction stream, each bitwise its "
-        f"single run (checked before timing). The study computes with {math}; the *libm* columns are the same "
-        "rollouts computing with libm (`vector_math=False`, the lanes then calling it lane by lane): the "
-        "scalar rollout before the vector math. Ratios are medians of the ratios within a round.", "",
-        "| controller | scalar | lanes | lanes vs scalar | scalar, libm | lanes, libm | lanes vs scalar with libm |",
-        "|---|---|---|---|---|---|---|"]
+        "single run (checked before timing). *libm*: the default, libm's functions, the lanes calling them "
+        "lane by lane; *vector math*: `vector_math=True` (or `MMGEN_VECTOR_MATH=1`), glibc's vector functions, "
+        "four lanes per call in the batches and one value per call in the single runs"
+        + ("" if vec else " (not measured: this machine has no glibc vector math)")
+        + ". Ratios are medians of the ratios within a round.", ""]
+    if vec:
+        L += ["| controller | scalar, libm | lanes, libm | lanes vs scalar | scalar, vector math | lanes, vector math "
+              "| lanes vs scalar | vector-math lanes vs libm scalar |", "|---|---|---|---|---|---|---|---|"]
+    else:
+        L += ["| controller | scalar, libm | lanes, libm | lanes vs scalar |", "|---|---|---|---|"]
     for c, s in sec["controllers"].items():
         t = s["times"]
-        L.append(f"| {c.upper()} | {_ms(t['scalar'])} | {_ms(t['lanes'])} | **{s['ratio']:.2f}x** | "
-                 f"{_ms(t['scalar_libm'])} | {_ms(t['lanes_libm'])} | {s['ratio_vs_libm']:.2f}x |")
-    worst = min(s["ratio"] for s in sec["controllers"].values())
-    worst_libm = min(s["ratio_vs_libm"] for s in sec["controllers"].values())
-    single = min(np.median(s["times"]["scalar"]) for s in sec["controllers"].values())
-    L += ["", "| goal | measured | met |", "|---|---|---|",
+        row = f"| {c.upper()} | {_ms(t['scalar'])} | {_ms(t['lanes'])} | {s['ratio']:.2f}x |"
+        if vec:
+            row += (f" {_ms(t['scalar_vector'])} | {_ms(t['lanes_vector'])} | {s['ratio_vector']:.2f}x | "
+                    f"**{s['ratio_vector_vs_libm']:.2f}x** |")
+        L.append(row)
+    cs = sec["controllers"].values()
+    best = "ratio_vector_vs_libm" if vec else "ratio"
+    worst = min(s[best] for s in cs)
+    single = min(np.median(s["times"]["scalar"]) for s in cs)
+    L += ["", "The floor compares the fastest batch (" + ("vector-math lanes" if vec else "libm lanes")
+          + ") with the fastest single rollout (libm's): a batch of one math against single runs of the same math "
+          "would credit the batch with the vector functions' cost for one value.", "",
+          "| goal | measured | met |", "|---|---|---|",
           f"| batched closed-loop throughput per core at least {GOAL_RATIO:g}x the scalar compiled rollout "
-          f"(aim {AIM_RATIO:g}x) | {worst:.2f}x (the slowest controller; {worst_libm:.2f}x against the scalar "
-          "rollout with libm) | " + (("yes" + ("" if worst >= AIM_RATIO else ", the aim not")) if worst >= GOAL_RATIO
-                                     else f"**no**, {worst / GOAL_RATIO:.2f}x the floor") + " |",
-          ]
+          f"(aim {AIM_RATIO:g}x) | {worst:.2f}x (the slowest controller; with libm in both "
+          f"{min(s['ratio'] for s in cs):.2f}x) | "
+          + (("yes" + ("" if worst >= AIM_RATIO else ", the aim not")) if worst >= GOAL_RATIO
+             else f"**no**, {worst / GOAL_RATIO:.2f}x the floor") + " |"]
     if not sec["quick"]:  # 2 s runs say nothing of a 20 s one
         L.append(f"| a single 20 s rollout from Python within {GOAL_SINGLE_SECONDS * 1e3:g} ms | {single * 1e3:.3g} "
-                 "ms (the fastest controller, scalar) | " + ("yes" if single <= GOAL_SINGLE_SECONDS else
-                                                           f"**no**, {single / GOAL_SINGLE_SECONDS:.1f}x the limit")
+                 "ms (the fastest controller, libm) | " + ("yes" if single <= GOAL_SINGLE_SECONDS else
+                                                         f"**no**, {single / GOAL_SINGLE_SECONDS:.1f}x the limit")
                  + " |")
-    sw = sec.get("sweep")
-    if sw:
+    for name, sw in sec.get("sweeps", {}).items():
         ok = sw["seconds"] <= GOAL_SWEEP_SECONDS
         L.append(f"| the `paper-ranges` sweep within {GOAL_SWEEP_SECONDS:g} s on 2 cores, planning excluded | "
-                 f"{sw['seconds']:.3g} s for {sw['rollouts']} rollouts on {sw['workers']} processes | "
+                 f"{sw['seconds']:.3g} s for {sw['rollouts']} rollouts on {sw['workers']} processes, "
+                 + ("libm" if name == "libm" else "`MMGEN_VECTOR_MATH=1`") + " | "
                  + ("yes" if ok else f"**no**, {sw['seconds'] / GOAL_SWEEP_SECONDS:.1f}x the limit") + " |")
     return L

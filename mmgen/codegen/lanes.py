@@ -14,8 +14,8 @@ GCC/Clang vector type of W doubles:
   mask turned into 1.0 or 0.0 per lane, a selection ``(c?x:0)`` a mask
   applied to ``x``'s bits (``+0.0`` where the condition is false, as the
   scalar code gives);
-* with ``vector_math=True`` (what the rollouts use where glibc has it:
-  :func:`vector_math`), the transcendental functions (:data:`VECTOR_MATH`:
+* with ``vector_math=True`` (what the rollouts use when asked:
+  :func:`resolve_vector_math`), the transcendental functions (:data:`VECTOR_MATH`:
   ``sin``, ``cos``, ``tanh``, ``exp``, ``pow``, ...) are glibc's vector
   functions (libmvec), four lanes per call on a CPU with AVX2 and two
   otherwise, and the scalar code they are compared with calls the same
@@ -63,7 +63,8 @@ from ..errors import MmgenError
 from .build import CFLAGS
 
 __all__ = ["lanes_source", "LanesError", "MATH_CALLS", "LANE_FLAGS", "LANES", "LANE_CLONES", "VECTOR_MATH",
-           "VECTOR_MATH_LIBS", "vector_math", "with_vector_math", "rollout_math", "resolve_vector_math", "math_libs"]
+           "VECTOR_MATH_LIBS", "VECTOR_MATH_ENV", "vector_math", "with_vector_math", "rollout_math",
+           "resolve_vector_math", "math_libs"]
 
 log = logging.getLogger(__name__)
 
@@ -164,10 +165,10 @@ __attribute__((constructor)) static void mm_read_cpu(void) {
 
 @functools.cache
 def vector_math() -> bool:
-    """Whether compiled rollouts call glibc's vector math here (glibc 2.35 or later on x86-64).
+    """Whether this machine has glibc's vector math (glibc 2.35 or later on x86-64), which rollouts may use.
 
-    Where they do not, the lanes call libm lane by lane (each lane still bitwise its scalar run, the
-    lanes slower); that is logged once, as a warning.
+    The rollouts use it only when asked (:func:`resolve_vector_math`); otherwise, and always where it is
+    missing, the lanes call libm lane by lane (each lane bitwise its scalar run either way).
 
     Returns
     -------
@@ -180,9 +181,8 @@ def vector_math() -> bool:
         recent = False
     ok = platform.machine().lower() in ("x86_64", "amd64") and libc == "glibc" and recent
     if not ok:
-        log.warning("glibc's vector math (libmvec: glibc 2.35 or later on x86-64) is not available here (%s %s "
-                    "on %s): batched rollouts call libm lane by lane, slower", libc or "unknown C library",
-                    version, platform.machine())
+        log.info("glibc's vector math (libmvec: glibc 2.35 or later on x86-64) is not available here (%s %s on %s)",
+                 libc or "unknown C library", version, platform.machine())
     return ok
 
 
@@ -228,8 +228,19 @@ def with_vector_math(source: str) -> str:
             + _VECTOR_DECLS + wrap + source[at:])
 
 
+#: The environment variable that turns glibc's vector math on for every rollout whose ``vector_math`` is not
+#: given (``1``; ``0`` or unset: libm). It reaches forked sweep and tuning workers; Dask workers need it set
+#: where they run.
+VECTOR_MATH_ENV = "MMGEN_VECTOR_MATH"
+
+
 def resolve_vector_math(wanted: bool | None) -> bool:
-    """A rollout's choice of math: ``None`` is :func:`vector_math`; True where it is missing is an error.
+    """A rollout's choice of math: ``None`` reads :data:`VECTOR_MATH_ENV` (default: libm).
+
+    libm stays the default because glibc's vector functions cost more than libm's for one value (about 1.3 to
+    1.8 times the scalar rollout's time, measured on an Intel Xeon: BENCHMARKS.md, "SIMD lanes for batched
+    rollouts"), while they make the batches 2.7 to 3.5 times faster than the libm scalar rollout: campaigns
+    of many runs gain, single runs lose.
 
     Parameters
     ----------
@@ -242,13 +253,19 @@ def resolve_vector_math(wanted: bool | None) -> bool:
     Raises
     ------
     ValueError
-        ``wanted`` is True and this machine has no glibc vector math.
+        Vector math asked for (``wanted`` True, or the variable ``1``) where this machine has none, or the
+        variable holds something else than ``0`` or ``1``.
     """
+    import os
+    source = "vector_math=True"
     if wanted is None:
-        return vector_math()
+        env = os.environ.get(VECTOR_MATH_ENV, "0").strip()
+        if env not in ("0", "1", ""):
+            raise ValueError(f"{VECTOR_MATH_ENV} must be 0 or 1, got {env!r}")
+        wanted, source = env == "1", f"{VECTOR_MATH_ENV}=1"
     if wanted and not vector_math():
-        raise ValueError("vector_math=True needs glibc's vector math (libmvec: glibc 2.35 or later on x86-64), "
-                         "which this machine lacks")
+        raise ValueError(f"{source} needs glibc's vector math (libmvec: glibc 2.35 or later on x86-64), which "
+                         "this machine lacks")
     return bool(wanted)
 
 
@@ -299,8 +316,8 @@ def _vector_helpers(W: int) -> str:
   for (i = 0; i < {k} && l + i < {W}; ++i) r[l + i] = a[i]; }} return r; }}
 {" ".join(f"MM_V{p}UNARY({f})" for f in VECTOR_MATH)}
 {" ".join(f"MM_V{p}BINARY({f})" for f in VECTOR_MATH2)}
-{attr}MM_INLINE void mm{p}_sincos(mm_vd x, mm_vd* s, mm_vd* c) {{ *s = mm{p}_sin(x); *c = mm{p}_cos(x); }}
-""")
+""" + (f"{attr}MM_INLINE void mm{p}_sincos(mm_vd x, mm_vd* s, mm_vd* c) {{ *s = mm{p}_sin(x); *c = mm{p}_cos(x); }}\n"
+       if "sin" in VECTOR_MATH else ""))
     return "".join(out)
 
 
@@ -310,8 +327,8 @@ def _prelude(W: int, vector: bool = False) -> str:
     binary = " ".join(f"MM_BINARY({f})" for f in MATH_CALLS2
                       if f not in ("fmin", "fmax") and not (vector and f in VECTOR_MATH2))
     vdefs = _vector_helpers(W) if vector else ""
-    sincos = "" if vector else (f"""/* sin and cos of one value in one lane loop: GCC makes it one sincos per lane, as
-   in the scalar code. */
+    sincos = "" if vector and "sin" in VECTOR_MATH else (f"""/* sin and cos of one value in one lane loop: GCC makes it
+   one sincos per lane, as in the scalar code. */
 MM_INLINE void mm_sincos(mm_vd x, mm_vd* s, mm_vd* c) {{ int l;
   for (l = 0; l < {W}; ++l) {{ (*s)[l] = sin(x[l]); (*c)[l] = cos(x[l]); }} }}""")
     return f"""#include <math.h>
@@ -417,7 +434,7 @@ def lanes_source(source: str, name: str, lanes: int, clones: tuple[str, ...] = (
         return head + _clones(clones) + f"MM_CLONES int {name}(const double** arg, double** res) {{\n{text}\n}}\n"
     # The body twice, for baseline x86-64 and for AVX2, each calling its width of glibc's functions, and the
     # choice by the CPU flag the scalar code reads.
-    calls = "|".join((*VECTOR_MATH, *VECTOR_MATH2, "sincos"))
+    calls = "|".join((*VECTOR_MATH, *VECTOR_MATH2, *(("sincos",) if "sin" in VECTOR_MATH else ())))
     text = re.sub(rf"\bmm_({calls})\(", r"MMV(\1)(", text)
     return (head + f"#define MMV(f) mmb_##f\nstatic int {name}_b(const double** arg, double** res) {{\n{text}\n}}\n"
             f"#undef MMV\n#define MMV(f) mmd_##f\nMM_AVX2 static int {name}_d(const double** arg, double** res) "

@@ -240,7 +240,8 @@ class PlantRollout:
         Whether the joints' friction acts.
     vector_math : bool or None
         ``c`` backend: glibc's vector math for the transcendental functions, single and batched runs alike,
-        or (False) libm; default: where glibc has it (:class:`mmgen.sim.Simulator` says more).
+        or (False) libm; None: libm unless the environment sets ``MMGEN_VECTOR_MATH=1``
+        (:class:`mmgen.sim.Simulator` says more).
     """
 
     def __init__(self, robot, dt: float, substeps: int = 1, backend: str = "c", friction: bool = True,

@@ -122,9 +122,11 @@ class Simulator:
         machine (slower, no compiler needed).
     vector_math : bool or None
         ``c`` backend: compute ``sin``, ``cos``, ``tanh``, ``exp``, ``pow``, ... by glibc's vector math in
-        the single and the batched rollouts alike (:mod:`mmgen.codegen.lanes`; the batches four lanes per
-        call), or (False) by libm, the batches then calling it lane by lane. Default: where glibc has it.
-        Either way each batched run is bitwise its single run; the two choices differ at round-off.
+        the single and the batched rollouts alike (True; :mod:`mmgen.codegen.lanes`, the batches four lanes
+        per call: faster batches, slower single runs), or by libm (False), the batches then calling it lane
+        by lane. None: libm unless the environment sets ``MMGEN_VECTOR_MATH=1``
+        (:func:`mmgen.codegen.lanes.resolve_vector_math`). Either way each batched run is bitwise its single
+        run; the two choices differ at round-off.
     """
 
     def __init__(self, registry, *, name: str, payload_index: int, dt: float, substeps: int, steps: int,

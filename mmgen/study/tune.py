@@ -1172,8 +1172,7 @@ def tuned_text(report: TuneReport) -> str:
              f"# The {', '.join(f'[{c}]' for c in report.results)} tables are those of a scenario file; "
              "`mmgen compare --tuned FILE` reads",
              "# them for the `tuned` rule. [tune] records how they were found and [result.*] what the gains do on",
-             "# the conditions of its seed; single rollouts reproduce those records to round-off amplified by the",
-             "# closed loop on any CPU (NTSMC's start-up transient to 1e-3, the rest to 1e-8). Rerunning",
+             "# the conditions of its seed; single rollouts reproduce those records to round-off on any CPU. Rerunning",
              "# the search with the same options gives the same gains on the same machine; on another CPU or BLAS",
              "# kernel it may end elsewhere on a flat cost (round-off is amplified over hundreds of evaluations).", "",
              f"format = {_toml_value(TUNED_FORMAT)}", f"scenario = {_toml_value(report.scenario.name)}", "",
