@@ -204,10 +204,10 @@ def lanes_markdown(rep: dict, command: str | None = None) -> list[str]:
           "would credit the batch with the vector functions' cost for one value.", "",
           "| goal | measured | met |", "|---|---|---|",
           f"| batched closed-loop throughput per core at least {GOAL_RATIO:g}x the scalar compiled rollout "
-          f"(aim {AIM_RATIO:g}x) | {worst:.2f}x (the slowest controller; with libm in both "
+          f"(aim {AIM_RATIO:g}x) | {worst:.3f}x (the slowest controller; with libm in both "
           f"{min(s['ratio'] for s in cs):.2f}x) | "
           + (("yes" + ("" if worst >= AIM_RATIO else ", the aim not")) if worst >= GOAL_RATIO
-             else f"**no**, {worst / GOAL_RATIO:.2f}x the floor") + " |"]
+             else f"**no**, {worst / GOAL_RATIO:.3f}x the floor") + " |"]
     if not sec["quick"]:  # 2 s runs say nothing of a 20 s one
         L.append(f"| a single 20 s rollout from Python within {GOAL_SINGLE_SECONDS * 1e3:g} ms | {single * 1e3:.3g} "
                  "ms (the fastest controller, libm) | " + ("yes" if single <= GOAL_SINGLE_SECONDS else
