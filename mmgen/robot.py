@@ -313,7 +313,8 @@ class Robot:
         funcs = self.registry(mode, derivatives=derivatives, steps=steps).functions()
         return Dynamics(funcs, self.n, defaults, mode, "casadi", RoutedFunctions(funcs))
 
-    def simulator(self, *, dt: float, substeps: int, steps: int, backend: str = "c") -> Simulator:
+    def simulator(self, *, dt: float, substeps: int, steps: int, backend: str = "c",
+                  vector_math: bool | None = None) -> Simulator:
         """A :class:`~mmgen.sim.Simulator` of this robot's closed loops.
 
         Parameters
@@ -325,6 +326,9 @@ class Robot:
         steps : int
             Ticks per rollout.
         backend : {"c", "casadi"}
+        vector_math : bool or None
+            Glibc's vector math (True) or libm (False) in the compiled rollouts; None: libm unless the
+            environment sets ``MMGEN_VECTOR_MATH=1`` (:class:`~mmgen.sim.Simulator`).
 
         Raises
         ------
@@ -340,7 +344,7 @@ class Robot:
                              f"robot.plant(dt=...).track(controller, q0, v0, reference) for a closed loop")
         return Simulator(self.registry("inputs", controllers=True), name=self.name,
                          payload_index=self.layout.payload_index, dt=dt, substeps=substeps, steps=steps,
-                         backend=backend)
+                         backend=backend, vector_math=vector_math)
 
     def plant(self, *, dt: float, substeps: int = 1, backend: str = "c", friction: bool = True,
               vector_math: bool | None = None) -> PlantRollout:

@@ -158,10 +158,11 @@ def _ulps(got: float, exact) -> float:
 
 
 @needs_vector_math
-@pytest.mark.parametrize("no_avx2", [False, True], ids=["four-lane", "two-lane"])
-def test_vector_math_is_within_four_ulps_and_the_lanes_keep_its_bits(compiler, tmp_path, no_avx2):
-    """Every function the rollouts route to glibc's vector math, in two lanes (one call of the two-lane
-    functions; one of the four-lane ones, its last two lanes repeating the second).
+@pytest.mark.parametrize("no_avx2, W", [(False, 2), (True, 2), (False, 8)],
+                         ids=["four-lane-W2", "two-lane-W2", "four-lane-W8"])
+def test_vector_math_is_within_four_ulps_and_the_lanes_keep_its_bits(compiler, tmp_path, no_avx2, W):
+    """Every function the rollouts route to glibc's vector math, in W lanes (W = 2: one call of the two-lane
+    functions, one of the four-lane ones with its last two lanes repeating the second; W = 8: two calls).
 
     The lanes must be bitwise the scalar code through :func:`with_vector_math`, special values
     included, and within the 4 ulp that glibc's manual states for libmvec of the exact result
@@ -175,8 +176,6 @@ def test_vector_math_is_within_four_ulps_and_the_lanes_keep_its_bits(compiler, t
     op = {f: getattr(ca, "power" if f == "pow" else f) for f in names}
     outs = [op[f](x[i], y[i]) if f in VECTOR_MATH2 else op[f](x[i]) for i, f in enumerate(names)]
     fn = ca.Function("f", [x, y], [ca.vertcat(*outs)])
-    src = with_vector_math(function_source("f", fn, "double")[0])
-    assert all(f"_ZGVbN2v_{f}(a)" in src for f in VECTOR_MATH)  # every one goes to glibc's vector functions
     # Each function inside its domain: acosh from 1, log and pow of a positive base, asin/acos/atanh within 1.
     rng = np.random.default_rng(11)
     dom = {"acosh": (1.0, 40.0), "log": (1e-3, 1e3), "log1p": (-0.9, 50.0), "asin": (-1, 1), "acos": (-1, 1),
@@ -184,29 +183,34 @@ def test_vector_math_is_within_four_ulps_and_the_lanes_keep_its_bits(compiler, t
            "sinh": (-300.0, 300.0), "cosh": (-300.0, 300.0), "tan": (-1.5, 1.5), "sin": (-50.0, 50.0),
            "cos": (-50.0, 50.0)}
     lanes = [[np.array([rng.uniform(*dom.get(f, (-8.0, 8.0))) for f in names]), rng.uniform(-3, 3, len(names))]
-             for _ in range(2)]
-    lanes[1][0][:4] = [0.0, -0.0, 1e-310, 3e5]  # zeros, a subnormal and a large argument for sin, cos, tan, asin
+             for _ in range(W)]
+    lanes[1][0][:4] = [3e5, 1e22, 1e-310, -0.0]  # large sin and cos arguments (libmvec's slow path), a subnormal
     exact = {"sin": mpmath.sin, "cos": mpmath.cos, "tan": mpmath.tan, "asin": mpmath.asin, "acos": mpmath.acos,
              "atan": mpmath.atan, "sinh": mpmath.sinh, "cosh": mpmath.cosh, "tanh": mpmath.tanh,
              "asinh": mpmath.asinh, "acosh": mpmath.acosh, "atanh": mpmath.atanh, "exp": mpmath.exp,
              "log": mpmath.log, "erf": mpmath.erf, "expm1": mpmath.expm1, "log1p": mpmath.log1p,
              "pow": mpmath.power, "atan2": mpmath.atan2, "hypot": mpmath.hypot}
-    want, got = _scalar_and_lanes(fn, lanes, tmp_path, vector=True, no_avx2=no_avx2, W=2)
+    want, got = _scalar_and_lanes(fn, lanes, tmp_path, vector=True, no_avx2=no_avx2, W=W)
+    # Neither the scalar code nor the lanes call libm's functions: every call goes to glibc's vector ones.
+    import subprocess
+    syms = set(subprocess.run(["nm", "-D", "--undefined-only", str(tmp_path / "lanes.so")], capture_output=True,
+                              text=True, check=True).stdout.split())
+    syms = {x.split("@")[0] for x in syms}
+    for f in names:
+        v = "vv" if f in VECTOR_MATH2 else "v"
+        assert {f"_ZGVbN2{v}_{f}", f"_ZGVdN4{v}_{f}"} <= syms and f not in syms, f
     worst = {}
-    for lane in range(2):
+    for lane in range(W):
         assert got[lane][0].tobytes() == want[lane][0].tobytes(), lane
         for i, f in enumerate(names):
-            if f == "asin" and lane == 1:  # 3e5 is outside asin's domain
-                assert np.isnan(got[lane][0][i])
-                continue
             a = (mpmath.mpf(lanes[lane][0][i]),) + ((mpmath.mpf(lanes[lane][1][i]),) if f in VECTOR_MATH2 else ())
             worst[f] = max(worst.get(f, 0.0), _ulps(got[lane][0][i], exact[f](*a)))
     assert max(worst.values()) <= 4.0, worst
     # NaN in, NaN out, in one lane only; the other lanes keep their values (no lane reads its neighbour).
     lanes[1][0] = np.full(len(names), np.nan)
-    w2, g2 = _scalar_and_lanes(fn, lanes, tmp_path / "nan", vector=True, no_avx2=no_avx2, W=2)
+    w2, g2 = _scalar_and_lanes(fn, lanes, tmp_path / "nan", vector=True, no_avx2=no_avx2, W=W)
     assert np.isnan(g2[1][0]).all() and g2[0][0].tobytes() == got[0][0].tobytes()
-    assert all(g2[lane][0].tobytes() == w2[lane][0].tobytes() for lane in range(2))
+    assert all(g2[lane][0].tobytes() == w2[lane][0].tobytes() for lane in range(W))
 
 
 def test_vector_math_is_asked_for_and_refused_by_name_where_missing(monkeypatch):
@@ -219,6 +223,9 @@ def test_vector_math_is_asked_for_and_refused_by_name_where_missing(monkeypatch)
     assert mod.resolve_vector_math(None) is False and mod.resolve_vector_math(False) is False
     code, libs = mod.rollout_math("static int casadi_f0(const double** arg) { return 0; }", False)
     assert libs == () and "_ZGV" not in code
+    if mod.vector_math():  # the variable turns it on for every rollout not told otherwise
+        monkeypatch.setenv(mod.VECTOR_MATH_ENV, "1")
+        assert mod.resolve_vector_math(None) is True and mod.resolve_vector_math(False) is False
     monkeypatch.setenv(mod.VECTOR_MATH_ENV, "yes")
     with pytest.raises(ValueError, match="MMGEN_VECTOR_MATH must be 0 or 1, got 'yes'"):
         mod.resolve_vector_math(None)

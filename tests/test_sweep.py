@@ -583,3 +583,29 @@ def test_the_summary_counts_near_ties_as_ties_and_reports_saturation_and_chatter
     assert got == {"N": (1, 1, 0, 0), "C": (1, 0, 1, 0), "P": (0, 0, 0, 1)}
     md = summary_markdown(plan_, rows)
     assert "| tuned | C | 1.5 | 1 | 0.5 | 1 | 0 | 1 | 0 |" in md and "near-ties 2" in md
+
+
+def test_a_sweep_with_glibcs_vector_math_is_another_sweep_and_its_workers_compute_with_it(tmp_path, monkeypatch):
+    """MMGEN_VECTOR_MATH=1 changes the plan's fingerprint (a folder is never resumed under the other math) and
+    the rows, by round-off amplified by the closed loop (1.2e-5 in one run's error RMS here, where it
+    saturates and chatters; 1e-3 would still catch a wrong function); the worker state is kept per math."""
+    from mmgen.codegen.lanes import VECTOR_MATH_ENV, vector_math
+    if not vector_math():
+        pytest.skip("no glibc vector math here (glibc 2.35+, x86-64)")
+    path = _files(tmp_path / "spec")
+    monkeypatch.setenv(VECTOR_MATH_ENV, "0")
+    libm = plan(load_sweep(path))
+    a = run_sweep(load_sweep(path), tmp_path / "libm", workers=1, plan_=libm)
+    monkeypatch.setenv(VECTOR_MATH_ENV, "1")
+    vec = plan(load_sweep(path))
+    assert vec.fingerprint != libm.fingerprint
+    b = run_sweep(load_sweep(path), tmp_path / "vector", workers=1, plan_=vec)
+    ra, rb = _content(a["rows"]), _content(b["rows"])
+    assert len(ra) == len(rb) > 0
+    moved = False
+    for x, y in zip(ra, rb):
+        # Tracking indices; chattering (tau's total variation) of a chattering law moves by 0.7 % here.
+        for k in ("rms_norm", "x_ITAE", "y_RMS", "z_IAE"):
+            assert float(y[k]) == pytest.approx(float(x[k]), rel=1e-3, abs=1e-12), k
+            moved |= y[k] != x[k]
+    assert moved  # the second sweep did compute with the other math (not the first one's cached simulator)

@@ -193,7 +193,7 @@ def lanes_markdown(rep: dict, command: str | None = None) -> list[str]:
         row = f"| {c.upper()} | {_ms(t['scalar'])} | {_ms(t['lanes'])} | {s['ratio']:.2f}x |"
         if vec:
             row += (f" {_ms(t['scalar_vector'])} | {_ms(t['lanes_vector'])} | {s['ratio_vector']:.2f}x | "
-                    f"**{s['ratio_vector_vs_libm']:.2f}x** |")
+                    f"**{s['ratio_vector_vs_libm']:.3g}x** |")
         L.append(row)
     cs = sec["controllers"].values()
     best = "ratio_vector_vs_libm" if vec else "ratio"

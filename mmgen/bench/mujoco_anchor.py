@@ -194,7 +194,7 @@ def agreement(robot: Robot, seconds: float = 20.0, dt: float = 1e-3) -> dict:
     U = open_loop_torques(robot, q0, N, dt)
     runs, diff = {}, {}
     for s in (1, 2):
-        runs[s] = robot.plant(dt=dt, substeps=s).run(q0, v0, U)
+        runs[s] = robot.plant(dt=dt, substeps=s, vector_math=False).run(q0, v0, U)
         Q, _, _ = mujoco_rollout(mujoco_model(robot, dt / s), q0[None], v0[None], U[None], substeps=s)
         diff[str(s)] = float(np.abs(Q[0] - runs[s].q[1:]).max())
     err = float(np.abs(runs[1].q - runs[2].q).max())
@@ -252,7 +252,8 @@ def mujoco_section(quick: bool = False, rounds: int | None = None, batch: int | 
     Q0s = q0 + rng.normal(0.0, 0.05, (B, robot.nq))
     V0s = np.zeros((B, robot.nv))
     Us = np.broadcast_to(U, (B, N, robot.nv)).copy()
-    plant, model = robot.plant(dt=dt), mujoco_model(robot, dt)
+    # libm, whatever MMGEN_VECTOR_MATH says: the section's numbers are the default plant's.
+    plant, model = robot.plant(dt=dt, vector_math=False), mujoco_model(robot, dt)
     plant.run(q0, v0, U)                                   # build (or load) the compiled loops first
     plant.run_batch(Q0s[:5], V0s[:5], Us[:5])
     euler = mujoco_model(robot, dt)

@@ -654,7 +654,7 @@ def floating_main(argv=None) -> int:
     cores); ``--section derivatives`` the analytic derivatives; ``--section gradients`` the gradients of a
     rollout; ``--section tuning`` the tuning time and the sweep (about 10 minutes); ``--section mujoco``
     the plant against MuJoCo (about 2 minutes); ``--section lanes`` batched rollouts in SIMD lanes and the sweep
-    (about 4 minutes); see ``--help``.
+    (about 8 minutes); see ``--help``.
 
     Parameters
     ----------

@@ -85,9 +85,10 @@ MATH_CALLS = ("sin", "cos", "tan", "asin", "acos", "atan", "sinh", "cosh", "tanh
 MATH_CALLS2 = ("pow", "atan2", "fmod", "fmin", "fmax", "copysign", "hypot")
 
 #: The ``math.h`` functions that glibc's vector math library (libmvec, glibc 2.35 or later on x86-64) has in
-#: its two-lane SSE form (``_ZGVbN2v_tanh``, ``_ZGVbN2vv_pow``, ...): with :func:`vector_math`, the lanes
-#: call it for two lanes at a time and the scalar rollout code for one value (:func:`with_vector_math`),
-#: so that each lane stays bitwise its scalar run. The others (``sqrt``, ``fabs``, ``floor``, ``ceil``,
+#: its four-lane AVX2 and two-lane SSE forms (``_ZGVdN4v_tanh``, ``_ZGVbN2v_tanh``, ``_ZGVbN2vv_pow``, ...):
+#: with vector math, the lanes call them four (or, without AVX2, two) lanes at a time and the scalar rollout
+#: code calls the same form for one value (:func:`with_vector_math`), so that each lane stays bitwise its
+#: scalar run. The others (``sqrt``, ``fabs``, ``floor``, ``ceil``,
 #: ``fmod``, ``copysign``) are exact IEEE operations or cheap, and stay libm's.
 VECTOR_MATH = ("sin", "cos", "tan", "asin", "acos", "atan", "sinh", "cosh", "tanh", "asinh", "acosh", "atanh",
                "exp", "log", "erf", "expm1", "log1p")
@@ -187,7 +188,11 @@ def vector_math() -> bool:
 
 
 def with_vector_math(source: str) -> str:
-    """Scalar CasADi C whose :data:`VECTOR_MATH` calls go to lane 0 of glibc's two-lane vector functions.
+    """Scalar CasADi C whose :data:`VECTOR_MATH` calls go to lane 0 of glibc's vector functions.
+
+    The four-lane AVX2 form where the CPU has AVX2 (read once, when the library loads; the C macro
+    ``MMGEN_NO_AVX2``, e.g. ``CC="cc -DMMGEN_NO_AVX2"``, takes the two-lane form on every CPU), the
+    two-lane SSE form otherwise: the choice :func:`lanes_source` makes too.
 
     The scalar rollout code and the lanes (:func:`lanes_source` with ``vector_math=True``) then compute
     every transcendental function by one implementation, so each lane is bitwise its scalar run; glibc's
@@ -208,10 +213,12 @@ def with_vector_math(source: str) -> str:
     LanesError
         The source has no CasADi function body.
     """
-    if "static int casadi_f0(" not in source:
+    body = source.find("static int casadi_f0(")
+    if body < 0:
         raise LanesError("the source has no CasADi function body (static int casadi_f0)")
-    # After the includes, before CasADi's helpers (its casadi_expm1 calls expm1, ...).
-    includes = list(re.finditer(r"^#include .*\n", source, re.M))
+    # After CasADi's includes, before its helpers (its casadi_expm1 calls expm1, ...) and its body: only the
+    # includes before the body count, so that code appended after it cannot move the macros past it.
+    includes = list(re.finditer(r"^#include .*\n", source[:body], re.M))
     at = includes[-1].end() if includes else 0
     wrap = "".join(
         f"MM_AVX2 __attribute__((noinline)) static double mmd1_{f}(double x) {{ mm_v4 a = {{x, x, x, x}}; "
@@ -237,10 +244,13 @@ VECTOR_MATH_ENV = "MMGEN_VECTOR_MATH"
 def resolve_vector_math(wanted: bool | None) -> bool:
     """A rollout's choice of math: ``None`` reads :data:`VECTOR_MATH_ENV` (default: libm).
 
-    libm stays the default because glibc's vector functions cost more than libm's for one value (about 1.3 to
-    1.8 times the scalar rollout's time, measured on an Intel Xeon: BENCHMARKS.md, "SIMD lanes for batched
-    rollouts"), while they make the batches 2.7 to 3.5 times faster than the libm scalar rollout: campaigns
-    of many runs gain, single runs lose.
+    libm stays the default because glibc's vector functions cost more than libm's for one value (single
+    closed-loop rollouts 1.4 times as long, the plant step 1.8 times, measured on an Intel Xeon: BENCHMARKS.md,
+    "SIMD lanes for batched rollouts"), while they make the batches 3.0 to 3.8 times faster than the libm
+    single rollout: campaigns of many runs gain, single runs lose. The choice covers the compiled C loops
+    (single and batched rollouts, the adjoint's backward pass, the plant's torque-array runs); the paths
+    CasADi compiles itself (``Simulator.rollout_function``, the forward sensitivities, the plant's
+    callback and ``track`` runs) call libm.
 
     Parameters
     ----------
@@ -379,9 +389,10 @@ def lanes_source(source: str, name: str, lanes: int, clones: tuple[str, ...] = (
         or C library cannot dispatch (not x86-64, not glibc, Clang before 14). None of these targets
         brings fused multiply-adds unless named (``fma``): the lanes stay bitwise.
     vector_math : bool
-        Compute the :data:`VECTOR_MATH` functions by glibc's two-lane vector functions, two lanes per
-        call; each lane is then bitwise the scalar code passed through :func:`with_vector_math` (not
-        libm's). Link with :data:`VECTOR_MATH_LIBS`. Otherwise lane by lane through libm.
+        Compute the :data:`VECTOR_MATH` functions by glibc's vector functions, four lanes per call where
+        the CPU has AVX2 and two otherwise (the body built for both, whatever ``clones`` says); each lane
+        is then bitwise the scalar code passed through :func:`with_vector_math` (not libm's). Link with
+        :data:`VECTOR_MATH_LIBS`. Otherwise lane by lane through libm.
 
     Returns
     -------

@@ -300,11 +300,11 @@ class PlantRollout:
             code, f = self._source()
             nx, nv, npar = f.size1_in(0), f.size1_in(1), f.size1_in(2)
             loop = f"{self.robot.name}_plant_loop"
+            code, libs = rollout_math(code, self.vector_math)  # CasADi's C alone, before the loop
             code += render("c/plant_rollout.in.c", {"name": loop, "tick": f.name(), "nx": nx, "nv": nv,
                                                     "np": npar, "sz_arg": max(f.sz_arg(), f.n_in()),
                                                     "sz_res": max(f.sz_res(), f.n_out()),
                                                     "sz_w": max(f.sz_w(), 1), "sz_iw": max(f.sz_iw(), 1)})
-            code, libs = rollout_math(code, self.vector_math)
             lib = ctypes.CDLL(str(compiled_library(loop, code, libs=libs)))
             # iw is casadi_int, which mmgen's builds define as long long (CFLAGS).
             D, I = ctypes.POINTER(ctypes.c_double), ctypes.POINTER(ctypes.c_longlong)

@@ -125,8 +125,8 @@ class Simulator:
         the single and the batched rollouts alike (True; :mod:`mmgen.codegen.lanes`, the batches four lanes
         per call: faster batches, slower single runs), or by libm (False), the batches then calling it lane
         by lane. None: libm unless the environment sets ``MMGEN_VECTOR_MATH=1``
-        (:func:`mmgen.codegen.lanes.resolve_vector_math`). Either way each batched run is bitwise its single
-        run; the two choices differ at round-off.
+        (:func:`mmgen.codegen.lanes.resolve_vector_math`, which says which paths it covers). Either way each
+        batched run is bitwise its single run; the two choices differ at round-off.
     """
 
     def __init__(self, registry, *, name: str, payload_index: int, dt: float, substeps: int, steps: int,
@@ -236,11 +236,11 @@ class Simulator:
             name = f"{self.name}_step_{controller}"
             code, f = self._step_source(controller)
             loop = f"{self.name}_rollout_loop_{controller}"
+            code, libs = rollout_math(code, self.vector_math)  # CasADi's C alone, before the loop
             code += render("c/rollout_loop.in.c", {"name": loop, "step": name, "nx": nx, "n": self.n,
                                                    "sz_arg": max(f.sz_arg(), f.n_in()),
                                                    "sz_res": max(f.sz_res(), f.n_out()),
                                                    "sz_w": max(f.sz_w(), 1), "sz_iw": max(f.sz_iw(), 1)})
-            code, libs = rollout_math(code, self.vector_math)
             lib = ctypes.CDLL(str(compiled_library(loop, code, libs=libs)))
             fn = getattr(lib, loop)
             # iw is casadi_int, which mmgen's builds define as long long (CFLAGS).
@@ -406,12 +406,12 @@ class Simulator:
             name = f"{self.name}_vjp_{controller}_{wrt}_{m}"
             code, vjp = function_source(name, adjoint_step(step, self.n, m, rows), "double")
             loop = f"{self.name}_adjoint_loop_{controller}_{wrt}_{m}"
+            code, libs = rollout_math(code, self.vector_math)  # CasADi's C alone, before the loop
             code += render("c/adjoint_loop.in.c", {
                 "name": loop, "step": step.name(), "vjp": name, "n": self.n, "m": m, "nx": 3 * self.n,
                 "nc": rows[1] - rows[0], "ny": sum(log_sizes(self.n).values()),
                 "sz_arg": max(vjp.sz_arg(), vjp.n_in()), "sz_res": max(vjp.sz_res(), vjp.n_out()),
                 "sz_w": max(vjp.sz_w(), 1), "sz_iw": max(vjp.sz_iw(), 1)})
-            code, libs = rollout_math(code, self.vector_math)
             lib = ctypes.CDLL(str(compiled_library(loop, code, libs=libs)))
             fn = getattr(lib, loop)
             # iw is casadi_int, which mmgen's builds define as long long (CFLAGS).

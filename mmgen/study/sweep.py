@@ -80,6 +80,7 @@ from scipy.stats import qmc
 
 from .._system import usable_cores
 from .._version import __version__
+from ..codegen.lanes import resolve_vector_math
 from ..controllers import RandomPerLink, Uniform
 from ..controllers.registry import CONTROLLERS, controller_specs
 from ..errors import OutputError, SimulationDiverged, SpecError
@@ -469,21 +470,24 @@ def plan(spec: SweepSpec, robot=None) -> SweepPlan:
     for p in points:
         if "random_seed" in p and base.uncertainty_range == 0:
             raise SpecError(src, "axes.random_seed", "random factors need the base scenario's uncertainty.range > 0")
+    # The math is part of what a row is (libm and glibc's vector math differ at round-off, more where a run
+    # chatters): a folder resumed under the other one starts afresh instead of mixing rows.
     fp = _hash({"scenario": dataclasses.asdict(base), "robot": robot.spec,
-                "runs": [dataclasses.asdict(r) for r in runs], "version": __version__})
+                "runs": [dataclasses.asdict(r) for r in runs], "version": __version__,
+                **({"vector_math": True} if resolve_vector_math(None) else {})})
     pl = SweepPlan(spec, base, robot.spec, runs, points, fp, notes=notes, chattering_budget=chat_budget)
     pl.keys = [[_hash({"fp": fp, "index": i, "point": p, "run": r.label}) for r in runs]
                for i, p in enumerate(points)]
     return pl
 
 
-def _worker_state(base: Scenario, robot_spec, backend: str):
+def _worker_state(base: Scenario, robot_spec, backend: str, vector_math: bool = False):
     """A worker's robot, reference and simulator for ``base``, built once per process (:func:`worker_cached`)."""
-    key = ("sweep", _hash(dataclasses.asdict(base)), _hash(robot_spec), backend)
-    return worker_cached(key, lambda: _build_state(base, robot_spec, backend))
+    key = ("sweep", _hash(dataclasses.asdict(base)), _hash(robot_spec), backend, bool(vector_math))
+    return worker_cached(key, lambda: _build_state(base, robot_spec, backend, vector_math))
 
 
-def _build_state(base: Scenario, robot_spec, backend: str):
+def _build_state(base: Scenario, robot_spec, backend: str, vector_math: bool = False):
     """Build a worker's robot, reference and simulator, and load the compiled rollouts it will call.
 
     Every registered controller is loaded (a worker process has the registry of the module that started it
@@ -493,7 +497,8 @@ def _build_state(base: Scenario, robot_spec, backend: str):
     from ..sim import resolve
     robot = Robot(robot_spec)
     ref = resolve(robot.registry("inputs"), robot.params, base.path, base.dt)
-    sim = robot.simulator(dt=base.dt, substeps=base.substeps, steps=base.steps, backend=backend)
+    sim = robot.simulator(dt=base.dt, substeps=base.substeps, steps=base.steps, backend=backend,
+                          vector_math=vector_math)
     for c in CONTROLLERS:
         sim.load(c, lanes=True)  # compiled (or loaded from the cache) now, not in the first point
     return robot, ref, sim
@@ -528,7 +533,7 @@ def _variant(base: Scenario, point: dict) -> tuple[Scenario, object]:
 
 
 def run_point(base: Scenario, robot_spec, point: dict, runs: list, keys: list, index: int,
-              backend: str = "c", version: str = __version__) -> list[dict]:
+              backend: str = "c", version: str = __version__, vector_math: bool | None = None) -> list[dict]:
     """Every run of one point: the rows of the table.
 
     Parameters
@@ -546,17 +551,21 @@ def run_point(base: Scenario, robot_spec, point: dict, runs: list, keys: list, i
     backend : {"c", "casadi"}
     version : str
         The client's mmgen version: a worker running another refuses the work.
+    vector_math : bool or None
+        The client's math (:func:`mmgen.codegen.lanes.resolve_vector_math`), which the worker computes with,
+        whatever its own environment says (refused where the worker has no glibc vector math); None: the
+        worker's environment.
 
     Returns
     -------
     list of dict
         One row per run (columns :data:`COLUMNS`).
     """
-    return run_points(base, robot_spec, [point], runs, [keys], [index], backend, version)
+    return run_points(base, robot_spec, [point], runs, [keys], [index], backend, version, vector_math)
 
 
 def run_points(base: Scenario, robot_spec, points: list, runs: list, keys: list, indices: list,
-               backend: str = "c", version: str = __version__) -> list[dict]:
+               backend: str = "c", version: str = __version__, vector_math: bool | None = None) -> list[dict]:
     """Every run of several points (a worker's unit of work): the rows of the table, point by point.
 
     The runs of one controller, over all the points, go in one batched call, which advances them in SIMD
@@ -565,7 +574,7 @@ def run_points(base: Scenario, robot_spec, points: list, runs: list, keys: list,
 
     Parameters
     ----------
-    base, robot_spec, runs, backend, version
+    base, robot_spec, runs, backend, version, vector_math
         As :func:`run_point`.
     points : list of dict
         Axis name -> value, one per point.
@@ -581,7 +590,7 @@ def run_points(base: Scenario, robot_spec, points: list, runs: list, keys: list,
     """
     check_version(version, "sweep")
     from .conditions import condition
-    robot, ref, sim = _worker_state(base, robot_spec, backend)
+    robot, ref, sim = _worker_state(base, robot_spec, backend, resolve_vector_math(vector_math))
     setups = []
     for point in points:
         sc, factor = _variant(base, point)
@@ -970,8 +979,9 @@ def _run(pl: SweepPlan, out: Path, t0: float, done_keys: set, workers, client, b
     nw = n_workers if client is None else sum(client.nthreads().values())  # threads: a point runs on one
     size = max(1, min(LANES, total // (2 * max(1, nw))))
     chunks = [todo[k:k + size] for k in range(0, total, size)]
+    vector_math = resolve_vector_math(None)  # the client's: remote workers compute with it too
     args = [(pl.base, pl.robot_spec, [pl.points[i] for i in ch], pl.runs, [pl.keys[i] for i in ch], ch, backend,
-             __version__) for ch in chunks]
+             __version__, vector_math) for ch in chunks]
     t_run = time.perf_counter()
     if client is not None:
         from distributed import as_completed
@@ -990,7 +1000,7 @@ def _run(pl: SweepPlan, out: Path, t0: float, done_keys: set, workers, client, b
             if "fork" in multiprocessing.get_all_start_methods():
                 # Build the robot and load its compiled rollouts once, here, and fork:
                 # every worker starts with them instead of spending seconds on its own.
-                _worker_state(pl.base, pl.robot_spec, backend)
+                _worker_state(pl.base, pl.robot_spec, backend, vector_math)
                 ctx = multiprocessing.get_context("fork")
             else:
                 ctx = multiprocessing.get_context("spawn")

@@ -717,7 +717,8 @@ def _worker_tuning(robot_spec, sim_args: tuple, backend: str, job: tuple, start,
                    version: str = __version__) -> "ControllerTuning":
     """One search on a Dask worker: the robot, its simulator and each controller's rollouts built once per process.
 
-    ``sim_args`` is (dt, substeps, steps) of the scenario; ``version`` the client's mmgen version (a worker
+    ``sim_args`` is (dt, substeps, steps) of the scenario and the client's math (``vector_math``, which the
+    worker computes with, whatever its own environment says); ``version`` the client's mmgen version (a worker
     running another refuses the work, as a sweep's do).
     """
     check_version(version, "tuning")
@@ -728,8 +729,9 @@ def _worker_tuning(robot_spec, sim_args: tuple, backend: str, job: tuple, start,
 
     def build():
         robot = Robot(robot_spec)
-        dt, substeps, steps = sim_args
-        return robot, robot.simulator(dt=dt, substeps=substeps, steps=steps, backend=backend)
+        dt, substeps, steps, vector_math = sim_args
+        return robot, robot.simulator(dt=dt, substeps=substeps, steps=steps, backend=backend,
+                                      vector_math=vector_math)
 
     key = ("tune", fingerprint(robot_spec), tuple(sim_args), backend)
     robot, sim = worker_cached(key, build)
@@ -763,7 +765,7 @@ def _run_jobs(robot, sim, jobs: list, starts: dict, conds, options, budget, work
     ``jobs`` holds (controller, start index, offset); ``finish(controller, runs)`` is called once all of a
     controller's searches are in; ``evaluations`` gives each controller's budget (for the log). With a Dask
     ``client`` the searches go to its workers instead (``remote``: the robot's spec, the simulator's
-    (dt, substeps, steps) and the backend, from which a worker builds its own).
+    (dt, substeps, steps, vector_math) and the backend, from which a worker builds its own).
     """
     import multiprocessing
     count = Counter(ctrl for ctrl, _, _ in jobs)
@@ -1131,7 +1133,7 @@ def _tune(sc, robot, controllers, options, backend, progress, workers, client, t
     try:
         _run_jobs(robot, P.sim, jobs, starts, conds, options, budget, workers, progress, finish,
                   {c: options.budget_for(k) for c, k in size.items()}, client,
-                  (robot.spec, (sc.dt, sc.substeps, sc.steps), backend))
+                  (robot.spec, (sc.dt, sc.substeps, sc.steps, P.sim.vector_math), backend))
     except KeyboardInterrupt as exc:
         # The controllers tuned before the signal are a partial tuned file's worth (compare runs the others
         # with their paper gains): the caller may write them (``exc.partial``).
