@@ -236,8 +236,8 @@ def with_vector_math(source: str) -> str:
 
 
 #: The environment variable that turns glibc's vector math on for every rollout whose ``vector_math`` is not
-#: given (``1``; ``0`` or unset: libm). It reaches forked sweep and tuning workers; Dask workers need it set
-#: where they run.
+#: given (``1``; ``0`` or unset: libm). Sweeps and tunings pass the client's choice to their workers, forked
+#: or on a Dask cluster.
 VECTOR_MATH_ENV = "MMGEN_VECTOR_MATH"
 
 
@@ -245,9 +245,9 @@ def resolve_vector_math(wanted: bool | None) -> bool:
     """A rollout's choice of math: ``None`` reads :data:`VECTOR_MATH_ENV` (default: libm).
 
     libm stays the default because glibc's vector functions cost more than libm's for one value (single
-    closed-loop rollouts 1.4 times as long, the plant step 1.8 times, measured on an Intel Xeon: BENCHMARKS.md,
-    "SIMD lanes for batched rollouts"), while they make the batches 3.0 to 3.8 times faster than the libm
-    single rollout: campaigns of many runs gain, single runs lose. The choice covers the compiled C loops
+    closed-loop rollouts 1.1 to 1.5 times as long, the plant step 1.8 times, measured on an Intel Xeon:
+    BENCHMARKS.md, "SIMD lanes for batched rollouts"), while they make the batches 3.0 to 3.9 times faster
+    than the libm single rollout: campaigns of many runs gain, single runs lose. The choice covers the compiled C loops
     (single and batched rollouts, the adjoint's backward pass, the plant's torque-array runs); the paths
     CasADi compiles itself (``Simulator.rollout_function``, the forward sensitivities, the plant's
     callback and ``track`` runs) call libm.
