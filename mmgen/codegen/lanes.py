@@ -303,7 +303,17 @@ def rollout_math(source: str, enabled: bool) -> tuple[str, tuple[str, ...]]:
 
 
 def math_libs(enabled: bool) -> tuple[str, ...]:
-    """The libraries rollout code links with besides libm: :data:`VECTOR_MATH_LIBS` if ``enabled``."""
+    """The libraries rollout code links with besides libm: :data:`VECTOR_MATH_LIBS` if ``enabled``.
+
+    Parameters
+    ----------
+    enabled : bool
+        Whether the code calls glibc's vector math.
+
+    Returns
+    -------
+    tuple of str
+    """
     return VECTOR_MATH_LIBS if enabled else ()
 
 
