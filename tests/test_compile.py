@@ -131,3 +131,29 @@ def test_compiler_error_is_shown_whole(cache, tmp_path):
         mcompile.build_shared_library({"broken.c": "int f(void) { return ; }\nint g( {\n"}, tmp_path / "x.so")
     msg = str(exc.value)
     assert "compiling broken.c failed" in msg and "broken.c:2" in msg and "error" in msg
+
+
+def test_a_compiler_refusing_a_speed_flag_builds_without_it_and_says_so_once(cache, tmp_path, monkeypatch, caplog):
+    # A compiler that rejects -fno-semantic-interposition (as some do) but is otherwise the real one.
+    cc = tmp_path / "picky-cc"
+    real = subprocess.run(["sh", "-c", "command -v cc"], capture_output=True, text=True).stdout.strip()
+    cc.write_text("#!/bin/sh\nfor a in \"$@\"; do\n  if [ \"$a\" = -fno-semantic-interposition ]; then\n"
+                  "    echo \"picky-cc: unknown option $a\" >&2; exit 1\n  fi\ndone\n"
+                  f"exec {real} \"$@\"\n")
+    cc.chmod(0o755)
+    monkeypatch.setenv("CC", str(cc))
+    code = "double sq(double x) { return x * x; }\ndouble f(double x) { return sq(x) + 1.0; }\n"
+    with caplog.at_level("WARNING", logger="mmgen.codegen.build"):
+        mcompile.build_shared_library({"a.c": code}, tmp_path / "a.so")
+        mcompile.build_shared_library({"b.c": code + "\n"}, tmp_path / "b.so")
+    said = [r.getMessage() for r in caplog.records if "does not take" in r.getMessage()]
+    # Its group goes whole (inlined fmin calls need -fno-builtin-fmin); the other group stays.
+    group = {"-fno-semantic-interposition", "-fno-builtin-fmin", "-fno-builtin-fmax"}
+    assert len(said) == 1 and all(f in said[0] for f in group) and "-fno-math-errno" not in said[0]
+    assert mcompile.usable_flags(mcompile.find_compiler(), mcompile.CFLAGS) == tuple(
+        f for f in mcompile.CFLAGS if f not in group)
+    assert "-fno-math-errno" in mcompile.CFLAGS
+    import ctypes
+    lib = ctypes.CDLL(str(tmp_path / "b.so"))
+    lib.f.restype, lib.f.argtypes = ctypes.c_double, [ctypes.c_double]
+    assert lib.f(3.0) == 10.0

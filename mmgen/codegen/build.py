@@ -57,15 +57,30 @@ from .emit import AD_PREFIXES, banner, derivatives_source, emit, function_source
 
 __all__ = ["CompilerNotFound", "CompileError", "CacheError", "find_compiler", "cache_dir", "compiled_functions",
            "check_toolchain", "build_shared_library", "compiled_source", "compiled_library", "CFLAGS",
-           "code_fingerprint", "differentiable_function", "DifferentiableFunctions"]
+           "code_fingerprint", "differentiable_function", "DifferentiableFunctions", "SPEED_FLAGS", "SPEED_FLAG_GROUPS",
+           "usable_flags"]
 
 log = logging.getLogger(__name__)
 
+#: Flags that change the machine code but not one result, for the libraries mmgen builds and loads
+#: itself (not the files of ``mmgen generate``), in groups that a compiler must take whole.
+#: ``-fno-semantic-interposition``: in a ``-fPIC`` library GCC may not inline an exported function, since
+#: another library could interpose it, and CasADi's helpers (``casadi_sq``, ``casadi_fmin``, ...) are
+#: exported; each cost a call through the PLT. Inlined, ``fmin(y, x)`` would meet ``fmin(x, y)``, which GCC
+#: takes for the same value (a commutative builtin) although the C library returns its second argument on a
+#: tie of -0 and +0: ``-fno-builtin-fmin``/``-fmax`` keep every call the C library's. ``-fno-math-errno``:
+#: libm calls need not set ``errno``, so ``sqrt`` becomes one instruction (correctly rounded either way).
+#: The built-in robot's 20 s closed-loop rollout ran 1.14x (CTC) and 1.15x (NTSMC) as fast with them (the
+#: median of six rounds' ratios on a 2.0 GHz Xeon), every state bitwise the same. A compiler that refuses
+#: a flag of a group is used without that group, said once (:func:`usable_flags`).
+SPEED_FLAG_GROUPS = (("-fno-semantic-interposition", "-fno-builtin-fmin", "-fno-builtin-fmax"),
+                     ("-fno-math-errno",))
+SPEED_FLAGS = tuple(f for group in SPEED_FLAG_GROUPS for f in group)
 #: Flags of the shared library behind ``backend="c"``. The generated files
 #: default ``casadi_int`` to C's ``int`` (for embedded users); CasADi's loader
 #: (``casadi.external``) reads sparsity patterns as its own 64-bit integer,
 #: so the library loaded into Python is built with that type.
-CFLAGS = ("-std=c99", "-O2", "-fPIC", "-Dcasadi_int=long long")
+CFLAGS = ("-std=c99", "-O2", "-fPIC", "-Dcasadi_int=long long", *SPEED_FLAGS)
 #: A robot's dynamics functions longer than this (bytes of C) compile with :data:`LARGE_CFLAGS`. GCC's
 #: -O2 passes grow faster than the file on long straight-line code and buy nothing there: on solo12
 #: with a free-flyer, C (180 KB) compiled in 4.5 s at -O2 and 2.7 s at -O1, fd (94 KB) in 1.2 and
@@ -74,7 +89,7 @@ CFLAGS = ("-std=c99", "-O2", "-fPIC", "-Dcasadi_int=long long")
 #: solo12 went from 11.7 to 8.7 s, talos_reduced's from 30.6 to 28.3 s. The built-in robot's dynamics
 #: files are all shorter (28 KB at most), so its library is built as before.
 LARGE_SOURCE_BYTES = 32 * 1024
-LARGE_CFLAGS = ("-std=c99", "-O1", "-fPIC", "-Dcasadi_int=long long")
+LARGE_CFLAGS = ("-std=c99", "-O1", "-fPIC", "-Dcasadi_int=long long", *SPEED_FLAGS)
 
 #: Temporaries in the cache older than this (s) are left-overs of killed builds.
 STALE_SECONDS = 3600.0
@@ -123,6 +138,43 @@ def _compiler_id(cc: tuple[str, ...], src: str) -> str:
 
 def _cc_id(cc: list[str]) -> str:
     return _compiler_id(tuple(cc), shlex.join(cc))
+
+
+@functools.cache
+def _refused_flags(cc: tuple[str, ...]) -> frozenset:
+    """The flags of :data:`SPEED_FLAGS` not to give ``cc``: every group with a flag it refuses (warned once)."""
+    refused = set()
+    with tempfile.TemporaryDirectory() as tmp:
+        src = Path(tmp) / "probe.c"
+        src.write_text("int mmgen_probe(void) { return 0; }\n", encoding="ascii")
+        for group in SPEED_FLAG_GROUPS:
+            out = subprocess.run([*cc, "-Werror", *group, "-c", str(src), "-o", str(Path(tmp) / "probe.o")],
+                                 capture_output=True, text=True)
+            if out.returncode != 0:
+                refused.update(group)
+    if refused:
+        log.warning("the C compiler %s does not take %s: mmgen's libraries are built without (the same results, "
+                    "slower calls)", shlex.join(cc), " ".join(f for f in SPEED_FLAGS if f in refused))
+    return frozenset(refused)
+
+
+def usable_flags(cc: list[str], flags: tuple[str, ...]) -> tuple[str, ...]:
+    """``flags`` without those of :data:`SPEED_FLAGS` that the compiler ``cc`` refuses.
+
+    Parameters
+    ----------
+    cc : list of str
+        The compiler (:func:`find_compiler`).
+    flags : tuple of str
+
+    Returns
+    -------
+    tuple of str
+    """
+    if not any(f in SPEED_FLAGS for f in flags):
+        return flags
+    refused = _refused_flags(tuple(cc))
+    return tuple(f for f in flags if f not in refused)
 
 
 def cache_dir() -> Path:
@@ -261,6 +313,8 @@ def build_shared_library(sources: dict[str, str], dest: Path, flags: tuple[str, 
     """
     cc = find_compiler()
     root = _usable_cache()
+    flags = usable_flags(cc, flags)
+    large_flags = usable_flags(cc, large_flags) if large_flags else large_flags
     headers = headers or {}
     header_key = "\0".join(f"{k}\0{headers[k]}" for k in sorted(headers))
     built, objs = [], []
