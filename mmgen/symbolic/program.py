@@ -114,6 +114,41 @@ class Program:
         return sub
 
 
+def _mul(x, y):
+    """``x * y``, without sympy's work when a factor is exactly 0 or 1 (what sympy returns, at no cost).
+
+    Kinematic trees are full of exact zeros and ones (axes, fixed frames, the base at rest): about a
+    third of the products of a floating-base derivation have a zero factor.
+    """
+    if x is ZERO or y is ZERO:
+        return ZERO
+    # A plain Python number keeps sympy's conversion (1 * 0.5 is a sympy Float).
+    if x is ONE and isinstance(y, sp.Basic):
+        return y
+    if y is ONE and isinstance(x, sp.Basic):
+        return x
+    return x * y
+
+
+def _sum(*terms):
+    """``t0 + t1 + ...`` added left to right as Python would, skipping the terms that are exactly 0."""
+    acc = ZERO
+    for t in terms:
+        if t is ZERO:
+            continue
+        acc = t if (acc is ZERO and isinstance(t, sp.Basic)) else acc + t
+    return acc
+
+
+def _diff(x, y):
+    """``x - y`` (sympy's own result when either is exactly 0)."""
+    if y is ZERO and isinstance(x, sp.Basic):
+        return x
+    if x is ZERO and isinstance(y, sp.Basic):
+        return -y
+    return x - y
+
+
 def cross(a, b) -> list:
     """A x b of 3-vectors.
 
@@ -121,7 +156,8 @@ def cross(a, b) -> list:
     ----------
     a, b : sequence of 3 sympy expressions
     """
-    return [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+    return [_diff(_mul(a[1], b[2]), _mul(a[2], b[1])), _diff(_mul(a[2], b[0]), _mul(a[0], b[2])),
+            _diff(_mul(a[0], b[1]), _mul(a[1], b[0]))]
 
 
 def dot(a, b):
@@ -131,7 +167,8 @@ def dot(a, b):
     ----------
     a, b : sequence of sympy expressions
     """
-    return sp.Add(*[x * y for x, y in zip(a, b)])
+    terms = [t for t in (_mul(x, y) for x, y in zip(a, b)) if t is not ZERO]
+    return sp.Add(*terms) if len(terms) > 1 else (terms[0] if terms else ZERO)
 
 
 def mv(R, v) -> list:
@@ -142,7 +179,7 @@ def mv(R, v) -> list:
     R : 3 x 3 nested list
     v : sequence of 3 sympy expressions
     """
-    return [R[r][0] * v[0] + R[r][1] * v[1] + R[r][2] * v[2] for r in range(3)]
+    return [_sum(_mul(R[r][0], v[0]), _mul(R[r][1], v[1]), _mul(R[r][2], v[2])) for r in range(3)]
 
 
 def mtv(R, v) -> list:
@@ -153,7 +190,7 @@ def mtv(R, v) -> list:
     R : 3 x 3 nested list
     v : sequence of 3 sympy expressions
     """
-    return [R[0][c] * v[0] + R[1][c] * v[1] + R[2][c] * v[2] for c in range(3)]
+    return [_sum(_mul(R[0][c], v[0]), _mul(R[1][c], v[1]), _mul(R[2][c], v[2])) for c in range(3)]
 
 
 def mm(A, B) -> list:
@@ -163,7 +200,8 @@ def mm(A, B) -> list:
     ----------
     A, B : 3 x 3 nested lists
     """
-    return [[A[r][0] * B[0][c] + A[r][1] * B[1][c] + A[r][2] * B[2][c] for c in range(3)] for r in range(3)]
+    return [[_sum(_mul(A[r][0], B[0][c]), _mul(A[r][1], B[1][c]), _mul(A[r][2], B[2][c])) for c in range(3)]
+            for r in range(3)]
 
 
 def skew_mul(a, M) -> list:
