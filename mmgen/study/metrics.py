@@ -135,29 +135,42 @@ def limit_indices(roll, dt: float, tracking_from: float = TRACKING_FROM) -> dict
         (the start-up transient left out): ``max_peak_tau_over_limit_tracking`` and ``chattering_tracking``
         (N, :func:`chattering` there).
     """
-    n = roll.q.shape[1]
+    n, N = roll.q.shape[1], roll.q.shape[0]
     effort_ = np.asarray(roll.effort, float)
-    over = np.abs(roll.tau) > effort_[None, :]
-    beyond = (roll.q > np.asarray(roll.upper)[None, :]) | (roll.q < np.asarray(roll.lower)[None, :])
-    overshoot = np.maximum(roll.q - np.asarray(roll.upper)[None, :], np.asarray(roll.lower)[None, :] - roll.q)
-    out = {"peak_tau_over_limit": [], "saturated_percent": [], "longest_saturation_s": [], "limit_contacts": [],
-           "max_overshoot": []}
-    for i in range(n):
-        limited = np.isfinite(effort_[i])
-        out["peak_tau_over_limit"].append(float(np.max(np.abs(roll.tau[:, i])) / effort_[i]) if limited else None)
-        out["saturated_percent"].append(float(100 * over[:, i].mean()))
-        out["longest_saturation_s"].append(float(_longest_run(over[:, i]) * dt))
-        entries = int(np.sum(beyond[1:, i] & ~beyond[:-1, i]) + beyond[0, i])
-        out["limit_contacts"].append(entries)
-        out["max_overshoot"].append(float(max(np.max(overshoot[:, i]), 0.0)))
+    upper, lower = np.asarray(roll.upper, float), np.asarray(roll.lower, float)
+    # A sweep computes this for every rollout: joint by joint over strided columns it cost a tenth of the
+    # rollout. One contiguous row per joint (the transposes) makes every reduction a fast one; counts, maxima
+    # and minima do not depend on the order, so the numbers are those of the column-by-column code.
+    abs_tau = np.abs(roll.tau).T.copy()  # (n, N)
+    qt = np.ascontiguousarray(roll.q.T)
+    peak = abs_tau.max(axis=1)
+    over = abs_tau > effort_[:, None]
+    n_over = np.count_nonzero(over, axis=1)
+    beyond = (qt > upper[:, None]) | (qt < lower[:, None])
+    entries = np.count_nonzero(beyond[:, 1:] & ~beyond[:, :-1], axis=1) + beyond[:, 0]
+    # q - upper rises with q and lower - q falls, rounding included: their maxima over the ticks are those at
+    # the largest and the smallest q.
+    overshoot = np.maximum(qt.max(axis=1) - upper, lower - qt.min(axis=1))
+    longest = [_longest_run(over[i]) if n_over[i] else 0 for i in range(n)]
+    limited = np.isfinite(effort_)
+    out = {"peak_tau_over_limit": [float(peak[i] / effort_[i]) if limited[i] else None for i in range(n)],
+           "saturated_percent": [float(100 * (n_over[i] / N)) for i in range(n)],
+           "longest_saturation_s": [float(longest[i] * dt) for i in range(n)],
+           "limit_contacts": [int(v) for v in entries],
+           "max_overshoot": [float(max(v, 0.0)) for v in overshoot]}
     peaks = [v for v in out["peak_tau_over_limit"] if v is not None]
     out["max_peak_tau_over_limit"] = max(peaks) if peaks else None
     out["max_saturated_percent"] = max(out["saturated_percent"])
     out["total_limit_contacts"] = int(sum(out["limit_contacts"]))
     k0 = int(np.ceil(tracking_from / dt - 1e-9))
-    lim = np.isfinite(effort_)
+    lim = limited
     window = k0 <= len(roll.tau) - 2  # a run too short for the window has no tracking entries
-    out["max_peak_tau_over_limit_tracking"] = float(np.max(np.abs(roll.tau[k0:, lim]) / effort_[lim])) \
-        if lim.any() and window else None
+    if lim.any() and window:
+        # |tau| / effort rises with |tau| for a positive effort: its largest value is the largest |tau|'s.
+        ratio = abs_tau[lim, k0:].max(axis=1) / effort_[lim] if (effort_[lim] > 0).all() \
+            else abs_tau[lim, k0:] / effort_[lim][:, None]
+        out["max_peak_tau_over_limit_tracking"] = float(np.max(ratio))
+    else:
+        out["max_peak_tau_over_limit_tracking"] = None
     out["chattering_tracking"] = chattering(roll.tau[k0:]) if window else None
     return out
