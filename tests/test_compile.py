@@ -134,25 +134,39 @@ def test_compiler_error_is_shown_whole(cache, tmp_path):
 
 
 def test_a_compiler_refusing_a_speed_flag_builds_without_it_and_says_so_once(cache, tmp_path, monkeypatch, caplog):
-    # A compiler that rejects -fno-semantic-interposition (as some do) but is otherwise the real one.
-    cc = tmp_path / "picky-cc"
-    real = subprocess.run(["sh", "-c", "command -v cc"], capture_output=True, text=True).stdout.strip()
-    cc.write_text("#!/bin/sh\nfor a in \"$@\"; do\n  if [ \"$a\" = -fno-semantic-interposition ]; then\n"
+    import shlex
+    # The compiler mmgen would use, wrapped: it refuses -fno-semantic-interposition (as some compilers do)
+    # and logs every command line it runs.
+    real = shlex.join(mcompile.find_compiler())
+    cc, log = tmp_path / "picky cc", tmp_path / "argv.log"
+    cc.write_text("#!/bin/sh\n"
+                  f"printf '%s\\n' \"$*\" >> {shlex.quote(str(log))}\n"
+                  "for a in \"$@\"; do\n  if [ \"$a\" = -fno-semantic-interposition ]; then\n"
                   "    echo \"picky-cc: unknown option $a\" >&2; exit 1\n  fi\ndone\n"
                   f"exec {real} \"$@\"\n")
     cc.chmod(0o755)
-    monkeypatch.setenv("CC", str(cc))
-    code = "double sq(double x) { return x * x; }\ndouble f(double x) { return sq(x) + 1.0; }\n"
-    with caplog.at_level("WARNING", logger="mmgen.codegen.build"):
-        mcompile.build_shared_library({"a.c": code}, tmp_path / "a.so")
-        mcompile.build_shared_library({"b.c": code + "\n"}, tmp_path / "b.so")
+    monkeypatch.setenv("CC", shlex.quote(str(cc)))
+    # A short source counted as large, so that both flag sets are used.
+    monkeypatch.setattr(mcompile, "LARGE_SOURCE_BYTES", 100)
+    code = "double sq(double x);\ndouble f(double x);\ndouble sq(double x) { return x * x; }\n" \
+           "double f(double x) { return sq(x) + 1.0; }\n"
+    big = code + "/*" + "x" * 200 + "*/\n"
+    try:
+        with caplog.at_level("WARNING", logger="mmgen.codegen.build"):
+            mcompile.build_shared_library({"a.c": code}, tmp_path / "a.so")
+            mcompile.build_shared_library({"b.c": code + "\n", "big.c": big.replace("sq", "sq2").replace(" f(", " g(")},
+                                          tmp_path / "b.so", large_flags=mcompile.LARGE_CFLAGS)
+    finally:
+        mcompile._refused_flags.cache_clear()
     said = [r.getMessage() for r in caplog.records if "does not take" in r.getMessage()]
     # Its group goes whole (inlined fmin calls need -fno-builtin-fmin); the other group stays.
-    group = {"-fno-semantic-interposition", "-fno-builtin-fmin", "-fno-builtin-fmax"}
+    group = ("-fno-semantic-interposition", "-fno-builtin-fmin", "-fno-builtin-fmax")
     assert len(said) == 1 and all(f in said[0] for f in group) and "-fno-math-errno" not in said[0]
-    assert mcompile.usable_flags(mcompile.find_compiler(), mcompile.CFLAGS) == tuple(
-        f for f in mcompile.CFLAGS if f not in group)
-    assert "-fno-math-errno" in mcompile.CFLAGS
+    builds = [line.split() for line in log.read_text().splitlines() if "probe.c" not in line]
+    compiles = [a for a in builds if "-c" in a]
+    assert len(compiles) == 3 and any("-O1" in a for a in compiles) and any("-O2" in a for a in compiles)
+    assert not any(f in a for a in builds for f in group)
+    assert all("-fno-math-errno" in a for a in compiles)
     import ctypes
     lib = ctypes.CDLL(str(tmp_path / "b.so"))
     lib.f.restype, lib.f.argtypes = ctypes.c_double, [ctypes.c_double]

@@ -86,8 +86,8 @@ CFLAGS = ("-std=c99", "-O2", "-fPIC", "-Dcasadi_int=long long", *SPEED_FLAGS)
 #: with a free-flyer, C (180 KB) compiled in 4.5 s at -O2 and 2.7 s at -O1, fd (94 KB) in 1.2 and
 #: 0.66 s, and -O1 ran them as fast (called through casadi.external, inputs mode: M 0.84 against
 #: 0.83-0.87 us, rnea 1.01-1.04 against 1.01-1.11, fd 1.77-1.83 against 1.90-1.94). The cold build of
-#: solo12 went from 11.7 to 8.7 s, talos_reduced's from 30.6 to 28.3 s. The built-in robot's dynamics
-#: files are all shorter (28 KB at most), so its library is built as before.
+#: solo12 went from 11.7 to 8.7 s, talos_reduced's from 30.6 to 28.3 s (measured before SPEED_FLAGS). The
+#: built-in robot's dynamics files are all shorter (28 KB at most), so its library is built as before.
 LARGE_SOURCE_BYTES = 32 * 1024
 LARGE_CFLAGS = ("-std=c99", "-O1", "-fPIC", "-Dcasadi_int=long long", *SPEED_FLAGS)
 
@@ -142,16 +142,30 @@ def _cc_id(cc: list[str]) -> str:
 
 @functools.cache
 def _refused_flags(cc: tuple[str, ...]) -> frozenset:
-    """The flags of :data:`SPEED_FLAGS` not to give ``cc``: every group with a flag it refuses (warned once)."""
+    """The flags of :data:`SPEED_FLAGS` not to give ``cc``: every group with a flag it refuses (warned once).
+
+    A group counts as refused only if the probe compiles without it: a compiler that fails the probe
+    anyway (a broken set-up, ``-Werror`` with warnings of its own) keeps every flag, and the build itself
+    then says what is wrong. The probe runs on a build only (a cache hit needs none), so the library keys
+    name the flags asked for; the objects', which are compiled, name the flags used.
+    """
     refused = set()
     with tempfile.TemporaryDirectory() as tmp:
         src = Path(tmp) / "probe.c"
-        src.write_text("int mmgen_probe(void) { return 0; }\n", encoding="ascii")
-        for group in SPEED_FLAG_GROUPS:
-            out = subprocess.run([*cc, "-Werror", *group, "-c", str(src), "-o", str(Path(tmp) / "probe.o")],
-                                 capture_output=True, text=True)
-            if out.returncode != 0:
-                refused.update(group)
+        src.write_text("int mmgen_probe(void);\nint mmgen_probe(void) { return 0; }\n", encoding="ascii")
+
+        def compiles(flags) -> bool:
+            try:
+                out = subprocess.run([*cc, "-Werror", *flags, "-c", str(src), "-o", str(Path(tmp) / "probe.o")],
+                                     capture_output=True, text=True, timeout=120)
+            except (OSError, subprocess.TimeoutExpired):
+                return False
+            return out.returncode == 0
+
+        if compiles(()):
+            for group in SPEED_FLAG_GROUPS:
+                if not compiles(group):
+                    refused.update(group)
     if refused:
         log.warning("the C compiler %s does not take %s: mmgen's libraries are built without (the same results, "
                     "slower calls)", shlex.join(cc), " ".join(f for f in SPEED_FLAGS if f in refused))

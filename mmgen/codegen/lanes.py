@@ -245,7 +245,7 @@ def resolve_vector_math(wanted: bool | None) -> bool:
     """A rollout's choice of math: ``None`` reads :data:`VECTOR_MATH_ENV` (default: libm).
 
     libm stays the default because glibc's vector functions cost more than libm's for one value (single
-    closed-loop rollouts 1.1 to 1.5 times as long, the plant step 1.8 times, measured on an Intel Xeon:
+    closed-loop rollouts 1.1 to 1.6 times as long, the plant step 1.8 times, measured on an Intel Xeon:
     BENCHMARKS.md, "SIMD lanes for batched rollouts"), while they make the batches 2.7 to 3.9 times faster
     than the libm single rollout: campaigns of many runs gain, single runs lose. The choice covers the compiled C loops
     (single and batched rollouts, the adjoint's backward pass, the plant's torque-array runs); the paths

@@ -118,7 +118,8 @@ def _mul(x, y):
     """``x * y``, without sympy's work when a factor is exactly 0 or 1 (what sympy returns, at no cost).
 
     Kinematic trees are full of exact zeros and ones (axes, fixed frames, the base at rest): about a
-    third of the products of a floating-base derivation have a zero factor.
+    third of the products of a floating-base derivation have a zero factor. For finite values: sympy's
+    ``0 * oo`` is ``nan``, but a derivation never holds an infinity (the model's numbers are checked).
     """
     if x is ZERO or y is ZERO:
         return ZERO
@@ -131,12 +132,18 @@ def _mul(x, y):
 
 
 def _sum(*terms):
-    """``t0 + t1 + ...`` added left to right as Python would, skipping the terms that are exactly 0."""
-    acc = ZERO
-    for t in terms:
-        if t is ZERO:
-            continue
-        acc = t if (acc is ZERO and isinstance(t, sp.Basic)) else acc + t
+    """``t0 + t1 + ...`` added left to right as Python would, skipping the sympy terms that are exactly 0."""
+    if not all(isinstance(t, sp.Basic) for t in terms):  # a plain number keeps Python's own sum
+        acc = terms[0]
+        for t in terms[1:]:
+            acc = acc + t
+        return acc
+    kept = [t for t in terms if t is not ZERO]
+    if not kept:
+        return ZERO
+    acc = kept[0]
+    for t in kept[1:]:
+        acc = acc + t
     return acc
 
 
@@ -168,7 +175,7 @@ def dot(a, b):
     a, b : sequence of sympy expressions
     """
     terms = [t for t in (_mul(x, y) for x, y in zip(a, b)) if t is not ZERO]
-    return sp.Add(*terms) if len(terms) > 1 else (terms[0] if terms else ZERO)
+    return sp.Add(*terms) if len(terms) != 1 else sp.sympify(terms[0])
 
 
 def mv(R, v) -> list:
