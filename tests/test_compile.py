@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import ctypes
 import json
 import os
+import shlex
 import subprocess
 import sys
 from pathlib import Path
@@ -134,7 +136,6 @@ def test_compiler_error_is_shown_whole(cache, tmp_path):
 
 
 def test_a_compiler_refusing_a_speed_flag_builds_without_it_and_says_so_once(cache, tmp_path, monkeypatch, caplog):
-    import shlex
     # The compiler mmgen would use, wrapped: it refuses -fno-semantic-interposition (as some compilers do)
     # and logs every command line it runs.
     real = shlex.join(mcompile.find_compiler())
@@ -167,7 +168,6 @@ def test_a_compiler_refusing_a_speed_flag_builds_without_it_and_says_so_once(cac
     assert len(compiles) == 3 and any("-O1" in a for a in compiles) and any("-O2" in a for a in compiles)
     assert not any(f in a for a in builds for f in group)
     assert all("-fno-math-errno" in a for a in compiles)
-    import ctypes
     lib = ctypes.CDLL(str(tmp_path / "b.so"))
     lib.f.restype, lib.f.argtypes = ctypes.c_double, [ctypes.c_double]
     assert lib.f(3.0) == 10.0

@@ -163,12 +163,11 @@ def limit_indices(roll, dt: float, tracking_from: float = TRACKING_FROM) -> dict
     out["max_saturated_percent"] = max(out["saturated_percent"])
     out["total_limit_contacts"] = int(sum(out["limit_contacts"]))
     k0 = int(np.ceil(tracking_from / dt - 1e-9))
-    lim = limited
     window = k0 <= len(roll.tau) - 2  # a run too short for the window has no tracking entries
-    if lim.any() and window:
+    if limited.any() and window:
         # |tau| / effort rises with |tau| for a positive effort: its largest value is the largest |tau|'s.
-        ratio = abs_tau[lim, k0:].max(axis=1) / effort_[lim] if (effort_[lim] > 0).all() \
-            else abs_tau[lim, k0:] / effort_[lim][:, None]
+        ratio = abs_tau[limited, k0:].max(axis=1) / effort_[limited] if (effort_[limited] > 0).all() \
+            else abs_tau[limited, k0:] / effort_[limited][:, None]
         out["max_peak_tau_over_limit_tracking"] = float(np.max(ratio))
     else:
         out["max_peak_tau_over_limit_tracking"] = None

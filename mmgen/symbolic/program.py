@@ -133,16 +133,10 @@ def _mul(x, y):
 
 def _sum(*terms):
     """``t0 + t1 + ...`` added left to right as Python would, skipping the sympy terms that are exactly 0."""
-    if not all(isinstance(t, sp.Basic) for t in terms):  # a plain number keeps Python's own sum
-        acc = terms[0]
-        for t in terms[1:]:
-            acc = acc + t
-        return acc
-    kept = [t for t in terms if t is not ZERO]
-    if not kept:
-        return ZERO
-    acc = kept[0]
-    for t in kept[1:]:
+    if all(isinstance(t, sp.Basic) for t in terms):  # a plain number keeps Python's own sum
+        terms = [t for t in terms if t is not ZERO] or [ZERO]
+    acc = terms[0]
+    for t in terms[1:]:
         acc = acc + t
     return acc
 
